@@ -1,0 +1,1 @@
+"""Bootstrap of the tugdp environment (standard library only)."""

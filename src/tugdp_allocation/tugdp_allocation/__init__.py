@@ -1,0 +1,1 @@
+"""Tug geometry and constrained thrust allocation (OSQP) for four pushing-only tugs."""

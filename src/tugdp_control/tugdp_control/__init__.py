@@ -1,0 +1,1 @@
+"""Guidance reference model and sliding mode controller for tugdp."""

@@ -1,0 +1,10 @@
+# GNSS position and gyro-compass heading of the ship, NED "map_ned".
+# The measured output y = eta + eta_w + noise (Kim & Jang 2012, section 2.3).
+std_msgs/Header header
+
+# y = [x (m), y (m), psi (rad)]; psi in (-pi, pi]. Entries without a fresh sample hold NaN.
+float64[3] y
+# A fresh GNSS position sample (x, y) is in this message.
+bool position_valid
+# A fresh gyro heading sample (psi) is in this message.
+bool heading_valid

@@ -1,0 +1,18 @@
+# State of the passive nonlinear observer (Fossen & Strand 1999; Kim & Jang 2012 eq. 10).
+# World frame: local NED "map_ned"; body frame: FRD "base_link_frd".
+std_msgs/Header header
+
+# Low-frequency pose estimate [x (m), y (m), psi (rad)] in NED, psi in (-pi, pi].
+float64[3] eta_hat
+# Low-frequency velocity estimate [u (m/s), v (m/s), r (rad/s)] in body FRD.
+float64[3] nu_hat
+# Bias estimate [b_x (N), b_y (N), b_psi (N m)] in NED (enters the ship as R^T(psi) b).
+float64[3] b_hat
+# Wave-induced motion estimate eta_w_hat = xi_hat[3:6]: [x_w (m), y_w (m), psi_w (rad)] in NED.
+float64[3] eta_w_hat
+# Full wave-filter state xi_hat (first three: integral states (m s, m s, rad s); last three: eta_w_hat).
+float64[6] xi_hat
+# Innovation y - y_hat [m, m, rad], heading wrapped to (-pi, pi].
+float64[3] innovation
+# Whether this step injected a measurement (false: pure propagation).
+bool measurement_used

@@ -1,0 +1,1 @@
+"""Ship-plus-disturbance plant, GNSS/gyro sensors, scenarios and the in-process closed loop of tugdp."""
