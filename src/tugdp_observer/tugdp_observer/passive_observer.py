@@ -1,0 +1,171 @@
+"""Passive nonlinear observer of Fossen & Strand (1999), Kim & Jang (2012) eq. (10).
+
+    xi_hat_dot  = Omega xi_hat + K1 y_tilde                       (wave filter, 6 states)
+    eta_hat_dot = R(y_psi) nu_hat + K2 y_tilde                    (NED)
+    b_hat_dot   = -T^-1 b_hat + (1/gamma) K3 y_tilde              (NED)
+    M nu_hat_dot = -D nu_hat + R^T(y_psi) b_hat + tau + (1/gamma) R^T(y_psi) K4 y_tilde
+    y_hat = eta_hat + Gamma xi_hat,  Gamma = [0 I],  y_tilde = y - y_hat (heading by ssa)
+
+Discretisation: over each sample period h the measurement y_k and the delivered wrench tau
+(= B f, body FRD, not the controller's demand) are held (zero-order hold) and the
+continuous equations are integrated by RK4 in `substeps` steps. A component without a
+fresh measurement injects nothing (its y_tilde is 0); R() then uses the estimated heading.
+No rclpy here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, ssa
+
+N_STATE = 15  # [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)]
+
+
+@dataclass(frozen=True)
+class ObserverGains:
+    """Gains from the wave and notch-filter design (NOTES.md section 4, MSS exPassiveObs)."""
+
+    omega_0: Vec  # dominating wave frequency per DOF (rad/s)
+    zeta: Vec  # relative damping of the wave model (-)
+    zeta_n: Vec  # notch damping, zeta_n > zeta (-)
+    omega_c: Vec  # filter cut-off, omega_c > omega_0 (rad/s)
+    T: Vec  # bias time constants (s); math.inf = random-walk bias model
+    K3: Vec  # bias injection (N/m, N/m, N m/rad)
+    K4: Vec  # velocity injection (N/m, N/m, N m/rad)
+    gamma: float = 1.0  # scalar of eq. (10) (-)
+
+    def __post_init__(self) -> None:
+        for name in ('omega_0', 'zeta', 'zeta_n', 'omega_c', 'T', 'K3', 'K4'):
+            v = np.asarray(getattr(self, name), dtype=float)
+            if v.shape == ():
+                v = np.full(3, float(v))
+            if v.shape != (3,) or np.any(np.isnan(v)):
+                raise ValueError(f'observer.{name}: expected 3 numbers, got {v.tolist()}')
+            if np.any(v <= 0.0):
+                raise ValueError(f'observer.{name}: every entry must be > 0, got {v.tolist()}')
+            object.__setattr__(self, name, v)
+        for name in ('omega_0', 'zeta', 'zeta_n', 'omega_c', 'K3', 'K4'):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f'observer.{name}: must be finite')
+        if not (math.isfinite(self.gamma) and self.gamma > 0.0):
+            raise ValueError(f'observer.gamma: must be > 0, got {self.gamma}')
+        if np.any(self.zeta_n <= self.zeta):
+            raise ValueError(f'observer.zeta_n must exceed zeta (notch), got zeta_n={self.zeta_n.tolist()}, '
+                             f'zeta={self.zeta.tolist()}')
+        if np.any(self.omega_c <= self.omega_0):
+            raise ValueError(f'observer.omega_c must exceed omega_0, got omega_c={self.omega_c.tolist()}, '
+                             f'omega_0={self.omega_0.tolist()}')
+        ratio = self.K3 / self.K4
+        if np.any(ratio >= self.omega_0) or np.any(ratio <= 1.0 / self.T):
+            raise ValueError('observer: gains break 1/T < K3/K4 < omega_0 (Fossen & Strand 1999): '
+                             f'1/T={(1.0 / self.T).tolist()}, K3/K4={ratio.tolist()}, '
+                             f'omega_0={self.omega_0.tolist()}')
+
+    @property
+    def K1(self) -> Mat:
+        """Wave-filter injection (6x3): notch at omega_0, cut-off omega_c."""
+        dz = self.zeta_n - self.zeta
+        return np.vstack([np.diag(-2.0 * dz * self.omega_c / self.omega_0),
+                          np.diag(2.0 * self.omega_0 * dz)])
+
+    @property
+    def K2(self) -> Mat:
+        return np.diag(self.omega_c)
+
+    @property
+    def Omega(self) -> Mat:
+        """Wave model matrix with the corrected Omega22 = -diag(2 zeta omega_0)."""
+        return np.block([[np.zeros((3, 3)), np.eye(3)],
+                         [-np.diag(self.omega_0 ** 2), -np.diag(2.0 * self.zeta * self.omega_0)]])
+
+
+@dataclass
+class PassiveObserver:
+    """Eq. (10) with fixed M, D and gains; `state` is [xi_hat, eta_hat, b_hat, nu_hat]."""
+
+    M: Mat
+    D: Mat
+    gains: ObserverGains
+    substeps: int = 4
+    state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
+
+    def __post_init__(self) -> None:
+        self.M = positive_definite(as_matrix(self.M, (3, 3), 'observer.M'), 'observer.M')
+        self.D = positive_definite(as_matrix(self.D, (3, 3), 'observer.D'), 'observer.D')
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise ValueError(f'observer.substeps: must be an integer >= 1, got {self.substeps}')
+        self.state = as_vector(self.state, N_STATE, 'observer.state').copy()
+        self._Minv = np.linalg.inv(self.M)
+        self._Omega = self.gains.Omega
+        self._K1 = self.gains.K1
+        self._K2 = self.gains.K2
+        self._Tinv = np.diag(1.0 / self.gains.T)
+        self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
+        self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
+
+    def reset(self, eta_hat: Vec) -> None:
+        """Start at a pose (m, m, rad) with zero wave, bias and velocity estimates."""
+        self.state = np.zeros(N_STATE)
+        self.state[6:9] = as_vector(eta_hat, 3, 'observer initial eta_hat')
+
+    def _f(self, x: Vec, y: Vec, mask: Vec, tau: Vec) -> Vec:
+        xi, eta, b, nu = x[0:6], x[6:9], x[9:12], x[12:15]
+        y_hat = eta + xi[3:6]
+        y_tilde = y - y_hat
+        y_tilde[2] = ssa(y_tilde[2])
+        y_tilde *= mask
+        Ry = R(y[2] if mask[2] else y_hat[2])
+        dx = np.empty(N_STATE)
+        dx[0:6] = self._Omega @ xi + self._K1 @ y_tilde
+        dx[6:9] = Ry @ nu + self._K2 @ y_tilde
+        dx[9:12] = -self._Tinv @ b + self._K3g @ y_tilde
+        dx[12:15] = self._Minv @ (-self.D @ nu + Ry.T @ b + tau + Ry.T @ (self._K4g @ y_tilde))
+        return dx
+
+    def step(self, y: Vec, position_valid: bool, heading_valid: bool, tau: Vec, h: float) -> Vec:
+        """Advance by h (s) with measurement y held and delivered wrench tau (body) held.
+
+        Returns the new state (a copy). Entries of y without a fresh sample are ignored.
+        """
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f'observer step: h must be a finite positive time (s), got {h}')
+        tau = as_vector(tau, 3, 'observer tau (delivered wrench)')
+        mask = np.array([position_valid, position_valid, heading_valid], dtype=float)
+        y = np.where(mask > 0.0, np.asarray(y, dtype=float), 0.0)
+        if not np.all(np.isfinite(y)):
+            raise ValueError(f'observer step: measurement y must be finite where valid, got {y.tolist()}')
+        dt = h / self.substeps
+        x = self.state
+        for _ in range(self.substeps):
+            k1 = self._f(x, y, mask, tau)
+            k2 = self._f(x + 0.5 * dt * k1, y, mask, tau)
+            k3 = self._f(x + 0.5 * dt * k2, y, mask, tau)
+            k4 = self._f(x + dt * k3, y, mask, tau)
+            x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        self.state = x
+        return x.copy()
+
+    def estimate(self) -> 'Estimate':
+        """What the observer publishes: heading of eta_hat wrapped by ssa."""
+        x = self.state
+        eta = x[6:9].copy()
+        eta[2] = ssa(eta[2])
+        return Estimate(eta_hat=eta, nu_hat=x[12:15].copy(), b_hat=x[9:12].copy(),
+                        xi_hat=x[0:6].copy())
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """Observer output: eta_hat (m, m, rad; NED), nu_hat (body), b_hat (NED), xi_hat."""
+
+    eta_hat: Vec
+    nu_hat: Vec
+    b_hat: Vec
+    xi_hat: Vec
+
+    @property
+    def eta_w_hat(self) -> Vec:
+        return self.xi_hat[3:6]

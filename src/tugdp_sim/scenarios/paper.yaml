@@ -1,0 +1,73 @@
+# The berthing run of Kim & Jang (2012), section 4: every value, its source and its reason.
+# source: paper = printed in the paper; errata = the paper's value read through NOTES.md
+# section 3; ours = the paper gives none, chosen here for the stated reason.
+meta:
+  name: {value: paper, source: ours, reason: "bundled scenario name"}
+  description: {value: "Kim & Jang 2012: berth the 2.05 m model ship from A (0, 0, 30 deg) to B (10, 10, 0 deg) with four 0.5 N pushing tugs", source: paper, reason: "the paper's simulation case, section 4"}
+
+run:
+  seed: {value: 20120927, source: ours, reason: "fixes every noise stream; the paper's acceptance date, any integer works"}
+  duration_s: {value: 1500.0, source: ours, reason: "the reference settles to 98 % in about 5.8/omega_n = 580 s; 1500 s covers approach and settling"}
+  control_period_s: {value: 0.1, source: ours, reason: "10 Hz lockstep: far above the 0.01 rad/s reference bandwidth and 7x the wave peak frequency"}
+  plant_substeps: {value: 10, source: ours, reason: "plant RK4 at dt = 0.01 s: omega_0 dt = 0.009, integration error far below the noise"}
+  observer_substeps: {value: 4, source: ours, reason: "observer RK4 at 0.025 s: omega_c dt = 0.03, stable and accurate with the measurement held"}
+  guidance_substeps: {value: 1, source: ours, reason: "the reference model is 100x slower than the control rate"}
+  transient_s: {value: 200.0, source: ours, reason: "observer metrics start after 200 s, once the bias and wave estimates have settled"}
+
+ship:
+  M: {value: [[25.70, 0.0, 0.0], [0.0, 41.70, 0.65], [0.0, 0.65, 5.26]], source: paper, reason: "eq. (28), inertia incl. added mass (kg, kg, kg m^2)"}
+  D: {value: [[17.40, 0.0, 0.0], [0.0, 6.70, 0.50], [0.0, 0.50, 1.78]], source: errata, reason: "eq. (28) values; eq. (4) prints the signs wrong and drops an entry (kg/s, kg m^2/s)"}
+  start_xy_m: {value: [0.0, 0.0], source: paper, reason: "point A"}
+  start_psi_deg: {value: 30.0, source: paper, reason: "heading at A"}
+  target_xy_m: {value: [10.0, 10.0], source: paper, reason: "point B"}
+  target_psi_deg: {value: 0.0, source: paper, reason: "heading at B"}
+
+bias:
+  T_s: {value: [100.0, 100.0, 100.0], source: paper, reason: "eq. (30), bias time constants of eq. (8)"}
+  Psi: {value: [0.000707, 0.000707, 0.000141], source: ours, reason: "stationary std Psi sqrt(T/2) = 5 mN, 5 mN, 1 mN m: a light current/wind load on a 25 kg model, 1 % of the tug capacity"}
+  b0: {value: [0.01, -0.01, 0.002], source: ours, reason: "initial load of 2 stationary std (N, N, N m), so the observer has a bias to find"}
+
+waves:
+  omega_0: {value: [0.8976, 0.8976, 0.8976], source: ours, reason: "7 s peak period, Fossen's MSS exPassiveObs value; well above the control bandwidth"}
+  zeta: {value: [0.1, 0.1, 0.1], source: ours, reason: "narrow-banded wave response as in MSS exPassiveObs"}
+  sigma: {value: [0.018, 0.018, 0.00314], source: ours, reason: "wave-induced motion std sigma/sqrt(4 zeta omega_0) = 3 cm, 3 cm, 0.3 deg: small-amplitude harbour waves at model scale"}
+
+sensors:
+  gnss_rate_hz: {value: 5.0, source: ours, reason: "a common RTK GNSS output rate; exercises observer steps without a position fix"}
+  gnss_sigma_m: {value: 0.005, source: ours, reason: "5 mm per axis: RTK-class positioning (model-basin optical tracking is better still)"}
+  gyro_rate_hz: {value: 10.0, source: ours, reason: "every control period"}
+  gyro_sigma_deg: {value: 0.1, source: ours, reason: "gyro-compass class heading noise"}
+
+tugs:
+  contact_x_m: {value: [-0.7, -0.7, 0.7, 0.7], source: ours, reason: "stern and bow quarters of the 2.05 m hull (body FRD)"}
+  contact_y_m: {value: [-0.2, 0.2, -0.2, 0.2], source: ours, reason: "port and starboard sides, 0.4 m beam assumed (body FRD)"}
+  push_angle_deg: {value: [45.0, -45.0, 135.0, -135.0], source: ours, reason: "each tug pushes inwards at 45 deg: B has rank 3 and B 1 = 0, so the columns positively span R^3"}
+  f_max_n: {value: [0.5, 0.5, 0.5, 0.5], source: paper, reason: "pushing force limit of Fig. 5"}
+
+allocation:
+  W: {value: [1.0, 1.0, 1.0], source: ours, reason: "equal weight on X (N), Y (N), N (N m): moment arms are about 1 m"}
+  eps: {value: 0.0001, source: ours, reason: "small thrust penalty: a unique QP solution without biasing the achieved wrench"}
+
+observer:
+  omega_0: {value: [0.8976, 0.8976, 0.8976], source: ours, reason: "notch at the wave peak frequency (assumed known, as in Fossen & Strand 1999)"}
+  zeta: {value: [0.1, 0.1, 0.1], source: ours, reason: "wave-model damping of the filter, MSS exPassiveObs"}
+  zeta_n: {value: [3.0, 3.0, 3.0], source: ours, reason: "notch damping; MSS uses 1, but 3 widens the notch over the wave band and halves the wave leakage into eta_hat (8.5 to 4.2 mm RMS)"}
+  omega_c: {value: [1.1, 1.1, 1.1], source: ours, reason: "filter cut-off above omega_0, MSS exPassiveObs"}
+  T_s: {value: [100.0, 100.0, 100.0], source: paper, reason: "the bias model of eq. (8) with the paper's T"}
+  K3: {value: [0.8, 1.6, 0.2], source: ours, reason: "K3 = 0.1 K4 (MSS rule), so 1/T = 0.01 < K3/K4 = 0.1 < omega_0"}
+  K4: {value: [8.0, 16.0, 2.0], source: ours, reason: "velocity injection for this ship (N/m, N/m, N m/rad): a bias error b maps to a pose error b/K4; larger K4 lets waves and noise through (swept 0.5x to 5x)"}
+  gamma: {value: 1.0, source: ours, reason: "eq. (10)'s 1/gamma scales K3, K4; 1 keeps Fossen & Strand's form"}
+
+guidance:
+  omega_n: {value: [0.01, 0.015, 0.01], source: paper, reason: "eq. (29) natural frequencies (rad/s)"}
+  zeta: {value: [1.0, 1.0, 1.0], source: paper, reason: "eq. (29), critically damped"}
+  thrust_aware: {value: false, source: paper, reason: "the paper's reference is unlimited; see paper-feasible for the limited one"}
+  speed_share: {value: 0.4, source: ours, reason: "when limited: 40 % of the tugs' capacity in the worst direction pays damping at reference speed; the SMC's feedback on noisy estimates needs the rest (0.5 still saturated)"}
+  accel_share: {value: 0.1, source: ours, reason: "when limited: 10 % pays inertia; the rest is left for bias and feedback"}
+
+smc:
+  Lambda: {value: [0.1, 1.0, 1.0], source: errata, reason: "eq. (30) prints it as A"}
+  G: {value: [1.0, 1.0, 1.0], source: paper, reason: "eq. (30), G = I"}
+  K: {value: [0.001, 0.001, 0.001], source: paper, reason: "eq. (30), K = 1e-3 I"}
+  delta: {value: [0.01, 0.01, 0.01], source: ours, reason: "boundary layer of sat(s/delta) (m/s, m/s, rad/s): eq. (27) names delta but gives no value"}
+  bias_feedforward: {value: false, source: paper, reason: "the paper's SMC does not use b_hat; see paper-feasible"}

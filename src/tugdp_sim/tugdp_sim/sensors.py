@@ -1,0 +1,62 @@
+"""GNSS position and gyro-compass heading: y = eta + eta_w + white noise, at their own rates.
+
+Rates are integer divisors of the control rate: a sensor samples at control step k when
+k % divider == 0. Each sensor draws only when it samples, from its own seeded generator.
+Entries without a fresh sample hold the most recent one (their valid flag is false).
+No rclpy here.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tugdp_observer.kinematics import Vec, ssa
+
+
+@dataclass(frozen=True)
+class Measurement:
+    y: Vec  # [x (m), y (m), psi (rad)] NED, psi wrapped by ssa
+    position_valid: bool
+    heading_valid: bool
+
+
+def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:
+    """Steps between samples; ValueError unless rate divides the control rate."""
+    if not (rate_hz > 0.0 and math.isfinite(rate_hz)):
+        raise ValueError(f'{name}: rate must be > 0 Hz, got {rate_hz}')
+    div = 1.0 / (rate_hz * control_period_s)
+    if div < 1.0 - 1e-9 or abs(div - round(div)) > 1e-9:
+        raise ValueError(f'{name}: rate {rate_hz} Hz must be the control rate '
+                         f'{1.0 / control_period_s:g} Hz divided by an integer')
+    return int(round(div))
+
+
+@dataclass
+class Sensors:
+    gnss_sigma: float  # GNSS position noise std per axis (m)
+    gyro_sigma: float  # gyro heading noise std (rad)
+    gnss_divider: int
+    gyro_divider: int
+    rng_gnss: np.random.Generator = field(default_factory=lambda: np.random.default_rng(2))
+    rng_gyro: np.random.Generator = field(default_factory=lambda: np.random.default_rng(3))
+
+    def __post_init__(self) -> None:
+        for name in ('gnss_sigma', 'gyro_sigma'):
+            v = getattr(self, name)
+            if not (v >= 0.0 and math.isfinite(v)):
+                raise ValueError(f'sensors.{name}: must be >= 0, got {v}')
+        self._last = np.zeros(3)
+
+    def sample(self, k: int, y_true: Vec) -> Measurement:
+        """Measurement at control step k from the noise-free output y_true = eta + eta_w."""
+        y = self._last.copy()
+        pos = k % self.gnss_divider == 0
+        head = k % self.gyro_divider == 0
+        if pos:
+            y[0:2] = y_true[0:2] + self.gnss_sigma * self.rng_gnss.standard_normal(2)
+        if head:
+            y[2] = ssa(y_true[2] + self.gyro_sigma * self.rng_gyro.standard_normal())
+        self._last = y
+        return Measurement(y=y.copy(), position_valid=pos, heading_valid=head)
