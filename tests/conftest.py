@@ -21,3 +21,21 @@ def pytest_configure(config: pytest.Config) -> None:
 def ros_env() -> dict[str, str]:
     """The environment for child processes: this run's (loopback, own domain id)."""
     return dict(os.environ)
+
+
+SEEDS = (1, 2, 3)
+
+
+@pytest.fixture(scope='session')
+def paper_runs():
+    """The full 1500 s `paper` run for three seeds (shared by several tests)."""
+    from tugdp_sim import closed_loop, scenario
+    sc = scenario.load('paper')
+    return [closed_loop.simulate(sc, seed=s) for s in SEEDS]
+
+
+@pytest.fixture(scope='session')
+def feasible_runs():
+    from tugdp_sim import closed_loop, scenario
+    sc = scenario.load('paper-feasible')
+    return [closed_loop.simulate(sc, seed=s) for s in SEEDS]

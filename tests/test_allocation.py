@@ -1,0 +1,127 @@
+"""Tug geometry validation, attainable set, and the OSQP allocator against lsq_linear."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog, lsq_linear
+
+from tugdp_allocation import allocator as alloc_mod
+from tugdp_allocation.allocator import Allocator
+from tugdp_allocation.tugs import TugConfig, attainable_extremes, max_along
+
+d = math.radians
+PAPER = dict(contact_x=[-0.7, -0.7, 0.7, 0.7], contact_y=[-0.2, 0.2, -0.2, 0.2],
+             push_angle=[d(45), d(-45), d(135), d(-135)], f_max=[0.5] * 4)
+
+
+def tugs(**change) -> TugConfig:
+    kw = {k: np.array(v, dtype=float) for k, v in {**PAPER, **change}.items()}
+    return TugConfig(**kw)
+
+
+def test_B_columns_follow_eq_6() -> None:
+    t = tugs()
+    for i in range(4):
+        a, lx, ly = PAPER['push_angle'][i], PAPER['contact_x'][i], PAPER['contact_y'][i]
+        assert np.allclose(t.B[:, i], [math.cos(a), math.sin(a), -ly * math.cos(a) + lx * math.sin(a)])
+
+
+@pytest.mark.parametrize('change, message', [
+    (dict(f_max=[0.5, 0.5, 0.5]), 'one entry per tug'),
+    (dict(f_max=[0.5, 0.0, 0.5, 0.5]), 'f_max'),
+    (dict(push_angle=[d(45), d(45), d(135), d(-135)]), 'tug 2.*out of the hull'),
+    (dict(contact_x=[-0.7, -0.7, 0.0, 0.7], contact_y=[-0.2, 0.2, 0.0, 0.2]), 'tug 3.*centre'),
+    (dict(push_angle=[d(90), d(-90), d(90), d(-90)], contact_x=[-0.7, -0.7, 0.7, 0.7]), 'rank'),
+    (dict(push_angle=[d(30), d(-30), d(60), d(-60)]), 'positively span'),
+    (dict(contact_x=[[-0.7, -0.7, 0.7, 0.7]]), 'contact_x'),
+    (dict(push_angle=[d(45), math.nan, d(135), d(-135)]), 'push_angle'),
+])
+def test_bad_geometry_is_named(change: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        tugs(**change)
+
+
+def _lp_max(t: TugConfig, c: np.ndarray, A_eq: np.ndarray, b_eq: np.ndarray) -> float:
+    res = linprog(-c, A_eq=A_eq, b_eq=b_eq, bounds=list(zip(np.zeros(t.n), t.f_max)), method='highs')
+    assert res.status == 0
+    return -res.fun
+
+
+def test_attainable_extremes_match_linprog() -> None:
+    t = tugs()
+    ext = attainable_extremes(t)
+    B = t.B
+    for j in range(3):
+        others = [i for i in range(3) if i != j]
+        assert math.isclose(ext.positive[j], _lp_max(t, B[j], B[others], np.zeros(2)), abs_tol=1e-9)
+        assert math.isclose(ext.negative[j], -_lp_max(t, -B[j], B[others], np.zeros(2)), abs_tol=1e-9)
+    assert np.allclose(ext.positive, [math.sqrt(0.5), math.sqrt(0.5), 0.5 * math.sqrt(0.5)])
+
+
+def test_max_along_matches_linprog() -> None:
+    t = tugs()
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        c = rng.normal(size=3)
+        # variables (f, U): max U s.t. B f - U c = 0
+        A_eq = np.hstack([t.B, -c[:, None]])
+        res = linprog(np.r_[np.zeros(4), -1.0], A_eq=A_eq, b_eq=np.zeros(3),
+                      bounds=[*zip(np.zeros(4), t.f_max), (0, None)], method='highs')
+        assert math.isclose(max_along(t, c), -res.fun, rel_tol=1e-7, abs_tol=1e-12)
+
+
+def _reference(a: Allocator, tau: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, float]:
+    Wh = np.linalg.cholesky(a.W).T
+    A = np.vstack([Wh @ a.B, math.sqrt(a.eps) * np.eye(a.tugs.n)])
+    b = np.concatenate([Wh @ tau, np.zeros(a.tugs.n)])
+    free = upper > 0
+    res = lsq_linear(A[:, free], b, bounds=(np.zeros(free.sum()), upper[free]), tol=1e-14, method='bvls')
+    f = np.zeros(a.tugs.n)
+    f[free] = res.x
+    return f, a.cost(f, tau)
+
+
+def test_allocator_matches_bounded_least_squares_on_1000_demands() -> None:
+    t = tugs()
+    a = Allocator(t)
+    rng = np.random.default_rng(42)
+    n_sat = 0
+    for k in range(1000):
+        tau = rng.normal(size=3) * rng.choice([0.1, 0.4, 1.5])
+        avail = np.ones(4, dtype=bool)
+        if k % 4 == 0:
+            avail[rng.integers(4)] = False
+        res = a.allocate(tau, avail)
+        upper = np.where(avail, t.f_max, 0.0)
+        assert res.status == alloc_mod.STATUS_SOLVED, res.status_text
+        assert np.all(res.f >= 0.0) and np.all(res.f <= upper)  # exactly, no tolerance
+        assert np.all(res.f[~avail] == 0.0)
+        _, ref_cost = _reference(a, tau, upper)
+        got = a.cost(res.f, tau)
+        assert got <= ref_cost * (1 + 1e-4) + 1e-12, (k, got, ref_cost)
+        assert np.allclose(res.tau_achieved, t.B @ res.f) and np.allclose(res.residual, tau - t.B @ res.f)
+        n_sat += bool(res.saturated_high.any())
+    assert 100 < n_sat < 900  # the sample really covers both saturated and free demands
+
+
+def test_nan_demand_gives_safe_zero_output() -> None:
+    a = Allocator(tugs())
+    res = a.allocate(np.array([math.nan, 0.1, 0.0]))
+    assert res.status == alloc_mod.STATUS_INVALID_INPUT_SAFE_OUTPUT
+    assert np.all(res.f == 0.0) and np.all(np.isfinite(res.tau_achieved)) and np.all(np.isfinite(res.residual))
+
+
+def test_solver_failure_gives_safe_zero_output(monkeypatch) -> None:
+    a = Allocator(tugs())
+
+    class Info:
+        status, status_val, iter = 'maximum iterations reached', -2, 20000
+
+    class Result:
+        info, x = Info(), np.full(4, math.nan)
+    monkeypatch.setattr(a._solver, 'solve', lambda **_: Result())
+    res = a.allocate(np.array([0.1, 0.1, 0.0]))
+    assert res.status == alloc_mod.STATUS_FAILED_SAFE_OUTPUT and np.all(res.f == 0.0)
+    assert 'maximum iterations' in res.status_text

@@ -1,0 +1,65 @@
+"""Scenario files: complete, every value with source and reason, errors name the culprit."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tugdp_sim import scenario
+
+
+def test_bundled_scenarios_load_with_reasons() -> None:
+    for name in ('paper', 'paper-feasible'):
+        sc = scenario.load(name)
+        assert sc.name == name
+        assert set(sc.leaves) == set(scenario.SPEC)
+        for key, leaf in sc.leaves.items():
+            assert leaf.source in scenario.SOURCES and leaf.reason, key
+
+
+def test_paper_values_are_the_papers() -> None:
+    sc = scenario.load('paper')
+    assert sc['ship.M'] == [[25.70, 0, 0], [0, 41.70, 0.65], [0, 0.65, 5.26]]
+    assert sc['ship.D'] == [[17.40, 0, 0], [0, 6.70, 0.50], [0, 0.50, 1.78]]
+    assert sc['smc.Lambda'] == [0.1, 1.0, 1.0] and sc['smc.K'] == [0.001] * 3 and sc['smc.G'] == [1.0] * 3
+    assert sc['guidance.omega_n'] == [0.01, 0.015, 0.01] and sc['bias.T_s'] == [100.0] * 3
+    assert sc['tugs.f_max_n'] == [0.5] * 4 and sc['run.duration_s'] == 1500.0
+    assert sc['run.control_period_s'] == 0.1
+    assert not sc['guidance.thrust_aware'] and not sc['smc.bias_feedforward']
+
+
+def test_feasible_differs_only_in_the_two_options() -> None:
+    a, b = scenario.load('paper'), scenario.load('paper-feasible')
+    diff = {k for k in a.leaves if a[k] != b[k]}
+    assert diff == {'meta.name', 'meta.description', 'guidance.thrust_aware', 'smc.bias_feedforward'}
+
+
+def _write(tmp_path: Path, mutate) -> Path:
+    data = yaml.safe_load(scenario.resolve('paper').read_text())
+    mutate(data)
+    p = tmp_path / 'bad.yaml'
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+@pytest.mark.parametrize('mutate, message', [
+    (lambda d: d['smc'].update(gain={'value': 1, 'source': 'ours', 'reason': 'x'}), "unknown key 'smc.gain'"),
+    (lambda d: d['ship'].pop('M'), 'missing keys ship.M'),
+    (lambda d: d['smc']['delta'].update(value=[0.01, -1.0, 0.01]), 'smc.delta'),
+    (lambda d: d['tugs']['push_angle_deg'].update(value=[45, 45, 135, -135]), 'tug 2.*out of the hull'),
+    (lambda d: d['run']['seed'].update(value=1.5), 'run.seed'),
+    (lambda d: d['bias']['T_s'].pop('reason'), 'bias.T_s.*reason'),
+    (lambda d: d['sensors']['gnss_rate_hz'].update(value=3.0), 'gnss_rate_hz'),
+    (lambda d: d['observer']['K3'].update(value=[8.0, 1.6, 0.2]), 'K3/K4'),
+])
+def test_bad_files_name_file_and_key(tmp_path: Path, mutate, message: str) -> None:
+    p = _write(tmp_path, mutate)
+    with pytest.raises(scenario.ScenarioError, match=message) as exc:
+        scenario.load(str(p))
+    assert str(p) in str(exc.value)
+
+
+def test_unknown_scenario_lists_bundled() -> None:
+    with pytest.raises(scenario.ScenarioError, match='paper-feasible'):
+        scenario.load('no-such-scenario')

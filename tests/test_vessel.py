@@ -1,0 +1,83 @@
+"""Plant: kinematics, steady state, RK4 accuracy, bias and wave statistics."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import signal
+
+from tugdp_observer.kinematics import R, S, ssa
+from tugdp_sim.plant import Plant
+
+M = np.array([[25.70, 0.0, 0.0], [0.0, 41.70, 0.65], [0.0, 0.65, 5.26]])
+D = np.array([[17.40, 0.0, 0.0], [0.0, 6.70, 0.50], [0.0, 0.50, 1.78]])
+INF3 = np.full(3, math.inf)
+
+
+def calm_plant(substeps: int = 10) -> Plant:
+    return Plant(M=M, D=D, T_b=INF3, Psi=np.zeros(3), omega_0=np.ones(3), zeta_w=np.full(3, 0.1),
+                 sigma_w=np.zeros(3), substeps=substeps)
+
+
+def test_rotation_is_orthonormal_and_skew_derivative() -> None:
+    for psi in np.linspace(-7.0, 7.0, 57):
+        Rp = R(psi)
+        assert np.allclose(Rp @ Rp.T, np.eye(3), atol=1e-15)
+        assert math.isclose(np.linalg.det(Rp), 1.0, abs_tol=1e-15)
+        h, r = 1e-6, 0.3
+        dR = (R(psi + r * h) - R(psi - r * h)) / (2 * h)  # d/dt R(psi(t)), psi_dot = r
+        assert np.allclose(dR, Rp @ S(r), atol=1e-8)
+
+
+def test_ssa_wraps_to_half_open_interval() -> None:
+    for a in (-10.0, -math.pi, 0.0, 3.0, math.pi, 10.0):
+        w = ssa(a)
+        assert -math.pi <= w < math.pi
+        assert math.isclose(math.cos(w), math.cos(a), abs_tol=1e-12)
+        assert math.isclose(math.sin(w), math.sin(a), abs_tol=1e-12)
+
+
+def test_constant_tau_gives_nu_equal_D_inverse_tau() -> None:
+    p = calm_plant()
+    p.reset([0.0, 0.0, 0.5], np.zeros(3), np.zeros(3))
+    tau = np.array([0.3, -0.1, 0.02])
+    for _ in range(3000):  # 300 s, > 10 slowest time constants M/D
+        p.step(tau, 0.1)
+    assert np.allclose(p.nu, np.linalg.solve(D, tau), rtol=0, atol=1e-9)
+
+
+def test_rk4_matches_fine_step_reference_with_fourth_order() -> None:
+    def run(substeps: int) -> np.ndarray:
+        p = calm_plant(substeps)
+        p.reset([0.0, 0.0, 0.3], [0.05, 0.02, 0.01], np.array([0.1, -0.05, 0.01]))
+        for k in range(100):  # 10 s with a varying wrench
+            p.step(np.array([0.4 * math.sin(0.3 * k), 0.2, 0.05 * math.cos(0.2 * k)]), 0.1)
+        return p.state
+    ref = run(400)
+    e1 = np.linalg.norm(run(1) - ref)
+    e2 = np.linalg.norm(run(2) - ref)
+    assert np.linalg.norm(run(10) - ref) < 1e-9
+    assert 10.0 < e1 / e2 < 22.0  # halving the step cuts the error ~16x: fourth order
+
+
+def test_bias_variance_and_wave_spectral_peak() -> None:
+    T, Psi, omega_0, zeta, sigma = 1.0, np.array([0.2, 0.1, 0.05]), 2.0, 0.1, np.array([0.3, 0.2, 0.1])
+    p = Plant(M=M, D=D, T_b=np.full(3, T), Psi=Psi, omega_0=np.full(3, omega_0), zeta_w=np.full(3, zeta),
+              sigma_w=sigma, substeps=2, rng_bias=np.random.default_rng(11), rng_wave=np.random.default_rng(12))
+    h, n = 0.1, 40000
+    b = np.empty((n, 3))
+    eta_w = np.empty((n, 3))
+    tau = np.zeros(3)
+    for k in range(n):
+        p.step(tau, h)
+        b[k], eta_w[k] = p.b, p.eta_w
+    skip = 200  # 20 s = 20 T of start-up
+    var = b[skip:].var(axis=0)
+    assert np.all(np.abs(var / (Psi ** 2 * T / 2.0) - 1.0) < 0.10), var / (Psi ** 2 * T / 2.0)
+    # Stationary variance of eta_w = xi_2: sigma^2 / (4 zeta omega_0).
+    var_w = eta_w[skip:].var(axis=0)
+    assert np.all(np.abs(var_w / (sigma ** 2 / (4 * zeta * omega_0)) - 1.0) < 0.15)
+    for i in range(3):
+        f, pxx = signal.welch(eta_w[skip:, i], fs=1.0 / h, nperseg=4096)
+        peak = 2.0 * math.pi * f[np.argmax(pxx)]
+        assert abs(peak / omega_0 - 1.0) < 0.10, (i, peak)
