@@ -3,7 +3,7 @@
 <package format="3">
   <name>tugdp_observer</name>
   <version>0.1.0</version>
-  <description>Fossen & Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp.</description>
+  <description>Fossen and Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp.</description>
   <maintainer email="maintainers@tugdp.org">tugdp maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -16,7 +16,7 @@ setup(
     zip_safe=True,
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
-    description='Fossen & Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp.',
+    description='Fossen and Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

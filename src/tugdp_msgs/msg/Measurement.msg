@@ -2,7 +2,7 @@
 # The measured output y = eta + eta_w + noise (Kim & Jang 2012, section 2.3).
 std_msgs/Header header
 
-# y = [x (m), y (m), psi (rad)]; psi in (-pi, pi]. Entries without a fresh sample hold NaN.
+# y = [x (m), y (m), psi (rad)]; psi in [-pi, pi). Entries without a fresh sample hold the last one.
 float64[3] y
 # A fresh GNSS position sample (x, y) is in this message.
 bool position_valid

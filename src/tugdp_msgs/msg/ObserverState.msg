@@ -2,7 +2,7 @@
 # World frame: local NED "map_ned"; body frame: FRD "base_link_frd".
 std_msgs/Header header
 
-# Low-frequency pose estimate [x (m), y (m), psi (rad)] in NED, psi in (-pi, pi].
+# Low-frequency pose estimate [x (m), y (m), psi (rad)] in NED, psi in [-pi, pi).
 float64[3] eta_hat
 # Low-frequency velocity estimate [u (m/s), v (m/s), r (rad/s)] in body FRD.
 float64[3] nu_hat
@@ -12,7 +12,7 @@ float64[3] b_hat
 float64[3] eta_w_hat
 # Full wave-filter state xi_hat (first three: integral states (m s, m s, rad s); last three: eta_w_hat).
 float64[6] xi_hat
-# Innovation y - y_hat [m, m, rad], heading wrapped to (-pi, pi].
+# Innovation y - y_hat [m, m, rad], heading wrapped to [-pi, pi).
 float64[3] innovation
 # Whether this step injected a measurement (false: pure propagation).
 bool measurement_used

@@ -2,7 +2,7 @@
 # World frame NED "map_ned", body frame FRD "base_link_frd".
 std_msgs/Header header
 
-# Low-frequency pose eta = [x (m), y (m), psi (rad)], psi in (-pi, pi].
+# Low-frequency pose eta = [x (m), y (m), psi (rad)], psi in [-pi, pi).
 float64[3] eta
 # Body velocity nu = [u (m/s), v (m/s), r (rad/s)].
 float64[3] nu

@@ -1,1 +1,1 @@
-"""Fossen & Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp."""
+"""Fossen and Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp."""

@@ -15,6 +15,11 @@ def wrap(a: np.ndarray) -> np.ndarray:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def _rms(x: np.ndarray) -> float | None:
+    """Root mean square, or None when the window is empty (run shorter than the transient)."""
+    return float(math.sqrt(np.mean(x ** 2))) if x.size else None
+
+
 def compute(series: Series, target: np.ndarray, transient_s: float) -> dict[str, Any]:
     t, eta, eta_d = series['t'], series['eta'], series['eta_d']
     track = np.hypot(eta[:, 0] - eta_d[:, 0], eta[:, 1] - eta_d[:, 1])
@@ -31,12 +36,12 @@ def compute(series: Series, target: np.ndarray, transient_s: float) -> dict[str,
         'final_position_error_m': float(math.hypot(eta[-1, 0] - target[0], eta[-1, 1] - target[1])),
         'final_heading_error_deg': float(abs(math.degrees(ssa(float(eta[-1, 2] - target[2]))))),
         'max_tracking_error_m': float(track.max()),
-        'rms_tracking_error_m': float(math.sqrt(np.mean(track ** 2))),
+        'rms_tracking_error_m': _rms(track),
         'min_tug_thrust_n': float(f.min()),
         'max_tug_thrust_n': float(f.max()),
         'tug_saturation_fraction': float(np.mean(np.any(series['saturated_high'], axis=1))),
-        'observer_rms_position_error_m': float(math.sqrt(np.mean(obs_err ** 2))),
-        'measurement_rms_position_error_m': float(math.sqrt(np.mean(meas_err ** 2))),
-        'observer_rms_heading_error_deg': float(math.degrees(math.sqrt(np.mean(head_err ** 2)))),
+        'observer_rms_position_error_m': _rms(obs_err),
+        'measurement_rms_position_error_m': _rms(meas_err),
+        'observer_rms_heading_error_deg': None if not head_err.size else math.degrees(_rms(head_err) or 0.0),
         'final_bias_error_rel': float(np.linalg.norm(b_hat_end - b_end) / max(np.linalg.norm(b_end), 1e-12)),
     }

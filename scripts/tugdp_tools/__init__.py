@@ -1,0 +1,1 @@
+"""Subcommands of scripts/tugdp that run inside the project environment."""

@@ -1,0 +1,46 @@
+"""Every package is in the ament index and every declared executable is where `ros2 run` looks."""
+from __future__ import annotations
+
+import ast
+import os
+from pathlib import Path
+
+from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
+
+from conftest import ROOT
+
+NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation')
+
+
+def declared_executables(pkg: str) -> list[str]:
+    """console_scripts names from the package's setup.py (read, not executed)."""
+    tree = ast.parse((ROOT / 'src' / pkg / 'setup.py').read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Dict):
+            for key, value in zip(node.keys, node.values):
+                if isinstance(key, ast.Constant) and key.value == 'console_scripts':
+                    return [ast.literal_eval(e).split('=')[0].strip() for e in value.elts]
+    raise AssertionError(f'{pkg}/setup.py declares no console_scripts list')
+
+
+def test_packages_are_registered_in_the_workspace() -> None:
+    found = get_packages_with_prefixes()
+    for pkg in (*NODE_PACKAGES, 'tugdp_msgs'):
+        assert pkg in found, f'{pkg} missing from the ament index'
+        assert Path(found[pkg]).resolve().is_relative_to((ROOT / 'install').resolve())
+
+
+def test_declared_executables_are_where_ros2_run_looks() -> None:
+    for pkg in NODE_PACKAGES:
+        prefix = Path(get_package_prefix(pkg))
+        for exe in declared_executables(pkg):
+            path = prefix / 'lib' / pkg / exe
+            assert path.is_file() and os.access(path, os.X_OK), f'{pkg}: {exe} not at {path}'
+
+
+def test_message_types_import_with_fields() -> None:
+    from tugdp_msgs.msg import AllocationStatus, Measurement, ObserverState, Reference, ShipState, TugCommand
+    assert len(TugCommand().force) == 4 and len(ObserverState().xi_hat) == 6
+    assert len(Reference().eta_d_ddot) == 3 and len(AllocationStatus().saturated_high) == 4
+    assert AllocationStatus.STATUS_FAILED_SAFE_OUTPUT == 2
+    assert Measurement().__slots__ and len(ShipState().eta_w) == 3
