@@ -6,6 +6,7 @@ No rclpy here.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +29,15 @@ def R(psi: float) -> Mat:
 def S(r: float) -> Mat:
     """Skew-symmetric matrix of eq. (17): R_dot = R S(r)."""
     return np.array([[0.0, -r, 0.0], [r, 0.0, 0.0], [0.0, 0.0, 0.0]])
+
+
+def rk4(f: Callable[[Vec], Vec], x: Vec, dt: float) -> Vec:
+    """One classical Runge-Kutta step of x_dot = f(x) over dt (inputs held by the caller)."""
+    k1 = f(x)
+    k2 = f(x + 0.5 * dt * k1)
+    k3 = f(x + 0.5 * dt * k2)
+    k4 = f(x + dt * k3)
+    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 def as_vector(value: object, n: int, name: str) -> Vec:

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, ssa
+from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, rk4, ssa
 
 N_STATE = 15  # [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)]
 
@@ -140,11 +140,7 @@ class PassiveObserver:
         dt = h / self.substeps
         x = self.state
         for _ in range(self.substeps):
-            k1 = self._f(x, y, mask, tau)
-            k2 = self._f(x + 0.5 * dt * k1, y, mask, tau)
-            k3 = self._f(x + 0.5 * dt * k2, y, mask, tau)
-            k4 = self._f(x + dt * k3, y, mask, tau)
-            x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            x = rk4(lambda z: self._f(z, y, mask, tau), x, dt)
         self.state = x
         return x.copy()
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, ssa
+from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, rk4, ssa
 
 N_STATE = 15
 
@@ -92,11 +92,7 @@ class Plant:
         for _ in range(self.substeps):
             n_b = self.rng_bias.standard_normal(3) * scale
             n_w = self.rng_wave.standard_normal(3) * scale
-            k1 = self.f(x, tau, n_b, n_w)
-            k2 = self.f(x + 0.5 * dt * k1, tau, n_b, n_w)
-            k3 = self.f(x + 0.5 * dt * k2, tau, n_b, n_w)
-            k4 = self.f(x + dt * k3, tau, n_b, n_w)
-            x = x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            x = rk4(lambda z: self.f(z, tau, n_b, n_w), x, dt)  # noqa: B023 (called at once)
         self.state = x
         return x.copy()
 
