@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tugdp_allocation.tugs import TugConfig, max_along
-from tugdp_observer.kinematics import Mat, Vec, as_vector, ssa
+from tugdp_observer.kinematics import Mat, Vec, as_vector, rk4, ssa
 
 
 @dataclass(frozen=True)
@@ -118,15 +118,8 @@ class ReferenceModel:
     def step(self, h: float) -> None:
         """Advance the reference by h (s)."""
         dt = h / self.substeps
-        p, v = self.eta_d, self.eta_d_dot
+        x = np.concatenate([self.eta_d, self.eta_d_dot])
         for _ in range(self.substeps):
-            a1 = self.accel(p, v)
-            p2, v2 = p + 0.5 * dt * v, v + 0.5 * dt * a1
-            a2 = self.accel(p2, v2)
-            p3, v3 = p + 0.5 * dt * v2, v + 0.5 * dt * a2
-            a3 = self.accel(p3, v3)
-            p4, v4 = p + dt * v3, v + dt * a3
-            a4 = self.accel(p4, v4)
-            p = p + (dt / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
-            v = v + (dt / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            x = rk4(lambda z: np.concatenate([z[3:6], self.accel(z[0:3], z[3:6])]), x, dt)
+        p, v = x[0:3], x[3:6]
         self.eta_d, self.eta_d_dot = p, v

@@ -31,10 +31,6 @@ def rng(seed: int, stream: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(STREAMS[stream],)))
 
 
-def _inf(v: list[float]) -> np.ndarray:
-    return np.array([math.inf if float(e) == math.inf else float(e) for e in v])
-
-
 def start(sc: Values) -> np.ndarray:
     """Start pose A [x (m), y (m), psi (rad)]."""
     x, y = sc['ship.start_xy_m']
@@ -63,7 +59,7 @@ def observer(sc: Values) -> PassiveObserver:
                           zeta=np.array(sc['observer.zeta'], dtype=float),
                           zeta_n=np.array(sc['observer.zeta_n'], dtype=float),
                           omega_c=np.array(sc['observer.omega_c'], dtype=float),
-                          T=_inf(sc['observer.T_s']),
+                          T=np.array(sc['observer.T_s'], dtype=float),
                           K3=np.array(sc['observer.K3'], dtype=float),
                           K4=np.array(sc['observer.K4'], dtype=float),
                           gamma=float(sc['observer.gamma']))
@@ -97,7 +93,7 @@ def smc(sc: Values) -> SlidingModeController:
 
 def plant(sc: Values, seed: int) -> Plant:
     p = Plant(M=np.array(sc['ship.M'], dtype=float), D=np.array(sc['ship.D'], dtype=float),
-              T_b=_inf(sc['bias.T_s']), Psi=np.array(sc['bias.Psi'], dtype=float),
+              T_b=np.array(sc['bias.T_s'], dtype=float), Psi=np.array(sc['bias.Psi'], dtype=float),
               omega_0=np.array(sc['waves.omega_0'], dtype=float), zeta_w=np.array(sc['waves.zeta'], dtype=float),
               sigma_w=np.array(sc['waves.sigma'], dtype=float), substeps=int(sc['run.plant_substeps']),
               rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'))
