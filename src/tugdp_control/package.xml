@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>tugdp_msgs</exec_depend>
+  <exec_depend>tugdp_common</exec_depend>
   <exec_depend>tugdp_allocation</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

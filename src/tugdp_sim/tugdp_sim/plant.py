@@ -118,6 +118,11 @@ class Plant:
 
     def output(self) -> Vec:
         """Noise-free y = eta + eta_w, heading wrapped by ssa."""
-        y = self.state[0:3] + self.state[12:15]
-        y[2] = ssa(y[2])
-        return y
+        return output(self.state[0:3], self.state[12:15])
+
+
+def output(eta: Vec, eta_w: Vec) -> Vec:
+    """Noise-free y = eta + eta_w (NED; eta with its unwrapped heading), heading wrapped by ssa."""
+    y = np.asarray(eta, dtype=float) + np.asarray(eta_w, dtype=float)
+    y[2] = ssa(y[2])
+    return y

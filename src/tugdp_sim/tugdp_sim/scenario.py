@@ -8,131 +8,19 @@ file and key of anything unknown, missing or out of range. No rclpy here.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
-import numpy as np
 import yaml
+
+from tugdp_common.spec import SPEC
 
 SOURCES = ('paper', 'errata', 'ours')
 
 
 class ScenarioError(ValueError):
     """A scenario file is unreadable or has a bad, unknown or missing key."""
-
-
-def _num(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and not math.isnan(float(x))
-
-
-def _vec(n: int, lo: float = -math.inf, lo_open: bool = False, allow_inf: bool = False) -> Callable[[Any], str | None]:
-    def check(v: Any) -> str | None:
-        if not isinstance(v, list) or len(v) != n or not all(_num(e) for e in v):
-            return f'expected a list of {n} numbers'
-        for e in v:
-            e = float(e)
-            if not allow_inf and not math.isfinite(e):
-                return 'values must be finite'
-            if e < lo or (lo_open and e == lo):
-                return f'values must be {">" if lo_open else ">="} {lo}'
-        return None
-    return check
-
-
-def _scalar(lo: float = -math.inf, lo_open: bool = False, integer: bool = False) -> Callable[[Any], str | None]:
-    def check(v: Any) -> str | None:
-        if integer and (not isinstance(v, int) or isinstance(v, bool)):
-            return 'expected an integer'
-        if not _num(v) or not math.isfinite(float(v)):
-            return 'expected a finite number'
-        if v < lo or (lo_open and v == lo):
-            return f'must be {">" if lo_open else ">="} {lo}'
-        return None
-    return check
-
-
-def _matrix3(v: Any) -> str | None:
-    if not (isinstance(v, list) and len(v) == 3 and all(isinstance(r, list) and len(r) == 3 and all(_num(e) for e in r) for r in v)):
-        return 'expected a 3x3 matrix (list of 3 rows of 3 numbers)'
-    m = np.array(v, dtype=float)
-    if not np.allclose(m, m.T) or np.min(np.linalg.eigvalsh(m)) <= 0:
-        return 'must be symmetric positive definite'
-    return None
-
-
-def _bool(v: Any) -> str | None:
-    return None if isinstance(v, bool) else 'expected true or false'
-
-
-def _text(v: Any) -> str | None:
-    return None if isinstance(v, str) and v.strip() else 'expected a non-empty string'
-
-
-def _tug_list(lo: float = -math.inf, lo_open: bool = False) -> Callable[[Any], str | None]:
-    def check(v: Any) -> str | None:
-        if not isinstance(v, list) or len(v) != 4 or not all(_num(e) for e in v):
-            return 'expected a list of 4 numbers, one per tug'
-        if any(e < lo or (lo_open and e == lo) for e in v):
-            return f'values must be {">" if lo_open else ">="} {lo}'
-        return None
-    return check
-
-
-POS = dict(lo=0.0, lo_open=True)
-
-SPEC: dict[str, Callable[[Any], str | None]] = {
-    'meta.name': _text,
-    'meta.description': _text,
-    'run.seed': _scalar(0, integer=True),
-    'run.duration_s': _scalar(**POS),
-    'run.control_period_s': _scalar(**POS),
-    'run.plant_substeps': _scalar(1, integer=True),
-    'run.observer_substeps': _scalar(1, integer=True),
-    'run.guidance_substeps': _scalar(1, integer=True),
-    'run.transient_s': _scalar(0.0),
-    'ship.M': _matrix3,
-    'ship.D': _matrix3,
-    'ship.start_xy_m': _vec(2),
-    'ship.start_psi_deg': _scalar(),
-    'ship.target_xy_m': _vec(2),
-    'ship.target_psi_deg': _scalar(),
-    'bias.T_s': _vec(3, **POS, allow_inf=True),
-    'bias.Psi': _vec(3, 0.0),
-    'bias.b0': _vec(3),
-    'waves.omega_0': _vec(3, **POS),
-    'waves.zeta': _vec(3, **POS),
-    'waves.sigma': _vec(3, 0.0),
-    'sensors.gnss_rate_hz': _scalar(**POS),
-    'sensors.gnss_sigma_m': _scalar(0.0),
-    'sensors.gyro_rate_hz': _scalar(**POS),
-    'sensors.gyro_sigma_deg': _scalar(0.0),
-    'tugs.contact_x_m': _tug_list(),
-    'tugs.contact_y_m': _tug_list(),
-    'tugs.push_angle_deg': _tug_list(),
-    'tugs.f_max_n': _tug_list(**POS),
-    'allocation.W': _vec(3, **POS),
-    'allocation.eps': _scalar(**POS),
-    'observer.omega_0': _vec(3, **POS),
-    'observer.zeta': _vec(3, **POS),
-    'observer.zeta_n': _vec(3, **POS),
-    'observer.omega_c': _vec(3, **POS),
-    'observer.T_s': _vec(3, **POS, allow_inf=True),
-    'observer.K3': _vec(3, **POS),
-    'observer.K4': _vec(3, **POS),
-    'observer.gamma': _scalar(**POS),
-    'guidance.omega_n': _vec(3, **POS),
-    'guidance.zeta': _vec(3, **POS),
-    'guidance.thrust_aware': _bool,
-    'guidance.speed_share': _scalar(**POS),
-    'guidance.accel_share': _scalar(**POS),
-    'smc.Lambda': _vec(3, **POS),
-    'smc.G': _vec(3, **POS),
-    'smc.K': _vec(3, **POS),
-    'smc.delta': _vec(3, **POS),
-    'smc.bias_feedforward': _bool,
-}
 
 
 @dataclass(frozen=True)
@@ -196,7 +84,7 @@ def resolve(name_or_path: str) -> Path:
 
 
 def _check(path: Path, key: str, value: Any) -> None:
-    problem = SPEC[key](value)
+    problem = SPEC[key].check(value)
     if problem:
         raise ScenarioError(f'{path}: {key} = {value!r}: {problem}')
 

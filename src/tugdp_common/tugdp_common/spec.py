@@ -1,0 +1,148 @@
+"""Every scenario key: its kind, shape, bound, unit and meaning. No rclpy here.
+
+One table serves the scenario files (validation with the file and key named) and the nodes
+(each key is a ROS parameter of the same name, declared with this description and range).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+KINDS = ('float', 'int', 'bool', 'str', 'vec', 'mat3')
+
+
+def _num(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and not math.isnan(float(x))
+
+
+@dataclass(frozen=True)
+class Key:
+    kind: str
+    description: str
+    n: int = 0  # length of a 'vec'
+    lo: float = -math.inf  # lower bound of every element
+    lo_open: bool = False  # bound excluded
+    allow_inf: bool = False  # +inf allowed (time constants)
+
+    def _bound(self) -> str:
+        return f'{">" if self.lo_open else ">="} {self.lo:g}'
+
+    def _below(self, e: float) -> bool:
+        return e < self.lo or (self.lo_open and e == self.lo)
+
+    def check(self, v: Any) -> str | None:
+        """The problem with value v, or None if it is valid."""
+        if self.kind == 'bool':
+            return None if isinstance(v, bool) else 'expected true or false'
+        if self.kind == 'str':
+            return None if isinstance(v, str) and v.strip() else 'expected a non-empty string'
+        if self.kind in ('float', 'int'):
+            if self.kind == 'int' and (not isinstance(v, int) or isinstance(v, bool)):
+                return 'expected an integer'
+            if not _num(v) or not math.isfinite(float(v)):
+                return 'expected a finite number'
+            return f'must be {self._bound()}' if self._below(float(v)) else None
+        if self.kind == 'vec':
+            if not isinstance(v, (list, tuple)) or len(v) != self.n or not all(_num(e) for e in v):
+                return f'expected a list of {self.n} numbers'
+            for e in map(float, v):
+                if not math.isfinite(e) and not (self.allow_inf and e == math.inf):
+                    return 'values must be finite'
+                if self._below(e):
+                    return f'values must be {self._bound()}'
+            return None
+        # mat3
+        if not (isinstance(v, (list, tuple)) and len(v) == 3 and all(
+                isinstance(r, (list, tuple)) and len(r) == 3 and all(_num(e) for e in r) for r in v)):
+            return 'expected a 3x3 matrix (list of 3 rows of 3 numbers)'
+        m = np.array(v, dtype=float)
+        if not np.all(np.isfinite(m)) or not np.allclose(m, m.T) or np.min(np.linalg.eigvalsh(m)) <= 0:
+            return 'must be symmetric positive definite'
+        return None
+
+    # ROS parameters hold flat arrays of doubles: a 3x3 matrix goes row-major into 9 doubles.
+    def to_param(self, v: Any) -> Any:
+        if self.kind == 'vec':
+            return [float(e) for e in v]
+        if self.kind == 'mat3':
+            return [float(e) for row in v for e in row]
+        if self.kind == 'float':
+            return float(v)
+        return v
+
+    def from_param(self, v: Any) -> Any:
+        if self.kind == 'vec':
+            return [float(e) for e in v]
+        if self.kind == 'mat3':
+            flat = [float(e) for e in v]
+            return [flat[0:3], flat[3:6], flat[6:9]] if len(flat) == 9 else flat
+        return v
+
+
+POS = dict(lo=0.0, lo_open=True)
+
+
+def _vec(desc: str, n: int = 3, **kw: Any) -> Key:
+    return Key('vec', desc, n=n, **kw)
+
+
+SPEC: dict[str, Key] = {
+    'meta.name': Key('str', 'scenario name'),
+    'meta.description': Key('str', 'what the scenario is'),
+    'run.seed': Key('int', 'seed of every noise stream', lo=0),
+    'run.duration_s': Key('float', 'simulated duration (s)', **POS),
+    'run.control_period_s': Key('float', 'control period h of the lockstep (s)', **POS),
+    'run.plant_substeps': Key('int', 'RK4 substeps of the plant per control period', lo=1),
+    'run.observer_substeps': Key('int', 'RK4 substeps of the observer per control period', lo=1),
+    'run.guidance_substeps': Key('int', 'RK4 substeps of the reference model per control period', lo=1),
+    'run.transient_s': Key('float', 'start of the observer metrics window (s)', lo=0.0),
+    'ship.M': Key('mat3', 'inertia matrix incl. added mass, row-major (kg, kg, kg m^2)'),
+    'ship.D': Key('mat3', 'linear damping matrix, row-major (kg/s, kg m/s, kg m^2/s)'),
+    'ship.start_xy_m': _vec('start position A, north and east in map_ned (m)', n=2),
+    'ship.start_psi_deg': Key('float', 'start heading at A (deg)'),
+    'ship.target_xy_m': _vec('target position B, north and east in map_ned (m)', n=2),
+    'ship.target_psi_deg': Key('float', 'target heading at B (deg)'),
+    'bias.T_s': _vec('bias time constants of eq. (8) (s); .inf for a random walk', **POS, allow_inf=True),
+    'bias.Psi': _vec('bias white-noise intensities (N/sqrt(s), N/sqrt(s), N m/sqrt(s))', lo=0.0),
+    'bias.b0': _vec('initial bias in map_ned (N, N, N m)'),
+    'waves.omega_0': _vec('wave peak frequency per DOF (rad/s)', **POS),
+    'waves.zeta': _vec('wave response damping ratio per DOF', **POS),
+    'waves.sigma': _vec('wave white-noise gain per DOF (m/s, m/s, rad/s)', lo=0.0),
+    'sensors.gnss_rate_hz': Key('float', 'GNSS position rate (Hz), a divisor of the control rate', **POS),
+    'sensors.gnss_sigma_m': Key('float', 'GNSS noise std per axis (m)', lo=0.0),
+    'sensors.gyro_rate_hz': Key('float', 'gyro heading rate (Hz), a divisor of the control rate', **POS),
+    'sensors.gyro_sigma_deg': Key('float', 'gyro heading noise std (deg)', lo=0.0),
+    'tugs.contact_x_m': _vec('tug contact points, x forward in base_link_frd (m)', n=4),
+    'tugs.contact_y_m': _vec('tug contact points, y starboard in base_link_frd (m)', n=4),
+    'tugs.push_angle_deg': _vec('tug push directions from x towards y in base_link_frd (deg)', n=4),
+    'tugs.f_max_n': _vec('tug pushing force limits (N)', n=4, **POS),
+    'allocation.W': _vec('weights of the wrench error X, Y, N in the allocation QP', **POS),
+    'allocation.eps': Key('float', 'thrust penalty of the allocation QP (1/N^2 relative)', **POS),
+    'observer.omega_0': _vec('observer wave model peak frequency (rad/s)', **POS),
+    'observer.zeta': _vec('observer wave model damping ratio', **POS),
+    'observer.zeta_n': _vec('notch damping ratio of the wave filter', **POS),
+    'observer.omega_c': _vec('filter cut-off frequency, > omega_0 (rad/s)', **POS),
+    'observer.T_s': _vec('observer bias time constants (s)', **POS, allow_inf=True),
+    'observer.K3': _vec('bias injection gain (N/m, N/m, N m/rad)', **POS),
+    'observer.K4': _vec('velocity injection gain (N/m, N/m, N m/rad)', **POS),
+    'observer.gamma': Key('float', 'scale 1/gamma of K3 and K4 in eq. (10)', **POS),
+    'guidance.omega_n': _vec('reference model natural frequency per DOF (rad/s)', **POS),
+    'guidance.zeta': _vec('reference model damping ratio per DOF', **POS),
+    'guidance.thrust_aware': Key('bool', "limit the reference's speed and acceleration to the tugs' capacity (ours)"),
+    'guidance.speed_share': Key('float', 'share of the attainable steady wrench the reference speed may need', **POS),
+    'guidance.accel_share': Key('float', 'share of the attainable wrench the reference acceleration may need', **POS),
+    'smc.Lambda': _vec('sliding surface slope Lambda (1/s)', **POS),
+    'smc.G': _vec('reaching-law gain G (1/s)', **POS),
+    'smc.K': _vec('switching gain K (m/s^2, m/s^2, rad/s^2)', **POS),
+    'smc.delta': _vec('boundary layer width of sat(s/delta) (m/s, m/s, rad/s)', **POS),
+    'smc.bias_feedforward': Key('bool', 'feed the observer bias estimate forward in tau_c (ours)'),
+}
+
+
+class Values(Protocol):
+    """Scenario values by key: a Scenario, or a dict of a node's parameters."""
+
+    def __getitem__(self, key: str) -> Any: ...
