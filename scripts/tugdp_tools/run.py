@@ -1,65 +1,137 @@
-"""`scripts/tugdp run`: the berthing scenario, writing summary.json and the time series.
+"""`scripts/tugdp run`: the berthing scenario across the real nodes (or in-process), recorded
+to a rosbag2/MCAP folder, with summary.json computed from that bag.
 
-The node system (issue 4) is not built yet: for now every run goes through the in-process
-closed loop (`--in-process`), which the node system will reproduce exactly.
+Outputs in --out: bag/ (metadata.yaml + one .mcap), summary.json, scenario.yaml (every value
+of the run), params.yaml (every node's parameters, usable with ros2 run), logs/.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
-import numpy as np
+from tugdp_sim import build, closed_loop, scenario
+from tugdp_sim.bag import BagError
+from tugdp_tools import bagseries, launch, summary
 
-from tugdp_sim import build, closed_loop, metrics, scenario
+
+def _progress_printer(enabled: bool) -> Any:
+    def show(t: float, total: float, wall: float, missed: int) -> None:
+        if enabled:
+            rtf = t / wall if wall > 0 else 0.0
+            extra = f', {missed} missed deadlines' if missed else ''
+            print(f'\r  sim {t:7.1f} / {total:.0f} s, x{rtf:6.1f} real time{extra}   ', end='', file=sys.stderr,
+                  flush=True)
+    return show
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='scripts/tugdp run', description=__doc__)
+    ap = argparse.ArgumentParser(prog='scripts/tugdp run', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--scenario', default='paper', help='bundled name or YAML file (default: paper)')
     ap.add_argument('--seed', type=int, help="noise seed (default: the scenario's)")
     ap.add_argument('--duration', type=float, help="sim time (s) (default: the scenario's)")
     ap.add_argument('--out', type=Path, help='output directory (default: runs/<timestamp>)')
-    ap.add_argument('--in-process', action='store_true', help='run the in-process closed loop')
+    ap.add_argument('--in-process', action='store_true', help='run the in-process closed loop instead of the nodes')
+    ap.add_argument('--real-time-factor', type=float, default=0.0, metavar='X',
+                    help='pace the node system at X times wall time (default: lockstep, as fast as it goes)')
+    ap.add_argument('--deadline', type=float, default=2.0, metavar='S',
+                    help='wall-clock wait (s) for each tug command before the plant holds the last one')
     args = ap.parse_args(argv)
     try:
         sc = scenario.load(args.scenario)
+        changes: dict[str, Any] = {}
         if args.duration is not None:
-            sc = sc.with_values(run__duration_s=args.duration)
+            changes['run__duration_s'] = float(args.duration)
+        if args.seed is not None:
+            changes['run__seed'] = int(args.seed)
+        if changes:
+            sc = sc.with_values(**changes)
+            scenario.validate_cross(sc)
     except scenario.ScenarioError as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
         return 2
-    if not args.in_process:
-        print('tugdp run: the node system is not built yet (issue 4); running in-process', file=sys.stderr)
+    if args.real_time_factor < 0 or args.deadline <= 0:
+        print('tugdp run: --real-time-factor must be >= 0 and --deadline > 0', file=sys.stderr)
+        return 2
+    seed = int(sc['run.seed'])
     out = args.out or Path('runs') / datetime.now(timezone.utc).strftime('%Y%m%dT%H%M%SZ')
+    bag_dir = out / 'bag'
+    if bag_dir.exists():
+        print(f'tugdp run: {bag_dir} exists; choose a new --out', file=sys.stderr)
+        return 2
     out.mkdir(parents=True, exist_ok=True)
+    (out / 'summary.json').unlink(missing_ok=True)
+    scenario_file = out / 'scenario.yaml'
+    scenario_file.write_text(f'# Every value of this run (scenario {sc.name}, seed {seed})\n' + scenario.dump(sc))
+    tty = sys.stderr.isatty()
     t0 = time.perf_counter()
-    last = [0.0]
+    try:
+        if args.in_process:
+            show = _progress_printer(tty)
+            last = [0.0]
 
-    def progress(k: int, n: int) -> None:
-        now = time.perf_counter()
-        if now - last[0] > 0.5 or k == n:
-            last[0] = now
-            t_sim = k * sc['run.control_period_s']
-            print(f'\r  sim {t_sim:7.1f} / {n * sc["run.control_period_s"]:.0f} s, '
-                  f'x{t_sim / max(now - t0, 1e-9):6.1f} real time', end='', file=sys.stderr, flush=True)
+            def progress(k: int, total: int) -> None:
+                now = time.perf_counter()
+                if now - last[0] > 0.5 or k == total:
+                    last[0] = now
+                    h = float(sc['run.control_period_s'])
+                    show(k * h, total * h, now - t0, 0)
 
-    run = closed_loop.simulate(sc, seed=args.seed, progress=progress if sys.stderr.isatty() else None)
-    wall = time.perf_counter() - t0
-    if sys.stderr.isatty():
+            run = closed_loop.simulate(sc, seed=seed, progress=progress)
+            bagseries.write_inprocess(run, bag_dir, scenario_file, time.perf_counter() - t0)
+        else:
+            run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)
+    except launch.LaunchError as exc:
+        print(f'\ntugdp run: FAILED: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f'\ntugdp run: interrupted; every node stopped, bag finalised in {bag_dir}', file=sys.stderr)
+        return 130
+    if tty:
         print(file=sys.stderr)
-    summary = {'scenario': sc.name, 'seed': run.seed, 'mode': 'in-process', 'wall_time_s': wall,
-               **metrics.compute(run.series, build.target(sc), sc['run.transient_s'])}
-    summary['real_time_factor'] = summary['sim_duration_s'] / wall
-    summary['missed_deadlines'] = 0
-    np.savez_compressed(out / 'series.npz', **run.series)
-    (out / 'summary.json').write_text(json.dumps(summary, indent=2) + '\n')
-    print(json.dumps(summary, indent=2))
-    print(f'tugdp run: wrote {out / "summary.json"} and {out / "series.npz"}', file=sys.stderr)
+    try:
+        result = summary.from_bag(bag_dir)
+    except BagError as exc:
+        print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
+        return 1
+    (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
+    print(json.dumps(result, indent=2))
+    print(f'tugdp run: wrote {out / "summary.json"} and {bag_dir}', file=sys.stderr)
     return 0
+
+
+def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
+              args: argparse.Namespace, tty: bool) -> None:
+    import os
+    from tugdp_common import topics
+    extra = {
+        'plant': {'command_deadline_s': float(args.deadline), 'real_time_factor': float(args.real_time_factor),
+                  'progress_period_s': 0.5},
+        'recorder': {'output': str(bag_dir), 'topics': list(topics.TYPES), 'types': list(topics.TYPES.values()),
+                     'custom_data': [f'{k}={v}' for k, v in bagseries.custom_data(sc, seed, 'nodes').items()],
+                     'attachments': [str(scenario_file)]},
+    }
+    params_file = out / 'params.yaml'
+    launch.write_parameters(params_file, launch.parameters(sc, seed, extra))
+    stop: list[int] = []
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        reports = launch.run_nodes(out, params_file, dict(os.environ), build.steps(sc), _progress_printer(tty),
+                                   interrupted=lambda: bool(stop))
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    launch.check_counts(reports)
 
 
 if __name__ == '__main__':

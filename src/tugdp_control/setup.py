@@ -20,6 +20,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'guidance = tugdp_control.guidance_node:main',
+            'smc = tugdp_control.smc_node:main',
         ],
     },
 )

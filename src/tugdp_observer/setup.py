@@ -20,6 +20,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'observer = tugdp_observer.observer_node:main',
         ],
     },
 )

@@ -21,6 +21,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'plant = tugdp_sim.plant_node:main',
+            'sensors = tugdp_sim.sensors_node:main',
+            'recorder = tugdp_sim.recorder_node:main',
         ],
     },
 )

@@ -12,7 +12,8 @@ float64[3] b_hat
 float64[3] eta_w_hat
 # Full wave-filter state xi_hat (first three: integral states (m s, m s, rad s); last three: eta_w_hat).
 float64[6] xi_hat
-# Innovation y - y_hat [m, m, rad], heading wrapped to [-pi, pi).
+# Innovation y_k - y_hat(t_k-1) injected over the last step [m, m, rad], heading wrapped
+# to [-pi, pi); zero for entries without a fresh sample.
 float64[3] innovation
 # Whether this step injected a measurement (false: pure propagation).
 bool measurement_used

@@ -105,11 +105,14 @@ class PassiveObserver:
         self._Tinv = np.diag(1.0 / self.gains.T)
         self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
         self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
+        # y - y_hat at the start of the last step (zero where y had no fresh sample)
+        self.innovation = np.zeros(3)
 
     def reset(self, eta_hat: Vec) -> None:
         """Start at a pose (m, m, rad) with zero wave, bias and velocity estimates."""
         self.state = np.zeros(N_STATE)
         self.state[6:9] = as_vector(eta_hat, 3, 'observer initial eta_hat')
+        self.innovation = np.zeros(3)
 
     def _f(self, x: Vec, y: Vec, mask: Vec, tau: Vec) -> Vec:
         xi, eta, b, nu = x[0:6], x[6:9], x[9:12], x[12:15]
@@ -139,6 +142,9 @@ class PassiveObserver:
             raise ValueError(f'observer step: measurement y must be finite where valid, got {y.tolist()}')
         dt = h / self.substeps
         x = self.state
+        innovation = y - (x[6:9] + x[3:6])
+        innovation[2] = ssa(innovation[2])
+        self.innovation = innovation * mask
         for _ in range(self.substeps):
             x = rk4(lambda z: self._f(z, y, mask, tau), x, dt)
         self.state = x

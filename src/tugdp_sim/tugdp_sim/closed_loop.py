@@ -51,6 +51,9 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     out.update({'t': np.arange(n + 1) * h, 'xi': np.zeros((n + 1, 6)), 'xi_hat': np.zeros((n + 1, 6)),
                 'f': np.zeros((n + 1, ntug)), 'status': np.zeros(n + 1, dtype=int),
                 'saturated_high': np.zeros((n + 1, ntug), dtype=bool),
+                'saturated_low': np.zeros((n + 1, ntug), dtype=bool), 'residual': np.zeros((n + 1, 3)),
+                'iterations': np.zeros(n + 1, dtype=int), 'status_text': np.zeros(n + 1, dtype=object),
+                'innovation': np.zeros((n + 1, 3)), 'measurement_used': np.zeros(n + 1, dtype=bool),
                 'position_valid': np.zeros(n + 1, dtype=bool), 'heading_valid': np.zeros(n + 1, dtype=bool)})
     tau_delivered = np.zeros(3)
     for k in range(n + 1):
@@ -75,7 +78,10 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         out['eta_d'][k], out['eta_d_dot'][k], out['eta_d_ddot'][k] = eta_d, eta_d_dot, eta_d_ddot
         out['tau_c'][k], out['s'][k] = ctrl.tau_c, ctrl.s
         out['tau_achieved'][k], out['f'][k], out['status'][k] = res.tau_achieved, res.f, res.status
-        out['saturated_high'][k] = res.saturated_high
+        out['saturated_high'][k], out['saturated_low'][k] = res.saturated_high, res.saturated_low
+        out['residual'][k], out['iterations'][k], out['status_text'][k] = res.residual, res.iterations, res.status_text
+        out['innovation'][k] = observer.innovation
+        out['measurement_used'][k] = k > 0 and (meas.position_valid or meas.heading_valid)
         if progress is not None:
             progress(k, n)
     return Run(scenario=sc, seed=seed, series=out)

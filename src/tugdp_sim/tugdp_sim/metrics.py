@@ -32,7 +32,7 @@ def compute(series: Series, target: np.ndarray, transient_s: float) -> dict[str,
     f = series['f']
     return {
         'sim_duration_s': float(t[-1]),
-        'steps': int(t.size),
+        'steps': int(t.size) - 1,  # control periods integrated
         'final_position_error_m': float(math.hypot(eta[-1, 0] - target[0], eta[-1, 1] - target[1])),
         'final_heading_error_deg': float(abs(math.degrees(ssa(float(eta[-1, 2] - target[2]))))),
         'max_tracking_error_m': float(track.max()),

@@ -115,7 +115,26 @@ def load(name_or_path: str, _seen: tuple[Path, ...] = ()) -> Scenario:
     path = resolve(name_or_path)
     if path.resolve() in _seen:
         raise ScenarioError(f'{path}: `extends` loops back to itself')
-    data = _read(path)
+    return _from_data(path, _read(path), _seen)
+
+
+def load_text(text: str, path: Path) -> Scenario:
+    """Validate a complete scenario held in memory (one stored in a bag); `path` names it."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f'{path}: cannot read scenario: {exc}') from None
+    if not isinstance(data, dict) or 'extends' in data:
+        raise ScenarioError(f'{path}: a stored scenario is a complete mapping of sections')
+    return _from_data(path, data, ())
+
+
+def dump(sc: Scenario) -> str:
+    """The complete scenario as YAML (no `extends`): what a run stores beside its results."""
+    return yaml.safe_dump(sc.to_yaml_dict(), sort_keys=False, width=120)
+
+
+def _from_data(path: Path, data: dict[str, Any], _seen: tuple[Path, ...]) -> Scenario:
     leaves: dict[str, Leaf] = {}
     if 'extends' in data:
         unknown = set(data) - {'extends', 'overrides', 'meta'}

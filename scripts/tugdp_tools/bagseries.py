@@ -1,0 +1,140 @@
+"""Between bags and time series: the in-process run written as the node system's bag, and any
+bag read back into the series the metrics and plots use.
+
+Both directions use the nodes' own message builders, so an in-process bag and a node bag of
+the same seed hold the same messages, and a summary is a function of the bag alone.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from rclpy.serialization import deserialize_message, serialize_message
+
+from tugdp_allocation import allocator_node
+from tugdp_allocation import build as alloc_build
+from tugdp_allocation.allocator import Allocation
+from tugdp_common import topics
+from tugdp_control import guidance_node, smc_node
+from tugdp_observer import observer_node
+from tugdp_observer.passive_observer import Estimate
+from tugdp_sim import bag, plant_node, recorder_node, scenario, sensors, sensors_node
+from tugdp_sim.closed_loop import Run
+
+SCENARIO_ATTACHMENT = 'scenario.yaml'
+DATA_TOPICS = [t for t in topics.TYPES if t != topics.READY]
+
+
+def fq(topic: str) -> str:
+    return topic if topic.startswith('/') else '/' + topic
+
+
+def bag_topics(names: list[str]) -> list[bag.Topic]:
+    return [bag.Topic(fq(t), topics.TYPES[t], bag.qos_profiles()) for t in names]
+
+
+def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) -> None:
+    """The in-process run as the bag the node system records (no readiness topic)."""
+    sc, s = run.scenario, run.series
+    h_ns = topics.period_ns(float(sc['run.control_period_s']))
+    tugs = alloc_build.tugs(sc)
+    w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, 'in-process'),
+                      attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()})
+    n = s['t'].size - 1
+    try:
+        for k in range(n + 1):
+            t = topics.stamp_ns(k, h_ns)
+            x = np.concatenate([s['eta'][k], s['nu'][k], s['b'][k], s['xi'][k]])
+            meas = sensors.Measurement(s['y'][k], bool(s['position_valid'][k]), bool(s['heading_valid'][k]))
+            est = Estimate(s['eta_hat'][k], s['nu_hat'][k], s['b_hat'][k], s['xi_hat'][k])
+            alloc = Allocation(f=s['f'][k], tau_achieved=s['tau_achieved'][k], residual=s['residual'][k],
+                                           saturated_low=s['saturated_low'][k], saturated_high=s['saturated_high'][k],
+                                           status=int(s['status'][k]), status_text=str(s['status_text'][k]),
+                                           iterations=int(s['iterations'][k]))
+            msgs: list[tuple[str, Any]] = [
+                (topics.CLOCK, plant_node.clock_msg(t)),
+                (topics.SHIP_STATE, plant_node.state_msg(t, x)),
+                (topics.REFERENCE, guidance_node.reference_msg(t, s['eta_d'][k], s['eta_d_dot'][k], s['eta_d_ddot'][k])),
+                (topics.MEASUREMENT, sensors_node.measurement_msg(t, meas)),
+                (topics.OBSERVER_STATE, observer_node.state_msg(t, est, s['innovation'][k],
+                                                                bool(s['measurement_used'][k]))),
+                (topics.WRENCH, smc_node.wrench_msg(t, s['tau_c'][k])),
+                (topics.ALLOCATION_STATUS, allocator_node.status_msg(t, s['tau_c'][k], alloc)),
+                (topics.TUG_COMMAND, allocator_node.command_msg(t, tugs, s['f'][k], np.ones(tugs.n, dtype=bool))),
+            ]
+            if k == n:
+                msgs.append((topics.DIAGNOSTICS, plant_node.diagnostics_msg(t, n, n, 0, 0, wall_s)))
+            for topic, msg in msgs:
+                w.write(fq(topic), serialize_message(msg), t)
+    finally:
+        w.close()
+
+
+def custom_data(sc: scenario.Scenario, seed: int, mode: str) -> dict[str, str]:
+    return {'tugdp.scenario': sc.name, 'tugdp.seed': str(seed), 'tugdp.mode': mode}
+
+
+def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
+    """The scenario stored in a bag, and its custom_data."""
+    text = bag.attachment(bag_dir, SCENARIO_ATTACHMENT)
+    path = Path(bag_dir) / SCENARIO_ATTACHMENT
+    try:
+        sc = scenario.load_text(text.decode(), path)
+    except scenario.ScenarioError as exc:
+        raise bag.BagError(f'{bag.mcap_file(bag_dir)}: stored scenario is invalid: {exc}') from None
+    meta_file = Path(bag_dir) / 'metadata.yaml'
+    custom: dict[str, str] = {}
+    if meta_file.is_file():
+        custom = dict((yaml.safe_load(meta_file.read_text()) or {}).get('rosbag2_bagfile_information', {})
+                      .get('custom_data') or {})
+    return sc, custom
+
+
+def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """Series indexed by step k (from each message's stamp) and the per-topic counts."""
+    sc, _ = read_scenario(bag_dir)
+    h_ns = topics.period_ns(float(sc['run.control_period_s']))
+    classes = {fq(t): recorder_node.message_class(ty) for t, ty in topics.TYPES.items()}
+    rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
+    counts: dict[str, int] = {}
+    for m in bag.read(bag_dir):
+        counts[m.topic] = counts.get(m.topic, 0) + 1
+        if m.topic in rows and m.topic != fq(topics.READY):
+            rows[m.topic][m.log_time_ns // h_ns] = deserialize_message(m.data, classes[m.topic])
+    states = rows[fq(topics.SHIP_STATE)]
+    if not states:
+        raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no {fq(topics.SHIP_STATE)} messages')
+    n = max(states) + 1
+    ks = range(n)
+
+    def arr(topic: str, get: Any, default: Any) -> np.ndarray:
+        r = rows[fq(topic)]
+        return np.array([get(r[k]) if k in r else default for k in ks])
+
+    nan3 = [np.nan] * 3
+    s: dict[str, np.ndarray] = {'t': np.arange(n) * (h_ns * 1e-9)}
+    s['eta'] = arr(topics.SHIP_STATE, lambda m: [m.eta[0], m.eta[1], m.psi_unwrapped], nan3)
+    s['nu'] = arr(topics.SHIP_STATE, lambda m: list(m.nu), nan3)
+    s['b'] = arr(topics.SHIP_STATE, lambda m: list(m.b), nan3)
+    s['eta_w'] = arr(topics.SHIP_STATE, lambda m: list(m.eta_w), nan3)
+    s['xi'] = arr(topics.SHIP_STATE, lambda m: list(m.xi), [np.nan] * 6)
+    s['y'] = arr(topics.MEASUREMENT, lambda m: list(m.y), nan3)
+    s['position_valid'] = arr(topics.MEASUREMENT, lambda m: m.position_valid, False)
+    s['heading_valid'] = arr(topics.MEASUREMENT, lambda m: m.heading_valid, False)
+    for key in ('eta_hat', 'nu_hat', 'b_hat', 'innovation'):
+        s[key] = arr(topics.OBSERVER_STATE, lambda m, key=key: list(getattr(m, key)), nan3)
+    s['xi_hat'] = arr(topics.OBSERVER_STATE, lambda m: list(m.xi_hat), [np.nan] * 6)
+    for key in ('eta_d', 'eta_d_dot', 'eta_d_ddot'):
+        s[key] = arr(topics.REFERENCE, lambda m, key=key: list(getattr(m, key)), nan3)
+    s['tau_c'] = arr(topics.WRENCH, lambda m: list(allocator_node.wrench_of(m)), nan3)
+    s['tau_achieved'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.tau_achieved), nan3)
+    s['status'] = arr(topics.ALLOCATION_STATUS, lambda m: m.status, -1)
+    s['saturated_high'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.saturated_high), [False] * 4)
+    s['f'] = arr(topics.TUG_COMMAND, lambda m: list(m.force), [np.nan] * 4)
+    diag: dict[str, Any] = {}
+    for msg in rows[fq(topics.DIAGNOSTICS)].values():
+        for st in msg.status:
+            diag.update({kv.key: kv.value for kv in st.values})
+    return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc}

@@ -1,0 +1,233 @@
+"""Start the tugdp nodes as separate processes, watch them, stop them cleanly.
+
+No launch_ros here: each node is its installed executable (<prefix>/lib/<pkg>/<exe>, the
+one `ros2 run` starts), given a parameters file written from the scenario.
+"""
+from __future__ import annotations
+
+import json
+import os
+import selectors
+import signal
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import yaml
+from ament_index_python.packages import get_package_prefix
+
+from tugdp_allocation import build as alloc_build
+from tugdp_common import topics
+from tugdp_common.spec import SPEC
+from tugdp_control import build as control_build
+from tugdp_observer import build as observer_build
+from tugdp_sim import build
+from tugdp_sim.scenario import Scenario
+
+# node name -> (package, executable, scenario keys)
+NODES: dict[str, tuple[str, str, tuple[str, ...]]] = {
+    'recorder': ('tugdp_sim', 'recorder', ()),
+    'sensors': ('tugdp_sim', 'sensors', build.KEYS_SENSORS),
+    'observer': ('tugdp_observer', 'observer', observer_build.KEYS + ('run.control_period_s',)),
+    'guidance': ('tugdp_control', 'guidance', control_build.KEYS_GUIDANCE + ('run.control_period_s',)),
+    'smc': ('tugdp_control', 'smc', control_build.KEYS_SMC + ('run.control_period_s',)),
+    'allocator': ('tugdp_allocation', 'allocator', alloc_build.KEYS + ('run.control_period_s',)),
+    'plant': ('tugdp_sim', 'plant', build.KEYS_PLANT),
+}
+CHAIN = ('sensors', 'observer', 'guidance', 'smc', 'allocator')
+
+
+class LaunchError(RuntimeError):
+    """The node system failed; the message says which node and how."""
+
+
+def executable(pkg: str, exe: str) -> Path:
+    path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
+    if not os.access(path, os.X_OK):
+        raise LaunchError(f'{pkg}/{exe}: not installed at {path} (run scripts/tugdp setup)')
+    return path
+
+
+def _nest(flat: dict[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in flat.items():
+        d = out
+        *parents, leaf = key.split('.')
+        for p in parents:
+            d = d.setdefault(p, {})
+        d[leaf] = value
+    return out
+
+
+def parameters(sc: Scenario, seed: int, extra: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The parameters file of every node (ROS 2 YAML keyed by node name)."""
+    values = {k: sc[k] for k in SPEC}
+    values['run.seed'] = int(seed)
+    out: dict[str, Any] = {}
+    for name, (_, _, keys) in NODES.items():
+        params = {k: SPEC[k].to_param(values[k]) for k in dict.fromkeys(keys)}
+        params.update(extra.get(name, {}))
+        params['use_sim_time'] = name != 'plant'
+        out[name] = {'ros__parameters': _nest(params)}
+    return out
+
+
+@dataclass
+class Proc:
+    name: str
+    popen: subprocess.Popen[bytes]
+    log: IO[bytes]
+    report: Path
+    stopped: bool = False
+
+
+@dataclass
+class System:
+    out: Path
+    params_file: Path
+    env: dict[str, str]
+    procs: dict[str, Proc] = field(default_factory=dict)
+
+    def start(self, names: tuple[str, ...] = tuple(NODES)) -> None:
+        logs = self.out / 'logs'
+        logs.mkdir(parents=True, exist_ok=True)
+        env = dict(self.env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
+        for name in names:
+            pkg, exe, _ = NODES[name]
+            report = logs / f'{name}.json'
+            report.unlink(missing_ok=True)
+            cmd = [str(executable(pkg, exe)), '--ros-args', '-r', f'__node:={name}', '--params-file',
+                   str(self.params_file), '-p', f'report_file:={report}']
+            log = (logs / f'{name}.log').open('wb')
+            stdout = subprocess.PIPE if name == 'plant' else log
+            self.procs[name] = Proc(name, subprocess.Popen(cmd, stdout=stdout, stderr=log, env=env,
+                                                           start_new_session=True), log, report)
+
+    def dead(self) -> list[tuple[str, int]]:
+        return [(p.name, p.popen.returncode) for p in self.procs.values()
+                if not p.stopped and p.popen.poll() is not None]
+
+    def stop(self, names: tuple[str, ...], timeout_s: float = 15.0) -> list[str]:
+        """SIGINT each, wait; SIGKILL what is left. Returns problems (non-zero exits, kills)."""
+        problems = []
+        for n in names:
+            p = self.procs.get(n)
+            if p and p.popen.poll() is None:
+                p.popen.send_signal(signal.SIGINT)
+        for n in names:
+            p = self.procs.get(n)
+            if p is None:
+                continue
+            try:
+                p.popen.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.popen.pid, signal.SIGKILL)
+                p.popen.wait()
+                problems.append(f'{n}: did not stop within {timeout_s:g} s of SIGINT; killed')
+            code = p.popen.returncode
+            p.stopped = True
+            p.log.close()
+            if code != 0 and not problems[-1:] == [f'{n}: did not stop within {timeout_s:g} s of SIGINT; killed']:
+                problems.append(f'{n}: exited with code {p.popen.returncode} (log: {self.out / "logs" / (n + ".log")})')
+        return problems
+
+    def kill_all(self) -> None:
+        for p in self.procs.values():
+            if p.popen.poll() is None:
+                os.killpg(p.popen.pid, signal.SIGKILL)
+                p.popen.wait()
+
+    def reports(self) -> dict[str, dict[str, Any]]:
+        out = {}
+        for n, p in self.procs.items():
+            try:
+                out[n] = json.loads(p.report.read_text())
+            except (OSError, ValueError):
+                pass
+        return out
+
+
+def write_parameters(path: Path, params: dict[str, Any]) -> None:
+    path.write_text('# Parameters of every tugdp node for this run: ros2 run <pkg> <exe> --ros-args --params-file '
+                    f'{path.name}\n' + yaml.safe_dump(params, sort_keys=False, width=120))
+
+
+def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
+              progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
+              interrupted: Callable[[], bool] = lambda: False) -> dict[str, Any]:
+    """Run the system to the end. Returns the nodes' reports; LaunchError on any failure."""
+    system = System(out, params_file, env)
+    problems: list[str] = []
+    try:
+        system.start()
+        plant = system.procs['plant']
+        assert plant.popen.stdout is not None
+        sel = selectors.DefaultSelector()
+        sel.register(plant.popen.stdout, selectors.EVENT_READ)
+        started = False
+        t0 = time.monotonic()
+        buf = b''
+        while True:
+            if interrupted():
+                raise KeyboardInterrupt
+            for _key, _ in sel.select(timeout=0.2):
+                chunk = os.read(plant.popen.stdout.fileno(), 65536)
+                buf += chunk
+                *lines, buf = buf.split(b'\n')
+                for line in lines:
+                    text = line.decode(errors='replace')
+                    if text == 'STARTED':
+                        started = True
+                    elif text.startswith('PROGRESS ') and progress is not None:
+                        t, total, wall, missed = text.split()[1:]
+                        progress(float(t), float(total), float(wall), int(missed))
+                    else:
+                        plant.log.write(line + b'\n')
+                if not chunk:
+                    sel.unregister(plant.popen.stdout)
+            dead = system.dead()
+            if any(n != 'plant' for n, _ in dead):
+                n, code = next((n, c) for n, c in dead if n != 'plant')
+                raise LaunchError(f'node {n} died (exit code {code}); see {out / "logs" / (n + ".log")}')
+            if plant.popen.poll() is not None:
+                break
+            if not started and time.monotonic() - t0 > ready_timeout_s:
+                raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s; see {out / "logs"}')
+        plant.stopped = True
+        plant.log.close()
+        if plant.popen.returncode != 0:
+            raise LaunchError(f'node plant exited with code {plant.popen.returncode}; see {out / "logs" / "plant.log"}')
+        problems += system.stop(CHAIN)
+        problems += system.stop(('recorder',), timeout_s=60.0)
+    except BaseException:
+        system.stop(tuple(n for n in NODES if n != 'recorder'), timeout_s=10.0)
+        system.stop(('recorder',), timeout_s=60.0)
+        raise
+    finally:
+        system.kill_all()
+    if problems:
+        raise LaunchError('; '.join(problems))
+    reports = system.reports()
+    missing = [n for n in NODES if n not in reports]
+    if missing:
+        raise LaunchError(f'no report from {", ".join(missing)}; see {out / "logs"}')
+    if reports['plant'].get('steps') != expected_steps:
+        raise LaunchError(f'plant ran {reports["plant"].get("steps")} of {expected_steps} steps')
+    return reports
+
+
+def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:
+    """Recorded == published for every topic; LaunchError naming each mismatch."""
+    published: dict[str, int] = {}
+    for n, r in reports.items():
+        for t, c in r.get('published', {}).items():
+            published[t] = published.get(t, 0) + int(c)
+    recorded = {t: int(c) for t, c in reports['recorder'].get('recorded', {}).items()}
+    bad = [f'{t}: published {published.get(t, 0)}, recorded {recorded.get(t, 0)}'
+           for t in sorted(set(published) | set(recorded)) if published.get(t, 0) != recorded.get(t, 0)]
+    if bad:
+        raise LaunchError('recorder lost messages: ' + '; '.join(bad))
+    return recorded

@@ -1,0 +1,192 @@
+"""The rclpy runtime every tugdp node shares: parameters from the key spec, counted
+publishers, readiness, clean shutdown on SIGINT/SIGTERM, a JSON report at exit.
+
+A node is thin glue: it declares the scenario keys it needs as read-only parameters
+(ParameterDescriptor with the spec's description and range), converts messages, calls its
+core. `main()` spins it until SIGINT/SIGTERM or until it says it is done, then waits until
+every subscriber has acknowledged what it published (nothing is lost when it exits) and
+writes its report (counts, faults) to the `report_file` parameter if set.
+"""
+from __future__ import annotations
+
+import json
+import math
+import signal
+import sys
+from collections import Counter
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.exceptions import ParameterException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
+from rclpy.signals import SignalHandlerOptions
+from builtin_interfaces.msg import Time
+from std_msgs.msg import Header, String
+
+from tugdp_common import topics
+from tugdp_common.spec import SPEC, Key
+
+_ROS_TYPE = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER, 'bool': Parameter.Type.BOOL,
+             'str': Parameter.Type.STRING, 'vec': Parameter.Type.DOUBLE_ARRAY, 'mat3': Parameter.Type.DOUBLE_ARRAY}
+
+
+class ParameterError(ValueError):
+    """A parameter is missing, of the wrong type or out of range; the message names it."""
+
+
+def descriptor(key: str, spec: Key) -> ParameterDescriptor:
+    d = ParameterDescriptor(name=key, type=_ROS_TYPE[spec.kind].value, description=spec.description,
+                            read_only=True)
+    if spec.kind == 'float' and math.isfinite(spec.lo):
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.lo), to_value=math.inf)]
+    if spec.kind == 'int' and math.isfinite(spec.lo):
+        d.integer_range = [IntegerRange(from_value=int(spec.lo), to_value=2 ** 63 - 1)]
+    if spec.kind in ('vec', 'mat3'):
+        n = spec.n if spec.kind == 'vec' else 9
+        d.additional_constraints = f'{n} values' + (f', each {spec._bound()}' if math.isfinite(spec.lo) else '')
+    return d
+
+
+def declare_values(node: Node, keys: Sequence[str]) -> dict[str, Any]:
+    """Declare each scenario key as a read-only parameter without default; return the values.
+
+    Raises ParameterError naming the parameter if one is unset, mistyped or invalid.
+    """
+    values: dict[str, Any] = {}
+    for key in dict.fromkeys(keys):
+        spec = SPEC[key]
+        try:
+            node.declare_parameter(key, _ROS_TYPE[spec.kind], descriptor(key, spec))
+            raw = node.get_parameter(key).value
+        except ParameterException as exc:
+            raise ParameterError(f'parameter {key!r} ({spec.description}): {exc}') from None
+        value = spec.from_param(list(raw) if isinstance(raw, (list, tuple)) or hasattr(raw, 'tolist') else raw)
+        problem = spec.check(value)
+        if problem:
+            raise ParameterError(f'parameter {key!r} = {value!r}: {problem}')
+        values[key] = value
+    return values
+
+
+class TugdpNode(Node):
+    """Base of every tugdp node."""
+
+    def __init__(self, name: str, keys: Sequence[str] = ()) -> None:
+        super().__init__(name)
+        self.values = declare_values(self, keys)
+        self.report_file = str(self.declare_parameter(
+            'report_file', '', ParameterDescriptor(description='JSON report written at exit ("" = none)',
+                                                   read_only=True)).value)
+        self.published: Counter[str] = Counter()
+        self.received: Counter[str] = Counter()
+        self.done = False  # set by a node that has finished its job
+        self.exit_code = 0
+        self._pubs: dict[str, Publisher] = {}
+        self._ready_pub = self.add_publisher(String, topics.READY)
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
+        self.is_ready = False
+
+    # -- endpoints ---------------------------------------------------------------------
+    def add_publisher(self, msg_type: Any, topic: str) -> Publisher:
+        pub = self.create_publisher(msg_type, topic, topics.QOS_PUB)
+        self._pubs[pub.topic_name] = pub
+        return pub
+
+    def send(self, pub: Publisher, msg: Any) -> None:
+        pub.publish(msg)
+        self.published[pub.topic_name] += 1
+
+    def add_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None], raw: bool = False) -> Any:
+        holder: list[Any] = []
+
+        def counted(msg: Any) -> None:
+            self.received[holder[0].topic_name] += 1
+            callback(msg)
+
+        sub = self.create_subscription(msg_type, topic, counted, topics.QOS_SUB, raw=raw)
+        holder.append(sub)
+        return sub
+
+    def wall_time(self) -> float:
+        """Steady wall-clock seconds: only for deadlines and pacing, never for the maths."""
+        return self._wall.now().nanoseconds * 1e-9
+
+    # -- readiness ----------------------------------------------------------------------
+    def _check_ready(self) -> None:
+        """Announce readiness once every subscription (incl. /clock of sim time) has matched a
+        publisher: with one publisher per topic, every edge of the graph is then matched."""
+        if all(s.get_publisher_count() > 0 for s in self.subscriptions):
+            self.is_ready = True
+            self._ready_timer.cancel()
+            self.send(self._ready_pub, String(data=self.get_name()))
+            self.get_logger().debug('ready: every subscription matched')
+
+    # -- exit -----------------------------------------------------------------------------
+    def report(self) -> dict[str, Any]:
+        return {'node': self.get_name(), 'published': dict(self.published), 'received': dict(self.received),
+                'exit_code': self.exit_code}
+
+    def finish(self, executor: SingleThreadedExecutor) -> None:
+        """Wait for acknowledgement of everything published, then write the report."""
+        for topic, pub in self._pubs.items():
+            if self.published[topic] and not pub.wait_for_all_acked(Duration(seconds=5.0)):
+                self.get_logger().error(f'{topic}: not every subscriber acknowledged within 5 s')
+                self.exit_code = self.exit_code or 1
+        if self.report_file:
+            path = Path(self.report_file)
+            tmp = path.with_suffix('.tmp')
+            tmp.write_text(json.dumps(self.report(), indent=2) + '\n')
+            tmp.replace(path)
+
+
+def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) -> int:
+    """Run one node until SIGINT/SIGTERM or until it is done; return its exit code."""
+    rclpy.init(args=list(args) if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    stop: list[int] = []
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    node: TugdpNode | None = None
+    try:
+        try:
+            node = factory()
+        except ValueError as exc:  # ParameterError, or a core rejecting its values
+            print(f'{getattr(factory, "NAME", "tugdp node")}: {exc}', file=sys.stderr, flush=True)
+            return 2
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop and not node.done:
+            executor.spin_once(timeout_sec=0.1)
+        node.finish(executor)
+        return node.exit_code
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+
+def time_msg(t_ns: int) -> Time:
+    return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+
+def header(t_ns: int, frame_id: str) -> Header:
+    return Header(stamp=time_msg(t_ns), frame_id=frame_id)
+
+
+def step_of(h: Header, h_ns: int) -> int:
+    """Step index k of a message header stamped on the lockstep grid."""
+    return topics.step_of(h.stamp.sec, h.stamp.nanosec, h_ns)

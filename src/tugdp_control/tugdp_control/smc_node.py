@@ -1,0 +1,59 @@
+"""smc: the sliding mode controller on the observer's estimates.
+
+For step k it waits for observer/state and guidance/reference both stamped t_k, then
+publishes the demanded body-frame wrench tau_c on control/wrench (WrenchStamped, force x/y
+in N, torque z in N m, frame base_link_frd).
+"""
+from __future__ import annotations
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+
+from tugdp_common import node as rt
+from tugdp_common import topics
+from tugdp_control import build
+from tugdp_msgs.msg import ObserverState, Reference
+
+NAME = 'smc'
+
+
+def wrench_msg(t_ns: int, tau: np.ndarray) -> WrenchStamped:
+    w = WrenchStamped(header=rt.header(t_ns, topics.FRAME_BODY))
+    w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = (float(tau[0]), float(tau[1]), float(tau[2]))
+    return w
+
+
+class SmcNode(rt.TugdpNode):
+    NAME = NAME
+
+    def __init__(self) -> None:
+        super().__init__(NAME, build.KEYS_SMC + ('run.control_period_s',))
+        self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
+        self.smc = build.smc(self.values)
+        self.estimates: dict[int, ObserverState] = {}
+        self.references: dict[int, Reference] = {}
+        self.pub = self.add_publisher(WrenchStamped, topics.WRENCH)
+        self.add_subscription(ObserverState, topics.OBSERVER_STATE, self.on_estimate)
+        self.add_subscription(Reference, topics.REFERENCE, self.on_reference)
+
+    def on_estimate(self, msg: ObserverState) -> None:
+        k = rt.step_of(msg.header, self.h_ns)
+        self.estimates[k] = msg
+        self.run(k)
+
+    def on_reference(self, msg: Reference) -> None:
+        k = rt.step_of(msg.header, self.h_ns)
+        self.references[k] = msg
+        self.run(k)
+
+    def run(self, k: int) -> None:
+        if k not in self.estimates or k not in self.references:
+            return
+        e, r = self.estimates.pop(k), self.references.pop(k)
+        out = self.smc.control(np.array(e.eta_hat), np.array(e.nu_hat), np.array(r.eta_d), np.array(r.eta_d_dot),
+                               np.array(r.eta_d_ddot), np.array(e.b_hat))
+        self.send(self.pub, wrench_msg(topics.stamp_ns(k, self.h_ns), out.tau_c))
+
+
+def main() -> int:
+    return rt.main(SmcNode)

@@ -1,0 +1,65 @@
+"""observer: Fossen & Strand's passive observer on the GNSS/gyro measurements.
+
+Step k uses the measurement y_k and the wrench the tugs delivered over [t_k-1, t_k]
+(allocation/status tau_achieved stamped t_k-1), whichever arrives last; it publishes
+observer/state stamped t_k. It never sees the truth.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from tugdp_common import node as rt
+from tugdp_common import topics
+from tugdp_msgs.msg import AllocationStatus, Measurement, ObserverState
+from tugdp_observer import build
+from tugdp_observer.passive_observer import Estimate
+
+NAME = 'observer'
+
+
+def state_msg(t_ns: int, e: Estimate, innovation: np.ndarray, used: bool) -> ObserverState:
+    return ObserverState(header=rt.header(t_ns, topics.FRAME_MAP), eta_hat=e.eta_hat, nu_hat=e.nu_hat,
+                         b_hat=e.b_hat, eta_w_hat=e.eta_w_hat, xi_hat=e.xi_hat, innovation=innovation,
+                         measurement_used=bool(used))
+
+
+class ObserverNode(rt.TugdpNode):
+    NAME = NAME
+
+    def __init__(self) -> None:
+        super().__init__(NAME, build.KEYS + ('run.control_period_s',))
+        self.h = float(self.values['run.control_period_s'])
+        self.h_ns = topics.period_ns(self.h)
+        self.observer = build.observer(self.values)
+        self.next_k = 0
+        self.measurements: dict[int, Measurement] = {}
+        self.delivered: dict[int, np.ndarray] = {}  # tau_achieved of step k (N, N, N m), body FRD
+        self.pub = self.add_publisher(ObserverState, topics.OBSERVER_STATE)
+        self.add_subscription(Measurement, topics.MEASUREMENT, self.on_measurement)
+        self.add_subscription(AllocationStatus, topics.ALLOCATION_STATUS, self.on_status)
+
+    def on_measurement(self, msg: Measurement) -> None:
+        self.measurements[rt.step_of(msg.header, self.h_ns)] = msg
+        self.run()
+
+    def on_status(self, msg: AllocationStatus) -> None:
+        self.delivered[rt.step_of(msg.header, self.h_ns)] = np.array(msg.tau_achieved, dtype=float)
+        self.run()
+
+    def run(self) -> None:
+        k = self.next_k
+        while k in self.measurements and (k == 0 or k - 1 in self.delivered):
+            m = self.measurements.pop(k)
+            if k == 0:
+                self.observer.reset(np.array(m.y, dtype=float))
+            else:
+                self.observer.step(np.array(m.y, dtype=float), m.position_valid, m.heading_valid,
+                                   self.delivered.pop(k - 1), self.h)
+            self.send(self.pub, state_msg(topics.stamp_ns(k, self.h_ns), self.observer.estimate(),
+                                          self.observer.innovation, k > 0 and (m.position_valid or m.heading_valid)))
+            k += 1
+        self.next_k = k
+
+
+def main() -> int:
+    return rt.main(ObserverNode)

@@ -1,0 +1,259 @@
+"""rosbag2 folders with one MCAP file, written and read without rosbag2.
+
+What rosbag2 (Jazzy) writes and reads: profile `ros2`; per type a `ros2msg` schema whose text
+is the .msg definition followed by each dependency, each after a line of 80 `=` and
+`MSG: pkg/Type`; channels with encoding `cdr` and metadata `offered_qos_profiles` (YAML) and
+`topic_type_hash`; a Statistics record; an MCAP metadata record `rosbag2`; and a
+metadata.yaml (version 9) beside the file. The writer keeps the file readable: the summary
+is written on close, and metadata.yaml replaces its temporary copy atomically.
+"""
+from __future__ import annotations
+
+import json
+import re
+import struct
+from collections import Counter
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, BinaryIO
+
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.writer import Writer
+
+BUILTIN = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16', 'int32', 'uint32',
+           'int64', 'uint64', 'string', 'wstring'}
+SEPARATOR = '=' * 80
+INFINITE = {'sec': 9223372036, 'nsec': 854775807}
+
+
+class BagError(Exception):
+    """A bag that cannot be written or read; the message names the file and the problem."""
+
+
+def _share(pkg: str) -> Path:
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+    try:
+        return Path(get_package_share_directory(pkg))
+    except (PackageNotFoundError, LookupError, ValueError):
+        raise BagError(f'message package {pkg!r} is not installed (ament index)') from None
+
+
+def _split(type_name: str) -> tuple[str, str]:
+    parts = type_name.split('/')
+    if len(parts) == 3 and parts[1] == 'msg':
+        return parts[0], parts[2]
+    if len(parts) == 2:
+        return parts[0], parts[1]
+    raise BagError(f'bad message type name {type_name!r} (want pkg/msg/Type)')
+
+
+def _msg_text(pkg: str, name: str) -> str:
+    path = _share(pkg) / 'msg' / f'{name}.msg'
+    try:
+        return path.read_text()
+    except OSError:
+        raise BagError(f'{path}: no definition of {pkg}/msg/{name}') from None
+
+
+def _field_types(pkg: str, text: str) -> list[tuple[str, str]]:
+    """(pkg, Type) of every non-builtin field of a .msg text, in order."""
+    out = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        tok = line.split()[0]  # constants and defaults only have builtin types
+        base = re.sub(r'\[.*\]$', '', tok)
+        base = re.sub(r'<=\d+$', '', base)
+        if base in BUILTIN:
+            continue
+        if base == 'Header':
+            out.append(('std_msgs', 'Header'))
+        elif '/' in base:
+            p, n = _split(base)
+            out.append((p, n))
+        else:
+            out.append((pkg, base))
+    return out
+
+
+def message_definition(type_name: str) -> str:
+    """The ros2msg schema text of a type, as rosbag2 writes it (dependencies appended)."""
+    pkg, name = _split(type_name)
+    main = _msg_text(pkg, name)
+    parts = [main]
+    seen: set[tuple[str, str]] = set()
+
+    def visit(p: str, text: str) -> None:
+        for dep in _field_types(p, text):
+            if dep in seen:
+                continue
+            seen.add(dep)
+            dep_text = _msg_text(*dep)
+            parts.append(f'{SEPARATOR}\nMSG: {dep[0]}/{dep[1]}\n{dep_text}')
+            visit(dep[0], dep_text)
+
+    visit(pkg, main)
+    return '\n'.join(p.rstrip('\n') for p in parts) + '\n'
+
+
+def type_hash(type_name: str) -> str:
+    """The RIHS01 type description hash from the installed <Type>.json ('' if absent)."""
+    pkg, name = _split(type_name)
+    try:
+        data = json.loads((_share(pkg) / 'msg' / f'{name}.json').read_text())
+        return str(data['type_hashes'][0]['hash_string'])
+    except (OSError, KeyError, IndexError, ValueError):
+        return ''
+
+
+def qos_profiles(depth: int = 1000) -> list[dict[str, Any]]:
+    """rosbag2 v9 offered_qos_profiles of a tugdp publisher (reliable, transient local, keep last)."""
+    return [{'history': 'keep_last', 'depth': depth, 'reliability': 'reliable', 'durability': 'transient_local',
+             'deadline': dict(INFINITE), 'lifespan': dict(INFINITE), 'liveliness': 'automatic',
+             'liveliness_lease_duration': dict(INFINITE), 'avoid_ros_namespace_conventions': False}]
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """The builtin_interfaces/Time that opens a stamped message's CDR payload, in ns."""
+    if len(data) < 12:
+        raise BagError(f'CDR payload of {len(data)} bytes is too short for a stamp')
+    order = '<' if data[1] & 1 else '>'
+    sec, nsec = struct.unpack_from(f'{order}iI', data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str  # fully qualified, e.g. /ship/state
+    type: str  # pkg/msg/Type
+    qos: list[dict[str, Any]]
+
+
+class BagWriter:
+    """Writes one rosbag2 folder: <folder>/<folder name>_0.mcap and metadata.yaml."""
+
+    def __init__(self, folder: Path, topics: Sequence[Topic], custom_data: dict[str, str] | None = None,
+                 attachments: dict[str, bytes] | None = None) -> None:
+        self.folder = Path(folder)
+        if self.folder.exists() and any(self.folder.iterdir()):
+            raise BagError(f'{self.folder}: bag folder exists and is not empty')
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.path = self.folder / f'{self.folder.name}_0.mcap'
+        self._file: BinaryIO = self.path.open('wb')
+        self._w = Writer(self._file)
+        self._w.start(profile='ros2', library='tugdp')
+        self.topics = list(topics)
+        self.custom_data = dict(custom_data or {})
+        self.counts: Counter[str] = Counter()
+        self._channel: dict[str, int] = {}
+        self._seq: Counter[str] = Counter()
+        schema_ids: dict[str, int] = {}
+        for t in self.topics:
+            if t.type not in schema_ids:
+                schema_ids[t.type] = self._w.register_schema(name=t.type, encoding='ros2msg',
+                                                             data=message_definition(t.type).encode())
+            self._channel[t.name] = self._w.register_channel(
+                topic=t.name, message_encoding='cdr', schema_id=schema_ids[t.type],
+                metadata={'offered_qos_profiles': yaml.safe_dump(t.qos, sort_keys=False).strip(),
+                          'topic_type_hash': type_hash(t.type)})
+        for name, data in (attachments or {}).items():
+            self._w.add_attachment(create_time=0, log_time=0, name=name, media_type='application/yaml', data=data)
+        self.t_min: int | None = None
+        self.t_max = 0
+        self.closed = False
+
+    def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
+        self._w.add_message(channel_id=self._channel[topic], log_time=log_time_ns, data=data,
+                            publish_time=log_time_ns, sequence=self._seq[topic])
+        self._seq[topic] += 1
+        self.counts[topic] += 1
+        self.t_min = log_time_ns if self.t_min is None else min(self.t_min, log_time_ns)
+        self.t_max = max(self.t_max, log_time_ns)
+
+    def metadata(self) -> dict[str, Any]:
+        start = self.t_min or 0
+        duration = max(0, self.t_max - start)
+        total = sum(self.counts.values())
+        return {'rosbag2_bagfile_information': {
+            'version': 9,
+            'storage_identifier': 'mcap',
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': total,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
+                                    'offered_qos_profiles': t.qos, 'type_description_hash': type_hash(t.type)},
+                 'message_count': self.counts[t.name]} for t in self.topics],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self.path.name],
+            'files': [{'path': self.path.name, 'starting_time': {'nanoseconds_since_epoch': start},
+                       'duration': {'nanoseconds': duration}, 'message_count': total}],
+            'custom_data': self.custom_data,
+            'ros_distro': 'jazzy',
+        }}
+
+    def close(self) -> None:
+        """Finish the MCAP (summary, statistics) and write metadata.yaml; idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        meta = self.metadata()
+        text = yaml.safe_dump(meta, sort_keys=False)
+        self._w.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
+            meta['rosbag2_bagfile_information'], sort_keys=False)})
+        self._w.finish()
+        self._file.close()
+        tmp = self.folder / 'metadata.yaml.tmp'
+        tmp.write_text(text)
+        tmp.replace(self.folder / 'metadata.yaml')
+
+
+@dataclass(frozen=True)
+class Message:
+    topic: str
+    type: str
+    log_time_ns: int
+    data: bytes
+
+
+def mcap_file(bag: Path) -> Path:
+    """The .mcap of a bag folder (or the file itself); BagError naming what is missing."""
+    bag = Path(bag)
+    if bag.is_file():
+        return bag
+    if not bag.is_dir():
+        raise BagError(f'{bag}: no such bag folder or file')
+    files = sorted(bag.glob('*.mcap'))
+    if len(files) != 1:
+        raise BagError(f'{bag}: expected one .mcap file, found {len(files)}')
+    return files[0]
+
+
+def read(bag: Path, topics: Sequence[str] | None = None) -> Iterator[Message]:
+    """Every message of a bag in file order; BagError naming the file if it is damaged."""
+    path = mcap_file(bag)
+    wanted = None if topics is None else set(topics)
+    try:
+        with path.open('rb') as f:
+            for schema, channel, message in make_reader(f).iter_messages(topics=None if wanted is None else
+                                                                           list(wanted)):
+                yield Message(channel.topic, schema.name if schema else '', message.log_time, message.data)
+    except (McapError, struct.error, EOFError, ValueError) as exc:
+        raise BagError(f'{path}: unreadable MCAP ({type(exc).__name__}: {exc})') from None
+
+
+def attachment(bag: Path, name: str) -> bytes:
+    path = mcap_file(bag)
+    try:
+        with path.open('rb') as f:
+            for a in make_reader(f).iter_attachments():
+                if a.name == name:
+                    return bytes(a.data)
+    except (McapError, struct.error, EOFError, ValueError) as exc:
+        raise BagError(f'{path}: unreadable MCAP ({type(exc).__name__}: {exc})') from None
+    raise BagError(f'{path}: no attachment {name!r}')

@@ -1,0 +1,96 @@
+"""recorder: every topic of the system into a rosbag2 folder (MCAP), nothing lost.
+
+Raw (CDR) subscriptions with reliable keep-all QoS, written as received. Log times are sim
+time: the stamp a message opens with (header or /clock), else the node's sim clock. On
+SIGINT/SIGTERM it first drains what has arrived, then finalises the bag.
+"""
+from __future__ import annotations
+
+import importlib
+from pathlib import Path
+from typing import Any
+
+from rcl_interfaces.msg import ParameterDescriptor
+
+from tugdp_common import node as rt
+from tugdp_common import topics
+from tugdp_sim import bag
+
+NAME = 'recorder'
+STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
+
+
+def message_class(type_name: str) -> Any:
+    pkg, _, name = type_name.split('/')
+    try:
+        return getattr(importlib.import_module(f'{pkg}.msg'), name)
+    except (ImportError, AttributeError):
+        raise ValueError(f'parameter types: no message type {type_name!r} installed') from None
+
+
+class RecorderNode(rt.TugdpNode):
+    NAME = NAME
+
+    def __init__(self) -> None:
+        super().__init__(NAME)
+
+        def param(name: str, default: Any, desc: str) -> Any:
+            return self.declare_parameter(name, default, ParameterDescriptor(description=desc, read_only=True)).value
+
+        out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
+        names = list(param('topics', list(topics.TYPES), 'topics to record'))
+        types = list(param('types', [topics.TYPES[t] for t in topics.TYPES], 'message type of each topic'))
+        extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
+        files = list(param('attachments', [''], 'files stored in the MCAP as attachments'))
+        if not out:
+            raise ValueError("parameter 'output': the bag folder is required")
+        if len(names) != len(types):
+            raise ValueError(f'parameters topics and types: {len(names)} topics but {len(types)} types')
+        custom = dict(kv.split('=', 1) for kv in extra if kv)
+        attach: dict[str, bytes] = {}
+        for f in (f for f in files if f):
+            try:
+                attach[Path(f).name] = Path(f).read_bytes()
+            except OSError as exc:
+                raise ValueError(f'parameter attachments: cannot read {f}: {exc.strerror}') from None
+        self.stamped: dict[str, bool] = {}
+        records = []
+        for name, type_name in zip(names, types):
+            cls = message_class(type_name)
+            sub = self.add_subscription(cls, name, self._writer_for(len(records)), raw=True)
+            fq = sub.topic_name
+            first = next(iter(cls.get_fields_and_field_types().values()), '')
+            self.stamped[fq] = first in STAMPED_FIRST
+            records.append(bag.Topic(fq, type_name, bag.qos_profiles()))
+        self.topic_names = [r.name for r in records]
+        try:
+            self.writer = bag.BagWriter(Path(out), records, custom, attach)
+        except (bag.BagError, OSError) as exc:
+            raise ValueError(f'parameter output: {exc}') from None
+
+    def _writer_for(self, i: int) -> Any:
+        def write(data: bytes) -> None:
+            topic = self.topic_names[i]
+            t = bag.cdr_stamp_ns(data) if self.stamped[topic] else self.get_clock().now().nanoseconds
+            self.writer.write(topic, data, t)
+        return write
+
+    def finish(self, executor: Any) -> None:
+        """Drain: spin until nothing has arrived for 0.3 s (at most 30 s), then close the bag."""
+        idle_since = self.wall_time()
+        start = idle_since
+        seen = sum(self.received.values())
+        while self.wall_time() - idle_since < 0.3 and self.wall_time() - start < 30.0:
+            executor.spin_once(timeout_sec=0.05)
+            now_seen = sum(self.received.values())
+            if now_seen != seen:
+                seen, idle_since = now_seen, self.wall_time()
+        self.writer.close()
+        super().finish(executor)
+
+    def report(self) -> dict[str, Any]:
+        return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts)}
+
+
+def main() -> int:
+    return rt.main(RecorderNode)
