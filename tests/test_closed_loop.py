@@ -22,7 +22,8 @@ def test_same_seed_same_run_other_seed_other_run() -> None:
 def _checks(run: closed_loop.Run) -> dict:
     s = run.series
     for k, v in s.items():
-        assert not np.any(np.isnan(v.astype(float))), k
+        if v.dtype != object:  # status_text holds strings
+            assert not np.any(np.isnan(v.astype(float))), k
     f_max = np.array(run.scenario['tugs.f_max_n'])
     assert np.all(s['f'] >= 0.0) and np.all(s['f'] <= f_max)
     return metrics.compute(s, build.target(run.scenario), run.scenario['run.transient_s'])

@@ -25,7 +25,7 @@ def declared_executables(pkg: str) -> list[str]:
 
 def test_packages_are_registered_in_the_workspace() -> None:
     found = get_packages_with_prefixes()
-    for pkg in (*NODE_PACKAGES, 'tugdp_msgs'):
+    for pkg in (*NODE_PACKAGES, 'tugdp_common', 'tugdp_msgs'):
         assert pkg in found, f'{pkg} missing from the ament index'
         assert Path(found[pkg]).resolve().is_relative_to((ROOT / 'install').resolve())
 
@@ -36,6 +36,11 @@ def test_declared_executables_are_where_ros2_run_looks() -> None:
         for exe in declared_executables(pkg):
             path = prefix / 'lib' / pkg / exe
             assert path.is_file() and os.access(path, os.X_OK), f'{pkg}: {exe} not at {path}'
+
+
+def test_every_node_is_declared() -> None:
+    declared = {exe for pkg in NODE_PACKAGES for exe in declared_executables(pkg)}
+    assert declared == {'plant', 'sensors', 'recorder', 'observer', 'guidance', 'smc', 'allocator'}
 
 
 def test_message_types_import_with_fields() -> None:

@@ -1,0 +1,217 @@
+"""The node system: separate processes in lockstep, recorded to MCAP, equal to the in-process loop."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SEED = 7
+DURATION_S = 60.0
+SUMMARY_KEYS = {'scenario', 'seed', 'mode', 'sim_duration_s', 'wall_time_s', 'real_time_factor', 'steps',
+                'missed_deadlines', 'final_position_error_m', 'final_heading_error_deg', 'max_tracking_error_m',
+                'rms_tracking_error_m', 'min_tug_thrust_n', 'max_tug_thrust_n', 'tug_saturation_fraction',
+                'observer_rms_position_error_m', 'measurement_rms_position_error_m',
+                'observer_rms_heading_error_deg', 'final_bias_error_rel', 'bag', 'message_counts'}
+
+
+def tugdp_run(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', *args], cwd=ROOT, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def finished(proc: subprocess.Popen[str], timeout: float = 240.0) -> tuple[str, str]:
+    out, err = proc.communicate(timeout=timeout)
+    assert proc.returncode == 0, f'tugdp run failed ({proc.returncode}):\n{err[-3000:]}'
+    return out, err
+
+
+@pytest.fixture(scope='module')
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    env = dict(os.environ)
+    base = tmp_path_factory.mktemp('runs')
+    out = {'nodes': base / 'nodes', 'in-process': base / 'inproc'}
+    common = ('--seed', str(SEED), '--duration', str(DURATION_S))
+    finished(tugdp_run(env, *common, '--out', str(out['nodes'])))
+    finished(tugdp_run(env, *common, '--in-process', '--out', str(out['in-process'])))
+    return out
+
+
+def summary(d: Path) -> dict:
+    return json.loads((d / 'summary.json').read_text())
+
+
+def messages(bag_dir: Path) -> dict[str, list]:
+    """Every message of a bag deserialised by the independent rosbags library."""
+    from rosbags.highlevel import AnyReader
+    out: dict[str, list] = {}
+    with AnyReader([bag_dir]) as reader:
+        for conn, t, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+    return out
+
+
+def test_summary_has_every_key_and_the_run_is_complete(runs: dict[str, Path]) -> None:
+    for mode, d in runs.items():
+        s = summary(d)
+        assert set(s) == SUMMARY_KEYS, set(s) ^ SUMMARY_KEYS
+        assert s['mode'] == mode and s['seed'] == SEED and s['scenario'] == 'paper'
+        assert s['steps'] == round(DURATION_S / 0.1) and s['sim_duration_s'] == pytest.approx(DURATION_S)
+        assert s['missed_deadlines'] == 0
+        assert 0.0 <= s['min_tug_thrust_n'] <= s['max_tug_thrust_n'] <= 0.5
+
+
+def test_bag_is_read_by_rosbags_and_counts_match(runs: dict[str, Path]) -> None:
+    import yaml
+    d = runs['nodes']
+    msgs = messages(d / 'bag')
+    counts = summary(d)['message_counts']
+    assert {t: len(v) for t, v in msgs.items()} == counts
+    assert {'/clock', '/ship/state', '/sensors/measurement', '/observer/state', '/guidance/reference',
+            '/control/wrench', '/tugs/command', '/allocation/status', '/diagnostics'} <= set(counts)
+    n = round(DURATION_S / 0.1) + 1
+    assert counts['/clock'] == counts['/ship/state'] == counts['/tugs/command'] == n
+    # log times are sim time: the k-th state is logged at k h
+    assert [t for t, _ in msgs['/ship/state']] == [k * 100_000_000 for k in range(n)]
+    meta = yaml.safe_load((d / 'bag' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
+    assert {e['topic_metadata']['name']: e['message_count'] for e in meta['topics_with_message_count']} == counts
+
+
+def test_mcap_is_a_ros2_profile_file_with_schemas_qos_and_statistics(runs: dict[str, Path]) -> None:
+    from mcap.reader import make_reader
+    (path,) = (runs['nodes'] / 'bag').glob('*.mcap')
+    with path.open('rb') as f:
+        reader = make_reader(f)
+        assert reader.get_header().profile == 'ros2'
+        summ = reader.get_summary()
+    assert summ is not None and summ.statistics is not None
+    assert summ.statistics.message_count == sum(summary(runs['nodes'])['message_counts'].values())
+    for ch in summ.channels.values():
+        schema = summ.schemas[ch.schema_id]
+        assert ch.message_encoding == 'cdr' and schema.encoding == 'ros2msg'
+        assert 'offered_qos_profiles' in ch.metadata and 'reliability: reliable' in ch.metadata['offered_qos_profiles']
+    state = next(summ.schemas[c.schema_id] for c in summ.channels.values() if c.topic == '/ship/state')
+    text = state.data.decode()
+    assert state.name == 'tugdp_msgs/msg/ShipState'
+    assert ('=' * 80 + '\nMSG: std_msgs/Header') in text and 'MSG: builtin_interfaces/Time' in text
+
+
+def test_recorder_lost_nothing(runs: dict[str, Path]) -> None:
+    logs = runs['nodes'] / 'logs'
+    reports = [json.loads(p.read_text()) for p in logs.glob('*.json')]
+    assert len(reports) == 7
+    published: dict[str, int] = {}
+    for r in reports:
+        for t, c in r['published'].items():
+            published[t] = published.get(t, 0) + c
+    recorder = next(r for r in reports if r['node'] == 'recorder')
+    assert recorder['recorded'] == published
+    assert summary(runs['nodes'])['message_counts'] == published
+
+
+def test_node_run_equals_in_process_run(runs: dict[str, Path]) -> None:
+    a, b = messages(runs['nodes'] / 'bag'), messages(runs['in-process'] / 'bag')
+    truth_a, truth_b = a['/ship/state'], b['/ship/state']
+    assert len(truth_a) == len(truth_b)
+    for (ta, ma), (tb, mb) in zip(truth_a, truth_b):
+        assert ta == tb
+        for f in ('eta', 'nu', 'b', 'eta_w', 'xi'):
+            assert np.max(np.abs(getattr(ma, f) - getattr(mb, f))) <= 1e-9, (ta, f)
+        assert abs(ma.psi_unwrapped - mb.psi_unwrapped) <= 1e-9
+    # every other data topic carries the same values too (exact by design, not by tolerance)
+    for topic in ('/sensors/measurement', '/observer/state', '/guidance/reference', '/control/wrench',
+                  '/allocation/status', '/tugs/command'):
+        assert len(a[topic]) == len(b[topic]), topic
+        for (ta, ma), (tb, mb) in zip(a[topic], b[topic]):
+            assert ta == tb and repr(ma) == repr(mb), (topic, ta)
+    sa, sb = summary(runs['nodes']), summary(runs['in-process'])
+    for k in SUMMARY_KEYS - {'mode', 'wall_time_s', 'real_time_factor', 'bag', 'message_counts'}:
+        assert sa[k] == sb[k], k
+
+
+def test_summary_is_a_function_of_the_bag(runs: dict[str, Path]) -> None:
+    from tugdp_tools import summary as summ
+    d = runs['nodes']
+    again = summ.from_bag(d / 'bag')
+    assert again == summary(d)
+
+
+def _graph_probe():
+    import rclpy
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    return rclpy, ctx, rclpy.create_node('tugdp_test_probe', context=ctx)
+
+
+def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) -> None:
+    env = dict(os.environ)
+    out = tmp_path / 'paced'
+    proc = tugdp_run(env, '--seed', str(SEED), '--duration', '600', '--real-time-factor', '20', '--out', str(out))
+    rclpy, ctx, probe = _graph_probe()
+    try:
+        want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'recorder'}
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and not want <= set(probe.get_node_names()):
+            time.sleep(0.2)
+        assert want <= set(probe.get_node_names()), probe.get_node_names()
+        # wait until sim time runs (the plant has published some steps)
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and 'sim time starts' not in (out / 'logs' / 'plant.log').read_text():
+            time.sleep(0.2)
+        time.sleep(1.0)
+        subs = {n: {t for t, _ in probe.get_subscriber_names_and_types_by_node(n, '/')} for n in want}
+        pubs = {n: {t for t, _ in probe.get_publisher_names_and_types_by_node(n, '/')} for n in want}
+        for n in ('observer', 'guidance', 'smc', 'allocator'):
+            assert '/ship/state' not in subs[n], f'{n} subscribes to the truth'
+        assert '/ship/state' in subs['sensors'] and '/ship/state' in subs['recorder']
+        assert '/ship/state' in pubs['plant'] and '/clock' in pubs['plant']
+        assert subs['observer'] >= {'/sensors/measurement', '/allocation/status'}
+        assert subs['smc'] >= {'/observer/state', '/guidance/reference'}
+        assert subs['allocator'] >= {'/control/wrench'} and subs['plant'] >= {'/tugs/command'}
+    finally:
+        probe.destroy_node()
+        rclpy.shutdown(context=ctx)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=90)
+    assert proc.returncode == 130, err[-2000:]
+    assert not (out / 'summary.json').exists()
+    left = subprocess.run(['pgrep', '-f', str(out / 'params.yaml')], capture_output=True, text=True)
+    assert left.stdout.strip() == '', f'processes left behind: {left.stdout}'
+    msgs = messages(out / 'bag')
+    n = len(msgs['/ship/state'])
+    assert 10 < n < 6001
+    assert len(msgs['/clock']) == n
+
+
+@pytest.mark.parametrize('pkg,exe,missing', [('tugdp_observer', 'observer', 'ship.M'),
+                                              ('tugdp_allocation', 'allocator', 'tugs.contact_x_m')])
+def test_node_without_parameters_names_the_missing_one(pkg: str, exe: str, missing: str) -> None:
+    from ament_index_python.packages import get_package_prefix
+    path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
+    r = subprocess.run([str(path)], env=dict(os.environ), capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert f"parameter '{missing}'" in r.stderr and 'Traceback' not in r.stderr, r.stderr
+
+
+def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:
+    from ament_index_python.packages import get_package_prefix
+
+    from tugdp_sim import scenario
+    from tugdp_tools import launch
+    params = launch.parameters(scenario.load('paper'), SEED, {})
+    params['allocator']['ros__parameters']['tugs']['f_max_n'] = [0.5, 0.5, -0.5, 0.5]
+    f = tmp_path / 'params.yaml'
+    launch.write_parameters(f, params)
+    path = Path(get_package_prefix('tugdp_allocation')) / 'lib' / 'tugdp_allocation' / 'allocator'
+    r = subprocess.run([str(path), '--ros-args', '--params-file', str(f)], env=dict(os.environ),
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2
+    assert "parameter 'tugs.f_max_n'" in r.stderr and '-0.5' in r.stderr and 'Traceback' not in r.stderr, r.stderr
