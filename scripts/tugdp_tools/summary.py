@@ -22,14 +22,10 @@ def from_bag(bag_dir: Path) -> dict[str, Any]:
         'mode': custom.get('tugdp.mode', 'nodes'),
         'sim_duration_s': m.pop('sim_duration_s'),
         'wall_time_s': wall,
-        'real_time_factor': None if not wall else m_sim(series) / wall,
+        'real_time_factor': None if not wall else float(series['t'][-1]) / wall,
         'steps': m.pop('steps'),
         'missed_deadlines': int(diag.get('missed_deadlines', 0)),
         **m,
         'bag': str(Path(bag_dir)),
         'message_counts': dict(sorted(info['counts'].items())),
     }
-
-
-def m_sim(series: dict[str, Any]) -> float:
-    return float(series['t'][-1])
