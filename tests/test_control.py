@@ -52,7 +52,7 @@ def test_limited_reference_respects_limits() -> None:
 def test_thrust_aware_limits_fit_inside_the_attainable_set() -> None:
     sc = scenario.load('paper-feasible')
     lim = build.reference_limits(sc)
-    t, M, D = build.tugs(sc), np.array(sc['ship.M']), np.array(sc['ship.D'])
+    t, D = build.tugs(sc), np.array(sc['ship.D'])
     share = sc['guidance.speed_share']
     for th in np.linspace(0, 2 * math.pi, 97):
         d = np.array([math.cos(th), math.sin(th)])

@@ -198,7 +198,7 @@ def test_node_without_parameters_names_the_missing_one(pkg: str, exe: str, missi
     path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
     r = subprocess.run([str(path)], env=dict(os.environ), capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
-    assert f"parameter '{missing}'" in r.stderr and 'Traceback' not in r.stderr, r.stderr
+    assert 'parameters not set' in r.stderr and f"'{missing}'" in r.stderr and 'Traceback' not in r.stderr, r.stderr
 
 
 def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:

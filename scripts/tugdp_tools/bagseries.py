@@ -17,7 +17,8 @@ from tugdp_allocation import allocator_node
 from tugdp_allocation import build as alloc_build
 from tugdp_allocation.allocator import Allocation
 from tugdp_common import topics
-from tugdp_control import guidance_node, smc_node
+from tugdp_common import node as rt
+from tugdp_control import guidance_node
 from tugdp_observer import observer_node
 from tugdp_observer.passive_observer import Estimate
 from tugdp_sim import bag, plant_node, recorder_node, scenario, sensors, sensors_node
@@ -60,7 +61,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                 (topics.MEASUREMENT, sensors_node.measurement_msg(t, meas)),
                 (topics.OBSERVER_STATE, observer_node.state_msg(t, est, s['innovation'][k],
                                                                 bool(s['measurement_used'][k]))),
-                (topics.WRENCH, smc_node.wrench_msg(t, s['tau_c'][k])),
+                (topics.WRENCH, rt.wrench_msg(t, s['tau_c'][k])),
                 (topics.ALLOCATION_STATUS, allocator_node.status_msg(t, s['tau_c'][k], alloc)),
                 (topics.TUG_COMMAND, allocator_node.command_msg(t, tugs, s['f'][k], np.ones(tugs.n, dtype=bool))),
             ]
@@ -128,7 +129,7 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     s['xi_hat'] = arr(topics.OBSERVER_STATE, lambda m: list(m.xi_hat), [np.nan] * 6)
     for key in ('eta_d', 'eta_d_dot', 'eta_d_ddot'):
         s[key] = arr(topics.REFERENCE, lambda m, key=key: list(getattr(m, key)), nan3)
-    s['tau_c'] = arr(topics.WRENCH, lambda m: list(allocator_node.wrench_of(m)), nan3)
+    s['tau_c'] = arr(topics.WRENCH, lambda m: list(rt.wrench_of(m)), nan3)
     s['tau_achieved'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.tau_achieved), nan3)
     s['status'] = arr(topics.ALLOCATION_STATUS, lambda m: m.status, -1)
     s['saturated_high'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.saturated_high), [False] * 4)

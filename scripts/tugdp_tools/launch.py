@@ -20,7 +20,6 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from tugdp_allocation import build as alloc_build
-from tugdp_common import topics
 from tugdp_common.spec import SPEC
 from tugdp_control import build as control_build
 from tugdp_observer import build as observer_build
@@ -31,10 +30,10 @@ from tugdp_sim.scenario import Scenario
 NODES: dict[str, tuple[str, str, tuple[str, ...]]] = {
     'recorder': ('tugdp_sim', 'recorder', ()),
     'sensors': ('tugdp_sim', 'sensors', build.KEYS_SENSORS),
-    'observer': ('tugdp_observer', 'observer', observer_build.KEYS + ('run.control_period_s',)),
-    'guidance': ('tugdp_control', 'guidance', control_build.KEYS_GUIDANCE + ('run.control_period_s',)),
-    'smc': ('tugdp_control', 'smc', control_build.KEYS_SMC + ('run.control_period_s',)),
-    'allocator': ('tugdp_allocation', 'allocator', alloc_build.KEYS + ('run.control_period_s',)),
+    'observer': ('tugdp_observer', 'observer', observer_build.KEYS),
+    'guidance': ('tugdp_control', 'guidance', control_build.KEYS_GUIDANCE),
+    'smc': ('tugdp_control', 'smc', control_build.KEYS_SMC),
+    'allocator': ('tugdp_allocation', 'allocator', alloc_build.KEYS),
     'plant': ('tugdp_sim', 'plant', build.KEYS_PLANT),
 }
 CHAIN = ('sensors', 'observer', 'guidance', 'smc', 'allocator')
@@ -113,25 +112,21 @@ class System:
     def stop(self, names: tuple[str, ...], timeout_s: float = 15.0) -> list[str]:
         """SIGINT each, wait; SIGKILL what is left. Returns problems (non-zero exits, kills)."""
         problems = []
-        for n in names:
-            p = self.procs.get(n)
-            if p and p.popen.poll() is None:
+        running = [self.procs[n] for n in names if n in self.procs]
+        for p in running:
+            if p.popen.poll() is None:
                 p.popen.send_signal(signal.SIGINT)
-        for n in names:
-            p = self.procs.get(n)
-            if p is None:
-                continue
+        for p in running:
             try:
-                p.popen.wait(timeout=timeout_s)
+                code = p.popen.wait(timeout=timeout_s)
+                if code != 0:
+                    problems.append(f'{p.name}: exited with code {code} (log: {self.out / "logs" / (p.name + ".log")})')
             except subprocess.TimeoutExpired:
                 os.killpg(p.popen.pid, signal.SIGKILL)
                 p.popen.wait()
-                problems.append(f'{n}: did not stop within {timeout_s:g} s of SIGINT; killed')
-            code = p.popen.returncode
+                problems.append(f'{p.name}: did not stop within {timeout_s:g} s of SIGINT; killed')
             p.stopped = True
             p.log.close()
-            if code != 0 and not problems[-1:] == [f'{n}: did not stop within {timeout_s:g} s of SIGINT; killed']:
-                problems.append(f'{n}: exited with code {p.popen.returncode} (log: {self.out / "logs" / (n + ".log")})')
         return problems
 
     def kill_all(self) -> None:
@@ -222,7 +217,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:
     """Recorded == published for every topic; LaunchError naming each mismatch."""
     published: dict[str, int] = {}
-    for n, r in reports.items():
+    for r in reports.values():
         for t, c in r.get('published', {}).items():
             published[t] = published.get(t, 0) + int(c)
     recorded = {t: int(c) for t, c in reports['recorder'].get('recorded', {}).items()}

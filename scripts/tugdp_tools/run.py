@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 import time
@@ -15,6 +16,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+from tugdp_common import topics
 from tugdp_sim import build, closed_loop, scenario
 from tugdp_sim.bag import BagError
 from tugdp_tools import bagseries, launch, summary
@@ -108,8 +110,6 @@ def main(argv: list[str] | None = None) -> int:
 
 def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
               args: argparse.Namespace, tty: bool) -> None:
-    import os
-    from tugdp_common import topics
     extra = {
         'plant': {'command_deadline_s': float(args.deadline), 'real_time_factor': float(args.real_time_factor),
                   'progress_period_s': 0.5},

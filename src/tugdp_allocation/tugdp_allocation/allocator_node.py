@@ -31,15 +31,11 @@ def command_msg(t_ns: int, tugs: TugConfig, f: np.ndarray, available: np.ndarray
                       contact_x=tugs.contact_x, contact_y=tugs.contact_y, available=available.tolist())
 
 
-def wrench_of(msg: WrenchStamped) -> np.ndarray:
-    return np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z])
-
-
 class AllocatorNode(rt.TugdpNode):
     NAME = NAME
 
     def __init__(self) -> None:
-        super().__init__(NAME, build.KEYS + ('run.control_period_s',))
+        super().__init__(NAME, build.KEYS)
         self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
         self.allocator = build.allocator(self.values)
         self.available = np.ones(self.allocator.tugs.n, dtype=bool)
@@ -49,7 +45,7 @@ class AllocatorNode(rt.TugdpNode):
 
     def on_wrench(self, msg: WrenchStamped) -> None:
         t_ns = topics.stamp_ns(rt.step_of(msg.header, self.h_ns), self.h_ns)
-        tau = wrench_of(msg)
+        tau = rt.wrench_of(msg)
         a = self.allocator.allocate(tau, self.available)
         self.send(self.pub_status, status_msg(t_ns, tau, a))
         self.send(self.pub_command, command_msg(t_ns, self.allocator.tugs, a.f, self.available))

@@ -8,7 +8,7 @@ from tugdp_allocation.tugs import TugConfig
 from tugdp_common.spec import Values
 
 KEYS_TUGS = ('tugs.contact_x_m', 'tugs.contact_y_m', 'tugs.push_angle_deg', 'tugs.f_max_n')
-KEYS = KEYS_TUGS + ('allocation.W', 'allocation.eps')
+KEYS = ('run.control_period_s',) + KEYS_TUGS + ('allocation.W', 'allocation.eps')
 
 
 def tugs(v: Values) -> TugConfig:

@@ -18,12 +18,14 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import rclpy
+from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
@@ -58,14 +60,18 @@ def descriptor(key: str, spec: Key) -> ParameterDescriptor:
 def declare_values(node: Node, keys: Sequence[str]) -> dict[str, Any]:
     """Declare each scenario key as a read-only parameter without default; return the values.
 
-    Raises ParameterError naming the parameter if one is unset, mistyped or invalid.
+    Raises ParameterError naming every unset parameter, or the first mistyped or invalid one.
     """
     values: dict[str, Any] = {}
+    unset: list[str] = []
     for key in dict.fromkeys(keys):
         spec = SPEC[key]
         try:
             node.declare_parameter(key, _ROS_TYPE[spec.kind], descriptor(key, spec))
             raw = node.get_parameter(key).value
+        except ParameterUninitializedException:
+            unset.append(key)
+            continue
         except ParameterException as exc:
             raise ParameterError(f'parameter {key!r} ({spec.description}): {exc}') from None
         value = spec.from_param(list(raw) if isinstance(raw, (list, tuple)) or hasattr(raw, 'tolist') else raw)
@@ -73,6 +79,10 @@ def declare_values(node: Node, keys: Sequence[str]) -> dict[str, Any]:
         if problem:
             raise ParameterError(f'parameter {key!r} = {value!r}: {problem}')
         values[key] = value
+    if unset:
+        raise ParameterError('parameters not set: ' + ', '.join(repr(k) for k in unset) +
+                             ' (pass --ros-args --params-file FILE; every `scripts/tugdp run` writes one as '
+                             '<out>/params.yaml)')
     return values
 
 
@@ -82,9 +92,7 @@ class TugdpNode(Node):
     def __init__(self, name: str, keys: Sequence[str] = ()) -> None:
         super().__init__(name)
         self.values = declare_values(self, keys)
-        self.report_file = str(self.declare_parameter(
-            'report_file', '', ParameterDescriptor(description='JSON report written at exit ("" = none)',
-                                                   read_only=True)).value)
+        self.report_file = str(self.declare_option('report_file', '', 'JSON report written at exit ("" = none)'))
         self.published: Counter[str] = Counter()
         self.received: Counter[str] = Counter()
         self.done = False  # set by a node that has finished its job
@@ -115,6 +123,13 @@ class TugdpNode(Node):
         sub = self.create_subscription(msg_type, topic, counted, topics.QOS_SUB, raw=raw)
         holder.append(sub)
         return sub
+
+    def declare_option(self, name: str, default: Any, description: str, lo: float | None = None) -> Any:
+        """A node's own read-only parameter (not a scenario key), with an optional lower bound."""
+        d = ParameterDescriptor(description=description, read_only=True)
+        if lo is not None:
+            d.floating_point_range = [FloatingPointRange(from_value=lo, to_value=math.inf)]
+        return self.declare_parameter(name, default, d).value
 
     def wall_time(self) -> float:
         """Steady wall-clock seconds: only for deadlines and pacing, never for the maths."""
@@ -185,6 +200,17 @@ def time_msg(t_ns: int) -> Time:
 
 def header(t_ns: int, frame_id: str) -> Header:
     return Header(stamp=time_msg(t_ns), frame_id=frame_id)
+
+
+def wrench_msg(t_ns: int, tau: Any) -> WrenchStamped:
+    """Body-frame wrench tau = [X (N), Y (N), N (N m)] as WrenchStamped in base_link_frd."""
+    w = WrenchStamped(header=header(t_ns, topics.FRAME_BODY))
+    w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = (float(tau[0]), float(tau[1]), float(tau[2]))
+    return w
+
+
+def wrench_of(msg: WrenchStamped) -> np.ndarray:
+    return np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z])
 
 
 def step_of(h: Header, h_ns: int) -> int:

@@ -11,10 +11,10 @@ from tugdp_control.guidance import ReferenceLimits, ReferenceModel, limits_from_
 from tugdp_control.smc import SlidingModeController
 
 KEYS_POSES = ('ship.start_xy_m', 'ship.start_psi_deg', 'ship.target_xy_m', 'ship.target_psi_deg')
-KEYS_GUIDANCE = KEYS_POSES + alloc_build.KEYS_TUGS + (
+KEYS_GUIDANCE = ('run.control_period_s',) + KEYS_POSES + alloc_build.KEYS_TUGS + (
     'ship.M', 'ship.D', 'run.guidance_substeps', 'guidance.omega_n', 'guidance.zeta', 'guidance.thrust_aware',
     'guidance.speed_share', 'guidance.accel_share')
-KEYS_SMC = ('ship.M', 'ship.D', 'smc.Lambda', 'smc.G', 'smc.K', 'smc.delta', 'smc.bias_feedforward')
+KEYS_SMC = ('run.control_period_s', 'ship.M', 'ship.D', 'smc.Lambda', 'smc.G', 'smc.K', 'smc.delta', 'smc.bias_feedforward')
 
 
 def start(v: Values) -> np.ndarray:

@@ -25,7 +25,7 @@ class GuidanceNode(rt.TugdpNode):
     NAME = NAME
 
     def __init__(self) -> None:
-        super().__init__(NAME, build.KEYS_GUIDANCE + ('run.control_period_s',))
+        super().__init__(NAME, build.KEYS_GUIDANCE)
         self.h = float(self.values['run.control_period_s'])
         self.h_ns = topics.period_ns(self.h)
         self.model = build.guidance(self.values)

@@ -17,17 +17,11 @@ from tugdp_msgs.msg import ObserverState, Reference
 NAME = 'smc'
 
 
-def wrench_msg(t_ns: int, tau: np.ndarray) -> WrenchStamped:
-    w = WrenchStamped(header=rt.header(t_ns, topics.FRAME_BODY))
-    w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = (float(tau[0]), float(tau[1]), float(tau[2]))
-    return w
-
-
 class SmcNode(rt.TugdpNode):
     NAME = NAME
 
     def __init__(self) -> None:
-        super().__init__(NAME, build.KEYS_SMC + ('run.control_period_s',))
+        super().__init__(NAME, build.KEYS_SMC)
         self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
         self.smc = build.smc(self.values)
         self.estimates: dict[int, ObserverState] = {}
@@ -52,7 +46,7 @@ class SmcNode(rt.TugdpNode):
         e, r = self.estimates.pop(k), self.references.pop(k)
         out = self.smc.control(np.array(e.eta_hat), np.array(e.nu_hat), np.array(r.eta_d), np.array(r.eta_d_dot),
                                np.array(r.eta_d_ddot), np.array(e.b_hat))
-        self.send(self.pub, wrench_msg(topics.stamp_ns(k, self.h_ns), out.tau_c))
+        self.send(self.pub, rt.wrench_msg(topics.stamp_ns(k, self.h_ns), out.tau_c))
 
 
 def main() -> int:

@@ -6,7 +6,7 @@ import numpy as np
 from tugdp_common.spec import Values
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 
-KEYS = ('ship.M', 'ship.D', 'run.observer_substeps', 'observer.omega_0', 'observer.zeta', 'observer.zeta_n',
+KEYS = ('run.control_period_s', 'ship.M', 'ship.D', 'run.observer_substeps', 'observer.omega_0', 'observer.zeta', 'observer.zeta_n',
         'observer.omega_c', 'observer.T_s', 'observer.K3', 'observer.K4', 'observer.gamma')
 
 

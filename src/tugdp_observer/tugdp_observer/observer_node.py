@@ -27,7 +27,7 @@ class ObserverNode(rt.TugdpNode):
     NAME = NAME
 
     def __init__(self) -> None:
-        super().__init__(NAME, build.KEYS + ('run.control_period_s',))
+        super().__init__(NAME, build.KEYS)
         self.h = float(self.values['run.control_period_s'])
         self.h_ns = topics.period_ns(self.h)
         self.observer = build.observer(self.values)

@@ -12,7 +12,6 @@ import time
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
@@ -56,13 +55,7 @@ class PlantNode(rt.TugdpNode):
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS_PLANT)
         v = self.values
-
-        def param(name: str, default: Any, desc: str, lo: float | None = None) -> Any:
-            d = ParameterDescriptor(description=desc, read_only=True)
-            if lo is not None:
-                d.floating_point_range = [FloatingPointRange(from_value=lo, to_value=float('inf'))]
-            return self.declare_parameter(name, default, d).value
-
+        param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
         self.rtf = float(param('real_time_factor', 0.0, 'pace sim time at this multiple of wall time (0 = lockstep '
                                                         'as fast as the chain runs)', 0.0))

@@ -10,8 +10,6 @@ import importlib
 from pathlib import Path
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
-
 from tugdp_common import node as rt
 from tugdp_common import topics
 from tugdp_sim import bag
@@ -33,10 +31,7 @@ class RecorderNode(rt.TugdpNode):
 
     def __init__(self) -> None:
         super().__init__(NAME)
-
-        def param(name: str, default: Any, desc: str) -> Any:
-            return self.declare_parameter(name, default, ParameterDescriptor(description=desc, read_only=True)).value
-
+        param = self.declare_option
         out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
         names = list(param('topics', list(topics.TYPES), 'topics to record'))
         types = list(param('types', [topics.TYPES[t] for t in topics.TYPES], 'message type of each topic'))
