@@ -224,27 +224,57 @@ def loopback_env(env: dict[str, str], domain_id: int | None = None) -> dict[str,
     return env
 
 
-def hold_domain_id(env: dict[str, str]) -> IO[str]:
+def hold_domain_id(env: dict[str, str], role: str = '') -> IO[str]:
     """Pick a ROS_DOMAIN_ID no other tugdp process holds, write it into env, return its lock.
 
     The lock is an flock on a file per id; it is released when the returned file (and every
     child that inherited it) closes, so parallel runs on one machine never share a domain.
+    The file names the holder (`role pid`) so that tools can join a run's domain.
     """
     DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
     n = len(DOMAIN_RANGE)
     start = os.getpid() % n
     for k in range(n):
         domain = DOMAIN_RANGE[(start + k) % n]
-        fh = open(DOMAIN_LOCK_DIR / f'{domain}.lock', 'w')
+        fh = open(DOMAIN_LOCK_DIR / f'{domain}.lock', 'a+')  # never truncate another's record
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             fh.close()
             continue
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f'{role or "-"} {os.getpid()}\n')
+        fh.flush()
         env.update(loopback_env(env, domain))
         return fh
     raise SetupError(f'all ROS domain ids {DOMAIN_RANGE.start}..{DOMAIN_RANGE.stop - 1} are held '
                      f'by other tugdp processes (locks in {DOMAIN_LOCK_DIR})')
+
+
+def active_domains(role: str) -> list[tuple[int, int]]:
+    """(domain id, pid) of every live tugdp process holding a domain in this role."""
+    found = []
+    for path in sorted(DOMAIN_LOCK_DIR.glob('*.lock')) if DOMAIN_LOCK_DIR.is_dir() else []:
+        with open(path, 'a+') as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.flock(fh, fcntl.LOCK_UN)
+                continue  # nobody holds it
+            except OSError:
+                pass
+            fh.seek(0)
+            parts = fh.read().split()
+        if len(parts) == 2 and parts[0] == role and path.stem.isdigit():
+            found.append((int(path.stem), int(parts[1])))
+    return found
+
+
+def join_domain(env: dict[str, str], domain: int) -> None:
+    """Use another process's domain (introspection of a running system), on loopback."""
+    if domain not in DOMAIN_RANGE:
+        raise SetupError(f'--domain {domain}: tugdp domains are {DOMAIN_RANGE.start}..{DOMAIN_RANGE.stop - 1}')
+    env.update(loopback_env(env, domain))
 
 
 def setup(quiet: bool = False) -> dict[str, str]:

@@ -118,6 +118,8 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
                      'attachments': [str(scenario_file)]},
     }
     params_file = out / 'params.yaml'
+    print(f'tugdp run: nodes on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
+          '`scripts/tugdp topics list` joins it', file=sys.stderr)
     launch.write_parameters(params_file, launch.parameters(sc, seed, extra))
     stop: list[int] = []
 

@@ -36,6 +36,17 @@ TYPES: dict[str, str] = {
 # Every node of the system, by its default name.
 NODES = ('plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'recorder')
 
+# The data flow: node -> (topics it computes from, topics it publishes). /clock of sim time,
+# system/ready and the recorder (every topic) aside. Only `sensors` reads the truth.
+GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    'plant': ((TUG_COMMAND,), (CLOCK, SHIP_STATE, DIAGNOSTICS)),
+    'sensors': ((SHIP_STATE,), (MEASUREMENT,)),
+    'observer': ((MEASUREMENT, ALLOCATION_STATUS), (OBSERVER_STATE,)),
+    'guidance': ((CLOCK,), (REFERENCE,)),
+    'smc': ((OBSERVER_STATE, REFERENCE), (WRENCH,)),
+    'allocator': ((WRENCH,), (ALLOCATION_STATUS, TUG_COMMAND)),
+}
+
 FRAME_MAP = 'map_ned'
 FRAME_BODY = 'base_link_frd'
 

@@ -1,0 +1,259 @@
+"""`scripts/tugdp replay BAG`: publish a recorded bag's messages (as serialised bytes, with
+/clock from the bag) into a node, at a rate or in lockstep with it.
+
+With `--node NAME` (observer, smc, allocator, sensors, guidance) it starts a fresh node of
+that name with the bag's own scenario parameters, replays the node's inputs in lockstep,
+captures its outputs and compares them with the recorded ones: exit 0 if every output equals
+the recording within --tolerance. Without --node it publishes --topics into the domain
+(--domain N to reach a node started elsewhere), optionally awaiting --await topics.
+
+Exit codes: 0 done (and equal), 1 the node disagreed or failed, 2 bad bag or arguments.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import shutil
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tugdp_common import topics
+from tugdp_sim import bag
+from tugdp_tools import bagseries, launch
+
+
+class ReplayError(Exception):
+    """The replayed node did not answer, or answered differently; exit 1."""
+
+
+def load(bag_dir: Path, publish: list[str], await_: list[str]
+         ) -> tuple[dict[str, str], dict[int, list[bag.Message]], list[int]]:
+    """(topic -> type, messages to publish (and /clock) by log time, stamps of the recorded
+    answers); BagError naming the file if the bag is damaged or lacks a topic."""
+    wanted = publish + await_
+    by_time: dict[int, list[bag.Message]] = defaultdict(list)
+    types: dict[str, str] = {}
+    present: set[str] = set()
+    try:
+        msgs = list(bag.read(bag_dir))
+    except bag.BagError:
+        raise
+    except Exception as exc:  # a damaged file can fail anywhere in the reader
+        raise bag.BagError(f'{bag.mcap_file(bag_dir)}: unreadable ({type(exc).__name__}: {exc})') from None
+    if not msgs:
+        raise bag.BagError(f'{bag.mcap_file(bag_dir)}: the bag holds no messages')
+    for m in msgs:
+        present.add(m.topic)
+        types[m.topic] = m.type
+    missing = [t for t in wanted if t not in present]
+    if missing:
+        raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no topic {", ".join(missing)} in the bag '
+                           f'(it has {", ".join(sorted(present))})')
+    keep = set(publish) | {topics.CLOCK}
+    answers: set[int] = set()
+    for m in msgs:
+        if m.topic in keep:
+            by_time[m.log_time_ns].append(m)
+        if m.topic in await_:
+            answers.add(m.log_time_ns)
+    for t in by_time:  # /clock first within a step
+        by_time[t].sort(key=lambda m: m.topic != topics.CLOCK)
+    return types, dict(sorted(by_time.items())), sorted(answers)
+
+
+def _stamp(data: bytes) -> int:
+    return bag.cdr_stamp_ns(data)
+
+
+class Replayer:
+    """A plain rclpy node: raw publishers of the replayed topics, raw subscribers of the awaited."""
+
+    def __init__(self, types: dict[str, str], publish: list[str], await_: list[str]) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        from tugdp_sim.recorder_node import message_class
+        rclpy.init(args=[])
+        self.rclpy = rclpy
+        self.node = rclpy.create_node('tugdp_replay')
+        self.pubs = {t: self.node.create_publisher(message_class(types[t]), t, topics.QOS_PUB)
+                     for t in [topics.CLOCK, *publish] if t in types}
+        self.got: dict[str, dict[int, bytes]] = {t: {} for t in await_}
+        for t in await_:
+            self.node.create_subscription(message_class(types[t]), t, self._on(t), topics.QOS_SUB, raw=True)
+        self.ready: set[str] = set()
+        from std_msgs.msg import String
+        self.node.create_subscription(String, topics.READY, lambda m: self.ready.add(m.data), topics.QOS_SUB)
+        self.ex = SingleThreadedExecutor()
+        self.ex.add_node(self.node)
+
+    def _on(self, topic: str) -> Any:
+        def cb(data: bytes) -> None:
+            self.got[topic][_stamp(data)] = data
+        return cb
+
+    def spin_until(self, cond: Any, timeout_s: float, what: str) -> None:
+        end = time.monotonic() + timeout_s
+        while not cond():
+            if time.monotonic() > end:
+                raise ReplayError(f'timed out after {timeout_s:g} s waiting for {what}')
+            self.ex.spin_once(timeout_sec=0.01)
+
+    def matched(self) -> bool:
+        return (all(p.get_subscription_count() > 0 for t, p in self.pubs.items() if t != topics.CLOCK)
+                and all(s.get_publisher_count() > 0 for s in self.node.subscriptions if s.topic_name != '/' +
+                        topics.READY))
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()
+
+
+def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lockstep: bool,
+           await_: list[str], answers: list[int], timeout_s: float) -> int:
+    """Publish step by step; in lockstep wait after each step that the recording answered."""
+    answered = set(answers)
+    t0_wall, t0_sim = time.monotonic(), next(iter(by_time), 0)
+    for t, msgs in by_time.items():
+        if rate > 0 and not lockstep:
+            wait = t0_wall + (t - t0_sim) * 1e-9 / rate - time.monotonic()
+            if wait > 0:
+                rep.spin_until(lambda w=time.monotonic() + wait: time.monotonic() >= w, wait + 1, 'pacing')
+        for m in msgs:
+            rep.pubs[m.topic].publish(m.data)
+        if lockstep and await_ and t in answered:
+            rep.spin_until(lambda t=t: all(t in rep.got[a] for a in await_), timeout_s,
+                           f'{", ".join(await_)} stamped {t * 1e-9:.3f} s')
+        else:
+            rep.ex.spin_once(timeout_sec=0)
+    return len(by_time)
+
+
+def compare(recorded: dict[int, Any], captured: dict[int, Any]) -> tuple[int, float, list[str]]:
+    """(messages compared, max abs float difference, other mismatches) between two stamp maps."""
+    worst, problems = 0.0, []
+    for stamp, rec in recorded.items():
+        if stamp not in captured:
+            problems.append(f'no output stamped {stamp * 1e-9:.3f} s')
+            continue
+        d, bad = _diff(rec, captured[stamp], '')
+        worst = max(worst, d)
+        problems += [f'{stamp * 1e-9:.3f} s: {b}' for b in bad]
+    return len(recorded), worst, problems
+
+
+def _diff(a: Any, b: Any, path: str) -> tuple[float, list[str]]:
+    if hasattr(a, 'get_fields_and_field_types'):
+        worst, bad = 0.0, []
+        for f in a.get_fields_and_field_types():
+            d, p = _diff(getattr(a, f), getattr(b, f), f'{path}.{f}' if path else f)
+            worst, bad = max(worst, d), bad + p
+        return worst, bad
+    if isinstance(a, float) or (isinstance(a, np.ndarray) and a.dtype.kind == 'f'):
+        d = float(np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)), initial=0.0))
+        return (d, []) if math.isfinite(d) else (math.inf, [f'{path}: not finite'])
+    if isinstance(a, (list, tuple, np.ndarray)):
+        a, b = list(a), list(b)
+    return (0.0, []) if a == b else (0.0, [f'{path}: {a!r} != {b!r}'])
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp replay', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('bag', type=Path, help='rosbag2 folder or .mcap file')
+    ap.add_argument('--node', choices=[n for n in topics.GRAPH if n != 'plant'],
+                    help='start a fresh node of this name and check its outputs against the bag')
+    ap.add_argument('--topics', nargs='+', help="topics to publish (default with --node: the node's inputs)")
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument('--rate', type=float, default=None, help='publish at X times recorded time (0 = at once)')
+    mode.add_argument('--lockstep', action='store_true', help='after each step wait for the --await topics')
+    ap.add_argument('--await', dest='await_', nargs='+', default=None,
+                    help="topics the node under test answers on (default with --node: its outputs)")
+    ap.add_argument('--out', type=Path, help='keep params, logs and the captured outputs (bag/) here')
+    ap.add_argument('--tolerance', type=float, default=1e-9, help='largest allowed difference (default 1e-9)')
+    ap.add_argument('--timeout', type=float, default=30.0, help='wall seconds to wait for each answer')
+    a = ap.parse_args(argv)
+    fq = bagseries.fq
+    inputs, outputs = topics.GRAPH[a.node] if a.node else ((), ())
+    pub = [fq(t) for t in (a.topics or inputs)]
+    await_ = [fq(t) for t in (a.await_ if a.await_ is not None else outputs)]
+    if not pub:
+        print('tugdp replay: nothing to publish: give --topics or --node', file=sys.stderr)
+        return 2
+    lockstep = a.lockstep or (a.node is not None and a.rate is None)
+    if lockstep and not await_:
+        print('tugdp replay: --lockstep needs --await TOPIC (what the node under test publishes)', file=sys.stderr)
+        return 2
+    try:
+        types, by_time, answers = load(a.bag, pub, await_)
+        sc, _ = bagseries.read_scenario(a.bag) if a.node else (None, None)
+    except bag.BagError as exc:
+        print(f'tugdp replay: {exc}', file=sys.stderr)
+        return 2
+    out = a.out or Path(tempfile.mkdtemp(prefix='tugdp-replay-'))
+    out.mkdir(parents=True, exist_ok=True)
+    system = None
+    rep = Replayer(types, pub, await_)
+    try:
+        if a.node:
+            params = out / 'params.yaml'
+            launch.write_parameters(params, launch.parameters(sc, int(sc['run.seed']), {}))
+            system = launch.System(out, params, dict(os.environ))
+            system.start((a.node,))
+            rep.spin_until(lambda: a.node in rep.ready and rep.matched(), 60.0, f'node {a.node} to match')
+        else:
+            rep.spin_until(rep.matched, 60.0, 'subscribers of ' + ', '.join(pub))
+        n = replay(rep, by_time, a.rate or 0.0, lockstep, await_, answers, a.timeout)
+        rep.spin_until(lambda: all(set(answers) <= set(rep.got[t]) for t in await_), a.timeout, 'the last answers')
+        if a.out:
+            w = bag.BagWriter(out / 'bag', [bag.Topic(t, types[t], bag.qos_profiles()) for t in await_])
+            for t in await_:
+                for stamp, data in sorted(rep.got[t].items()):
+                    w.write(t, data, stamp)
+            w.close()
+        print(f'tugdp replay: {n} steps of {", ".join(pub)} replayed', file=sys.stderr)
+        if not a.node:
+            return 0
+        return check(a.bag, rep, await_, types, a.tolerance)
+    except ReplayError as exc:
+        print(f'tugdp replay: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        rep.close()
+        if system is not None:
+            problems = system.stop(tuple(system.procs))
+            for p in problems:
+                print(f'tugdp replay: {p}', file=sys.stderr)
+        if a.out is None:
+            shutil.rmtree(out, ignore_errors=True)
+
+
+def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str], tol: float) -> int:
+    from rclpy.serialization import deserialize_message
+
+    from tugdp_sim.recorder_node import message_class
+    ok = True
+    for t in await_:
+        cls = message_class(types[t])
+        recorded = {m.log_time_ns: deserialize_message(m.data, cls) for m in bag.read(bag_dir, [t])}
+        captured = {s: deserialize_message(d, cls) for s, d in rep.got[t].items()}
+        n, worst, problems = compare(recorded, captured)
+        good = worst <= tol and not problems
+        ok &= good
+        print(f'{t}: {n} messages, max |difference| {worst:.3g} ({"equal" if good else "DIFFERENT"})')
+        for p in problems[:5]:
+            print(f'  {p}')
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

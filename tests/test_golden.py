@@ -1,0 +1,63 @@
+"""The golden bag: recorded by the project's node system; regenerate it with `scripts/tugdp golden`
+when behaviour changes on purpose."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+GOLDEN = Path(__file__).parent / 'data' / 'golden'
+
+
+def test_golden_bag_is_small_and_complete() -> None:
+    size = sum(f.stat().st_size for f in GOLDEN.rglob('*') if f.is_file())
+    assert 0 < size < 2_000_000
+    assert (GOLDEN / 'bag' / 'metadata.yaml').is_file() and len(list((GOLDEN / 'bag').glob('*.mcap'))) == 1
+
+
+def test_golden_summary_is_reproduced_from_its_bag() -> None:
+    from tugdp_tools import summary
+    stored = json.loads((GOLDEN / 'summary.json').read_text())
+    again = summary.from_bag(GOLDEN / 'bag')
+    assert stored['mode'] == 'nodes'
+    assert {k: v for k, v in again.items() if k != 'bag'} == {k: v for k, v in stored.items() if k != 'bag'}
+
+
+def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
+    """Regression guard: the in-process loop of today's code gives the golden messages."""
+    from rclpy.serialization import deserialize_message
+
+    from tugdp_sim import bag, closed_loop
+    from tugdp_sim.recorder_node import message_class
+    from tugdp_tools import bagseries
+    from tugdp_tools.golden import GOLDEN as SPEC
+    from tugdp_tools.replay import compare
+    sc, custom = bagseries.read_scenario(GOLDEN / 'bag')
+    assert (custom['tugdp.seed'], sc['run.duration_s']) == (str(SPEC['seed']), SPEC['duration_s'])
+    f = tmp_path / 'scenario.yaml'
+    f.write_bytes(bag.attachment(GOLDEN / 'bag', bagseries.SCENARIO_ATTACHMENT))
+    run = closed_loop.simulate(sc, seed=SPEC['seed'])
+    bagseries.write_inprocess(run, tmp_path / 'now', f, 1.0)
+    old: dict[str, dict[int, object]] = {}
+    new: dict[str, dict[int, object]] = {}
+    for src, dst in ((GOLDEN / 'bag', old), (tmp_path / 'now', new)):
+        for m in bag.read(src):
+            if m.topic not in ('/system/ready', '/diagnostics'):
+                dst.setdefault(m.topic, {})[m.log_time_ns] = deserialize_message(m.data, message_class(m.type))
+    assert set(old) == set(new) and len(old) == 8
+    for topic in old:
+        n, worst, problems = compare(old[topic], new[topic])
+        assert n == round(SPEC['duration_s'] / 0.1) + 1
+        assert worst <= 1e-9 and not problems, (topic, worst, problems[:3])
+
+
+@pytest.mark.parametrize('node', ['observer'])
+def test_golden_replays_into_a_fresh_node(node: str) -> None:
+    import os
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.replay', str(GOLDEN / 'bag'), '--node', node],
+                       env=dict(os.environ), capture_output=True, text=True, timeout=120,
+                       cwd=Path(__file__).resolve().parent.parent)
+    assert r.returncode == 0 and 'equal' in r.stdout, r.stdout + r.stderr

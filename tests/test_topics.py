@@ -1,0 +1,60 @@
+"""Topic introspection on a running system without ros2cli; joining a run's domain."""
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def tool(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, '-m', 'tugdp_tools.topics', *args], cwd=ROOT, env=dict(os.environ),
+                          text=True, capture_output=True, timeout=60)
+
+
+def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
+    from tugdp_common import topics
+    out = tmp_path / 'run'
+    # paced at 2x real time: /clock ticks at 20 Hz of wall time
+    run = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--duration', '600', '--real-time-factor',
+                            '2', '--out', str(out)], cwd=ROOT, env=dict(os.environ), text=True,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 60
+        log = out / 'logs' / 'plant.log'
+        while time.monotonic() < deadline and not (log.exists() and 'sim time starts' in log.read_text()):
+            time.sleep(0.2)
+        r = tool('list')
+        assert r.returncode == 0, r.stderr
+        listed = dict(re.findall(r'^(\S+) \[(.+)\]$', r.stdout, re.M))
+        for name, type_name in topics.TYPES.items():
+            assert listed.get(name if name.startswith('/') else '/' + name) == type_name, (name, r.stdout)
+        r = tool('echo', '/observer/state', '--count', '2')
+        assert r.returncode == 0 and r.stdout.count('---') == 2 and 'eta_hat: [' in r.stdout, r.stdout + r.stderr
+        assert "frame_id: 'map_ned'" in r.stdout
+        r = tool('hz', '/clock', '--duration', '4')
+        assert r.returncode == 0, r.stderr
+        rate = float(re.findall(r'average rate: ([0-9.]+) Hz', r.stdout)[-1])
+        assert abs(rate - 20.0) < 2.0, r.stdout
+    finally:
+        run.send_signal(signal.SIGINT)
+        run.communicate(timeout=90)
+    assert run.returncode == 130
+
+
+def test_a_tool_finds_the_domain_of_the_one_active_run() -> None:
+    from tugdp_env import bootstrap
+    env: dict[str, str] = {}
+    lock = bootstrap.hold_domain_id(env, 'run')
+    try:
+        mine = int(env['ROS_DOMAIN_ID'])
+        assert (mine, os.getpid()) in bootstrap.active_domains('run')
+        assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    finally:
+        lock.close()
+    assert (mine, os.getpid()) not in bootstrap.active_domains('run')
