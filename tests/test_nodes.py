@@ -215,3 +215,26 @@ def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2
     assert "parameter 'tugs.f_max_n'" in r.stderr and '-0.5' in r.stderr and 'Traceback' not in r.stderr, r.stderr
+
+
+def test_run_writes_the_figures_from_its_bag(runs: dict[str, Path]) -> None:
+    from PIL import Image
+
+    from tugdp_tools.plot import FIGURES
+    for mode, d in runs.items():
+        for name in FIGURES:
+            img = np.asarray(Image.open(d / 'plots' / name).convert('L'), dtype=float)
+            assert img.shape[0] > 400 and img.shape[1] > 800, (mode, name)
+            assert img.std() > 5.0, (mode, name)  # not blank: axes, lines, text
+
+
+def test_missed_deadlines_hold_the_last_command_and_are_reported(tmp_path: Path) -> None:
+    out = tmp_path / 'tight'
+    proc = tugdp_run(dict(os.environ), '--seed', str(SEED), '--duration', '10', '--deadline', '0.001',
+                     '--out', str(out))
+    _, err = finished(proc)
+    s = summary(out)
+    plant = json.loads((out / 'logs' / 'plant.json').read_text())
+    assert s['missed_deadlines'] == plant['missed_deadlines'] > 0
+    assert s['steps'] == 100 and plant['finished']
+    assert f'{s["missed_deadlines"]} missed deadlines' in err

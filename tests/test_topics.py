@@ -29,7 +29,7 @@ def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
         log = out / 'logs' / 'plant.log'
         while time.monotonic() < deadline and not (log.exists() and 'sim time starts' in log.read_text()):
             time.sleep(0.2)
-        r = tool('list')
+        r = tool('list', '--wait', '3')
         assert r.returncode == 0, r.stderr
         listed = dict(re.findall(r'^(\S+) \[(.+)\]$', r.stdout, re.M))
         for name, type_name in topics.TYPES.items():

@@ -57,7 +57,8 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
             msgs: list[tuple[str, Any]] = [
                 (topics.CLOCK, plant_node.clock_msg(t)),
                 (topics.SHIP_STATE, plant_node.state_msg(t, x)),
-                (topics.REFERENCE, guidance_node.reference_msg(t, s['eta_d'][k], s['eta_d_dot'][k], s['eta_d_ddot'][k])),
+                (topics.REFERENCE, guidance_node.reference_msg(t, s['eta_d'][k], s['eta_d_dot'][k],
+                                                               s['eta_d_ddot'][k])),
                 (topics.MEASUREMENT, sensors_node.measurement_msg(t, meas)),
                 (topics.OBSERVER_STATE, observer_node.state_msg(t, est, s['innovation'][k],
                                                                 bool(s['measurement_used'][k]))),

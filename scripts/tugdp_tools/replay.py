@@ -124,8 +124,9 @@ def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lo
     for t, msgs in by_time.items():
         if rate > 0 and not lockstep:
             wait = t0_wall + (t - t0_sim) * 1e-9 / rate - time.monotonic()
-            if wait > 0:
-                rep.spin_until(lambda w=time.monotonic() + wait: time.monotonic() >= w, wait + 1, 'pacing')
+            until = time.monotonic() + wait
+            while time.monotonic() < until:  # keep serving callbacks while pacing
+                rep.ex.spin_once(timeout_sec=min(0.01, max(0.0, until - time.monotonic())))
         for m in msgs:
             rep.pubs[m.topic].publish(m.data)
         if lockstep and await_ and t in answered:

@@ -1,8 +1,9 @@
 """`scripts/tugdp run`: the berthing scenario across the real nodes (or in-process), recorded
 to a rosbag2/MCAP folder, with summary.json computed from that bag.
 
-Outputs in --out: bag/ (metadata.yaml + one .mcap), summary.json, scenario.yaml (every value
-of the run), params.yaml (every node's parameters, usable with ros2 run), logs/.
+Outputs in --out: bag/ (metadata.yaml + one .mcap), summary.json, plots/ (the paper's figures,
+from the bag), scenario.yaml (every value of the run), params.yaml (every node's parameters,
+usable with ros2 run), logs/.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from typing import Any
 from tugdp_common import topics
 from tugdp_sim import build, closed_loop, scenario
 from tugdp_sim.bag import BagError
-from tugdp_tools import bagseries, launch, summary
+from tugdp_tools import bagseries, launch, plot, summary
 
 
 def _progress_printer(enabled: bool) -> Any:
@@ -103,8 +104,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
     (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
+    if result['missed_deadlines']:
+        print(f'tugdp run: WARNING: {result["missed_deadlines"]} missed deadlines (the plant held the last tug '
+              'command); this run is not the lockstep reference', file=sys.stderr)
+    figures = plot.plot(bag_dir, out / 'plots')
     print(json.dumps(result, indent=2))
-    print(f'tugdp run: wrote {out / "summary.json"} and {bag_dir}', file=sys.stderr)
+    print(f'tugdp run: wrote {out / "summary.json"}, {bag_dir} and {len(figures)} figures in {out / "plots"}',
+          file=sys.stderr)
     return 0
 
 

@@ -70,7 +70,17 @@ def to_text(msg: Any, indent: str = '') -> str:
 
 
 def cmd_list(rclpy: Any, node: Any, wait_s: float) -> int:
-    _spin_for(rclpy, node, wait_s)
+    """Discover for at least wait_s, then until the graph has not changed for 1 s (at most 10 s more)."""
+    start = changed = time.monotonic()
+    seen: set[str] = set()
+    while True:
+        _spin_for(rclpy, node, 0.1)
+        now_seen = {n for n, _ in node.get_topic_names_and_types()}
+        now = time.monotonic()
+        if now_seen != seen:
+            seen, changed = now_seen, now
+        if (now - start >= wait_s and now - changed >= 1.0) or now - start >= wait_s + 10.0:
+            break
     for name, types in sorted(node.get_topic_names_and_types()):
         if name.startswith('/rosout') or name == '/parameter_events':
             continue
@@ -119,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest='verb', required=True)
     p_list = sub.add_parser('list', help='topics and types')
-    p_list.add_argument('--wait', type=float, default=2.0, help='seconds of discovery before listing')
+    p_list.add_argument('--wait', type=float, default=2.0, help='least seconds of discovery before listing')
     p_echo = sub.add_parser('echo', help='print messages')
     p_echo.add_argument('topic')
     p_echo.add_argument('--count', type=int, default=0, help='stop after N messages (0 = never)')

@@ -14,7 +14,8 @@ KEYS_POSES = ('ship.start_xy_m', 'ship.start_psi_deg', 'ship.target_xy_m', 'ship
 KEYS_GUIDANCE = ('run.control_period_s',) + KEYS_POSES + alloc_build.KEYS_TUGS + (
     'ship.M', 'ship.D', 'run.guidance_substeps', 'guidance.omega_n', 'guidance.zeta', 'guidance.thrust_aware',
     'guidance.speed_share', 'guidance.accel_share')
-KEYS_SMC = ('run.control_period_s', 'ship.M', 'ship.D', 'smc.Lambda', 'smc.G', 'smc.K', 'smc.delta', 'smc.bias_feedforward')
+KEYS_SMC = ('run.control_period_s', 'ship.M', 'ship.D', 'smc.Lambda', 'smc.G', 'smc.K', 'smc.delta',
+            'smc.bias_feedforward')
 
 
 def start(v: Values) -> np.ndarray:

@@ -6,8 +6,8 @@ import numpy as np
 from tugdp_common.spec import Values
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 
-KEYS = ('run.control_period_s', 'ship.M', 'ship.D', 'run.observer_substeps', 'observer.omega_0', 'observer.zeta', 'observer.zeta_n',
-        'observer.omega_c', 'observer.T_s', 'observer.K3', 'observer.K4', 'observer.gamma')
+KEYS = ('run.control_period_s', 'ship.M', 'ship.D', 'run.observer_substeps', 'observer.omega_0', 'observer.zeta',
+        'observer.zeta_n', 'observer.omega_c', 'observer.T_s', 'observer.K3', 'observer.K4', 'observer.gamma')
 
 
 def observer(v: Values) -> PassiveObserver:

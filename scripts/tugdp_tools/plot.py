@@ -1,0 +1,173 @@
+"""`scripts/tugdp plot BAG [--out DIR]`: the paper's figures, from a bag alone.
+
+  fig3_track.png      x-y track (NED, north up) with the reference, A, B and ship outlines;
+                      heading against time (Fig. 3 analogue)
+  fig4_waves_bias.png true and estimated wave-induced motion (x, y, psi) and bias (Fig. 4)
+  fig5_thrusts.png    each tug's thrust with the 0 and f_max limits (Fig. 5)
+  errors.png          tracking error and observer error against time
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from tugdp_sim import bag, build, metrics  # noqa: E402
+from tugdp_tools import bagseries  # noqa: E402
+
+HULL_L, HULL_B = 2.05, 0.4  # model ship length and assumed beam (m)
+WAVE_WINDOW_S = 60.0  # shown span of the wave-motion panels (s), after the transient
+
+
+def hull(x: float, y: float, psi: float) -> np.ndarray:
+    """Outline of the hull at (x north, y east, psi) as (east, north) points for a north-up plot."""
+    L, B = HULL_L / 2, HULL_B / 2
+    body = np.array([[L, 0], [0.6 * L, B], [-L, B], [-L, -B], [0.6 * L, -B], [L, 0]])  # x fwd, y stbd
+    c, s = math.cos(psi), math.sin(psi)
+    north = x + c * body[:, 0] - s * body[:, 1]
+    east = y + s * body[:, 0] + c * body[:, 1]
+    return np.column_stack([east, north])
+
+
+def fig_track(s: dict[str, np.ndarray], start: np.ndarray, target: np.ndarray, path: Path) -> None:
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(13, 5.5), gridspec_kw={'width_ratios': [1.1, 1]})
+    eta, eta_d, t = s['eta'], s['eta_d'], s['t']
+    ax.plot(eta_d[:, 1], eta_d[:, 0], '--', color='tab:gray', label='reference $\\eta_d$')
+    ax.plot(eta[:, 1], eta[:, 0], color='tab:blue', label='ship $\\eta$')
+    for k in np.linspace(0, t.size - 1, 9).astype(int):
+        ax.fill(*hull(*eta[k]).T, facecolor='none', edgecolor='tab:blue', alpha=0.6, lw=0.8)
+    ax.plot(start[1], start[0], 'o', color='tab:green', ms=8, label='A (start)')
+    ax.plot(target[1], target[0], '*', color='tab:red', ms=12, label='B (target)')
+    ax.set_xlabel('y east (m)')
+    ax.set_ylabel('x north (m)')
+    ax.set_aspect('equal')
+    ax.grid(alpha=0.3)
+    ax.legend(loc='lower right')
+    ax.set_title('Track in map_ned (north up), hull every 1/8 of the run')
+    ax2.plot(t, np.degrees(eta[:, 2]), label='$\\psi$')
+    ax2.plot(t, np.degrees(eta_d[:, 2]), '--', color='tab:gray', label='$\\psi_d$')
+    ax2.set_xlabel('t (s)')
+    ax2.set_ylabel('heading (deg)')
+    ax2.grid(alpha=0.3)
+    ax2.legend()
+    ax2.set_title('Heading')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fig_waves_bias(s: dict[str, np.ndarray], transient_s: float, path: Path) -> None:
+    t = s['t']
+    win = (t >= transient_s) & (t <= transient_s + WAVE_WINDOW_S)
+    fig, axes = plt.subplots(3, 2, figsize=(13, 8), sharex='col')
+    names = [('x', 'm', 1.0), ('y', 'm', 1.0), ('$\\psi$', 'deg', 180 / math.pi)]
+    bias_units = ['N', 'N', 'N m']
+    for i, (name, unit, scale) in enumerate(names):
+        a = axes[i, 0]
+        a.plot(t[win], scale * s['eta_w'][win, i], label='true $\\eta_w$')
+        a.plot(t[win], scale * s['xi_hat'][win, 3 + i], '--', label='estimated $\\hat\\eta_w$')
+        a.set_ylabel(f'wave {name} ({unit})')
+        a.grid(alpha=0.3)
+        b = axes[i, 1]
+        b.plot(t, s['b'][:, i], label='true $b$')
+        b.plot(t, s['b_hat'][:, i], '--', label='estimated $\\hat b$')
+        b.set_ylabel(f'bias {["X", "Y", "N"][i]} ({bias_units[i]})')
+        b.grid(alpha=0.3)
+    axes[0, 0].legend(loc='upper right')
+    axes[0, 1].legend(loc='upper right')
+    axes[0, 0].set_title(f'Wave-induced motion ({WAVE_WINDOW_S:.0f} s after the {transient_s:.0f} s transient)')
+    axes[0, 1].set_title('Slowly varying bias (map_ned)')
+    axes[2, 0].set_xlabel('t (s)')
+    axes[2, 1].set_xlabel('t (s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fig_thrusts(s: dict[str, np.ndarray], f_max: np.ndarray, path: Path) -> None:
+    t, f = s['t'], s['f']
+    fig, axes = plt.subplots(f.shape[1], 1, figsize=(12, 8), sharex=True)
+    for i, a in enumerate(axes):
+        a.plot(t, f[:, i], lw=0.8, color=f'C{i}', label=f'tug {i + 1}')
+        a.axhline(0.0, color='k', lw=0.8, ls=':')
+        a.axhline(f_max[i], color='tab:red', lw=0.8, ls='--', label=f'limit {f_max[i]:g} N')
+        a.set_ylim(-0.05, 1.1 * f_max.max())
+        a.set_ylabel('f (N)')
+        a.grid(alpha=0.3)
+        a.legend(loc='upper right')
+    axes[0].set_title('Tug pushing forces with the 0 and f_max limits')
+    axes[-1].set_xlabel('t (s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fig_errors(s: dict[str, np.ndarray], path: Path) -> None:
+    t, eta = s['t'], s['eta']
+    fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex=True)
+    axes[0, 0].plot(t, np.hypot(*(eta[:, :2] - s['eta_d'][:, :2]).T))
+    axes[0, 0].set_ylabel('|p - p_d| (m)')
+    axes[0, 0].set_title('Tracking error (ship vs reference)')
+    axes[0, 1].plot(t, np.degrees(metrics.wrap(eta[:, 2] - s['eta_d'][:, 2])))
+    axes[0, 1].set_ylabel('$\\psi - \\psi_d$ (deg)')
+    axes[0, 1].set_title('Heading tracking error')
+    pv = s['position_valid']
+    axes[1, 0].plot(t[pv], np.hypot(*(s['y'][pv, :2] - eta[pv, :2]).T), '.', ms=1, color='tab:gray',
+                    label='measurement |y - p|')
+    axes[1, 0].plot(t, np.hypot(*(s['eta_hat'][:, :2] - eta[:, :2]).T), label='observer $|\\hat p - p|$')
+    axes[1, 0].set_ylabel('position error (m)')
+    axes[1, 0].set_yscale('log')
+    axes[1, 0].legend(loc='upper right')
+    axes[1, 0].set_title('Observer vs measurement (against the low-frequency truth)')
+    axes[1, 1].plot(t, np.degrees(metrics.wrap(s['eta_hat'][:, 2] - eta[:, 2])))
+    axes[1, 1].set_ylabel('$\\hat\\psi - \\psi$ (deg)')
+    axes[1, 1].set_title('Observer heading error')
+    for a in axes.flat:
+        a.grid(alpha=0.3)
+    axes[1, 0].set_xlabel('t (s)')
+    axes[1, 1].set_xlabel('t (s)')
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+FIGURES = ('fig3_track.png', 'fig4_waves_bias.png', 'fig5_thrusts.png', 'errors.png')
+
+
+def plot(bag_dir: Path, out: Path) -> list[Path]:
+    s, info = bagseries.read_series(bag_dir)
+    sc = info['scenario']
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / f for f in FIGURES]
+    fig_track(s, build.start(sc), build.target(sc), paths[0])
+    fig_waves_bias(s, float(sc['run.transient_s']), paths[1])
+    fig_thrusts(s, np.array(sc['tugs.f_max_n'], dtype=float), paths[2])
+    fig_errors(s, paths[3])
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp plot', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('bag', type=Path, help='rosbag2 folder (or .mcap) of a tugdp run')
+    ap.add_argument('--out', type=Path, help='where to write the PNGs (default: BAG/../plots)')
+    a = ap.parse_args(argv)
+    try:
+        paths = plot(a.bag, a.out or a.bag.resolve().parent / 'plots')
+    except bag.BagError as exc:
+        print(f'tugdp plot: {exc}', file=sys.stderr)
+        return 2
+    for p in paths:
+        print(p)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
