@@ -19,7 +19,8 @@ SUMMARY_KEYS = {'scenario', 'seed', 'mode', 'sim_duration_s', 'wall_time_s', 're
                 'missed_deadlines', 'final_position_error_m', 'final_heading_error_deg', 'max_tracking_error_m',
                 'rms_tracking_error_m', 'min_tug_thrust_n', 'max_tug_thrust_n', 'tug_saturation_fraction',
                 'observer_rms_position_error_m', 'measurement_rms_position_error_m',
-                'observer_rms_heading_error_deg', 'final_bias_error_rel', 'bag', 'message_counts'}
+                'observer_rms_heading_error_deg', 'final_bias_error_rel', 'rejected_messages', 'faults', 'bag',
+                'message_counts'}
 
 
 def tugdp_run(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
@@ -75,7 +76,7 @@ def test_bag_is_read_by_rosbags_and_counts_match(runs: dict[str, Path]) -> None:
     counts = summary(d)['message_counts']
     assert {t: len(v) for t, v in msgs.items()} == counts
     assert {'/clock', '/ship/state', '/sensors/measurement', '/observer/state', '/guidance/reference',
-            '/control/wrench', '/tugs/command', '/allocation/status', '/diagnostics'} <= set(counts)
+            '/control/wrench', '/tugs/command', '/tugs/status', '/allocation/status', '/diagnostics'} <= set(counts)
     n = round(DURATION_S / 0.1) + 1
     assert counts['/clock'] == counts['/ship/state'] == counts['/tugs/command'] == n
     # log times are sim time: the k-th state is logged at k h
@@ -128,7 +129,7 @@ def test_node_run_equals_in_process_run(runs: dict[str, Path]) -> None:
         assert abs(ma.psi_unwrapped - mb.psi_unwrapped) <= 1e-9
     # every other data topic carries the same values too (exact by design, not by tolerance)
     for topic in ('/sensors/measurement', '/observer/state', '/guidance/reference', '/control/wrench',
-                  '/allocation/status', '/tugs/command'):
+                  '/allocation/status', '/tugs/command', '/tugs/status'):
         assert len(a[topic]) == len(b[topic]), topic
         for (ta, ma), (tb, mb) in zip(a[topic], b[topic]):
             assert ta == tb and repr(ma) == repr(mb), (topic, ta)

@@ -218,6 +218,7 @@ def loopback_env(env: dict[str, str], domain_id: int | None = None) -> dict[str,
     env.pop('ROS_STATIC_PEERS', None)
     env.pop('ROS_LOCALHOST_ONLY', None)  # deprecated in Jazzy; the range above replaces it
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+    env.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE', str(ROOT / 'scripts' / 'tugdp_env' / 'fastdds_profile.xml'))
     env['TUGDP_ROOT'] = str(ROOT)
     if domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(domain_id)

@@ -61,10 +61,15 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                                                                s['eta_d_ddot'][k])),
                 (topics.MEASUREMENT, sensors_node.measurement_msg(t, meas)),
                 (topics.OBSERVER_STATE, observer_node.state_msg(t, est, s['innovation'][k],
-                                                                bool(s['measurement_used'][k]))),
+                                                                bool(s['measurement_used'][k]),
+                                                                bool(s['position_rejected'][k]),
+                                                                int(s['rejected_total'][k]),
+                                                                float(s['since_fix_s'][k]))),
                 (topics.WRENCH, rt.wrench_msg(t, s['tau_c'][k])),
-                (topics.ALLOCATION_STATUS, allocator_node.status_msg(t, s['tau_c'][k], alloc)),
-                (topics.TUG_COMMAND, allocator_node.command_msg(t, tugs, s['f'][k], np.ones(tugs.n, dtype=bool))),
+                (topics.TUG_STATUS, plant_node.tug_status_msg(t, s['available'][k], tugs.f_max)),
+                (topics.ALLOCATION_STATUS, allocator_node.status_msg(t, s['tau_c'][k], alloc, s['available'][k],
+                                                                     s['unreachable'][k])),
+                (topics.TUG_COMMAND, allocator_node.command_msg(t, tugs, s['f'][k], s['available'][k])),
             ]
             if k == n:
                 msgs.append((topics.DIAGNOSTICS, plant_node.diagnostics_msg(t, n, n, 0, 0, wall_s)))
@@ -103,7 +108,7 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     counts: dict[str, int] = {}
     for m in bag.read(bag_dir):
         counts[m.topic] = counts.get(m.topic, 0) + 1
-        if m.topic in rows and m.topic != fq(topics.READY):
+        if m.topic in rows and m.topic not in (fq(topics.READY), fq(topics.DIAGNOSTICS)):
             rows[m.topic][m.log_time_ns // h_ns] = deserialize_message(m.data, classes[m.topic])
     states = rows[fq(topics.SHIP_STATE)]
     if not states:
@@ -135,8 +140,13 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     s['status'] = arr(topics.ALLOCATION_STATUS, lambda m: m.status, -1)
     s['saturated_high'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.saturated_high), [False] * 4)
     s['f'] = arr(topics.TUG_COMMAND, lambda m: list(m.force), [np.nan] * 4)
-    diag: dict[str, Any] = {}
-    for msg in rows[fq(topics.DIAGNOSTICS)].values():
-        for st in msg.status:
-            diag.update({kv.key: kv.value for kv in st.values})
+    s['available'] = arr(topics.TUG_STATUS, lambda m: list(m.available), [True] * 4)
+    s['unreachable'] = arr(topics.ALLOCATION_STATUS, lambda m: list(m.unreachable), [False] * 6)
+    s['position_rejected'] = arr(topics.OBSERVER_STATE, lambda m: m.position_rejected, False)
+    s['rejected_total'] = arr(topics.OBSERVER_STATE, lambda m: m.rejected_total, 0)
+    s['since_fix_s'] = arr(topics.OBSERVER_STATE, lambda m: m.since_position_fix_s, np.nan)
+    diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
+    for m in bag.read(bag_dir, [fq(topics.DIAGNOSTICS)]):
+        for st in deserialize_message(m.data, classes[m.topic]).status:
+            diag.setdefault(st.name, {}).update({kv.key: kv.value for kv in st.values})
     return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc}

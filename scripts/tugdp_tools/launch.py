@@ -10,6 +10,7 @@ import os
 import selectors
 import signal
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -186,6 +187,8 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             dead = system.dead()
             if any(n != 'plant' for n, _ in dead):
                 n, code = next((n, c) for n, c in dead if n != 'plant')
+                print(f'\ntugdp run: node {n} died (exit code {code}); stopping the others', file=sys.stderr,
+                      flush=True)
                 raise LaunchError(f'node {n} died (exit code {code}); see {out / "logs" / (n + ".log")}')
             if plant.popen.poll() is not None:
                 break

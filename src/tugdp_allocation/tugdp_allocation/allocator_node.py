@@ -14,16 +14,18 @@ from tugdp_allocation.allocator import Allocation
 from tugdp_allocation.tugs import TugConfig
 from tugdp_common import node as rt
 from tugdp_common import topics
-from tugdp_msgs.msg import AllocationStatus, TugCommand
+from tugdp_msgs.msg import AllocationStatus, TugCommand, TugStatus
 
 NAME = 'allocator'
 
 
-def status_msg(t_ns: int, tau: np.ndarray, a: Allocation) -> AllocationStatus:
+def status_msg(t_ns: int, tau: np.ndarray, a: Allocation, available: np.ndarray,
+               unreachable: np.ndarray) -> AllocationStatus:
     return AllocationStatus(header=rt.header(t_ns, topics.FRAME_BODY), tau_demanded=tau, tau_achieved=a.tau_achieved,
                             residual=a.residual, force=a.f, saturated_low=a.saturated_low.tolist(),
                             saturated_high=a.saturated_high.tolist(), status=int(a.status),
-                            status_text=a.status_text, iterations=int(a.iterations))
+                            status_text=a.status_text, iterations=int(a.iterations),
+                            available=available.tolist(), unreachable=unreachable.tolist())
 
 
 def command_msg(t_ns: int, tugs: TugConfig, f: np.ndarray, available: np.ndarray) -> TugCommand:
@@ -36,19 +38,33 @@ class AllocatorNode(rt.TugdpNode):
 
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS)
-        self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
         self.allocator = build.allocator(self.values)
-        self.available = np.ones(self.allocator.tugs.n, dtype=bool)
+        self.unreachable = build.Reach(self.allocator.tugs)
+        self.wrenches: dict[int, WrenchStamped] = {}
+        self.statuses: dict[int, TugStatus] = {}
         self.pub_status = self.add_publisher(AllocationStatus, topics.ALLOCATION_STATUS)
         self.pub_command = self.add_publisher(TugCommand, topics.TUG_COMMAND)
         self.add_subscription(WrenchStamped, topics.WRENCH, self.on_wrench)
+        self.add_subscription(TugStatus, topics.TUG_STATUS, self.on_tugs)
 
-    def on_wrench(self, msg: WrenchStamped) -> None:
-        t_ns = topics.stamp_ns(rt.step_of(msg.header, self.h_ns), self.h_ns)
-        tau = rt.wrench_of(msg)
-        a = self.allocator.allocate(tau, self.available)
-        self.send(self.pub_status, status_msg(t_ns, tau, a))
-        self.send(self.pub_command, command_msg(t_ns, self.allocator.tugs, a.f, self.available))
+    def on_wrench(self, msg: WrenchStamped, k: int) -> None:
+        self.wrenches[k] = msg
+        self.run(k)
+
+    def on_tugs(self, msg: TugStatus, k: int) -> None:
+        self.statuses[k] = msg
+        self.run(k)
+
+    def run(self, k: int) -> None:
+        """Allocate step k once both its demand and the tugs' availability are in."""
+        if k not in self.wrenches or k not in self.statuses:
+            return
+        tau = rt.wrench_of(self.wrenches.pop(k))
+        available = np.array(self.statuses.pop(k).available, dtype=bool)
+        t_ns = topics.stamp_ns(k, self.h_ns)
+        a = self.allocator.allocate(tau, available)
+        self.send(self.pub_status, status_msg(t_ns, tau, a, available, self.unreachable(available)))
+        self.send(self.pub_command, command_msg(t_ns, self.allocator.tugs, a.f, available))
 
 
 def main() -> int:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from tugdp_allocation.allocator import Allocator
-from tugdp_allocation.tugs import TugConfig
+from tugdp_allocation.tugs import TugConfig, attainable_extremes
 from tugdp_common.spec import Values
 
 KEYS_TUGS = ('tugs.contact_x_m', 'tugs.contact_y_m', 'tugs.push_angle_deg', 'tugs.f_max_n')
@@ -20,3 +20,17 @@ def tugs(v: Values) -> TugConfig:
 
 def allocator(v: Values) -> Allocator:
     return Allocator(tugs(v), W=np.array(v['allocation.W'], dtype=float), eps=float(v['allocation.eps']))
+
+
+class Reach:
+    """Directions (+X, -X, +Y, -Y, +N, -N) the available tugs cannot push in, cached per pattern."""
+
+    def __init__(self, tugs: TugConfig) -> None:
+        self.tugs = tugs
+        self._cache: dict[tuple[bool, ...], np.ndarray] = {}
+
+    def __call__(self, available: np.ndarray) -> np.ndarray:
+        key = tuple(bool(a) for a in available)
+        if key not in self._cache:
+            self._cache[key] = attainable_extremes(self.tugs, np.array(key)).unreachable()
+        return self._cache[key]

@@ -119,16 +119,23 @@ class AttainableExtremes:
     positive: Vec  # [X_max (N), Y_max (N), N_max (N m)]
     negative: Vec  # [X_min, Y_min, N_min] (<= 0)
 
+    def unreachable(self, tol: float = 1e-9) -> np.ndarray:
+        """Directions +X, -X, +Y, -Y, +N, -N in which no pure wrench is attainable."""
+        return np.array([v for j in range(3) for v in (self.positive[j] <= tol, self.negative[j] >= -tol)])
 
-def attainable_extremes(tugs: TugConfig) -> AttainableExtremes:
-    """For each DOF j and sign: max +-tau_j s.t. B f = tau_j e_j, 0 <= f <= f_max (an LP)."""
+
+def attainable_extremes(tugs: TugConfig, available: Vec | None = None) -> AttainableExtremes:
+    """For each DOF j and sign: max +-tau_j s.t. B f = tau_j e_j, 0 <= f <= f_max (an LP).
+
+    `available` masks tugs out (their f_max -> 0)."""
     B, n = tugs.B, tugs.n
+    upper = tugs.f_max if available is None else np.where(np.asarray(available, dtype=bool), tugs.f_max, 0.0)
     pos, neg = np.zeros(3), np.zeros(3)
     for j in range(3):
         others = [i for i in range(3) if i != j]
         # Variables f (n). Equalities B_others f = 0 as two inequalities each; box bounds.
         G = np.vstack([B[others], -B[others], np.eye(n), -np.eye(n)])
-        h = np.concatenate([np.full(2 * len(others), 1e-12), tugs.f_max, np.zeros(n)])
+        h = np.concatenate([np.full(2 * len(others), 1e-12), upper, np.zeros(n)])
         pos[j] = _lp_max_by_vertices(B[j], G, h)[0]
         neg[j] = -_lp_max_by_vertices(-B[j], G, h)[0]
     return AttainableExtremes(positive=pos, negative=neg)

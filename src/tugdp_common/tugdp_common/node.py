@@ -31,9 +31,10 @@ from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
 from rclpy.signals import SignalHandlerOptions
 from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Header, String
 
-from tugdp_common import topics
+from tugdp_common import topics, validate
 from tugdp_common.spec import SPEC, Key
 
 _ROS_TYPE = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER, 'bool': Parameter.Type.BOOL,
@@ -95,10 +96,14 @@ class TugdpNode(Node):
         self.report_file = str(self.declare_option('report_file', '', 'JSON report written at exit ("" = none)'))
         self.published: Counter[str] = Counter()
         self.received: Counter[str] = Counter()
+        self.rejected: Counter[str] = Counter()
+        self._next_step: Counter[str] = Counter()  # per topic: the least step still acceptable
+        self.h_ns = topics.period_ns(float(self.values.get('run.control_period_s', 0.1)))
         self.done = False  # set by a node that has finished its job
         self.exit_code = 0
         self._pubs: dict[str, Publisher] = {}
         self._ready_pub = self.add_publisher(String, topics.READY)
+        self.diag_pub = self.add_publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
         self.is_ready = False
@@ -113,16 +118,57 @@ class TugdpNode(Node):
         pub.publish(msg)
         self.published[pub.topic_name] += 1
 
-    def add_subscription(self, msg_type: Any, topic: str, callback: Callable[[Any], None], raw: bool = False) -> Any:
+    def add_subscription(self, msg_type: Any, topic: str, callback: Callable[..., None], raw: bool = False) -> Any:
+        """Subscribe with the system's QoS, counting what arrives.
+
+        A stamped message (header or /clock) is first admitted: its stamp must be on the step
+        grid and later than the last one admitted on this topic, every float in it finite, and
+        `self.check_<topic>(msg)` (if the node has one) must find no problem. A message that
+        fails is rejected: counted, warned about (throttled), never passed on. The callback
+        then gets (msg, k), k the step of the stamp. Raw and unstamped messages go through as is.
+        """
         holder: list[Any] = []
+        stamped = not raw and (hasattr(msg_type, 'header') or msg_type.__name__ == 'Clock')
 
         def counted(msg: Any) -> None:
-            self.received[holder[0].topic_name] += 1
-            callback(msg)
+            name = holder[0].topic_name
+            self.received[name] += 1
+            if not stamped:
+                callback(msg)
+                return
+            k = self.admit(name, msg)
+            if k is not None:
+                callback(msg, k)
 
         sub = self.create_subscription(msg_type, topic, counted, topics.QOS_SUB, raw=raw)
         holder.append(sub)
         return sub
+
+    def admit(self, topic: str, msg: Any) -> int | None:
+        """Step index of an acceptable message, or None after rejecting it."""
+        stamp = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+        try:
+            k = topics.step_of(stamp.sec, stamp.nanosec, self.h_ns)
+        except ValueError as exc:
+            return self.reject(topic, f'{exc}')
+        if k < self._next_step[topic]:
+            return self.reject(topic, f'stamp {k * self.h_ns * 1e-9:.3f} s goes backwards (expected >= '
+                                      f'{self._next_step[topic] * self.h_ns * 1e-9:.3f} s)')
+        bad = validate.non_finite(msg)
+        if bad:
+            return self.reject(topic, f'{bad} is not finite')
+        check = getattr(self, 'check_' + topic.strip('/').replace('/', '_'), None)
+        problem = check(msg) if check else None
+        if problem:
+            return self.reject(topic, problem)
+        self._next_step[topic] = k + 1
+        return k
+
+    def reject(self, topic: str, why: str) -> None:
+        self.rejected[topic] += 1
+        self.get_logger().warning(f'{topic}: rejected a message: {why} ({self.rejected[topic]} so far)',
+                                  throttle_duration_sec=2.0)
+        return None
 
     def declare_option(self, name: str, default: Any, description: str, lo: float | None = None) -> Any:
         """A node's own read-only parameter (not a scenario key), with an optional lower bound."""
@@ -148,13 +194,33 @@ class TugdpNode(Node):
     # -- exit -----------------------------------------------------------------------------
     def report(self) -> dict[str, Any]:
         return {'node': self.get_name(), 'published': dict(self.published), 'received': dict(self.received),
-                'exit_code': self.exit_code}
+                'rejected': dict(self.rejected), 'exit_code': self.exit_code}
 
-    def finish(self, executor: SingleThreadedExecutor) -> None:
-        """Wait for acknowledgement of everything published, then write the report."""
+    def diagnostics(self) -> DiagnosticStatus:
+        """What this node received and rejected, published once at exit (and so recorded)."""
+        values = [KeyValue(key=f'received {t}', value=str(n)) for t, n in sorted(self.received.items())]
+        values += [KeyValue(key=f'rejected {t}', value=str(n)) for t, n in sorted(self.rejected.items())]
+        total = sum(self.rejected.values())
+        return DiagnosticStatus(level=DiagnosticStatus.WARN if total else DiagnosticStatus.OK,
+                                name=f'tugdp/{self.get_name()}', hardware_id='tugdp',
+                                message=f'{total} messages rejected' if total else 'no message rejected',
+                                values=values)
+
+    def final_diagnostics(self) -> DiagnosticArray:
+        """The exit diagnostics, stamped with the last step this node admitted."""
+        last = max(self._next_step.values(), default=1) - 1
+        return DiagnosticArray(header=header(max(last, 0) * self.h_ns, topics.FRAME_MAP), status=[self.diagnostics()])
+
+    def finish(self, executor: SingleThreadedExecutor, diagnostics_sent: bool = False) -> None:
+        """Publish the final diagnostics, wait (at most 2 s in all) until every subscriber has
+        acknowledged everything published, then write the report."""
+        if not diagnostics_sent:
+            self.send(self.diag_pub, self.final_diagnostics())
+        end = self.wall_time() + 2.0
         for topic, pub in self._pubs.items():
-            if self.published[topic] and not pub.wait_for_all_acked(Duration(seconds=5.0)):
-                self.get_logger().error(f'{topic}: not every subscriber acknowledged within 5 s')
+            if self.published[topic] and not pub.wait_for_all_acked(
+                    Duration(seconds=max(end - self.wall_time(), 0.01))):
+                self.get_logger().error(f'{topic}: not every subscriber acknowledged within 2 s')
                 self.exit_code = self.exit_code or 1
         if self.report_file:
             path = Path(self.report_file)

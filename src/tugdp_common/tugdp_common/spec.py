@@ -129,6 +129,8 @@ SPEC: dict[str, Key] = {
     'observer.K3': _vec('bias injection gain (N/m, N/m, N m/rad)', **POS),
     'observer.K4': _vec('velocity injection gain (N/m, N/m, N m/rad)', **POS),
     'observer.gamma': Key('float', 'scale 1/gamma of K3 and K4 in eq. (10)', **POS),
+    'observer.gate_m': Key('float', 'innovation gate: a GNSS fix farther than this from y_hat is rejected (m)', **POS),
+    'observer.gate_reacquire': Key('int', 'after this many rejected fixes in a row the next one is accepted', lo=1),
     'guidance.omega_n': _vec('reference model natural frequency per DOF (rad/s)', **POS),
     'guidance.zeta': _vec('reference model damping ratio per DOF', **POS),
     'guidance.thrust_aware': Key('bool', "limit the reference's speed and acceleration to the tugs' capacity (ours)"),
@@ -139,6 +141,12 @@ SPEC: dict[str, Key] = {
     'smc.K': _vec('switching gain K (m/s^2, m/s^2, rad/s^2)', **POS),
     'smc.delta': _vec('boundary layer width of sat(s/delta) (m/s, m/s, rad/s)', **POS),
     'smc.bias_feedforward': Key('bool', 'feed the observer bias estimate forward in tau_c (ours)'),
+    'faults.tug_lost': Key('int', 'tug (1..4) lost at tug_lost_s and back at tug_back_s; 0 = none', lo=0),
+    'faults.tug_lost_s': Key('float', 'time the tug is lost (s)', lo=0.0),
+    'faults.tug_back_s': Key('float', 'time the tug is back (s); at or after the end = never', lo=0.0),
+    'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),
+    'faults.gnss_outlier_probability': Key('float', 'chance that a GNSS fix is an outlier', lo=0.0),
+    'faults.gnss_outlier_size_m': Key('float', 'distance of an outlier from the true position (m)', lo=0.0),
 }
 
 

@@ -14,6 +14,7 @@ OBSERVER_STATE = 'observer/state'
 REFERENCE = 'guidance/reference'
 WRENCH = 'control/wrench'
 TUG_COMMAND = 'tugs/command'
+TUG_STATUS = 'tugs/status'  # which tugs push (beyond the paper: tug loss)
 ALLOCATION_STATUS = 'allocation/status'
 DIAGNOSTICS = 'diagnostics'  # the plant's run outcome (steps, missed deadlines, wall time)
 READY = 'system/ready'  # each node's name once its subscriptions are matched
@@ -28,6 +29,7 @@ TYPES: dict[str, str] = {
     REFERENCE: 'tugdp_msgs/msg/Reference',
     WRENCH: 'geometry_msgs/msg/WrenchStamped',
     TUG_COMMAND: 'tugdp_msgs/msg/TugCommand',
+    TUG_STATUS: 'tugdp_msgs/msg/TugStatus',
     ALLOCATION_STATUS: 'tugdp_msgs/msg/AllocationStatus',
     DIAGNOSTICS: 'diagnostic_msgs/msg/DiagnosticArray',
     READY: 'std_msgs/msg/String',
@@ -39,12 +41,12 @@ NODES = ('plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'record
 # The data flow: node -> (topics it computes from, topics it publishes). /clock of sim time,
 # system/ready and the recorder (every topic) aside. Only `sensors` reads the truth.
 GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
-    'plant': ((TUG_COMMAND,), (CLOCK, SHIP_STATE, DIAGNOSTICS)),
+    'plant': ((TUG_COMMAND,), (CLOCK, SHIP_STATE, TUG_STATUS, DIAGNOSTICS)),
     'sensors': ((SHIP_STATE,), (MEASUREMENT,)),
     'observer': ((MEASUREMENT, ALLOCATION_STATUS), (OBSERVER_STATE,)),
     'guidance': ((CLOCK,), (REFERENCE,)),
     'smc': ((OBSERVER_STATE, REFERENCE), (WRENCH,)),
-    'allocator': ((WRENCH,), (ALLOCATION_STATUS, TUG_COMMAND)),
+    'allocator': ((WRENCH, TUG_STATUS), (ALLOCATION_STATUS, TUG_COMMAND)),
 }
 
 FRAME_MAP = 'map_ned'

@@ -27,14 +27,12 @@ class GuidanceNode(rt.TugdpNode):
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS_GUIDANCE)
         self.h = float(self.values['run.control_period_s'])
-        self.h_ns = topics.period_ns(self.h)
         self.model = build.guidance(self.values)
         self.next_k = 0
         self.pub = self.add_publisher(Reference, topics.REFERENCE)
         self.add_subscription(Clock, topics.CLOCK, self.on_clock)
 
-    def on_clock(self, msg: Clock) -> None:
-        k = topics.step_of(msg.clock.sec, msg.clock.nanosec, self.h_ns)
+    def on_clock(self, msg: Clock, k: int) -> None:
         while self.next_k <= k:  # a skipped tick is stepped through, not published
             out = self.model.output()
             self.model.step(self.h)

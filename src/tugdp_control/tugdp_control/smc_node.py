@@ -22,7 +22,6 @@ class SmcNode(rt.TugdpNode):
 
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS_SMC)
-        self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
         self.smc = build.smc(self.values)
         self.estimates: dict[int, ObserverState] = {}
         self.references: dict[int, Reference] = {}
@@ -30,13 +29,11 @@ class SmcNode(rt.TugdpNode):
         self.add_subscription(ObserverState, topics.OBSERVER_STATE, self.on_estimate)
         self.add_subscription(Reference, topics.REFERENCE, self.on_reference)
 
-    def on_estimate(self, msg: ObserverState) -> None:
-        k = rt.step_of(msg.header, self.h_ns)
+    def on_estimate(self, msg: ObserverState, k: int) -> None:
         self.estimates[k] = msg
         self.run(k)
 
-    def on_reference(self, msg: Reference) -> None:
-        k = rt.step_of(msg.header, self.h_ns)
+    def on_reference(self, msg: Reference, k: int) -> None:
         self.references[k] = msg
         self.run(k)
 

@@ -22,3 +22,7 @@ uint8 status
 string status_text
 # Solver iterations used.
 uint32 iterations
+# Tugs the allocation used (from tugs/status).
+bool[4] available
+# Directions +X, -X, +Y, -Y, +N, -N (body) in which the available tugs cannot push at all.
+bool[6] unreachable

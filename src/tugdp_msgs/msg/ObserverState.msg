@@ -17,3 +17,9 @@ float64[6] xi_hat
 float64[3] innovation
 # Whether this step injected a measurement (false: pure propagation).
 bool measurement_used
+# This step's GNSS fix was rejected by the innovation gate (beyond the paper).
+bool position_rejected
+# GNSS fixes rejected by the gate since the start.
+uint32 rejected_total
+# Time since the last GNSS position fix the observer used [s] (grows during an outage).
+float64 since_position_fix_s

@@ -7,7 +7,8 @@ from tugdp_common.spec import Values
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 
 KEYS = ('run.control_period_s', 'ship.M', 'ship.D', 'run.observer_substeps', 'observer.omega_0', 'observer.zeta',
-        'observer.zeta_n', 'observer.omega_c', 'observer.T_s', 'observer.K3', 'observer.K4', 'observer.gamma')
+        'observer.zeta_n', 'observer.omega_c', 'observer.T_s', 'observer.K3', 'observer.K4', 'observer.gamma',
+        'observer.gate_m', 'observer.gate_reacquire')
 
 
 def observer(v: Values) -> PassiveObserver:
@@ -20,4 +21,5 @@ def observer(v: Values) -> PassiveObserver:
                           K4=np.array(v['observer.K4'], dtype=float),
                           gamma=float(v['observer.gamma']))
     return PassiveObserver(M=np.array(v['ship.M'], dtype=float), D=np.array(v['ship.D'], dtype=float),
-                           gains=gains, substeps=int(v['run.observer_substeps']))
+                           gains=gains, substeps=int(v['run.observer_substeps']), gate_m=float(v['observer.gate_m']),
+                           gate_reacquire=int(v['observer.gate_reacquire']))

@@ -6,6 +6,8 @@ observer/state stamped t_k. It never sees the truth.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from tugdp_common import node as rt
@@ -17,10 +19,12 @@ from tugdp_observer.passive_observer import Estimate
 NAME = 'observer'
 
 
-def state_msg(t_ns: int, e: Estimate, innovation: np.ndarray, used: bool) -> ObserverState:
+def state_msg(t_ns: int, e: Estimate, innovation: np.ndarray, used: bool, rejected: bool, rejected_total: int,
+              since_fix_s: float) -> ObserverState:
     return ObserverState(header=rt.header(t_ns, topics.FRAME_MAP), eta_hat=e.eta_hat, nu_hat=e.nu_hat,
                          b_hat=e.b_hat, eta_w_hat=e.eta_w_hat, xi_hat=e.xi_hat, innovation=innovation,
-                         measurement_used=bool(used))
+                         measurement_used=bool(used), position_rejected=bool(rejected),
+                         rejected_total=int(rejected_total), since_position_fix_s=float(since_fix_s))
 
 
 class ObserverNode(rt.TugdpNode):
@@ -29,7 +33,6 @@ class ObserverNode(rt.TugdpNode):
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS)
         self.h = float(self.values['run.control_period_s'])
-        self.h_ns = topics.period_ns(self.h)
         self.observer = build.observer(self.values)
         self.next_k = 0
         self.measurements: dict[int, Measurement] = {}
@@ -38,12 +41,17 @@ class ObserverNode(rt.TugdpNode):
         self.add_subscription(Measurement, topics.MEASUREMENT, self.on_measurement)
         self.add_subscription(AllocationStatus, topics.ALLOCATION_STATUS, self.on_status)
 
-    def on_measurement(self, msg: Measurement) -> None:
-        self.measurements[rt.step_of(msg.header, self.h_ns)] = msg
+    def check_sensors_measurement(self, msg: Measurement) -> str | None:
+        if abs(msg.y[2]) > math.pi or np.any(np.abs(msg.y[0:2]) > 1e6):
+            return f'y = {msg.y.tolist()} out of range (|x|, |y| <= 1e6 m, psi in [-pi, pi])'
+        return None
+
+    def on_measurement(self, msg: Measurement, k: int) -> None:
+        self.measurements[k] = msg
         self.run()
 
-    def on_status(self, msg: AllocationStatus) -> None:
-        self.delivered[rt.step_of(msg.header, self.h_ns)] = np.array(msg.tau_achieved, dtype=float)
+    def on_status(self, msg: AllocationStatus, k: int) -> None:
+        self.delivered[k] = np.array(msg.tau_achieved, dtype=float)
         self.run()
 
     def run(self) -> None:
@@ -55,8 +63,10 @@ class ObserverNode(rt.TugdpNode):
             else:
                 self.observer.step(np.array(m.y, dtype=float), m.position_valid, m.heading_valid,
                                    self.delivered.pop(k - 1), self.h)
-            self.send(self.pub, state_msg(topics.stamp_ns(k, self.h_ns), self.observer.estimate(),
-                                          self.observer.innovation, k > 0 and (m.position_valid or m.heading_valid)))
+            obs = self.observer
+            self.send(self.pub, state_msg(topics.stamp_ns(k, self.h_ns), obs.estimate(), obs.innovation,
+                                          k > 0 and (m.position_valid or m.heading_valid), obs.position_rejected,
+                                          obs.rejected, obs.since_fix_s))
             k += 1
         self.next_k = k
 

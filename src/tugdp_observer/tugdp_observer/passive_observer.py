@@ -84,12 +84,18 @@ class ObserverGains:
 
 @dataclass
 class PassiveObserver:
-    """Eq. (10) with fixed M, D and gains; `state` is [xi_hat, eta_hat, b_hat, nu_hat]."""
+    """Eq. (10) with fixed M, D and gains; `state` is [xi_hat, eta_hat, b_hat, nu_hat].
+
+    Beyond the paper: an innovation gate. A position fix farther than gate_m from y_hat is
+    rejected (the step propagates without it), unless gate_reacquire fixes in a row were.
+    """
 
     M: Mat
     D: Mat
     gains: ObserverGains
     substeps: int = 4
+    gate_m: float = math.inf  # (m)
+    gate_reacquire: int = 5
     state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
 
     def __post_init__(self) -> None:
@@ -105,14 +111,23 @@ class PassiveObserver:
         self._Tinv = np.diag(1.0 / self.gains.T)
         self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
         self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
-        # y - y_hat at the start of the last step (zero where y had no fresh sample)
-        self.innovation = np.zeros(3)
+        if not self.gate_m > 0.0 or int(self.gate_reacquire) != self.gate_reacquire or self.gate_reacquire < 1:
+            raise ValueError(f'observer gate: gate_m > 0 and gate_reacquire >= 1 needed, got {self.gate_m}, '
+                             f'{self.gate_reacquire}')
+        self._reset_counters()
+
+    def _reset_counters(self) -> None:
+        self.innovation = np.zeros(3)  # y - y_hat at the start of the last step (0 without a fresh sample)
+        self.position_rejected = False  # the last step's fix was gated out
+        self.rejected = 0  # fixes gated out so far
+        self._in_a_row = 0
+        self.since_fix_s = 0.0  # time since the last position fix used (s)
 
     def reset(self, eta_hat: Vec) -> None:
         """Start at a pose (m, m, rad) with zero wave, bias and velocity estimates."""
         self.state = np.zeros(N_STATE)
         self.state[6:9] = as_vector(eta_hat, 3, 'observer initial eta_hat')
-        self.innovation = np.zeros(3)
+        self._reset_counters()
 
     def _f(self, x: Vec, y: Vec, mask: Vec, tau: Vec) -> Vec:
         xi, eta, b, nu = x[0:6], x[6:9], x[9:12], x[12:15]
@@ -136,18 +151,27 @@ class PassiveObserver:
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f'observer step: h must be a finite positive time (s), got {h}')
         tau = as_vector(tau, 3, 'observer tau (delivered wrench)')
+        x = self.state
+        self.position_rejected = False
+        if position_valid and math.hypot(y[0] - x[6] - x[3], y[1] - x[7] - x[4]) > self.gate_m:
+            if self._in_a_row < self.gate_reacquire:
+                position_valid, self.position_rejected = False, True
+                self.rejected += 1
+                self._in_a_row += 1
+        if position_valid:
+            self._in_a_row = 0
         mask = np.array([position_valid, position_valid, heading_valid], dtype=float)
         y = np.where(mask > 0.0, np.asarray(y, dtype=float), 0.0)
         if not np.all(np.isfinite(y)):
             raise ValueError(f'observer step: measurement y must be finite where valid, got {y.tolist()}')
         dt = h / self.substeps
-        x = self.state
         innovation = y - (x[6:9] + x[3:6])
         innovation[2] = ssa(innovation[2])
         self.innovation = innovation * mask
         for _ in range(self.substeps):
             x = rk4(lambda z: self._f(z, y, mask, tau), x, dt)
         self.state = x
+        self.since_fix_s = 0.0 if position_valid else self.since_fix_s + h
         return x.copy()
 
     def estimate(self) -> 'Estimate':

@@ -57,6 +57,8 @@ observer:
   K3: {value: [0.8, 1.6, 0.2], source: ours, reason: "K3 = 0.1 K4 (MSS rule), so 1/T = 0.01 < K3/K4 = 0.1 < omega_0"}
   K4: {value: [8.0, 16.0, 2.0], source: ours, reason: "velocity injection for this ship (N/m, N/m, N m/rad): a bias error b maps to a pose error b/K4; larger K4 lets waves and noise through (swept 0.5x to 5x)"}
   gamma: {value: 1.0, source: ours, reason: "eq. (10)'s 1/gamma scales K3, K4; 1 keeps Fossen & Strand's form"}
+  gate_m: {value: 0.3, source: ours, reason: "beyond the paper: a GNSS fix 0.3 m from y_hat is rejected; normal innovations (wave leakage plus noise) stay under 0.05 m"}
+  gate_reacquire: {value: 5, source: ours, reason: "after 5 rejected fixes in a row (1 s) the next is accepted, so a long outage cannot lock the gate shut"}
 
 guidance:
   omega_n: {value: [0.01, 0.015, 0.01], source: paper, reason: "eq. (29) natural frequencies (rad/s)"}
@@ -71,3 +73,11 @@ smc:
   K: {value: [0.001, 0.001, 0.001], source: paper, reason: "eq. (30), K = 1e-3 I"}
   delta: {value: [0.01, 0.01, 0.01], source: ours, reason: "boundary layer of sat(s/delta) (m/s, m/s, rad/s): eq. (27) names delta but gives no value"}
   bias_feedforward: {value: false, source: paper, reason: "the paper's SMC does not use b_hat; see paper-feasible"}
+
+faults:
+  tug_lost: {value: 0, source: ours, reason: "no fault in the paper's run (beyond the paper: see tug-loss)"}
+  tug_lost_s: {value: 0.0, source: ours, reason: "unused without a lost tug"}
+  tug_back_s: {value: 0.0, source: ours, reason: "unused without a lost tug"}
+  gnss_outage_s: {value: [0.0, 0.0], source: ours, reason: "no outage (see gnss-outage)"}
+  gnss_outlier_probability: {value: 0.0, source: ours, reason: "no outliers (see gnss-outliers)"}
+  gnss_outlier_size_m: {value: 1.0, source: ours, reason: "unused without outliers"}

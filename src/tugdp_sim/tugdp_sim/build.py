@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from tugdp_allocation.build import KEYS_TUGS, allocator, tugs  # noqa: F401 (re-exported)
+from tugdp_allocation.build import KEYS_TUGS, Reach, allocator, tugs  # noqa: F401 (re-exported)
 from tugdp_common.spec import Values
 from tugdp_control.build import KEYS_POSES, guidance, reference_limits, smc, start, target  # noqa: F401
 from tugdp_observer.build import observer  # noqa: F401
@@ -18,14 +18,15 @@ from tugdp_sim.plant import Plant
 from tugdp_sim.sensors import Sensors, rate_divider
 
 # Index of each noise stream under the run's seed; never reorder (bags would change).
-STREAMS = {'bias': 0, 'wave': 1, 'gnss': 2, 'gyro': 3}
+STREAMS = {'bias': 0, 'wave': 1, 'gnss': 2, 'gyro': 3, 'outlier': 4}
 
 KEYS_RUN = ('run.seed', 'run.duration_s', 'run.control_period_s')
 KEYS_PLANT = KEYS_RUN + KEYS_POSES + KEYS_TUGS + (
     'ship.M', 'ship.D', 'run.plant_substeps', 'bias.T_s', 'bias.Psi', 'bias.b0', 'waves.omega_0', 'waves.zeta',
-    'waves.sigma')
+    'waves.sigma', 'faults.tug_lost', 'faults.tug_lost_s', 'faults.tug_back_s')
 KEYS_SENSORS = ('run.seed', 'run.control_period_s', 'sensors.gnss_rate_hz', 'sensors.gnss_sigma_m',
-                'sensors.gyro_rate_hz', 'sensors.gyro_sigma_deg')
+                'sensors.gyro_rate_hz', 'sensors.gyro_sigma_deg', 'faults.gnss_outage_s',
+                'faults.gnss_outlier_probability', 'faults.gnss_outlier_size_m')
 
 
 def rng(seed: int, stream: str) -> np.random.Generator:
@@ -45,11 +46,18 @@ def plant(sc: Values, seed: int) -> Plant:
 
 def sensors(sc: Values, seed: int) -> Sensors:
     h = float(sc['run.control_period_s'])
+    start, end = (float(x) for x in sc['faults.gnss_outage_s'])
+    first, stop = (math.ceil(start / h - 1e-9), math.ceil(end / h - 1e-9)) if end > start else (0, 0)
+    p = float(sc['faults.gnss_outlier_probability'])
+    if p > 1.0:
+        raise ValueError(f'faults.gnss_outlier_probability = {p}: must be <= 1')
     return Sensors(gnss_sigma=float(sc['sensors.gnss_sigma_m']),
                    gyro_sigma=math.radians(sc['sensors.gyro_sigma_deg']),
                    gnss_divider=rate_divider(float(sc['sensors.gnss_rate_hz']), h, 'sensors.gnss_rate_hz'),
                    gyro_divider=rate_divider(float(sc['sensors.gyro_rate_hz']), h, 'sensors.gyro_rate_hz'),
-                   rng_gnss=rng(seed, 'gnss'), rng_gyro=rng(seed, 'gyro'))
+                   rng_gnss=rng(seed, 'gnss'), rng_gyro=rng(seed, 'gyro'), outage_k=(first, stop),
+                   outlier_probability=p, outlier_size=float(sc['faults.gnss_outlier_size_m']),
+                   rng_outlier=rng(seed, 'outlier'))
 
 
 def steps(sc: Values) -> int:

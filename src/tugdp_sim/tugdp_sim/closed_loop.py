@@ -6,7 +6,7 @@ Step k at t_k = k h (k = 0 .. N):
     held and the wrench the tugs delivered over that period, B f_k-1;
  3. guidance gives (eta_d, eta_d_dot, eta_d_ddot)(t_k), then steps to t_k+1;
  4. the SMC computes tau_c,k from the estimate and the reference;
- 5. the allocator turns tau_c,k into f_k, delivering B f_k;
+ 5. the allocator turns tau_c,k into f_k for the tugs available at t_k, delivering B f_k;
  6. the plant integrates [t_k, t_k+1] with B f_k held (not after the last step).
 This is the reference the node system reproduces exactly.
 """
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tugdp_sim import build
+from tugdp_sim import build, faults
 from tugdp_sim.scenario import Scenario
 
 Series = dict[str, np.ndarray]
@@ -43,6 +43,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     guidance = build.guidance(sc)
     smc = build.smc(sc)
     alloc = build.allocator(sc)
+    reach = build.Reach(alloc.tugs)
     ntug = alloc.tugs.n
 
     names3 = ('eta', 'nu', 'b', 'eta_w', 'y', 'eta_hat', 'nu_hat', 'b_hat', 'eta_d', 'eta_d_dot',
@@ -54,6 +55,9 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
                 'saturated_low': np.zeros((n + 1, ntug), dtype=bool), 'residual': np.zeros((n + 1, 3)),
                 'iterations': np.zeros(n + 1, dtype=int), 'status_text': np.zeros(n + 1, dtype=object),
                 'innovation': np.zeros((n + 1, 3)), 'measurement_used': np.zeros(n + 1, dtype=bool),
+                'available': np.zeros((n + 1, ntug), dtype=bool), 'unreachable': np.zeros((n + 1, 6), dtype=bool),
+                'position_rejected': np.zeros(n + 1, dtype=bool), 'rejected_total': np.zeros(n + 1, dtype=int),
+                'since_fix_s': np.zeros(n + 1),
                 'position_valid': np.zeros(n + 1, dtype=bool), 'heading_valid': np.zeros(n + 1, dtype=bool)})
     tau_delivered = np.zeros(3)
     for k in range(n + 1):
@@ -68,7 +72,8 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         eta_d, eta_d_dot, eta_d_ddot = guidance.output()
         guidance.step(h)
         ctrl = smc.control(est.eta_hat, est.nu_hat, eta_d, eta_d_dot, eta_d_ddot, est.b_hat)
-        res = alloc.allocate(ctrl.tau_c)
+        available = faults.tugs_available(sc, k * h, ntug)
+        res = alloc.allocate(ctrl.tau_c, available)
         tau_delivered = res.tau_achieved
         if k < n:
             plant.step(tau_delivered, h)
@@ -82,6 +87,9 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         out['residual'][k], out['iterations'][k], out['status_text'][k] = res.residual, res.iterations, res.status_text
         out['innovation'][k] = observer.innovation
         out['measurement_used'][k] = k > 0 and (meas.position_valid or meas.heading_valid)
+        out['available'][k], out['unreachable'][k] = available, reach(available)
+        out['position_rejected'][k], out['rejected_total'][k] = observer.position_rejected, observer.rejected
+        out['since_fix_s'][k] = observer.since_fix_s
         if progress is not None:
             progress(k, n)
     return Run(scenario=sc, seed=seed, series=out)

@@ -4,7 +4,9 @@ Publishes /clock and the true state (ship/state, for recording and evaluation on
 then waits for the tug command stamped t_k, applies the wrench the tugs deliver (B f), and
 integrates to t_k+1. Simulated time starts once every node of `expected_nodes` has announced
 that its subscriptions are matched. A command missing for `command_deadline_s` of wall time
-is a missed deadline: the last command is held and the miss counted and reported.
+is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
+then zero thrust: the safe command once the chain is gone) and the miss counted and reported.
+A lost tug (scenario faults) pushes nothing; tugs/status tells the allocator which tugs push.
 """
 from __future__ import annotations
 
@@ -19,9 +21,9 @@ from std_msgs.msg import String
 from tugdp_allocation import build as alloc_build
 from tugdp_common import node as rt
 from tugdp_common import topics
-from tugdp_msgs.msg import ShipState, TugCommand
+from tugdp_msgs.msg import ShipState, TugCommand, TugStatus
 from tugdp_observer.kinematics import ssa
-from tugdp_sim import build
+from tugdp_sim import build, faults
 
 NAME = 'plant'
 
@@ -45,6 +47,11 @@ def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: in
     return DiagnosticArray(header=rt.header(t_ns, topics.FRAME_MAP), status=[st])
 
 
+def tug_status_msg(t_ns: int, available: np.ndarray, f_max: np.ndarray) -> TugStatus:
+    return TugStatus(header=rt.header(t_ns, topics.FRAME_BODY), available=available.tolist(),
+                     f_max=np.where(available, f_max, 0.0))
+
+
 def clock_msg(t_ns: int) -> Clock:
     return Clock(clock=rt.time_msg(t_ns))
 
@@ -57,6 +64,8 @@ class PlantNode(rt.TugdpNode):
         v = self.values
         param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
+        self.hold_missed = int(self.declare_option('hold_missed_commands', 1, 'missed deadlines in a row during '
+                                                   'which the last command is held; after them zero thrust'))
         self.rtf = float(param('real_time_factor', 0.0, 'pace sim time at this multiple of wall time (0 = lockstep '
                                                         'as fast as the chain runs)', 0.0))
         self.progress_s = float(param('progress_period_s', 0.0, 'print a PROGRESS line on stdout every so many '
@@ -65,13 +74,15 @@ class PlantNode(rt.TugdpNode):
                                   'nodes that must announce readiness before sim time starts'))
         self.expected.discard(NAME)
         self.h = float(v['run.control_period_s'])
-        self.h_ns = topics.period_ns(self.h)
         self.n = build.steps(v)
         self.plant = build.plant(v, int(v['run.seed']))
-        self.B = alloc_build.tugs(v).B
+        tugs = alloc_build.tugs(v)
+        self.B, self.f_max = tugs.B, tugs.f_max
         self.f = np.zeros(self.B.shape[1])  # last command applied (N)
+        self.available = np.ones(self.B.shape[1], dtype=bool)
         self.k = -1  # -1: waiting for the graph
         self.missed = 0
+        self.missed_in_a_row = 0
         self.stale = 0
         self.heard: set[str] = set()
         self.t_start = 0.0
@@ -79,7 +90,7 @@ class PlantNode(rt.TugdpNode):
         self.t_progress = 0.0
         self.pub_clock = self.add_publisher(Clock, topics.CLOCK)
         self.pub_state = self.add_publisher(ShipState, topics.SHIP_STATE)
-        self.pub_diag = self.add_publisher(DiagnosticArray, topics.DIAGNOSTICS)
+        self.pub_tugs = self.add_publisher(TugStatus, topics.TUG_STATUS)
         self.add_subscription(TugCommand, topics.TUG_COMMAND, self.on_command)
         self.add_subscription(String, topics.READY, self.on_ready)
         self.create_timer(min(0.01, self.deadline_s / 4), self.on_tick, clock=self._wall)
@@ -106,18 +117,29 @@ class PlantNode(rt.TugdpNode):
                   flush=True)
         if now - self.t_published > self.deadline_s:
             self.missed += 1
-            self.get_logger().warning(f'no {topics.TUG_COMMAND} stamped t = {self.k * self.h:.1f} s within '
-                                      f'{self.deadline_s} s: holding the last command (missed {self.missed})')
+            self.missed_in_a_row += 1
+            if self.missed_in_a_row > self.hold_missed:
+                self.f = np.zeros_like(self.f)  # the chain is gone: the safe command is no push
+            self.get_logger().warning(
+                f'no {topics.TUG_COMMAND} stamped t = {self.k * self.h:.1f} s within {self.deadline_s} s: '
+                f'{"zero thrust" if self.missed_in_a_row > self.hold_missed else "holding the last command"} '
+                f'(missed {self.missed})')
             self.advance()
 
-    def on_command(self, msg: TugCommand) -> None:
+    def check_tugs_command(self, msg: TugCommand) -> str | None:
+        f = np.asarray(msg.force)
+        if np.any(f < 0.0) or np.any(f > self.f_max * (1 + 1e-9)):
+            return f'force {f.tolist()} N outside [0, f_max = {self.f_max.tolist()}]'
+        return None
+
+    def on_command(self, msg: TugCommand, k: int) -> None:
         if self.k < 0 or self.done:
             return
-        k = rt.step_of(msg.header, self.h_ns)
         if k != self.k:
             self.stale += 1
             return
         self.f = np.array(msg.force, dtype=float)
+        self.missed_in_a_row = 0
         self.advance()
 
     def advance(self) -> None:
@@ -125,10 +147,10 @@ class PlantNode(rt.TugdpNode):
         if self.k >= self.n:
             self.done = True
             self.wall_s = self.wall_time() - self.t_start
-            self.send(self.pub_diag, diagnostics_msg(topics.stamp_ns(self.k, self.h_ns), self.k, self.n, self.missed,
+            self.send(self.diag_pub, diagnostics_msg(topics.stamp_ns(self.k, self.h_ns), self.k, self.n, self.missed,
                                                      self.stale, self.wall_s))
             return
-        self.plant.step(self.B @ self.f, self.h)
+        self.plant.step(self.B @ (self.f * self.available), self.h)  # a lost tug pushes nothing
         self.k += 1
         if self.rtf > 0.0:
             wait = self.t_start + self.k * self.h / self.rtf - self.wall_time()
@@ -138,8 +160,10 @@ class PlantNode(rt.TugdpNode):
 
     def publish_step(self) -> None:
         t_ns = topics.stamp_ns(self.k, self.h_ns)
+        self.available = faults.tugs_available(self.values, self.k * self.h, self.B.shape[1])
         self.send(self.pub_clock, clock_msg(t_ns))
         self.send(self.pub_state, state_msg(t_ns, self.plant.state))
+        self.send(self.pub_tugs, tug_status_msg(t_ns, self.available, self.f_max))
         self.t_published = self.wall_time()
 
     def report(self) -> dict[str, Any]:

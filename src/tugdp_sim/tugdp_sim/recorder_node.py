@@ -10,6 +10,8 @@ import importlib
 from pathlib import Path
 from typing import Any
 
+from rclpy.serialization import serialize_message
+
 from tugdp_common import node as rt
 from tugdp_common import topics
 from tugdp_sim import bag
@@ -66,6 +68,8 @@ class RecorderNode(rt.TugdpNode):
     def _writer_for(self, i: int) -> Any:
         def write(data: bytes) -> None:
             topic = self.topic_names[i]
+            if self.writer.closed:  # only our own exit diagnostics, already written
+                return
             t = bag.cdr_stamp_ns(data) if self.stamped[topic] else self.get_clock().now().nanoseconds
             self.writer.write(topic, data, t)
         return write
@@ -80,8 +84,13 @@ class RecorderNode(rt.TugdpNode):
             now_seen = sum(self.received.values())
             if now_seen != seen:
                 seen, idle_since = now_seen, self.wall_time()
+        diag = self.final_diagnostics()
+        diag.header.stamp = rt.time_msg(self.writer.t_max)  # the bag's last sim time
+        self.send(self.diag_pub, diag)
+        if self.diag_pub.topic_name in self.stamped:  # recorded directly: our own subscription would be late
+            self.writer.write(self.diag_pub.topic_name, serialize_message(diag), self.writer.t_max)
         self.writer.close()
-        super().finish(executor)
+        super().finish(executor, diagnostics_sent=True)
 
     def report(self) -> dict[str, Any]:
         return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts)}

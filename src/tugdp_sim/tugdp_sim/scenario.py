@@ -180,6 +180,8 @@ def validate_cross(sc: Scenario) -> None:
         build.smc(sc)
         build.plant(sc, 0)
         build.sensors(sc, 0)
+        from tugdp_sim import faults
+        faults.check(sc, build.tugs(sc).n)
         steps = sc['run.duration_s'] / sc['run.control_period_s']
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError(f'run.duration_s {sc["run.duration_s"]} is not a whole number of control periods')

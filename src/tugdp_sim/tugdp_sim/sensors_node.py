@@ -23,14 +23,12 @@ class SensorsNode(rt.TugdpNode):
 
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS_SENSORS)
-        self.h_ns = topics.period_ns(float(self.values['run.control_period_s']))
         self.sensors = build.sensors(self.values, int(self.values['run.seed']))
         self.next_k = 0
         self.pub = self.add_publisher(Measurement, topics.MEASUREMENT)
         self.add_subscription(ShipState, topics.SHIP_STATE, self.on_state)
 
-    def on_state(self, msg: ShipState) -> None:
-        k = rt.step_of(msg.header, self.h_ns)
+    def on_state(self, msg: ShipState, k: int) -> None:
         if k != self.next_k:
             self.get_logger().error(f'{topics.SHIP_STATE}: expected step {self.next_k}, got {k}; dropped')
             return

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 30000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 2416
+  message_count: 2724
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -93,7 +93,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_9f24ee05281f2bb3bced15e60a75d0ac4c53a7a0798f14a2c9480691e006b4a8
+      type_description_hash: RIHS01_4d98374be0c5876b635c500e89e25479a9b9c6ce32889e57d45e7c341fc782a1
     message_count: 301
   - topic_metadata:
       name: /guidance/reference
@@ -162,6 +162,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_4bda1c0706119ffe6a6efc09b1fc7584ddac79b82328325b56744da591851b98
     message_count: 301
   - topic_metadata:
+      name: /tugs/status
+      type: tugdp_msgs/msg/TugStatus
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_8787f4d89a5de771150b2c1d257a1b31b96b7038de3d6af00372d80976a43dc2
+    message_count: 301
+  - topic_metadata:
       name: /allocation/status
       type: tugdp_msgs/msg/AllocationStatus
       serialization_format: cdr
@@ -181,7 +203,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_cda2a5e9558513dddd8b0eb575a48acfa759ee16001244eaef52fcfbe2c0e499
+      type_description_hash: RIHS01_948f699acb96869d5880815b4160121a87aaaaa5362d251e58da8100d651f67c
     message_count: 301
   - topic_metadata:
       name: /diagnostics
@@ -204,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 1
+    message_count: 8
   - topic_metadata:
       name: /system/ready
       type: std_msgs/msg/String
@@ -237,7 +259,7 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 30000000000
-    message_count: 2416
+    message_count: 2724
   custom_data:
     tugdp.scenario: paper
     tugdp.seed: '20120927'

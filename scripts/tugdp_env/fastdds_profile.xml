@@ -1,0 +1,16 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- tugdp's Fast DDS defaults (set through FASTRTPS_DEFAULT_PROFILES_FILE by scripts/tugdp).
+     A reliable writer asks its readers for acknowledgements every 50 ms instead of every 3 s,
+     so a node that exits after its last message knows within milliseconds that the recorder
+     has it (Publisher.wait_for_all_acked), and a late joiner gets its history at once.
+     ROS QoS settings still come from the code (RMW_FASTRTPS_USE_QOS_FROM_XML unset). -->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <data_writer profile_name="tugdp_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod>
+        <sec>0</sec>
+        <nanosec>50000000</nanosec>
+      </heartbeatPeriod>
+    </times>
+  </data_writer>
+</profiles>

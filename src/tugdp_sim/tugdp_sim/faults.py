@@ -1,0 +1,34 @@
+"""The scenario's faults as functions of sim time t (s). No rclpy here."""
+from __future__ import annotations
+
+import numpy as np
+
+from tugdp_common.spec import Values
+
+
+def tugs_available(v: Values, t: float, n: int) -> np.ndarray:
+    """Which of the n tugs push at time t: all but the lost one during [tug_lost_s, tug_back_s)."""
+    avail = np.ones(n, dtype=bool)
+    lost = int(v['faults.tug_lost'])
+    if lost and float(v['faults.tug_lost_s']) <= t < float(v['faults.tug_back_s']):
+        avail[lost - 1] = False
+    return avail
+
+
+def gnss_out(v: Values, t: float) -> bool:
+    """True during the GNSS outage [start, end)."""
+    start, end = (float(x) for x in v['faults.gnss_outage_s'])
+    return start <= t < end
+
+
+def check(v: Values, n_tugs: int) -> None:
+    """Cross-key checks of the faults; ValueError naming the key."""
+    lost = int(v['faults.tug_lost'])
+    if lost > n_tugs:
+        raise ValueError(f'faults.tug_lost = {lost}: there are only {n_tugs} tugs (0 = none)')
+    if lost and float(v['faults.tug_back_s']) < float(v['faults.tug_lost_s']):
+        raise ValueError(f'faults.tug_back_s = {v["faults.tug_back_s"]} is before faults.tug_lost_s = '
+                         f'{v["faults.tug_lost_s"]}')
+    p = float(v['faults.gnss_outlier_probability'])
+    if p > 1.0:
+        raise ValueError(f'faults.gnss_outlier_probability = {p}: must be <= 1')
