@@ -63,3 +63,12 @@ def test_option_study_and_figures_are_in_the_doc(doc: str) -> None:
     assert options[1]['tug_saturation_fraction'] == 0.0 and options[0]['tug_saturation_fraction'] > 0.1
     for fig in ('fig3_track.png', 'fig4_waves_bias.png', 'fig5_thrusts.png', 'errors.png', 'montecarlo_hist.png'):
         assert f'figures/{fig}' in doc and (DOCS / 'figures' / fig).stat().st_size > 10_000
+
+
+def test_reliability_doc_is_rendered_from_its_fault_runs() -> None:
+    from tugdp_tools import reliability
+    runs = json.loads((DOCS / 'data' / 'faults.json').read_text())
+    assert set(runs) == set(reliability.SCENARIOS)
+    assert (DOCS / 'reliability.md').read_text() == reliability.render(runs)
+    assert runs['tug-loss']['final_position_error_m'] <= 0.1 and runs['gnss-outage']['final_position_error_m'] <= 0.1
+    assert all(r['missed_deadlines'] == 0 and r['mode'] == 'nodes' for r in runs.values())

@@ -100,16 +100,26 @@ def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
 
 
 def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Series indexed by step k (from each message's stamp) and the per-topic counts."""
+    """Series indexed by step k (from each message's stamp) and the per-topic counts.
+
+    The steps are those of the plant's /clock; per topic and step the first message counts.
+    Anything else the bag holds (garbage a test injected: off-grid, far-future or repeated
+    stamps) is counted but not part of the series.
+    """
     sc, _ = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     classes = {fq(t): recorder_node.message_class(ty) for t, ty in topics.TYPES.items()}
     rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
     counts: dict[str, int] = {}
-    for m in bag.read(bag_dir):
+    messages = list(bag.read(bag_dir))
+    clock = fq(topics.CLOCK)
+    steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
+    for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
-        if m.topic in rows and m.topic not in (fq(topics.READY), fq(topics.DIAGNOSTICS)):
-            rows[m.topic][m.log_time_ns // h_ns] = deserialize_message(m.data, classes[m.topic])
+        k, off = divmod(m.log_time_ns, h_ns)
+        if (m.topic in rows and m.topic not in (fq(topics.READY), fq(topics.DIAGNOSTICS)) and not off
+                and k in steps and k not in rows[m.topic]):
+            rows[m.topic][k] = deserialize_message(m.data, classes[m.topic])
     states = rows[fq(topics.SHIP_STATE)]
     if not states:
         raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no {fq(topics.SHIP_STATE)} messages')

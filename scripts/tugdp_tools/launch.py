@@ -218,14 +218,15 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
 
 
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:
-    """Recorded == published for every topic; LaunchError naming each mismatch."""
+    """Recorded >= published by the system for every topic (more: a publisher outside the
+    system, e.g. a test injecting garbage); LaunchError naming each topic that lost any."""
     published: dict[str, int] = {}
     for r in reports.values():
         for t, c in r.get('published', {}).items():
             published[t] = published.get(t, 0) + int(c)
     recorded = {t: int(c) for t, c in reports['recorder'].get('recorded', {}).items()}
     bad = [f'{t}: published {published.get(t, 0)}, recorded {recorded.get(t, 0)}'
-           for t in sorted(set(published) | set(recorded)) if published.get(t, 0) != recorded.get(t, 0)]
+           for t in sorted(set(published) | set(recorded)) if published.get(t, 0) > recorded.get(t, 0)]
     if bad:
         raise LaunchError('recorder lost messages: ' + '; '.join(bad))
     return recorded

@@ -1,0 +1,178 @@
+"""Faults and bad input: tug loss, GNSS outage and outliers, a dying node, garbage on every
+input topic, bad parameters and scenario files."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SEED = 5
+
+
+def tugdp_run(*args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', *args], cwd=ROOT, env=dict(os.environ),
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def short(tmp_path: Path, base: str, **overrides: object) -> Path:
+    """A 60 s version of a bundled fault scenario, faults moved early."""
+    lines = [f'extends: {(ROOT / "src/tugdp_sim/scenarios" / base).with_suffix(".yaml")}',
+             'meta:', f'  name: {{value: {base}-short, source: ours, reason: "test"}}',
+             '  description: {value: "shortened for a test", source: ours, reason: "test"}', 'overrides:']
+    lines += [f'  {k.replace("__", ".")}: {{value: {json.dumps(v)}, source: ours, reason: "test"}}'
+              for k, v in {'run__duration_s': 60.0, **overrides}.items()]
+    f = tmp_path / f'{base}-short.yaml'
+    f.write_text('\n'.join(lines) + '\n')
+    return f
+
+
+@pytest.mark.parametrize('name', ['tug-loss', 'gnss-outage'])
+def test_bundled_fault_scenarios_end_at_b(name: str) -> None:
+    from tugdp_sim import build, closed_loop, metrics, scenario
+    sc = scenario.load(name)
+    run = closed_loop.simulate(sc)
+    m = metrics.compute(run.series, build.target(sc), sc['run.transient_s'])
+    assert m['final_position_error_m'] <= 0.1 and np.all(np.isfinite(run.series['f']))
+
+
+def test_tug_loss_across_the_nodes(tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+    f = short(tmp_path, 'tug-loss', faults__tug_lost_s=20.0, faults__tug_back_s=40.0)
+    out = tmp_path / 'run'
+    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--out', str(out))
+    _, err = p.communicate(timeout=240)
+    assert p.returncode == 0, err[-2000:]
+    s = json.loads((out / 'summary.json').read_text())
+    loss = s['faults']['tug_loss']
+    assert loss['steps_without_it'] == 200 and loss['thrust_of_lost_tug_while_lost_n'] == 0.0
+    assert loss['unreachable_directions_while_lost'] == ['+X', '+Y', '-N']
+    with AnyReader([out / 'bag']) as r:
+        conns = [c for c in r.connections if c.topic in ('/tugs/command', '/allocation/status')]
+        for c, t, raw in r.messages(connections=conns):
+            m = r.deserialize(raw, c.msgtype)
+            lost = 20e9 <= t < 40e9
+            assert list(m.available) == [not lost, True, True, True], t
+            if c.topic == '/tugs/command':
+                assert np.all(np.isfinite(m.force)) and (m.force[0] == 0.0 if lost else True)
+            else:
+                assert bool(m.unreachable.any()) == lost
+    # the node run equals the in-process run of the same faulty scenario
+    inproc = tmp_path / 'inproc'
+    q = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--in-process', '--out', str(inproc))
+    q.communicate(timeout=240)
+    t = json.loads((inproc / 'summary.json').read_text())
+    for k in ('final_position_error_m', 'max_tracking_error_m', 'faults'):
+        assert s[k] == t[k], k
+
+
+def test_gnss_outage_and_outliers_across_the_nodes(tmp_path: Path) -> None:
+    f = short(tmp_path, 'gnss-outage', faults__gnss_outage_s=[20.0, 35.0], faults__gnss_outlier_probability=0.05)
+    out = tmp_path / 'run'
+    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--out', str(out))
+    _, err = p.communicate(timeout=240)
+    assert p.returncode == 0, err[-2000:]
+    s = json.loads((out / 'summary.json').read_text())
+    outage, outliers = s['faults']['gnss_outage'], s['faults']['gnss_outliers']
+    assert outage['max_time_without_fix_s'] == pytest.approx(15.1, abs=0.11)
+    assert outage['observer_max_error_during_m'] > outage['observer_max_error_before_m']  # dead reckoning drifts
+    assert outliers['outliers_injected'] > 5 and outliers['outliers_rejected'] == outliers['outliers_injected']
+    assert outliers['good_fixes_rejected'] == 0
+
+
+def _wait_started(out: Path, timeout: float = 60.0) -> None:
+    log = out / 'logs' / 'plant.log'
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not (log.exists() and 'sim time starts' in log.read_text()):
+        time.sleep(0.1)
+    assert log.exists() and 'sim time starts' in log.read_text()
+
+
+def _pid_of(out: Path, exe: str) -> int:
+    r = subprocess.run(['pgrep', '-f', f'lib/.*/{exe} --ros-args.*{out}'], capture_output=True, text=True)
+    pids = [int(p) for p in r.stdout.split()]
+    assert len(pids) == 1, r.stdout
+    return pids[0]
+
+
+def test_killing_the_observer_stops_the_run_and_leaves_a_readable_bag(tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+    out = tmp_path / 'run'
+    p = tugdp_run('--seed', str(SEED), '--duration', '600', '--real-time-factor', '10', '--out', str(out))
+    _wait_started(out)
+    time.sleep(1.0)
+    os.kill(_pid_of(out, 'observer'), signal.SIGKILL)
+    t_kill = time.monotonic()
+    _, err = p.communicate(timeout=60)
+    elapsed = time.monotonic() - t_kill
+    assert p.returncode == 1 and 'node observer died' in err, err[-2000:]
+    assert elapsed < 5.0, elapsed
+    assert not (out / 'summary.json').exists()
+    left = subprocess.run(['pgrep', '-f', str(out / 'params.yaml')], capture_output=True, text=True)
+    assert left.stdout.strip() == ''
+    with AnyReader([out / 'bag']) as r:
+        n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)
+    assert n > 100
+
+
+GARBAGE_TOPICS = ('/ship/state', '/sensors/measurement', '/allocation/status', '/observer/state',
+                  '/guidance/reference', '/control/wrench', '/tugs/status', '/tugs/command')
+
+
+def test_garbage_on_every_input_topic_is_rejected_and_never_reaches_the_tugs(tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+    out = tmp_path / 'run'
+    p = tugdp_run('--seed', str(SEED), '--duration', '300', '--real-time-factor', '20', '--out', str(out))
+    _wait_started(out)
+    g = subprocess.run([sys.executable, str(ROOT / 'tests' / 'peers' / 'garbage.py'), *GARBAGE_TOPICS],
+                       env=dict(os.environ), capture_output=True, text=True, timeout=120)
+    assert g.returncode == 0, g.stderr
+    sent = json.loads(g.stdout)
+    _, err = p.communicate(timeout=240)
+    assert p.returncode == 0, err[-2000:]
+    s = json.loads((out / 'summary.json').read_text())
+    rejected: dict[str, int] = {}
+    for per_node in s['rejected_messages'].values():
+        for topic, n in per_node.items():
+            rejected[topic] = rejected.get(topic, 0) + n
+    for topic in GARBAGE_TOPICS:  # each topic has one consumer besides the recorder
+        assert rejected.get(topic, 0) == sent[topic], (topic, rejected, sent)
+    with AnyReader([out / 'bag']) as r:
+        conns = [c for c in r.connections if c.topic == '/tugs/command']
+        forces = np.array([r.deserialize(raw, c.msgtype).force for c, _, raw in r.messages(connections=conns)])
+    # the recorder keeps everything, the garbage too: no NaN anywhere, and exactly one valid command per step
+    assert np.all(np.isfinite(forces))
+    assert int(np.sum(np.all((forces >= 0.0) & (forces <= 0.5), axis=1))) == 3001 + sent['/tugs/command'] - 1
+    assert s['missed_deadlines'] == 0 and s['steps'] == 3000
+
+
+@pytest.mark.parametrize('override,key,needle', [
+    ('tugs.f_max_n: {value: [0.5, 0.5, -0.5, 0.5], source: ours, reason: t}', 'tugs.f_max_n', '-0.5'),
+    ('ship.M: {value: [[1, 0], [0, 1]], source: ours, reason: t}', 'ship.M', '3x3'),
+    ('tugs.push_angle_deg: {value: [90.0, -90.0, 90.0, -90.0], source: ours, reason: t}', 'rank', 'tug'),
+    ('smc.typo: {value: 1, source: ours, reason: t}', 'smc.typo', 'unknown'),
+    ('run.seed: {value: "seven", source: ours, reason: t}', 'run.seed', 'integer'),
+    ('ship.D: {value: [[-17.4, 0, 0], [0, 6.7, 0.5], [0, 0.5, 1.78]], source: ours, reason: t}', 'ship.D',
+     'positive definite'),
+])
+def test_bad_scenario_file_gives_one_line_naming_the_key(tmp_path: Path, override: str, key: str,
+                                                         needle: str) -> None:
+    f = tmp_path / 'bad.yaml'
+    f.write_text(f'extends: {ROOT / "src/tugdp_sim/scenarios/paper.yaml"}\n'
+                 'meta:\n  name: {value: bad, source: ours, reason: t}\n'
+                 '  description: {value: bad, source: ours, reason: t}\n'
+                 f'overrides:\n  {override}\n')
+    out = tmp_path / 'run'
+    p = tugdp_run('--scenario', str(f), '--out', str(out))
+    _, err = p.communicate(timeout=120)
+    lines = err.strip().splitlines()
+    assert p.returncode == 2 and len(lines) == 1 and 'Traceback' not in err, err
+    assert key in lines[0] and needle in lines[0] and str(f) in lines[0], lines[0]
+    assert not (out / 'summary.json').exists()
