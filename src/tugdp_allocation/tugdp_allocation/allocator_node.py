@@ -6,6 +6,8 @@ point, m, base_link_frd), both stamped t_k. A failed solve gives the safe output
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 
@@ -40,27 +42,14 @@ class AllocatorNode(rt.TugdpNode):
         super().__init__(NAME, build.KEYS)
         self.allocator = build.allocator(self.values)
         self.unreachable = build.Reach(self.allocator.tugs)
-        self.wrenches: dict[int, WrenchStamped] = {}
-        self.statuses: dict[int, TugStatus] = {}
         self.pub_status = self.add_publisher(AllocationStatus, topics.ALLOCATION_STATUS)
         self.pub_command = self.add_publisher(TugCommand, topics.TUG_COMMAND)
-        self.add_subscription(WrenchStamped, topics.WRENCH, self.on_wrench)
-        self.add_subscription(TugStatus, topics.TUG_STATUS, self.on_tugs)
+        rt.StepJoin(self, {topics.WRENCH: WrenchStamped, topics.TUG_STATUS: TugStatus}, self.run)
 
-    def on_wrench(self, msg: WrenchStamped, k: int) -> None:
-        self.wrenches[k] = msg
-        self.run(k)
-
-    def on_tugs(self, msg: TugStatus, k: int) -> None:
-        self.statuses[k] = msg
-        self.run(k)
-
-    def run(self, k: int) -> None:
-        """Allocate step k once both its demand and the tugs' availability are in."""
-        if k not in self.wrenches or k not in self.statuses:
-            return
-        tau = rt.wrench_of(self.wrenches.pop(k))
-        available = np.array(self.statuses.pop(k).available, dtype=bool)
+    def run(self, k: int, msgs: dict[str, Any]) -> None:
+        """Allocate step k with its demand and the tugs' availability."""
+        tau = rt.wrench_of(msgs[topics.WRENCH])
+        available = np.array(msgs[topics.TUG_STATUS].available, dtype=bool)
         t_ns = topics.stamp_ns(k, self.h_ns)
         a = self.allocator.allocate(tau, available)
         self.send(self.pub_status, status_msg(t_ns, tau, a, available, self.unreachable(available)))

@@ -87,6 +87,26 @@ def declare_values(node: Node, keys: Sequence[str]) -> dict[str, Any]:
     return values
 
 
+class StepJoin:
+    """Messages of several topics matched by step: `done(k, {topic: msg})` runs once every
+    topic's message of step k is in (in whichever order they arrive)."""
+
+    def __init__(self, node: 'TugdpNode', subscriptions: dict[str, Any],
+                 done: Callable[[int, dict[str, Any]], None]) -> None:
+        self.pending: dict[int, dict[str, Any]] = {}
+        self.need = len(subscriptions)
+        self.done = done
+        for topic, msg_type in subscriptions.items():
+            node.add_subscription(msg_type, topic, lambda msg, k, topic=topic: self.add(topic, k, msg))
+
+    def add(self, topic: str, k: int, msg: Any) -> None:
+        got = self.pending.setdefault(k, {})
+        got[topic] = msg
+        if len(got) == self.need:
+            del self.pending[k]
+            self.done(k, got)
+
+
 class TugdpNode(Node):
     """Base of every tugdp node."""
 

@@ -6,6 +6,8 @@ in N, torque z in N m, frame base_link_frd).
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from geometry_msgs.msg import WrenchStamped
 
@@ -23,24 +25,11 @@ class SmcNode(rt.TugdpNode):
     def __init__(self) -> None:
         super().__init__(NAME, build.KEYS_SMC)
         self.smc = build.smc(self.values)
-        self.estimates: dict[int, ObserverState] = {}
-        self.references: dict[int, Reference] = {}
         self.pub = self.add_publisher(WrenchStamped, topics.WRENCH)
-        self.add_subscription(ObserverState, topics.OBSERVER_STATE, self.on_estimate)
-        self.add_subscription(Reference, topics.REFERENCE, self.on_reference)
+        rt.StepJoin(self, {topics.OBSERVER_STATE: ObserverState, topics.REFERENCE: Reference}, self.run)
 
-    def on_estimate(self, msg: ObserverState, k: int) -> None:
-        self.estimates[k] = msg
-        self.run(k)
-
-    def on_reference(self, msg: Reference, k: int) -> None:
-        self.references[k] = msg
-        self.run(k)
-
-    def run(self, k: int) -> None:
-        if k not in self.estimates or k not in self.references:
-            return
-        e, r = self.estimates.pop(k), self.references.pop(k)
+    def run(self, k: int, msgs: dict[str, Any]) -> None:
+        e, r = msgs[topics.OBSERVER_STATE], msgs[topics.REFERENCE]
         out = self.smc.control(np.array(e.eta_hat), np.array(e.nu_hat), np.array(r.eta_d), np.array(r.eta_d_dot),
                                np.array(r.eta_d_ddot), np.array(e.b_hat))
         self.send(self.pub, rt.wrench_msg(topics.stamp_ns(k, self.h_ns), out.tau_c))
