@@ -239,3 +239,26 @@ def test_missed_deadlines_hold_the_last_command_and_are_reported(tmp_path: Path)
     assert s['missed_deadlines'] == plant['missed_deadlines'] > 0
     assert s['steps'] == 100 and plant['finished']
     assert f'{s["missed_deadlines"]} missed deadlines' in err
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_a_node_stops_cleanly_on_a_signal(tmp_path: Path, sig: signal.Signals) -> None:
+    """On the executor the nodes use (EventsExecutor by default): exit 0, report written."""
+    from ament_index_python.packages import get_package_prefix
+
+    from tugdp_sim import scenario
+    from tugdp_tools import launch
+    f = tmp_path / 'params.yaml'
+    launch.write_parameters(f, launch.parameters(scenario.load('paper'), SEED, {}))
+    report = tmp_path / 'sensors.json'
+    exe = Path(get_package_prefix('tugdp_sim')) / 'lib' / 'tugdp_sim' / 'sensors'
+    p = subprocess.Popen([str(exe), '--ros-args', '-r', '__node:=sensors', '--params-file', str(f), '-p',
+                          f'report_file:={report}'], env=dict(os.environ), stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # up and spinning
+    assert p.poll() is None
+    t0 = time.monotonic()
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=10)
+    assert p.returncode == 0, err
+    assert time.monotonic() - t0 < 3.0
+    assert json.loads(report.read_text())['node'] == 'sensors'
