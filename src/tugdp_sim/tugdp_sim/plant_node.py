@@ -152,7 +152,7 @@ class PlantNode(rt.TugdpNode):
             return
         self.plant.step(self.B @ (self.f * self.available), self.h)  # a lost tug pushes nothing
         self.k += 1
-        if self.rtf > 0.0:
+        if self.rtf > 0.0:  # paced mode: wall time by definition, never used by the maths
             wait = self.t_start + self.k * self.h / self.rtf - self.wall_time()
             if wait > 0.0:
                 time.sleep(wait)
