@@ -95,7 +95,7 @@ def test_missing_topic_and_missing_bag_give_exit_2(recorded: Path, tmp_path: Pat
 
 def test_empty_bag_gives_exit_2(tmp_path: Path) -> None:
     from tugdp_sim import bag
-    w = bag.BagWriter(tmp_path / 'empty', [bag.Topic('/clock', 'rosgraph_msgs/msg/Clock', bag.qos_profiles())])
+    w = bag.BagWriter(tmp_path / 'empty', [bag.Topic('/clock', 'rosgraph_msgs/msg/Clock', bag.qos_profiles(1000))])
     w.close()
     _one_line_error(tool('tugdp_tools.replay', str(tmp_path / 'empty'), '--topics', '/clock', '--rate', '0'),
                     'no messages')

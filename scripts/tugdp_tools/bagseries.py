@@ -33,7 +33,7 @@ def fq(topic: str) -> str:
 
 
 def bag_topics(names: list[str]) -> list[bag.Topic]:
-    return [bag.Topic(fq(t), topics.TYPES[t], bag.qos_profiles()) for t in names]
+    return [bag.Topic(fq(t), topics.TYPES[t], bag.qos_profiles(topics.DEPTH)) for t in names]
 
 
 def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) -> None:
@@ -100,24 +100,29 @@ def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
 
 
 def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Series indexed by step k (from each message's stamp) and the per-topic counts.
+    """Series indexed by step k (from each message's stamp), and per-topic counts, diagnostics
+    by status name, the stored scenario and the custom_data, from one pass over the bag.
 
     The steps are those of the plant's /clock; per topic and step the first message counts.
     Anything else the bag holds (garbage a test injected: off-grid, far-future or repeated
     stamps) is counted but not part of the series.
     """
-    sc, _ = read_scenario(bag_dir)
+    sc, custom = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     classes = {fq(t): recorder_node.message_class(ty) for t, ty in topics.TYPES.items()}
     rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
     counts: dict[str, int] = {}
     messages = list(bag.read(bag_dir))
-    clock = fq(topics.CLOCK)
+    clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)
     steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
+    diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
     for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
+        if m.topic == diagnostics:
+            for st in deserialize_message(m.data, classes[m.topic]).status:
+                diag.setdefault(st.name, {}).update({kv.key: kv.value for kv in st.values})
         k, off = divmod(m.log_time_ns, h_ns)
-        if (m.topic in rows and m.topic not in (fq(topics.READY), fq(topics.DIAGNOSTICS)) and not off
+        if (m.topic in rows and m.topic not in (fq(topics.READY), diagnostics) and not off
                 and k in steps and k not in rows[m.topic]):
             rows[m.topic][k] = deserialize_message(m.data, classes[m.topic])
     states = rows[fq(topics.SHIP_STATE)]
@@ -155,8 +160,4 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     s['position_rejected'] = arr(topics.OBSERVER_STATE, lambda m: m.position_rejected, False)
     s['rejected_total'] = arr(topics.OBSERVER_STATE, lambda m: m.rejected_total, 0)
     s['since_fix_s'] = arr(topics.OBSERVER_STATE, lambda m: m.since_position_fix_s, np.nan)
-    diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
-    for m in bag.read(bag_dir, [fq(topics.DIAGNOSTICS)]):
-        for st in deserialize_message(m.data, classes[m.topic]).status:
-            diag.setdefault(st.name, {}).update({kv.key: kv.value for kv in st.values})
-    return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc}
+    return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc, 'custom_data': custom}

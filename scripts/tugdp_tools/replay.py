@@ -214,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         n = replay(rep, by_time, a.rate or 0.0, lockstep, await_, answers, a.timeout)
         rep.spin_until(lambda: all(set(answers) <= set(rep.got[t]) for t in await_), a.timeout, 'the last answers')
         if a.out:
-            w = bag.BagWriter(out / 'bag', [bag.Topic(t, types[t], bag.qos_profiles()) for t in await_])
+            w = bag.BagWriter(out / 'bag', [bag.Topic(t, types[t], bag.qos_profiles(topics.DEPTH)) for t in await_])
             for t in await_:
                 for stamp, data in sorted(rep.got[t].items()):
                     w.write(t, data, stamp)

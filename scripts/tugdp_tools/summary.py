@@ -16,8 +16,7 @@ DIRECTIONS = ('+X', '-X', '+Y', '-Y', '+N', '-N')
 
 def from_bag(bag_dir: Path) -> dict[str, Any]:
     series, info = bagseries.read_series(bag_dir)
-    sc = info['scenario']
-    _, custom = bagseries.read_scenario(bag_dir)
+    sc, custom = info['scenario'], info['custom_data']
     plant = info['diagnostics'].get('tugdp/plant', {})
     m = metrics.compute(series, build.target(sc), float(sc['run.transient_s']))
     wall = float(plant['wall_time_s']) if 'wall_time_s' in plant else None

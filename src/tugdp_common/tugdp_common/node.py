@@ -308,8 +308,3 @@ def wrench_msg(t_ns: int, tau: Any) -> WrenchStamped:
 
 def wrench_of(msg: WrenchStamped) -> np.ndarray:
     return np.array([msg.wrench.force.x, msg.wrench.force.y, msg.wrench.torque.z])
-
-
-def step_of(h: Header, h_ns: int) -> int:
-    """Step index k of a message header stamped on the lockstep grid."""
-    return topics.step_of(h.stamp.sec, h.stamp.nanosec, h_ns)

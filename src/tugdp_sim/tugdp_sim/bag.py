@@ -110,7 +110,7 @@ def type_hash(type_name: str) -> str:
         return ''
 
 
-def qos_profiles(depth: int = 1000) -> list[dict[str, Any]]:
+def qos_profiles(depth: int) -> list[dict[str, Any]]:
     """rosbag2 v9 offered_qos_profiles of a tugdp publisher (reliable, transient local, keep last)."""
     return [{'history': 'keep_last', 'depth': depth, 'reliability': 'reliable', 'durability': 'transient_local',
              'deadline': dict(INFINITE), 'lifespan': dict(INFINITE), 'liveliness': 'automatic',

@@ -64,8 +64,8 @@ class PlantNode(rt.TugdpNode):
         v = self.values
         param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
-        self.hold_missed = int(self.declare_option('hold_missed_commands', 1, 'missed deadlines in a row during '
-                                                   'which the last command is held; after them zero thrust'))
+        self.hold_missed = int(param('hold_missed_commands', 1, 'missed deadlines in a row during which the last '
+                                     'command is held; after them zero thrust'))
         self.rtf = float(param('real_time_factor', 0.0, 'pace sim time at this multiple of wall time (0 = lockstep '
                                                         'as fast as the chain runs)', 0.0))
         self.progress_s = float(param('progress_period_s', 0.0, 'print a PROGRESS line on stdout every so many '

@@ -58,7 +58,7 @@ class RecorderNode(rt.TugdpNode):
             fq = sub.topic_name
             first = next(iter(cls.get_fields_and_field_types().values()), '')
             self.stamped[fq] = first in STAMPED_FIRST
-            records.append(bag.Topic(fq, type_name, bag.qos_profiles()))
+            records.append(bag.Topic(fq, type_name, bag.qos_profiles(topics.DEPTH)))
         self.topic_names = [r.name for r in records]
         try:
             self.writer = bag.BagWriter(Path(out), records, custom, attach)
