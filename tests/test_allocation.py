@@ -113,15 +113,23 @@ def test_nan_demand_gives_safe_zero_output() -> None:
     assert np.all(res.f == 0.0) and np.all(np.isfinite(res.tau_achieved)) and np.all(np.isfinite(res.residual))
 
 
-def test_solver_failure_gives_safe_zero_output(monkeypatch) -> None:
-    a = Allocator(tugs())
-
-    class Info:
-        status, status_val, iter = 'maximum iterations reached', -2, 20000
-
-    class Result:
-        info, x = Info(), np.full(4, math.nan)
-    monkeypatch.setattr(a._solver, 'solve', lambda **_: Result())
+@pytest.mark.parametrize('path', ['compiled', 'public'])
+def test_solver_failure_gives_safe_zero_output(path: str) -> None:
+    a = Allocator(tugs(), max_iter=1)  # OSQP really stops short of a solution
+    if path == 'public':
+        a._ext = None  # the osqp wrapper's public update()/solve() path
     res = a.allocate(np.array([0.1, 0.1, 0.0]))
     assert res.status == alloc_mod.STATUS_FAILED_SAFE_OUTPUT and np.all(res.f == 0.0)
     assert 'maximum iterations' in res.status_text
+
+
+@pytest.mark.parametrize('available', [None, np.array([True, False, True, True])])
+def test_compiled_and_public_solver_paths_agree(available) -> None:
+    rng = np.random.default_rng(5)
+    fast, public = Allocator(tugs()), Allocator(tugs())
+    public._ext = None
+    for _ in range(50):
+        tau = rng.normal(0.0, 0.3, 3)
+        a, b = fast.allocate(tau, available), public.allocate(tau, available)
+        assert a.status == b.status == alloc_mod.STATUS_SOLVED
+        assert np.allclose(a.f, b.f, rtol=0.0, atol=1e-8)

@@ -90,3 +90,26 @@ def test_bad_gains_are_named(change: dict, culprit: str) -> None:
     base.update(change)
     with pytest.raises(ValueError, match=culprit.replace('/', '.')):
         ObserverGains(**{k: np.array(v) for k, v in base.items()})
+
+
+def test_linear_form_equals_rk4_stage_by_stage() -> None:
+    """The matrix-polynomial step (heading measured) is RK4 itself, to rounding, also when
+    the measured heading wraps across +-pi while the estimate does not."""
+    sc = scenario.load('paper')
+    fast = build.observer(sc)
+    staged = build.observer(sc)
+    staged.linear_form = False
+    rng = np.random.default_rng(3)
+    y0 = np.array([0.1, -0.2, 3.1])
+    fast.reset(y0)
+    staged.reset(y0)
+    wrapped = 0
+    for k in range(2000):
+        y = y0 + rng.normal(0.0, 0.05, 3)
+        wrapped += y[2] > math.pi
+        y[2] = (y[2] + math.pi) % (2.0 * math.pi) - math.pi
+        tau = rng.normal(0.0, 0.3, 3)
+        a = fast.step(y, k % 2 == 0, True, tau, 0.1)
+        b = staged.step(y, k % 2 == 0, True, tau, 0.1)
+        assert np.max(np.abs(a - b)) < 1e-12, k
+    assert wrapped > 100  # the wrap really happened

@@ -4,10 +4,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import scipy.linalg
 from scipy import signal
 
-from tugdp_observer.kinematics import R, S, ssa
-from tugdp_sim.plant import Plant
+from tugdp_observer.kinematics import R, S, expm, ssa
+from tugdp_sim.plant import Plant, chol2, van_loan
 
 M = np.array([[25.70, 0.0, 0.0], [0.0, 41.70, 0.65], [0.0, 0.65, 5.26]])
 D = np.array([[17.40, 0.0, 0.0], [0.0, 6.70, 0.50], [0.0, 0.50, 1.78]])
@@ -81,3 +82,40 @@ def test_bias_variance_and_wave_spectral_peak() -> None:
         f, pxx = signal.welch(eta_w[skip:, i], fs=1.0 / h, nperseg=4096)
         peak = 2.0 * math.pi * f[np.argmax(pxx)]
         assert abs(peak / omega_0 - 1.0) < 0.10, (i, peak)
+
+
+def test_expm_matches_scipy() -> None:
+    rng = np.random.default_rng(2)
+    for scale in (0.01, 1.0, 30.0):
+        A = rng.normal(0.0, scale, (6, 6))
+        ref = scipy.linalg.expm(A)
+        assert np.max(np.abs(expm(A) - ref)) <= 1e-12 * np.max(np.abs(ref))
+
+
+def test_wave_discretisation_is_exact() -> None:
+    """Van Loan's Q equals the Lyapunov identity Q = P - Phi P Phi' of the stationary
+    covariance P (A P + P A' + G G' = 0), an independent computation, at any step."""
+    w, z, sigma = 0.9, 0.1, 0.3
+    A = np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]])
+    GGt = np.array([[0.0, 0.0], [0.0, sigma ** 2]])
+    P = scipy.linalg.solve_continuous_lyapunov(A, -GGt)
+    for dt in (0.01, 0.1, 2.0):
+        Phi, Q = van_loan(A, GGt, dt)
+        assert np.allclose(Phi, scipy.linalg.expm(A * dt), rtol=0.0, atol=1e-13)
+        assert np.allclose(Q, P - Phi @ P @ Phi.T, rtol=1e-9, atol=1e-15)
+        L = chol2(Q)
+        assert np.allclose(L @ L.T, Q, rtol=1e-12, atol=1e-18)
+    assert np.all(chol2(np.zeros((2, 2))) == 0.0)  # no noise: an exact zero factor
+
+
+def test_bias_statistics_are_exact_at_a_coarse_step() -> None:
+    """One step of h = T: the exact map keeps the stationary variance Psi^2 T / 2 (an
+    Euler-Maruyama step would give Psi^2 T / (2 - h/T) = twice that)."""
+    T, Psi = 1.0, np.array([0.2, 0.1, 0.05])
+    p = Plant(M=M, D=D, T_b=np.full(3, T), Psi=Psi, omega_0=np.ones(3), zeta_w=np.full(3, 0.1),
+              sigma_w=np.zeros(3), substeps=1, rng_bias=np.random.default_rng(4))
+    b = np.empty((20000, 3))
+    for k in range(len(b)):
+        p.step(np.zeros(3), T)
+        b[k] = p.b
+    assert np.all(np.abs(b[20:].var(axis=0) / (Psi ** 2 * T / 2.0) - 1.0) < 0.05)

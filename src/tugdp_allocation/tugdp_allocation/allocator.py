@@ -40,7 +40,13 @@ class Allocation:
 
 
 class Allocator:
-    """One OSQP problem set up once; each call updates q and the upper bounds, warm-started."""
+    """One OSQP problem set up once; each call updates q (and the upper bounds when the
+    available tugs change), warm-started from the last solution.
+
+    Each call goes straight to OSQP's compiled solver object when this osqp has it (the
+    pinned 1.x does): its Python wrapper's update()/solve() bookkeeping cost 40 us a call,
+    three times the solve itself (docs/performance.md).
+    """
 
     def __init__(self, tugs: TugConfig, W: Vec | Mat = (1.0, 1.0, 1.0), eps: float = 1e-4,
                  tolerance: float = 1e-9, max_iter: int = 20000) -> None:
@@ -62,6 +68,10 @@ class Allocator:
                            A=sparse.csc_matrix(np.eye(n)), l=np.zeros(n), u=tugs.f_max.copy(),
                            eps_abs=tolerance, eps_rel=tolerance, max_iter=max_iter,
                            polishing=True, warm_starting=True, verbose=False)
+        self._q_of_tau = -2.0 * (self.B.T @ W)  # q = -2 B' W tau
+        self._upper = tugs.f_max.copy()  # the upper bounds OSQP has now (N)
+        ext = getattr(self._solver, '_solver', None)
+        self._ext = ext if all(hasattr(ext, a) for a in ('update_data_vec', 'solve', 'info', 'solution')) else None
 
     def cost(self, f: Vec, tau: Vec) -> float:
         """The QP objective at f (N^2 units, weighted)."""
@@ -80,17 +90,29 @@ class Allocator:
             return self._result(np.zeros(n), np.nan_to_num(np.resize(tau, 3), nan=0.0, posinf=0.0, neginf=0.0),
                                 upper, STATUS_INVALID_INPUT_SAFE_OUTPUT,
                                 f'demand not a finite 3-vector: {np.asarray(tau).tolist()}', 0)
-        q = np.ascontiguousarray(-2.0 * (self.B.T @ self.W @ tau))
-        self._solver.update(q=q, u=np.ascontiguousarray(upper))
-        res = self._solver.solve(raise_error=False)
-        text = str(res.info.status)
-        iters = int(res.info.iter)
-        x = res.x
-        ok = res.info.status_val in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
+        x, status_val, text, iters = self._solve(np.ascontiguousarray(self._q_of_tau @ tau), upper)
+        ok = status_val in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
         if not ok or x is None or not np.all(np.isfinite(x)):
             return self._result(np.zeros(n), tau, upper, STATUS_FAILED_SAFE_OUTPUT, text, iters)
-        status = STATUS_SOLVED if res.info.status_val == osqp.SolverStatus.OSQP_SOLVED else STATUS_SOLVED_INACCURATE
+        status = STATUS_SOLVED if status_val == osqp.SolverStatus.OSQP_SOLVED else STATUS_SOLVED_INACCURATE
         return self._result(np.clip(x, 0.0, upper), tau, upper, status, text, iters)
+
+    def _solve(self, q: Vec, upper: Vec) -> tuple[Vec | None, int, str, int]:
+        """(x, status value, status text, iterations) of the QP with this q and these bounds."""
+        new_upper = not np.array_equal(upper, self._upper)
+        if new_upper:
+            self._upper = upper.copy()
+        if self._ext is None:  # an osqp without the compiled object: its public API
+            if new_upper:
+                self._solver.update(q=q, u=np.ascontiguousarray(upper))
+            else:
+                self._solver.update(q=q)
+            res = self._solver.solve(raise_error=False)
+            return res.x, res.info.status_val, str(res.info.status), int(res.info.iter)
+        self._ext.update_data_vec(q=q, l=None, u=np.ascontiguousarray(upper) if new_upper else None)
+        self._ext.solve()
+        info = self._ext.info
+        return self._ext.solution.x, info.status_val, str(info.status), int(info.iter)
 
     def _result(self, f: Vec, tau: Vec, upper: Vec, status: int, text: str, iters: int) -> Allocation:
         achieved = self.B @ f

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tugdp_allocation.tugs import TugConfig, max_along
-from tugdp_observer.kinematics import Mat, Vec, as_vector, rk4, ssa
+from tugdp_observer.kinematics import Mat, Vec, as_vector, ssa
 
 
 @dataclass(frozen=True)
@@ -61,9 +61,10 @@ def limits_from_tugs(tugs: TugConfig, M: Mat, D: Mat, speed_share: float, accel_
                            yaw_rate=speed_share * r_min, yaw_accel=accel_share * ra_min)
 
 
-def _sat_norm(v: Vec, limit: float) -> Vec:
-    n = float(np.hypot(v[0], v[1]))
-    return v if n <= limit else v * (limit / n)
+def _sat_norm2(x: float, y: float, limit: float) -> tuple[float, float]:
+    """(x, y) scaled down to norm `limit` if longer."""
+    n = math.hypot(x, y)
+    return (x, y) if n <= limit else (x * (limit / n), y * (limit / n))
 
 
 def _sat(x: float, limit: float) -> float:
@@ -87,25 +88,32 @@ class ReferenceModel:
                              f'and {self.zeta.tolist()}')
         if int(self.substeps) != self.substeps or self.substeps < 1:
             raise ValueError(f'guidance.substeps: must be an integer >= 1, got {self.substeps}')
+        self._wn, self._z = self.omega_n.tolist(), self.zeta.tolist()
         self.eta_d = np.zeros(3)
         self.eta_d_dot = np.zeros(3)
         self.target = np.zeros(3)
+        self._target = [0.0, 0.0, 0.0]
 
     def reset(self, start: Vec, target: Vec) -> None:
         """Start at rest at `start` (m, m, rad) and head for `target`."""
         self.eta_d = as_vector(start, 3, 'guidance start').copy()
         self.eta_d_dot = np.zeros(3)
         self.target = as_vector(target, 3, 'guidance target').copy()
+        self._target = self.target.tolist()
 
     def accel(self, eta_d: Vec, eta_d_dot: Vec) -> Vec:
-        e = self.target - eta_d
-        e[2] = ssa(e[2])
-        v_cmd = self.omega_n / (2.0 * self.zeta) * e
-        lim = self.limits
-        v_cmd[0:2] = _sat_norm(v_cmd[0:2], lim.speed)
+        return np.array(self._accel(eta_d.tolist(), eta_d_dot.tolist()))
+
+    def _accel(self, p: list[float], v: list[float]) -> list[float]:
+        """eta_d_ddot for reference pose p and velocity v (NED), on floats: the reference runs
+        inside every control step, where numpy's per-call cost dominated."""
+        wn, z, lim = self._wn, self._z, self.limits
+        e = [self._target[0] - p[0], self._target[1] - p[1], ssa(self._target[2] - p[2])]
+        v_cmd = [wn[i] / (2.0 * z[i]) * e[i] for i in range(3)]
+        v_cmd[0], v_cmd[1] = _sat_norm2(v_cmd[0], v_cmd[1], lim.speed)
         v_cmd[2] = _sat(v_cmd[2], lim.yaw_rate)
-        a = 2.0 * self.zeta * self.omega_n * (v_cmd - eta_d_dot)
-        a[0:2] = _sat_norm(a[0:2], lim.accel)
+        a = [2.0 * z[i] * wn[i] * (v_cmd[i] - v[i]) for i in range(3)]
+        a[0], a[1] = _sat_norm2(a[0], a[1], lim.accel)
         a[2] = _sat(a[2], lim.yaw_accel)
         return a
 
@@ -116,10 +124,17 @@ class ReferenceModel:
         return eta, self.eta_d_dot.copy(), self.accel(self.eta_d, self.eta_d_dot)
 
     def step(self, h: float) -> None:
-        """Advance the reference by h (s)."""
+        """Advance the reference by h (s): RK4 on [eta_d, eta_d_dot]."""
         dt = h / self.substeps
-        x = np.concatenate([self.eta_d, self.eta_d_dot])
+        p, v = self.eta_d.tolist(), self.eta_d_dot.tolist()
         for _ in range(self.substeps):
-            x = rk4(lambda z: np.concatenate([z[3:6], self.accel(z[0:3], z[3:6])]), x, dt)
-        p, v = x[0:3], x[3:6]
-        self.eta_d, self.eta_d_dot = p, v
+            a1 = self._accel(p, v)
+            p2, v2 = [p[i] + 0.5 * dt * v[i] for i in range(3)], [v[i] + 0.5 * dt * a1[i] for i in range(3)]
+            a2 = self._accel(p2, v2)
+            p3, v3 = [p[i] + 0.5 * dt * v2[i] for i in range(3)], [v[i] + 0.5 * dt * a2[i] for i in range(3)]
+            a3 = self._accel(p3, v3)
+            p4, v4 = [p[i] + dt * v3[i] for i in range(3)], [v[i] + dt * a3[i] for i in range(3)]
+            a4 = self._accel(p4, v4)
+            p = [p[i] + dt / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]) for i in range(3)]
+            v = [v[i] + dt / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]) for i in range(3)]
+        self.eta_d, self.eta_d_dot = np.array(p), np.array(v)

@@ -41,6 +41,7 @@ class SlidingModeController:
         self.Lambda, self.G, self.K, self.delta = (np.diag(gains['Lambda']), np.diag(gains['G']),
                                                    np.diag(gains['K']), gains['delta'])
         self.bias_feedforward = bool(bias_feedforward)
+        self._lambda, self._g, self._k = gains['Lambda'], gains['G'], gains['K']  # the diagonals
 
     def control(self, eta: Vec, nu: Vec, eta_d: Vec, eta_d_dot: Vec, eta_d_ddot: Vec,
                 b_hat: Vec | None = None) -> SmcOutput:
@@ -51,16 +52,18 @@ class SlidingModeController:
         eta_tilde = eta - eta_d
         eta_tilde[2] = ssa(eta_tilde[2])
         eta_tilde_dot = eta_dot - eta_d_dot
-        s = eta_tilde_dot + self.Lambda @ eta_tilde
-        eta_r_dot = eta_d_dot - self.Lambda @ eta_tilde
-        eta_r_ddot = eta_d_ddot - self.Lambda @ eta_tilde_dot
-        M_star = Rp @ self.M @ Rp.T
-        D_star = Rp @ (self.D - self.M @ S(r)) @ Rp.T
+        lam = self._lambda
+        s = eta_tilde_dot + lam * eta_tilde
+        eta_r_dot = eta_d_dot - lam * eta_tilde
+        eta_r_ddot = eta_d_ddot - lam * eta_tilde_dot
         sat = np.clip(s / self.delta, -1.0, 1.0)
-        tau_star = (D_star @ s + M_star @ eta_r_ddot + D_star @ eta_r_dot
-                    - M_star @ (self.G @ s + self.K @ sat))
+        # Eq. (28) with M* = R M R', D* = R (D - M S(r)) R' multiplied out:
+        # tau_c = R' tau* = (D - M S(r)) R' (s + eta_r_dot) + M R' (eta_r_ddot - G s - K sat)
+        Rt = Rp.T
+        tau_c = ((self.D - self.M @ S(r)) @ (Rt @ (s + eta_r_dot))
+                 + self.M @ (Rt @ (eta_r_ddot - self._g * s - self._k * sat)))
         if self.bias_feedforward:
             if b_hat is None:
                 raise ValueError('smc: bias_feedforward is on but no bias estimate b_hat was given')
-            tau_star = tau_star - b_hat
-        return SmcOutput(tau_c=Rp.T @ tau_star, s=s, eta_tilde=eta_tilde)
+            tau_c = tau_c - Rt @ b_hat  # tau* -> tau* - b_hat
+        return SmcOutput(tau_c=tau_c, s=s, eta_tilde=eta_tilde)

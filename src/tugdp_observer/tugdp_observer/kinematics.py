@@ -40,6 +40,22 @@ def rk4(f: Callable[[Vec], Vec], x: Vec, dt: float) -> Vec:
     return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
+def expm(A: Mat) -> Mat:
+    """Matrix exponential by scaling and squaring of the Taylor series (norm scaled under 1/2,
+    20 terms: truncation below 1e-25 before squaring)."""
+    norm = float(np.linalg.norm(A, 1))
+    s = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
+    X = A / 2.0 ** s
+    E = np.eye(A.shape[0])
+    term = np.eye(A.shape[0])
+    for k in range(1, 21):
+        term = term @ X / k
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
 def as_vector(value: object, n: int, name: str) -> Vec:
     """Float vector of length n, finite, else ValueError naming `name`."""
     arr = np.asarray(value, dtype=float)

@@ -10,6 +10,12 @@ Discretisation: over each sample period h the measurement y_k and the delivered 
 (= B f, body FRD, not the controller's demand) are held (zero-order hold) and the
 continuous equations are integrated by RK4 in `substeps` steps. A component without a
 fresh measurement injects nothing (its y_tilde is 0); R() then uses the estimated heading.
+
+With a heading measurement, R(y_psi) is constant over the period, and eq. (10) is linear:
+x_dot = A x + c. RK4 on it is then the matrix polynomial x+ = P x + dt S c, with Z = A dt,
+P = I + Z + Z^2/2 + Z^3/6 + Z^4/24 and S = I + Z/2 + Z^2/6 + Z^3/24: the same numbers as
+stepping RK4 stage by stage (to rounding), at a tenth of the cost. Without a heading
+measurement R follows the estimate and the stages are evaluated one by one.
 No rclpy here.
 """
 from __future__ import annotations
@@ -96,6 +102,7 @@ class PassiveObserver:
     substeps: int = 4
     gate_m: float = math.inf  # (m)
     gate_reacquire: int = 5
+    linear_form: bool = True  # False: RK4 stage by stage always (the check of the linear form)
     state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
 
     def __post_init__(self) -> None:
@@ -111,6 +118,15 @@ class PassiveObserver:
         self._Tinv = np.diag(1.0 / self.gains.T)
         self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
         self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
+        # Linear form (heading measured): the R-free part of A, and the injection gains [K1; K2; K3/gamma].
+        A0 = np.zeros((N_STATE, N_STATE))
+        A0[0:6, 0:6] = self._Omega
+        A0[9:12, 9:12] = -self._Tinv
+        A0[12:15, 12:15] = -self._Minv @ self.D
+        self._A0 = A0
+        self._K123 = np.vstack([self._K1, self._K2, self._K3g])  # rows 0:12
+        self._k4g = np.diag(self._K4g).copy()
+        self._I = np.eye(N_STATE)
         if not self.gate_m > 0.0 or int(self.gate_reacquire) != self.gate_reacquire or self.gate_reacquire < 1:
             raise ValueError(f'observer gate: gate_m > 0 and gate_reacquire >= 1 needed, got {self.gate_m}, '
                              f'{self.gate_reacquire}')
@@ -143,6 +159,38 @@ class PassiveObserver:
         dx[12:15] = self._Minv @ (-self.D @ nu + Ry.T @ b + tau + Ry.T @ (self._K4g @ y_tilde))
         return dx
 
+    def _rk4_linear(self, x: Vec, y: Vec, mask: Vec, tau: Vec, dt: float) -> Vec:
+        """`substeps` RK4 steps of eq. (10) in its linear form (heading measured, held).
+
+        y_tilde = mask (y' - H x), H x = eta_hat + eta_w_hat, y' = y with its heading moved by a
+        whole turn onto the branch ssa picks at the start (the innovation stays far from
+        +-pi over one period: the caller checks |innovation_psi| < pi/2).
+        """
+        Ry = R(y[2])
+        MRt = self._Minv @ Ry.T
+        y_branch = y.copy()
+        y_branch[2] = x[8] + x[5] + ssa(y[2] - x[8] - x[5])
+        K = np.empty((N_STATE, 3))  # injection of y_tilde into x_dot
+        K[0:12] = self._K123
+        K[12:15] = MRt * self._k4g
+        K *= mask
+        A = self._A0.copy()
+        A[6:9, 12:15] = Ry
+        A[12:15, 9:12] = MRt
+        A[:, 3:6] -= K
+        A[:, 6:9] -= K
+        c = K @ y_branch
+        c[12:15] += self._Minv @ tau
+        Z = A * dt
+        Z2 = Z @ Z
+        Z3 = Z2 @ Z
+        S = self._I + Z / 2.0 + Z2 / 6.0 + Z3 / 24.0
+        P = self._I + Z @ S  # I + Z + Z^2/2 + Z^3/6 + Z^4/24
+        q = dt * (S @ c)
+        for _ in range(self.substeps):
+            x = P @ x + q
+        return x
+
     def step(self, y: Vec, position_valid: bool, heading_valid: bool, tau: Vec, h: float) -> Vec:
         """Advance by h (s) with measurement y held and delivered wrench tau (body) held.
 
@@ -168,8 +216,11 @@ class PassiveObserver:
         innovation = y - (x[6:9] + x[3:6])
         innovation[2] = ssa(innovation[2])
         self.innovation = innovation * mask
-        for _ in range(self.substeps):
-            x = rk4(lambda z: self._f(z, y, mask, tau), x, dt)
+        if self.linear_form and mask[2] and abs(innovation[2]) < 0.5 * math.pi:
+            x = self._rk4_linear(x, y, mask, tau, dt)
+        else:
+            for _ in range(self.substeps):
+                x = rk4(lambda z: self._f(z, y, mask, tau), x, dt)
         self.state = x
         self.since_fix_s = 0.0 if position_valid else self.since_fix_s + h
         return x.copy()

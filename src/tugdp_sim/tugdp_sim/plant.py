@@ -7,9 +7,14 @@
 
 State x = [eta (3), nu (3), b (3), xi (6)]: eta NED (m, m, rad; heading unwrapped), nu body
 FRD, b NED (N, N, N m). Each control period h is split into `substeps` steps of dt = h /
-substeps; in each, the white noises n and w are drawn once from N(0, 1/dt) and held, and the
-whole state is integrated by RK4. The noise then adds variance Psi^2 dt per step, the
-Euler-Maruyama scaling, while the deterministic part keeps RK4's accuracy.
+substeps. In each:
+ - the disturbances, linear and driven by white noise, take their exact discrete step
+   (Van Loan): b+ = exp(-dt/T) b + N(0, Psi^2 T/2 (1 - exp(-2 dt/T))), xi+ = Phi xi + N(0, Q),
+   Phi = e^(A dt), Q = int_0^dt e^(A s) G G' e^(A' s) ds, per DOF. Their statistics are
+   exact at any step size (no Euler-Maruyama bias, no noise held over a step);
+ - the ship, eq. (1), takes one RK4 step with tau held and b linear between its two ends.
+   It is smooth (time constants M/D of 1.5 to 6 s), so RK4 at 0.1 s is accurate to 1e-8.
+The ship's RK4 is written on floats: a 6-state step costs 15 us, a numpy one 60 us.
 No rclpy here.
 """
 from __future__ import annotations
@@ -19,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, rk4, ssa
+from tugdp_observer.kinematics import Mat, Vec, as_matrix, as_vector, expm, positive_definite, ssa
 
 N_STATE = 15
 
@@ -33,7 +38,7 @@ class Plant:
     omega_0: Vec  # wave peak frequency (rad/s)
     zeta_w: Vec  # wave relative damping (-)
     sigma_w: Vec  # wave intensity (m s^-1/2 ...)
-    substeps: int = 10
+    substeps: int = 1
     rng_bias: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     rng_wave: np.random.Generator = field(default_factory=lambda: np.random.default_rng(1))
     state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
@@ -62,6 +67,9 @@ class Plant:
         self._Tinv = 1.0 / self.T_b
         self._w2 = self.omega_0 ** 2
         self._2zw = 2.0 * self.zeta_w * self.omega_0
+        self._Minv_rows = tuple(tuple(row) for row in self._Minv.tolist())
+        self._D_rows = tuple(tuple(row) for row in self.D.tolist())
+        self._dt = math.nan  # the step the disturbance maps below are for
 
     def reset(self, eta: Vec, nu: Vec, b: Vec) -> None:
         self.state = np.zeros(N_STATE)
@@ -69,32 +77,64 @@ class Plant:
         self.state[3:6] = as_vector(nu, 3, 'ship.nu0')
         self.state[6:9] = as_vector(b, 3, 'bias.b0')
 
-    def f(self, x: Vec, tau: Vec, n_b: Vec, n_w: Vec) -> Vec:
-        """State derivative with held wrench tau (body) and held noise samples."""
-        eta, nu, b, xi = x[0:3], x[3:6], x[6:9], x[9:15]
-        Rp = R(eta[2])
-        dx = np.empty(N_STATE)
-        dx[0:3] = Rp @ nu
-        dx[3:6] = self._Minv @ (tau + Rp.T @ b - self.D @ nu)
-        dx[6:9] = -self._Tinv * b + self.Psi * n_b
-        dx[9:12] = xi[3:6]
-        dx[12:15] = -self._w2 * xi[0:3] - self._2zw * xi[3:6] + self.sigma_w * n_w
-        return dx
+    def _discretise(self, dt: float) -> None:
+        """Exact one-step maps of the disturbances for step dt (s), cached per dt."""
+        a_b = np.exp(-dt * self._Tinv)
+        finite = np.isfinite(self.T_b)
+        var_b = np.full(3, dt)  # random walk (T = inf): Psi^2 dt
+        var_b[finite] = -np.expm1(-2.0 * dt / self.T_b[finite]) * 0.5 * self.T_b[finite]
+        var_b *= self.Psi ** 2
+        Phi = np.zeros((6, 6))
+        L = np.zeros((6, 6))
+        for i in range(3):  # xi_i = [position-like x1, x2 = eta_w,i]: x1' = x2, x2' = -w^2 x1 - 2 z w x2 + sigma n
+            A = np.array([[0.0, 1.0], [-self._w2[i], -self._2zw[i]]])
+            GGt = np.array([[0.0, 0.0], [0.0, self.sigma_w[i] ** 2]])
+            Phi_i, Q_i = van_loan(A, GGt, dt)
+            ix = [i, i + 3]
+            Phi[np.ix_(ix, ix)] = Phi_i
+            L[np.ix_(ix, ix)] = chol2(Q_i)
+        self._dt, self._a_b, self._s_b, self._Phi, self._L = dt, a_b, np.sqrt(var_b), Phi, L
 
     def step(self, tau: Vec, h: float) -> Vec:
-        """Advance by one control period h (s) with the delivered wrench tau held."""
+        """Advance by one control period h (s) with the delivered wrench tau (body) held."""
         if not (h > 0.0 and math.isfinite(h)):
             raise ValueError(f'plant step: h must be a finite positive time (s), got {h}')
         tau = as_vector(tau, 3, 'plant tau (delivered wrench)')
         dt = h / self.substeps
-        scale = 1.0 / math.sqrt(dt)
-        x = self.state
+        if dt != self._dt:
+            self._discretise(dt)
+        x = self.state.copy()
         for _ in range(self.substeps):
-            n_b = self.rng_bias.standard_normal(3) * scale
-            n_w = self.rng_wave.standard_normal(3) * scale
-            x = rk4(lambda z: self.f(z, tau, n_b, n_w), x, dt)  # noqa: B023 (called at once)
+            b0 = x[6:9].copy()
+            x[6:9] = self._a_b * b0 + self._s_b * self.rng_bias.standard_normal(3)
+            x[9:15] = self._Phi @ x[9:15] + self._L @ self.rng_wave.standard_normal(6)
+            x[0:6] = self._ship_rk4(x[0:6].tolist(), b0.tolist(), x[6:9].tolist(), tau.tolist(), dt)
         self.state = x
         return x.copy()
+
+    def _ship_rk4(self, s: list[float], b0: list[float], b1: list[float], tau: list[float],
+                  dt: float) -> list[float]:
+        """One RK4 step of eq. (1) for [x, y, psi, u, v, r] with tau held and b(t) linear from b0 to b1."""
+        (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = self._Minv_rows
+        (d00, d01, d02), (d10, d11, d12), (d20, d21, d22) = self._D_rows
+        X, Y, N = tau
+
+        def f(psi: float, u: float, v: float, r: float, c: float) -> tuple[float, ...]:
+            bx, by, bn = (b0[0] + c * (b1[0] - b0[0]), b0[1] + c * (b1[1] - b0[1]), b0[2] + c * (b1[2] - b0[2]))
+            cp, sp = math.cos(psi), math.sin(psi)
+            g0 = X + cp * bx + sp * by - (d00 * u + d01 * v + d02 * r)  # tau + R' b - D nu (body)
+            g1 = Y - sp * bx + cp * by - (d10 * u + d11 * v + d12 * r)
+            g2 = N + bn - (d20 * u + d21 * v + d22 * r)
+            return (cp * u - sp * v, sp * u + cp * v, r,
+                    m00 * g0 + m01 * g1 + m02 * g2, m10 * g0 + m11 * g1 + m12 * g2, m20 * g0 + m21 * g1 + m22 * g2)
+
+        h2 = 0.5 * dt
+        k1 = f(s[2], s[3], s[4], s[5], 0.0)
+        k2 = f(s[2] + h2 * k1[2], s[3] + h2 * k1[3], s[4] + h2 * k1[4], s[5] + h2 * k1[5], 0.5)
+        k3 = f(s[2] + h2 * k2[2], s[3] + h2 * k2[3], s[4] + h2 * k2[4], s[5] + h2 * k2[5], 0.5)
+        k4 = f(s[2] + dt * k3[2], s[3] + dt * k3[3], s[4] + dt * k3[4], s[5] + dt * k3[5], 1.0)
+        w = dt / 6.0
+        return [s[i] + w * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(6)]
 
     @property
     def eta(self) -> Vec:
@@ -119,6 +159,27 @@ class Plant:
     def output(self) -> Vec:
         """Noise-free y = eta + eta_w, heading wrapped by ssa."""
         return output(self.state[0:3], self.state[12:15])
+
+
+def van_loan(A: Mat, GGt: Mat, dt: float) -> tuple[Mat, Mat]:
+    """Exact discretisation of x_dot = A x + G n, n white with unit intensity, over dt (Van Loan
+    1978): Phi = e^(A dt) and the covariance Q = int_0^dt e^(A s) G G' e^(A' s) ds it adds."""
+    n = A.shape[0]
+    C = np.zeros((2 * n, 2 * n))
+    C[:n, :n], C[:n, n:], C[n:, n:] = -A, GGt, A.T
+    E = expm(C * dt)
+    Phi = E[n:, n:].T
+    Q = Phi @ E[:n, n:]
+    return Phi, 0.5 * (Q + Q.T)
+
+
+def chol2(Q: Mat) -> Mat:
+    """Lower factor L of a 2x2 covariance, L L' = Q; a singular Q (no noise) gives its exact factor."""
+    q11 = max(Q[0, 0], 0.0)
+    l11 = math.sqrt(q11)
+    l21 = Q[1, 0] / l11 if l11 > 0.0 else 0.0
+    l22 = math.sqrt(max(Q[1, 1] - l21 * l21, 0.0))
+    return np.array([[l11, 0.0], [l21, l22]])
 
 
 def output(eta: Vec, eta_w: Vec) -> Vec:

@@ -1,0 +1,139 @@
+"""One process of the benchmark ring: the rclpy floor of a lockstep chain.
+
+N processes form a ring bench/ring_0 -> process 1 -> bench/ring_1 -> ... -> process 0. Each
+forwards what it receives to the next, on the executor and with the QoS the tugdp nodes use,
+either typed (taken as the chain's message type and published again, as a node does) or raw
+(serialised bytes, no conversion). Process 0 injects one token at a time and times its
+rounds; it prints one JSON line {"ms_per_round": [...]} on stdout and exits, and the others
+exit when they see the stop token (sequence number -1).
+
+    python -m tugdp_tools.ring --index I --count N [--rounds R] [--mode typed|raw]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import time
+from typing import Any
+
+import rclpy
+from rclpy.node import Node
+from rclpy.serialization import serialize_message
+from rclpy.signals import SignalHandlerOptions
+
+from tugdp_common import topics
+from tugdp_common.node import make_executor
+from tugdp_msgs.msg import ObserverState
+
+MSG_TYPE = ObserverState  # the chain's largest per-step message (observer -> SMC)
+STOP = -1
+
+
+def topic(i: int) -> str:
+    return f'bench/ring_{i}'
+
+
+def token(seq: int) -> ObserverState:
+    msg = ObserverState()
+    msg.header.stamp.sec = seq  # the sequence number travels in the stamp
+    msg.header.frame_id = topics.FRAME_MAP
+    return msg
+
+
+def seq_of(msg: Any) -> int:
+    if isinstance(msg, bytes):  # CDR: 4-byte encapsulation header, then header.stamp.sec (int32 LE)
+        return int.from_bytes(msg[4:8], 'little', signed=True)
+    return int(msg.header.stamp.sec)
+
+
+class Ring(Node):
+    def __init__(self, index: int, count: int, raw: bool, qos: str) -> None:
+        super().__init__(f'ring_{index}')
+        self.index, self.raw = index, raw
+        pub_qos, sub_qos = (topics.QOS_PUB, topics.QOS_SUB) if qos == 'system' else (10, 10)
+        self.pub = self.create_publisher(MSG_TYPE, topic((index + 1) % count), pub_qos)
+        self.sub = self.create_subscription(MSG_TYPE, topic(index), self.on_message, sub_qos, raw=raw)
+        self.returned: list[int] = []
+        self.stopped = False
+
+    def on_message(self, msg: Any) -> None:
+        seq = seq_of(msg)
+        if self.index == 0:
+            self.returned.append(seq)
+            return
+        self.pub.publish(msg)
+        if seq == STOP:
+            self.stopped = True
+
+    def send(self, seq: int) -> None:
+        msg = token(seq)
+        self.pub.publish(serialize_message(msg) if self.raw else msg)
+
+
+def spin_until(executor: Any, done: Any, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while not done():
+        if time.monotonic() > end:
+            return False
+        executor.spin_once(timeout_sec=0.05)
+    return True
+
+
+def lead(node: Ring, executor: Any, rounds: int, timeout_s: float) -> list[float]:
+    """Process 0: prove the ring closed, then time `rounds` single-token rounds (ms)."""
+    seq = 1_000_000  # probes count up from here until one comes back
+    end = time.monotonic() + timeout_s
+    while not node.returned:
+        if time.monotonic() > end:
+            raise TimeoutError(f'the ring did not close within {timeout_s} s')
+        node.send(seq)
+        seq += 1
+        spin_until(executor, lambda: bool(node.returned), 0.2)
+    spin_until(executor, lambda: False, 0.5)  # drain stray probes
+    node.returned.clear()
+    times: list[float] = []
+    for k in range(rounds):
+        t0 = time.perf_counter()
+        node.send(k)
+        while k not in node.returned:
+            executor.spin_once(timeout_sec=1.0)
+        times.append((time.perf_counter() - t0) * 1e3)
+        node.returned.clear()
+    node.send(STOP)
+    spin_until(executor, lambda: STOP in node.returned, 5.0)
+    return times
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--index', type=int, required=True)
+    ap.add_argument('--count', type=int, required=True)
+    ap.add_argument('--rounds', type=int, default=2000)
+    ap.add_argument('--mode', choices=('typed', 'raw'), default='typed')
+    ap.add_argument('--qos', choices=('system', 'default'), default='system',
+                    help="the nodes' QoS (system) or rclpy's default (reliable, volatile, depth 10)")
+    ap.add_argument('--timeout', type=float, default=30.0, help='to close the ring (s)')
+    args = ap.parse_args(argv)
+    rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    node = Ring(args.index, args.count, args.mode == 'raw', args.qos)
+    executor = make_executor()
+    executor.add_node(node)
+    try:
+        if args.index == 0:
+            times = lead(node, executor, args.rounds, args.timeout)
+            print(json.dumps({'ms_per_round': times}), flush=True)
+        else:
+            spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
+            # stay until the stop token is acknowledged downstream
+            node.pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
