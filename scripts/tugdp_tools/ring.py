@@ -5,9 +5,11 @@ forwards what it receives to the next, on the executor and with the QoS the tugd
 either typed (taken as the chain's message type and published again, as a node does) or raw
 (serialised bytes, no conversion). Process 0 injects one token at a time and times its
 rounds; it prints one JSON line {"ms_per_round": [...]} on stdout and exits, and the others
-exit when they see the stop token (sequence number -1).
+exit when they see the stop token (sequence number -1). With --index N (one past the ring) a
+process is a sink instead: it subscribes raw to every ring topic, as the recorder does to
+every topic of the system, and counts.
 
-    python -m tugdp_tools.ring --index I --count N [--rounds R] [--mode typed|raw]
+    python -m tugdp_tools.ring --index I --count N [--rounds R] [--mode typed|raw] [--qos system|default]
 """
 from __future__ import annotations
 
@@ -46,6 +48,26 @@ def seq_of(msg: Any) -> int:
     if isinstance(msg, bytes):  # CDR: 4-byte encapsulation header, then header.stamp.sec (int32 LE)
         return int.from_bytes(msg[4:8], 'little', signed=True)
     return int(msg.header.stamp.sec)
+
+
+class Sink(Node):
+    """Every ring topic, raw, counted: the recorder's share of the traffic."""
+
+    def __init__(self, count: int, qos: str) -> None:
+        super().__init__('ring_sink')
+        sub_qos = topics.QOS_SUB if qos == 'system' else 10
+        self.received = 0
+        self.stops = 0
+        self.subs = [self.create_subscription(MSG_TYPE, topic(i), self.on_message, sub_qos, raw=True)
+                     for i in range(count)]
+        self.stopped = False
+        self.count = count
+
+    def on_message(self, msg: bytes) -> None:
+        self.received += 1
+        if seq_of(msg) == STOP:
+            self.stops += 1
+            self.stopped = self.stops == self.count
 
 
 class Ring(Node):
@@ -118,13 +140,18 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
-    node = Ring(args.index, args.count, args.mode == 'raw', args.qos)
+    if not 0 <= args.index <= args.count:
+        ap.error(f'--index {args.index}: must be in 0 .. {args.count} (= the sink)')
+    node: Any = (Sink(args.count, args.qos) if args.index == args.count
+                 else Ring(args.index, args.count, args.mode == 'raw', args.qos))
     executor = make_executor()
     executor.add_node(node)
     try:
         if args.index == 0:
             times = lead(node, executor, args.rounds, args.timeout)
             print(json.dumps({'ms_per_round': times}), flush=True)
+        elif args.index == args.count:
+            spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
         else:
             spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
             # stay until the stop token is acknowledged downstream

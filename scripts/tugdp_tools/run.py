@@ -45,6 +45,7 @@ def main(argv: list[str] | None = None) -> int:
                     help='pace the node system at X times wall time (default: lockstep, as fast as it goes)')
     ap.add_argument('--deadline', type=float, default=2.0, metavar='S',
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
+    ap.add_argument('--no-plots', action='store_true', help='skip the figures (scripts/tugdp plot BAG makes them later)')
     args = ap.parse_args(argv)
     try:
         sc = scenario.load(args.scenario)
@@ -107,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     if result['missed_deadlines']:
         print(f'tugdp run: WARNING: {result["missed_deadlines"]} missed deadlines (the plant held the last tug '
               'command); this run is not the lockstep reference', file=sys.stderr)
-    figures = plot.plot(bag_dir, out / 'plots')
+    figures = [] if args.no_plots else plot.plot(bag_dir, out / 'plots')
     print(json.dumps(result, indent=2))
     print(f'tugdp run: wrote {out / "summary.json"}, {bag_dir} and {len(figures)} figures in {out / "plots"}',
           file=sys.stderr)

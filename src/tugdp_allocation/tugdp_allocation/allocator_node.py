@@ -1,8 +1,8 @@
 """allocator: the demanded wrench to four pushing-only tug forces (OSQP, warm-started).
 
-On control/wrench stamped t_k it publishes allocation/status (demanded and achieved wrench,
-saturation, solver status) and then tugs/command (force per tug, N; push angle, rad; contact
-point, m, base_link_frd), both stamped t_k. A failed solve gives the safe output f = 0.
+On control/wrench stamped t_k it publishes tugs/command (force per tug, N; push angle, rad;
+contact point, m, base_link_frd) and then allocation/status (demanded and achieved wrench,
+saturation, solver status), both stamped t_k. A failed solve gives the safe output f = 0.
 """
 from __future__ import annotations
 
@@ -52,8 +52,9 @@ class AllocatorNode(rt.TugdpNode):
         available = np.array(msgs[topics.TUG_STATUS].available, dtype=bool)
         t_ns = topics.stamp_ns(k, self.h_ns)
         a = self.allocator.allocate(tau, available)
-        self.send(self.pub_status, status_msg(t_ns, tau, a, available, self.unreachable(available)))
+        # The command first: the plant waits for it; the observer needs the status a step later.
         self.send(self.pub_command, command_msg(t_ns, self.allocator.tugs, a.f, available))
+        self.send(self.pub_status, status_msg(t_ns, tau, a, available, self.unreachable(available)))
 
 
 def main() -> int:

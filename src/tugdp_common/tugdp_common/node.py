@@ -14,6 +14,7 @@ import math
 import os
 import signal
 import sys
+import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -40,6 +41,9 @@ from tugdp_common.spec import SPEC, Key
 
 _ROS_TYPE = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER, 'bool': Parameter.Type.BOOL,
              'str': Parameter.Type.STRING, 'vec': Parameter.Type.DOUBLE_ARRAY, 'mat3': Parameter.Type.DOUBLE_ARRAY}
+
+
+TRACE_ENV = 'TUGDP_TRACE_DIR'
 
 
 class ParameterError(ValueError):
@@ -88,6 +92,10 @@ def declare_values(node: Node, keys: Sequence[str]) -> dict[str, Any]:
     return values
 
 
+def _no_problem(_msg: Any) -> None:
+    return None
+
+
 class StepJoin:
     """Messages of several topics matched by step: `done(k, {topic: msg})` runs once every
     topic's message of step k is in (in whichever order they arrive)."""
@@ -123,6 +131,12 @@ class TugdpNode(Node):
         self.done = False  # set by a node that has finished its job
         self.exit_code = 0
         self._pubs: dict[str, Publisher] = {}
+        self._checks: dict[str, Callable[[Any], str | None]] = {}  # per topic: its check_<topic> method
+        # With TUGDP_TRACE_DIR set, every publish and receive is timed (monotonic ns, the same
+        # clock in every process) and written to <dir>/<node>.trace.json at exit.
+        trace_dir = os.environ.get(TRACE_ENV, '')
+        self._trace: list[tuple[int, str, str]] | None = [] if trace_dir else None
+        self._trace_dir = trace_dir
         self._ready_pub = self.add_publisher(String, topics.READY)
         self.diag_pub = self.add_publisher(DiagnosticArray, topics.DIAGNOSTICS)
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -136,7 +150,12 @@ class TugdpNode(Node):
         return pub
 
     def send(self, pub: Publisher, msg: Any) -> None:
-        pub.publish(msg)
+        if self._trace is None:
+            pub.publish(msg)
+        else:
+            self._trace.append((time.monotonic_ns(), 'publish', pub.topic_name))
+            pub.publish(msg)
+            self._trace.append((time.monotonic_ns(), 'published', pub.topic_name))
         self.published[pub.topic_name] += 1
 
     def add_subscription(self, msg_type: Any, topic: str, callback: Callable[..., None], raw: bool = False) -> Any:
@@ -153,6 +172,8 @@ class TugdpNode(Node):
 
         def counted(msg: Any) -> None:
             name = holder[0].topic_name
+            if self._trace is not None:
+                self._trace.append((time.monotonic_ns(), 'received', name))
             self.received[name] += 1
             if not stamped:
                 callback(msg)
@@ -178,8 +199,10 @@ class TugdpNode(Node):
         bad = validate.non_finite(msg)
         if bad:
             return self.reject(topic, f'{bad} is not finite')
-        check = getattr(self, 'check_' + topic.strip('/').replace('/', '_'), None)
-        problem = check(msg) if check else None
+        check = self._checks.get(topic)
+        if check is None:
+            check = self._checks[topic] = getattr(self, 'check_' + topic.strip('/').replace('/', '_'), _no_problem)
+        problem = check(msg)
         if problem:
             return self.reject(topic, problem)
         self._next_step[topic] = k + 1
@@ -243,6 +266,10 @@ class TugdpNode(Node):
                     Duration(seconds=max(end - self.wall_time(), 0.01))):
                 self.get_logger().error(f'{topic}: not every subscriber acknowledged within 2 s')
                 self.exit_code = self.exit_code or 1
+        if self._trace is not None:
+            path = Path(self._trace_dir) / f'{self.get_name()}.trace.json'
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(self._trace))
         if self.report_file:
             path = Path(self.report_file)
             tmp = path.with_suffix('.tmp')

@@ -49,6 +49,12 @@ GRAPH: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     'allocator': ((WRENCH, TUG_STATUS), (ALLOCATION_STATUS, TUG_COMMAND)),
 }
 
+# The lockstep's critical path: each node computes step k from the previous one's message of
+# step k, and the plant needs the allocator's to advance. Its length is the number of hops of
+# the rclpy floor that scripts/tugdp bench measures.
+CHAIN = ('plant', 'sensors', 'observer', 'smc', 'allocator')
+CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND)  # CHAIN[i] publishes CHAIN_TOPICS[i]
+
 FRAME_MAP = 'map_ned'
 FRAME_BODY = 'base_link_frd'
 

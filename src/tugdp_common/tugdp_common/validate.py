@@ -1,25 +1,57 @@
-"""What every subscriber checks before it computes: finite numbers. No rclpy here."""
+"""What every subscriber checks before it computes: finite numbers. No rclpy here.
+
+The float fields of a message type are found once, from a default instance, and kept as a
+plan (path, attribute chain, array or scalar): checking a message then costs a few
+microseconds instead of walking its fields again on every message.
+"""
 from __future__ import annotations
 
+import array
 import math
 from typing import Any
 
 import numpy as np
 
+Plan = tuple[tuple[str, tuple[str, ...], bool], ...]  # (dotted path, attribute chain, is an array)
+_PLANS: dict[type, Plan] = {}
 
-def non_finite(msg: Any, prefix: str = '') -> str | None:
-    """Name of the first NaN/Inf field of a ROS message (recursively), or None."""
-    for name in msg.get_fields_and_field_types():
-        v = getattr(msg, name)
-        path = f'{prefix}{name}'
+
+def _is_message(v: Any) -> bool:
+    return hasattr(v, 'get_fields_and_field_types')
+
+
+def _plan(sample: Any, chain: tuple[str, ...] = ()) -> list[tuple[str, tuple[str, ...], bool]]:
+    out: list[tuple[str, tuple[str, ...], bool]] = []
+    for name in sample.get_fields_and_field_types():
+        v = getattr(sample, name)
+        here = (*chain, name)
         if isinstance(v, float):
-            if not math.isfinite(v):
+            out.append(('.'.join(here), here, False))
+        elif (isinstance(v, np.ndarray) and v.dtype.kind == 'f') or (isinstance(v, array.array) and
+                                                                      v.typecode in 'fd'):
+            out.append(('.'.join(here), here, True))
+        elif _is_message(v):
+            out.extend(_plan(v, here))
+    return out
+
+
+def plan_of(msg_type: type) -> Plan:
+    """The float fields of a message type (nested messages flattened), cached."""
+    plan = _PLANS.get(msg_type)
+    if plan is None:
+        plan = _PLANS[msg_type] = tuple(_plan(msg_type()))
+    return plan
+
+
+def non_finite(msg: Any) -> str | None:
+    """Dotted name of the first NaN/Inf field of a ROS message (nested messages too), or None."""
+    for path, chain, is_array in plan_of(type(msg)):
+        v = msg
+        for attr in chain:
+            v = getattr(v, attr)
+        if is_array:
+            if not all(map(math.isfinite, v.tolist())):
                 return path
-        elif isinstance(v, np.ndarray):
-            if v.dtype.kind == 'f' and not np.all(np.isfinite(v)):
-                return path
-        elif hasattr(v, 'get_fields_and_field_types'):
-            bad = non_finite(v, path + '.')
-            if bad:
-                return bad
+        elif not math.isfinite(v):
+            return path
     return None

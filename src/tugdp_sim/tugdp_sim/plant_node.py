@@ -161,8 +161,11 @@ class PlantNode(rt.TugdpNode):
     def publish_step(self) -> None:
         t_ns = topics.stamp_ns(self.k, self.h_ns)
         self.available = faults.tugs_available(self.values, self.k * self.h, self.B.shape[1])
-        self.send(self.pub_clock, clock_msg(t_ns))
+        # The lockstep's critical path first: ship/state starts the chain (sensors), /clock
+        # (guidance) and tugs/status (allocator) are needed hops later. A write costs up to
+        # 0.3 ms here, more with more readers (/clock has one per node), so order matters.
         self.send(self.pub_state, state_msg(t_ns, self.plant.state))
+        self.send(self.pub_clock, clock_msg(t_ns))
         self.send(self.pub_tugs, tug_status_msg(t_ns, self.available, self.f_max))
         self.t_published = self.wall_time()
 

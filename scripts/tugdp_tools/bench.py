@@ -1,0 +1,255 @@
+"""`scripts/tugdp bench`: how fast the lockstep runs, against the rclpy floor measured in the
+same run on the same machine; the in-process loop; the allocator against scipy's lsq_linear.
+
+    floor       a ring of as many rclpy processes as the lockstep chain has hops (topics.CHAIN),
+                each forwarding the chain's largest message (typed, as a node takes it) on the
+                nodes' executor and QoS; also raw bytes, and with a sink on every ring topic
+                (what the recorder adds)
+    lockstep    the node system on the scenario (default paper, its full duration, 10 Hz),
+                traced: where a step's wall time goes (tugdp_tools.steptrace)
+    in-process  the closed loop of the cores on the same scenario (median of 3 runs)
+    allocation  Allocator.allocate on every demand the lockstep run recorded, and
+                scipy.optimize.lsq_linear on the same demands: time and optimal cost
+
+Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
+adds the cost per step at other control rates and run lengths. --quick shortens everything
+(for the test suite; its numbers are not the benchmark).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rclpy.serialization import serialize_message
+from scipy.optimize import lsq_linear
+
+from tugdp_common import node as rt
+from tugdp_common import topics
+from tugdp_sim import build, closed_loop, scenario
+from tugdp_tools import bagseries, ring, steptrace
+
+SCRIPTS = Path(__file__).resolve().parent.parent
+
+
+class BenchError(RuntimeError):
+    pass
+
+
+def _python(module: str, *args: str) -> list[str]:
+    return [sys.executable, '-m', module, *args]
+
+
+def floor(rounds: int, mode: str = 'typed', sink: bool = False) -> dict[str, Any]:
+    """Median ms per round of the ring (one process per hop of topics.CHAIN)."""
+    n = len(topics.CHAIN)
+    common = ['--count', str(n), '--rounds', str(rounds), '--mode', mode]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]))
+    others = [subprocess.Popen(_python('tugdp_tools.ring', '--index', str(i), *common), env=env,
+                               stdout=subprocess.DEVNULL) for i in range(1, n + (1 if sink else 0))]
+    try:
+        lead = subprocess.run(_python('tugdp_tools.ring', '--index', '0', *common), env=env, capture_output=True,
+                              text=True, timeout=120 + rounds * 0.05)
+    finally:
+        for p in others:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    if lead.returncode != 0:
+        raise BenchError(f'ring ({mode}{", sink" if sink else ""}) failed: {lead.stderr.strip()[-500:]}')
+    times = json.loads(lead.stdout.strip().splitlines()[-1])['ms_per_round']
+    return {'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)), 'rounds': rounds}
+
+
+def chain_message_bytes() -> dict[str, int]:
+    """CDR size of each message on the lockstep chain (default content: every array is fixed size)."""
+    import importlib
+    out = {}
+    for topic in topics.CHAIN_TOPICS:
+        pkg, _, name = topics.TYPES[topic].split('/')
+        out[topic] = len(serialize_message(getattr(importlib.import_module(pkg + '.msg'), name)()))
+    return out
+
+
+def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True) -> dict[str, Any]:
+    """The node system through `scripts/tugdp run` (no plots), timed by the plant."""
+    out = work / label
+    scenario_file = work / f'{label}.yaml'
+    scenario_file.write_text(scenario.dump(sc))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]))
+    if trace:
+        env[rt.TRACE_ENV] = str(out / 'trace')
+    proc = subprocess.run(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
+                                  '--no-plots'), env=env, capture_output=True, text=True,
+                          timeout=600 + 0.1 * build.steps(sc))
+    if proc.returncode != 0:
+        raise BenchError(f'lockstep run {label} failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}')
+    summary = json.loads((out / 'summary.json').read_text())
+    if summary['missed_deadlines']:
+        raise BenchError(f'lockstep run {label}: {summary["missed_deadlines"]} missed deadlines; not a lockstep time')
+    result = {'steps': summary['steps'], 'sim_s': summary['sim_duration_s'], 'wall_s': summary['wall_time_s'],
+              'ms_per_step': 1e3 * summary['wall_time_s'] / summary['steps'],
+              'real_time_factor': summary['real_time_factor'], 'bag': str(out / 'bag')}
+    if trace:
+        result['timeline'] = steptrace.timeline(out / 'trace')
+    return result
+
+
+def inprocess(sc: scenario.Scenario, repeats: int = 3) -> dict[str, Any]:
+    """Median over `repeats` runs of the whole closed loop (construction included)."""
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        run = closed_loop.simulate(sc)
+        walls.append(time.perf_counter() - t0)
+    steps = len(run.series['t']) - 1
+    wall = statistics.median(walls)
+    return {'steps': steps, 'wall_s': wall, 'us_per_step': 1e6 * wall / steps,
+            'real_time_factor': float(sc['run.duration_s']) / wall, 'runs_s': walls}
+
+
+def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
+    """The allocator and lsq_linear on the demands recorded in a bag; time per call and cost."""
+    series, _ = bagseries.read_series(bag_dir)
+    demands, available = series['tau_c'], series['available']
+    alloc = build.allocator(sc)
+    W_half = np.linalg.cholesky(alloc.W).T  # W = W_half' W_half
+    A = np.vstack([W_half @ alloc.B, np.sqrt(alloc.eps) * np.eye(alloc.tugs.n)])
+    uppers = [np.where(avail, alloc.tugs.f_max, 0.0) for avail in available]
+    # Each solver in a pass of its own over the demands, as it runs in a node (one call a step).
+    t_osqp, f_osqp = [], []
+    for tau, avail in zip(demands, available):
+        t0 = time.perf_counter()
+        res = alloc.allocate(tau, avail)
+        t_osqp.append(time.perf_counter() - t0)
+        f_osqp.append(res.f)
+    t_lsq, f_lsq = [], []
+    for tau, upper in zip(demands, uppers):
+        b = np.concatenate([W_half @ tau, np.zeros(alloc.tugs.n)])
+        t0 = time.perf_counter()
+        ref = lsq_linear(A, b, bounds=(np.zeros(alloc.tugs.n), np.maximum(upper, 1e-300)), method='bvls', tol=1e-12)
+        t_lsq.append(time.perf_counter() - t0)
+        f_lsq.append(np.clip(ref.x, 0.0, upper))  # lsq_linear needs lo < hi: a lost tug's 1e-300 N goes
+    gaps = [abs(alloc.cost(f, tau) - alloc.cost(g, tau)) / max(alloc.cost(g, tau), 1e-12)
+            for f, g, tau in zip(f_osqp, f_lsq, demands)]
+    us = 1e6 * np.array(t_osqp)
+    recorded = np.asarray(series['f'], dtype=float)
+    return {'calls': len(us), 'median_us': float(np.median(us)), 'p99_us': float(np.percentile(us, 99)),
+            'lsq_median_us': float(np.median(1e6 * np.array(t_lsq))), 'max_cost_gap': float(max(gaps)),
+            'max_force_vs_recorded_n': float(np.max(np.abs(np.array(f_osqp) - recorded)))}
+
+
+def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
+    """Cost per step against the control rate (fixed sim time) and the run length (fixed rate)."""
+    rates = (10.0, 20.0) if quick else (10.0, 20.0, 40.0)
+    sim = 30.0 if quick else 150.0
+    lengths = (30.0, 60.0) if quick else (150.0, 600.0, 1500.0)
+    rows = []
+    for hz in rates:
+        sc = base.with_values(run__control_period_s=1.0 / hz, run__duration_s=sim)
+        node = lockstep(sc, work, f'rate{hz:g}', trace=False)
+        ip = inprocess(sc, repeats=1)
+        rows.append({'control_hz': hz, 'sim_s': sim, 'steps': node['steps'], 'lockstep_ms_per_step': node['ms_per_step'],
+                     'lockstep_real_time_factor': node['real_time_factor'], 'inprocess_us_per_step': ip['us_per_step']})
+    for length in lengths:
+        sc = base.with_values(run__duration_s=length)
+        node = lockstep(sc, work, f'len{length:g}', trace=False)
+        ip = inprocess(sc, repeats=1)
+        rows.append({'control_hz': 1.0 / float(base['run.control_period_s']), 'sim_s': length, 'steps': node['steps'],
+                     'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
+                     'inprocess_us_per_step': ip['us_per_step']})
+    return {'rows': rows}
+
+
+def table(r: dict[str, Any]) -> str:
+    lines = [f'tugdp bench on {r["machine"]["cpus"]} CPUs, {r["machine"]["python"]}, executor {r["executor"]}, '
+             f'scenario {r["scenario"]} ({r["lockstep"]["steps"]} steps of {r["control_period_s"]} s)',
+             f'  floor (ring of {r["floor_hops"]}, {r["floor_message"]} {r["floor_message_bytes"]} B): '
+             f'{r["floor_ms_per_round"]:.3f} ms/round typed, {r["floor_raw_ms_per_round"]:.3f} raw, '
+             f'{r["floor_with_sink_ms_per_round"]:.3f} with a sink',
+             f'  lockstep: {r["lockstep_ms_per_step"]:.3f} ms/step = {r["lockstep_real_time_factor"]:.1f}x real time, '
+             f'{r["lockstep_over_floor"]:.2f}x the floor',
+             f'  in-process: {r["inprocess_us_per_step"]:.1f} us/step = {r["inprocess_real_time_factor"]:.0f}x real time',
+             f'  allocation: median {r["alloc_median_us"]:.1f} us, p99 {r["alloc_p99_us"]:.1f} us; lsq_linear median '
+             f'{r["alloc_lsq_median_us"]:.1f} us; max relative cost gap {r["alloc_max_cost_gap"]:.2e}']
+    if 'scaling' in r:
+        lines.append('  scaling:   Hz   sim s   steps   lockstep ms/step   x real time   in-process us/step')
+        lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} {s["lockstep_ms_per_step"]:14.3f} '
+                  f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:16.1f}' for s in r['scaling']['rows']]
+    lines.append(steptrace.table(r['lockstep']['timeline']))
+    return '\n'.join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp bench', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--out', type=Path, help='JSON file (default: runs/bench-<timestamp>.json)')
+    ap.add_argument('--scenario', default='paper', help='bundled name or YAML file (default: paper)')
+    ap.add_argument('--scaling', action='store_true', help='also the cost per step at other rates and lengths')
+    ap.add_argument('--quick', action='store_true', help='short runs (a check of the tool, not the benchmark)')
+    args = ap.parse_args(argv)
+    try:
+        sc = scenario.load(args.scenario)
+    except scenario.ScenarioError as exc:
+        print(f'tugdp bench: {exc}', file=sys.stderr)
+        return 2
+    out = args.out or Path('runs') / f'bench-{datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")}.json'
+    rounds = 300 if args.quick else 3000
+    if args.quick:
+        sc = sc.with_values(run__duration_s=60.0)
+    sizes = chain_message_bytes()
+    result: dict[str, Any] = {
+        'scenario': sc.name, 'control_period_s': float(sc['run.control_period_s']),
+        'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': args.quick,
+        'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
+        'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
+        'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes}
+    if result['floor_message_bytes'] < max(sizes.values()):
+        print('tugdp bench: the ring message is smaller than the chain\'s largest', file=sys.stderr)
+        return 2
+    try:
+        with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+            work = Path(tmp)
+            print('tugdp bench: floor ...', file=sys.stderr, flush=True)
+            typed, raw, sink = floor(rounds, 'typed'), floor(rounds, 'raw'), floor(rounds, 'typed', sink=True)
+            print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
+            node = lockstep(sc, work, 'lockstep')
+            print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
+            ip = inprocess(sc, repeats=1 if args.quick else 3)
+            al = allocation(sc, Path(node['bag']))
+            result.update({
+                'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
+                'floor_with_sink_ms_per_round': sink['ms_per_round'],
+                'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
+                'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
+                'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
+                'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],
+                'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],
+                'floor': {'typed': typed, 'raw': raw, 'with_sink': sink},
+                'lockstep': {k: v for k, v in node.items() if k != 'bag'}, 'inprocess': ip, 'allocation': al})
+            if args.scaling:
+                print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
+                result['scaling'] = scaling(sc, work, args.quick)
+    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+        return 1
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + '\n')
+    print(table(result))
+    print(f'tugdp bench: wrote {out}', file=sys.stderr)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
