@@ -172,21 +172,33 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     return {'rows': rows}
 
 
+ROWS = (  # (key, format, what it is)
+    ('floor_ms_per_round', '.3f', 'ms per round of the ring: {floor_hops} rclpy processes, {floor_message} '
+                                  '({floor_message_bytes} B) taken typed'),
+    ('floor_raw_ms_per_round', '.3f', 'the same ring forwarding raw bytes'),
+    ('floor_with_sink_ms_per_round', '.3f', 'the typed ring plus a sink on every ring topic (as the recorder)'),
+    ('lockstep_ms_per_step', '.3f', 'node system, {scenario}, {steps} steps of {control_period_s} s'),
+    ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
+    ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
+    ('inprocess_us_per_step', '.1f', 'the in-process closed loop, same scenario (construction included)'),
+    ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
+    ('alloc_median_us', '.1f', 'Allocator.allocate (OSQP) on the recorded demands, median'),
+    ('alloc_p99_us', '.1f', '... 99th percentile'),
+    ('alloc_lsq_median_us', '.1f', 'scipy.optimize.lsq_linear (bvls) on the same demands, median'),
+    ('alloc_max_cost_gap', '.1e', 'largest |J_osqp - J_lsq| / J_lsq'),
+)
+
+
 def table(r: dict[str, Any]) -> str:
-    lines = [f'tugdp bench on {r["machine"]["cpus"]} CPUs, {r["machine"]["python"]}, executor {r["executor"]}, '
-             f'scenario {r["scenario"]} ({r["lockstep"]["steps"]} steps of {r["control_period_s"]} s)',
-             f'  floor (ring of {r["floor_hops"]}, {r["floor_message"]} {r["floor_message_bytes"]} B): '
-             f'{r["floor_ms_per_round"]:.3f} ms/round typed, {r["floor_raw_ms_per_round"]:.3f} raw, '
-             f'{r["floor_with_sink_ms_per_round"]:.3f} with a sink',
-             f'  lockstep: {r["lockstep_ms_per_step"]:.3f} ms/step = {r["lockstep_real_time_factor"]:.1f}x real time, '
-             f'{r["lockstep_over_floor"]:.2f}x the floor',
-             f'  in-process: {r["inprocess_us_per_step"]:.1f} us/step = {r["inprocess_real_time_factor"]:.0f}x real time',
-             f'  allocation: median {r["alloc_median_us"]:.1f} us, p99 {r["alloc_p99_us"]:.1f} us; lsq_linear median '
-             f'{r["alloc_lsq_median_us"]:.1f} us; max relative cost gap {r["alloc_max_cost_gap"]:.2e}']
+    fields = dict(r, steps=r['lockstep']['steps'])
+    lines = [f'tugdp bench: {r["machine"]["cpus"]} CPUs, Python {r["machine"]["python"]}, executor {r["executor"]}'
+             + (' (--quick: a check of the tool, not the benchmark)' if r['quick'] else '')]
+    lines += [f'  {key:<30} {format(r[key], fmt):>10}  {what.format(**fields)}' for key, fmt, what in ROWS]
     if 'scaling' in r:
         lines.append('  scaling:   Hz   sim s   steps   lockstep ms/step   x real time   in-process us/step')
-        lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} {s["lockstep_ms_per_step"]:14.3f} '
-                  f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:16.1f}' for s in r['scaling']['rows']]
+        lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} {s["lockstep_ms_per_step"]:18.3f} '
+                  f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:20.1f}'
+                  for s in r['scaling']['rows']]
     lines.append(steptrace.table(r['lockstep']['timeline']))
     return '\n'.join(lines)
 

@@ -1,0 +1,71 @@
+"""The benchmark tool and the step trace: they run and measure what they say. Their numbers
+are benchmark figures (docs/performance.md), not asserted here; the properties are."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tugdp_common import topics
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_chain_is_the_lockstep_cycle_of_the_graph() -> None:
+    """CHAIN[i] publishes CHAIN_TOPICS[i], which CHAIN[i+1] computes from; the last feeds the plant."""
+    assert len(topics.CHAIN) == len(topics.CHAIN_TOPICS) == len(set(topics.CHAIN))
+    for i, node in enumerate(topics.CHAIN):
+        nxt = topics.CHAIN[(i + 1) % len(topics.CHAIN)]
+        assert topics.CHAIN_TOPICS[i] in topics.GRAPH[node][1], (node, topics.CHAIN_TOPICS[i])
+        assert topics.CHAIN_TOPICS[i] in topics.GRAPH[nxt][0], (nxt, topics.CHAIN_TOPICS[i])
+
+
+def write_trace(folder: Path, node: str, events: list[tuple[int, str, str]]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f'{node}.trace.json').write_text(json.dumps(events))
+
+
+def test_steptrace_places_events_against_the_step_start(tmp_path: Path) -> None:
+    from tugdp_tools import steptrace
+    step, n = 5_000_000, 50  # 5 ms steps (ns)
+    plant = [(k * step, 'publish', '/ship/state') for k in range(n)]
+    plant += [(k * step + 4_000_000 + (k % 3) * 1000, 'received', '/tugs/command') for k in range(n)]
+    plant += [(10, 'publish', '/system/ready')]  # not per step: ignored
+    write_trace(tmp_path, 'plant', plant)
+    write_trace(tmp_path, 'sensors', [(k * step + 700_000, 'received', '/ship/state') for k in range(n)])
+    tl = steptrace.timeline(tmp_path)
+    assert tl['step_us'] == pytest.approx(5000.0)
+    got = [(r['node'], r['event'], r['topic'], round(r['t_us'])) for r in tl['events']]
+    assert got == [('plant', 'publish', '/ship/state', 0), ('sensors', 'received', '/ship/state', 700),
+                   ('plant', 'received', '/tugs/command', 4001)]
+    with pytest.raises(FileNotFoundError, match='no \\*.trace.json'):
+        steptrace.timeline(tmp_path / 'missing')
+
+
+def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
+    out = tmp_path / 'bench.json'
+    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--quick', '--out', str(out)], cwd=ROOT,
+                       env=dict(os.environ), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    b = json.loads(out.read_text())
+    keys = ('floor_ms_per_round', 'lockstep_ms_per_step', 'lockstep_real_time_factor', 'lockstep_over_floor',
+            'inprocess_us_per_step', 'inprocess_real_time_factor', 'alloc_median_us', 'alloc_p99_us',
+            'alloc_lsq_median_us', 'alloc_max_cost_gap')
+    for key in keys:
+        assert isinstance(b[key], float) and b[key] >= 0.0, key
+        assert key.split('_')[0] in r.stdout  # in the printed table too
+    assert b['floor_hops'] == len(topics.CHAIN) and b['floor_message_bytes'] >= max(b['chain_message_bytes'].values())
+    assert b['lockstep_over_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_ms_per_round'])
+    assert b['lockstep_real_time_factor'] == pytest.approx(
+        b['control_period_s'] * 1e3 / b['lockstep_ms_per_step'], rel=1e-6)
+    # the allocator solved every recorded demand to lsq_linear's optimum, and reproduced the recorded forces
+    assert b['allocation']['calls'] == b['lockstep']['steps'] + 1
+    assert b['alloc_max_cost_gap'] <= 1e-4 and b['allocation']['max_force_vs_recorded_n'] <= 1e-12
+    # the trace saw the whole chain, in order
+    seen = [(e['node'], e['event'], e['topic']) for e in b['lockstep']['timeline']['events']]
+    chain = [(node, 'publish', '/' + topics.CHAIN_TOPICS[i]) for i, node in enumerate(topics.CHAIN)]
+    assert [seen.index(c) for c in chain] == sorted(seen.index(c) for c in chain)
