@@ -12,8 +12,9 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 scipy.optimize.lsq_linear on the same demands: time and optimal cost
 
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
-adds the cost per step at other control rates and run lengths. --quick shortens everything
-(for the test suite; its numbers are not the benchmark).
+adds the cost per step at other control rates and run lengths; --doc adds both executors and
+writes docs/data/bench.json and the generated tables of docs/performance.md. --quick shortens
+everything (for the test suite; its numbers are not the benchmark).
 """
 from __future__ import annotations
 
@@ -40,6 +41,8 @@ from tugdp_sim import build, closed_loop, scenario
 from tugdp_tools import bagseries, ring, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
+DOC = SCRIPTS.parent / 'docs' / 'performance.md'
+DOC_JSON = SCRIPTS.parent / 'docs' / 'data' / 'bench.json'
 
 
 class BenchError(RuntimeError):
@@ -189,6 +192,77 @@ ROWS = (  # (key, format, what it is)
 )
 
 
+TARGETS = {  # the issue's targets: key -> (comparison, bound)
+    'lockstep_real_time_factor': ('>=', 100.0), 'lockstep_over_floor': ('<=', 1.5),
+    'inprocess_real_time_factor': ('>=', 500.0), 'alloc_median_us': ('<=', 50.0), 'alloc_max_cost_gap': ('<=', 1e-4),
+}
+
+
+def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> dict[str, Any]:
+    """Floor and lockstep on each executor a node can spin (TUGDP_EXECUTOR), same run."""
+    out = {}
+    saved = os.environ.get('TUGDP_EXECUTOR')
+    try:
+        for name in ('events', 'single'):
+            os.environ['TUGDP_EXECUTOR'] = name
+            f = floor(rounds, 'typed')
+            node = lockstep(sc.with_values(run__duration_s=sim_s), work, f'executor-{name}', trace=False)
+            out[name] = {'floor_ms_per_round': f['ms_per_round'], 'lockstep_ms_per_step': node['ms_per_step'],
+                         'lockstep_real_time_factor': node['real_time_factor']}
+    finally:
+        if saved is None:
+            os.environ.pop('TUGDP_EXECUTOR', None)
+        else:
+            os.environ['TUGDP_EXECUTOR'] = saved
+    return out
+
+
+def doc_block(r: dict[str, Any]) -> str:
+    """The generated part of docs/performance.md (between the bench markers)."""
+    fields = dict(r, steps=r['lockstep']['steps'])
+    lines = [f'Measured by `scripts/tugdp bench --doc` on {r["machine"]["cpus"]} CPUs ({r["machine"]["platform"]}, '
+             f'Python {r["machine"]["python"]}), executor `{r["executor"]}`; every figure from the same run '
+             '([docs/data/bench.json](data/bench.json)).', '',
+             '| key | value | target | what |', '|---|---:|---|---|']
+    for key, fmt, what in ROWS:
+        target = ''
+        if key in TARGETS:
+            op, bound = TARGETS[key]
+            met = r[key] >= bound if op == '>=' else r[key] <= bound
+            target = f'{op} {bound:g}: ' + ('met' if met else '**not met**')
+        lines.append(f'| `{key}` | {format(r[key], fmt)} | {target} | {what.format(**fields)} |')
+    if 'executors' in r:
+        lines += ['', 'Executors, same run (ring of the floor; node system on a '
+                  f'{r["executors_sim_s"]:g} s run):', '',
+                  '| executor | floor ms/round | lockstep ms/step | x real time |', '|---|---:|---:|---:|']
+        lines += [f'| `{name}` | {e["floor_ms_per_round"]:.3f} | {e["lockstep_ms_per_step"]:.3f} | '
+                  f'{e["lockstep_real_time_factor"]:.1f} |' for name, e in r['executors'].items()]
+    if 'scaling' in r:
+        lines += ['', 'Cost per step against the control rate (fixed sim time) and the run length (fixed rate):', '',
+                  '| control Hz | sim s | steps | lockstep ms/step | x real time | in-process us/step |',
+                  '|---:|---:|---:|---:|---:|---:|']
+        lines += [f'| {s["control_hz"]:g} | {s["sim_s"]:g} | {s["steps"]} | {s["lockstep_ms_per_step"]:.3f} | '
+                  f'{s["lockstep_real_time_factor"]:.1f} | {s["inprocess_us_per_step"]:.1f} |'
+                  for s in r['scaling']['rows']]
+    tl = r['lockstep']['timeline']
+    lines += ['', f'One lockstep step (median over the run, {tl["step_us"]:.0f} us), from the plant publishing '
+              'ship/state:', '', '| t (us) | node | event | topic |', '|---:|---|---|---|']
+    lines += [f'| {e["t_us"]:.0f} | {e["node"]} | {e["event"]} | `{e["topic"]}` |' for e in tl['events']]
+    return '\n'.join(lines)
+
+
+BEGIN, END = '<!-- bench:begin (scripts/tugdp bench --doc writes this block) -->', '<!-- bench:end -->'
+
+
+def write_doc(r: dict[str, Any], doc: Path) -> None:
+    text = doc.read_text()
+    if BEGIN not in text or END not in text:
+        raise BenchError(f'{doc}: no {BEGIN} ... {END} block to fill')
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    doc.write_text(f'{head}{BEGIN}\n{doc_block(r)}\n{END}{tail}')
+
+
 def table(r: dict[str, Any]) -> str:
     fields = dict(r, steps=r['lockstep']['steps'])
     lines = [f'tugdp bench: {r["machine"]["cpus"]} CPUs, Python {r["machine"]["python"]}, executor {r["executor"]}'
@@ -210,7 +284,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scenario', default='paper', help='bundled name or YAML file (default: paper)')
     ap.add_argument('--scaling', action='store_true', help='also the cost per step at other rates and lengths')
     ap.add_argument('--quick', action='store_true', help='short runs (a check of the tool, not the benchmark)')
+    ap.add_argument('--doc', action='store_true',
+                    help='--scaling plus both executors; write docs/data/bench.json and the tables of '
+                         'docs/performance.md')
     args = ap.parse_args(argv)
+    if args.doc:
+        args.scaling = True
+        args.out = args.out or DOC_JSON
     try:
         sc = scenario.load(args.scenario)
     except scenario.ScenarioError as exc:
@@ -253,11 +333,22 @@ def main(argv: list[str] | None = None) -> int:
             if args.scaling:
                 print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
                 result['scaling'] = scaling(sc, work, args.quick)
+            if args.doc:
+                print('tugdp bench: executors ...', file=sys.stderr, flush=True)
+                result['executors_sim_s'] = 30.0 if args.quick else 300.0
+                result['executors'] = executors(sc, work, rounds, result['executors_sim_s'])
     except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + '\n')
+    if args.doc:
+        try:
+            write_doc(result, DOC)
+        except (BenchError, OSError) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+        print(f'tugdp bench: wrote {DOC}', file=sys.stderr)
     print(table(result))
     print(f'tugdp bench: wrote {out}', file=sys.stderr)
     return 0

@@ -194,6 +194,9 @@ Beyond the paper (off in `paper`, on in `paper-feasible`): a reference limited t
 can deliver, and the observer's bias estimate fed forward in the SMC. Also ours: the allocation
 as a warm-started QP (OSQP) with a small thrust penalty, the observer fed the wrench the tugs
 deliver (B f) rather than the SMC's demand, and the deterministic lockstep of the node system.
+The plant steps the bias and wave processes of eq. (8) and (9) exactly (Van Loan: the white
+noise integrated over each step, so their statistics hold at any step size) and the ship of
+eq. (1) by one RK4 step per control period; the paper does not say how it discretised them.
 
 ## Every scenario value
 
