@@ -69,3 +69,17 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     seen = [(e['node'], e['event'], e['topic']) for e in b['lockstep']['timeline']['events']]
     chain = [(node, 'publish', '/' + topics.CHAIN_TOPICS[i]) for i, node in enumerate(topics.CHAIN)]
     assert [seen.index(c) for c in chain] == sorted(seen.index(c) for c in chain)
+
+
+def test_performance_doc_tables_are_those_of_its_bench_json() -> None:
+    """docs/performance.md shows exactly the numbers of docs/data/bench.json (a full --doc run)."""
+    from tugdp_tools import bench
+    data = json.loads((ROOT / 'docs' / 'data' / 'bench.json').read_text())
+    assert not data['quick'] and 'scaling' in data and set(data['executors']) == {'events', 'single'}
+    text = (ROOT / 'docs' / 'performance.md').read_text()
+    block = text.split(bench.BEGIN, 1)[1].split(bench.END, 1)[0]
+    assert block.strip() == bench.doc_block(data).strip()
+    # the executor the nodes spin by default is the faster one in that run
+    ex = data['executors']
+    assert ex['events']['lockstep_ms_per_step'] < ex['single']['lockstep_ms_per_step']
+    assert data['executor'] == 'events'

@@ -1,7 +1,6 @@
 """Message validation: every float field of every message type of the graph is checked."""
 from __future__ import annotations
 
-import importlib
 import math
 from typing import Any
 
@@ -9,11 +8,7 @@ import numpy as np
 import pytest
 
 from tugdp_common import topics, validate
-
-
-def msg_class(type_name: str) -> type:
-    pkg, _, name = type_name.split('/')
-    return getattr(importlib.import_module(pkg + '.msg'), name)
+from tugdp_sim.recorder_node import message_class
 
 
 def float_fields(msg: Any, prefix: str = '') -> list[str]:
@@ -45,7 +40,7 @@ def set_path(msg: Any, path: str, value: float) -> None:
 
 @pytest.mark.parametrize('type_name', sorted(set(topics.TYPES.values())))
 def test_every_float_field_is_checked(type_name: str) -> None:
-    cls = msg_class(type_name)
+    cls = message_class(type_name)
     assert validate.non_finite(cls()) is None
     expected = float_fields(cls())
     assert [p for p, _, _ in validate.plan_of(cls)] == expected

@@ -38,6 +38,7 @@ from scipy.optimize import lsq_linear
 from tugdp_common import node as rt
 from tugdp_common import topics
 from tugdp_sim import build, closed_loop, scenario
+from tugdp_sim.recorder_node import message_class
 from tugdp_tools import bagseries, ring, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
@@ -53,16 +54,21 @@ def _python(module: str, *args: str) -> list[str]:
     return [sys.executable, '-m', module, *args]
 
 
+def _env(**extra: str) -> dict[str, str]:
+    """This process's environment (loopback, our domain) with scripts/ importable."""
+    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]), **extra)
+
+
 def floor(rounds: int, mode: str = 'typed', sink: bool = False) -> dict[str, Any]:
     """Median ms per round of the ring (one process per hop of topics.CHAIN)."""
     n = len(topics.CHAIN)
     common = ['--count', str(n), '--rounds', str(rounds), '--mode', mode]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]))
+    env = _env()
     others = [subprocess.Popen(_python('tugdp_tools.ring', '--index', str(i), *common), env=env,
                                stdout=subprocess.DEVNULL) for i in range(1, n + (1 if sink else 0))]
     try:
         lead = subprocess.run(_python('tugdp_tools.ring', '--index', '0', *common), env=env, capture_output=True,
-                              text=True, timeout=120 + rounds * 0.05)
+                          text=True, timeout=120 + rounds * 0.05, check=False)
     finally:
         for p in others:
             try:
@@ -77,12 +83,7 @@ def floor(rounds: int, mode: str = 'typed', sink: bool = False) -> dict[str, Any
 
 def chain_message_bytes() -> dict[str, int]:
     """CDR size of each message on the lockstep chain (default content: every array is fixed size)."""
-    import importlib
-    out = {}
-    for topic in topics.CHAIN_TOPICS:
-        pkg, _, name = topics.TYPES[topic].split('/')
-        out[topic] = len(serialize_message(getattr(importlib.import_module(pkg + '.msg'), name)()))
-    return out
+    return {topic: len(serialize_message(message_class(topics.TYPES[topic])())) for topic in topics.CHAIN_TOPICS}
 
 
 def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True) -> dict[str, Any]:
@@ -90,12 +91,10 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True) 
     out = work / label
     scenario_file = work / f'{label}.yaml'
     scenario_file.write_text(scenario.dump(sc))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]))
-    if trace:
-        env[rt.TRACE_ENV] = str(out / 'trace')
+    env = _env(**{rt.TRACE_ENV: str(out / 'trace')}) if trace else _env()
     proc = subprocess.run(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
                                   '--no-plots'), env=env, capture_output=True, text=True,
-                          timeout=600 + 0.1 * build.steps(sc))
+                          timeout=600 + 0.1 * build.steps(sc), check=False)
     if proc.returncode != 0:
         raise BenchError(f'lockstep run {label} failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}')
     summary = json.loads((out / 'summary.json').read_text())
@@ -176,8 +175,8 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
 
 
 ROWS = (  # (key, format, what it is)
-    ('floor_ms_per_round', '.3f', 'ms per round of the ring: {floor_hops} rclpy processes, {floor_message} '
-                                  '({floor_message_bytes} B) taken typed'),
+    ('floor_ms_per_round', '.3f', ('ms per round of the ring: {floor_hops} rclpy processes, {floor_message} '
+                                   '({floor_message_bytes} B) taken typed')),
     ('floor_raw_ms_per_round', '.3f', 'the same ring forwarding raw bytes'),
     ('floor_with_sink_ms_per_round', '.3f', 'the typed ring plus a sink on every ring topic (as the recorder)'),
     ('lockstep_ms_per_step', '.3f', 'node system, {scenario}, {steps} steps of {control_period_s} s'),
@@ -220,9 +219,9 @@ def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> d
 def doc_block(r: dict[str, Any]) -> str:
     """The generated part of docs/performance.md (between the bench markers)."""
     fields = dict(r, steps=r['lockstep']['steps'])
-    lines = [f'Measured by `scripts/tugdp bench --doc` on {r["machine"]["cpus"]} CPUs ({r["machine"]["platform"]}, '
-             f'Python {r["machine"]["python"]}), executor `{r["executor"]}`; every figure from the same run '
-             '([docs/data/bench.json](data/bench.json)).', '',
+    lines = [(f'Measured by `scripts/tugdp bench --doc` on {r["machine"]["cpus"]} CPUs ({r["machine"]["platform"]}, '
+              f'Python {r["machine"]["python"]}), executor `{r["executor"]}`; every figure from the same run '
+              '([docs/data/bench.json](data/bench.json)).'), '',
              '| key | value | target | what |', '|---|---:|---|---|']
     for key, fmt, what in ROWS:
         target = ''
@@ -232,8 +231,7 @@ def doc_block(r: dict[str, Any]) -> str:
             target = f'{op} {bound:g}: ' + ('met' if met else '**not met**')
         lines.append(f'| `{key}` | {format(r[key], fmt)} | {target} | {what.format(**fields)} |')
     if 'executors' in r:
-        lines += ['', 'Executors, same run (ring of the floor; node system on a '
-                  f'{r["executors_sim_s"]:g} s run):', '',
+        lines += ['', f'Executors, same run (ring of the floor; node system on a {r["executors_sim_s"]:g} s run):', '',
                   '| executor | floor ms/round | lockstep ms/step | x real time |', '|---|---:|---:|---:|']
         lines += [f'| `{name}` | {e["floor_ms_per_round"]:.3f} | {e["lockstep_ms_per_step"]:.3f} | '
                   f'{e["lockstep_real_time_factor"]:.1f} |' for name, e in r['executors'].items()]
@@ -245,8 +243,8 @@ def doc_block(r: dict[str, Any]) -> str:
                   f'{s["lockstep_real_time_factor"]:.1f} | {s["inprocess_us_per_step"]:.1f} |'
                   for s in r['scaling']['rows']]
     tl = r['lockstep']['timeline']
-    lines += ['', f'One lockstep step (median over the run, {tl["step_us"]:.0f} us), from the plant publishing '
-              'ship/state:', '', '| t (us) | node | event | topic |', '|---:|---|---|---|']
+    lines += ['', (f'One lockstep step (median over the run, {tl["step_us"]:.0f} us), from the plant publishing '
+                   'ship/state:'), '', '| t (us) | node | event | topic |', '|---:|---|---|---|']
     lines += [f'| {e["t_us"]:.0f} | {e["node"]} | {e["event"]} | `{e["topic"]}` |' for e in tl['events']]
     return '\n'.join(lines)
 
