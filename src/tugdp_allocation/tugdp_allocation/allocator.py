@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from scipy import sparse
 
 from tugdp_allocation.tugs import Mat, TugConfig, Vec
+from tugdp_common.validate import all_finite
 
 STATUS_SOLVED = 0
 STATUS_SOLVED_INACCURATE = 1
@@ -86,13 +87,13 @@ class Allocator:
         if avail.shape != (n,):
             raise ValueError(f'allocation: available needs {n} flags, got shape {avail.shape}')
         upper = np.where(avail, self.tugs.f_max, 0.0)
-        if tau.shape != (3,) or not np.all(np.isfinite(tau)):
+        if tau.shape != (3,) or not all_finite(tau):
             return self._result(np.zeros(n), np.nan_to_num(np.resize(tau, 3), nan=0.0, posinf=0.0, neginf=0.0),
                                 upper, STATUS_INVALID_INPUT_SAFE_OUTPUT,
                                 f'demand not a finite 3-vector: {np.asarray(tau).tolist()}', 0)
         x, status_val, text, iters = self._solve(np.ascontiguousarray(self._q_of_tau @ tau), upper)
         ok = status_val in (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
-        if not ok or x is None or not np.all(np.isfinite(x)):
+        if not ok or x is None or not all_finite(x):
             return self._result(np.zeros(n), tau, upper, STATUS_FAILED_SAFE_OUTPUT, text, iters)
         status = STATUS_SOLVED if status_val == osqp.SolverStatus.OSQP_SOLVED else STATUS_SOLVED_INACCURATE
         return self._result(np.clip(x, 0.0, upper), tau, upper, status, text, iters)

@@ -30,7 +30,8 @@ class Reach:
         self._cache: dict[tuple[bool, ...], np.ndarray] = {}
 
     def __call__(self, available: np.ndarray) -> np.ndarray:
-        key = tuple(bool(a) for a in available)
+        mask = np.asarray(available, dtype=bool)
+        key = mask.tobytes()
         if key not in self._cache:
-            self._cache[key] = attainable_extremes(self.tugs, np.array(key)).unreachable()
+            self._cache[key] = attainable_extremes(self.tugs, mask.copy()).unreachable()
         return self._cache[key]

@@ -43,6 +43,12 @@ def plan_of(msg_type: type) -> Plan:
     return plan
 
 
+def all_finite(arr: Any) -> bool:
+    """True if no entry of an array (any shape) is NaN or Inf. For the small arrays of a control
+    step this is several times faster than np.all(np.isfinite(arr)), whose per-call cost dominates."""
+    return all(map(math.isfinite, np.ravel(arr).tolist()))
+
+
 def non_finite(msg: Any) -> str | None:
     """Dotted name of the first NaN/Inf field of a ROS message (nested messages too), or None."""
     for path, chain, is_array in plan_of(type(msg)):
@@ -50,7 +56,7 @@ def non_finite(msg: Any) -> str | None:
         for attr in chain:
             v = getattr(v, attr)
         if is_array:
-            if not all(map(math.isfinite, v.tolist())):
+            if not all_finite(v):
                 return path
         elif not math.isfinite(v):
             return path

@@ -13,11 +13,12 @@ No rclpy here.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from tugdp_observer.kinematics import Mat, R, S, Vec, as_matrix, as_vector, positive_definite, ssa
+from tugdp_observer.kinematics import Mat, Vec, as_matrix, as_vector, positive_definite, ssa
 
 
 @dataclass(frozen=True)
@@ -41,29 +42,40 @@ class SlidingModeController:
         self.Lambda, self.G, self.K, self.delta = (np.diag(gains['Lambda']), np.diag(gains['G']),
                                                    np.diag(gains['K']), gains['delta'])
         self.bias_feedforward = bool(bias_feedforward)
-        self._lambda, self._g, self._k = gains['Lambda'], gains['G'], gains['K']  # the diagonals
+        self._lambda, self._g, self._k, self._delta = (gains[n].tolist() for n in ('Lambda', 'G', 'K', 'delta'))
+        self._M_rows, self._D_rows = self.M.tolist(), self.D.tolist()
 
     def control(self, eta: Vec, nu: Vec, eta_d: Vec, eta_d_dot: Vec, eta_d_ddot: Vec,
                 b_hat: Vec | None = None) -> SmcOutput:
         """Wrench tau_c (body) from the pose/velocity estimate and the reference (NED)."""
-        psi, r = float(eta[2]), float(nu[2])
-        Rp = R(psi)
-        eta_dot = Rp @ nu
-        eta_tilde = eta - eta_d
-        eta_tilde[2] = ssa(eta_tilde[2])
-        eta_tilde_dot = eta_dot - eta_d_dot
-        lam = self._lambda
-        s = eta_tilde_dot + lam * eta_tilde
-        eta_r_dot = eta_d_dot - lam * eta_tilde
-        eta_r_ddot = eta_d_ddot - lam * eta_tilde_dot
-        sat = np.clip(s / self.delta, -1.0, 1.0)
+        # On floats, component by component: the 3x3 numpy products cost more in per-call
+        # overhead than in arithmetic (the whole law is about 100 flops).
+        x, y, psi = eta.tolist()
+        u, v, r = nu.tolist()
+        c, sn = math.cos(psi), math.sin(psi)
+        eta_dot = (c * u - sn * v, sn * u + c * v, r)  # R(psi) nu
+        p0, p1, p2 = eta_d.tolist()
+        et = [x - p0, y - p1, ssa(psi - p2)]  # eta_tilde
+        d1, d2 = eta_d_dot.tolist(), eta_d_ddot.tolist()
+        lam, g, k, delta = self._lambda, self._g, self._k, self._delta
+        etd = [eta_dot[i] - d1[i] for i in range(3)]  # eta_tilde_dot
+        s = [etd[i] + lam[i] * et[i] for i in range(3)]
+        er_dot = [d1[i] - lam[i] * et[i] for i in range(3)]  # eta_r_dot
+        er_ddot = [d2[i] - lam[i] * etd[i] for i in range(3)]  # eta_r_ddot
+        sat = [max(-1.0, min(1.0, s[i] / delta[i])) for i in range(3)]
         # Eq. (28) with M* = R M R', D* = R (D - M S(r)) R' multiplied out:
         # tau_c = R' tau* = (D - M S(r)) R' (s + eta_r_dot) + M R' (eta_r_ddot - G s - K sat)
-        Rt = Rp.T
-        tau_c = ((self.D - self.M @ S(r)) @ (Rt @ (s + eta_r_dot))
-                 + self.M @ (Rt @ (eta_r_ddot - self._g * s - self._k * sat)))
+        p = [s[i] + er_dot[i] for i in range(3)]
+        q = [er_ddot[i] - g[i] * s[i] - k[i] * sat[i] for i in range(3)]
+        a = (c * p[0] + sn * p[1], -sn * p[0] + c * p[1], p[2])  # R' p
+        b = (c * q[0] + sn * q[1], -sn * q[0] + c * q[1], q[2])  # R' q
+        M, D = self._M_rows, self._D_rows
+        # (M S(r))_i = [M_i1 r, -M_i0 r, 0]
+        tau_c = [(D[i][0] - M[i][1] * r) * a[0] + (D[i][1] + M[i][0] * r) * a[1] + D[i][2] * a[2]
+                 + M[i][0] * b[0] + M[i][1] * b[1] + M[i][2] * b[2] for i in range(3)]
         if self.bias_feedforward:
             if b_hat is None:
                 raise ValueError('smc: bias_feedforward is on but no bias estimate b_hat was given')
-            tau_c = tau_c - Rt @ b_hat  # tau* -> tau* - b_hat
-        return SmcOutput(tau_c=tau_c, s=s, eta_tilde=eta_tilde)
+            bx, by, bn = b_hat.tolist()
+            tau_c = [tau_c[0] - (c * bx + sn * by), tau_c[1] - (-sn * bx + c * by), tau_c[2] - bn]  # tau* - b_hat
+        return SmcOutput(tau_c=np.array(tau_c), s=np.array(s), eta_tilde=np.array(et))

@@ -11,6 +11,8 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 
+from tugdp_common.validate import all_finite
+
 Vec = NDArray[np.float64]
 Mat = NDArray[np.float64]
 
@@ -63,7 +65,7 @@ def as_vector(value: object, n: int, name: str) -> Vec:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
         raise ValueError(f'{name}: expected {n} values, got shape {arr.shape}')
-    if not np.all(np.isfinite(arr)):
+    if not all_finite(arr):
         raise ValueError(f'{name}: values must be finite, got {arr.tolist()}')
     return arr
 

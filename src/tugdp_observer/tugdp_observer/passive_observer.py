@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tugdp_common.validate import all_finite
 from tugdp_observer.kinematics import Mat, R, Vec, as_matrix, as_vector, positive_definite, rk4, ssa
 
 N_STATE = 15  # [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)]
@@ -210,7 +211,7 @@ class PassiveObserver:
             self._in_a_row = 0
         mask = np.array([position_valid, position_valid, heading_valid], dtype=float)
         y = np.where(mask > 0.0, np.asarray(y, dtype=float), 0.0)
-        if not np.all(np.isfinite(y)):
+        if not all_finite(y):
             raise ValueError(f'observer step: measurement y must be finite where valid, got {y.tolist()}')
         dt = h / self.substeps
         innovation = y - (x[6:9] + x[3:6])

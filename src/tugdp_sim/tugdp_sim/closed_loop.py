@@ -22,6 +22,12 @@ from tugdp_sim.scenario import Scenario
 
 Series = dict[str, np.ndarray]
 
+# Every signal of a run (besides the time t), first axis = step k.
+SIGNALS = ('eta', 'nu', 'b', 'xi', 'eta_w', 'y', 'position_valid', 'heading_valid', 'eta_hat', 'nu_hat', 'b_hat',
+           'xi_hat', 'eta_d', 'eta_d_dot', 'eta_d_ddot', 'tau_c', 's', 'tau_achieved', 'f', 'status',
+           'saturated_high', 'saturated_low', 'residual', 'iterations', 'status_text', 'innovation',
+           'measurement_used', 'available', 'unreachable', 'position_rejected', 'rejected_total', 'since_fix_s')
+
 
 @dataclass(frozen=True)
 class Run:
@@ -45,24 +51,17 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     alloc = build.allocator(sc)
     reach = build.Reach(alloc.tugs)
     ntug = alloc.tugs.n
+    tugs_available = faults.TugAvailability(sc, ntug)
 
-    names3 = ('eta', 'nu', 'b', 'eta_w', 'y', 'eta_hat', 'nu_hat', 'b_hat', 'eta_d', 'eta_d_dot',
-              'eta_d_ddot', 'tau_c', 'tau_achieved', 's')
-    out: Series = {k: np.zeros((n + 1, 3)) for k in names3}
-    out.update({'t': np.arange(n + 1) * h, 'xi': np.zeros((n + 1, 6)), 'xi_hat': np.zeros((n + 1, 6)),
-                'f': np.zeros((n + 1, ntug)), 'status': np.zeros(n + 1, dtype=int),
-                'saturated_high': np.zeros((n + 1, ntug), dtype=bool),
-                'saturated_low': np.zeros((n + 1, ntug), dtype=bool), 'residual': np.zeros((n + 1, 3)),
-                'iterations': np.zeros(n + 1, dtype=int), 'status_text': np.zeros(n + 1, dtype=object),
-                'innovation': np.zeros((n + 1, 3)), 'measurement_used': np.zeros(n + 1, dtype=bool),
-                'available': np.zeros((n + 1, ntug), dtype=bool), 'unreachable': np.zeros((n + 1, 6), dtype=bool),
-                'position_rejected': np.zeros(n + 1, dtype=bool), 'rejected_total': np.zeros(n + 1, dtype=int),
-                'since_fix_s': np.zeros(n + 1),
-                'position_valid': np.zeros(n + 1, dtype=bool), 'heading_valid': np.zeros(n + 1, dtype=bool)})
+    dtypes = {'status': int, 'iterations': int, 'rejected_total': int, 'status_text': object}
+    rec: dict[str, list] = {name: [] for name in SIGNALS}  # one entry per step, stacked at the end
     tau_delivered = np.zeros(3)
     for k in range(n + 1):
-        out['eta'][k], out['nu'][k], out['b'][k], out['xi'][k] = plant.eta, plant.nu, plant.b, plant.xi
-        out['eta_w'][k] = plant.eta_w
+        rec['eta'].append(plant.eta)
+        rec['nu'].append(plant.nu)
+        rec['b'].append(plant.b)
+        rec['xi'].append(plant.xi)
+        rec['eta_w'].append(plant.eta_w)
         meas = sensors.sample(k, plant.output())
         if k == 0:
             observer.reset(meas.y)
@@ -72,24 +71,26 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         eta_d, eta_d_dot, eta_d_ddot = guidance.output()
         guidance.step(h)
         ctrl = smc.control(est.eta_hat, est.nu_hat, eta_d, eta_d_dot, eta_d_ddot, est.b_hat)
-        available = faults.tugs_available(sc, k * h, ntug)
+        available = tugs_available(k * h)
         res = alloc.allocate(ctrl.tau_c, available)
         tau_delivered = res.tau_achieved
         if k < n:
             plant.step(tau_delivered, h)
-        out['y'][k], out['position_valid'][k], out['heading_valid'][k] = meas.y, meas.position_valid, meas.heading_valid
-        out['eta_hat'][k], out['nu_hat'][k], out['b_hat'][k], out['xi_hat'][k] = (
-            est.eta_hat, est.nu_hat, est.b_hat, est.xi_hat)
-        out['eta_d'][k], out['eta_d_dot'][k], out['eta_d_ddot'][k] = eta_d, eta_d_dot, eta_d_ddot
-        out['tau_c'][k], out['s'][k] = ctrl.tau_c, ctrl.s
-        out['tau_achieved'][k], out['f'][k], out['status'][k] = res.tau_achieved, res.f, res.status
-        out['saturated_high'][k], out['saturated_low'][k] = res.saturated_high, res.saturated_low
-        out['residual'][k], out['iterations'][k], out['status_text'][k] = res.residual, res.iterations, res.status_text
-        out['innovation'][k] = observer.innovation
-        out['measurement_used'][k] = k > 0 and (meas.position_valid or meas.heading_valid)
-        out['available'][k], out['unreachable'][k] = available, reach(available)
-        out['position_rejected'][k], out['rejected_total'][k] = observer.position_rejected, observer.rejected
-        out['since_fix_s'][k] = observer.since_fix_s
+        for name, value in (
+                ('y', meas.y), ('position_valid', meas.position_valid), ('heading_valid', meas.heading_valid),
+                ('eta_hat', est.eta_hat), ('nu_hat', est.nu_hat), ('b_hat', est.b_hat), ('xi_hat', est.xi_hat),
+                ('eta_d', eta_d), ('eta_d_dot', eta_d_dot), ('eta_d_ddot', eta_d_ddot),
+                ('tau_c', ctrl.tau_c), ('s', ctrl.s), ('tau_achieved', res.tau_achieved), ('f', res.f),
+                ('status', res.status), ('saturated_high', res.saturated_high),
+                ('saturated_low', res.saturated_low), ('residual', res.residual), ('iterations', res.iterations),
+                ('status_text', res.status_text), ('innovation', observer.innovation),
+                ('measurement_used', k > 0 and (meas.position_valid or meas.heading_valid)),
+                ('available', available), ('unreachable', reach(available)),
+                ('position_rejected', observer.position_rejected), ('rejected_total', observer.rejected),
+                ('since_fix_s', observer.since_fix_s)):
+            rec[name].append(value)
         if progress is not None:
             progress(k, n)
+    out: Series = {name: np.array(values, dtype=dtypes.get(name)) for name, values in rec.items()}
+    out['t'] = np.arange(n + 1) * h
     return Run(scenario=sc, seed=seed, series=out)

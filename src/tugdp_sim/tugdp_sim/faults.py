@@ -6,13 +6,20 @@ import numpy as np
 from tugdp_common.spec import Values
 
 
-def tugs_available(v: Values, t: float, n: int) -> np.ndarray:
-    """Which of the n tugs push at time t: all but the lost one during [tug_lost_s, tug_back_s)."""
-    avail = np.ones(n, dtype=bool)
-    lost = int(v['faults.tug_lost'])
-    if lost and float(v['faults.tug_lost_s']) <= t < float(v['faults.tug_back_s']):
-        avail[lost - 1] = False
-    return avail
+class TugAvailability:
+    """Which of the n tugs push at time t: all but the lost one during [tug_lost_s, tug_back_s).
+    The scenario is read once; each call returns a fresh array."""
+
+    def __init__(self, v: Values, n: int) -> None:
+        self.n = n
+        self.lost = int(v['faults.tug_lost'])
+        self.t_lost, self.t_back = float(v['faults.tug_lost_s']), float(v['faults.tug_back_s'])
+
+    def __call__(self, t: float) -> np.ndarray:
+        avail = np.ones(self.n, dtype=bool)
+        if self.lost and self.t_lost <= t < self.t_back:
+            avail[self.lost - 1] = False
+        return avail
 
 
 def gnss_out(v: Values, t: float) -> bool:

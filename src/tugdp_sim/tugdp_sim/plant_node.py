@@ -80,6 +80,7 @@ class PlantNode(rt.TugdpNode):
         self.B, self.f_max = tugs.B, tugs.f_max
         self.f = np.zeros(self.B.shape[1])  # last command applied (N)
         self.available = np.ones(self.B.shape[1], dtype=bool)
+        self.tugs_available = faults.TugAvailability(self.values, self.B.shape[1])
         self.k = -1  # -1: waiting for the graph
         self.missed = 0
         self.missed_in_a_row = 0
@@ -160,7 +161,7 @@ class PlantNode(rt.TugdpNode):
 
     def publish_step(self) -> None:
         t_ns = topics.stamp_ns(self.k, self.h_ns)
-        self.available = faults.tugs_available(self.values, self.k * self.h, self.B.shape[1])
+        self.available = self.tugs_available(self.k * self.h)
         # The lockstep's critical path first: ship/state starts the chain (sensors), /clock
         # (guidance) and tugs/status (allocator) are needed hops later. A write costs up to
         # 0.3 ms here, more with more readers (/clock has one per node), so order matters.
