@@ -256,9 +256,26 @@ def test_a_node_stops_cleanly_on_a_signal(tmp_path: Path, sig: signal.Signals) -
                           f'report_file:={report}'], env=dict(os.environ), stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)  # up and spinning
     assert p.poll() is None
+    p.send_signal(signal.SIGUSR1)  # what the launcher sends before it kills a node that hangs
+    time.sleep(0.5)
+    assert p.poll() is None  # a stack dump, not a stop
     t0 = time.monotonic()
     p.send_signal(sig)
     _, err = p.communicate(timeout=10)
     assert p.returncode == 0, err
     assert time.monotonic() - t0 < 3.0
     assert json.loads(report.read_text())['node'] == 'sensors'
+    assert 'most recent call first' in err and 'node.py' in err, err  # every thread's Python stack
+
+
+def test_a_node_whose_exit_hangs_is_ended_by_its_watchdog() -> None:
+    """A teardown longer than TEARDOWN_S (1 s here): the stacks go to stderr, exit code 1."""
+    p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py')], env=dict(os.environ),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stdout.readline().strip() == 'SPINNING'
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=10)
+    assert p.returncode == 1
+    assert 1.0 <= time.monotonic() - t0 < 4.0
+    assert 'most recent call first' in err and 'hang_at_exit.py' in err and 'in finish' in err, err

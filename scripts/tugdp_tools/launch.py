@@ -123,9 +123,12 @@ class System:
                 if code != 0:
                     problems.append(f'{p.name}: exited with code {code} (log: {self.out / "logs" / (p.name + ".log")})')
             except subprocess.TimeoutExpired:
+                p.popen.send_signal(signal.SIGUSR1)  # the node dumps its threads' stacks to its log
+                time.sleep(1.0)
                 os.killpg(p.popen.pid, signal.SIGKILL)
                 p.popen.wait()
-                problems.append(f'{p.name}: did not stop within {timeout_s:g} s of SIGINT; killed')
+                problems.append(f'{p.name}: did not stop within {timeout_s:g} s of SIGINT; killed (its stacks '
+                                f'are in {self.out / "logs" / (p.name + ".log")})')
             p.stopped = True
             p.log.close()
         return problems

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -99,8 +101,11 @@ def main(argv: list[str] | None = None) -> int:
                 r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', name, '--out', str(d)],
                                    stdout=subprocess.DEVNULL)
                 if r.returncode != 0:
-                    print(f'tugdp reliability: {name} failed (exit {r.returncode}); doc left as it was',
-                          file=sys.stderr)
+                    kept = ROOT / 'runs' / f'reliability-failed-{name}-{time.strftime("%Y%m%dT%H%M%S")}'
+                    kept.parent.mkdir(parents=True, exist_ok=True)
+                    shutil.move(str(d), kept)  # its logs and bag say why; the temporary folder goes
+                    print(f'tugdp reliability: {name} failed (exit {r.returncode}); doc left as it was; the run '
+                          f'is kept in {kept}', file=sys.stderr)
                     return 1
                 dirs.append(d)
         for d in dirs:

@@ -21,6 +21,7 @@ import time
 from typing import Any
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
@@ -155,7 +156,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
             # stay until the stop token is acknowledged downstream
-            node.pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
+            node.pub.wait_for_all_acked(Duration(seconds=2.0))
         return 0
     finally:
         node.destroy_node()

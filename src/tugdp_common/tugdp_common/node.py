@@ -9,6 +9,7 @@ writes its report (counts, faults) to the `report_file` parameter if set.
 """
 from __future__ import annotations
 
+import faulthandler
 import json
 import math
 import os
@@ -118,6 +119,8 @@ class StepJoin:
 
 class TugdpNode(Node):
     """Base of every tugdp node."""
+
+    TEARDOWN_S = 10.0  # longest finish + destroy + shutdown (s): acks take at most 2 s
 
     def __init__(self, name: str, keys: Sequence[str] = ()) -> None:
         super().__init__(name)
@@ -288,7 +291,13 @@ def make_executor() -> Any:
 
 
 def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) -> int:
-    """Run one node until SIGINT/SIGTERM or until it is done; return its exit code."""
+    """Run one node until SIGINT/SIGTERM or until it is done; return its exit code.
+
+    Never hangs: SIGUSR1 dumps every thread's Python stack to the log (the launcher sends it
+    before it kills a node that did not stop), and a teardown (finish, destroy, shutdown)
+    longer than the node's TEARDOWN_S dumps the stacks and exits with code 1.
+    """
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=list(args) if args is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
     stop: list[int] = []
@@ -309,13 +318,14 @@ def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) ->
         executor.add_node(node)
         while not stop and not node.done:
             executor.spin_once(timeout_sec=0.1)
+        faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.finish(executor)
         return node.exit_code
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-
+        faulthandler.cancel_dump_traceback_later()
 
 
 def time_msg(t_ns: int) -> Time:

@@ -30,6 +30,7 @@ def message_class(type_name: str) -> Any:
 
 class RecorderNode(rt.TugdpNode):
     NAME = NAME
+    TEARDOWN_S = 45.0  # the drain takes up to 30 s (finish), the launcher waits 60 s
 
     def __init__(self) -> None:
         super().__init__(NAME)
