@@ -7,7 +7,7 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 (what the recorder adds)
     lockstep    the node system on the scenario (default paper, its full duration, 10 Hz),
                 traced: where a step's wall time goes (tugdp_tools.steptrace)
-    in-process  the closed loop of the cores on the same scenario (median of 3 runs)
+    in-process  the closed loop of the cores on the same scenario (best of 5 runs)
     allocation  Allocator.allocate on every demand the lockstep run recorded, and
                 scipy.optimize.lsq_linear on the same demands: time and optimal cost
 
@@ -108,17 +108,20 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True) 
     return result
 
 
-def inprocess(sc: scenario.Scenario, repeats: int = 3) -> dict[str, Any]:
-    """Median over `repeats` runs of the whole closed loop (construction included)."""
+def inprocess(sc: scenario.Scenario, repeats: int = 5) -> dict[str, Any]:
+    """The whole closed loop (construction included), best of `repeats` runs: on a shared
+    machine other load only ever adds time, so the best run is the loop's own cost; the
+    median is kept beside it."""
     walls = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         run = closed_loop.simulate(sc)
         walls.append(time.perf_counter() - t0)
     steps = len(run.series['t']) - 1
-    wall = statistics.median(walls)
+    wall = min(walls)
     return {'steps': steps, 'wall_s': wall, 'us_per_step': 1e6 * wall / steps,
-            'real_time_factor': float(sc['run.duration_s']) / wall, 'runs_s': walls}
+            'real_time_factor': float(sc['run.duration_s']) / wall, 'runs_s': walls, 'runs': repeats,
+            'median_us_per_step': 1e6 * statistics.median(walls) / steps}
 
 
 def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
@@ -161,13 +164,13 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     for hz in rates:
         sc = base.with_values(run__control_period_s=1.0 / hz, run__duration_s=sim)
         node = lockstep(sc, work, f'rate{hz:g}', trace=False)
-        ip = inprocess(sc, repeats=1)
+        ip = inprocess(sc, repeats=1 if quick else 3)
         rows.append({'control_hz': hz, 'sim_s': sim, 'steps': node['steps'], 'lockstep_ms_per_step': node['ms_per_step'],
                      'lockstep_real_time_factor': node['real_time_factor'], 'inprocess_us_per_step': ip['us_per_step']})
     for length in lengths:
         sc = base.with_values(run__duration_s=length)
         node = lockstep(sc, work, f'len{length:g}', trace=False)
-        ip = inprocess(sc, repeats=1)
+        ip = inprocess(sc, repeats=1 if quick else 3)
         rows.append({'control_hz': 1.0 / float(base['run.control_period_s']), 'sim_s': length, 'steps': node['steps'],
                      'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
                      'inprocess_us_per_step': ip['us_per_step']})
@@ -182,12 +185,13 @@ ROWS = (  # (key, format, what it is)
     ('lockstep_ms_per_step', '.3f', 'node system, {scenario}, {steps} steps of {control_period_s} s'),
     ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
     ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
-    ('inprocess_us_per_step', '.1f', 'the in-process closed loop, same scenario (construction included)'),
+    ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
+                                      '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
     ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
     ('alloc_median_us', '.1f', 'Allocator.allocate (OSQP) on the recorded demands, median'),
     ('alloc_p99_us', '.1f', '... 99th percentile'),
     ('alloc_lsq_median_us', '.1f', 'scipy.optimize.lsq_linear (bvls) on the same demands, median'),
-    ('alloc_max_cost_gap', '.1e', 'largest |J_osqp - J_lsq| / J_lsq'),
+    ('alloc_max_cost_gap', '.1e', 'largest relative difference of the QP cost J at the two solutions'),
 )
 
 
@@ -285,7 +289,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--doc', action='store_true',
                     help='--scaling plus both executors; write docs/data/bench.json and the tables of '
                          'docs/performance.md')
+    ap.add_argument('--render-only', action='store_true',
+                    help='with --doc: redraw the tables of docs/performance.md from docs/data/bench.json, no run')
     args = ap.parse_args(argv)
+    if args.render_only:
+        if not args.doc:
+            ap.error('--render-only goes with --doc')
+        try:
+            write_doc(json.loads(DOC_JSON.read_text()), DOC)
+        except (BenchError, OSError, ValueError, KeyError) as exc:
+            print(f'tugdp bench: {exc}', file=sys.stderr)
+            return 2
+        print(f'tugdp bench: wrote {DOC} from {DOC_JSON}', file=sys.stderr)
+        return 0
     if args.doc:
         args.scaling = True
         args.out = args.out or DOC_JSON
@@ -316,7 +332,7 @@ def main(argv: list[str] | None = None) -> int:
             print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
             node = lockstep(sc, work, 'lockstep')
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
-            ip = inprocess(sc, repeats=1 if args.quick else 3)
+            ip = inprocess(sc, repeats=1 if args.quick else 5)
             al = allocation(sc, Path(node['bag']))
             result.update({
                 'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
