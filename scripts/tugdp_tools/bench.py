@@ -160,20 +160,15 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     rates = (10.0, 20.0) if quick else (10.0, 20.0, 40.0)
     sim = 30.0 if quick else 150.0
     lengths = (30.0, 60.0) if quick else (150.0, 600.0, 1500.0)
+    runs = [(f'rate{hz:g}', base.with_values(run__control_period_s=1.0 / hz, run__duration_s=sim)) for hz in rates]
+    runs += [(f'len{length:g}', base.with_values(run__duration_s=length)) for length in lengths]
     rows = []
-    for hz in rates:
-        sc = base.with_values(run__control_period_s=1.0 / hz, run__duration_s=sim)
-        node = lockstep(sc, work, f'rate{hz:g}', trace=False)
+    for label, sc in runs:
+        node = lockstep(sc, work, label, trace=False)
         ip = inprocess(sc, repeats=1 if quick else 3)
-        rows.append({'control_hz': hz, 'sim_s': sim, 'steps': node['steps'], 'lockstep_ms_per_step': node['ms_per_step'],
+        rows.append({'control_hz': 1.0 / float(sc['run.control_period_s']), 'sim_s': float(sc['run.duration_s']),
+                     'steps': node['steps'], 'lockstep_ms_per_step': node['ms_per_step'],
                      'lockstep_real_time_factor': node['real_time_factor'], 'inprocess_us_per_step': ip['us_per_step']})
-    for length in lengths:
-        sc = base.with_values(run__duration_s=length)
-        node = lockstep(sc, work, f'len{length:g}', trace=False)
-        ip = inprocess(sc, repeats=1 if quick else 3)
-        rows.append({'control_hz': 1.0 / float(base['run.control_period_s']), 'sim_s': length, 'steps': node['steps'],
-                     'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
-                     'inprocess_us_per_step': ip['us_per_step']})
     return {'rows': rows}
 
 
