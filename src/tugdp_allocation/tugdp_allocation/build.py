@@ -27,7 +27,7 @@ class Reach:
 
     def __init__(self, tugs: TugConfig) -> None:
         self.tugs = tugs
-        self._cache: dict[tuple[bool, ...], np.ndarray] = {}
+        self._cache: dict[bytes, np.ndarray] = {}  # keyed by the mask's bytes
 
     def __call__(self, available: np.ndarray) -> np.ndarray:
         mask = np.asarray(available, dtype=bool)

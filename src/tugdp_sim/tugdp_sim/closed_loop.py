@@ -12,6 +12,7 @@ This is the reference the node system reproduces exactly.
 """
 from __future__ import annotations
 
+from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -21,12 +22,6 @@ from tugdp_sim import build, faults
 from tugdp_sim.scenario import Scenario
 
 Series = dict[str, np.ndarray]
-
-# Every signal of a run (besides the time t), first axis = step k.
-SIGNALS = ('eta', 'nu', 'b', 'xi', 'eta_w', 'y', 'position_valid', 'heading_valid', 'eta_hat', 'nu_hat', 'b_hat',
-           'xi_hat', 'eta_d', 'eta_d_dot', 'eta_d_ddot', 'tau_c', 's', 'tau_achieved', 'f', 'status',
-           'saturated_high', 'saturated_low', 'residual', 'iterations', 'status_text', 'innovation',
-           'measurement_used', 'available', 'unreachable', 'position_rejected', 'rejected_total', 'since_fix_s')
 
 
 @dataclass(frozen=True)
@@ -54,14 +49,10 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     tugs_available = faults.TugAvailability(sc, ntug)
 
     dtypes = {'status': int, 'iterations': int, 'rejected_total': int, 'status_text': object}
-    rec: dict[str, list] = {name: [] for name in SIGNALS}  # one entry per step, stacked at the end
+    rec: dict[str, list] = defaultdict(list)  # every signal, one entry per step, stacked at the end
     tau_delivered = np.zeros(3)
     for k in range(n + 1):
-        rec['eta'].append(plant.eta)
-        rec['nu'].append(plant.nu)
-        rec['b'].append(plant.b)
-        rec['xi'].append(plant.xi)
-        rec['eta_w'].append(plant.eta_w)
+        truth = (('eta', plant.eta), ('nu', plant.nu), ('b', plant.b), ('xi', plant.xi), ('eta_w', plant.eta_w))
         meas = sensors.sample(k, plant.output())
         if k == 0:
             observer.reset(meas.y)
@@ -77,7 +68,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         if k < n:
             plant.step(tau_delivered, h)
         for name, value in (
-                ('y', meas.y), ('position_valid', meas.position_valid), ('heading_valid', meas.heading_valid),
+                *truth, ('y', meas.y), ('position_valid', meas.position_valid), ('heading_valid', meas.heading_valid),
                 ('eta_hat', est.eta_hat), ('nu_hat', est.nu_hat), ('b_hat', est.b_hat), ('xi_hat', est.xi_hat),
                 ('eta_d', eta_d), ('eta_d_dot', eta_d_dot), ('eta_d_ddot', eta_d_ddot),
                 ('tau_c', ctrl.tau_c), ('s', ctrl.s), ('tau_achieved', res.tau_achieved), ('f', res.f),

@@ -22,12 +22,6 @@ class TugAvailability:
         return avail
 
 
-def gnss_out(v: Values, t: float) -> bool:
-    """True during the GNSS outage [start, end)."""
-    start, end = (float(x) for x in v['faults.gnss_outage_s'])
-    return start <= t < end
-
-
 def check(v: Values, n_tugs: int) -> None:
     """Cross-key checks of the faults; ValueError naming the key."""
     lost = int(v['faults.tug_lost'])

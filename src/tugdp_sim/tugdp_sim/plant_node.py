@@ -163,8 +163,8 @@ class PlantNode(rt.TugdpNode):
         t_ns = topics.stamp_ns(self.k, self.h_ns)
         self.available = self.tugs_available(self.k * self.h)
         # The lockstep's critical path first: ship/state starts the chain (sensors), /clock
-        # (guidance) and tugs/status (allocator) are needed hops later. A write costs up to
-        # 0.3 ms here, more with more readers (/clock has one per node), so order matters.
+        # (guidance) and tugs/status (allocator) are needed hops later. A write takes 0.25 ms
+        # of wall time here, /clock with its 8 readers 0.8 ms (docs/performance.md).
         self.send(self.pub_state, state_msg(t_ns, self.plant.state))
         self.send(self.pub_clock, clock_msg(t_ns))
         self.send(self.pub_tugs, tug_status_msg(t_ns, self.available, self.f_max))
