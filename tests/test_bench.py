@@ -24,6 +24,23 @@ def test_chain_is_the_lockstep_cycle_of_the_graph() -> None:
         assert topics.CHAIN_TOPICS[i] in topics.GRAPH[nxt][0], (nxt, topics.CHAIN_TOPICS[i])
 
 
+def test_graph_floor_has_the_node_system_endpoints_and_joins() -> None:
+    """The skeleton of the bench's graph floor subscribes and publishes what each node of
+    topics.GRAPH does (its exit diagnostics aside), and the recorder takes every per-step topic."""
+    from tugdp_tools import skeleton
+    assert set(skeleton.ROLES) | {skeleton.RECORDER} == set(topics.NODES)
+    for name, role in skeleton.ROLES.items():
+        subs, pubs = topics.GRAPH[name]
+        assert set(role.joins + role.previous) == set(subs), name
+        assert set(role.publishes) == set(pubs) - {topics.DIAGNOSTICS}, name
+    assert set(skeleton.PER_STEP) == {t for _, pubs in topics.GRAPH.values() for t in pubs} - {topics.DIAGNOSTICS}
+    # the chain's critical message goes first, as the nodes publish it
+    for i, name in enumerate(topics.CHAIN):
+        assert skeleton.ROLES[name].publishes[0] == topics.CHAIN_TOPICS[i], name
+    assert skeleton.readers(topics.CLOCK) == 2 + len(skeleton.SIM_TIME)  # guidance, recorder, time sources
+    assert skeleton.readers(topics.SHIP_STATE) == 2  # sensors and the recorder: nothing else reads the truth
+
+
 def write_trace(folder: Path, node: str, events: list[tuple[int, str, str]]) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     (folder / f'{node}.trace.json').write_text(json.dumps(events))
@@ -60,6 +77,12 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
         assert key.split('_')[0] in r.stdout  # in the printed table too
     assert b['floor_hops'] == len(topics.CHAIN) and b['floor_message_bytes'] >= max(b['chain_message_bytes'].values())
     assert b['lockstep_over_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_ms_per_round'])
+    assert b['graph_floor_over_floor'] == pytest.approx(b['graph_floor_ms_per_step'] / b['floor_ms_per_round'])
+    assert b['lockstep_over_graph_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['graph_floor_ms_per_step'])
+    # every step of the skeleton ran, and every process of both systems used CPU time for it
+    assert b['graph_floor']['steps'] == 300 + 1
+    for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):
+        assert set(cpu) == set(topics.NODES) and all(v > 0.0 for v in cpu.values()), cpu
     assert b['lockstep_real_time_factor'] == pytest.approx(
         b['control_period_s'] * 1e3 / b['lockstep_ms_per_step'], rel=1e-6)
     # the allocator solved every recorded demand to lsq_linear's optimum, and reproduced the recorded forces

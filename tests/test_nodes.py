@@ -177,6 +177,11 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
         assert subs['observer'] >= {'/sensors/measurement', '/allocation/status'}
         assert subs['smc'] >= {'/observer/state', '/guidance/reference'}
         assert subs['allocator'] >= {'/control/wrench'} and subs['plant'] >= {'/tugs/command'}
+        # the bench's graph floor (tugdp_tools.skeleton) carries each per-step topic to as many readers
+        from tugdp_tools import skeleton
+        for topic in skeleton.PER_STEP:
+            name = topic if topic.startswith('/') else '/' + topic
+            assert probe.count_subscribers(name) == skeleton.readers(topic), name
     finally:
         probe.destroy_node()
         rclpy.shutdown(context=ctx)

@@ -39,7 +39,7 @@ from tugdp_common import node as rt
 from tugdp_common import topics
 from tugdp_sim import build, closed_loop, scenario
 from tugdp_sim.recorder_node import message_class
-from tugdp_tools import bagseries, ring, steptrace
+from tugdp_tools import bagseries, ring, skeleton, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
 DOC = SCRIPTS.parent / 'docs' / 'performance.md'
@@ -81,6 +81,36 @@ def floor(rounds: int, mode: str = 'typed', sink: bool = False) -> dict[str, Any
     return {'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)), 'rounds': rounds}
 
 
+def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str, float]:
+    """Each process's CPU time (ms, every thread) per step, from readiness to exit."""
+    return {name: 1e3 * (r['cpu_s'] - r['cpu_ready_s']) / steps for name, r in reports.items()}
+
+
+def graph_floor(steps: int, work: Path) -> dict[str, Any]:
+    """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
+    seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system."""
+    env = _env()
+    names = ('plant', *skeleton.SIM_TIME)
+    reports = {name: work / f'skeleton-{name}.json' for name in names}
+    cmd = {name: _python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
+           for name in names}
+    others = [subprocess.Popen(cmd[name], env=env, stdout=subprocess.DEVNULL) for name in names[1:]]
+    try:
+        lead = subprocess.run(cmd['plant'], env=env, capture_output=True, text=True, timeout=120 + steps * 0.05,
+                              check=False)
+    finally:
+        for p in others:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    if lead.returncode != 0 or any(p.returncode != 0 for p in others):
+        raise BenchError(f'graph floor failed: {lead.stderr.strip()[-500:]}')
+    result = json.loads(lead.stdout.strip().splitlines()[-1])
+    result['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()}, steps)
+    return result
+
+
 def chain_message_bytes() -> dict[str, int]:
     """CDR size of each message on the lockstep chain (default content: every array is fixed size)."""
     return {topic: len(serialize_message(message_class(topics.TYPES[topic])())) for topic in topics.CHAIN_TOPICS}
@@ -103,6 +133,8 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True) 
     result = {'steps': summary['steps'], 'sim_s': summary['sim_duration_s'], 'wall_s': summary['wall_time_s'],
               'ms_per_step': 1e3 * summary['wall_time_s'] / summary['steps'],
               'real_time_factor': summary['real_time_factor'], 'bag': str(out / 'bag')}
+    result['cpu_ms_per_step'] = cpu_ms_per_step(
+        {name: json.loads((out / 'logs' / f'{name}.json').read_text()) for name in topics.NODES}, summary['steps'])
     if trace:
         result['timeline'] = steptrace.timeline(out / 'trace')
     return result
@@ -177,9 +209,14 @@ ROWS = (  # (key, format, what it is)
                                    '({floor_message_bytes} B) taken typed')),
     ('floor_raw_ms_per_round', '.3f', 'the same ring forwarding raw bytes'),
     ('floor_with_sink_ms_per_round', '.3f', 'the typed ring plus a sink on every ring topic (as the recorder)'),
+    ('graph_floor_ms_per_step', '.3f', ('the graph alone: {graph_processes} rclpy processes carrying '
+                                        '{graph_topics} topics a step to {graph_readers} readers with the nodes\' '
+                                        'joins, nothing computed')),
+    ('graph_floor_over_floor', '.2f', 'graph_floor_ms_per_step / floor_ms_per_round'),
     ('lockstep_ms_per_step', '.3f', 'node system, {scenario}, {steps} steps of {control_period_s} s'),
     ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
     ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
+    ('lockstep_over_graph_floor', '.2f', 'lockstep_ms_per_step / graph_floor_ms_per_step'),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
                                       '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
     ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
@@ -241,11 +278,25 @@ def doc_block(r: dict[str, Any]) -> str:
         lines += [f'| {s["control_hz"]:g} | {s["sim_s"]:g} | {s["steps"]} | {s["lockstep_ms_per_step"]:.3f} | '
                   f'{s["lockstep_real_time_factor"]:.1f} | {s["inprocess_us_per_step"]:.1f} |'
                   for s in r['scaling']['rows']]
+    lines += ['', 'CPU time per step of each process (ms, every thread, from readiness to exit), same run:', '']
+    lines += cpu_table(r)
     tl = r['lockstep']['timeline']
     lines += ['', (f'One lockstep step (median over the run, {tl["step_us"]:.0f} us), from the plant publishing '
                    'ship/state:'), '', '| t (us) | node | event | topic |', '|---:|---|---|---|']
     lines += [f'| {e["t_us"]:.0f} | {e["node"]} | {e["event"]} | `{e["topic"]}` |' for e in tl['events']]
     return '\n'.join(lines)
+
+
+def cpu_table(r: dict[str, Any]) -> list[str]:
+    """Markdown rows: CPU ms per step of each process, graph floor against lockstep, and the
+    cores the processes kept busy on average (CPU time / wall time)."""
+    g, n = r['graph_floor']['cpu_ms_per_step'], r['lockstep']['cpu_ms_per_step']
+    rows = ['| process | graph floor | lockstep |', '|---|---:|---:|']
+    rows += [f'| {name} | {g[name]:.3f} | {n[name]:.3f} |' for name in n]
+    rows.append(f'| all | {sum(g.values()):.3f} | {sum(n.values()):.3f} |')
+    rows.append(f'| cores busy (all / wall per step) | {sum(g.values()) / r["graph_floor_ms_per_step"]:.2f} | '
+                f'{sum(n.values()) / r["lockstep_ms_per_step"]:.2f} |')
+    return rows
 
 
 BEGIN, END = '<!-- bench:begin (scripts/tugdp bench --doc writes this block) -->', '<!-- bench:end -->'
@@ -270,6 +321,10 @@ def table(r: dict[str, Any]) -> str:
         lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} {s["lockstep_ms_per_step"]:18.3f} '
                   f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:20.1f}'
                   for s in r['scaling']['rows']]
+    g, n = r['graph_floor']['cpu_ms_per_step'], r['lockstep']['cpu_ms_per_step']
+    lines.append('  CPU ms per step:  process     graph floor   lockstep')
+    lines += [f'                    {name:<10} {g[name]:12.3f} {n[name]:10.3f}' for name in n]
+    lines.append(f'                    {"all":<10} {sum(g.values()):12.3f} {sum(n.values()):10.3f}')
     lines.append(steptrace.table(r['lockstep']['timeline']))
     return '\n'.join(lines)
 
@@ -315,7 +370,9 @@ def main(argv: list[str] | None = None) -> int:
         'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': args.quick,
         'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
         'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
-        'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes}
+        'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes,
+        'graph_processes': len(skeleton.SIM_TIME) + 1, 'graph_topics': len(skeleton.PER_STEP),
+        'graph_readers': sum(skeleton.readers(t) for t in skeleton.PER_STEP)}
     if result['floor_message_bytes'] < max(sizes.values()):
         print('tugdp bench: the ring message is smaller than the chain\'s largest', file=sys.stderr)
         return 2
@@ -324,6 +381,8 @@ def main(argv: list[str] | None = None) -> int:
             work = Path(tmp)
             print('tugdp bench: floor ...', file=sys.stderr, flush=True)
             typed, raw, sink = floor(rounds, 'typed'), floor(rounds, 'raw'), floor(rounds, 'typed', sink=True)
+            print('tugdp bench: graph floor ...', file=sys.stderr, flush=True)
+            graph = graph_floor(rounds, work)
             print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
             node = lockstep(sc, work, 'lockstep')
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
@@ -332,8 +391,12 @@ def main(argv: list[str] | None = None) -> int:
             result.update({
                 'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
                 'floor_with_sink_ms_per_round': sink['ms_per_round'],
+                'graph_floor_ms_per_step': graph['ms_per_step'],
+                'graph_floor_over_floor': graph['ms_per_step'] / typed['ms_per_round'],
                 'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
                 'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
+                'lockstep_over_graph_floor': node['ms_per_step'] / graph['ms_per_step'],
+                'graph_floor': {k: v for k, v in graph.items() if k != 'ms'},
                 'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
                 'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],
                 'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],

@@ -13,6 +13,7 @@ import faulthandler
 import json
 import math
 import os
+import resource
 import signal
 import sys
 import time
@@ -145,6 +146,7 @@ class TugdpNode(Node):
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
         self.is_ready = False
+        self.cpu_ready_s = 0.0  # CPU time (s) used until every subscription matched
 
     # -- endpoints ---------------------------------------------------------------------
     def add_publisher(self, msg_type: Any, topic: str) -> Publisher:
@@ -234,6 +236,7 @@ class TugdpNode(Node):
         publisher: with one publisher per topic, every edge of the graph is then matched."""
         if all(s.get_publisher_count() > 0 for s in self.subscriptions):
             self.is_ready = True
+            self.cpu_ready_s = cpu_s()
             self._ready_timer.cancel()
             self.send(self._ready_pub, String(data=self.get_name()))
             self.get_logger().debug('ready: every subscription matched')
@@ -241,7 +244,8 @@ class TugdpNode(Node):
     # -- exit -----------------------------------------------------------------------------
     def report(self) -> dict[str, Any]:
         return {'node': self.get_name(), 'published': dict(self.published), 'received': dict(self.received),
-                'rejected': dict(self.rejected), 'exit_code': self.exit_code}
+                'rejected': dict(self.rejected), 'exit_code': self.exit_code,
+                'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
 
     def diagnostics(self) -> DiagnosticStatus:
         """What this node received and rejected, published once at exit (and so recorded)."""
@@ -278,6 +282,12 @@ class TugdpNode(Node):
             tmp = path.with_suffix('.tmp')
             tmp.write_text(json.dumps(self.report(), indent=2) + '\n')
             tmp.replace(path)
+
+
+def cpu_s() -> float:
+    """CPU time (s, user + system, every thread) this process has used so far."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
 
 
 def make_executor() -> Any:

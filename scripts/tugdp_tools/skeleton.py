@@ -1,0 +1,222 @@
+"""One process of the graph floor: the tugdp graph's per-step traffic with nothing computed.
+
+The ring of tugdp_tools.ring is the floor of the lockstep's chain alone. The node system
+carries more every step: nine topics, /clock to guidance and to the time source of every
+sim-time node, every topic to the recorder. This stand-in has the seven processes, the
+endpoints (topics.GRAPH), the message types, the QoS, the sim-time clocks, the publish order
+and the step joins of the real nodes, and no maths, no validation and no bag writing: each
+node publishes default messages of step k as soon as it has what the real node needs for
+step k. Its time per step is what the graph costs on this machine before any node computes.
+
+    python -m tugdp_tools.skeleton --node NAME --steps N [--control-period S] [--timeout S]
+
+The plant leads: once every node has announced that its endpoints are matched, it publishes
+step 0, advances on each tugs/command and, after step N, prints one JSON line
+{"ms_per_step": mean, "median_ms": ..., "steps": N} on stdout. The others exit after their
+last step. Run all seven (scripts/tugdp bench does).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
+
+from tugdp_common import topics
+from tugdp_common.node import cpu_s, make_executor
+from tugdp_sim.recorder_node import message_class
+
+
+@dataclass(frozen=True)
+class Role:
+    joins: tuple[str, ...]  # topics whose step-k messages step k's output waits for
+    previous: tuple[str, ...]  # topics whose step k-1 message it also waits for (k > 0)
+    publishes: tuple[str, ...]  # in the real node's order
+
+
+ROLES: dict[str, Role] = {  # the real nodes' joins (tugdp_*/*_node.py); the plant publishes step k+1
+    'plant': Role((topics.TUG_COMMAND,), (), (topics.SHIP_STATE, topics.CLOCK, topics.TUG_STATUS)),
+    'sensors': Role((topics.SHIP_STATE,), (), (topics.MEASUREMENT,)),
+    'observer': Role((topics.MEASUREMENT,), (topics.ALLOCATION_STATUS,), (topics.OBSERVER_STATE,)),
+    'guidance': Role((topics.CLOCK,), (), (topics.REFERENCE,)),
+    'smc': Role((topics.OBSERVER_STATE, topics.REFERENCE), (), (topics.WRENCH,)),
+    'allocator': Role((topics.WRENCH, topics.TUG_STATUS), (), (topics.TUG_COMMAND, topics.ALLOCATION_STATUS)),
+}
+RECORDER = 'recorder'
+PER_STEP = tuple(dict.fromkeys(t for r in ROLES.values() for t in r.publishes))  # what the recorder takes
+SIM_TIME = tuple(n for n in (*ROLES, RECORDER) if n != 'plant')  # each has a time source on /clock
+
+
+def readers(topic: str) -> int:
+    """Readers of a per-step topic in the real graph: its consumers, the recorder, and on
+    /clock the time source of every sim-time node."""
+    n = sum(topic in r.joins + r.previous for r in ROLES.values()) + 1
+    return n + len(SIM_TIME) if topic == topics.CLOCK else n
+
+
+def stamp(msg: Any, t_ns: int) -> Any:
+    target = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+    target.sec, target.nanosec = divmod(t_ns, 1_000_000_000)
+    return msg
+
+
+def step_of(msg: Any, h_ns: int) -> int:
+    s = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+    return (s.sec * 1_000_000_000 + s.nanosec) // h_ns
+
+
+class Skeleton(Node):
+    def __init__(self, name: str, steps: int, h_ns: int) -> None:
+        super().__init__(name, parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
+        self.steps, self.h_ns = steps, h_ns
+        self.done = False
+        self.started = False
+        self.cpu_ready_s = 0.0
+        self.last_heard = time.monotonic()
+        self.heard: set[str] = set()
+        self.ready_pub = self.create_publisher(String, topics.READY, topics.QOS_PUB)
+        if name == 'plant':
+            self.create_subscription(String, topics.READY, lambda m: self.heard.add(m.data), topics.QOS_PUB)
+        self.pubs: dict[str, tuple[Any, Any]] = {}
+        self.counts: dict[str, int] = {}
+        if name == RECORDER:
+            self.role = Role((), (), ())
+            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t),
+                                                  topics.QOS_SUB, raw=True) for t in PER_STEP]
+        else:
+            self.role = ROLES[name]
+            for t in self.role.publishes:
+                msg = message_class(topics.TYPES[t])()
+                if hasattr(msg, 'header'):
+                    msg.header.frame_id = topics.FRAME_MAP
+                self.pubs[t] = (self.create_publisher(type(msg), t, topics.QOS_PUB), msg)
+            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
+                                                  topics.QOS_SUB) for t in self.role.joins + self.role.previous]
+        self.pending: dict[int, set[str]] = {}
+        self.previous_seen: dict[int, set[str]] = {}
+        self.next_k = 0
+        self.step_ns: list[int] = []
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
+
+    # -- start-up: every endpoint of the real graph matched, then the plant starts ---------
+    def _matched(self) -> bool:
+        return (all(s.get_publisher_count() > 0 for s in self.subs)
+                and all(p.get_subscription_count() >= readers(t) for t, (p, _) in self.pubs.items()))
+
+    def _check_ready(self) -> None:
+        if self.started or not self._matched():
+            return
+        self.cpu_ready_s = cpu_s()
+        if self.get_name() != 'plant':
+            self.started = True
+            self.ready_pub.publish(String(data=self.get_name()))
+        elif self.heard >= set(SIM_TIME):
+            self.started = True
+            self.t_last = time.perf_counter_ns()
+            self.publish(0)
+        if self.started:
+            self.last_heard = time.monotonic()
+            self._ready_timer.cancel()
+
+    # -- steps ------------------------------------------------------------------------
+    def publish(self, k: int) -> None:
+        t_ns = k * self.h_ns
+        for pub, msg in self.pubs.values():
+            pub.publish(stamp(msg, t_ns))
+
+    def _counter(self, topic: str) -> Any:
+        self.counts[topic] = 0
+
+        def count(_data: bytes) -> None:
+            self.last_heard = time.monotonic()
+            self.counts[topic] += 1
+            self.done = all(n > self.steps for n in self.counts.values())
+        return count
+
+    def _joiner(self, topic: str) -> Any:
+        is_previous = topic in self.role.previous
+
+        def join(msg: Any) -> None:
+            self.last_heard = time.monotonic()
+            k = step_of(msg, self.h_ns)
+            (self.previous_seen if is_previous else self.pending).setdefault(k, set()).add(topic)
+            self._advance()
+        return join
+
+    def _advance(self) -> None:
+        need, prev = len(self.role.joins), len(self.role.previous)
+        k = self.next_k
+        while (len(self.pending.get(k, ())) == need
+               and (k == 0 or not prev or len(self.previous_seen.get(k - 1, ())) == prev)):
+            self.pending.pop(k)
+            self.previous_seen.pop(k - 1, None)
+            if self.get_name() == 'plant':  # tugs/command of step k: the plant publishes step k+1
+                now = time.perf_counter_ns()
+                self.step_ns.append(now - self.t_last)
+                self.t_last = now
+                if k + 1 > self.steps:
+                    self.done = True
+                    return
+                self.publish(k + 1)
+            else:
+                self.publish(k)
+                self.done = k >= self.steps
+            k += 1
+        self.next_k = k
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--node', choices=(*ROLES, RECORDER), required=True)
+    ap.add_argument('--steps', type=int, required=True, help='steps after step 0 (>= 1)')
+    ap.add_argument('--control-period', type=float, default=0.1, help='h (s), for the stamps')
+    ap.add_argument('--timeout', type=float, default=60.0, help='to match the graph, and the longest silence after (s)')
+    ap.add_argument('--report', default='', help='JSON file for this process\'s CPU time at exit')
+    args = ap.parse_args(argv)
+    if args.steps < 1:
+        ap.error(f'--steps {args.steps}: must be >= 1')
+    rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    node = Skeleton(args.node, args.steps, topics.period_ns(args.control_period))
+    executor = make_executor()
+    executor.add_node(node)
+    try:
+        end = time.monotonic() + args.timeout
+        while not node.done:
+            if not node.started and time.monotonic() > end:
+                print(f'skeleton {args.node}: the graph did not match within {args.timeout} s', file=sys.stderr)
+                return 1
+            if node.started and time.monotonic() - node.last_heard > args.timeout:
+                print(f'skeleton {args.node}: nothing received for {args.timeout} s', file=sys.stderr)
+                return 1
+            executor.spin_once(timeout_sec=0.05)
+        for pub, _ in node.pubs.values():  # nothing lost: every reader has the last step
+            pub.wait_for_all_acked(Duration(seconds=2.0))
+        if args.report:
+            with open(args.report, 'w', encoding='utf-8') as f:
+                json.dump({'node': args.node, 'cpu_s': cpu_s(), 'cpu_ready_s': node.cpu_ready_s}, f)
+        if args.node == 'plant':
+            ms = [t * 1e-6 for t in node.step_ns]
+            print(json.dumps({'ms_per_step': statistics.fmean(ms), 'median_ms': statistics.median(ms),
+                              'steps': len(ms), 'ms': ms}), flush=True)
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())
