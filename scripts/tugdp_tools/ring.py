@@ -27,7 +27,7 @@ from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 
 from tugdp_common import topics
-from tugdp_common.node import make_executor
+from tugdp_common.node import make_executor, teardown
 from tugdp_msgs.msg import ObserverState
 
 MSG_TYPE = ObserverState  # the chain's largest per-step message (observer -> SMC)
@@ -159,8 +159,7 @@ def main(argv: list[str] | None = None) -> int:
             node.pub.wait_for_all_acked(Duration(seconds=2.0))
         return 0
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        teardown(executor, node)
 
 
 if __name__ == '__main__':

@@ -35,7 +35,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from tugdp_common import topics
-from tugdp_common.node import cpu_s, make_executor
+from tugdp_common.node import cpu_s, make_executor, teardown
 from tugdp_sim.recorder_node import message_class
 
 
@@ -214,8 +214,7 @@ def main(argv: list[str] | None = None) -> int:
                               'steps': len(ms), 'ms': ms}), flush=True)
         return 0
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        teardown(executor, node)
 
 
 if __name__ == '__main__':

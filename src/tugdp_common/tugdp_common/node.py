@@ -318,6 +318,7 @@ def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) ->
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     node: TugdpNode | None = None
+    executor: Any = None
     try:
         try:
             node = factory()
@@ -332,10 +333,19 @@ def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) ->
         node.finish(executor)
         return node.exit_code
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        teardown(executor, node)
         faulthandler.cancel_dump_traceback_later()
+
+
+def teardown(executor: Any, node: Node | None) -> None:
+    """Executor, then node, then context, while all are alive. An EventsExecutor left to the
+    garbage collector after rclpy's shutdown hung in EventHandler.__exit__ at interpreter exit
+    (once in 12 runs of the seven bench processes)."""
+    if executor is not None:
+        executor.shutdown(timeout_sec=2.0)
+    if node is not None:
+        node.destroy_node()
+    rclpy.try_shutdown()
 
 
 def time_msg(t_ns: int) -> Time:
