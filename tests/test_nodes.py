@@ -284,3 +284,31 @@ def test_a_node_whose_exit_hangs_is_ended_by_its_watchdog() -> None:
     assert p.returncode == 1
     assert 1.0 <= time.monotonic() - t0 < 4.0
     assert 'most recent call first' in err and 'hang_at_exit.py' in err and 'in finish' in err, err
+
+
+def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(tmp_path: Path) -> None:
+    """finish() done (report written, exit code 0), then destroy_node spins holding the GIL: the
+    SIGALRM watchdog dumps the stacks and ends the process with TEARDOWN_HUNG, which the launcher
+    takes as a warning, not a failure; any other exit code stays a failure."""
+    from types import SimpleNamespace
+
+    from tugdp_common import node as rt
+    from tugdp_tools import launch
+    report = tmp_path / 'hanging.json'
+    p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'teardown',
+                          '--ros-args', '-p', f'report_file:={report}'], env=dict(os.environ),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stdout.readline().strip() == 'SPINNING'
+    t0 = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=10)
+    assert p.returncode == rt.TEARDOWN_HUNG == -signal.SIGALRM, err[-2000:]
+    assert 1.0 <= time.monotonic() - t0 < 5.0
+    assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
+    assert json.loads(report.read_text())['exit_code'] == 0
+    system = SimpleNamespace(out=tmp_path)
+    proc = SimpleNamespace(name='hanging', report=report)
+    assert launch.System.exit_problem(system, proc, rt.TEARDOWN_HUNG) is None
+    assert 'exited with code 1' in launch.System.exit_problem(system, proc, 1)
+    report.write_text(json.dumps({'exit_code': 1}))  # the node had failed before its teardown hung
+    assert 'exited with code -14' in launch.System.exit_problem(system, proc, rt.TEARDOWN_HUNG)

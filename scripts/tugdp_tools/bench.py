@@ -46,6 +46,9 @@ DOC = SCRIPTS.parent / 'docs' / 'performance.md'
 DOC_JSON = SCRIPTS.parent / 'docs' / 'data' / 'bench.json'
 
 
+TEARDOWN_WAIT_S = 15.0  # a helper's teardown watchdog (ring/skeleton TEARDOWN_S) ends it before this
+
+
 class BenchError(RuntimeError):
     pass
 
@@ -59,25 +62,40 @@ def _env(**extra: str) -> dict[str, str]:
     return dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]), **extra)
 
 
+def processes(what: str, lead: list[str], others: list[list[str]], timeout_s: float) -> str:
+    """Run `others` in the background and `lead` to its end; the lead's last stdout line.
+
+    Every process must exit 0, or with TEARDOWN_HUNG once its work is done (rclpy's teardown
+    hung and its watchdog ended it: a warning, the measurement stands); BenchError otherwise.
+    """
+    env = _env()
+    bg = [subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL) for cmd in others]
+    try:
+        done = subprocess.run(lead, env=env, capture_output=True, text=True, timeout=timeout_s, check=False)
+    finally:
+        for p in bg:
+            try:
+                p.wait(timeout=TEARDOWN_WAIT_S)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+    codes = [done.returncode] + [p.returncode for p in bg]
+    lines = done.stdout.strip().splitlines()
+    if not lines or any(c not in (0, rt.TEARDOWN_HUNG) for c in codes):
+        raise BenchError(f'{what} failed (exit codes {codes}): {done.stderr.strip()[-500:]}')
+    if rt.TEARDOWN_HUNG in codes:
+        print(f'tugdp bench: warning: {what}: {codes.count(rt.TEARDOWN_HUNG)} process(es) hung in rclpy\'s teardown '
+              'after their work and were ended by their watchdog', file=sys.stderr, flush=True)
+    return lines[-1]
+
+
 def floor(rounds: int, mode: str = 'typed', sink: bool = False) -> dict[str, Any]:
     """Median ms per round of the ring (one process per hop of topics.CHAIN)."""
     n = len(topics.CHAIN)
     common = ['--count', str(n), '--rounds', str(rounds), '--mode', mode]
-    env = _env()
-    others = [subprocess.Popen(_python('tugdp_tools.ring', '--index', str(i), *common), env=env,
-                               stdout=subprocess.DEVNULL) for i in range(1, n + (1 if sink else 0))]
-    try:
-        lead = subprocess.run(_python('tugdp_tools.ring', '--index', '0', *common), env=env, capture_output=True,
-                          text=True, timeout=120 + rounds * 0.05, check=False)
-    finally:
-        for p in others:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-    if lead.returncode != 0:
-        raise BenchError(f'ring ({mode}{", sink" if sink else ""}) failed: {lead.stderr.strip()[-500:]}')
-    times = json.loads(lead.stdout.strip().splitlines()[-1])['ms_per_round']
+    ring_of = [_python('tugdp_tools.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
+    out = processes(f'ring ({mode}{", sink" if sink else ""})', ring_of[0], ring_of[1:], 120 + rounds * 0.05)
+    times = json.loads(out)['ms_per_round']
     return {'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)), 'rounds': rounds}
 
 
@@ -89,24 +107,11 @@ def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str,
 def graph_floor(steps: int, work: Path) -> dict[str, Any]:
     """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
     seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system."""
-    env = _env()
     names = ('plant', *skeleton.SIM_TIME)
     reports = {name: work / f'skeleton-{name}.json' for name in names}
-    cmd = {name: _python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
-           for name in names}
-    others = [subprocess.Popen(cmd[name], env=env, stdout=subprocess.DEVNULL) for name in names[1:]]
-    try:
-        lead = subprocess.run(cmd['plant'], env=env, capture_output=True, text=True, timeout=120 + steps * 0.05,
-                              check=False)
-    finally:
-        for p in others:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-    if lead.returncode != 0 or any(p.returncode != 0 for p in others):
-        raise BenchError(f'graph floor failed: {lead.stderr.strip()[-500:]}')
-    result = json.loads(lead.stdout.strip().splitlines()[-1])
+    cmd = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
+           for name in names]
+    result = json.loads(processes('graph floor', cmd[0], cmd[1:], 120 + steps * 0.05))
     result['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()}, steps)
     return result
 

@@ -21,6 +21,7 @@ import yaml
 from ament_index_python.packages import get_package_prefix
 
 from tugdp_allocation import build as alloc_build
+from tugdp_common.node import TEARDOWN_HUNG
 from tugdp_common.spec import SPEC
 from tugdp_control import build as control_build
 from tugdp_observer import build as observer_build
@@ -119,9 +120,9 @@ class System:
                 p.popen.send_signal(signal.SIGINT)
         for p in running:
             try:
-                code = p.popen.wait(timeout=timeout_s)
-                if code != 0:
-                    problems.append(f'{p.name}: exited with code {code} (log: {self.out / "logs" / (p.name + ".log")})')
+                problem = self.exit_problem(p, p.popen.wait(timeout=timeout_s))
+                if problem:
+                    problems.append(problem)
             except subprocess.TimeoutExpired:
                 p.popen.send_signal(signal.SIGUSR1)  # the node dumps its threads' stacks to its log
                 time.sleep(1.0)
@@ -132,6 +133,23 @@ class System:
             p.stopped = True
             p.log.close()
         return problems
+
+    def exit_problem(self, p: Proc, code: int) -> str | None:
+        """What is wrong with a node's exit, or None: exit 0, or a teardown that hung after the
+        node's work was done (its report says exit 0), which its watchdog ended: a warning."""
+        if code == 0:
+            return None
+        log = self.out / 'logs' / (p.name + '.log')
+        if code == TEARDOWN_HUNG:
+            try:
+                done = json.loads(p.report.read_text()).get('exit_code') == 0
+            except (OSError, ValueError):
+                done = False
+            if done:
+                print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown hung; its watchdog '
+                      f'ended it (stacks in {log})', file=sys.stderr, flush=True)
+                return None
+        return f'{p.name}: exited with code {code} (log: {log})'
 
     def kill_all(self) -> None:
         for p in self.procs.values():
@@ -199,8 +217,9 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
                 raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s; see {out / "logs"}')
         plant.stopped = True
         plant.log.close()
-        if plant.popen.returncode != 0:
-            raise LaunchError(f'node plant exited with code {plant.popen.returncode}; see {out / "logs" / "plant.log"}')
+        problem = system.exit_problem(plant, plant.popen.returncode)
+        if problem:
+            raise LaunchError(f'node {problem}')
         problems += system.stop(CHAIN)
         problems += system.stop(('recorder',), timeout_s=60.0)
     except BaseException:

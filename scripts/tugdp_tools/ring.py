@@ -32,6 +32,7 @@ from tugdp_msgs.msg import ObserverState
 
 MSG_TYPE = ObserverState  # the chain's largest per-step message (observer -> SMC)
 STOP = -1
+TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_common.node.teardown
 
 
 def topic(i: int) -> str:
@@ -159,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
             node.pub.wait_for_all_acked(Duration(seconds=2.0))
         return 0
     finally:
-        teardown(executor, node)
+        teardown(executor, node, TEARDOWN_S)
 
 
 if __name__ == '__main__':

@@ -55,6 +55,7 @@ ROLES: dict[str, Role] = {  # the real nodes' joins (tugdp_*/*_node.py); the pla
     'allocator': Role((topics.WRENCH, topics.TUG_STATUS), (), (topics.TUG_COMMAND, topics.ALLOCATION_STATUS)),
 }
 RECORDER = 'recorder'
+TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_common.node.teardown
 PER_STEP = tuple(dict.fromkeys(t for r in ROLES.values() for t in r.publishes))  # what the recorder takes
 SIM_TIME = tuple(n for n in (*ROLES, RECORDER) if n != 'plant')  # each has a time source on /clock
 
@@ -214,7 +215,7 @@ def main(argv: list[str] | None = None) -> int:
                               'steps': len(ms), 'ms': ms}), flush=True)
         return 0
     finally:
-        teardown(executor, node)
+        teardown(executor, node, TEARDOWN_S)
 
 
 if __name__ == '__main__':

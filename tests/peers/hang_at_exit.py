@@ -1,5 +1,10 @@
-"""A tugdp node whose exit hangs: finish() never returns. tests/test_nodes.py checks that the
-teardown watchdog of tugdp_common.node.main dumps the stacks and ends the process anyway."""
+"""A tugdp node whose exit hangs, in finish() (argument `finish`, the default) or in rclpy's
+teardown after its work is done (`teardown`: destroy_node spins holding the GIL, as rclpy's
+did). tests/test_nodes.py checks that the watchdogs of tugdp_common.node dump the stacks and
+end the process anyway, with exit code 1 and TEARDOWN_HUNG.
+
+    python hang_at_exit.py [finish|teardown] [--ros-args ...]
+"""
 from __future__ import annotations
 
 import sys
@@ -7,6 +12,8 @@ import time
 from typing import Any
 
 from tugdp_common import node as rt
+
+WHERE = sys.argv.pop(1) if len(sys.argv) > 1 and sys.argv[1] in ('finish', 'teardown') else 'finish'
 
 
 class HangingNode(rt.TugdpNode):
@@ -18,8 +25,17 @@ class HangingNode(rt.TugdpNode):
         print('SPINNING', flush=True)
 
     def finish(self, executor: Any, diagnostics_sent: bool = False) -> None:
+        if WHERE == 'teardown':
+            super().finish(executor, diagnostics_sent)
+            return
         while True:
             time.sleep(0.1)
+
+    def destroy_node(self) -> None:
+        if WHERE == 'teardown':
+            while True:  # holds the GIL between switch intervals: no Python timer could end this
+                pass
+        super().destroy_node()
 
 
 if __name__ == '__main__':

@@ -331,16 +331,31 @@ def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) ->
             executor.spin_once(timeout_sec=0.1)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.finish(executor)
+        faulthandler.cancel_dump_traceback_later()
         return node.exit_code
     finally:
-        teardown(executor, node)
         faulthandler.cancel_dump_traceback_later()
+        teardown(executor, node, node.TEARDOWN_S if node is not None else 10.0)
 
 
-def teardown(executor: Any, node: Node | None) -> None:
-    """Executor, then node, then context, while all are alive. An EventsExecutor left to the
-    garbage collector after rclpy's shutdown hung in EventHandler.__exit__ at interpreter exit
-    (once in 12 runs of the seven bench processes)."""
+# Exit status of a process whose rclpy teardown hung after its work was done (report written,
+# everything acknowledged): killed by its own SIGALRM after the stacks went to stderr.
+TEARDOWN_HUNG = -signal.SIGALRM
+
+
+def teardown(executor: Any, node: Node | None, limit_s: float) -> None:
+    """End a process's rclpy: executor, then node, then context, while all are alive; the
+    process ends within `limit_s` seconds whatever happens.
+
+    rclpy's teardown can deadlock holding the GIL (seen here about once in 200 process exits:
+    Node.destroy_node spinning in the participant's deletion; once an EventsExecutor
+    collected at interpreter exit, in EventHandler.__exit__). No Python code runs then, so the
+    guard is the kernel's: SIGALRM, whose faulthandler hook dumps every thread's stack to
+    stderr and re-raises it, ending the process with status TEARDOWN_HUNG. The alarm stays
+    armed through interpreter exit: call this only at the end of a process's entry point.
+    """
+    faulthandler.register(signal.SIGALRM, all_threads=True, chain=True)
+    signal.alarm(max(1, math.ceil(limit_s)))
     if executor is not None:
         executor.shutdown(timeout_sec=2.0)
     if node is not None:
