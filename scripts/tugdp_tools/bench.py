@@ -5,8 +5,11 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 each forwarding the chain's largest message (typed, as a node takes it) on the
                 nodes' executor and QoS; also raw bytes, and with a sink on every ring topic
                 (what the recorder adds)
+    graph floor the node system's graph with nothing computed (tugdp_tools.skeleton): its seven
+                processes, endpoints, types, QoS, sim-time clocks and joins
     lockstep    the node system on the scenario (default paper, its full duration, 10 Hz),
-                traced: where a step's wall time goes (tugdp_tools.steptrace)
+                traced: where a step's wall time goes (tugdp_tools.steptrace); with the
+                graph floor, every process's CPU time per step
     in-process  the closed loop of the cores on the same scenario (best of 5 runs)
     allocation  Allocator.allocate on every demand the lockstep run recorded, and
                 scipy.optimize.lsq_linear on the same demands: time and optimal cost
