@@ -331,10 +331,9 @@ def main(factory: Callable[[], TugdpNode], args: Sequence[str] | None = None) ->
             executor.spin_once(timeout_sec=0.1)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.finish(executor)
-        faulthandler.cancel_dump_traceback_later()
         return node.exit_code
     finally:
-        faulthandler.cancel_dump_traceback_later()
+        faulthandler.cancel_dump_traceback_later()  # finish is over: teardown() guards the rest
         teardown(executor, node, node.TEARDOWN_S if node is not None else 10.0)
 
 
