@@ -307,7 +307,7 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
     assert json.loads(report.read_text())['exit_code'] == 0
     system = SimpleNamespace(out=tmp_path)
-    proc = SimpleNamespace(name='hanging', report=report)
+    proc = launch.Proc(name='hanging', popen=None, log=None, report=report)  # type: ignore[arg-type]
     assert launch.System.exit_problem(system, proc, rt.TEARDOWN_HUNG) is None
     assert 'exited with code 1' in launch.System.exit_problem(system, proc, 1)
     report.write_text(json.dumps({'exit_code': 1}))  # the node had failed before its teardown hung

@@ -329,10 +329,8 @@ def table(r: dict[str, Any]) -> str:
         lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} {s["lockstep_ms_per_step"]:18.3f} '
                   f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:20.1f}'
                   for s in r['scaling']['rows']]
-    g, n = r['graph_floor']['cpu_ms_per_step'], r['lockstep']['cpu_ms_per_step']
-    lines.append('  CPU ms per step:  process     graph floor   lockstep')
-    lines += [f'                    {name:<10} {g[name]:12.3f} {n[name]:10.3f}' for name in n]
-    lines.append(f'                    {"all":<10} {sum(g.values()):12.3f} {sum(n.values()):10.3f}')
+    lines.append('  CPU ms per step of each process:')
+    lines += [f'  {row}' for row in cpu_table(r)]
     lines.append(steptrace.table(r['lockstep']['timeline']))
     return '\n'.join(lines)
 

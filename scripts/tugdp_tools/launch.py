@@ -84,6 +84,13 @@ class Proc:
     report: Path
     stopped: bool = False
 
+    def read_report(self) -> dict[str, Any] | None:
+        """The node's exit report, or None if it wrote none (or an unreadable one)."""
+        try:
+            return json.loads(self.report.read_text())
+        except (OSError, ValueError):
+            return None
+
 
 @dataclass
 class System:
@@ -141,11 +148,8 @@ class System:
             return None
         log = self.out / 'logs' / (p.name + '.log')
         if code == TEARDOWN_HUNG:
-            try:
-                done = json.loads(p.report.read_text()).get('exit_code') == 0
-            except (OSError, ValueError):
-                done = False
-            if done:
+            report = p.read_report()
+            if report is not None and report.get('exit_code') == 0:
                 print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown hung; its watchdog '
                       f'ended it (stacks in {log})', file=sys.stderr, flush=True)
                 return None
@@ -158,13 +162,7 @@ class System:
                 p.popen.wait()
 
     def reports(self) -> dict[str, dict[str, Any]]:
-        out = {}
-        for n, p in self.procs.items():
-            try:
-                out[n] = json.loads(p.report.read_text())
-            except (OSError, ValueError):
-                pass
-        return out
+        return {n: r for n, p in self.procs.items() if (r := p.read_report()) is not None}
 
 
 def write_parameters(path: Path, params: dict[str, Any]) -> None:

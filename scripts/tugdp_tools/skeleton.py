@@ -67,17 +67,6 @@ def readers(topic: str) -> int:
     return n + len(SIM_TIME) if topic == topics.CLOCK else n
 
 
-def stamp(msg: Any, t_ns: int) -> Any:
-    target = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
-    target.sec, target.nanosec = divmod(t_ns, 1_000_000_000)
-    return msg
-
-
-def step_of(msg: Any, h_ns: int) -> int:
-    s = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
-    return (s.sec * 1_000_000_000 + s.nanosec) // h_ns
-
-
 class Skeleton(Node):
     def __init__(self, name: str, steps: int, h_ns: int) -> None:
         super().__init__(name, parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
@@ -136,7 +125,7 @@ class Skeleton(Node):
     def publish(self, k: int) -> None:
         t_ns = k * self.h_ns
         for pub, msg in self.pubs.values():
-            pub.publish(stamp(msg, t_ns))
+            pub.publish(topics.set_stamp(msg, t_ns))
 
     def _counter(self, topic: str) -> Any:
         self.counts[topic] = 0
@@ -152,7 +141,8 @@ class Skeleton(Node):
 
         def join(msg: Any) -> None:
             self.last_heard = time.monotonic()
-            k = step_of(msg, self.h_ns)
+            s = topics.stamp_of(msg)
+            k = topics.step_of(s.sec, s.nanosec, self.h_ns)
             (self.previous_seen if is_previous else self.pending).setdefault(k, set()).add(topic)
             self._advance()
         return join

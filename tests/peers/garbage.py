@@ -23,12 +23,6 @@ H_NS = 100_000_000
 FUTURE = 10_000_000 * H_NS  # a stamp on the grid far after the run
 
 
-def stamped(msg, t_ns: int):
-    stamp = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
-    stamp.sec, stamp.nanosec = t_ns // 1_000_000_000, t_ns % 1_000_000_000
-    return msg
-
-
 def poison(msg, value: float):
     """Put value into the first float field of msg."""
     for name, kind in msg.get_fields_and_field_types().items():
@@ -50,15 +44,15 @@ def poison(msg, value: float):
 def garbage(topic: str, cls) -> list:
     out = []
     if topic != '/tugs/command':
-        out += [stamped(poison(cls(), math.nan), FUTURE), stamped(poison(cls(), math.inf), FUTURE)]
-    out += [stamped(cls(), 0),  # backwards: step 0 is long past
-            stamped(cls(), FUTURE + 1)]  # off the step grid
+        out += [topics.set_stamp(poison(cls(), math.nan), FUTURE), topics.set_stamp(poison(cls(), math.inf), FUTURE)]
+    out += [topics.set_stamp(cls(), 0),  # backwards: step 0 is long past
+            topics.set_stamp(cls(), FUTURE + 1)]  # off the step grid
     if topic == '/tugs/command':
-        bad = stamped(cls(), FUTURE)
+        bad = topics.set_stamp(cls(), FUTURE)
         bad.force = [-1.0, 0.0, 0.0, 0.0]
         out.append(bad)
     if topic == '/sensors/measurement':
-        bad = stamped(cls(), FUTURE)
+        bad = topics.set_stamp(cls(), FUTURE)
         bad.y = [0.0, 0.0, 10.0]  # heading beyond pi
         out.append(bad)
     return out

@@ -193,7 +193,7 @@ class TugdpNode(Node):
 
     def admit(self, topic: str, msg: Any) -> int | None:
         """Step index of an acceptable message, or None after rejecting it."""
-        stamp = msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+        stamp = topics.stamp_of(msg)
         try:
             k = topics.step_of(stamp.sec, stamp.nanosec, self.h_ns)
         except ValueError as exc:

@@ -5,6 +5,8 @@ stamped t_k = k h exactly in integer nanoseconds, so every node recovers k from 
 """
 from __future__ import annotations
 
+from typing import Any
+
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 CLOCK = '/clock'
@@ -80,6 +82,18 @@ def period_ns(h: float) -> int:
 
 def stamp_ns(k: int, h_ns: int) -> int:
     return k * h_ns
+
+
+def stamp_of(msg: Any) -> Any:
+    """The stamp a stamped message carries: /clock's `clock`, else `header.stamp`."""
+    return msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+
+
+def set_stamp(msg: Any, t_ns: int) -> Any:
+    """Stamp a message in place with t_ns (ns) and return it."""
+    target = stamp_of(msg)
+    target.sec, target.nanosec = divmod(t_ns, 1_000_000_000)
+    return msg
 
 
 def step_of(sec: int, nanosec: int, h_ns: int) -> int:
