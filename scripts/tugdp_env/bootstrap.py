@@ -29,6 +29,7 @@ COLCON_META = ROOT / 'colcon.meta'
 DEPS_STAMP = VENV / '.tugdp-deps-stamp'
 BUILD_STAMP = INSTALL / '.tugdp-build-stamp'
 BUILD_LOG = ROOT / 'log' / 'tugdp-build.log'
+SETUP_LOCK = ROOT / 'log' / 'tugdp-setup.lock'  # held while the venv and the build are checked or made
 
 # The ROS wheels' CMake export files hard-code these include paths of the machine that built them.
 WHEEL_PY_INCLUDE = '/opt/python/cp311-cp311/include/python3.11'
@@ -281,9 +282,12 @@ def join_domain(env: dict[str, str], domain: int) -> None:
 def setup(quiet: bool = False) -> dict[str, str]:
     """Make everything that is missing or stale; return the runtime environment."""
     system = system_jazzy()
-    ensure_venv(system)
-    stamp = ensure_deps(system)
-    ensure_build(stamp, system)
+    SETUP_LOCK.parent.mkdir(parents=True, exist_ok=True)
+    with open(SETUP_LOCK, 'a') as lock:  # two tugdp commands at once: one builds, the other waits for it
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        ensure_venv(system)
+        stamp = ensure_deps(system)
+        ensure_build(stamp, system)
     if not quiet:
         _log(f'ready ({"system Jazzy" if system else "Jazzy wheels"} in {VENV})')
     return runtime_env(system)
