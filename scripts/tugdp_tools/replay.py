@@ -144,6 +144,49 @@ def compare(recorded: dict[int, Any], captured: dict[int, Any]) -> tuple[int, fl
     return len(recorded), worst, problems
 
 
+# What may differ between two runs of the same scenario and seed: the start-up handshake's
+# order, and the wall time in the plant's outcome.
+UNCOMPARED = ('/system/ready',)
+WALL_VALUES = ('wall_time_s',)
+
+
+def bag_messages(bag_dir: Path) -> dict[str, dict[Any, Any]]:
+    """Every message of a bag, decoded, by topic: {stamp (ns): msg}, or for /diagnostics (many
+    nodes, one stamp) {(stamp, status name): msg} with the wall-clock values blanked."""
+    from rclpy.serialization import deserialize_message
+
+    from tugdp_ros.convert import message_class
+    out: dict[str, dict[Any, Any]] = {}
+    for m in bag.read(bag_dir):
+        if m.topic in UNCOMPARED:
+            continue
+        msg = deserialize_message(m.data, message_class(m.type))
+        key: Any = m.log_time_ns
+        if m.topic == '/' + topics.DIAGNOSTICS:
+            key = (m.log_time_ns, ','.join(s.name for s in msg.status))
+            for st in msg.status:
+                for kv in st.values:
+                    if kv.key in WALL_VALUES:
+                        kv.value = ''
+        out.setdefault(m.topic, {})[key] = msg
+    return out
+
+
+def compare_bags(a: Path, b: Path, tolerance: float = 1e-9) -> list[str]:
+    """Problems between two bags of the same run (empty: equal message for message, stamps
+    identical, floats within `tolerance`), the handshake and wall times aside."""
+    ma, mb = bag_messages(a), bag_messages(b)
+    problems = [f'{t}: only in {a if t in ma else b}' for t in sorted(set(ma) ^ set(mb))]
+    for t in sorted(set(ma) & set(mb)):
+        if len(ma[t]) != len(mb[t]):
+            problems.append(f'{t}: {len(ma[t])} messages in {a}, {len(mb[t])} in {b}')
+        _, worst, bad = compare(ma[t], mb[t])
+        if worst > tolerance:
+            problems.append(f'{t}: values differ by {worst:.3g} (> {tolerance:g})')
+        problems += [f'{t}: {p}' for p in bad[:3]]
+    return problems
+
+
 def _diff(a: Any, b: Any, path: str) -> tuple[float, list[str]]:
     if hasattr(a, 'get_fields_and_field_types'):
         worst, bad = 0.0, []
