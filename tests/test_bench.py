@@ -46,7 +46,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     b = json.loads(out.read_text())
     keys = ('floor_ms_per_round', 'lockstep_ms_per_step', 'lockstep_real_time_factor', 'lockstep_over_floor',
             'inprocess_us_per_step', 'inprocess_real_time_factor', 'alloc_median_us', 'alloc_p99_us',
-            'alloc_lsq_median_us', 'alloc_max_cost_gap')
+            'alloc_lsq_median_us', 'alloc_max_cost_gap', 'composed_floor_ms_per_round', 'composed_ms_per_step',
+            'composed_real_time_factor', 'composed_over_floor')
     for key in keys:
         assert isinstance(b[key], float) and b[key] >= 0.0, key
         assert key.split('_')[0] in r.stdout  # in the printed table too
@@ -54,6 +55,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     assert b['lockstep_over_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_ms_per_round'])
     assert b['graph_floor_over_floor'] == pytest.approx(b['graph_floor_ms_per_step'] / b['floor_ms_per_round'])
     assert b['lockstep_over_graph_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['graph_floor_ms_per_step'])
+    assert b['composed_over_floor'] == pytest.approx(b['composed_ms_per_step'] / b['composed_floor_ms_per_round'])
+    assert b['composed']['steps'] == b['lockstep']['steps'] and b['composed']['timeline']['events']
     # every step of the skeleton ran, and every process of both systems used CPU time for it
     assert b['graph_floor']['steps'] == 300 + 1
     for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):

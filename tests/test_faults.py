@@ -117,7 +117,7 @@ def test_killing_the_observer_stops_the_run_and_leaves_a_readable_bag(tmp_path: 
     _, err = p.communicate(timeout=60)
     elapsed = time.monotonic() - t_kill
     assert p.returncode == 1 and 'node observer died' in err, err[-2000:]
-    assert elapsed < 5.0, elapsed
+    assert elapsed < 2.0, elapsed  # issue 18: the launcher exits within 2 s of a node death
     assert not (out / 'summary.json').exists()
     left = subprocess.run(['pgrep', '-f', str(out / 'params.yaml')], capture_output=True, text=True)
     assert left.stdout.strip() == ''

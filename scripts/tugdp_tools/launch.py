@@ -27,6 +27,8 @@ from tugdp_ros.launching import START_ORDER  # the recorder first, the time auth
 from tugdp_ros.lifecycle import TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
+POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is seen within this
+
 
 class LaunchError(RuntimeError):
     """The node system failed; the message says which node and how."""
@@ -48,11 +50,15 @@ class Proc:
     stopped: bool = False
 
     def read_report(self) -> dict[str, Any] | None:
-        """The node's exit report, or None if it wrote none (or an unreadable one)."""
-        try:
-            return json.loads(self.report.read_text())
-        except (OSError, ValueError):
-            return None
+        return read_report(self.report)
+
+
+def read_report(path: Path) -> dict[str, Any] | None:
+    """A node's exit report, or None if it wrote none (or an unreadable one)."""
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
 
 
 @dataclass
@@ -79,6 +85,13 @@ class System:
     def dead(self) -> list[tuple[str, int]]:
         return [(p.name, p.popen.returncode) for p in self.procs.values()
                 if not p.stopped and p.popen.poll() is not None]
+
+    def interrupt(self) -> None:
+        """SIGINT to every node still running: each finishes (its exit diagnostics, a short
+        wait for acknowledgements) and exits; the recorder finalises the bag."""
+        for p in self.procs.values():
+            if not p.stopped and p.popen.poll() is None:
+                p.popen.send_signal(signal.SIGINT)
 
     def stop(self, names: tuple[str, ...], timeout_s: float = 15.0) -> list[str]:
         """SIGINT each, wait; SIGKILL what is left. Returns problems (non-zero exits, kills)."""
@@ -185,7 +198,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         while True:
             if interrupted():
                 raise KeyboardInterrupt
-            listener.spin(0.2)
+            listener.spin(POLL_S)
             dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
             if dead:
                 n, code = dead[0]
@@ -204,6 +217,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         problems += system.wait_exit(graph.WORKERS, timeout_s=15.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
     except BaseException:
+        system.interrupt()  # all at once: the recorder drains while the others finish
         system.stop(tuple(n for n in START_ORDER if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
         raise
@@ -212,13 +226,66 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         listener.close()
     if problems:
         raise LaunchError('; '.join(problems))
-    reports = system.reports()
+    return checked_reports(system.reports(), out, expected_steps)
+
+
+def checked_reports(reports: dict[str, dict[str, Any]], out: Path, expected_steps: int) -> dict[str, dict[str, Any]]:
+    """The nodes' reports of a run that ended well: one from every node, the plant's steps all run."""
     missing = [n for n in START_ORDER if n not in reports]
     if missing:
         raise LaunchError(f'no report from {", ".join(missing)}; see {out / "logs"}')
     if reports[graph.TIME_AUTHORITY].get('steps') != expected_steps:
         raise LaunchError(f'plant ran {reports[graph.TIME_AUTHORITY].get("steps")} of {expected_steps} steps')
     return reports
+
+
+COMPOSED = 'composed'  # the one process of the composed layout (tugdp_sim/composed.py)
+
+
+def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
+                 progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
+                 interrupted: Callable[[], bool] = lambda: False) -> dict[str, Any]:
+    """Run the system as one process (every node on one executor) to the end. Returns the
+    nodes' reports; LaunchError naming the node on any failure."""
+    logs = out / 'logs'
+    logs.mkdir(parents=True, exist_ok=True)
+    env = dict(env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
+    for name in (*START_ORDER, COMPOSED):
+        (logs / f'{name}.json').unlink(missing_ok=True)
+    cmd = [str(executable('tugdp_sim', COMPOSED)), '--reports', str(logs), '--ros-args', '--params-file',
+           str(params_file)]
+    log_file = logs / f'{COMPOSED}.log'
+    listener = ProgressListener(progress)
+    with log_file.open('wb') as log:
+        popen = subprocess.Popen(cmd, stdout=log, stderr=log, env=env, start_new_session=True)
+        try:
+            t0 = time.monotonic()
+            while popen.poll() is None:
+                if interrupted():
+                    raise KeyboardInterrupt
+                listener.spin(POLL_S)
+                if not listener.started and time.monotonic() - t0 > ready_timeout_s:
+                    raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s; see {log_file}')
+        except BaseException:
+            if popen.poll() is None:
+                popen.send_signal(signal.SIGINT)  # every node finishes, the bag is finalised
+                try:
+                    popen.wait(timeout=60.0)
+                except subprocess.TimeoutExpired:
+                    popen.send_signal(signal.SIGUSR1)
+                    time.sleep(1.0)
+                    os.killpg(popen.pid, signal.SIGKILL)
+                    popen.wait()
+            raise
+        finally:
+            listener.close()
+    if popen.returncode != 0:
+        report = read_report(logs / f'{COMPOSED}.json') or {}
+        if report.get('failed_node'):
+            raise LaunchError(f'node {report["failed_node"]}: {report.get("error")} (log: {log_file})')
+        raise LaunchError(f'{COMPOSED}: exited with code {popen.returncode} (log: {log_file})')
+    reports = {n: r for n in START_ORDER if (r := read_report(logs / f'{n}.json')) is not None}
+    return checked_reports(reports, out, expected_steps)
 
 
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:

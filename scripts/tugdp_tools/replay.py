@@ -136,11 +136,11 @@ def compare(recorded: dict[int, Any], captured: dict[int, Any]) -> tuple[int, fl
     worst, problems = 0.0, []
     for stamp, rec in recorded.items():
         if stamp not in captured:
-            problems.append(f'no output stamped {stamp * 1e-9:.3f} s')
+            problems.append(f'no output stamped {stamp * 1e-9:.3f} s' if isinstance(stamp, int) else f'no {stamp}')
             continue
         d, bad = _diff(rec, captured[stamp], '')
         worst = max(worst, d)
-        problems += [f'{stamp * 1e-9:.3f} s: {b}' for b in bad]
+        problems += [f'{stamp * 1e-9:.3f} s: {b}' if isinstance(stamp, int) else f'{stamp}: {b}' for b in bad]
     return len(recorded), worst, problems
 
 
@@ -172,10 +172,13 @@ def bag_messages(bag_dir: Path) -> dict[str, dict[Any, Any]]:
     return out
 
 
-def compare_bags(a: Path, b: Path, tolerance: float = 1e-9) -> list[str]:
+def compare_bags(a: Path, b: Path, tolerance: float = 1e-9, skip: tuple[str, ...] = ()) -> list[str]:
     """Problems between two bags of the same run (empty: equal message for message, stamps
-    identical, floats within `tolerance`), the handshake and wall times aside."""
+    identical, floats within `tolerance`), the handshake, wall times and `skip` topics aside."""
     ma, mb = bag_messages(a), bag_messages(b)
+    for t in skip:
+        ma.pop(t, None)
+        mb.pop(t, None)
     problems = [f'{t}: only in {a if t in ma else b}' for t in sorted(set(ma) ^ set(mb))]
     for t in sorted(set(ma) & set(mb)):
         if len(ma[t]) != len(mb[t]):

@@ -10,6 +10,9 @@ process is a sink instead: it subscribes raw to every ring topic, as the recorde
 every topic of the system, and counts.
 
     python -m tugdp_tools.ring --index I --count N [--rounds R] [--mode typed|raw] [--qos system|default]
+
+With --composed every node of the ring (and the sink, with --sink) is in ONE process, on one
+executor: the floor of the composed layout (tugdp_sim.composed). It prints as process 0 does.
 """
 from __future__ import annotations
 
@@ -133,7 +136,9 @@ def lead(node: Ring, executor: Any, rounds: int, timeout_s: float) -> list[float
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--index', type=int, required=True)
+    ap.add_argument('--index', type=int, help='this process\'s place in the ring (required without --composed)')
+    ap.add_argument('--composed', action='store_true', help='the whole ring in this one process')
+    ap.add_argument('--sink', action='store_true', help='with --composed: add the sink')
     ap.add_argument('--count', type=int, required=True)
     ap.add_argument('--rounds', type=int, default=2000)
     ap.add_argument('--mode', choices=('typed', 'raw'), default='typed')
@@ -143,7 +148,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
-    if not 0 <= args.index <= args.count:
+    if args.composed:
+        return composed(args)
+    if args.index is None or not 0 <= args.index <= args.count:
         ap.error(f'--index {args.index}: must be in 0 .. {args.count} (= the sink)')
     node: Any = (Sink(args.count, args.qos) if args.index == args.count
                  else Ring(args.index, args.count, args.mode == 'raw', args.qos))
@@ -162,6 +169,22 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     finally:
         teardown(executor, node, TEARDOWN_S)
+
+
+def composed(args: argparse.Namespace) -> int:
+    """The whole ring (and the sink) as nodes of this one process, on one executor."""
+    nodes: list[Any] = [Ring(i, args.count, args.mode == 'raw', args.qos) for i in range(args.count)]
+    if args.sink:
+        nodes.append(Sink(args.count, args.qos))
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        times = lead(nodes[0], executor, args.rounds, args.timeout)
+        print(json.dumps({'ms_per_round': times}), flush=True)
+        return 0
+    finally:
+        teardown(executor, nodes, TEARDOWN_S)
 
 
 if __name__ == '__main__':

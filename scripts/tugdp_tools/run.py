@@ -24,6 +24,8 @@ from tugdp_sim import closed_loop
 from tugdp_sim.bag import BagError
 from tugdp_tools import bagseries, launch, plot, summary
 
+LAYOUTS = ('processes', 'composed')
+
 
 def _progress_printer(enabled: bool) -> Any:
     def show(t: float, total: float, wall: float, missed: int) -> None:
@@ -51,6 +53,9 @@ def main(argv: list[str] | None = None) -> int:
                     help='pace the node system at X times wall time (default: lockstep, as fast as it goes)')
     ap.add_argument('--deadline', type=float, default=2.0, metavar='S',
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
+    ap.add_argument('--layout', choices=LAYOUTS, default='processes',
+                    help='how the nodes are deployed: processes (one per node, default), composed (all in one '
+                         'process on one executor: the fastest)')
     ap.add_argument('--no-plots', action='store_true',
                     help='skip the figures (scripts/tugdp plot BAG makes them later)')
     args = ap.parse_args(argv)
@@ -159,7 +164,7 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
               args: argparse.Namespace, tty: bool) -> None:
     extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
     params_file = out / 'params.yaml'
-    print(f'tugdp run: nodes on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
+    print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
           '`scripts/tugdp topics list` joins it', file=sys.stderr)
     launching.write_parameters(params_file, launching.parameters(sc, seed, extra))
     stop: list[int] = []
@@ -169,8 +174,9 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        reports = launch.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc), _progress_printer(tty),
-                                   interrupted=lambda: bool(stop))
+        runner = launch.run_composed if args.layout == 'composed' else launch.run_nodes
+        reports = runner(out, params_file, dict(os.environ), core_build.steps(sc), _progress_printer(tty),
+                         interrupted=lambda: bool(stop))
     finally:
         for s, h in old.items():
             signal.signal(s, h)
@@ -178,4 +184,9 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # Every file of the run is closed by now: skip the interpreter's teardown of numpy, scipy
+    # and matplotlib (about 2 s on this machine kind), so a failed run is reported at once.
+    os._exit(code)

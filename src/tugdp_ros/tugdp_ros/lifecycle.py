@@ -26,6 +26,7 @@ class Finishing(Protocol):
 
     TEARDOWN_S: float
     done: bool
+    interrupted: bool
     exit_code: int
 
     def finish(self, executor: Any) -> None: ...
@@ -77,6 +78,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         while not stop and not node.done:
             executor.spin_once(timeout_sec=0.1)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
+        node.interrupted = bool(stop) and not node.done
         node.finish(executor)
         return int(node.exit_code)
     finally:
@@ -84,9 +86,9 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         teardown(executor, node, node.TEARDOWN_S if node is not None else 10.0)
 
 
-def teardown(executor: Any, node: Node | None, limit_s: float) -> None:
-    """End a process's rclpy: executor, then node, then context, while all are alive; the
-    process ends within `limit_s` seconds whatever happens.
+def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) -> None:
+    """End a process's rclpy: executor, then its node(s), then context, while all are alive;
+    the process ends within `limit_s` seconds whatever happens.
 
     rclpy's teardown can deadlock holding the GIL (seen here about once in 200 process exits:
     Node.destroy_node spinning in the participant's deletion; once an EventsExecutor
@@ -99,6 +101,6 @@ def teardown(executor: Any, node: Node | None, limit_s: float) -> None:
     signal.alarm(max(1, math.ceil(limit_s)))
     if executor is not None:
         executor.shutdown(timeout_sec=2.0)
-    if node is not None:
-        node.destroy_node()
+    for n in [node] if isinstance(node, Node) else node or ():
+        n.destroy_node()
     rclpy.try_shutdown()

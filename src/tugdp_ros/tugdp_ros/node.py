@@ -39,6 +39,8 @@ from tugdp_ros.params import declare_option, declare_values, node_keys
 TRACE_ENV = 'TUGDP_TRACE_DIR'
 PLANT_STATUS = f'tugdp/{graph.TIME_AUTHORITY}'  # the plant's diagnostics: the run outcome, then its exit
 END_KEYS = ('run.duration_s',)  # what a worker needs to know its last step
+ACK_S = 2.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent
+INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
 def scenario_keys(name: str) -> tuple[str, ...]:
@@ -85,8 +87,10 @@ class TugdpNode(Node):
                                    lambda text: self.get_logger().warning(text, throttle_duration_sec=2.0))
         self.rejected = self.admission.rejected
         self.done = False  # set by a node that has finished its job
+        self.interrupted = False  # set when a signal ends the node before it is done
         self.exit_code = 0
         self._pubs: dict[str, Publisher] = {}
+        self._pub_names: dict[Publisher, str] = {}
         # A worker is done once it has sent its last per-step topic of the last step.
         spec = graph.NODES.get(name)
         self._end_topic = spec.publishes[-1] if spec and spec.publishes and name in graph.WORKERS else None
@@ -108,18 +112,20 @@ class TugdpNode(Node):
     def add_publisher(self, msg_type: Any, topic: str) -> Publisher:
         pub = self.create_publisher(msg_type, topic, qos.PUB)
         self._pubs[pub.topic_name] = pub
+        self._pub_names[pub] = pub.topic_name  # (a call into rcl each time otherwise)
         if topic == self._end_topic and self.last_step is not None:
             self._end_pub = pub
         return pub
 
     def send(self, pub: Publisher, msg: Any) -> None:
+        name = self._pub_names[pub]
         if self._trace is None:
             pub.publish(msg)
         else:
-            self._trace.append((time.monotonic_ns(), 'publish', pub.topic_name))
+            self._trace.append((time.monotonic_ns(), 'publish', name))
             pub.publish(msg)
-            self._trace.append((time.monotonic_ns(), 'published', pub.topic_name))
-        self.published[pub.topic_name] += 1
+            self._trace.append((time.monotonic_ns(), 'published', name))
+        self.published[name] += 1
         if pub is self._end_pub and not self.done and self.last_step is not None:
             stamp = msg.header.stamp
             if graph.step_of(stamp.sec, stamp.nanosec, self.h_ns) >= self.last_step:
@@ -135,11 +141,11 @@ class TugdpNode(Node):
         fails is rejected: counted, warned about (throttled), never passed on. The callback
         then gets (msg, k), k the step of the stamp. Raw and unstamped messages go through as is.
         """
-        holder: list[Any] = []
+        holder: list[str] = []  # the fully qualified topic name, once the subscription exists
         stamped = not raw and (hasattr(msg_type, 'header') or msg_type.__name__ == 'Clock')
 
         def counted(msg: Any) -> None:
-            name = holder[0].topic_name
+            name = holder[0]
             if self._trace is not None:
                 self._trace.append((time.monotonic_ns(), 'received', name))
             self.received[name] += 1
@@ -151,7 +157,7 @@ class TugdpNode(Node):
                 callback(msg, k)
 
         sub = self.create_subscription(msg_type, topic, counted, qos.SUB, raw=raw)
-        holder.append(sub)
+        holder.append(sub.topic_name)
         return sub
 
     def _check_for(self, topic: str) -> Callable[[Any], str | None] | None:
@@ -199,15 +205,22 @@ class TugdpNode(Node):
                                status=[self.diagnostics()])
 
     def finish(self, executor: Any, diagnostics_sent: bool = False) -> None:
-        """Publish the final diagnostics, wait (at most 2 s in all) until every subscriber has
-        acknowledged everything published, then write the report."""
+        """Publish the final diagnostics, wait (at most ACK_S in all) until every subscriber
+        has acknowledged everything published, then write the report. Interrupted (SIGINT,
+        SIGTERM: the run is being stopped, perhaps because a reader died, which never acks),
+        the wait is INTERRUPTED_ACK_S and a missing acknowledgement is only logged."""
         if not diagnostics_sent:
             self.send(self.diag_pub, self.final_diagnostics())
-        end = self.wall_time() + 2.0
+        limit = INTERRUPTED_ACK_S if self.interrupted else ACK_S
+        end = self.wall_time() + limit
         for topic, pub in self._pubs.items():
             if self.published[topic] and not pub.wait_for_all_acked(
                     Duration(seconds=max(end - self.wall_time(), 0.01))):
-                self.get_logger().error(f'{topic}: not every subscriber acknowledged within 2 s')
+                if self.interrupted:
+                    self.get_logger().warning(f'{topic}: not every subscriber acknowledged within {limit:g} s '
+                                              '(interrupted)')
+                    continue
+                self.get_logger().error(f'{topic}: not every subscriber acknowledged within {limit:g} s')
                 self.exit_code = self.exit_code or 1
         if self._trace is not None:
             path = Path(self._trace_dir) / f'{self.get_name()}.trace.json'
