@@ -41,9 +41,11 @@ def log_has(path: Path, needle: str) -> Callable[[], bool]:
     return lambda: path.exists() and needle in path.read_text()
 
 
-def sim_time_started(out: Path, proc: subprocess.Popen[str], timeout_s: float = 60.0) -> None:
-    """A `tugdp run` into `out` has matched its graph: the plant logged that sim time starts."""
-    log = out / 'logs' / 'plant.log'
+def sim_time_started(out: Path, proc: subprocess.Popen[str], timeout_s: float = 60.0,
+                     log_name: str = 'plant') -> None:
+    """A `tugdp run` into `out` has matched its graph: the plant logged that sim time starts
+    (in logs/plant.log, or logs/composed.log of the composed layout)."""
+    log = out / 'logs' / f'{log_name}.log'
     until(log_has(log, 'sim time starts'), f"'sim time starts' in {log}", timeout_s, proc)
 
 
