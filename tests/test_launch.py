@@ -24,7 +24,7 @@ from tugdp_ros import launching
 
 ROOT = Path(__file__).resolve().parent.parent
 SOURCE = ROOT / 'src' / 'tugdp_sim' / 'launch' / 'berthing.launch.py'
-ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor'}
+ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout'}
 
 
 def installed_launch_file() -> Path:
@@ -103,6 +103,7 @@ class Node:
         assert set(kwargs) <= self.EXECUTE_PROCESS, kwargs
         assert parameters is None or isinstance(parameters, list)
         self.package, self.executable, self.name, self.parameters = package, executable, name, parameters
+        self.arguments = arguments
 
 
 def load_launch_file(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
@@ -156,6 +157,22 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
         assert h.on_exit(types.SimpleNamespace(returncode=0), None) is None
         with pytest.raises(RuntimeError, match=f'node {n.name} exited with code -9'):
             h.on_exit(types.SimpleNamespace(returncode=-9), None)
+
+
+def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch: pytest.MonkeyPatch,
+                                                                    tmp_path: Path) -> None:
+    out = tmp_path / 'run'
+    _, actions = launched(monkeypatch, duration='12.5', out=str(out), layout='composed')
+    (node,) = [a for a in actions if isinstance(a, Node)]
+    assert (node.package, node.executable, node.name) == ('tugdp_sim', 'composed', None)  # each node keeps its name
+    assert node.parameters == [str(out / 'params.yaml')] and node.arguments == ['--reports', str(out / 'logs')]
+    from ament_index_python.packages import get_package_prefix
+    assert (Path(get_package_prefix('tugdp_sim')) / 'lib' / 'tugdp_sim' / 'composed').is_file()
+    (handler,) = [a.event_handler for a in actions if isinstance(a, RegisterEventHandler)]
+    with pytest.raises(RuntimeError, match='node composed exited with code 1'):
+        handler.on_exit(types.SimpleNamespace(returncode=1), None)
+    with pytest.raises(ValueError, match="launch argument layout: 'hosts'"):
+        launched(monkeypatch, out=str(tmp_path / 'other'), layout='hosts')
 
 
 def test_the_launch_files_defaults_are_the_scenarios(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
