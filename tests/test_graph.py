@@ -64,8 +64,7 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
             pubs = set(spec.publishes) | {graph.READY, graph.DIAGNOSTICS}
             subs = set(spec.reads + spec.reads_previous) | ({graph.CLOCK} if spec.sim_time else set())
             if name == graph.TIME_AUTHORITY:
-                pubs.add(graph.PROGRESS)
-                subs.add(graph.READY)
+                pubs.add(graph.PROGRESS)  # and it reads no system/ready: it starts by graph matching
             assert names(node.publishers) & set(graph.TOPICS) == pubs, name
             assert names(node.subscriptions) & set(graph.TOPICS) == subs, name
             if name == graph.RECORDER:
@@ -73,3 +72,35 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
             node.destroy_node()
     finally:
         rclpy.try_shutdown()
+
+
+def complete(topic: str) -> tuple[list[graph.Endpoint], list[graph.Endpoint]]:
+    """The writer and readers of a per-step topic in the bundled graph, with the graph's QoS
+    (/clock's time sources with rclpy's: best effort, volatile)."""
+    writer = next(n for n, spec in graph.NODES.items() if topic in spec.publishes)
+    readers = [graph.Endpoint(n, True, True) for n in graph.readers(topic)]
+    if topic == graph.CLOCK:
+        readers += [graph.Endpoint(n, False, False) for n in graph.SIM_TIME]
+    return [graph.Endpoint(writer, True, True)], readers
+
+
+def test_unmatched_names_what_a_topic_lacks() -> None:
+    for topic in graph.PER_STEP:
+        writers, readers = complete(topic)
+        assert graph.unmatched(topic, writers, readers) is None, topic
+        assert graph.unmatched(topic, [], readers) == f'{topic}: no writer'
+        n = len(graph.readers(topic))
+        lacking = graph.unmatched(topic, writers, [r for r in readers if r.node != graph.RECORDER or not r.reliable])
+        assert lacking is not None and f'{n - 1} of {n} readers' in lacking and graph.RECORDER in lacking, lacking
+        # a stranger reading too (a probe) is no harm; a writer of another QoS is named
+        assert graph.unmatched(topic, writers, [*readers, graph.Endpoint('probe', True, True)]) is None
+        volatile = graph.unmatched(topic, [*writers, graph.Endpoint('mine', True, False)], readers)
+        assert volatile == f"{topic}: not the graph's QoS (reliable, transient-local): mine", volatile
+    writers, readers = complete(graph.WRENCH)
+    best_effort = [graph.Endpoint('pd', False, True), *readers[1:]]  # the allocator's place taken
+    got = graph.unmatched(graph.WRENCH, writers, best_effort)
+    assert got is not None and '1 of 2 readers' in got and "QoS (reliable, transient-local): pd" in got, got
+    writers, readers = complete(graph.CLOCK)
+    got = graph.unmatched(graph.CLOCK, writers, readers[:-1])  # a node without use_sim_time
+    assert got == f'{graph.CLOCK}: {len(graph.SIM_TIME) - 1} of {len(graph.SIM_TIME)} time sources (nodes with ' \
+                  'use_sim_time)', got

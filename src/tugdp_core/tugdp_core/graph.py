@@ -20,7 +20,7 @@ TUG_STATUS = 'tugs/status'  # which tugs push and their limits (beyond the paper
 ALLOCATION_STATUS = 'allocation/status'
 CONSEQUENCE = 'dp/consequence'  # OK / WARN / ERROR: the load held intact and after each single tug loss
 DIAGNOSTICS = 'diagnostics'  # the plant's run outcome and each node's exit counts
-READY = 'system/ready'  # each node's name once its subscriptions are matched
+READY = 'system/ready'  # a tugdp node's name once its subscriptions matched: information, not a gate
 PROGRESS = 'system/progress'  # the plant's wall-clock progress for the launcher; never recorded
 
 FRAME_MAP = 'map_ned'
@@ -132,6 +132,49 @@ class QoS:
 
 QOS = QoS()
 DEPTH = QOS.depth
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """A writer or reader of a topic as the graph API reports it."""
+
+    node: str  # its node's name
+    reliable: bool
+    transient_local: bool
+
+    @property
+    def graph_qos(self) -> bool:
+        """Reliability and durability are the graph's (history depth is not discovered)."""
+        return self.reliable == QOS.reliable and self.transient_local == QOS.transient_local
+
+
+def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint]) -> str | None:
+    """What keeps per-step `topic` from the lockstep's start, or None: it needs a writer and
+    as many readers as the graph has (`readers`), with the graph's QoS; /clock also the
+    time source of every sim-time node (rclpy's own QoS: best effort, volatile, depth 1).
+
+    Counting endpoints does not show that each writer has matched each reader yet; with the
+    graph's QoS a reader that matches late still gets every sample from the writer's
+    history, so the count is enough (docs/interfaces.md)."""
+    def named(endpoints: list[Endpoint]) -> str:
+        return ', '.join(sorted(e.node or '?' for e in endpoints)) or 'none'
+
+    problems = []
+    if not any(w.graph_qos for w in writers):
+        problems.append('no writer')
+    good = [r for r in readers_seen if r.graph_qos]
+    want = len(readers(topic))
+    if len(good) < want:
+        problems.append(f'{len(good)} of {want} readers (seen: {named(good)}; '
+                        f'the graph\'s: {", ".join(readers(topic))})')
+    clocks = len(readers_seen) - len(good)  # /clock: the other readers are time sources
+    if topic == CLOCK and clocks < len(SIM_TIME):
+        problems.append(f'{clocks} of {len(SIM_TIME)} time sources (nodes with use_sim_time)')
+    wrong = [w for w in writers if not w.graph_qos] + ([] if topic == CLOCK else
+                                                       [r for r in readers_seen if not r.graph_qos])
+    if wrong:
+        problems.append(f'not the graph\'s QoS (reliable, transient-local): {named(wrong)}')
+    return f'{topic}: ' + '; '.join(problems) if problems else None
 
 
 def period_ns(h: float) -> int:

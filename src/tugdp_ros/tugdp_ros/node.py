@@ -1,5 +1,5 @@
 """The base of every tugdp node: scenario keys as parameters (tugdp_ros.params), counted
-publishers, admitted subscriptions (tugdp_ros.admission), readiness on system/ready, the end
+publishers, admitted subscriptions (tugdp_ros.admission), readiness on system/ready (information), the end
 of the run, a JSON report and exit diagnostics. Its process life is tugdp_ros.lifecycle.
 
 The end of the run: a worker of the graph (tugdp_core.graph.WORKERS) also takes run.duration_s
@@ -168,8 +168,9 @@ class TugdpNode(Node):
 
     # -- readiness ----------------------------------------------------------------------
     def _check_ready(self) -> None:
-        """Announce readiness once every subscription (incl. /clock of sim time) has matched a
-        publisher: with one publisher per topic, every edge of the graph is then matched."""
+        """Announce readiness on system/ready once every subscription (incl. /clock of sim
+        time) has matched a publisher. Information only (replay and the tests wait for it):
+        the plant starts sim time by graph matching, so a node that sends nothing can join."""
         if all(s.get_publisher_count() > 0 for s in self.subscriptions):
             self.is_ready = True
             self.cpu_ready_s = cpu_s()

@@ -2,8 +2,12 @@
 
 Publishes /clock and the true state (ship/state, for recording and evaluation only) at t_k,
 then waits for the tug command stamped t_k, applies the wrench the tugs deliver (B f), and
-integrates to t_k+1. Simulated time starts once every node of `expected_nodes` has announced
-that its subscriptions are matched. A command missing for `command_deadline_s` of wall time
+integrates to t_k+1. Simulated time starts once the graph is matched as the plant sees it
+through the rclpy graph API: every per-step topic of tugdp_core.graph (/clock too) has a
+writer and as many readers as the graph has, with the graph's QoS (graph.unmatched). Any node
+that keeps the contract of docs/interfaces.md can so take a bundled node's place. After
+`graph_report_s` of waiting the plant logs what is missing (and sends it on system/progress),
+then as often again. A command missing for `command_deadline_s` of wall time
 is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
 then zero thrust: the safe command once the chain is gone) and the miss counted and reported.
 A lost tug (scenario faults) pushes nothing; tugs/status tells the allocator which tugs push.
@@ -15,6 +19,7 @@ import time
 from typing import Any
 
 import numpy as np
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
@@ -42,9 +47,8 @@ class PlantNode(TugdpNode):
                                                         'as fast as the chain runs)', 0.0))
         self.progress_s = float(param('progress_period_s', 0.0, f'publish the progress on {graph.PROGRESS} every so '
                                                                 'many wall seconds (0 = never)', 0.0))
-        self.expected = set(param('expected_nodes', list(graph.NODES),
-                                  'nodes that must announce readiness before sim time starts'))
-        self.expected.discard(NAME)
+        self.graph_report_s = float(param('graph_report_s', 5.0, 'wall seconds of waiting for the graph after which '
+                                          'what is missing is logged (then as often)', 0.1))
         self.h = float(v['run.control_period_s'])
         self.n = build.steps(v)
         self.plant = build.plant(v)
@@ -58,7 +62,9 @@ class PlantNode(TugdpNode):
         self.missed = 0
         self.missed_in_a_row = 0
         self.stale = 0
-        self.heard: set[str] = set()
+        self.waiting: list[str] = []  # what the graph still lacks, topic by topic
+        self.t_graph = 0.0  # wall time of the last look at the graph
+        self.t_reported = self.wall_time()  # of the last report of what is missing
         self.t_start = 0.0
         self.t_published = 0.0
         self.t_progress = 0.0
@@ -67,21 +73,43 @@ class PlantNode(TugdpNode):
         self.pub_tugs = self.add_publisher(TugStatus, graph.TUG_STATUS)
         self.pub_progress = self.add_publisher(String, graph.PROGRESS) if self.progress_s else None
         self.add_subscription(TugCommand, graph.TUG_COMMAND, self.on_command)
-        self.add_subscription(String, graph.READY, self.on_ready)
         self.create_timer(min(0.01, self.deadline_s / 4), self.on_tick, clock=self._wall)
 
-    def on_ready(self, msg: String) -> None:
-        self.heard.add(msg.data)
+    def unmatched(self) -> list[str]:
+        """What each per-step topic still lacks (graph.unmatched), as this node's graph cache
+        sees the writers and readers."""
+        def endpoints(infos: list[Any]) -> list[graph.Endpoint]:
+            return [graph.Endpoint(i.node_name, i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
+                                   i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for i in infos]
+        out = []
+        for topic in graph.PER_STEP:
+            name = self.resolve_topic_name(topic)
+            problem = graph.unmatched(topic, endpoints(self.get_publishers_info_by_topic(name)),
+                                      endpoints(self.get_subscriptions_info_by_topic(name)))
+            if problem:
+                out.append(problem)
+        return out
 
     def on_tick(self) -> None:
         now = self.wall_time()
         if self.k < 0:
-            if self.is_ready and self.expected <= self.heard:
-                self.get_logger().info(f'graph matched ({", ".join(sorted(self.heard))}): sim time starts')
-                self.t_start = now
-                self.k = 0
-                self.tell_progress(now)
-                self.publish_step()
+            if now - self.t_graph < 0.05:  # the graph is looked at every 50 ms
+                return
+            self.t_graph = now
+            self.waiting = self.unmatched()
+            if not self.is_ready:
+                self.waiting.append(f'{graph.TUG_COMMAND}: the plant\'s own reader has matched no writer')
+            if self.waiting:
+                if now - self.t_reported >= self.graph_report_s:
+                    self.t_reported = now
+                    self.get_logger().warning('waiting for the graph: ' + ' | '.join(self.waiting))
+                    self.tell_progress(now)
+                return
+            self.get_logger().info('graph matched (every per-step topic has its writer and readers): sim time starts')
+            self.t_start = now
+            self.k = 0
+            self.tell_progress(now)
+            self.publish_step()
             return
         if self.done:
             return
@@ -104,6 +132,9 @@ class PlantNode(TugdpNode):
         if self.pub_progress is None:
             return
         self.t_progress = now
+        if self.k < 0:  # before the start: what the graph lacks
+            self.pub_progress.publish(String(data=json.dumps({'waiting': self.waiting})))
+            return
         text = json.dumps({'t': self.k * self.h, 'total': self.n * self.h, 'wall': now - self.t_start,
                            'missed': self.missed})
         self.pub_progress.publish(String(data=text))
