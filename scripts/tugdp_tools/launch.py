@@ -4,6 +4,9 @@ No launch_ros here: each node is its installed executable (<prefix>/lib/<pkg>/<e
 one `ros2 run` starts), given a parameters file written from the scenario
 (tugdp_ros.launching, which the installed launch file uses too). Once the plant has run its
 last step every node ends by itself; one that does not, or a node that dies, is reported.
+A worker can be replaced by a command of the user's (`replace`, docs/interfaces.md): it is
+started in the same environment, stopped (SIGINT, then SIGKILL) once the recorder is done,
+and writes no report; such a run is judged by the plant and the recorder.
 """
 from __future__ import annotations
 
@@ -46,6 +49,7 @@ class Proc:
     log: IO[bytes]
     report: Path
     stopped: bool = False
+    replaced: bool = False  # a command of the user's, not the bundled executable
 
     def read_report(self) -> dict[str, Any] | None:
         """The node's exit report, or None if it wrote none (or an unreadable one)."""
@@ -61,6 +65,7 @@ class System:
     params_file: Path
     env: dict[str, str]
     procs: dict[str, Proc] = field(default_factory=dict)
+    replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
 
     def start(self, names: tuple[str, ...] = START_ORDER) -> None:
         logs = self.out / 'logs'
@@ -70,11 +75,17 @@ class System:
             pkg, exe = graph.NODES[name].package, graph.NODES[name].executable
             report = logs / f'{name}.json'
             report.unlink(missing_ok=True)
-            cmd = [str(executable(pkg, exe)), '--ros-args', '-r', f'__node:={name}', '--params-file',
-                   str(self.params_file), '-p', f'report_file:={report}']
+            cmd = self.replace.get(name) or [str(executable(pkg, exe)), '--ros-args', '-r', f'__node:={name}',
+                                             '--params-file', str(self.params_file), '-p', f'report_file:={report}']
             log = (logs / f'{name}.log').open('wb')
-            self.procs[name] = Proc(name, subprocess.Popen(cmd, stdout=log, stderr=log, env=env,
-                                                           start_new_session=True), log, report)
+            node_env = dict(env, TUGDP_NODE=name, TUGDP_PARAMS_FILE=str(self.params_file)) if name in self.replace \
+                else env
+            try:
+                popen = subprocess.Popen(cmd, stdout=log, stderr=log, env=node_env, start_new_session=True)
+            except OSError as exc:
+                log.close()
+                raise LaunchError(f'--replace {name}: cannot start {cmd[0]!r}: {exc.strerror}') from None
+            self.procs[name] = Proc(name, popen, log, report, replaced=name in self.replace)
 
     def dead(self) -> list[tuple[str, int]]:
         return [(p.name, p.popen.returncode) for p in self.procs.values()
@@ -155,13 +166,17 @@ class ProgressListener:
     def __init__(self, progress: Callable[[float, float, float, int], None] | None) -> None:
         self.tool = ToolNode('tugdp_launcher')
         self.started = False
+        self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
         self.tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
 
     def _on(self, msg: String) -> None:
+        p = json.loads(msg.data)
+        if 'waiting' in p:  # before the start
+            self.waiting = [str(w) for w in p['waiting']]
+            return
         self.started = True
         if self.progress is not None:
-            p = json.loads(msg.data)
             self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
 
     def spin(self, timeout_s: float) -> None:
@@ -173,9 +188,12 @@ class ProgressListener:
 
 def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
               progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
-              interrupted: Callable[[], bool] = lambda: False) -> dict[str, Any]:
-    """Run the system to the end. Returns the nodes' reports; LaunchError on any failure."""
-    system = System(out, params_file, env)
+              interrupted: Callable[[], bool] = lambda: False,
+              replace: dict[str, list[str]] | None = None) -> dict[str, Any]:
+    """Run the system to the end, with `replace`'s commands instead of those workers. Returns
+    the nodes' reports (none from a replacement); LaunchError on any failure."""
+    system = System(out, params_file, env, replace=dict(replace or {}))
+    bundled = tuple(n for n in graph.WORKERS if n not in system.replace)
     problems: list[str] = []
     listener = ProgressListener(progress)
     try:
@@ -189,20 +207,25 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
             if dead:
                 n, code = dead[0]
+                if system.procs[n].replaced:
+                    n = f'{n} (replaced by {" ".join(system.replace[n])!r})'
                 print(f'\ntugdp run: node {n} died (exit code {code}); stopping the others', file=sys.stderr,
                       flush=True)
-                raise LaunchError(f'node {n} died (exit code {code}); see {out / "logs" / (n + ".log")}')
+                raise LaunchError(f'node {n} died (exit code {code}); see {out / "logs" / (dead[0][0] + ".log")}')
             if plant.popen.poll() is not None:
                 break
             if not listener.started and time.monotonic() - t0 > ready_timeout_s:
-                raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s; see {out / "logs"}')
+                lacks = f' ({" | ".join(listener.waiting)})' if listener.waiting else ''
+                raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s{lacks}; see {out / "logs"}')
         plant.stopped = True
         plant.log.close()
         problem = system.exit_problem(plant, plant.popen.returncode)
         if problem:
             raise LaunchError(f'node {problem}')
-        problems += system.wait_exit(graph.WORKERS, timeout_s=15.0)
+        problems += system.wait_exit(bundled, timeout_s=15.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
+        for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
+            print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
     except BaseException:
         system.stop(tuple(n for n in START_ORDER if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
@@ -213,22 +236,27 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     if problems:
         raise LaunchError('; '.join(problems))
     reports = system.reports()
-    missing = [n for n in START_ORDER if n not in reports]
+    missing = [n for n in START_ORDER if n not in reports and n not in system.replace]
     if missing:
         raise LaunchError(f'no report from {", ".join(missing)}; see {out / "logs"}')
-    if reports[graph.TIME_AUTHORITY].get('steps') != expected_steps:
-        raise LaunchError(f'plant ran {reports[graph.TIME_AUTHORITY].get("steps")} of {expected_steps} steps')
+    plant_report = reports[graph.TIME_AUTHORITY]
+    if plant_report.get('steps') != expected_steps:
+        raise LaunchError(f'plant ran {plant_report.get("steps")} of {expected_steps} steps')
+    if system.replace and plant_report.get('missed_deadlines'):  # the lockstep is what a replacement is held to
+        raise LaunchError(f'plant missed {plant_report["missed_deadlines"]} deadlines waiting for '
+                          f'{graph.TUG_COMMAND} (replaced: {", ".join(system.replace)}); see {out / "logs"}')
     return reports
 
 
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:
     """Recorded >= published by the system for every topic (more: a publisher outside the
-    system, e.g. a test injecting garbage); LaunchError naming each topic that lost any."""
+    system, e.g. a test injecting garbage, or a replacement, which writes no report);
+    LaunchError naming each topic that lost any."""
     published: dict[str, int] = {}
     for r in reports.values():
         for t, c in r.get('published', {}).items():
             published[t] = published.get(t, 0) + int(c)
-    recorded = {t: int(c) for t, c in reports['recorder'].get('recorded', {}).items()}
+    recorded = {t: int(c) for t, c in reports.get(graph.RECORDER, {}).get('recorded', {}).items()}
     bad = [f'{t}: published {published.get(t, 0)}, recorded {recorded.get(t, 0)}'
            for t in sorted(set(published) | set(recorded)) if published.get(t, 0) > recorded.get(t, 0)]
     if bad:

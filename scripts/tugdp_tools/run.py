@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import signal
 import sys
 import time
@@ -18,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from tugdp_core import build as core_build
-from tugdp_core import scenario
+from tugdp_core import graph, scenario
 from tugdp_ros import launching
 from tugdp_sim import closed_loop
 from tugdp_sim.bag import BagError
@@ -53,7 +54,18 @@ def main(argv: list[str] | None = None) -> int:
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
     ap.add_argument('--no-plots', action='store_true',
                     help='skip the figures (scripts/tugdp plot BAG makes them later)')
+    ap.add_argument('--replace', action='append', default=[], metavar='NODE=COMMAND',
+                    help=f'start COMMAND (shlex-split) instead of the bundled node NODE ({", ".join(REPLACEABLE)}); '
+                         'it must keep docs/interfaces.md; repeatable')
     args = ap.parse_args(argv)
+    try:
+        args.replace = replacements(args.replace)
+    except ValueError as exc:
+        print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
+    if args.replace and (args.in_process or args.oracle):
+        print('tugdp run: --replace needs the node system (not --in-process or --oracle)', file=sys.stderr)
+        return 2
     try:
         sc = launching.load(args.scenario, args.seed, args.duration)
     except scenario.ScenarioError as exc:
@@ -112,6 +124,31 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+REPLACEABLE = graph.WORKERS  # every node but the time authority and the recorder
+
+
+def replacements(values: list[str]) -> dict[str, list[str]]:
+    """--replace NODE=COMMAND values to {node: argv}; ValueError naming a bad one."""
+    out: dict[str, list[str]] = {}
+    for value in values:
+        name, eq, command = value.partition('=')
+        name = name.strip()
+        if not eq:
+            raise ValueError(f'--replace {value!r}: expected NODE=COMMAND')
+        if name not in REPLACEABLE:
+            raise ValueError(f'--replace {value!r}: {name!r} is not a replaceable node ({", ".join(REPLACEABLE)})')
+        if name in out:
+            raise ValueError(f'--replace {value!r}: {name} is replaced twice')
+        try:
+            argv = shlex.split(command)
+        except ValueError as exc:
+            raise ValueError(f'--replace {value!r}: {exc}') from None
+        if not argv:
+            raise ValueError(f'--replace {value!r}: the command for {name} is empty')
+        out[name] = argv
+    return out
+
+
 # The closed-loop criteria on the final errors (tugdp_tools.montecarlo.CRITERIA's first two).
 POSITION_CRITERION_M = 0.02
 HEADING_CRITERION_DEG = 0.2
@@ -158,6 +195,8 @@ def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int) -> s
 def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
               args: argparse.Namespace, tty: bool) -> None:
     extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
+    if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends
+        extra[graph.RECORDER]['expected_nodes'] = [n for n in graph.NODES if n not in args.replace]
     params_file = out / 'params.yaml'
     print(f'tugdp run: nodes on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
           '`scripts/tugdp topics list` joins it', file=sys.stderr)
@@ -170,7 +209,7 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         reports = launch.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc), _progress_printer(tty),
-                                   interrupted=lambda: bool(stop))
+                                   interrupted=lambda: bool(stop), replace=args.replace)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

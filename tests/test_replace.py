@@ -1,0 +1,278 @@
+"""The public node contract (docs/interfaces.md): `scripts/tugdp run --replace NODE=COMMAND`
+starts a plain rclpy node of the user's instead of a bundled one, and the run still goes in
+lockstep. The stand-ins below import only rclpy and the message packages (no tugdp)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+DURATION_S = 30.0
+H_NS = 100_000_000  # the paper's control period h = 0.1 s (ns)
+STEPS = round(DURATION_S / 0.1)
+
+# The endpoints every stand-in shares: the graph's QoS, sim time, the stamp of step k.
+COMMON = '''
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# The graph's QoS: reliable, transient-local; writers keep the last 1000, readers keep all.
+PUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SUB = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def make(name):
+    return Node(name, parameter_overrides=[Parameter('use_sim_time', value=True)])  # a /clock time source
+
+
+def ns(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def spin(node):
+    """Until SIGINT (the launcher's stop at the end of the run) or node.finished."""
+    try:
+        while rclpy.ok() and not getattr(node, 'finished', False):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    node.destroy_node()
+    rclpy.try_shutdown()
+'''
+
+# A PD controller in place of the SMC: tau = -Kp R(psi)^T e - Kd (nu_hat - R(psi)^T eta_d_dot),
+# e = eta_hat - eta_d (heading error wrapped), body FRD. Runs until SIGINT; given a step
+# (argv[1]) it dies there with exit code 3 instead, as a crashing node would.
+PD_SCRIPT = COMMON + '''
+import math
+import os
+
+from geometry_msgs.msg import WrenchStamped
+from tugdp_msgs.msg import ObserverState, Reference
+
+KP = (0.4, 0.4, 0.3)  # N/m, N/m, N m/rad
+KD = (4.0, 4.0, 2.0)  # N s/m, N s/m, N m s/rad
+DIE_AT_NS = int(sys.argv[1]) * 100_000_000 if len(sys.argv) > 1 else None
+
+
+class Pd:
+    def __init__(self):
+        self.node = make('pd_controller')
+        self.pub = self.node.create_publisher(WrenchStamped, 'control/wrench', PUB)
+        self.pending = {}  # stamp (ns) -> {topic: msg}
+        self.node.create_subscription(ObserverState, 'observer/state', lambda m: self.add('e', m), SUB)
+        self.node.create_subscription(Reference, 'guidance/reference', lambda m: self.add('r', m), SUB)
+
+    def add(self, key, msg):
+        got = self.pending.setdefault(ns(msg.header.stamp), {})
+        got[key] = msg
+        if len(got) < 2:
+            return
+        del self.pending[ns(msg.header.stamp)]
+        e, r = got['e'], got['r']
+        if DIE_AT_NS is not None and ns(e.header.stamp) >= DIE_AT_NS:
+            os._exit(3)
+        psi = e.eta_hat[2]
+        c, s = math.cos(psi), math.sin(psi)
+        err = [e.eta_hat[0] - r.eta_d[0], e.eta_hat[1] - r.eta_d[1],
+               (e.eta_hat[2] - r.eta_d[2] + math.pi) % (2 * math.pi) - math.pi]
+        body_err = [c * err[0] + s * err[1], -s * err[0] + c * err[1], err[2]]
+        body_vd = [c * r.eta_d_dot[0] + s * r.eta_d_dot[1], -s * r.eta_d_dot[0] + c * r.eta_d_dot[1],
+                   r.eta_d_dot[2]]
+        tau = [-KP[i] * body_err[i] - KD[i] * (e.nu_hat[i] - body_vd[i]) for i in range(3)]
+        out = WrenchStamped()
+        out.header.stamp = e.header.stamp  # t_k, as it came
+        out.header.frame_id = 'base_link_frd'
+        out.wrench.force.x, out.wrench.force.y, out.wrench.torque.z = tau
+        self.pub.publish(out)
+
+
+rclpy.init(args=sys.argv)
+spin(Pd().node)
+'''
+
+# An observer stand-in: the measurement as the estimate, zero velocity, bias and waves. It
+# reads tugs/status too (the bundled observer's endpoints) and ends by itself once it has
+# sent step `sys.argv[1]`, the run's last, and the recorder has acknowledged it.
+PASS_SCRIPT = COMMON + '''
+from rclpy.duration import Duration
+from tugdp_msgs.msg import Measurement, ObserverState, TugStatus
+
+
+class PassThrough:
+    def __init__(self, last_step, h_ns):
+        self.node = make('pass_through')
+        self.last_ns = last_step * h_ns
+        self.node.finished = False
+        self.pub = self.node.create_publisher(ObserverState, 'observer/state', PUB)
+        self.node.create_subscription(Measurement, 'sensors/measurement', self.on_measurement, SUB)
+        self.node.create_subscription(TugStatus, 'tugs/status', lambda m: None, SUB)
+
+    def on_measurement(self, m):
+        out = ObserverState()
+        out.header.stamp = m.header.stamp
+        out.header.frame_id = 'map_ned'
+        out.eta_hat = m.y
+        out.measurement_used = bool(m.position_valid or m.heading_valid)
+        self.pub.publish(out)
+        if ns(m.header.stamp) >= self.last_ns:
+            self.pub.wait_for_all_acked(Duration(seconds=2.0))
+            print('last step sent: exiting', flush=True)
+            self.node.finished = True
+
+
+rclpy.init(args=sys.argv)
+spin(PassThrough(int(sys.argv[1]), int(sys.argv[2])).node)
+'''
+
+
+def tugdp_run(out: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--seed', '7', '--duration', str(DURATION_S),
+                           '--no-plots', '--out', str(out), *args], cwd=ROOT, env=dict(os.environ), text=True,
+                          capture_output=True, timeout=240)
+
+
+def script(tmp_path: Path, name: str, text: str) -> str:
+    f = tmp_path / name
+    f.write_text(text)
+    return f'{shlex.quote(sys.executable)} {shlex.quote(str(f))}'
+
+
+def messages(bag_dir: Path, topic: str) -> list[tuple[int, Any]]:
+    from rclpy.serialization import deserialize_message
+
+    from tugdp_ros.convert import message_class
+    from tugdp_sim import bag
+    return [(m.log_time_ns, deserialize_message(m.data, message_class(m.type))) for m in bag.read(bag_dir, [topic])]
+
+
+def stamp_ns(msg: Any) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def lockstep_done(out: Path, replaced: str, r: subprocess.CompletedProcess[str]) -> None:
+    """The run passed, the plant ran every step on time, the recorder was satisfied, and the
+    replacement wrote its log and no tugdp report."""
+    assert r.returncode == 0, r.stderr[-3000:]
+    plant = json.loads((out / 'logs' / 'plant.json').read_text())
+    assert plant['steps'] == STEPS and plant['finished'] and plant['missed_deadlines'] == 0, plant
+    assert json.loads((out / 'logs' / 'recorder.json').read_text())['exit_code'] == 0
+    assert not (out / 'logs' / f'{replaced}.json').exists()
+    assert (out / 'logs' / f'{replaced}.log').exists()
+    summary = json.loads((out / 'summary.json').read_text())
+    assert summary['steps'] == STEPS and summary['missed_deadlines'] == 0
+
+
+def on_grid(msgs: list[tuple[int, Any]]) -> None:
+    """One message per step k = 0..N, stamped t_k = k h exactly and logged at it."""
+    assert [stamp_ns(m) for _, m in msgs] == [k * H_NS for k in range(STEPS + 1)]
+    assert [t for t, _ in msgs] == [k * H_NS for k in range(STEPS + 1)]
+
+
+def pd_law(e: Any, r: Any) -> np.ndarray:
+    """The stand-in's law, recomputed with numpy: tau = -Kp R^T e - Kd (nu_hat - R^T eta_d_dot)."""
+    kp, kd = np.diag([0.4, 0.4, 0.3]), np.diag([4.0, 4.0, 2.0])
+    psi = e.eta_hat[2]
+    rot = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0], [0.0, 0.0, 1.0]])
+    err = np.asarray(e.eta_hat) - np.asarray(r.eta_d)
+    err[2] = (err[2] + math.pi) % (2 * math.pi) - math.pi
+    return -kp @ rot.T @ err - kd @ (np.asarray(e.nu_hat) - rot.T @ np.asarray(r.eta_d_dot))
+
+
+@pytest.mark.system
+def test_a_plain_rclpy_pd_controller_replaces_the_smc(tmp_path: Path) -> None:
+    out = tmp_path / 'pd'
+    r = tugdp_run(out, '--replace', f'smc={script(tmp_path, "pd.py", PD_SCRIPT)}')
+    lockstep_done(out, 'smc', r)
+    assert 'note: replacement smc' not in r.stderr  # stopped at the end by SIGINT, exit 0
+    bag_dir = out / 'bag'
+    wrench = messages(bag_dir, '/control/wrench')
+    on_grid(wrench)
+    est = {stamp_ns(m): m for _, m in messages(bag_dir, '/observer/state')}
+    ref = {stamp_ns(m): m for _, m in messages(bag_dir, '/guidance/reference')}
+    for _, w in wrench:
+        k = stamp_ns(w)
+        tau = np.array([w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z])
+        np.testing.assert_allclose(tau, pd_law(est[k], ref[k]), rtol=1e-12, atol=1e-15, err_msg=f't = {k} ns')
+        assert w.header.frame_id == 'base_link_frd'
+    assert max(abs(w.wrench.force.x) for _, w in wrench) > 1e-3  # the law did act
+    # the allocator took the PD's wrench: what it was asked for is the wrench of the same step
+    status = messages(bag_dir, '/allocation/status')
+    assert len(status) == STEPS + 1
+    for (_, w), (_, a) in zip(wrench, status, strict=True):
+        assert stamp_ns(a) == stamp_ns(w)
+        assert list(a.tau_demanded) == [w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z]
+
+
+@pytest.mark.system
+def test_a_pass_through_observer_replaces_the_observer_and_ends_by_itself(tmp_path: Path) -> None:
+    out = tmp_path / 'pass'
+    r = tugdp_run(out, '--replace', f'observer={script(tmp_path, "obs.py", PASS_SCRIPT)} {STEPS} {H_NS}')
+    lockstep_done(out, 'observer', r)
+    assert 'note: replacement observer' not in r.stderr
+    assert 'last step sent: exiting' in (out / 'logs' / 'observer.log').read_text()
+    bag_dir = out / 'bag'
+    est = messages(bag_dir, '/observer/state')
+    on_grid(est)
+    y = {stamp_ns(m): m for _, m in messages(bag_dir, '/sensors/measurement')}
+    for _, e in est:
+        assert list(e.eta_hat) == list(y[stamp_ns(e)].y)
+        assert not any(e.nu_hat) and not any(e.b_hat) and e.header.frame_id == 'map_ned'
+    # the bundled SMC ran on the stand-in's estimate: one wrench per step, on the grid
+    on_grid(messages(bag_dir, '/control/wrench'))
+
+
+@pytest.mark.system
+def test_a_replacement_that_dies_is_named_and_the_bag_finalised(tmp_path: Path) -> None:
+    out = tmp_path / 'dies'
+    r = tugdp_run(out, '--replace', f'smc={script(tmp_path, "pd.py", PD_SCRIPT)} 50')
+    assert r.returncode == 1, r.stderr[-3000:]
+    assert 'node smc (replaced by' in r.stderr and 'died (exit code 3)' in r.stderr, r.stderr[-3000:]
+    assert not (out / 'summary.json').exists()
+    # the others were stopped, the recorder finalised the bag: the wrenches of steps 0..49
+    wrench = messages(out / 'bag', '/control/wrench')
+    assert [stamp_ns(m) for _, m in wrench] == [k * H_NS for k in range(50)]
+    assert json.loads((out / 'logs' / 'plant.json').read_text())['steps'] < STEPS
+
+
+# -- fast: the argument's parsing -----------------------------------------------------------
+
+@pytest.mark.parametrize('value,message', [
+    ('plant=python3 x.py', "'plant' is not a replaceable node"),
+    ('recorder=python3 x.py', "'recorder' is not a replaceable node"),
+    ('smcc=python3 x.py', "'smcc' is not a replaceable node"),
+    ('smc', 'expected NODE=COMMAND'),
+    ('smc=', 'the command for smc is empty'),
+    ('smc=   ', 'the command for smc is empty'),
+    ('smc=python3 "x.py', 'No closing quotation'),
+])
+def test_a_bad_replace_is_exit_2_naming_it(value: str, message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from tugdp_tools import run
+    assert run.main(['--replace', value]) == 2
+    err = capsys.readouterr().err
+    assert message in err and value in err and err.count('\n') == 1, err
+
+
+def test_replace_values_become_commands() -> None:
+    from tugdp_tools import run
+    got = run.replacements(['smc=python3 "my pd.py" --gain 2', 'observer = ./obs'])
+    assert got == {'smc': ['python3', 'my pd.py', '--gain', '2'], 'observer': ['./obs']}
+    with pytest.raises(ValueError, match='smc is replaced twice'):
+        run.replacements(['smc=a', 'smc=b'])
+    assert set(run.REPLACEABLE) == {'sensors', 'observer', 'guidance', 'smc', 'allocator', 'consequence'}
