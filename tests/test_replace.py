@@ -109,16 +109,21 @@ spin(Pd().node)
 
 # An observer stand-in: the measurement as the estimate, zero velocity, bias and waves. It
 # reads tugs/status too (the bundled observer's endpoints) and ends by itself once it has
-# sent step `sys.argv[1]`, the run's last, and the recorder has acknowledged it.
+# sent the run's last step N (h and the duration from the run's parameters file, given with
+# --ros-args) and its readers have acknowledged it.
 PASS_SCRIPT = COMMON + '''
 from rclpy.duration import Duration
 from tugdp_msgs.msg import Measurement, ObserverState, TugStatus
 
 
 class PassThrough:
-    def __init__(self, last_step, h_ns):
+    def __init__(self):
         self.node = make('pass_through')
-        self.last_ns = last_step * h_ns
+        h = self.node.declare_parameter('run.control_period_s', 0.0).value  # s
+        duration = self.node.declare_parameter('run.duration_s', 0.0).value  # s
+        if h <= 0.0 or duration <= 0.0:
+            sys.exit('pass_through: parameters run.control_period_s and run.duration_s not set')
+        self.last_ns = round(duration / h) * round(h * 1e9)  # t_N (ns)
         self.node.finished = False
         self.pub = self.node.create_publisher(ObserverState, 'observer/state', PUB)
         self.node.create_subscription(Measurement, 'sensors/measurement', self.on_measurement, SUB)
@@ -138,7 +143,7 @@ class PassThrough:
 
 
 rclpy.init(args=sys.argv)
-spin(PassThrough(int(sys.argv[1]), int(sys.argv[2])).node)
+spin(PassThrough().node)
 '''
 
 
@@ -223,7 +228,10 @@ def test_a_plain_rclpy_pd_controller_replaces_the_smc(tmp_path: Path) -> None:
 @pytest.mark.system
 def test_a_pass_through_observer_replaces_the_observer_and_ends_by_itself(tmp_path: Path) -> None:
     out = tmp_path / 'pass'
-    r = tugdp_run(out, '--replace', f'observer={script(tmp_path, "obs.py", PASS_SCRIPT)} {STEPS} {H_NS}')
+    # as docs/interfaces.md shows: the run's parameters under the replaced node's name
+    command = (f'{script(tmp_path, "obs.py", PASS_SCRIPT)} --ros-args -r __node:=$TUGDP_NODE '
+               '--params-file $TUGDP_PARAMS_FILE')
+    r = tugdp_run(out, '--replace', f'observer=sh -c {shlex.quote("exec " + command)}')
     lockstep_done(out, 'observer', r)
     assert 'note: replacement observer' not in r.stderr
     assert 'last step sent: exiting' in (out / 'logs' / 'observer.log').read_text()
@@ -251,6 +259,53 @@ def test_a_replacement_that_dies_is_named_and_the_bag_finalised(tmp_path: Path) 
     assert json.loads((out / 'logs' / 'plant.json').read_text())['steps'] < STEPS
 
 
+# An observer that breaks the contract: its writer is best effort, and it does not read tugs/status.
+BAD_SCRIPT = COMMON + '''
+from tugdp_msgs.msg import Measurement, ObserverState
+
+rclpy.init(args=sys.argv)
+node = make('bad_observer')
+pub = node.create_publisher(ObserverState, 'observer/state', QoSProfile(depth=10,
+                                                                        reliability=ReliabilityPolicy.BEST_EFFORT))
+node.create_subscription(Measurement, 'sensors/measurement', lambda m: None, SUB)
+spin(node)
+'''
+
+
+@pytest.mark.system
+def test_the_plant_names_what_the_graph_lacks(tmp_path: Path) -> None:
+    import signal
+
+    import waits
+    out = tmp_path / 'bad'
+    proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--duration', '10', '--no-plots', '--out',
+                             str(out), '--replace', f'observer={script(tmp_path, "bad.py", BAD_SCRIPT)}'],
+                            cwd=ROOT, env=dict(os.environ), text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    log = out / 'logs' / 'plant.log'
+    try:
+        waits.until(waits.log_has(log, 'waiting for the graph'), f"'waiting for the graph' in {log}", 60.0, proc)
+    finally:
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=90)
+    assert proc.returncode == 130
+    text = log.read_text()
+    assert 'sim time starts' not in text
+    line = next(ln for ln in text.splitlines() if 'waiting for the graph' in ln)
+    assert 'tugs/status: 3 of 4 readers (seen: allocator, consequence, recorder;' in line, line
+    assert "observer/state: no writer; not the graph's QoS (reliable, transient-local): bad_observer" in line, line
+    assert line.count(' | ') == 1, line  # nothing else lacks
+
+
+def test_the_contract_doc_holds_todays_tables() -> None:
+    from tugdp_core import graph
+    from tugdp_tools import interfaces
+    assert set(interfaces.CONTENT) == set(graph.TOPICS)  # no topic without a description, none stale
+    text = interfaces.DOC.read_text()
+    assert interfaces.render(text) == text, 'docs/interfaces.md is stale: python -m tugdp_tools.interfaces'
+    for name in (*graph.TOPICS, *graph.NODES):
+        assert f'| `{name}` |' in text, name
+
+
 # -- fast: the argument's parsing -----------------------------------------------------------
 
 @pytest.mark.parametrize('value,message', [
@@ -276,3 +331,17 @@ def test_replace_values_become_commands() -> None:
     with pytest.raises(ValueError, match='smc is replaced twice'):
         run.replacements(['smc=a', 'smc=b'])
     assert set(run.REPLACEABLE) == {'sensors', 'observer', 'guidance', 'smc', 'allocator', 'consequence'}
+
+
+def test_the_launcher_keeps_what_the_plant_says_is_missing() -> None:
+    from types import SimpleNamespace
+
+    from std_msgs.msg import String
+
+    from tugdp_tools import launch
+    shown: list[tuple] = []
+    listener = SimpleNamespace(started=False, waiting=[], progress=lambda *a: shown.append(a))
+    launch.ProgressListener._on(listener, String(data=json.dumps({'waiting': ['control/wrench: no writer']})))
+    assert not listener.started and listener.waiting == ['control/wrench: no writer'] and not shown
+    launch.ProgressListener._on(listener, String(data=json.dumps({'t': 1.0, 'total': 9.0, 'wall': 0.5, 'missed': 0})))
+    assert listener.started and shown == [(1.0, 9.0, 0.5, 0)]
