@@ -48,7 +48,8 @@ def test_tug_loss_across_the_nodes(tmp_path: Path) -> None:
     from rosbags.highlevel import AnyReader
     f = short(tmp_path, 'tug-loss', faults__tug_lost_s=20.0, faults__tug_back_s=40.0)
     out = tmp_path / 'run'
-    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--out', str(out))
+    # the faults are tested, not the process boundary: the composed layout (one process)
+    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--layout', 'composed', '--out', str(out))
     _, err = p.communicate(timeout=240)
     assert p.returncode == 0, err[-2000:]
     s = json.loads((out / 'summary.json').read_text())
@@ -78,7 +79,8 @@ def test_tug_loss_across_the_nodes(tmp_path: Path) -> None:
 def test_gnss_outage_and_outliers_across_the_nodes(tmp_path: Path) -> None:
     f = short(tmp_path, 'gnss-outage', faults__gnss_outage_s=[20.0, 35.0], faults__gnss_outlier_probability=0.05)
     out = tmp_path / 'run'
-    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--out', str(out))
+    # the faults are tested, not the process boundary: the composed layout (one process)
+    p = tugdp_run('--scenario', str(f), '--seed', str(SEED), '--layout', 'composed', '--out', str(out))
     _, err = p.communicate(timeout=240)
     assert p.returncode == 0, err[-2000:]
     s = json.loads((out / 'summary.json').read_text())

@@ -37,7 +37,8 @@ def finished(proc: subprocess.Popen[str], timeout_s: float = 240.0) -> str:
 def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     base = tmp_path_factory.mktemp('layouts')
     common = ('--seed', str(SEED), '--duration', str(DURATION_S))
-    runs = {'composed': ('--layout', 'composed'), 'processes': ('--layout', 'processes'), 'in-process': ('--in-process',)}
+    runs = {'composed': ('--layout', 'composed'), 'processes': ('--layout', 'processes'),
+            'in-process': ('--in-process',)}
     for label, extra in runs.items():
         finished(tugdp_run(*common, *extra, '--out', str(base / label)))
     return {label: base / label / 'bag' for label in runs}
