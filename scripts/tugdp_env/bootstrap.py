@@ -14,6 +14,7 @@ from __future__ import annotations
 import fcntl
 import hashlib
 import os
+import shutil
 import subprocess
 import sys
 import sysconfig
@@ -30,6 +31,8 @@ DEPS_STAMP = VENV / '.tugdp-deps-stamp'
 BUILD_STAMP = INSTALL / '.tugdp-build-stamp'
 BUILD_LOG = ROOT / 'log' / 'tugdp-build.log'
 SETUP_LOCK = ROOT / 'log' / 'tugdp-setup.lock'  # held while the venv and the build are checked or made
+APT_LOG = ROOT / 'log' / 'tugdp-apt.log'
+SYSTEM_PACKAGES = {'ffmpeg': 'ffmpeg'}  # executable -> Debian package (scripts/tugdp animate encodes with it)
 
 # The ROS wheels' CMake export files hard-code these include paths of the machine that built them.
 WHEEL_PY_INCLUDE = '/opt/python/cp311-cp311/include/python3.11'
@@ -198,6 +201,39 @@ def ensure_build(deps_stamp: str, system: bool) -> None:
     BUILD_STAMP.write_text(stamp)
 
 
+def ensure_system_tools() -> None:
+    """Install the executables of SYSTEM_PACKAGES that are not on PATH, with apt-get.
+
+    A no-op (one PATH lookup each) when they are there. `apt-get update` only when the install
+    fails for a package list that does not know the package yet.
+    """
+    missing = sorted({pkg for exe, pkg in SYSTEM_PACKAGES.items() if shutil.which(exe) is None})
+    if not missing:
+        return
+    by_hand = f'apt-get install -y --no-install-recommends {" ".join(missing)}'
+    if shutil.which('apt-get') is None:
+        raise SetupError(f'{", ".join(missing)} not on PATH and no apt-get here: install {", ".join(missing)} '
+                         'with this system\'s package manager')
+    if os.geteuid() != 0:
+        raise SetupError(f'{", ".join(missing)} not on PATH and setup is not root: run `sudo {by_hand}`, '
+                         'then scripts/tugdp setup again')
+    env = {**os.environ, 'DEBIAN_FRONTEND': 'noninteractive'}
+    install = ['apt-get', 'install', '-y', '--no-install-recommends', *missing]
+    _log(f'installing {", ".join(missing)} from the system\'s packages (log: {APT_LOG})')
+    try:
+        _run(install, env, f'`{by_hand}`', log=APT_LOG)
+    except SetupError:
+        text = APT_LOG.read_text()
+        if 'Unable to locate package' not in text and 'has no installation candidate' not in text:
+            raise
+        _log('the package lists do not have it: apt-get update, then the install again')
+        _run(['apt-get', 'update'], env, '`apt-get update`', log=APT_LOG)
+        _run(install, env, f'`{by_hand}` (after apt-get update)', log=APT_LOG)
+    still = [exe for exe in SYSTEM_PACKAGES if shutil.which(exe) is None]
+    if still:
+        raise SetupError(f'`{by_hand}` succeeded but {", ".join(still)} is still not on PATH (see {APT_LOG})')
+
+
 def runtime_env(system: bool) -> dict[str, str]:
     """The environment every tool and node runs in: build env + the workspace overlay."""
     base = build_env(system)
@@ -288,6 +324,7 @@ def setup(quiet: bool = False) -> dict[str, str]:
         ensure_venv(system)
         stamp = ensure_deps(system)
         ensure_build(stamp, system)
+        ensure_system_tools()
     if not quiet:
         _log(f'ready ({"system Jazzy" if system else "Jazzy wheels"} in {VENV})')
     return runtime_env(system)
