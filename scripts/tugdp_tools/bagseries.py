@@ -6,6 +6,7 @@ the same seed hold the same messages, and a summary is a function of the bag alo
 """
 from __future__ import annotations
 
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
@@ -109,9 +110,12 @@ def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
     return sc, custom
 
 
-def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+def read_series(bag_dir: Path, only: Collection[str] | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Series indexed by step k (from each message's stamp), and per-topic counts, diagnostics
     by status name, the stored scenario and the custom_data, from one pass over the bag.
+
+    `only` (graph topic names): decode only these, /clock, /diagnostics and ship/state; the series
+    and counts then hold only theirs (a reader that needs a few topics of a long run).
 
     The steps are those of the plant's /clock; per topic and step the first message counts.
     Anything else the bag holds (garbage a test injected: off-grid, far-future or repeated
@@ -122,7 +126,8 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     classes = {fq(t): convert.message_class(ty) for t, ty in topics.TYPES.items()}
     rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
     counts: dict[str, int] = {}
-    messages = list(bag.read(bag_dir))
+    wanted = None if only is None else {fq(t) for t in (*only, topics.CLOCK, topics.DIAGNOSTICS, topics.SHIP_STATE)}
+    messages = list(bag.read(bag_dir, None if wanted is None else sorted(wanted)))
     clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)
     steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
     diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
@@ -156,7 +161,7 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
 
     s: dict[str, np.ndarray] = {'t': np.arange(n) * (h_ns * 1e-9)}
     for name, sig in SIGNALS.items():
-        if sig.topic:
+        if sig.topic and (wanted is None or fq(sig.topic) in wanted):
             r = rows[fq(sig.topic)]
             missing = [sig.missing] * sig.width if sig.width else sig.missing
             s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in range(n)],
