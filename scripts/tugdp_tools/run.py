@@ -3,7 +3,7 @@ to a rosbag2/MCAP folder, with summary.json computed from that bag.
 
 Outputs in --out: bag/ (metadata.yaml + one .mcap), summary.json, plots/ (the paper's figures,
 from the bag), scenario.yaml (every value of the run), params.yaml (every node's parameters,
-usable with ros2 run), logs/.
+usable with ros2 run), logs/, berthing.mp4 (the animation, from the bag).
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from tugdp_core import scenario
 from tugdp_ros import launching
 from tugdp_sim import closed_loop
 from tugdp_sim.bag import BagError
-from tugdp_tools import bagseries, launch, plot, summary
+from tugdp_tools import animate, bagseries, launch, plot, summary
 
 
 def _progress_printer(enabled: bool) -> Any:
@@ -52,7 +52,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--deadline', type=float, default=2.0, metavar='S',
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
     ap.add_argument('--no-plots', action='store_true',
-                    help='skip the figures (scripts/tugdp plot BAG makes them later)')
+                    help='skip the figures and the animation (scripts/tugdp plot BAG and scripts/tugdp animate BAG '
+                         'make them later)')
     args = ap.parse_args(argv)
     try:
         sc = launching.load(args.scenario, args.seed, args.duration)
@@ -108,7 +109,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp run: WARNING: {result["missed_deadlines"]} missed deadlines (the plant held the last tug '
               'command); this run is not the lockstep reference', file=sys.stderr)
     figures = [] if args.no_plots else plot.plot(bag_dir, out / 'plots')
-    print(table(result, out, bag_dir, len(figures)))
+    video = None
+    if not args.no_plots:
+        try:
+            video = animate.animate(bag_dir, out / 'berthing.mp4')
+        except (BagError, animate.AnimateError) as exc:
+            print(f'tugdp run: WARNING: no animation: {exc}', file=sys.stderr)
+    print(table(result, out, bag_dir, len(figures), video))
     return 0
 
 
@@ -117,7 +124,7 @@ POSITION_CRITERION_M = 0.02
 HEADING_CRITERION_DEG = 0.2
 
 
-def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int) -> str:
+def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, video: Path | None = None) -> str:
     """The run at a glance: final errors against the criteria, thrust, real time, files.
     Every number is summary.json's (which holds the rest)."""
     def verdict(value: float, limit: float) -> str:
@@ -151,7 +158,8 @@ def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int) -> s
     lines = [f'tugdp run: {result["scenario"]}, seed {result["seed"]}, {result["mode"]}']
     lines += [f'  {a:<{w[0]}}  {b:>{w[1]}}  {c:<{w[2]}}  {d}'.rstrip() for a, b, c, d in rows]
     lines += [f'  files: {out / "summary.json"} (every metric), {bag_dir}, '
-              + (f'{n_figures} figures in {out / "plots"}' if n_figures else 'no figures')]
+              + (f'{n_figures} figures in {out / "plots"}' if n_figures else 'no figures')
+              + (f', the animation {video}' if video else '')]
     return '\n'.join(lines)
 
 
