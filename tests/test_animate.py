@@ -23,11 +23,18 @@ from tugdp_tools.plot import hull
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / 'tests' / 'data' / 'golden'
 FPS, SPEED = 10.0, 5.0  # the golden 30 s at 5x: 0.5 s of sim per frame, 5 steps
+STRIDE = 5
 
 
 @pytest.fixture(scope='module')
 def golden() -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     return bagseries.read_series(GOLDEN / 'bag', only=animate.NEEDED)
+
+
+@pytest.fixture(scope='module')
+def frames() -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The golden series as the animation reads it: a row per frame."""
+    return bagseries.read_series(GOLDEN / 'bag', only=animate.NEEDED, stride=STRIDE)
 
 
 @pytest.fixture(scope='module')
@@ -42,25 +49,31 @@ def probe(path: Path) -> dict[str, Any]:
     return dict(json.loads(out.stdout)['streams'][0])
 
 
-def frame(path: Path, j: int, png: Path) -> np.ndarray:
-    """Frame j of the video as RGB (rows top first), picked by its index."""
-    subprocess.run(['ffmpeg', '-v', 'error', '-y', '-i', str(path), '-vf', f'select=eq(n\\,{j})', '-fps_mode',
-                    'passthrough', '-frames:v', '1', str(png)], check=True)
-    return np.asarray(Image.open(png).convert('RGB'), dtype=float)
+def video_frames(path: Path, js: list[int], folder: Path) -> list[np.ndarray]:
+    """Frames js (ascending) of the video as RGB (rows top first), picked by their index."""
+    pick = '+'.join(f'eq(n\\,{j})' for j in js)
+    subprocess.run(['ffmpeg', '-v', 'error', '-y', '-i', str(path), '-vf', f'select={pick}', '-fps_mode',
+                    'passthrough', str(folder / 'f%d.png')], check=True)
+    return [np.asarray(Image.open(folder / f'f{i + 1}.png').convert('RGB'), dtype=float) for i in range(len(js))]
 
 
-def test_the_frames_sample_the_run_and_end_on_its_last_step() -> None:
-    steps = animate.frame_steps(301, 0.1, FPS, SPEED)
-    assert steps[0] == 0 and steps[-1] == 300 and np.all(np.diff(steps) == 5)
-    assert animate.frame_steps(301, 0.1, 25.0, 1.0).tolist() == list(range(301))  # never under a step a frame
-    assert animate.frame_steps(14, 0.1, 10.0, 5.0).tolist() == [0, 5, 10, 13]  # the last step is always drawn
+def test_a_frame_every_stride_steps_and_the_last(golden: Any, frames: Any) -> None:
+    assert animate.frame_stride(0.1, FPS, SPEED) == STRIDE
+    assert animate.frame_stride(0.1, 25.0, 1.0) == 1  # never less than a step per frame
+    s, full = frames[0], golden[0]
+    np.testing.assert_array_equal(s['t'], full['t'][::STRIDE])  # 301 steps: 0, 5, ..., 300
+    for name in ('eta', 'eta_hat', 'eta_d', 'force_delivered', 'available'):
+        np.testing.assert_array_equal(s[name], full[name][::STRIDE])
+    odd, _ = bagseries.read_series(GOLDEN / 'bag', only=animate.NEEDED, stride=7)
+    np.testing.assert_array_equal(odd['t'], full['t'][[*range(0, 301, 7), 300]])  # the last step is always drawn
+    np.testing.assert_array_equal(odd['eta'][-1], full['eta'][-1])
     # The default run (1500 s) makes a clip of CLIP_S at FPS; the golden 30 s one a step per frame.
     assert animate.default_speed(1500.0, 0.1, animate.FPS) * animate.CLIP_S == pytest.approx(1500.0)
     assert animate.default_speed(30.0, 0.1, animate.FPS) == pytest.approx(animate.FPS * 0.1)
 
 
 def test_the_mp4_is_h264_of_every_frame_at_the_frame_rate(mp4: Path) -> None:
-    n = len(animate.frame_steps(301, 0.1, FPS, SPEED))
+    n = 61  # steps 0, 5, ..., 300
     st = probe(mp4)
     assert (st['codec_name'], st['pix_fmt'], st['width'], st['height']) == ('h264', 'yuv420p', 1280, 720)
     assert int(st['nb_read_frames']) == n == 61
@@ -73,10 +86,28 @@ def hull_pixels(rgb: np.ndarray, scene: animate.Scene) -> np.ndarray:
     fill = np.array([int(animate.HULL_COLOUR[i:i + 2], 16) for i in (1, 3, 5)], dtype=float)
     blended = animate.HULL_ALPHA * fill + (1 - animate.HULL_ALPHA) * 255.0  # over the white map
     box = scene.ax.get_window_extent()
-    rows, cols = np.nonzero(np.linalg.norm(rgb - blended, axis=2) < 25.0)
-    top, bottom = animate.HEIGHT_PX - box.y1, animate.HEIGHT_PX - box.y0
-    inside = (cols > box.x0) & (cols < box.x1) & (rows > top) & (rows < bottom)
-    return np.column_stack([cols[inside], rows[inside]]).astype(float)
+    left, top = math.ceil(box.x0), math.ceil(animate.HEIGHT_PX - box.y1)
+    inside = rgb[top:math.floor(animate.HEIGHT_PX - box.y0), left:math.floor(box.x1)]
+    rows, cols = np.nonzero(np.linalg.norm(inside - blended, axis=2) < 25.0)
+    return np.column_stack([cols + left, rows + top]).astype(float)
+
+
+def read_out(rgb: np.ndarray, scene: animate.Scene, width: int = 8) -> list[str]:
+    """The read-out's numbers as a frame shows them: each character cell of each line read as
+    the glyph nearest to it (least squares)."""
+    g = scene.glyphs
+    glyphs = {c: cell[..., :3].astype(float) for c, cell in g.cells.items()}
+
+    def nearest(cell: np.ndarray) -> str:
+        return min(glyphs, key=lambda c: float(np.sum((glyphs[c] - cell) ** 2)))
+
+    lines = []
+    for right, row in scene.readout_at:
+        top = row - g.baseline
+        chars = [nearest(rgb[top:top + g.height, right - (i + 1) * g.width:right - i * g.width])
+                 for i in range(width)]
+        lines.append(''.join(reversed(chars)).strip())
+    return lines
 
 
 def centroid(outline: np.ndarray) -> np.ndarray:
@@ -87,19 +118,22 @@ def centroid(outline: np.ndarray) -> np.ndarray:
     return np.array([((x[:-1] + x[1:]) * cross).sum(), ((y[:-1] + y[1:]) * cross).sum()]) / (6 * area)
 
 
-def test_each_frame_shows_the_hull_where_the_bag_has_the_ship(mp4: Path, golden: Any, tmp_path: Path) -> None:
-    s, info = golden
-    scene = animate.Scene(s, info['scenario'])
-    steps = animate.frame_steps(s['t'].size, 0.1, FPS, SPEED)
+def test_each_frame_shows_the_hull_where_the_bag_has_the_ship_and_its_numbers(mp4: Path, frames: Any,
+                                                                             tmp_path: Path) -> None:
+    s, info = frames
+    scene = animate.Scene(s, info['scenario'])  # the video's layout: the same series, the same axes
+    target = core_build.target(info['scenario'])
     m_per_px = abs(1.0 / (scene.pixel(1.0, 0.0)[0] - scene.pixel(0.0, 0.0)[0]))
     seen = []
-    for j in (0, 30, len(steps) - 1):
-        eta = s['eta'][steps[j]]
-        px = hull_pixels(frame(mp4, j, tmp_path / f'{j}.png'), scene)
+    js = [0, 30, s['t'].size - 1]
+    for j, rgb in zip(js, video_frames(mp4, js, tmp_path), strict=True):
+        eta = s['eta'][j]
+        assert read_out(rgb, scene) == animate.readout(s, target, j).values()  # the numbers of this step
+        px = hull_pixels(rgb, scene)
         outline = hull(*eta)  # (east, north) (m)
         want = np.array(scene.pixel(*centroid(outline)))
         got = px.mean(axis=0)
-        assert np.linalg.norm(got - want) < 3.0, f'frame {j} (t = {s["t"][steps[j]]} s): hull at {got}, bag {want}'
+        assert np.linalg.norm(got - want) < 3.0, f'frame {j} (t = {s["t"][j]} s): hull at {got}, bag {want}'
         area_m2 = 0.5 * abs(np.sum(outline[:-1, 0] * outline[1:, 1] - outline[1:, 0] * outline[:-1, 1]))
         assert len(px) * m_per_px ** 2 == pytest.approx(area_m2, rel=0.25)  # the whole hull, at the map's scale
         # Its long axis along the heading: (east, north) = (sin psi, cos psi), image rows point south.
@@ -141,7 +175,7 @@ def test_a_gif_through_pillow(tmp_path: Path) -> None:
     out = animate.animate(GOLDEN / 'bag', tmp_path / 'golden.gif', speed=15.0)
     with Image.open(out) as gif:
         assert gif.size == (1280, 720)
-        assert gif.n_frames == len(animate.frame_steps(301, 0.1, animate.GIF_FPS, 15.0))
+        assert gif.n_frames == 21  # 1.5 s of sim a frame: steps 0, 15, ..., 300
         assert gif.info['duration'] == 1000 / animate.GIF_FPS
 
 

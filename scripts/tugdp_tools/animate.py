@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Polygon
 
@@ -32,6 +33,8 @@ from tugdp_tools import bagseries
 from tugdp_tools.plot import HULL_L, hull
 
 WIDTH_PX, HEIGHT_PX, DPI = 1280, 720, 100  # frame size (px, even for yuv420p) and dots per inch
+READOUT_PT = 11.0  # read-out font size (pt)
+READOUT_LEFT_PX, READOUT_RIGHT_PX, READOUT_TOP_PX = 723, 985, 64  # labels' left, numbers' right, first baseline
 FPS, GIF_FPS = 25, 10  # video frames per second (1/s)
 CLIP_S = 15.0  # default video length (s of video)
 ARROW_M_PER_N = 2.0  # arrow length per delivered force (m/N): a 0.5 N push draws 1 m
@@ -73,7 +76,8 @@ READOUT_LABELS = ('sim time    (s)', 'to B        (m)', '  heading (deg)', 'trac
 
 
 def readout(s: dict[str, np.ndarray], target: np.ndarray, k: int) -> Readout:
-    """The read-out at step k: errors of the true pose (ship/state) against B and the reference."""
+    """The read-out at row k of the series: errors of the true pose (ship/state) against B and
+    the reference."""
     eta, eta_d = s['eta'][k], s['eta_d'][k]
     return Readout(t_s=float(s['t'][k]),
                    to_b_m=math.hypot(eta[0] - target[0], eta[1] - target[1]),
@@ -83,12 +87,10 @@ def readout(s: dict[str, np.ndarray], target: np.ndarray, k: int) -> Readout:
                    max_force_n=float(np.nanmax(s['force_delivered'][k], initial=0.0)))
 
 
-def frame_steps(n: int, h: float, fps: float, speed: float) -> np.ndarray:
-    """The step drawn in each frame: sim time advances `speed` (s per s of video), and the
-    last frame is the last step. At least one step per frame."""
-    per_frame = max(1, round(speed / (fps * h)))
-    steps = np.arange(0, n, per_frame)
-    return steps if steps[-1] == n - 1 else np.append(steps, n - 1)
+def frame_stride(h: float, fps: float, speed: float) -> int:
+    """Steps of h (s) per frame for sim time to advance `speed` (s per s of video) at fps
+    frames per s; at least one."""
+    return max(1, round(speed / (fps * h)))
 
 
 def default_speed(duration_s: float, h: float, fps: float) -> float:
@@ -101,6 +103,41 @@ def check_topics(bag_dir: Path, info: dict[str, Any]) -> None:
     if missing:
         raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no {", ".join(missing)} messages; the animation draws '
                            'the ship, its estimate, the reference and the tugs from them')
+
+
+class Glyphs:
+    """Monospace glyphs drawn once and pasted into frames: the read-out changes every frame, and
+    matplotlib's text layout would cost more than all the rest of a frame."""
+
+    CHARS = '0123456789.+-naif '  # what Readout.values() writes (nan, inf included)
+
+    def __init__(self, size_pt: float, dpi: float) -> None:
+        font = FontProperties(family='monospace', size=size_pt)
+        probe = FigureCanvasAgg(Figure(dpi=dpi)).get_renderer()
+        ten, _, _ = probe.get_text_width_height_descent('0' * 10, font, ismath=False)
+        _, height, descent = probe.get_text_width_height_descent('Ag', font, ismath=False)
+        self.width = round(ten / 10)  # advance of one character (px)
+        self.height = math.ceil(height) + 2  # cell (px)
+        self.baseline = self.height - math.ceil(descent) - 1  # the baseline's row in a cell, from its top
+        n = len(self.CHARS)
+        strip = Figure(figsize=(n * self.width / dpi, self.height / dpi), dpi=dpi)
+        for i, c in enumerate(self.CHARS):
+            strip.text(i / n, 1 - self.baseline / self.height, c, fontproperties=font, va='baseline')
+        canvas = FigureCanvasAgg(strip)
+        canvas.draw()
+        cells = np.asarray(canvas.buffer_rgba())
+        if cells.shape[:2] != (self.height, n * self.width):
+            raise AnimateError(f'glyph strip drew {cells.shape[1]}x{cells.shape[0]} px, '
+                               f'not {n * self.width}x{self.height}')
+        self.cells = {c: cells[:, i * self.width:(i + 1) * self.width].copy() for i, c in enumerate(self.CHARS)}
+
+    def paste(self, frame: np.ndarray, text: str, right: int, baseline: int) -> None:
+        """Write text into frame (RGBA, rows top first), its last character ending at column
+        `right`, its baseline on row `baseline` (px)."""
+        top = baseline - self.baseline
+        for i, c in enumerate(reversed(text)):
+            end = right - i * self.width
+            frame[top:top + self.height, end - self.width:end] = self.cells[c]
 
 
 class Scene:
@@ -165,8 +202,12 @@ class Scene:
                             *self.labels]
 
         # Beside it: the read-out (labels drawn once, the numbers every frame) and the legend.
-        self.fig.text(0.565, 0.93, '\n'.join(READOUT_LABELS), family='monospace', fontsize=11, va='top')
-        self.text = moving(self.fig.text(0.77, 0.93, '', family='monospace', fontsize=11, va='top', ha='right'))
+        self.glyphs = Glyphs(READOUT_PT, DPI)
+        pitch = self.glyphs.height + 4  # between read-out lines (px)
+        self.readout_at = [(READOUT_RIGHT_PX, READOUT_TOP_PX + i * pitch) for i in range(len(READOUT_LABELS))]
+        for label, (_, row) in zip(READOUT_LABELS, self.readout_at, strict=True):
+            self.fig.text(READOUT_LEFT_PX / WIDTH_PX, 1 - row / HEIGHT_PX, label, family='monospace',
+                          fontsize=READOUT_PT, va='baseline')
         self.fig.legend(handles=[self.ship, self.estimate, self.reference, self.track,
                                  Line2D([], [], color=TUG_COLOUR, lw=2, label='tug push (length: force)'),
                                  Line2D([], [], color=LIMIT_COLOUR, lw=2, label=f'tug >= {NEAR_LIMIT:.0%} of f_max'),
@@ -235,10 +276,11 @@ class Scene:
         col, up = self.ax.transData.transform((east, north))
         return float(col), float(HEIGHT_PX - up)
 
-    def draw(self, k: int, track: np.ndarray) -> memoryview:
-        """Frame of step k (RGBA rows, top first), the track so far given as its step indices."""
+    def draw(self, k: int) -> memoryview:
+        """The frame of row k of the series (RGBA, rows top first), the track up to it."""
         s = self.s
         eta = s['eta'][k]
+        track = slice(0, k + 1)
         self.track.set_data(s['eta'][track, 1], s['eta'][track, 0])
         self.ship.set_xy(hull(*eta))
         self.estimate.set_xy(hull(*s['eta_hat'][k]))
@@ -262,8 +304,7 @@ class Scene:
             self.bars[i].set_height(float(force[i]))
             self.bars[i].set_color(colour)
         self.tug_dots.set_data(dots[:, 1], dots[:, 0])
-        self.text.set_text('\n'.join(readout(s, self.target, k).values()))
-        trail = track[-TRAIL_FRAMES:]
+        trail = slice(max(0, k + 1 - TRAIL_FRAMES), k + 1)
         self.trail.set_data(self.err[trail, 1], self.err[trail, 0])
         e = self.err[k]  # north, east (mm)
         beyond = float(np.hypot(*e)) > self.radius
@@ -282,7 +323,9 @@ class Scene:
             self.watch_ax.draw_artist(artist)
         for artist in (self.to_b_line, self.tracking_line):
             self.hist_ax.draw_artist(artist)
-        self.fig.draw_artist(self.text)
+        frame = np.asarray(self.canvas.buffer_rgba())  # the canvas itself: the numbers go straight in
+        for value, (right, row) in zip(readout(s, self.target, k).values(), self.readout_at, strict=True):
+            self.glyphs.paste(frame, value, right, row)
         return memoryview(self.canvas.buffer_rgba())
 
 
@@ -312,16 +355,16 @@ def animate(bag_dir: Path, out: Path, fps: float | None = None, speed: float | N
                                'write an .mp4 instead') from None
     else:
         cmd = ffmpeg_command(out.with_name(out.name + '.part'), fps)
-    s, info = bagseries.read_series(bag_dir, only=NEEDED)
+    sc, _ = bagseries.read_scenario(bag_dir)
+    h = float(sc['run.control_period_s'])  # (s)
+    stride = frame_stride(h, fps, speed or default_speed(core_build.steps(sc) * h, h, fps))
+    s, info = bagseries.read_series(bag_dir, only=NEEDED, stride=stride)  # a row per frame
     check_topics(bag_dir, info)
-    sc = info['scenario']
-    h = float(sc['run.control_period_s'])
-    steps = frame_steps(s['t'].size, h, fps, speed or default_speed(float(s['t'][-1]), h, fps))
     scene = Scene(s, sc)
     out.parent.mkdir(parents=True, exist_ok=True)
     if gif:
-        frames = [Image.frombuffer('RGBA', (WIDTH_PX, HEIGHT_PX), bytes(scene.draw(k, steps[:j + 1])))
-                  .convert('RGB') for j, k in enumerate(steps)]
+        frames = [Image.frombuffer('RGBA', (WIDTH_PX, HEIGHT_PX), bytes(scene.draw(k))).convert('RGB')
+                  for k in range(s['t'].size)]
         palette = frames[-1].quantize(colors=64)  # one palette: the drawing has few colours
         frames_p = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
         frames_p[0].save(out, save_all=True, append_images=frames_p[1:], duration=round(1000 / fps), loop=0)
@@ -330,8 +373,8 @@ def animate(bag_dir: Path, out: Path, fps: float | None = None, speed: float | N
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
     assert proc.stdin is not None and proc.stderr is not None
     try:
-        for j, k in enumerate(steps):
-            proc.stdin.write(scene.draw(int(k), steps[:j + 1]))
+        for k in range(s['t'].size):
+            proc.stdin.write(scene.draw(k))
         proc.stdin.close()
     except BrokenPipeError:
         pass

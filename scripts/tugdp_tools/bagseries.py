@@ -110,12 +110,15 @@ def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
     return sc, custom
 
 
-def read_series(bag_dir: Path, only: Collection[str] | None = None) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+def read_series(bag_dir: Path, only: Collection[str] | None = None,
+                stride: int = 1) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Series indexed by step k (from each message's stamp), and per-topic counts, diagnostics
     by status name, the stored scenario and the custom_data, from one pass over the bag.
 
     `only` (graph topic names): decode only these, /clock, /diagnostics and ship/state; the series
     and counts then hold only theirs (a reader that needs a few topics of a long run).
+    `stride`: decode only every stride-th step (k % stride == 0) and the last one; the series'
+    rows are then those steps, at their times in `t`.
 
     The steps are those of the plant's /clock; per topic and step the first message counts.
     Anything else the bag holds (garbage a test injected: off-grid, far-future or repeated
@@ -130,6 +133,11 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None) -> tuple[dic
     messages = list(bag.read(bag_dir, None if wanted is None else sorted(wanted)))
     clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)
     steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
+    if stride < 1:
+        raise ValueError(f'read_series: stride must be >= 1, got {stride}')
+    if stride > 1 and steps:
+        last = max(steps)
+        steps = {k for k in steps if k % stride == 0 or k == last}
     diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
     for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
@@ -144,6 +152,7 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None) -> tuple[dic
     if not states:
         raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no {fq(topics.SHIP_STATE)} messages')
     n = max(states) + 1
+    ks = list(range(0, n, stride)) + ([n - 1] if (n - 1) % stride else [])  # the series' steps
 
     consequences: dict[int, dict[str, Any]] = {}  # by message id: its signals, parsed once
 
@@ -159,11 +168,11 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None) -> tuple[dic
         v = getattr(m, sig.field)
         return list(v) if sig.width else v
 
-    s: dict[str, np.ndarray] = {'t': np.arange(n) * (h_ns * 1e-9)}
+    s: dict[str, np.ndarray] = {'t': np.array(ks) * (h_ns * 1e-9)}
     for name, sig in SIGNALS.items():
         if sig.topic and (wanted is None or fq(sig.topic) in wanted):
             r = rows[fq(sig.topic)]
             missing = [sig.missing] * sig.width if sig.width else sig.missing
-            s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in range(n)],
+            s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in ks],
                                dtype=DTYPES.get(name))
     return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc, 'custom_data': custom}
