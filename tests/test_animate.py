@@ -172,10 +172,10 @@ def test_only_reads_the_same_series_of_fewer_topics(golden: Any) -> None:
 
 
 def test_a_gif_through_pillow(tmp_path: Path) -> None:
-    out = animate.animate(GOLDEN / 'bag', tmp_path / 'golden.gif', speed=15.0)
+    out = animate.animate(GOLDEN / 'bag', tmp_path / 'golden.gif', speed=30.0)
     with Image.open(out) as gif:
         assert gif.size == (1280, 720)
-        assert gif.n_frames == 21  # 1.5 s of sim a frame: steps 0, 15, ..., 300
+        assert gif.n_frames == 11  # 3 s of sim a frame: steps 0, 30, ..., 300
         assert gif.info['duration'] == 1000 / animate.GIF_FPS
 
 
@@ -206,6 +206,20 @@ def test_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert capsys.readouterr().err.strip() == ('tugdp animate: ffmpeg not found on PATH: run scripts/tugdp setup '
                                                '(or apt-get install ffmpeg)')
     assert not list(tmp_path.glob('*.mp4*'))
+
+
+def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    from tugdp_tools import plot, run
+    monkeypatch.setattr(plot, 'plot', lambda bag_dir, out: [])  # the figures have their own tests
+    assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'a')]) == 0
+    video = tmp_path / 'a' / 'berthing.mp4'
+    assert capsys.readouterr().out.splitlines()[-1].endswith(f', the animation {video}')
+    st = probe(video)
+    assert (st['codec_name'], int(st['nb_read_frames'])) == ('h264', 51)  # 5 s: a step per frame, 0..50
+    assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'b'), '--no-plots']) == 0
+    assert capsys.readouterr().out.splitlines()[-1].endswith('no figures')
+    assert not (tmp_path / 'b' / 'berthing.mp4').exists()
 
 
 def test_the_run_table_lists_the_animation() -> None:
