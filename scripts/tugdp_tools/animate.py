@@ -363,11 +363,21 @@ def animate(bag_dir: Path, out: Path, fps: float | None = None, speed: float | N
     scene = Scene(s, sc)
     out.parent.mkdir(parents=True, exist_ok=True)
     if gif:
-        frames = [Image.frombuffer('RGBA', (WIDTH_PX, HEIGHT_PX), bytes(scene.draw(k))).convert('RGB')
-                  for k in range(s['t'].size)]
-        palette = frames[-1].quantize(colors=64)  # one palette: the drawing has few colours
-        frames_p = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
-        frames_p[0].save(out, save_all=True, append_images=frames_p[1:], duration=round(1000 / fps), loop=0)
+        n = s['t'].size
+
+        def rgb(k: int) -> Any:
+            return Image.frombuffer('RGBA', (WIDTH_PX, HEIGHT_PX), bytes(scene.draw(k))).convert('RGB')
+
+        # One palette for every frame, from four frames side by side (the drawing has few colours).
+        samples = [rgb(k) for k in sorted({0, n // 3, 2 * n // 3, n - 1})]
+        mosaic = Image.new('RGB', (WIDTH_PX * len(samples), HEIGHT_PX))
+        for i, im in enumerate(samples):
+            mosaic.paste(im, (i * WIDTH_PX, 0))
+        palette = mosaic.quantize(colors=255, method=Image.Quantize.FASTOCTREE)
+        frames = (rgb(k).quantize(palette=palette, dither=Image.Dither.NONE) for k in range(n))  # drawn as written
+        tmp = out.with_name(out.name + '.part')
+        next(frames).save(tmp, format='GIF', save_all=True, append_images=frames, duration=round(1000 / fps), loop=0)
+        tmp.replace(out)
         return out
     part = Path(cmd[-1])
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
