@@ -3,9 +3,10 @@
 A north-up view of map_ned (east to the right, north up, equal aspect): the hull at the true
 pose, the observer's estimate as a ghost, the reference pose, berth B, the track so far and
 each tug at its contact point, its arrow along its push direction as long as the force it
-delivered (red within 5 % of its limit); beside it each tug's force against its limit and a
-read-out of sim time and the errors. MP4 (H.264, yuv420p, through ffmpeg) or, for a --out
-ending in .gif, a GIF (through Pillow).
+delivered (red within 5 % of its limit). Beside it: a read-out of sim time and the errors
+(to B and to the reference), each tug's force against its limit, the watch circle (p - p_d in
+mm) and both errors against time. MP4 (H.264, yuv420p, through ffmpeg) or, for a --out ending
+in .gif, a GIF (through Pillow). By default the whole run lasts CLIP_S (15 s) of video.
 """
 from __future__ import annotations
 
@@ -300,9 +301,9 @@ class Scene:
             self.arrows[i].set_color(colour)
             self.arrows[i].set_visible(bool(available[i]) and length > 1e-3)
             self.labels[i].set_data([dots[i, 1] - 0.25 * push[i, 1]], [dots[i, 0] - 0.25 * push[i, 0]])
-            self.labels[i].set_color(TUG_COLOUR if available[i] else '0.7')
+            self.labels[i].set_color(TUG_COLOUR if available[i] else '0.7')  # a lost tug: grey, no arrow
             self.bars[i].set_height(float(force[i]))
-            self.bars[i].set_color(colour)
+            self.bars[i].set_color(colour if available[i] else '0.7')
         self.tug_dots.set_data(dots[:, 1], dots[:, 0])
         trail = slice(max(0, k + 1 - TRAIL_FRAMES), k + 1)
         self.trail.set_data(self.err[trail, 1], self.err[trail, 0])
