@@ -220,6 +220,11 @@ def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.
     assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'b'), '--no-plots']) == 0
     assert capsys.readouterr().out.splitlines()[-1].endswith('no figures')
     assert not (tmp_path / 'b' / 'berthing.mp4').exists()
+    monkeypatch.setattr(animate.shutil, 'which', lambda name: None)  # no ffmpeg: the run stands, with a warning
+    assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'c')]) == 0
+    out, err = capsys.readouterr()
+    assert 'WARNING: no animation: ffmpeg not found on PATH' in err and 'animation' not in out
+    assert not (tmp_path / 'c' / 'berthing.mp4').exists() and (tmp_path / 'c' / 'summary.json').exists()
 
 
 def test_the_run_table_lists_the_animation() -> None:
