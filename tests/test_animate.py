@@ -223,7 +223,7 @@ def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.
     monkeypatch.setattr(animate.shutil, 'which', lambda name: None)  # no ffmpeg: the run stands, with a warning
     assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'c')]) == 0
     out, err = capsys.readouterr()
-    assert 'WARNING: no animation: ffmpeg not found on PATH' in err and 'animation' not in out
+    assert 'WARNING: no animation: ffmpeg not found on PATH' in err and out.splitlines()[-1].endswith('no figures')
     assert not (tmp_path / 'c' / 'berthing.mp4').exists() and (tmp_path / 'c' / 'summary.json').exists()
 
 
