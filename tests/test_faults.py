@@ -19,8 +19,8 @@ SEED = 5
 
 
 def tugdp_run(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', *args], cwd=ROOT, env=dict(os.environ),
-                            text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', *args], cwd=ROOT,
+                            env=dict(os.environ), text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
 def short(tmp_path: Path, base: str, **overrides: object) -> Path:

@@ -232,6 +232,7 @@ def test_run_writes_the_figures_from_its_bag(runs: dict[str, Path]) -> None:
             img = np.asarray(Image.open(d / 'plots' / name).convert('L'), dtype=float)
             assert img.shape[0] > 400 and img.shape[1] > 800, (mode, name)
             assert img.std() > 5.0, (mode, name)  # not blank: axes, lines, text
+        assert (d / 'berthing.mp4').stat().st_size > 10_000, mode  # the animation beside them
 
 
 def test_missed_deadlines_hold_the_last_command_and_are_reported(tmp_path: Path) -> None:

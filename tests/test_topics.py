@@ -25,7 +25,7 @@ def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
     out = tmp_path / 'run'
     # paced at 2x real time: /clock ticks at 20 Hz of wall time
     run = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--duration', '600', '--real-time-factor',
-                            '2', '--out', str(out)], cwd=ROOT, env=dict(os.environ), text=True,
+                            '2', '--no-plots', '--out', str(out)], cwd=ROOT, env=dict(os.environ), text=True,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         waits.sim_time_started(out, run)
