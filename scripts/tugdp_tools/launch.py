@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from ament_index_python.packages import get_package_prefix
 from std_msgs.msg import String
@@ -35,6 +35,22 @@ POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is se
 
 class LaunchError(RuntimeError):
     """The node system failed; the message says which node and how."""
+
+
+# Where a node runs: the command prefix and environment changes that start it there (e.g.
+# `ip netns exec NS` for tugdp_tools.hosts); None: a process here, with the run's environment.
+Placement = Callable[[str], tuple[list[str], dict[str, str]]]
+Progress = Callable[[float, float, float, int], None]
+
+
+class Listener(Protocol):
+    """What run_nodes needs of its progress listener (ProgressListener, or a layout's)."""
+
+    started: bool
+
+    def spin(self, timeout_s: float) -> None: ...
+
+    def close(self) -> None: ...
 
 
 def executable(pkg: str, exe: str) -> Path:
@@ -73,7 +89,7 @@ class System:
     procs: dict[str, Proc] = field(default_factory=dict)
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
 
-    def start(self, names: tuple[str, ...] = START_ORDER) -> None:
+    def start(self, names: tuple[str, ...] = START_ORDER, placement: Placement | None = None) -> None:
         logs = self.out / 'logs'
         logs.mkdir(parents=True, exist_ok=True)
         env = dict(self.env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
@@ -86,6 +102,9 @@ class System:
             log = (logs / f'{name}.log').open('wb')
             node_env = dict(env, TUGDP_NODE=name, TUGDP_PARAMS_FILE=str(self.params_file)) if name in self.replace \
                 else env
+            if placement is not None:  # where the layout runs it: a command prefix, environment changes
+                prefix, extra = placement(name)
+                cmd, node_env = [*prefix, *cmd], dict(node_env, **extra)
             try:
                 popen = subprocess.Popen(cmd, stdout=log, stderr=log, env=node_env, start_new_session=True)
             except OSError as exc:
@@ -202,15 +221,17 @@ class ProgressListener:
 def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
               progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
               interrupted: Callable[[], bool] = lambda: False,
-              replace: dict[str, list[str]] | None = None) -> dict[str, Any]:
+              replace: dict[str, list[str]] | None = None, placement: Placement | None = None,
+              make_listener: Callable[[Progress | None], Listener] | None = None) -> dict[str, Any]:
     """Run the system to the end, with `replace`'s commands instead of those workers. Returns
-    the nodes' reports (none from a replacement); LaunchError on any failure."""
+    the nodes' reports (none from a replacement); LaunchError on any failure. `placement` and
+    `make_listener` (the progress listener's factory) come from a layout."""
     system = System(out, params_file, env, replace=dict(replace or {}))
     bundled = tuple(n for n in graph.WORKERS if n not in system.replace)
     problems: list[str] = []
-    listener = ProgressListener(progress)
+    listener: Listener = (make_listener or ProgressListener)(progress)
     try:
-        system.start()
+        system.start(placement=placement)
         plant = system.procs[graph.TIME_AUTHORITY]
         t0 = time.monotonic()
         while True:

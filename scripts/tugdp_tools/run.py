@@ -8,12 +8,15 @@ usable with ros2 run), logs/, berthing.mp4 (the animation, from the bag).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import shlex
 import signal
 import sys
 import time
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -23,9 +26,14 @@ from tugdp_core import graph, scenario
 from tugdp_ros import launching
 from tugdp_sim import closed_loop
 from tugdp_sim.bag import BagError
-from tugdp_tools import animate, bagseries, launch, plot, summary
+from tugdp_tools import animate, bagseries, hosts, launch, plot, summary
 
-LAYOUTS = ('processes', 'composed')
+LAYOUTS = ('processes', 'composed', 'hosts')
+# The layouts that place the nodes elsewhere: given the run's directory, a context manager
+# yielding launch.run_nodes' extra keyword arguments (placement, listener) while it lasts.
+PLACED: dict[str, Callable[[Path], AbstractContextManager[dict[str, Any]]]] = {
+    'hosts': hosts.layout,  # three network namespaces as hosts (tugdp_tools.hosts)
+}
 
 
 def _progress_printer(enabled: bool) -> Any:
@@ -56,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
     ap.add_argument('--layout', choices=LAYOUTS, default='processes',
                     help='how the nodes are deployed: processes (one per node, default), composed (all in one '
-                         'process on one executor: the fastest)')
+                         'process on one executor: the fastest), hosts (ship, bridge, shore: network namespaces '
+                         'on a private subnet, UDP between them; needs root)')
     ap.add_argument('--no-plots', action='store_true',
                     help='skip the figures and the animation (scripts/tugdp plot BAG and scripts/tugdp animate BAG '
                          'make them later)')
@@ -77,6 +86,12 @@ def main(argv: list[str] | None = None) -> int:
         sc = launching.load(args.scenario, args.seed, args.duration)
     except scenario.ScenarioError as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
+    if (args.in_process or args.oracle) and args.layout in PLACED:
+        print(f'tugdp run: --layout {args.layout} places nodes; --in-process and --oracle run none', file=sys.stderr)
+        return 2
+    if args.replace and args.layout in PLACED:
+        print(f'tugdp run: --replace is not supported with --layout {args.layout}', file=sys.stderr)
         return 2
     if args.real_time_factor < 0 or args.deadline <= 0:
         print('tugdp run: --real-time-factor must be >= 0 and --deadline > 0', file=sys.stderr)
@@ -112,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
     except launch.LaunchError as exc:
         print(f'\ntugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
+    except hosts.HostsError as exc:
+        print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f'\ntugdp run: interrupted; every node stopped, bag finalised in {bag_dir}', file=sys.stderr)
         return 130
@@ -212,8 +230,9 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
     if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends
         extra[graph.RECORDER]['expected_nodes'] = [n for n in graph.NODES if n not in args.replace]
     params_file = out / 'params.yaml'
-    print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
-          '`scripts/tugdp topics list` joins it', file=sys.stderr)
+    if args.layout not in PLACED:
+        print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
+              '`scripts/tugdp topics list` joins it', file=sys.stderr)
     launching.write_parameters(params_file, launching.parameters(sc, seed, extra))
     stop: list[int] = []
 
@@ -222,12 +241,14 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        if args.layout == 'composed':
-            reports = launch.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
-                                          _progress_printer(tty), interrupted=lambda: bool(stop))
-        else:
-            reports = launch.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
-                                       _progress_printer(tty), interrupted=lambda: bool(stop), replace=args.replace)
+        with PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
+            if args.layout == 'composed':
+                reports = launch.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
+                                              _progress_printer(tty), interrupted=lambda: bool(stop))
+            else:
+                reports = launch.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
+                                           _progress_printer(tty), interrupted=lambda: bool(stop),
+                                           replace=args.replace, **placed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

@@ -1,0 +1,425 @@
+"""`scripts/tugdp run --layout hosts`: the node graph on three "hosts", each a Linux network
+namespace of its own, joined through a fourth namespace holding a Linux bridge (the switch):
+
+    ship (plant, sensors)   bridge (observer, guidance, smc, allocator, consequence)   shore (recorder)
+       eth0 ─────────────────────── eth0 ─────────────────────────────── eth0
+        └──── port ship ──┬── br0 (namespace switch) ──┬── port bridge, port shore
+
+The hosts share a private /24 (10.192.0.0/10 space, picked from the launcher's pid) that
+exists only inside them: each host has loopback, its veth `eth0` with one address, the
+subnet's own route and the multicast route (discovery), nothing else; the switch has no
+address at all. No namespace is joined to the root namespace, none has a default route, and
+no real interface ever enters one: the root namespace and everything in it stay on loopback.
+
+Each host's nodes discover over UDPv4 only (a Fast DDS profile written for the run: no
+shared-memory transport, no data sharing, which would cross namespaces on one machine),
+bound to the host's veth address. Loopback is not needed: a datagram to a host's own address
+is delivered inside that host, as on a real machine. ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET
+and the run's ROS_DOMAIN_ID inside.
+
+Namespaces are named `tugdp<pid>-<role>` (pid: the launcher's), so that a later start
+removes those of a launcher that died without cleaning up. Leaving the context (normally,
+on an exception, KeyboardInterrupt, or SIGTERM when nobody else handles it) kills every
+process left in the namespaces and deletes them.
+"""
+from __future__ import annotations
+
+import contextlib
+import ipaddress
+import json
+import os
+import re
+import select
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from pathlib import Path
+from typing import IO, Any
+
+from tugdp_core import graph
+
+# Which nodes run on which host; every node of the graph on exactly one.
+HOSTS: dict[str, tuple[str, ...]] = {
+    'ship': ('plant', 'sensors'),
+    'bridge': ('observer', 'guidance', 'smc', 'allocator', 'consequence'),
+    'shore': ('recorder',),
+}
+SWITCH = 'switch'  # the namespace holding the Linux bridge, not a host
+LISTENER_HOST = 'shore'  # where the launcher's progress relay listens
+PREFIX = 'tugdp'
+LINK = 'eth0'  # each host's veth, inside its namespace (interface names are per namespace)
+BRIDGE_DEVICE = 'br0'
+MULTICAST = '224.0.0.0/4'
+SPACE = ipaddress.IPv4Network('10.192.0.0/10')  # 16384 /24s to pick a run's subnet from
+FASTDDS_NS = 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'
+_NAME = re.compile(rf'^{PREFIX}(\d+)-([a-z]+)$')
+
+Progress = Callable[[float, float, float, int], None]
+
+
+class HostsError(RuntimeError):
+    """The hosts layout cannot be set up here; the message says why in one line."""
+
+
+def ns_name(pid: int, role: str) -> str:
+    return f'{PREFIX}{pid}-{role}'
+
+
+def parse_ns_name(name: str) -> tuple[int, str] | None:
+    """(launcher pid, role) of one of our namespace names, None for any other name."""
+    m = _NAME.match(name)
+    return (int(m.group(1)), m.group(2)) if m else None
+
+
+def check_usable(euid: int | None = None, path: str | None = None) -> str:
+    """The `ip` executable; HostsError unless we are root and iproute2 is installed."""
+    euid = os.geteuid() if euid is None else euid
+    if euid != 0:
+        raise HostsError(f'--layout hosts makes network namespaces and needs root (running as uid {euid})')
+    ip = shutil.which('ip', path=path)
+    if ip is None:
+        raise HostsError('--layout hosts needs iproute2: no `ip` executable on PATH')
+    return ip
+
+
+def pick_subnet(pid: int, taken: Iterable[ipaddress.IPv4Network]) -> ipaddress.IPv4Network:
+    """The run's /24: the one of SPACE its pid points at, or the next that overlaps nothing taken."""
+    taken = [t for t in taken if t.prefixlen > 0]  # a default route overlaps everything
+    n = SPACE.num_addresses // 256
+    for k in range(n):
+        index = (pid + k) % n
+        net = ipaddress.IPv4Network((int(SPACE.network_address) + 256 * index, 24))
+        if not any(net.overlaps(t) for t in taken):
+            return net
+    raise HostsError(f'every /24 of {SPACE} is in use on this machine')
+
+
+def host_profile(base: Path, address: str) -> str:
+    """Fast DDS profile of one host: the base profile's (tugdp's writer defaults) plus UDPv4
+    only, whitelisted to the host's address, and data sharing off."""
+    ET.register_namespace('', FASTDDS_NS)
+    try:
+        root = ET.parse(base).getroot()
+    except (OSError, ET.ParseError) as exc:
+        raise HostsError(f'{base}: cannot read the Fast DDS profile: {exc}') from exc
+    if root.tag != f'{{{FASTDDS_NS}}}profiles':
+        raise HostsError(f'{base}: expected a <profiles> root in the Fast DDS namespace')
+
+    def sub(parent: ET.Element, tag: str, text: str | None = None, **attrs: str) -> ET.Element:
+        e = ET.SubElement(parent, f'{{{FASTDDS_NS}}}{tag}', attrs)
+        e.text = text
+        return e
+
+    descriptors = ET.Element(f'{{{FASTDDS_NS}}}transport_descriptors')
+    root.insert(0, descriptors)
+    udp = sub(descriptors, 'transport_descriptor')
+    sub(udp, 'transport_id', 'tugdp_host_udp')
+    sub(udp, 'type', 'UDPv4')
+    sub(sub(udp, 'interfaceWhiteList'), 'address', address)
+    participant = sub(root, 'participant', profile_name='tugdp_host', is_default_profile='true')
+    rtps = sub(participant, 'rtps')
+    sub(sub(rtps, 'userTransports'), 'transport_id', 'tugdp_host_udp')
+    sub(rtps, 'useBuiltinTransports', 'false')
+    endpoints = {e.tag.split('}')[1]: e for e in root if e.get('is_default_profile') == 'true'}
+    for kind in ('data_writer', 'data_reader'):
+        e = endpoints.get(kind)
+        if e is None:
+            e = sub(root, kind, profile_name=f'tugdp_host_{kind}', is_default_profile='true')
+        qos = e.find(f'{{{FASTDDS_NS}}}qos')
+        if qos is None:
+            qos = ET.Element(f'{{{FASTDDS_NS}}}qos')
+            e.insert(0, qos)
+        sub(sub(qos, 'data_sharing'), 'kind', 'OFF')
+    ET.indent(root)
+    return ET.tostring(root, encoding='unicode', xml_declaration=True) + '\n'
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+class Hosts:
+    """The namespaces of one run (a context manager); `placement` says how to start a node
+    on its host, `progress_listener` makes the launcher's listener (a relay on a host)."""
+
+    def __init__(self, out: Path, env: Mapping[str, str] | None = None, pid: int | None = None,
+                 hosts: Mapping[str, tuple[str, ...]] = HOSTS) -> None:
+        placed = [n for names in hosts.values() for n in names]
+        missing = sorted(set(graph.NODES) - set(placed))
+        extra = sorted({n for n in placed if n not in graph.NODES or placed.count(n) > 1})
+        if missing or extra:
+            raise HostsError(f'hosts layout: nodes unplaced: {missing or "none"}; unknown or placed twice: '
+                             f'{extra or "none"}')
+        if SWITCH in hosts or LISTENER_HOST not in hosts:
+            raise HostsError(f'hosts layout: a host may not be called {SWITCH!r}, and {LISTENER_HOST!r} must exist')
+        self.out = out
+        self.env = dict(os.environ if env is None else env)
+        self.pid = os.getpid() if pid is None else pid
+        self.hosts = dict(hosts)
+        self.host_of = {n: h for h, names in hosts.items() for n in names}
+        self.ip = 'ip'
+        self.subnet = ipaddress.IPv4Network('0.0.0.0/32')
+        self.addresses: dict[str, str] = {}
+        self.profiles: dict[str, Path] = {}
+        self.created: list[str] = []
+        self._old_sigterm: Any = None
+
+    # -- names and placement --------------------------------------------------------------
+
+    def ns(self, role: str) -> str:
+        return ns_name(self.pid, role)
+
+    def host_env(self, host: str) -> dict[str, str]:
+        """What changes in a process's environment on `host`."""
+        return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET', 'FASTRTPS_DEFAULT_PROFILES_FILE': str(self.profiles[host]),
+                'ROS_DOMAIN_ID': self.env.get('ROS_DOMAIN_ID', '0'), 'TUGDP_HOST': host}
+
+    def placement(self, node: str) -> tuple[list[str], dict[str, str]]:
+        """Command prefix and environment changes that start `node` on its host."""
+        host = self.host_of.get(node)
+        if host is None:
+            raise HostsError(f'hosts layout: node {node!r} is on no host')
+        return [self.ip, 'netns', 'exec', self.ns(host)], self.host_env(host)
+
+    def progress_listener(self, progress: Progress | None) -> RelayedProgress:
+        prefix, extra = [self.ip, 'netns', 'exec', self.ns(LISTENER_HOST)], self.host_env(LISTENER_HOST)
+        log = self.out / 'logs' / 'progress-relay.log'
+        log.parent.mkdir(parents=True, exist_ok=True)
+        cmd = [*prefix, sys.executable, '-m', 'tugdp_tools.hosts', 'relay']
+        return RelayedProgress(cmd, dict(self.env, **extra), log, progress, LISTENER_HOST)
+
+    def describe(self) -> str:
+        hosts = '; '.join(f'{h} {self.addresses[h]} ({", ".join(names)})' for h, names in self.hosts.items())
+        return (f'hosts on {self.subnet} (network namespaces {PREFIX}{self.pid}-*, UDPv4 only, '
+                f'ROS_DOMAIN_ID={self.env.get("ROS_DOMAIN_ID")}): {hosts}')
+
+    # -- life -----------------------------------------------------------------------------
+
+    def __enter__(self) -> Hosts:
+        self.ip = check_usable()
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:  # `kill <launcher>` still cleans up
+            self._old_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
+        try:
+            self.remove_stale()
+            self.subnet = pick_subnet(self.pid, self._taken())
+            self._create()
+        except BaseException:
+            self._leave()
+            raise
+        return self
+
+    def __exit__(self, *_exc: Any) -> None:
+        self._leave()
+
+    def _leave(self) -> None:
+        old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}  # finish cleaning
+        try:
+            self._record_traffic()
+            for ns in reversed(self.created):
+                self._delete(ns)
+            self.created.clear()
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            if self._old_sigterm is not None:
+                signal.signal(signal.SIGTERM, self._old_sigterm)
+                self._old_sigterm = None
+
+    def _run(self, *args: str, check: bool = True) -> str:
+        p = subprocess.run([self.ip, *args], capture_output=True, text=True)
+        if check and p.returncode != 0:
+            raise HostsError(f'`ip {" ".join(args)}` failed: {p.stderr.strip() or p.returncode}')
+        return p.stdout
+
+    def namespaces(self) -> list[str]:
+        return [line.split()[0] for line in self._run('netns', 'list').splitlines() if line.strip()]
+
+    def remove_stale(self) -> list[str]:
+        """Delete the namespaces of launchers no longer alive; returns their names."""
+        stale = [ns for ns in self.namespaces()
+                 if (p := parse_ns_name(ns)) is not None and p[0] != self.pid and not _alive(p[0])]
+        for ns in stale:
+            self._delete(ns)
+        if stale:
+            print(f'tugdp run: removed {len(stale)} namespaces of launchers no longer running: {" ".join(stale)}',
+                  file=sys.stderr, flush=True)
+        return stale
+
+    def _taken(self) -> list[ipaddress.IPv4Network]:
+        """Networks in use: the root namespace's addresses and routes, other runs' subnets."""
+        taken = []
+        for line in self._run('-4', '-o', 'addr', 'show').splitlines():
+            fields = line.split()
+            if 'inet' in fields:
+                taken.append(ipaddress.IPv4Interface(fields[fields.index('inet') + 1]).network)
+        for line in self._run('-4', 'route', 'show', 'table', 'all').splitlines():
+            fields = line.split()
+            dest = fields[1] if fields and fields[0] in ('local', 'broadcast', 'unicast', 'multicast') else fields[0]
+            with contextlib.suppress(ValueError, IndexError):
+                taken.append(ipaddress.IPv4Network(dest, strict=False))
+        for ns in self.namespaces():
+            if parse_ns_name(ns) is not None:
+                for line in self._run('-n', ns, '-4', '-o', 'addr', 'show', check=False).splitlines():
+                    fields = line.split()
+                    if 'inet' in fields:
+                        taken.append(ipaddress.IPv4Interface(fields[fields.index('inet') + 1]).network)
+        return taken
+
+    def _create(self) -> None:
+        hosts = list(self.hosts)
+        for role in [SWITCH, *hosts]:
+            self._run('netns', 'add', self.ns(role))
+            self.created.append(self.ns(role))
+            self._run('-n', self.ns(role), 'link', 'set', 'lo', 'up')
+        sw = self.ns(SWITCH)
+        # no IGMP snooping: the bridge floods discovery multicast to every port, as a plain switch
+        self._run('-n', sw, 'link', 'add', BRIDGE_DEVICE, 'type', 'bridge', 'mcast_snooping', '0')
+        self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'addrgenmode', 'none')
+        self.profiles_dir().mkdir(parents=True, exist_ok=True)
+        base = Path(self.env.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+                    or Path(__file__).resolve().parents[1] / 'tugdp_env' / 'fastdds_profile.xml')
+        for i, host in enumerate(hosts, start=1):
+            ns = self.ns(host)
+            address = str(self.subnet.network_address + i)
+            # both ends made inside their namespaces: the pair never exists in the root namespace
+            self._run('-n', sw, 'link', 'add', host, 'type', 'veth', 'peer', 'name', LINK, 'netns', ns)
+            for where, dev in ((sw, host), (ns, LINK)):
+                self._run('-n', where, 'link', 'set', dev, 'addrgenmode', 'none')  # no IPv6 link-local
+            self._run('-n', sw, 'link', 'set', host, 'master', BRIDGE_DEVICE)
+            self._run('-n', sw, 'link', 'set', host, 'up')
+            self._run('-n', ns, 'addr', 'add', f'{address}/{self.subnet.prefixlen}', 'dev', LINK)
+            self._run('-n', ns, 'link', 'set', LINK, 'up')
+            self._run('-n', ns, 'route', 'add', MULTICAST, 'dev', LINK)
+            self.addresses[host] = address
+            self.profiles[host] = self.profiles_dir() / f'{host}.xml'
+            self.profiles[host].write_text(host_profile(base, address))
+        self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'up')
+        (self.profiles_dir() / 'layout.json').write_text(json.dumps(
+            {'subnet': str(self.subnet), 'pid': self.pid,
+             'hosts': {h: {'namespace': self.ns(h), 'address': self.addresses[h], 'nodes': list(names)}
+                       for h, names in self.hosts.items()}}, indent=2) + '\n')
+
+    def profiles_dir(self) -> Path:
+        return self.out / 'hosts'
+
+    def pids(self, ns: str) -> list[int]:
+        return [int(p) for p in self._run('netns', 'pids', ns, check=False).split() if p.isdigit()]
+
+    def _delete(self, ns: str) -> None:
+        """Kill every process in `ns`, then delete it (its veths go with it)."""
+        end = time.monotonic() + 5.0
+        while (pids := self.pids(ns)) and time.monotonic() < end:
+            for pid in pids:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+            time.sleep(0.05)
+        p = subprocess.run([self.ip, 'netns', 'delete', ns], capture_output=True, text=True)
+        if p.returncode != 0 and ns in self.namespaces():
+            print(f'tugdp run: warning: could not delete network namespace {ns}: {p.stderr.strip()}',
+                  file=sys.stderr, flush=True)
+
+    def _record_traffic(self) -> None:
+        """Bytes and packets through each host's link, into hosts/traffic.json."""
+        if not self.addresses:
+            return
+        traffic = {}
+        for host in self.hosts:
+            out = self._run('-n', self.ns(host), '-s', '-j', 'link', 'show', LINK, check=False)
+            with contextlib.suppress(ValueError, IndexError, KeyError):
+                stats = json.loads(out)[0]['stats64']
+                traffic[host] = {f'{d}_{k}': int(stats[d][k]) for d in ('rx', 'tx') for k in ('bytes', 'packets')}
+        with contextlib.suppress(OSError):
+            (self.profiles_dir() / 'traffic.json').write_text(json.dumps(traffic, indent=2) + '\n')
+
+
+def _raise_interrupt(_signum: int, _frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
+class RelayedProgress:
+    """The launcher's progress listener for the hosts layout: the root namespace hears no
+    node, so a relay on a host (`python -m tugdp_tools.hosts relay`) listens and prints each
+    progress message as a JSON line; this reads them. Same interface as ProgressListener."""
+
+    def __init__(self, cmd: list[str], env: dict[str, str], log: Path, progress: Progress | None, host: str) -> None:
+        self.started = False
+        self.progress = progress
+        self.host = host
+        self.log = log
+        self._log: IO[bytes] = log.open('wb')
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=self._log, env=env, start_new_session=True)
+        assert self.proc.stdout is not None
+        self.fd = self.proc.stdout.fileno()
+        os.set_blocking(self.fd, False)
+        self.buffer = b''
+
+    def spin(self, timeout_s: float) -> None:
+        from tugdp_tools.launch import LaunchError
+        if not select.select([self.fd], [], [], timeout_s)[0]:
+            return
+        data = os.read(self.fd, 1 << 16)
+        if not data:
+            code = self.proc.wait()
+            raise LaunchError(f'the progress relay on host {self.host} exited with code {code} (log: {self.log})')
+        self.buffer += data
+        *lines, self.buffer = self.buffer.split(b'\n')
+        for line in lines:
+            p = json.loads(line)
+            self.started = True
+            if self.progress is not None:
+                self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        assert self.proc.stdout is not None
+        self.proc.stdout.close()
+        self._log.close()
+
+
+@contextlib.contextmanager
+def layout(out: Path) -> Iterator[dict[str, Any]]:
+    """run.py's layout hook: the keyword arguments of launch.run_nodes for this layout."""
+    with Hosts(out) as hosts:
+        print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
+              'cannot join from the root namespace', file=sys.stderr, flush=True)
+        yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener}
+
+
+def relay() -> int:
+    """Print the plant's progress messages heard on this host as JSON lines, until stopped."""
+    from tugdp_tools.launch import ProgressListener
+
+    def show(t: float, total: float, wall: float, missed: int) -> None:
+        print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)
+
+    listener = ProgressListener(show)
+    try:
+        while True:
+            listener.spin(1.0)
+    except (KeyboardInterrupt, BrokenPipeError):
+        return 0
+    finally:
+        listener.close()
+
+
+if __name__ == '__main__':
+    if sys.argv[1:] != ['relay']:
+        print('usage: python -m tugdp_tools.hosts relay', file=sys.stderr)
+        sys.exit(2)
+    sys.exit(relay())
