@@ -180,6 +180,9 @@ def build_env(system: bool) -> dict[str, str]:
     env['PATH'] = bin_dir + os.pathsep + env.get('PATH', '')
     env['PYTHONNOUSERSITE'] = '1'
     env.pop('PYTHONHOME', None)
+    # the ROS wheels re-exec the venv's python with their library path once; called from inside the
+    # environment (LD_LIBRARY_PATH reset below), the child must do that again
+    env.pop('_ROS_WHEELS_BOOTSTRAP_COMPLETE', None)
     if not system:
         for var in ('PYTHONPATH', 'COLCON_PREFIX_PATH', 'ROS_DISTRO', 'ROS_VERSION'):
             env.pop(var, None)
