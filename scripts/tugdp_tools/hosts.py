@@ -280,7 +280,8 @@ class Hosts:
         for role in [SWITCH, *hosts]:
             self._run('netns', 'add', self.ns(role))
             self.created.append(self.ns(role))
-            self._run('-n', self.ns(role), 'link', 'set', 'lo', 'up')
+        for host in hosts:
+            self._run('-n', self.ns(host), 'link', 'set', 'lo', 'up')
         sw = self.ns(SWITCH)
         # no IGMP snooping: the bridge floods discovery multicast to every port, as a plain switch
         self._run('-n', sw, 'link', 'add', BRIDGE_DEVICE, 'type', 'bridge', 'mcast_snooping', '0')

@@ -1,0 +1,270 @@
+"""`scripts/tugdp run --layout hosts`: the node graph on three network namespaces as hosts
+(tugdp_tools.hosts). The run's bag equals the processes layout's; the nodes announce only
+addresses of the hosts' private subnet; every namespace is gone after the run, after SIGINT,
+after a node is killed and after SIGTERM; stale ones of a dead launcher are removed."""
+from __future__ import annotations
+
+import ipaddress
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from conftest import ROOT
+from waits import until
+
+from tugdp_core import graph
+from tugdp_tools import hosts
+
+TUGDP = ROOT / 'scripts' / 'tugdp'
+SNIFFER = Path(__file__).parent / 'peers' / 'rtps_sniffer.py'
+ROOT_AND_IP = os.geteuid() == 0 and shutil.which('ip') is not None
+needs_root = pytest.mark.skipif(not ROOT_AND_IP, reason='network namespaces need root and iproute2')
+
+
+def namespaces() -> list[str]:
+    out = subprocess.run(['ip', 'netns', 'list'], capture_output=True, text=True, check=True).stdout
+    return [line.split()[0] for line in out.splitlines() if line.strip()]
+
+
+def of_launcher(pid: int) -> list[str]:
+    return [ns for ns in namespaces() if (p := hosts.parse_ns_name(ns)) is not None and p[0] == pid]
+
+
+def dead_pid() -> int:
+    p = subprocess.Popen(['true'])
+    p.wait()
+    return p.pid
+
+
+# -- without namespaces --------------------------------------------------------------------
+
+def test_namespace_names_carry_the_launchers_pid_and_interface_names_fit() -> None:
+    pid_max = int(Path('/proc/sys/kernel/pid_max').read_text())
+    for role in (*hosts.HOSTS, hosts.SWITCH):
+        name = hosts.ns_name(pid_max, role)
+        assert hosts.parse_ns_name(name) == (pid_max, role)
+        assert role in name and str(pid_max) in name
+    assert hosts.parse_ns_name('other-ship') is None and hosts.parse_ns_name('tugdpx-ship') is None
+    # interface names live in the namespaces (host veths, switch ports, the bridge): <= 15 chars (IFNAMSIZ - 1)
+    assert all(len(n) <= 15 for n in (hosts.LINK, hosts.BRIDGE_DEVICE, *hosts.HOSTS))
+
+
+def test_every_node_is_on_exactly_one_host(tmp_path: Path) -> None:
+    placed = [n for names in hosts.HOSTS.values() for n in names]
+    assert sorted(placed) == sorted(graph.NODES)
+    with pytest.raises(hosts.HostsError, match=r"unplaced: \['recorder'\]"):
+        hosts.Hosts(tmp_path, hosts={'ship': ('plant', 'sensors'), 'shore': hosts.HOSTS['bridge']})
+
+
+def test_the_subnet_is_private_follows_the_pid_and_avoids_networks_in_use() -> None:
+    a, b = hosts.pick_subnet(4242, []), hosts.pick_subnet(4243, [])
+    assert a.prefixlen == b.prefixlen == 24 and a != b
+    assert a.is_private and a.subnet_of(hosts.SPACE) and b.subnet_of(hosts.SPACE)
+    assert hosts.pick_subnet(4242, []) == a  # deterministic
+    default = ipaddress.IPv4Network('0.0.0.0/0')
+    moved = hosts.pick_subnet(4242, [a, default])
+    assert moved != a and not moved.overlaps(a)
+    with pytest.raises(hosts.HostsError, match='in use'):  # a real 10/8 leaves no room
+        hosts.pick_subnet(1, [ipaddress.IPv4Network('10.0.0.0/8')])
+
+
+def test_not_root_or_no_ip_is_one_line_and_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(hosts.HostsError, match=r'needs root \(running as uid 1000\)'):
+        hosts.check_usable(euid=1000)
+    with pytest.raises(hosts.HostsError, match='no `ip` executable'):
+        hosts.check_usable(euid=0, path=str(tmp_path))
+    from tugdp_tools import run
+    monkeypatch.setattr(hosts.os, 'geteuid', lambda: 1000)
+    assert run.main(['--layout', 'hosts', '--duration', '1', '--no-plots', '--out', str(tmp_path / 'r')]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count('\n') == 0 and 'needs root' in err, err
+
+
+def test_a_hosts_profile_is_udpv4_only_on_the_hosts_address_and_keeps_the_base() -> None:
+    base = ROOT / 'scripts' / 'tugdp_env' / 'fastdds_profile.xml'
+    root = ET.fromstring(hosts.host_profile(base, '10.200.3.2'))
+    ns = {'f': hosts.FASTDDS_NS}
+    (udp,) = root.findall('f:transport_descriptors/f:transport_descriptor', ns)
+    assert udp.findtext('f:type', namespaces=ns) == 'UDPv4'
+    assert [a.text for a in udp.findall('f:interfaceWhiteList/f:address', ns)] == ['10.200.3.2']
+    (participant,) = root.findall("f:participant[@is_default_profile='true']", ns)
+    assert participant.findtext('f:rtps/f:useBuiltinTransports', namespaces=ns) == 'false'
+    assert [t.text for t in participant.findall('f:rtps/f:userTransports/f:transport_id', ns)] == \
+        [udp.findtext('f:transport_id', namespaces=ns)]
+    for kind in ('data_writer', 'data_reader'):
+        (e,) = root.findall(f"f:{kind}[@is_default_profile='true']", ns)
+        assert e.findtext('f:qos/f:data_sharing/f:kind', namespaces=ns) == 'OFF'
+    assert root.findtext("f:data_writer/f:times/f:heartbeatPeriod/f:nanosec", namespaces=ns) == '50000000'
+
+
+# -- namespaces, no ROS --------------------------------------------------------------------
+
+@needs_root
+def test_the_hosts_are_joined_only_to_each_other(tmp_path: Path) -> None:
+    before = subprocess.run(['ip', '-br', 'link'], capture_output=True, text=True).stdout
+    with hosts.Hosts(tmp_path) as h:
+        assert set(of_launcher(os.getpid())) == {h.ns(r) for r in (*hosts.HOSTS, hosts.SWITCH)}
+        assert subprocess.run(['ip', '-br', 'link'], capture_output=True, text=True).stdout == before
+        for host in hosts.HOSTS:
+            routes = subprocess.run(['ip', '-n', h.ns(host), '-4', 'route', 'show'], capture_output=True,
+                                    text=True).stdout.splitlines()
+            assert sorted(r.split()[0] for r in routes) == sorted([str(h.subnet), hosts.MULTICAST]), routes
+            assert all('via' not in r for r in routes)
+            v6 = subprocess.run(['ip', '-n', h.ns(host), '-6', 'addr', 'show', 'dev', hosts.LINK],
+                                capture_output=True, text=True).stdout
+            assert 'inet6' not in v6
+            assert ipaddress.IPv4Address(h.addresses[host]) in h.subnet
+        switch = subprocess.run(['ip', '-n', h.ns(hosts.SWITCH), '-o', 'addr', 'show'], capture_output=True,
+                                text=True).stdout
+        assert 'inet' not in switch, switch  # a switch, not a host
+        # a datagram from ship reaches shore through the switch
+        shore = h.addresses['shore']
+        recv = subprocess.Popen(['ip', 'netns', 'exec', h.ns('shore'), sys.executable, '-c',
+                                 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); '
+                                 f's.bind(("{shore}", 47000)); print("ready", flush=True); '
+                                 'print(s.recvfrom(100)[0].decode(), flush=True)'], stdout=subprocess.PIPE, text=True)
+        assert recv.stdout is not None and recv.stdout.readline().strip() == 'ready'
+        subprocess.run(['ip', 'netns', 'exec', h.ns('ship'), sys.executable, '-c',
+                        'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); '
+                        f's.sendto(b"across", ("{shore}", 47000))'], check=True)
+        assert recv.communicate(timeout=10)[0].strip() == 'across'
+    assert of_launcher(os.getpid()) == []
+    traffic = json.loads((tmp_path / 'hosts' / 'traffic.json').read_text())
+    assert traffic['ship']['tx_packets'] >= 1 and traffic['shore']['rx_packets'] >= 1
+
+
+@needs_root
+def test_namespaces_of_a_dead_launcher_are_removed_at_the_next_start(tmp_path: Path) -> None:
+    stale = hosts.ns_name(dead_pid(), 'ship')
+    subprocess.run(['ip', 'netns', 'add', stale], check=True)
+    sleeper = subprocess.Popen(['ip', 'netns', 'exec', stale, 'sleep', '600'])
+    try:
+        until(lambda: bool(subprocess.run(['ip', 'netns', 'pids', stale], capture_output=True).stdout),
+              f'sleep in {stale}', 10)
+        assert hosts.Hosts(tmp_path).remove_stale() == [stale]
+        assert stale not in namespaces()
+        assert sleeper.wait(timeout=10) == -signal.SIGKILL
+    finally:
+        sleeper.kill()
+        subprocess.run(['ip', 'netns', 'delete', stale], capture_output=True)
+
+
+@needs_root
+def test_sigterm_to_a_launcher_holding_hosts_deletes_them(tmp_path: Path) -> None:
+    code = ('import sys, time; from pathlib import Path; from tugdp_tools import hosts\n'
+            f'with hosts.Hosts(Path({str(tmp_path)!r})):\n'
+            '    print("up", flush=True)\n'
+            '    time.sleep(600)\n')
+    p = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout is not None and p.stdout.readline().strip() == 'up', p.communicate(timeout=10)
+        assert len(of_launcher(p.pid)) == len(hosts.HOSTS) + 1
+        p.send_signal(signal.SIGTERM)
+        p.wait(timeout=30)
+        assert of_launcher(p.pid) == []
+    finally:
+        p.kill()
+
+
+# -- the node system on hosts --------------------------------------------------------------
+
+def start_run(out: Path, *args: str, duration: str = '30') -> subprocess.Popen[str]:
+    """`scripts/tugdp run` (its pid stays the launcher's: it execs the tool)."""
+    return subprocess.Popen([str(TUGDP), 'run', '--scenario', 'paper', '--seed', '7', '--duration', duration,
+                             '--no-plots', '--out', str(out), *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def sim_started(out: Path) -> bool:
+    log = out / 'logs' / 'plant.log'
+    return log.exists() and 'sim time starts' in log.read_text()
+
+
+@pytest.mark.system
+@needs_root
+def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subnet(tmp_path: Path) -> None:
+    from tugdp_sim import bag
+    from tugdp_tools.replay import compare_bags
+    run = start_run(tmp_path / 'hosts', '--layout', 'hosts')
+    sniffed = tmp_path / 'locators.jsonl'
+    bridge = hosts.ns_name(run.pid, 'bridge')
+    layout_file = tmp_path / 'hosts' / 'hosts' / 'layout.json'  # written once every link is up
+    until(layout_file.exists, str(layout_file), 60, proc=run)
+    assert bridge in namespaces()
+    sniffer = subprocess.Popen(['ip', 'netns', 'exec', bridge, sys.executable, str(SNIFFER), hosts.LINK,
+                                str(sniffed)], stderr=subprocess.PIPE, text=True)
+    out, err = run.communicate(timeout=300)
+    assert run.returncode == 0, out + err
+    sniffer_err = sniffer.communicate(timeout=30)[1]  # the run's cleanup killed it with its namespace
+    assert sniffer.returncode == -signal.SIGKILL, sniffer_err
+    assert of_launcher(run.pid) == []
+    assert 'hosts on 10.' in err and 'progress relayed from shore' in err
+
+    ref = start_run(tmp_path / 'processes')
+    out, err = ref.communicate(timeout=300)
+    assert ref.returncode == 0, out + err
+    assert compare_bags(tmp_path / 'hosts' / 'bag', tmp_path / 'processes' / 'bag') == []
+
+    layout = json.loads(layout_file.read_text())
+    subnet = ipaddress.IPv4Network(layout['subnet'])
+    lines = [json.loads(line) for line in sniffed.read_text().splitlines()]
+    assert lines[0] == {'listening': hosts.LINK}
+    found = lines[1:]
+    assert any(loc['pid'] == 'metatraffic_unicast' for loc in found), found
+    for loc in found:
+        assert loc['kind'] == 1, f'not a UDPv4 locator (no shared memory, no UDPv6): {loc}'
+        address = ipaddress.IPv4Address(loc['address'])
+        assert loc['raw'][:24] == '0' * 24, loc  # IPv4 in the last 4 of the 16 bytes
+        if 'multicast' in loc['pid']:
+            assert address == ipaddress.IPv4Address('239.255.0.1'), loc
+        else:
+            assert address in subnet, loc
+    assert {loc['address'] for loc in found if 'unicast' in loc['pid']} <= \
+        {h['address'] for h in layout['hosts'].values()}
+
+    # every recorded message the ship and the bridge published crossed the shore's link
+    payload = sum(len(m.data) for m in bag.read(tmp_path / 'hosts' / 'bag')
+                  if m.topic not in ('/diagnostics', '/system/ready'))
+    traffic = json.loads((tmp_path / 'hosts' / 'hosts' / 'traffic.json').read_text())
+    assert traffic['shore']['rx_bytes'] >= payload > 0, (traffic, payload)
+
+
+@pytest.mark.system
+@needs_root
+def test_sigint_mid_run_stops_it_with_130_a_readable_bag_and_no_namespaces(tmp_path: Path) -> None:
+    from tugdp_sim import bag
+    run = start_run(tmp_path, '--layout', 'hosts', duration='1500')
+    until(lambda: sim_started(tmp_path), 'sim time to start', 120, proc=run)
+    assert of_launcher(run.pid)
+    time.sleep(1.0)  # some steps recorded
+    run.send_signal(signal.SIGINT)
+    out, err = run.communicate(timeout=120)
+    assert run.returncode == 130, out + err
+    assert sum(1 for m in bag.read(tmp_path / 'bag') if m.topic == '/clock') > 0
+    assert of_launcher(run.pid) == []
+
+
+@pytest.mark.system
+@needs_root
+def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_namespaces(tmp_path: Path) -> None:
+    from tugdp_sim import bag
+    run = start_run(tmp_path, '--layout', 'hosts', duration='1500')
+    until(lambda: sim_started(tmp_path), 'sim time to start', 120, proc=run)
+    bridge = hosts.ns_name(run.pid, 'bridge')
+    pids = subprocess.run(['ip', 'netns', 'pids', bridge], capture_output=True, text=True).stdout.split()
+    observer = [int(p) for p in pids if b'__node:=observer' in Path(f'/proc/{p}/cmdline').read_bytes()]
+    assert len(observer) == 1, pids
+    os.kill(observer[0], signal.SIGKILL)
+    out, err = run.communicate(timeout=120)
+    assert run.returncode == 1, out + err
+    assert 'node observer died' in err, err
+    assert sum(1 for m in bag.read(tmp_path / 'bag') if m.topic == '/clock') > 0
+    assert of_launcher(run.pid) == []
