@@ -1,9 +1,10 @@
 """`scripts/tugdp run --layout hosts`: the node graph on three "hosts", each a Linux network
 namespace of its own, joined through a fourth namespace holding a Linux bridge (the switch):
 
-    ship (plant, sensors)   bridge (observer, guidance, smc, allocator, consequence)   shore (recorder)
-       eth0 ─────────────────────── eth0 ─────────────────────────────── eth0
-        └──── port ship ──┬── br0 (namespace switch) ──┬── port bridge, port shore
+    host (namespace tugdp<pid>-<host>)                        link                switch (tugdp<pid>-switch)
+    ship    plant, sensors                                    eth0 .1 --veth-- port ship    -+
+    bridge  observer, guidance, smc, allocator, consequence   eth0 .2 --veth-- port bridge  -+- br0
+    shore   recorder (and the launcher's progress relay)      eth0 .3 --veth-- port shore   -+
 
 The hosts share a private /24 (10.192.0.0/10 space, picked from the launcher's pid) that
 exists only inside them: each host has loopback, its veth `eth0` with one address, the
@@ -34,6 +35,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Iterator, Mapping
@@ -207,7 +209,8 @@ class Hosts:
 
     def __enter__(self) -> Hosts:
         self.ip = check_usable()
-        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:  # `kill <launcher>` still cleans up
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:  # `kill <launcher>` still cleans up
             self._old_sigterm = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
             self.remove_stale()
@@ -222,7 +225,8 @@ class Hosts:
         self._leave()
 
     def _leave(self) -> None:
-        old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}  # finish cleaning
+        main = threading.current_thread() is threading.main_thread()  # only it may set handlers
+        old = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM) if main}  # finish cleaning
         try:
             self._record_traffic()
             for ns in reversed(self.created):
