@@ -86,6 +86,8 @@ def test_not_root_or_no_ip_is_one_line_and_exit_2(tmp_path: Path, monkeypatch: p
     assert run.main(['--layout', 'hosts', '--duration', '1', '--no-plots', '--out', str(tmp_path / 'r')]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count('\n') == 0 and 'needs root' in err, err
+    assert run.main(['--layout', 'hosts', '--in-process', '--out', str(tmp_path / 'i')]) == 2
+    assert 'run none' in capsys.readouterr().err
 
 
 def test_a_hosts_profile_is_udpv4_only_on_the_hosts_address_and_keeps_the_base() -> None:
