@@ -88,6 +88,8 @@ def test_not_root_or_no_ip_is_one_line_and_exit_2(tmp_path: Path, monkeypatch: p
     assert err.count('\n') == 0 and 'needs root' in err, err
     assert run.main(['--layout', 'hosts', '--in-process', '--out', str(tmp_path / 'i')]) == 2
     assert 'run none' in capsys.readouterr().err
+    assert run.main(['--layout', 'hosts', '--replace', 'smc=true', '--out', str(tmp_path / 'x')]) == 2
+    assert '--replace is not supported with --layout hosts' in capsys.readouterr().err
 
 
 def test_a_hosts_profile_is_udpv4_only_on_the_hosts_address_and_keeps_the_base() -> None:
