@@ -151,7 +151,8 @@ def main(argv: list[str] | None = None) -> int:
             video = animate.animate(bag_dir, out / 'berthing.mp4')
         except (BagError, animate.AnimateError) as exc:
             print(f'tugdp run: WARNING: no animation: {exc}', file=sys.stderr)
-    print(table(result, out, bag_dir, len(figures), video))
+    print(table(result, out, bag_dir, len(figures), video,
+                layout='' if args.in_process or args.oracle else args.layout))
     return 0
 
 
@@ -185,7 +186,8 @@ POSITION_CRITERION_M = 0.02
 HEADING_CRITERION_DEG = 0.2
 
 
-def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, video: Path | None = None) -> str:
+def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, video: Path | None = None,
+          layout: str = '') -> str:
     """The run at a glance: final errors against the criteria, thrust, real time, files.
     Every number is summary.json's (which holds the rest)."""
     def verdict(value: float, limit: float) -> str:
@@ -216,7 +218,8 @@ def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, vide
         ('missed deadlines', str(result['missed_deadlines']), '', ''),
     ]
     w = [max(len(r[i]) for r in rows) for i in range(3)]
-    lines = [f'tugdp run: {result["scenario"]}, seed {result["seed"]}, {result["mode"]}']
+    head = f'tugdp run: {result["scenario"]}, seed {result["seed"]}, {result["mode"]}'
+    lines = [head + (f' ({layout})' if layout else '')]
     lines += [f'  {a:<{w[0]}}  {b:>{w[1]}}  {c:<{w[2]}}  {d}'.rstrip() for a, b, c, d in rows]
     lines += [f'  files: {out / "summary.json"} (every metric), {bag_dir}, '
               + (f'{n_figures} figures in {out / "plots"}' if n_figures else 'no figures')
