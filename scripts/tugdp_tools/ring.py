@@ -28,11 +28,12 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from tugdp_core import graph as topics
 from tugdp_msgs.msg import ObserverState
 from tugdp_ros import qos as system_qos
-from tugdp_ros.lifecycle import make_executor, teardown
+from tugdp_ros.lifecycle import make_executor, spin_for, teardown
 
 MSG_TYPE = ObserverState  # the chain's largest per-step message (observer -> SMC)
 STOP = -1
@@ -84,12 +85,15 @@ class Ring(Node):
         self.pub = self.create_publisher(MSG_TYPE, topic((index + 1) % count), pub_qos)
         self.sub = self.create_subscription(MSG_TYPE, topic(index), self.on_message, sub_qos, raw=raw)
         self.returned: list[int] = []
+        self.back: Future | None = None
         self.stopped = False
 
     def on_message(self, msg: Any) -> None:
         seq = seq_of(msg)
         if self.index == 0:
             self.returned.append(seq)
+            if self.back is not None and not self.back.done():
+                self.back.set_result(seq)
             return
         self.pub.publish(msg)
         if seq == STOP:
@@ -105,7 +109,7 @@ def spin_until(executor: Any, done: Any, timeout_s: float) -> bool:
     while not done():
         if time.monotonic() > end:
             return False
-        executor.spin_once(timeout_sec=0.05)
+        spin_for(executor)  # as the nodes spin (tugdp_ros.lifecycle)
     return True
 
 
@@ -124,9 +128,10 @@ def lead(node: Ring, executor: Any, rounds: int, timeout_s: float) -> list[float
     times: list[float] = []
     for k in range(rounds):
         t0 = time.perf_counter()
+        node.back = Future()  # completed by the token's return: the wait stays in rclpy's loop
         node.send(k)
         while k not in node.returned:
-            executor.spin_once(timeout_sec=1.0)
+            executor.spin_until_future_complete(node.back, timeout_sec=1.0)
         times.append((time.perf_counter() - t0) * 1e3)
         node.returned.clear()
     node.send(STOP)

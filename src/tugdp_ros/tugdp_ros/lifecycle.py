@@ -15,6 +15,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 # Exit status of a process whose rclpy teardown hung after its work was done (report written,
 # everything acknowledged): killed by its own SIGALRM after the stacks went to stderr.
@@ -39,13 +40,23 @@ def cpu_s() -> float:
 
 
 def make_executor() -> Any:
-    """The executor every node spins, driven by spin_once: rclpy's EventsExecutor (default; the
+    """The executor every node spins, driven by spin_for: rclpy's EventsExecutor (default; the
     lockstep ran 1.7x faster on it than on the SingleThreadedExecutor), or with
     TUGDP_EXECUTOR=single the SingleThreadedExecutor."""
     if os.environ.get('TUGDP_EXECUTOR', 'events') == 'events':
         from rclpy.experimental import EventsExecutor
         return EventsExecutor()
     return SingleThreadedExecutor()
+
+
+SLICE_S = 0.05  # wall time (s) an executor runs callbacks between two looks at the node and at signals
+
+
+def spin_for(executor: Any, seconds: float = SLICE_S) -> None:
+    """Run the executor's callbacks for `seconds` of wall time (or less), in rclpy's C++ loop:
+    spin_once returns to Python after every event, which cost the lockstep twice the CPU a
+    step in one process here (spin_until_future_complete on a future nobody completes)."""
+    executor.spin_until_future_complete(Future(), timeout_sec=seconds)
 
 
 def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
@@ -76,7 +87,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         executor = make_executor()
         executor.add_node(node)
         while not stop and not node.done:
-            executor.spin_once(timeout_sec=0.1)
+            spin_for(executor)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.interrupted = bool(stop) and not node.done
         node.finish(executor)

@@ -36,7 +36,7 @@ from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
 from tugdp_ros.launching import START_ORDER
-from tugdp_ros.lifecycle import make_executor, teardown
+from tugdp_ros.lifecycle import make_executor, spin_for, teardown
 from tugdp_ros.node import TugdpNode
 
 NAME = 'composed'
@@ -111,7 +111,7 @@ def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[s
     code = 0
     try:
         while not stop and recorder in running:
-            executor.spin_once(timeout_sec=0.1)
+            spin_for(executor)
             for node in [n for n in running if n.done and (n is not recorder or len(running) == 1)]:
                 node.finish(executor)
                 running.remove(node)
