@@ -38,8 +38,9 @@ def modules(pkg: str) -> list[Path]:
 
 
 def is_ros_glue(path: Path) -> bool:
-    """A node module or a package's message conversions: the only places a sibling meets ROS."""
-    return path.stem.endswith('_node') or path.stem == 'convert'
+    """A node module, a package's message conversions, or the composed process hosting the
+    nodes (tugdp_sim.composed): the only places a sibling meets ROS."""
+    return path.stem.endswith('_node') or path.stem in ('convert', 'composed')
 
 
 def allowed(pkg: str, path: Path) -> set[str]:

@@ -305,8 +305,9 @@ def test_the_recorder_ends_within_its_timeout_naming_a_node_that_never_exited(tm
     out = tmp_path / 'run'
     expected = ', '.join(["'ghost'", *(f"'{n}'" for n in graph.NODES)])
     ended = run_alone(out, 2.0, ('-p', f'expected_nodes:=[{expected}]', '-p', 'exit_timeout_s:=1.0'))
-    # the timeout runs from the outcome's arrival; the plant exits some 0.5 s after sending it
-    assert ended[graph.RECORDER][0] == 1 and 0.3 <= ended[graph.RECORDER][1] < 10.0, ended
+    # its timeout runs from the outcome's arrival, and the plant exits a varying time after
+    # sending it (its own acknowledgements, its teardown): the recorder ends after the plant
+    assert ended[graph.RECORDER][0] == 1 and 0.0 < ended[graph.RECORDER][1] < 10.0, ended
     assert all(c == 0 for n, (c, _) in ended.items() if n != graph.RECORDER), ended
     assert 'no exit diagnostics from ghost within 1 s' in (out / 'logs' / 'recorder.log').read_text()
     from rosbags.highlevel import AnyReader

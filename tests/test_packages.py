@@ -38,10 +38,12 @@ def test_declared_executables_are_where_ros2_run_looks() -> None:
 
 
 def test_every_node_of_the_graph_is_declared_by_its_package() -> None:
-    """setup.py's console_scripts are exactly the executables tugdp_core.graph gives each package."""
+    """setup.py's console_scripts are exactly the executables tugdp_core.graph gives each package
+    (and tugdp_sim's `composed`, the whole graph in one process)."""
     from tugdp_core import graph
     for pkg in NODE_PACKAGES:
-        wanted = sorted(spec.executable for spec in graph.NODES.values() if spec.package == pkg)
+        wanted = sorted([spec.executable for spec in graph.NODES.values() if spec.package == pkg]
+                        + (['composed'] if pkg == 'tugdp_sim' else []))
         assert sorted(declared_executables(pkg)) == wanted, pkg
     assert {spec.package for spec in graph.NODES.values()} <= set(NODE_PACKAGES)
 
