@@ -20,9 +20,6 @@ def test_golden_summary_is_reproduced_from_its_bag() -> None:
 
 def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     """Regression guard: the in-process loop of today's code gives the golden messages."""
-    from rclpy.serialization import deserialize_message
-
-    from tugdp_ros.convert import message_class
     from tugdp_sim import bag, closed_loop
     from tugdp_tools import bagseries
     from tugdp_tools.golden import GOLDEN as SPEC
@@ -35,10 +32,11 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     bagseries.write_inprocess(run, tmp_path / 'now', f, 1.0)
     old: dict[str, dict[int, object]] = {}
     new: dict[str, dict[int, object]] = {}
+    decode = bagseries.Decoder()  # the golden bag may predate today's message definitions
     for src, dst in ((GOLDEN / 'bag', old), (tmp_path / 'now', new)):
         for m in bag.read(src):
             if m.topic not in ('/system/ready', '/diagnostics'):
-                dst.setdefault(m.topic, {})[m.log_time_ns] = deserialize_message(m.data, message_class(m.type))
+                dst.setdefault(m.topic, {})[m.log_time_ns] = decode(m)
     assert set(old) == set(new) and len(old) == 10  # the recorded data topics (dp/consequence the 10th)
     for topic in old:
         n, worst, problems = compare(old[topic], new[topic])

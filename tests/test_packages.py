@@ -48,8 +48,10 @@ def test_every_node_of_the_graph_is_declared_by_its_package() -> None:
 
 def test_message_types_import_with_fields() -> None:
     from tugdp_msgs.msg import AllocationStatus, Measurement, ObserverState, Reference, ShipState, TugCommand
-    assert len(TugCommand().force) == 4 and len(ObserverState().xi_hat) == 6
-    assert len(Reference().eta_d_ddot) == 3 and len(AllocationStatus().saturated_high) == 4
+    assert len(ObserverState().xi_hat) == 6 and len(Reference().eta_d_ddot) == 3
+    # per-tug fields are unbounded: any number of tugs, one entry each
+    six = TugCommand(force=[0.1] * 6, available=[True] * 6)
+    assert len(six.force) == 6 and len(TugCommand().force) == 0 and len(AllocationStatus().saturated_high) == 0
     from tugdp_allocation.allocator import Status
     assert {s.name: s.value for s in Status} == {  # the core's outcomes are the message's constants
         k[len('STATUS_'):]: getattr(AllocationStatus, k) for k in dir(AllocationStatus) if k.startswith('STATUS_')}

@@ -89,6 +89,69 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
         w.close()
 
 
+class Decoder:
+    """Messages of a bag as today's classes. A type whose stored definition (the bag's MCAP
+    schema) is today's is deserialised directly; an older one (the tugs' fixed [4] arrays
+    before any number of tugs was allowed) is decoded with its own stored definition by the
+    rosbags library and copied field by field into today's class."""
+
+    def __init__(self) -> None:
+        self._current: dict[str, str] = {}
+        self._stores: dict[str, Any] = {}  # stored definition -> a rosbags type store holding it
+
+    def is_current(self, m: bag.Message) -> bool:
+        if m.type not in self._current:
+            self._current[m.type] = bag.message_definition(m.type)
+        return not m.schema or m.schema == self._current[m.type]
+
+    def __call__(self, m: bag.Message) -> Any:
+        cls = convert.message_class(m.type)
+        if self.is_current(m):
+            return deserialize_message(m.data, cls)
+        try:
+            old = self._store(m).deserialize_cdr(m.data, m.type)
+        except Exception as exc:  # rosbags raises several types for bad data
+            raise bag.BagError(f'{m.topic}: cannot decode {m.type} with the bag\'s own definition '
+                               f'({type(exc).__name__}: {exc})') from None
+        return _copy_into(old, cls)
+
+    def current_bytes(self, m: bag.Message) -> bytes:
+        """The message serialised as today's type (the recorded bytes when it already is)."""
+        return m.data if self.is_current(m) else bytes(serialize_message(self(m)))
+
+    def _store(self, m: bag.Message) -> Any:
+        if m.schema not in self._stores:
+            from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+            store = get_typestore(Stores.EMPTY)
+            name, types = m.type, {}
+            for part in m.schema.split(bag.SEPARATOR):
+                text = part.strip('\n')
+                if text.startswith('MSG: '):
+                    first, _, text = text.partition('\n')
+                    name = first[len('MSG: '):].strip()
+                types.update(get_types_from_msg(text, name if '/msg/' in name else name.replace('/', '/msg/')))
+            store.register(types)
+            self._stores[m.schema] = store
+        return self._stores[m.schema]
+
+
+def _copy_into(old: Any, cls: Any) -> Any:
+    """A `cls` message with the fields of a rosbags-decoded message (nested messages copied
+    the same way; arrays as lists)."""
+    msg = cls()
+    for name in cls.get_fields_and_field_types():
+        value = getattr(old, name)
+        current = getattr(msg, name)
+        if hasattr(current, 'get_fields_and_field_types'):
+            value = _copy_into(value, type(current))
+        elif isinstance(value, np.ndarray):
+            value = value.tolist()
+        elif isinstance(value, list) and value and hasattr(value[0], '__dataclass_fields__'):
+            raise bag.BagError(f'{cls.__name__}.{name}: sequences of messages are not converted')
+        setattr(msg, name, value)
+    return msg
+
+
 def custom_data(sc: scenario.Scenario, seed: int, mode: str) -> dict[str, str]:
     return {'tugdp.scenario': sc.name, 'tugdp.seed': str(seed), 'tugdp.mode': mode}
 
@@ -119,22 +182,22 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """
     sc, custom = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
-    classes = {fq(t): convert.message_class(ty) for t, ty in topics.TYPES.items()}
     rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
     counts: dict[str, int] = {}
     messages = list(bag.read(bag_dir))
+    decode = Decoder()
     clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)
     steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
     diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
     for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
         if m.topic == diagnostics:
-            for st in deserialize_message(m.data, classes[m.topic]).status:
+            for st in decode(m).status:
                 diag.setdefault(st.name, {}).update({kv.key: kv.value for kv in st.values})
         k, off = divmod(m.log_time_ns, h_ns)
         if (m.topic in rows and m.topic not in (fq(topics.READY), diagnostics) and not off
                 and k in steps and k not in rows[m.topic]):
-            rows[m.topic][k] = deserialize_message(m.data, classes[m.topic])
+            rows[m.topic][k] = decode(m)
     states = rows[fq(topics.SHIP_STATE)]
     if not states:
         raise bag.BagError(f'{bag.mcap_file(bag_dir)}: no {fq(topics.SHIP_STATE)} messages')
@@ -154,11 +217,13 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         v = getattr(m, sig.field)
         return list(v) if sig.width else v
 
+    n_tugs = sim_build.tug_status(sc).tugs.n
     s: dict[str, np.ndarray] = {'t': np.arange(n) * (h_ns * 1e-9)}
     for name, sig in SIGNALS.items():
         if sig.topic:
             r = rows[fq(sig.topic)]
-            missing = [sig.missing] * sig.width if sig.width else sig.missing
+            width = sig.values(n_tugs)
+            missing = [sig.missing] * width if width else sig.missing
             s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in range(n)],
                                dtype=DTYPES.get(name))
     return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc, 'custom_data': custom}

@@ -113,6 +113,7 @@ class Replayer:
 def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lockstep: bool,
            await_: list[str], answers: list[int], timeout_s: float) -> int:
     """Publish step by step; in lockstep wait after each step that the recording answered."""
+    decode = bagseries.Decoder()
     answered = set(answers)
     t0_wall, t0_sim = time.monotonic(), next(iter(by_time), 0)
     for t, msgs in by_time.items():
@@ -122,7 +123,7 @@ def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lo
             while time.monotonic() < until:  # keep serving callbacks while pacing
                 rep.tool.spin_once(min(0.01, max(0.0, until - time.monotonic())))
         for m in msgs:
-            rep.pubs[m.topic].publish(m.data)
+            rep.pubs[m.topic].publish(decode.current_bytes(m))  # an older bag's types as today's
         if lockstep and await_ and t in answered:
             rep.spin_until(lambda t=t: all(t in rep.got[a] for a in await_), timeout_s,
                            f'{", ".join(await_)} stamped {t * 1e-9:.3f} s')
@@ -237,10 +238,11 @@ def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str]
     from rclpy.serialization import deserialize_message
 
     from tugdp_ros.convert import message_class
+    decode = bagseries.Decoder()
     ok = True
     for t in await_:
         cls = message_class(types[t])
-        recorded = {m.log_time_ns: deserialize_message(m.data, cls) for m in bag.read(bag_dir, [t])}
+        recorded = {m.log_time_ns: decode(m) for m in bag.read(bag_dir, [t])}
         captured = {s: deserialize_message(d, cls) for s, d in rep.got[t].items()}
         n, worst, problems = compare(recorded, captured)
         good = worst <= tol and not problems

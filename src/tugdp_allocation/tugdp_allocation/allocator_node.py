@@ -35,6 +35,9 @@ class AllocatorNode(TugdpNode):
 
     def check_tugs_status(self, msg: TugStatus) -> str | None:
         f_max = np.asarray(msg.f_max)
+        n = self.allocator.tugs.n
+        if f_max.shape != (n,) or len(msg.available) != n:
+            return f'{len(msg.available)} tugs, f_max {f_max.tolist()} N: expected {n} tugs'
         if np.any(f_max < 0.0):
             return f'f_max {f_max.tolist()} N: a limit below 0'
         if np.any(f_max[~np.asarray(msg.available, dtype=bool)] != 0.0):

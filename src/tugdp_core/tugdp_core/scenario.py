@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 
 from tugdp_core import build, graph
-from tugdp_core.spec import SPEC, Values
+from tugdp_core.spec import PER_TUG, SPEC, Values
 
 SOURCES = ('paper', 'errata', 'ours')
 
@@ -211,7 +211,13 @@ def check_values(v: Values) -> None:
     steps = float(v['run.duration_s']) / h
     if abs(steps - round(steps)) > 1e-9:
         raise ValueError(f'run.duration_s {v["run.duration_s"]} is not a whole number of control periods')
-    n_tugs = build.tugs(v).n  # contact points on the hull, pushing inwards, B positively spanning
+    per_tug = [k for k, key in SPEC.items() if key.kind == 'vec' and key.n == PER_TUG]
+    n_tugs = len(v['tugs.contact_x_m'])  # N: the tug list sets the count, every per-tug key follows it
+    for k in per_tug:
+        if len(v[k]) != n_tugs:
+            raise ValueError(f'{k} has {len(v[k])} values but tugs.contact_x_m lists {n_tugs} tugs: '
+                             'every tugs.* list needs one value per tug')
+    build.tugs(v)  # contact points on the hull, pushing inwards, B positively spanning
     problem = observer_gain_problem(*(np.array(v[f'observer.{k}'], dtype=float)
                                       for k in ('omega_0', 'zeta', 'zeta_n', 'omega_c', 'T_s', 'K3', 'K4')))
     if problem:

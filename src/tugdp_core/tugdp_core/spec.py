@@ -22,7 +22,7 @@ def _num(x: Any) -> bool:
 class Key:
     kind: str
     description: str
-    n: int = 0  # length of a 'vec'
+    n: int = 0  # length of a 'vec'; PER_TUG: one value per tug (the scenario's tug count)
     lo: float = -math.inf  # lower bound of every element
     lo_open: bool = False  # bound excluded
     allow_inf: bool = False  # +inf allowed (time constants)
@@ -49,7 +49,10 @@ class Key:
                 return 'expected a finite number'
             return f'must be {self.bound()}' if self._below(float(v)) else None
         if self.kind == 'vec':
-            if not isinstance(v, (list, tuple)) or len(v) != self.n or not all(_num(e) for e in v):
+            if self.n == PER_TUG:
+                if not isinstance(v, (list, tuple)) or not v or not all(_num(e) for e in v):
+                    return 'expected a list of numbers, one per tug (at least one)'
+            elif not isinstance(v, (list, tuple)) or len(v) != self.n or not all(_num(e) for e in v):
                 return f'expected a list of {self.n} numbers'
             for e in map(float, v):
                 if not math.isfinite(e) and not (self.allow_inf and e == math.inf):
@@ -86,6 +89,7 @@ class Key:
 
 
 POS: dict[str, Any] = dict(lo=0.0, lo_open=True)  # a bound excluding 0
+PER_TUG = -1  # Key.n of a list with one value per tug
 
 
 def _vec(desc: str, n: int = 3, **kw: Any) -> Key:
@@ -118,14 +122,16 @@ SPEC: dict[str, Key] = {
     'sensors.gnss_sigma_m': Key('float', 'GNSS noise std per axis (m)', lo=0.0),
     'sensors.gyro_rate_hz': Key('float', 'gyro heading rate (Hz), a divisor of the control rate', **POS),
     'sensors.gyro_sigma_deg': Key('float', 'gyro heading noise std (deg)', lo=0.0),
-    'tugs.contact_x_m': _vec('tug contact points, x forward in base_link_frd (m)', n=4),
-    'tugs.contact_y_m': _vec('tug contact points, y starboard in base_link_frd (m)', n=4),
-    'tugs.push_angle_deg': _vec('tug push directions from x towards y in base_link_frd (deg)', n=4),
-    'tugs.f_max_n': _vec('tug pushing force limits (N)', n=4, **POS),
-    'tugs.lag_s': _vec('first-order lag of each tug\'s delivered force behind its command (s); 0 = none', n=4,
-                       lo=0.0, legacy=[0.0, 0.0, 0.0, 0.0]),
-    'tugs.rate_limit_n_per_s': _vec('rate limit of each tug\'s delivered force (N/s); .inf = none', n=4, **POS,
-                                    allow_inf=True, legacy=[math.inf] * 4),
+    # One value per tug, every list of the same length N (the tug count; checked across keys
+    # by scenario.check_values). Bags recorded before N was free had four tugs: the legacy lists.
+    'tugs.contact_x_m': _vec('tug contact points, x forward in base_link_frd (m)', n=PER_TUG),
+    'tugs.contact_y_m': _vec('tug contact points, y starboard in base_link_frd (m)', n=PER_TUG),
+    'tugs.push_angle_deg': _vec('tug push directions from x towards y in base_link_frd (deg)', n=PER_TUG),
+    'tugs.f_max_n': _vec('tug pushing force limits (N)', n=PER_TUG, **POS),
+    'tugs.lag_s': _vec('first-order lag of each tug\'s delivered force behind its command (s); 0 = none',
+                       n=PER_TUG, lo=0.0, legacy=[0.0, 0.0, 0.0, 0.0]),
+    'tugs.rate_limit_n_per_s': _vec('rate limit of each tug\'s delivered force (N/s); .inf = none', n=PER_TUG,
+                                    **POS, allow_inf=True, legacy=[math.inf] * 4),
     'allocation.W': _vec('weights of the wrench error X, Y, N in the allocation QP', **POS),
     'allocation.eps': Key('float', 'thrust penalty of the allocation QP (1/N^2 relative)', **POS),
     'allocation.preload_n': Key('float', 'preferred thrust of every tug in the allocation QP (N); 0 = none', lo=0.0,
@@ -154,7 +160,7 @@ SPEC: dict[str, Key] = {
                                            lo=0.0, legacy=600.0),
     'analysis.hf_band_rad_s': Key('float', 'thrust variance above this frequency counts as high-frequency (rad/s)',
                                   **POS, legacy=0.3),
-    'faults.tug_lost': Key('int', 'tug (1..4) lost at tug_lost_s and back at tug_back_s; 0 = none', lo=0),
+    'faults.tug_lost': Key('int', 'tug (1..N) lost at tug_lost_s and back at tug_back_s; 0 = none', lo=0),
     'faults.tug_lost_s': Key('float', 'time the tug is lost (s)', lo=0.0),
     'faults.tug_back_s': Key('float', 'time the tug is back (s); at or after the end = never', lo=0.0),
     'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),

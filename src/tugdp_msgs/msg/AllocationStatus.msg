@@ -9,10 +9,10 @@ float64[3] tau_achieved
 # Residual tau_demanded - tau_achieved.
 float64[3] residual
 # Thrust of each tug (N).
-float64[4] force
+float64[] force
 # Tug i sits at one of its bounds (0 or f_max[i]) within a tolerance of 1e-9 N.
-bool[4] saturated_low
-bool[4] saturated_high
+bool[] saturated_low
+bool[] saturated_high
 # Solver outcome: one of the constants below; status_text is the solver's own string.
 uint8 STATUS_SOLVED=0
 uint8 STATUS_SOLVED_INACCURATE=1
@@ -23,6 +23,6 @@ string status_text
 # Solver iterations used.
 uint32 iterations
 # Tugs the allocation used (from tugs/status).
-bool[4] available
+bool[] available
 # Directions +X, -X, +Y, -Y, +N, -N (body) in which the available tugs cannot push at all.
 bool[6] unreachable

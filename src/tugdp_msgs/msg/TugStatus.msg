@@ -3,11 +3,11 @@
 std_msgs/Header header
 
 # Tug i is in contact and follows its command.
-bool[4] available
+bool[] available
 # Pushing force limit of each tug [N] (0 for an unavailable tug).
-float64[4] f_max
+float64[] f_max
 # Force each tug delivered, mean over the last control period [t_k-1, t_k] (N): the command
 # through the tug's lag and rate limit (beyond the paper); 0 at k = 0.
-float64[4] force_delivered
+float64[] force_delivered
 # The wrench those forces delivered, B(alpha) force_delivered: [X (N), Y (N), N (N m)].
 float64[3] tau_delivered

@@ -14,7 +14,7 @@ from rclpy.parameter import Parameter
 
 from tugdp_core import graph
 from tugdp_core.keys import keys_of
-from tugdp_core.spec import SPEC, Key
+from tugdp_core.spec import PER_TUG, SPEC, Key
 
 _ROS_TYPE = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER, 'bool': Parameter.Type.BOOL,
              'str': Parameter.Type.STRING, 'vec': Parameter.Type.DOUBLE_ARRAY, 'mat3': Parameter.Type.DOUBLE_ARRAY}
@@ -52,7 +52,7 @@ def descriptor(key: str, spec: Key) -> ParameterDescriptor:
     if spec.kind == 'int' and math.isfinite(spec.lo):
         d.integer_range = [IntegerRange(from_value=int(spec.lo), to_value=2 ** 63 - 1)]
     if spec.kind in ('vec', 'mat3'):
-        n = spec.n if spec.kind == 'vec' else 9
+        n = ('one per tug' if spec.n == PER_TUG else str(spec.n)) if spec.kind == 'vec' else '9'
         d.additional_constraints = f'{n} values' + (f', each {spec.bound()}' if math.isfinite(spec.lo) else '')
     return d
 

@@ -219,6 +219,7 @@ class Message:
     type: str
     log_time_ns: int
     data: bytes
+    schema: str = ''  # the ros2msg definition the bag stores for the type ('' if none)
 
 
 def mcap_file(bag: Path) -> Path:
@@ -238,11 +239,15 @@ def read(bag: Path, topics: Sequence[str] | None = None) -> Iterator[Message]:
     """Every message of a bag in file order; BagError naming the file if it is damaged."""
     path = mcap_file(bag)
     wanted = None if topics is None else set(topics)
+    texts: dict[int, str] = {}  # schema id -> its definition, decoded once
     try:
         with path.open('rb') as f:
             for schema, channel, message in make_reader(f).iter_messages(topics=None if wanted is None else
                                                                            list(wanted)):
-                yield Message(channel.topic, schema.name if schema else '', message.log_time, message.data)
+                if schema is not None and schema.id not in texts:
+                    texts[schema.id] = schema.data.decode(errors='replace')
+                yield Message(channel.topic, schema.name if schema else '', message.log_time, message.data,
+                              texts[schema.id] if schema else '')
     except (McapError, struct.error, EOFError, ValueError) as exc:
         raise BagError(f'{path}: unreadable MCAP ({type(exc).__name__}: {exc})') from None
 

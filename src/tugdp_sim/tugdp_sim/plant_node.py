@@ -111,6 +111,8 @@ class PlantNode(TugdpNode):
     def check_tugs_command(self, msg: TugCommand) -> str | None:
         f = np.asarray(msg.force)
         limit = self.tugs.tugs.f_max  # the tugs' own limits (N)
+        if f.shape != limit.shape:
+            return f'force {f.tolist()} N: {f.size} tugs, the scenario has {limit.size}'
         if np.any(f < 0.0) or np.any(f > limit * (1 + 1e-9)):
             return f'force {f.tolist()} N outside [0, f_max = {limit.tolist()}]'
         return None

@@ -17,11 +17,16 @@ from tugdp_core import graph
 class Signal:
     topic: str  # graph topic that carries it; '' = in-process only (no message has it)
     field: str  # message field of that topic
-    width: int  # values per step (0 = a scalar)
+    width: int  # values per step (0 = a scalar; PER_TUG = one per tug, the scenario's tug count)
     missing: Any  # value of a step without a message
+
+    def values(self, n_tugs: int) -> int:
+        """Values per step in a run with n_tugs tugs (0 = a scalar)."""
+        return n_tugs if self.width == PER_TUG else self.width
 
 
 NAN = math.nan
+PER_TUG = -1  # Signal.width of a per-tug list
 
 SIGNALS: dict[str, Signal] = {
     # truth (ship/state): eta with its unwrapped heading (field psi_unwrapped)
@@ -57,20 +62,20 @@ SIGNALS: dict[str, Signal] = {
     'status': Signal(graph.ALLOCATION_STATUS, 'status', 0, -1),
     'status_text': Signal(graph.ALLOCATION_STATUS, 'status_text', 0, ''),
     'iterations': Signal(graph.ALLOCATION_STATUS, 'iterations', 0, 0),
-    'saturated_low': Signal(graph.ALLOCATION_STATUS, 'saturated_low', 4, False),
-    'saturated_high': Signal(graph.ALLOCATION_STATUS, 'saturated_high', 4, False),
+    'saturated_low': Signal(graph.ALLOCATION_STATUS, 'saturated_low', PER_TUG, False),
+    'saturated_high': Signal(graph.ALLOCATION_STATUS, 'saturated_high', PER_TUG, False),
     'unreachable': Signal(graph.ALLOCATION_STATUS, 'unreachable', 6, False),
-    'f': Signal(graph.TUG_COMMAND, 'force', 4, NAN),
+    'f': Signal(graph.TUG_COMMAND, 'force', PER_TUG, NAN),
     # consequence analysis (dp/consequence, a DiagnosticArray: its level and values,
     # tugdp_allocation.convert.consequence_of)
     'consequence_level': Signal(graph.CONSEQUENCE, 'level', 0, -1),
     'consequence_margin': Signal(graph.CONSEQUENCE, 'margin', 0, NAN),
     'consequence_intact_margin': Signal(graph.CONSEQUENCE, 'intact_margin', 0, NAN),
-    'consequence_loss_margin': Signal(graph.CONSEQUENCE, 'margin_without_tug_i', 4, NAN),
+    'consequence_loss_margin': Signal(graph.CONSEQUENCE, 'margin_without_tug_i', PER_TUG, NAN),
     'consequence_load': Signal(graph.CONSEQUENCE, 'load', 3, NAN),
     # the tugs as the plant reports them: at step k, the mean force delivered over [t_k-1, t_k]
-    'available': Signal(graph.TUG_STATUS, 'available', 4, True),
-    'force_delivered': Signal(graph.TUG_STATUS, 'force_delivered', 4, NAN),
+    'available': Signal(graph.TUG_STATUS, 'available', PER_TUG, True),
+    'force_delivered': Signal(graph.TUG_STATUS, 'force_delivered', PER_TUG, NAN),
     'tau_delivered': Signal(graph.TUG_STATUS, 'tau_delivered', 3, NAN),
 }
 # numpy dtype of the series whose values are not floats or bools
