@@ -55,7 +55,10 @@ class TugConfig:
                 side = 'bow (x > 0)' if lx > 0 else 'stern (x < 0)'
             else:
                 raise ValueError(f'tug {i + 1}: contact point (0, 0) is the centre of gravity, not the hull')
-            if np.dot(inward, [math.cos(a), math.sin(a)]) <= 1e-9:
+            push = np.array([math.cos(a), math.sin(a)])
+            # Inwards: towards the centreline from a side, or towards the centre of gravity (a push
+            # on the transom or the stem, along the hull's axis, has no component across it).
+            if np.dot(inward, push) <= 1e-9 and np.dot(-np.array([lx, ly]), push) <= 1e-9:
                 raise ValueError(f'tug {i + 1}: push angle {math.degrees(a):.1f} deg at the {side} contact '
                                  f'({lx}, {ly}) m points out of the hull; a pushing tug must push inwards')
         B = self.B

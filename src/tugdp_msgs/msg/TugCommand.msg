@@ -1,4 +1,5 @@
-# Thrust command to the pushing-only tugs (one entry per tug, any number), stamped with the control instant t_k.
+# Thrust command to the pushing-only tugs, one entry per tug (any number), stamped with the
+# control instant t_k.
 # Frame: ship body frame, FRD (x forward, y starboard, z down), frame_id "base_link_frd".
 std_msgs/Header header
 
