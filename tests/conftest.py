@@ -40,6 +40,7 @@ from tugdp_tools.tune import VALIDATION_SEEDS  # noqa: E402  (scripts/ is on the
 # Key: (scenario, seed or None for the scenario's own, oracle).
 SHARED_RUNS = [('paper', None, False), *(('paper', s, False) for s in SEEDS),
                *(('paper-feasible', s, False) for s in SEEDS), ('tug-loss', None, False), ('gnss-outage', None, False),
+               ('fleet-tolerant-loss', None, False),
                *(('dp-tuned', s, o) for s in VALIDATION_SEEDS for o in (False, True))]
 
 

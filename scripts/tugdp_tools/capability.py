@@ -14,6 +14,13 @@ largest load held (VALIDATION below), and writes docs/data/capability*.json,
 docs/figures/capability.png and docs/capability.md (default scenario: paper-feasible, whose
 bias feedforward cancels the load). `--render-only` renders docs/capability.md from the
 committed data and runs nothing.
+
+`--fleet-search` searches, per tug count, the fleet of pushing-only tugs on the hull outline
+(pushing along its inward normal, the scenario's f_max; default scenario fleet-tolerant) that
+keeps the most capability after the worst single loss (tugdp_core.fleet: fewer than six tugs
+never keep every direction), and writes docs/data/fleet.json, docs/figures/capability_fleet.png
+(the capability plot of the scenario's own fleet) and docs/capability.md, or fleet.json and
+capability.png in --out.
 """
 from __future__ import annotations
 
@@ -35,7 +42,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from tugdp_core import build as core_build
-from tugdp_core import scenario
+from tugdp_core import fleet, scenario
 from tugdp_core.capability import capability, load_directions
 from tugdp_core.maths import R, ssa_array
 from tugdp_core.tugs import configuration_matrix
@@ -45,6 +52,13 @@ DOC = ROOT / 'docs' / 'capability.md'
 LP_DATA = ROOT / 'docs' / 'data' / 'capability.json'
 VALIDATION_DATA = ROOT / 'docs' / 'data' / 'capability_validation.json'
 FIGURE = ROOT / 'docs' / 'figures' / 'capability.png'
+FLEET_DATA = ROOT / 'docs' / 'data' / 'fleet.json'
+FLEET_FIGURE = ROOT / 'docs' / 'figures' / 'capability_fleet.png'
+FLEET_SCENARIO = 'fleet-tolerant'
+FLEET_LOSS = 'fleet-tolerant-loss'  # its fault scenario, run for the doc
+# The fleet search (tugdp_core.fleet): counts tried, contact points every spacing_m along the
+# hull outline, random starts of the local search and their seed.
+FLEET_SEARCH = {'counts': [4, 5, 6], 'spacing_m': 0.1, 'starts': 30, 'seed': 0}
 STEP_DEG = 5.0
 CONVENTION = ('direction the environmental load comes FROM, relative to the bow, clockwise seen from above '
               '(towards starboard): 0 deg = from ahead (pushes the ship astern), 90 deg = from starboard')
@@ -175,6 +189,74 @@ def report(lp: dict[str, Any]) -> str:
                      f'positive only from ' + ', '.join(f'{a:g}-{b:g} deg' for a, b in on))
     c = w['worst_single_loss']
     lines.append(f'  worst single loss: {c["value_n"]:.3f} N; zero in {c["zero_directions"]} of {n} directions')
+    return '\n'.join(lines)
+
+
+# --- the smallest single-loss tolerant fleet --------------------------------------------------
+
+def loss_run(name: str) -> dict[str, Any]:
+    """A tug-loss scenario in process: final errors and the consequence levels' seconds
+    (OK, WARN, ERROR) before and from its loss."""
+    from tugdp_sim import closed_loop, metrics
+    sc = scenario.load(name)
+    run = closed_loop.simulate(sc)
+    s, h = run.series, float(sc['run.control_period_s'])
+    m = metrics.compute(s, sc)
+    t0 = float(sc['faults.tug_lost_s'])
+    before, level = s['t'] < t0, s['consequence_level']
+    return {'scenario': name, 'tugs': int(s['f'].shape[1]), 'lost': int(sc['faults.tug_lost']), 'lost_s': t0,
+            'final_position_error_m': m['final_position_error_m'],
+            'final_heading_error_deg': m['final_heading_error_deg'],
+            'before_s': [float(np.sum(level[before] == k) * h) for k in (0, 1, 2)],
+            'after_s': [float(np.sum(level[~before] == k) * h) for k in (0, 1, 2)],
+            'warn_share_before': float(np.mean(level[before] == 1))}
+
+
+def loss_runs(name: str) -> dict[str, Any]:
+    """The fleet's fault scenario beside the four-tug fleet's."""
+    return {'seed': int(scenario.load(name)['run.seed']), 'fleet': loss_run(name), 'four': loss_run('tug-loss')}
+
+
+def fleet_result(sc: scenario.Scenario, search: dict[str, Any] | None = None, run_loss: bool = True) -> dict[str, Any]:
+    """fleet.json: per tug count, the most tolerant fleet the search found on the hull outline
+    (tugs with the scenario's f_max, its load point), and the LP of the scenario's own fleet."""
+    cfg = dict(FLEET_SEARCH if search is None else search)
+    limits = sorted({float(x) for x in sc["tugs.f_max_n"]})
+    if len(limits) != 1:
+        raise ValueError(f'{sc.path}: tugs.f_max_n = {sc["tugs.f_max_n"]}: the fleet search needs one f_max for '
+                         'every tug')
+    cand = fleet.candidates(float(cfg['spacing_m']))
+    w = fleet.load_wrenches(np.array(sc['capability.load_point_m'], dtype=float), STEP_DEG)
+    rows = []
+    for n in cfg['counts']:
+        t0 = time.monotonic()
+        found = fleet.search(int(n), cand, limits[0], w, starts=int(cfg['starts']), seed=int(cfg['seed']))
+        rows.append({'tugs': found.n, 'covered': found.covered, 'cases': found.cases, 'worst_n': found.worst_n,
+                     'tolerant': found.worst_n > 0.0, 'evaluations': found.evaluations,
+                     'wall_s': time.monotonic() - t0,
+                     'fleet': [{'edge': cand.edge[i], 'x_m': float(cand.x[i]), 'y_m': float(cand.y[i]),
+                                'push_angle_deg': float(np.degrees(cand.alpha[i]))} for i in found.index]})
+    tolerant = [r['tugs'] for r in rows if r['tolerant']]
+    return {'scenario': sc.name, 'f_max_n': limits[0], 'search': cfg, 'candidates': int(cand.x.size),
+            'runs': loss_runs(FLEET_LOSS) if run_loss else None,
+            'hull': {'length_m': fleet.HULL_L_M, 'beam_m': fleet.HULL_B_M, 'outline_m': fleet.hull_outline().tolist()},
+            'lower_bound': fleet.LOWER_BOUND, 'counts': rows, 'minimum_found': min(tolerant) if tolerant else None,
+            'lp': lp_result(sc)}
+
+
+def fleet_report(fr: dict[str, Any]) -> str:
+    lines = [f'fleet search on the {fr["hull"]["length_m"]:g} m hull ({fr["candidates"]} contact points, pushing along '
+             f'the inward normal, f_max {fr["f_max_n"]:g} N, {fr["search"]["starts"]} starts per count):']
+    for r in fr['counts']:
+        lines.append(f'  {r["tugs"]} tugs: worst single-loss capability {r["worst_n"]:.4f} N, '
+                     f'{r["covered"]} of {r["cases"]} (loss, direction) cases > 0 '
+                     f'({"tolerant" if r["tolerant"] else "not tolerant"}; {r["evaluations"]} fleets, '
+                     f'{r["wall_s"]:.0f} s)')
+    lines.append(f'  smallest tolerant fleet found: {fr["minimum_found"]} tugs (no fleet of fewer than '
+                 f'{fr["lower_bound"]} can be, tugdp_core.fleet)')
+    w = fr['lp']['worst']
+    lines.append(f'  scenario {fr["scenario"]}: intact worst {w["intact"]["value_n"]:.4f} N, worst single loss '
+                 f'{w["worst_single_loss"]["value_n"]:.4f} N')
     return '\n'.join(lines)
 
 
@@ -360,9 +442,89 @@ directions lie in one plane through the origin (tau_env is linear in (cos t, sin
 cone meets a plane in a sector narrower than 180 deg. So after a loss the ship holds loads from an arc
 of less than half the compass and none at all from the rest. Here the arcs hold
 {{ positive_counts }}, and {{ survive }}.
-Full wrench authority after any single loss takes at least five tugs, every four of which
-positively span (tests/test_capability.py checks a five-tug set that keeps every direction after
-losing its fifth).
+A fifth tug lets some losses keep every direction (tests/test_capability.py checks a five-tug set
+that does after losing its fifth), but no five tugs survive every single loss: that takes six
+(below).
+{% if fl %}
+
+## The smallest fleet that survives any single tug loss
+
+From docs/data/fleet.json (`scripts/tugdp capability --fleet-search`). A fleet is
+**single-loss tolerant** when after losing any one tug the others still hold a non-zero load from
+every one of the {{ n_dirs }} directions (the LP above, load point
+({{ fl.lp.load_model.point_m|map('num')|join(', ') }}) m).
+
+**Fewer than six cannot be, on any hull.** The load wrenches of all directions span a plane P
+through the origin. If the tugs' cone holds P, every half-space {c'x > 0} whose normal c is not
+normal to P holds a tug column (write a p of P with c'p > 0 as a non-negative combination of
+columns: some column has c'b_i > 0). Surviving any single loss, each such half-space holds at
+least two columns. A fleet that controls the heading has B of rank 3, so some column b_1 lies
+off P and some b_2 is not parallel to it; c = b_1 x b_2 is not normal to P (P would be
+span(b_1, b_2), which holds b_1). b_1 and b_2 lie on c'x = 0, at least two columns lie in c'x > 0
+and two more in c'x < 0: n >= 2 + 2 + 2 = 6. (Without the plane, the same count shows that vectors
+of R^3 that still positively span after any one is removed number at least 6.) So four tugs
+lose directions after every loss (shown above), and five tugs always leave some loss that does.
+
+**The search.** Contact points every {{ fl.search.spacing_m|num }} m along the outline of the
+{{ fl.hull.length_m|num }} m hull ({{ fl.hull.beam_m|num }} m beam, transom stern, bow tapering from
+{{ (fl.hull.outline_m[1][0])|num }} m forward: {{ fl.candidates }} points, none at a corner), each tug
+pushing along the inward normal: a tug's fendered bow pushes perpendicular to the hull (at an angle it
+would slide), with f_max = {{ fl.f_max_n|num }} N each. Per count, a local search from
+{{ fl.search.starts }} random fleets (seed {{ fl.search.seed }}) moves one tug at a time to the point
+that most raises, in order, the number of (lost tug, direction) cases with capability > 0, the worst
+single-loss capability and its mean over directions (`tugdp_core.fleet.search`; its single-loss LP equals
+`capability.max_load`, and tests/test_fleet.py checks the found fleet with `scipy.optimize.linprog`).
+
+| tugs | worst single-loss capability (N) | (loss, direction) cases with capability > 0 | tolerant | fleets evaluated |
+| --- | --- | --- | --- | --- |
+{% for row in fleet_count_rows %}
+{{ row }}
+{% endfor %}
+
+{% if fl.minimum_found %}
+The smallest tolerant fleet found has {{ fl.minimum_found|words }} tugs
+{{- ', the lower bound: six is the minimum' if fl.minimum_found == fl.lower_bound else '' }}.
+For fewer, the search's best keeps some (loss, direction) case at zero, as the bound says it must.
+{% else %}
+The search found no tolerant fleet up to {{ fl.counts[-1].tugs }} tugs.
+{% endif %}
+Scenario `{{ fl.scenario }}` is that fleet:
+
+| tug | edge | x (m) | y (m) | push angle (deg) |
+| --- | --- | --- | --- | --- |
+{% for row in fleet_tug_rows %}
+{{ row }}
+{% endfor %}
+
+![capability plot of the tolerant fleet: intact and per lost tug](figures/capability_fleet.png)
+
+| case | worst (N) | from (deg) | best (N) | directions with capability > 0 | directions with none |
+| --- | --- | --- | --- | --- | --- |
+{% for row in fleet_rows %}
+{{ row }}
+{% endfor %}
+
+The LP proof: after the loss of any one tug the fleet still holds at least
+{{ fl.lp.worst.worst_single_loss.value_n|f3 }} N from every direction (tug {{ fleet_worst_tug }} is the worst to
+lose: {{ fleet_worst_tug_n|f3 }} N at worst). `fleet-tolerant-loss` loses it mid-run
+(tests/test_fleet.py runs it).
+{% if fl.runs %}
+
+**Losing it in the time domain** (in-process, seed {{ fl.runs.seed }}; the four-tug fleet's `tug-loss`
+beside it, which loses its tug 1 at {{ fl.runs.four.lost_s|num }} s):
+
+{% for row in fleet_run_rows %}
+{{ row }}
+{% endfor %}
+
+The six tugs berth the ship within {{ fl.runs.fleet.final_position_error_m|mm }} of B after losing their
+worst tug for good. Until the loss the consequence analysis says OK at every step, where the four-tug
+fleet warns at {{ pct(fl.runs.four.warn_share_before) }} of its steps (a single loss would lose position).
+After the loss five tugs are left, and no five tugs are single-loss tolerant, so it warns for most of the
+rest ({{ fl.runs.fleet.after_s[1]|round(1) }} s): the fleet as it is still holds the load (never ERROR), but a
+second loss might not.
+{% endif %}
+{% endif %}
 
 ## Time-domain validation
 
@@ -447,6 +609,9 @@ The load from outside the arc pushes it away (up to
 """
 
 
+RUN_HEADER = ('| run | tugs | lost at (s) | final position error (m) | final heading error (deg) '
+              '| consequence before the loss: OK / WARN / ERROR (s) | after it: OK / WARN / ERROR (s) |\n'
+              + '| --- ' * 7 + '|')
 WORDS = ('zero', 'one', 'two', 'three', 'four', 'five', 'six', 'seven', 'eight', 'nine', 'ten')
 VALIDATION_HEADER = ('| from (deg) | LP (N) | LP: tugs at f_max | held, matched (N) | / LP | fails on '
                      '| held, as configured (N) | / LP | fails on |\n' + '| --- ' * 9 + '|')
@@ -505,8 +670,34 @@ def fails_on(r: dict[str, Any]) -> str:
     return ' and '.join(f['failed_on']) if f else 'nothing up to 2x the LP'
 
 
-def render(lp: dict[str, Any], v: dict[str, Any]) -> str:
-    """docs/capability.md from the LP and validation data, checked against the scenario now."""
+def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = None) -> str:
+    """docs/capability.md from the LP and validation data (and the fleet search's, by default
+    docs/data/fleet.json when it exists), checked against the scenarios now."""
+    if fl is None and FLEET_DATA.is_file():
+        fl = json.loads(FLEET_DATA.read_text())
+    fleet_context: dict[str, Any] = {}
+    if fl is not None:
+        fresh_fleet = lp_result(scenario.load(fl['scenario']))
+        for key in ('directions_deg', 'intact_n', 'single_loss_n', 'load_model', 'tugs'):
+            if fresh_fleet[key] != fl['lp'][key]:
+                raise ValueError(f'{FLEET_DATA}: {key} differs from the LP of scenario {fl["scenario"]} now; '
+                                 'rerun scripts/tugdp capability --fleet-search')
+        t = fl['lp']['tugs']
+        edges = [fleet.edge_of(x, y, math.radians(a)) or 'off the outline' for x, y, a in zip(
+            t['contact_x_m'], t['contact_y_m'], t['push_angle_deg'], strict=True)]
+        per_loss = {k: c['value_n'] for k, c in fl['lp']['worst']['single_loss'].items()}
+        worst_tug = min(per_loss, key=lambda k: per_loss[k])
+        fleet_context = {
+            'fleet_tug_rows': [f'| {i + 1} | {e} | {x:.3f} | {y:.3f} | {a:.1f} |' for i, (e, x, y, a) in enumerate(zip(
+                edges, t['contact_x_m'], t['contact_y_m'], t['push_angle_deg'], strict=True))],
+            'fleet_count_rows': [f'| {r["tugs"]} | {r["worst_n"]:.4f} | {r["covered"]} of {r["cases"]} | '
+                                 f'{"yes" if r["tolerant"] else "no"} | {r["evaluations"]} |' for r in fl['counts']],
+            'fleet_run_rows': [RUN_HEADER] + [
+                f'| `{r["scenario"]}` | {r["tugs"]} | {r["lost_s"]:g} | {r["final_position_error_m"]:.4f} | '
+                f'{r["final_heading_error_deg"]:.3f} | ' + ' / '.join(f'{x:.1f}' for x in r['before_s']) + ' | '
+                + ' / '.join(f'{x:.1f}' for x in r['after_s']) + ' |'
+                for r in ((fl['runs']['fleet'], fl['runs']['four']) if fl.get('runs') else ())],
+            'fleet_rows': rows_lp(fl['lp']), 'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
     sc = scenario.load(v['scenario'])
     fresh = lp_result(sc)
     for key in ('directions_deg', 'intact_n', 'single_loss_n', 'load_model', 'tugs'):
@@ -570,7 +761,7 @@ def render(lp: dict[str, Any], v: dict[str, Any]) -> str:
     B = configuration_matrix(np.array(t['contact_x_m']), np.array(t['contact_y_m']), np.radians(t['push_angle_deg']))
     loss_rank3 = all(np.linalg.matrix_rank(np.delete(B, i, axis=1)) == 3 for i in range(B.shape[1]))
     return env.from_string(TEMPLATE).render(
-        lp=lp, v=v, p=v['protocol'], n_tugs=len(lp['tugs']['f_max_n']), n_dirs=n, pct=pct,
+        fl=fl, **fleet_context, lp=lp, v=v, p=v['protocol'], n_tugs=len(lp['tugs']['f_max_n']), n_dirs=n, pct=pct,
         fmax=', '.join(sorted({f'{x:g}' for x in lp['tugs']['f_max_n']})), point=lp['load_model']['point_m'],
         lp_rows=rows_lp(lp), validation_rows=validation_rows, loss_rows=loss_rows,
         loss_rank3=loss_rank3, weakest_tugs=', '.join('+'.join(map(str, t)) for t in weakest),
@@ -601,6 +792,25 @@ def render(lp: dict[str, Any], v: dict[str, Any]) -> str:
         configured_heading_text=span(conf_heading, lambda x: f'{x:.2f}') + ' deg' if conf_heading else 'n/a')
 
 
+def fleet_main(name: str, out: Path | None) -> int:
+    try:
+        sc = scenario.load(name)
+        fr = fleet_result(sc)
+    except (scenario.ScenarioError, ValueError) as exc:
+        print(f'tugdp capability: {exc}', file=sys.stderr)
+        return 2
+    print(fleet_report(fr))
+    data, figure = (out / 'fleet.json', out / 'capability.png') if out else (FLEET_DATA, FLEET_FIGURE)
+    data.parent.mkdir(parents=True, exist_ok=True)
+    data.write_text(json.dumps(fr, indent=1) + '\n')
+    plot(fr['lp'], figure)
+    if out is None:
+        DOC.write_text(render(json.loads(LP_DATA.read_text()), json.loads(VALIDATION_DATA.read_text()),
+                              json.loads(FLEET_DATA.read_text())))
+    print(f'tugdp capability: wrote {data} and {figure}' + ('' if out else f', rendered {DOC}'), file=sys.stderr)
+    return 0
+
+
 # --- the command -----------------------------------------------------------------------------
 
 def main(argv: list[str] | None = None) -> int:
@@ -612,7 +822,15 @@ def main(argv: list[str] | None = None) -> int:
                     help='also run the time-domain validation and regenerate docs/capability.md (minutes)')
     ap.add_argument('--render-only', action='store_true', help='render docs/capability.md from the committed data')
     ap.add_argument('--jobs', type=int, default=os.cpu_count() or 1, help='processes for --validate')
+    ap.add_argument('--fleet-search', action='store_true',
+                    help=f'search the smallest fleet that survives any single tug loss (tugs of the scenario, '
+                         f'default {FLEET_SCENARIO}); writes docs/data/fleet.json, docs/figures/capability_fleet.png '
+                         'and docs/capability.md, or fleet.json and capability.png in --out')
     a = ap.parse_args(argv)
+    if a.fleet_search:
+        if a.validate or a.render_only:
+            ap.error('--fleet-search runs alone (no --validate or --render-only)')
+        return fleet_main(a.scenario or FLEET_SCENARIO, a.out)
     if a.render_only:
         if a.validate or a.out or a.scenario:
             ap.error('--render-only reads docs/data/capability*.json: no other option')

@@ -47,18 +47,21 @@ class TugConfig:
             raise ValueError(f'tugs.f_max: every tug needs f_max > 0 N, got {self.f_max.tolist()}')
         for i in range(self.n):
             lx, ly, a = self.contact_x[i], self.contact_y[i], self.push_angle[i]
-            if ly != 0.0:
+            # Inwards: a push with a component across the hull points towards the centreline
+            # (from a side); one along the hull's axis (transom, stem) points towards the centre.
+            across = abs(math.sin(a)) > 1e-9
+            if ly != 0.0 and across:
                 inward = np.array([0.0, -math.copysign(1.0, ly)])
                 side = 'port (y < 0)' if ly < 0 else 'starboard (y > 0)'
             elif lx != 0.0:
                 inward = np.array([-math.copysign(1.0, lx), 0.0])
                 side = 'bow (x > 0)' if lx > 0 else 'stern (x < 0)'
+            elif ly != 0.0:
+                inward = np.array([0.0, -math.copysign(1.0, ly)])
+                side = 'port (y < 0)' if ly < 0 else 'starboard (y > 0)'
             else:
                 raise ValueError(f'tug {i + 1}: contact point (0, 0) is the centre of gravity, not the hull')
-            push = np.array([math.cos(a), math.sin(a)])
-            # Inwards: towards the centreline from a side, or towards the centre of gravity (a push
-            # on the transom or the stem, along the hull's axis, has no component across it).
-            if np.dot(inward, push) <= 1e-9 and np.dot(-np.array([lx, ly]), push) <= 1e-9:
+            if np.dot(inward, [math.cos(a), math.sin(a)]) <= 1e-9:
                 raise ValueError(f'tug {i + 1}: push angle {math.degrees(a):.1f} deg at the {side} contact '
                                  f'({lx}, {ly}) m points out of the hull; a pushing tug must push inwards')
         B = self.B
