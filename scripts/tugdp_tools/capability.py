@@ -511,7 +511,7 @@ lose: {{ fleet_worst_tug_n|f3 }} N at worst). `fleet-tolerant-loss` loses it mid
 {% if fl.runs %}
 
 **Losing it in the time domain** (in-process, seed {{ fl.runs.seed }}; the four-tug fleet's `tug-loss`
-beside it, which loses its tug 1 at {{ fl.runs.four.lost_s|num }} s):
+beside it, which loses its tug 1 at {{ fl.runs.four.lost_s|num }} s and gets it back at {{ four_back_s|num }} s):
 
 {% for row in fleet_run_rows %}
 {{ row }}
@@ -519,7 +519,8 @@ beside it, which loses its tug 1 at {{ fl.runs.four.lost_s|num }} s):
 
 The six tugs berth the ship within {{ fl.runs.fleet.final_position_error_m|mm }} of B after losing their
 worst tug for good. Until the loss the consequence analysis says OK at every step, where the four-tug
-fleet warns at {{ pct(fl.runs.four.warn_share_before) }} of its steps (a single loss would lose position).
+fleet warns at {{ pct(fl.runs.four.warn_share_before) }} of its steps before its loss (a single loss would lose
+position).
 After the loss five tugs are left, and no five tugs are single-loss tolerant, so it warns for most of the
 rest ({{ fl.runs.fleet.after_s[1]|round(1) }} s): the fleet as it is still holds the load (never ERROR), but a
 second loss might not.
@@ -697,7 +698,8 @@ def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = No
                 f'{r["final_heading_error_deg"]:.3f} | ' + ' / '.join(f'{x:.1f}' for x in r['before_s']) + ' | '
                 + ' / '.join(f'{x:.1f}' for x in r['after_s']) + ' |'
                 for r in ((fl['runs']['fleet'], fl['runs']['four']) if fl.get('runs') else ())],
-            'fleet_rows': rows_lp(fl['lp']), 'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
+            'fleet_rows': rows_lp(fl['lp']),
+            'four_back_s': scenario.load(fl['runs']['four']['scenario'])['faults.tug_back_s'] if fl.get('runs') else 0, 'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
     sc = scenario.load(v['scenario'])
     fresh = lp_result(sc)
     for key in ('directions_deg', 'intact_n', 'single_loss_n', 'load_model', 'tugs'):
