@@ -157,6 +157,8 @@ def test_node_run_of_six_tugs_losing_one_equals_the_in_process_loop(tmp_path: Pa
     from tugdp_tools import bagseries
     f = tmp_path / 'loss-early.yaml'
     f.write_text(f'extends: {(ROOT / "src/tugdp_sim/scenarios" / LOSS).with_suffix(".yaml").as_posix()}\n'
+                 'meta:\n  name: {value: loss-early, source: ours, reason: "test"}\n'
+                 '  description: {value: "the loss at 10 s of 30", source: ours, reason: "test"}\n'
                  'overrides:\n'
                  '  faults.tug_lost_s: {value: 10.0, source: ours, reason: "test: lost early"}\n'
                  '  run.duration_s: {value: 30.0, source: ours, reason: "test: short"}\n')
