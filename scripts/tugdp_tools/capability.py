@@ -699,7 +699,8 @@ def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = No
                 + ' / '.join(f'{x:.1f}' for x in r['after_s']) + ' |'
                 for r in ((fl['runs']['fleet'], fl['runs']['four']) if fl.get('runs') else ())],
             'fleet_rows': rows_lp(fl['lp']),
-            'four_back_s': scenario.load(fl['runs']['four']['scenario'])['faults.tug_back_s'] if fl.get('runs') else 0, 'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
+            'four_back_s': scenario.load(fl['runs']['four']['scenario'])['faults.tug_back_s'] if fl.get('runs') else 0,
+            'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
     sc = scenario.load(v['scenario'])
     fresh = lp_result(sc)
     for key in ('directions_deg', 'intact_n', 'single_loss_n', 'load_model', 'tugs'):
