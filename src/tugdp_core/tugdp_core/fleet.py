@@ -18,8 +18,8 @@ a p in P with c'p > 0 as sum l_i b_i, l >= 0). Tolerant: that still holds with a
 so each such open half-space {c'x > 0} holds at least two columns. Rank 3 gives a column b_1
 outside P and a column b_2 not parallel to it; c = b_1 x b_2 is not normal to P (else
 P = span(b_1, b_2) would hold b_1). b_1, b_2 lie on c'x = 0, two columns lie in c'x > 0 and two
-more in c'x < 0 (the half-space of -c): n >= 6. (The same count in R^3 without the plane gives
-Marcus' bound d + 3 = 6 for positive spanning sets that survive any one removal.)
+more in c'x < 0 (the half-space of -c): n >= 6. (The same count without the plane: vectors of R^3
+that still positively span after any one is removed number at least d + 3 = 6.)
 """
 from __future__ import annotations
 
