@@ -16,7 +16,7 @@ SRC = ROOT / 'src'
 PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_sim')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
-       'rosgraph_msgs', 'tugdp_msgs'}
+       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip'}

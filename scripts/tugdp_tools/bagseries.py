@@ -18,6 +18,7 @@ from tugdp_allocation.allocator import Allocation
 from tugdp_control import convert as control_convert
 from tugdp_core import graph as topics
 from tugdp_core import scenario
+from tugdp_core import scene as scene_core
 from tugdp_observer import convert as observer_convert
 from tugdp_observer.passive_observer import Estimate
 from tugdp_ros import convert
@@ -45,6 +46,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     tug_status = sim_build.tug_status(sc)
     tugs = tug_status.tugs
+    scene = scene_core.from_values(sc)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
     w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, mode),
                       attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()})
@@ -81,6 +83,11 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                     s['consequence_level'][k], s['consequence_margin'][k], s['consequence_intact_margin'][k],
                     s['consequence_loss_margin'][k], s['consequence_load'][k]))),
             ]
+            if scene.publishes(k):  # from the very messages the scene node takes
+                by_topic = dict(msgs)
+                msgs += sim_convert.scene_msgs(t, scene, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
+                                               by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
+                                               by_topic[topics.TUG_COMMAND])
             if k == n:
                 msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s)))
             for topic, msg in msgs:
@@ -120,7 +127,7 @@ def read_series(bag_dir: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     sc, custom = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     classes = {fq(t): convert.message_class(ty) for t, ty in topics.TYPES.items()}
-    rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
+    rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES if t not in topics.AT_SCENE_RATE}  # no signal
     counts: dict[str, int] = {}
     messages = list(bag.read(bag_dir))
     clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)

@@ -68,6 +68,8 @@ class Skeleton(Node):
                 msg = message_class(topics.TYPES[t])()
                 if hasattr(msg, 'header'):
                     msg.header.frame_id = topics.FRAME_MAP
+                if hasattr(msg, 'markers'):  # a MarkerArray: one marker, which carries the stamp
+                    msg.markers = [message_class('visualization_msgs/msg/Marker')()]
                 self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
             self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
                                                   qos.SUB) for t in self.role.reads + self.role.reads_previous]

@@ -22,9 +22,15 @@ CONSEQUENCE = 'dp/consequence'  # OK / WARN / ERROR: the load held intact and af
 DIAGNOSTICS = 'diagnostics'  # the plant's run outcome and each node's exit counts
 READY = 'system/ready'  # each node's name once its subscriptions are matched
 PROGRESS = 'system/progress'  # the plant's wall-clock progress for the launcher; never recorded
+# The scene for RViz and Foxglove (REP-103/105 frames, standard types), at scene.rate_hz only
+SCENE_TRUTH = 'scene/odometry'  # nav_msgs/Odometry of the truth, base_link in map
+SCENE_ESTIMATE = 'scene/odometry_estimate'  # nav_msgs/Odometry of the estimate, base_link_estimate in map
+SCENE_REFERENCE = 'scene/reference'  # geometry_msgs/PoseStamped of the reference eta_d
+SCENE_MARKERS = 'scene/markers'  # visualization_msgs/MarkerArray: hull, ghost, reference, berth, tugs
 
 FRAME_MAP = 'map_ned'
 FRAME_BODY = 'base_link_frd'
+FRAME_MAP_ENU = 'map'  # the ROS tools' world (ENU), tugdp_core.frames converts
 
 
 @dataclass(frozen=True)
@@ -32,7 +38,7 @@ class Topic:
     type: str  # ROS type name, pkg/msg/Type
     frame: str  # header frame_id ('' for unstamped messages)
     recorded: bool = True  # the recorder takes it (wall-clock data stays out: bags are deterministic)
-    truth: bool = False  # simulation truth: only the sensor model may read it
+    truth: bool = False  # simulation truth (or drawn from it): only TRUTH_READERS may read it
 
 
 TOPICS: dict[str, Topic] = {
@@ -49,6 +55,10 @@ TOPICS: dict[str, Topic] = {
     DIAGNOSTICS: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_MAP),
     READY: Topic('std_msgs/msg/String', ''),
     PROGRESS: Topic('std_msgs/msg/String', '', recorded=False),
+    SCENE_TRUTH: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU, truth=True),
+    SCENE_ESTIMATE: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU),
+    SCENE_REFERENCE: Topic('geometry_msgs/msg/PoseStamped', FRAME_MAP_ENU),
+    SCENE_MARKERS: Topic('visualization_msgs/msg/MarkerArray', FRAME_MAP_ENU, truth=True),  # each marker's frame
 }
 TYPES: dict[str, str] = {name: t.type for name, t in TOPICS.items()}
 RECORDED: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.recorded)
@@ -87,8 +97,18 @@ NODES: dict[str, Node] = {
     'consequence': Node('tugdp_allocation', 'consequence',
                         ('tugdp_allocation.consequence:from_values', 'tugdp_core.build:steps'),
                         reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),
+    # off the chain, visualisation: at scene.rate_hz only; it reads the truth to draw it,
+    # and what it publishes from the truth is truth itself (no node of the loop reads it)
+    'scene': Node('tugdp_sim', 'scene', ('tugdp_core.scene:from_values',),
+                  reads=(SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND),
+                  publishes=(SCENE_TRUTH, SCENE_ESTIMATE, SCENE_REFERENCE, SCENE_MARKERS)),
     'recorder': Node('tugdp_sim', 'recorder', (), reads=RECORDED),
 }
+# Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
+# to it), the scene (drawing it; its truth topics are truth again) and the recorder.
+TRUTH_READERS = ('sensors', 'scene', 'recorder')
+# Published at scene.rate_hz only, not every step (tugdp_core.scene.Scene.publishes)
+AT_SCENE_RATE: tuple[str, ...] = NODES['scene'].publishes
 RECORDER = 'recorder'
 TIME_AUTHORITY = 'plant'
 # The nodes that compute a step (all but the time authority and the recorder): stopped

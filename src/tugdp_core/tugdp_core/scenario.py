@@ -222,6 +222,8 @@ def check_values(v: Values) -> None:
             raise ValueError(problem)
     build.rate_divider(float(v['sensors.gnss_rate_hz']), h, 'sensors.gnss_rate_hz')
     build.rate_divider(float(v['sensors.gyro_rate_hz']), h, 'sensors.gyro_rate_hz')
+    if float(v['scene.rate_hz']) > 0.0:
+        build.rate_divider(float(v['scene.rate_hz']), h, 'scene.rate_hz')
     lost = int(v['faults.tug_lost'])
     if lost > n_tugs:
         raise ValueError(f'faults.tug_lost = {lost}: there are only {n_tugs} tugs (0 = none)')

@@ -160,6 +160,8 @@ SPEC: dict[str, Key] = {
     'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),
     'faults.gnss_outlier_probability': Key('float', 'chance that a GNSS fix is an outlier', lo=0.0),
     'faults.gnss_outlier_size_m': Key('float', 'distance of an outlier from the true position (m)', lo=0.0),
+    'scene.rate_hz': Key('float', 'sim-time rate of the RViz/Foxglove scene topics (Hz), a divisor of the control '
+                         'rate; 0 = no scene', lo=0.0, legacy=0.0),  # runs before the scene had none
     'capability.load_point_m': _vec('where the capability plot\'s environmental load acts, x forward and y starboard '
                                     'in base_link_frd (m): its yaw moment is N = x Y - y X', n=2,
                                     legacy=[0.2, 0.0]),  # no run reads it: any value reproduces older runs

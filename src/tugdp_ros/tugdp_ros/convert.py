@@ -23,14 +23,22 @@ def header(t_ns: int, frame_id: str) -> Header:
 
 
 def stamp_of(msg: Any) -> Any:
-    """The stamp a stamped message carries: /clock's `clock`, else `header.stamp`."""
-    return msg.clock if hasattr(msg, 'clock') else msg.header.stamp
+    """The stamp a stamped message carries: /clock's `clock`, a MarkerArray's first marker's
+    (ValueError if it has none), else `header.stamp`."""
+    if hasattr(msg, 'clock'):
+        return msg.clock
+    if hasattr(msg, 'markers'):
+        if not msg.markers:
+            raise ValueError('an empty MarkerArray carries no stamp')
+        return msg.markers[0].header.stamp
+    return msg.header.stamp
 
 
 def set_stamp(msg: Any, t_ns: int) -> Any:
-    """Stamp a message in place with t_ns (ns) and return it."""
-    target = stamp_of(msg)
-    target.sec, target.nanosec = divmod(t_ns, 1_000_000_000)
+    """Stamp a message in place with t_ns (ns) and return it (every marker of a MarkerArray)."""
+    targets = [m.header.stamp for m in msg.markers] if hasattr(msg, 'markers') else [stamp_of(msg)]
+    for target in targets:
+        target.sec, target.nanosec = divmod(t_ns, 1_000_000_000)
     return msg
 
 

@@ -32,7 +32,7 @@ from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_ros import qos
 from tugdp_ros.admission import Admission
-from tugdp_ros.convert import header
+from tugdp_ros.convert import header, stamp_of
 from tugdp_ros.lifecycle import cpu_s
 from tugdp_ros.params import declare_option, declare_values, node_keys
 
@@ -121,7 +121,7 @@ class TugdpNode(Node):
             self._trace.append((time.monotonic_ns(), 'published', pub.topic_name))
         self.published[pub.topic_name] += 1
         if pub is self._end_pub and not self.done and self.last_step is not None:
-            stamp = msg.header.stamp
+            stamp = stamp_of(msg)
             if graph.step_of(stamp.sec, stamp.nanosec, self.h_ns) >= self.last_step:
                 self.get_logger().info(f'step {self.last_step}, the last of the run, is sent: finishing')
                 self.done = True

@@ -89,5 +89,8 @@ faults:
   gnss_outlier_probability: {value: 0.0, source: ours, reason: "no outliers (see gnss-outliers)"}
   gnss_outlier_size_m: {value: 1.0, source: ours, reason: "unused without outliers"}
 
+scene:
+  rate_hz: {value: 2.0, source: ours, reason: "the RViz/Foxglove scene (odometries, reference pose, markers) every 0.5 s of sim time: smooth enough to watch a 0.01 rad/s berthing, 1/5 of the control rate so the lockstep barely slows (docs/visualisation.md); 0 = no scene"}
+
 capability:
   load_point_m: {value: [0.2, 0.0], source: ours, reason: "the wind and current load's centre of pressure: L/10 = 0.2 m forward of the centre of gravity, the order of a ship's yaw moment over side force in bow-quartering loads, and on the centreline by port-starboard symmetry; read by scripts/tugdp capability only"}

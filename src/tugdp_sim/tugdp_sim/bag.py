@@ -117,13 +117,22 @@ def qos_profiles(depth: int) -> list[dict[str, Any]]:
              'liveliness_lease_duration': dict(INFINITE), 'avoid_ros_namespace_conventions': False}]
 
 
-def cdr_stamp_ns(data: bytes) -> int:
-    """The builtin_interfaces/Time that opens a stamped message's CDR payload, in ns."""
-    if len(data) < 12:
-        raise BagError(f'CDR payload of {len(data)} bytes is too short for a stamp')
+def cdr_stamp_ns(data: bytes, offset: int = 4) -> int:
+    """The builtin_interfaces/Time at `offset` of a CDR payload, in ns: 4 (after the
+    encapsulation header) for a message that opens with it, 8 for the first element of a
+    sequence of stamped messages (after its length)."""
+    if len(data) < offset + 8:
+        raise BagError(f'CDR payload of {len(data)} bytes is too short for a stamp at byte {offset}')
     order = '<' if data[1] & 1 else '>'
-    sec, nsec = struct.unpack_from(f'{order}iI', data, 4)
+    sec, nsec = struct.unpack_from(f'{order}iI', data, offset)
     return sec * 1_000_000_000 + nsec
+
+
+def cdr_sequence_length(data: bytes) -> int:
+    """The length of the sequence that opens a CDR payload."""
+    if len(data) < 8:
+        raise BagError(f'CDR payload of {len(data)} bytes is too short for a sequence')
+    return int(struct.unpack_from('<I' if data[1] & 1 else '>I', data, 4)[0])
 
 
 @dataclass(frozen=True)

@@ -1,15 +1,24 @@
 """Messages of the plant and the sensors, from and to the cores' arrays (tools import these)."""
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
+from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import ColorRGBA
+from visualization_msgs.msg import Marker, MarkerArray
 
-from tugdp_core import graph
+from tugdp_core import frames, graph
 from tugdp_core.maths import ssa
-from tugdp_msgs.msg import Measurement, ShipState, TugStatus
+from tugdp_core.scene import Scene, Shape
+from tugdp_msgs.msg import Measurement, ObserverState, Reference, ShipState, TugCommand, TugStatus
 from tugdp_ros.convert import header, time_msg
 from tugdp_sim import sensors
+
+MARKER_TYPES = {'line_strip': Marker.LINE_STRIP, 'arrow': Marker.ARROW, 'cube': Marker.CUBE}
 
 
 def state_msg(t_ns: int, x: np.ndarray) -> ShipState:
@@ -46,3 +55,49 @@ def clock_msg(t_ns: int) -> Clock:
 def measurement_msg(t_ns: int, m: sensors.Measurement) -> Measurement:
     return Measurement(header=header(t_ns, graph.FRAME_MAP), y=m.y, position_valid=bool(m.position_valid),
                        heading_valid=bool(m.heading_valid))
+
+
+def pose_msg(eta: Any) -> Pose:
+    """Pose of base_link in map (ENU, FLU) of eta = [N (m), E (m), psi (rad)] in map_ned."""
+    p, q = frames.pose_enu(np.asarray(eta, dtype=float))
+    return Pose(position=Point(x=float(p[0]), y=float(p[1]), z=float(p[2])),
+                orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3])))
+
+
+def odometry_msg(t_ns: int, child_frame: str, eta: Any, nu: Any) -> Odometry:
+    """nav_msgs/Odometry in map of pose eta (NED) and body velocity nu (FRD): the twist in
+    child_frame (FLU), as Odometry defines it. Covariances 0 (not estimated)."""
+    odom = Odometry(header=header(t_ns, frames.FRAME_MAP_ENU), child_frame_id=child_frame)
+    odom.pose.pose = pose_msg(eta)
+    linear, angular = frames.twist_flu(np.asarray(nu, dtype=float))
+    tw = odom.twist.twist
+    tw.linear.x, tw.linear.y, tw.linear.z = (float(e) for e in linear)
+    tw.angular.x, tw.angular.y, tw.angular.z = (float(e) for e in angular)
+    return odom
+
+
+def marker_msg(t_ns: int, shape: Shape) -> Marker:
+    """A scene shape as a Marker in map: ADD, lifetime 0 (until replaced)."""
+    m = Marker(header=header(t_ns, frames.FRAME_MAP_ENU), ns=shape.ns, id=shape.id, type=MARKER_TYPES[shape.kind],
+               action=Marker.ADD)
+    m.pose.position = Point(x=float(shape.position[0]), y=float(shape.position[1]), z=float(shape.position[2]))
+    q = shape.orientation
+    m.pose.orientation = Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]), w=float(q[3]))
+    m.scale.x, m.scale.y, m.scale.z = (float(e) for e in shape.scale)
+    m.color = ColorRGBA(r=shape.rgba[0], g=shape.rgba[1], b=shape.rgba[2], a=shape.rgba[3])
+    m.points = [Point(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in shape.points]
+    return m
+
+
+def scene_msgs(t_ns: int, scene: Scene, state: ShipState, est: ObserverState, ref: Reference, status: TugStatus,
+               command: TugCommand) -> list[tuple[str, Any]]:
+    """The scene topics of step t_k (ns) from that step's messages, in the scene node's publish
+    order: truth and estimate odometry, the reference pose, the markers."""
+    ref_pose = PoseStamped(header=header(t_ns, frames.FRAME_MAP_ENU), pose=pose_msg(ref.eta_d))
+    shapes = scene.shapes(np.asarray(state.eta, dtype=float), np.asarray(est.eta_hat, dtype=float),
+                          np.asarray(ref.eta_d, dtype=float), np.asarray(status.force_delivered, dtype=float),
+                          np.asarray(command.force, dtype=float), np.asarray(status.available, dtype=bool))
+    return [(graph.SCENE_TRUTH, odometry_msg(t_ns, frames.FRAME_BODY_FLU, state.eta, state.nu)),
+            (graph.SCENE_ESTIMATE, odometry_msg(t_ns, frames.FRAME_BODY_FLU_ESTIMATE, est.eta_hat, est.nu_hat)),
+            (graph.SCENE_REFERENCE, ref_pose),
+            (graph.SCENE_MARKERS, MarkerArray(markers=[marker_msg(t_ns, sh) for sh in shapes]))]

@@ -1,7 +1,8 @@
 """recorder: every topic of the system into a rosbag2 folder (MCAP), nothing lost.
 
 Raw (CDR) subscriptions with reliable keep-all QoS, written as received. Log times are sim
-time: the stamp a message opens with (header or /clock), else the node's sim clock. It ends
+time: the stamp a message opens with (header or /clock; a MarkerArray's first marker's), else
+the node's sim clock. It ends
 by itself once it holds the plant's run outcome and the exit diagnostics of every node of
 `expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing, exit
 1), or on SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
@@ -22,6 +23,9 @@ from tugdp_sim import bag
 
 NAME = 'recorder'
 STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
+# Types that open with a sequence of stamped messages (the scene's MarkerArray): the first
+# element's stamp is the message's
+STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
 
 
 class RecorderNode(TugdpNode):
@@ -55,6 +59,7 @@ class RecorderNode(TugdpNode):
             except OSError as exc:
                 raise ValueError(f'parameter attachments: cannot read {f}: {exc.strerror}') from None
         self.stamped: dict[str, bool] = {}
+        self.stamped_sequence: dict[str, bool] = {}
         records = []
         for name, type_name in zip(names, types, strict=True):
             try:
@@ -65,6 +70,7 @@ class RecorderNode(TugdpNode):
             fq = sub.topic_name
             first = next(iter(cls.get_fields_and_field_types().values()), '')
             self.stamped[fq] = first in STAMPED_FIRST
+            self.stamped_sequence[fq] = first in STAMPED_SEQUENCE_FIRST
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
         self.create_timer(0.2, self._check_end, clock=self._wall)
@@ -78,7 +84,12 @@ class RecorderNode(TugdpNode):
             topic = self.topic_names[i]
             if self.writer.closed:  # only our own exit diagnostics, already written
                 return
-            t = bag.cdr_stamp_ns(data) if self.stamped[topic] else self.get_clock().now().nanoseconds
+            if self.stamped[topic]:
+                t = bag.cdr_stamp_ns(data)
+            elif self.stamped_sequence[topic] and bag.cdr_sequence_length(data):
+                t = bag.cdr_stamp_ns(data, offset=8)
+            else:
+                t = self.get_clock().now().nanoseconds
             self.writer.write(topic, data, t)
             if topic == self.diag_pub.topic_name:
                 self._on_diagnostics_raw(data)
