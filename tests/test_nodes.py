@@ -14,6 +14,9 @@ import numpy as np
 import pytest
 import waits
 
+from tugdp_core import graph
+from tugdp_core import scenario as scenario_core
+from tugdp_core import scene as scene_core
 from tugdp_ros import lifecycle
 
 pytestmark = pytest.mark.system
@@ -115,7 +118,7 @@ def test_mcap_is_a_ros2_profile_file_with_schemas_qos_and_statistics(runs: dict[
 def test_recorder_lost_nothing(runs: dict[str, Path]) -> None:
     logs = runs['nodes'] / 'logs'
     reports = [json.loads(p.read_text()) for p in logs.glob('*.json')]
-    assert len(reports) == 8  # every node of the graph
+    assert {r['node'] for r in reports} == set(graph.NODES)  # every node of the graph
     published: dict[str, int] = {}
     for r in reports:
         for t, c in r['published'].items():
@@ -136,13 +139,33 @@ def test_node_run_equals_in_process_run(runs: dict[str, Path]) -> None:
         assert abs(ma.psi_unwrapped - mb.psi_unwrapped) <= 1e-9
     # every other data topic carries the same values too (exact by design, not by tolerance)
     for topic in ('/sensors/measurement', '/observer/state', '/guidance/reference', '/control/wrench',
-                  '/allocation/status', '/tugs/command', '/tugs/status', '/dp/consequence'):
+                  '/allocation/status', '/tugs/command', '/tugs/status', '/dp/consequence',
+                  *('/' + t for t in graph.AT_SCENE_RATE)):
         assert len(a[topic]) == len(b[topic]), topic
         for (ta, ma), (tb, mb) in zip(a[topic], b[topic], strict=True):
             assert ta == tb and repr(ma) == repr(mb), (topic, ta)
     sa, sb = summary(runs['nodes']), summary(runs['in-process'])
     for k in SUMMARY_KEYS - {'mode', 'wall_time_s', 'real_time_factor', 'bag', 'message_counts'}:
         assert sa[k] == sb[k], k
+
+
+def test_scene_is_recorded_at_its_rate_on_its_steps(runs: dict[str, Path]) -> None:
+    """The scene node publishes at scene.rate_hz of sim time (and on the last step), each
+    message logged at its step's t_k, the hull at the truth's odometry pose."""
+    sc = scenario_core.load('paper').with_values(run__duration_s=DURATION_S)
+    s = scene_core.from_values(sc)
+    expected = [k * 100_000_000 for k in range(round(DURATION_S / 0.1) + 1) if s.publishes(k)]
+    assert len(expected) == s.count() == round(DURATION_S * sc['scene.rate_hz']) + 1
+    msgs = messages(runs['nodes'] / 'bag')
+    for topic in graph.AT_SCENE_RATE:
+        assert [t for t, _ in msgs['/' + topic]] == expected, topic
+    for (_, odom), (_, markers) in zip(msgs['/scene/odometry'], msgs['/scene/markers'], strict=True):
+        hull = next(m for m in markers.markers if m.ns == 'hull')
+        assert repr(hull.pose) == repr(odom.pose.pose) and hull.header.stamp == odom.header.stamp
+    scene_report = json.loads((runs['nodes'] / 'logs' / 'scene.json').read_text())
+    assert scene_report['published'] == {'/' + t: len(expected) for t in graph.AT_SCENE_RATE} | {
+        '/system/ready': 1, '/diagnostics': 1}
+    assert sum(scene_report['rejected'].values()) == 0
 
 
 def test_summary_is_a_function_of_the_bag(runs: dict[str, Path]) -> None:
@@ -161,7 +184,7 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
     try:
         with ToolNode('tugdp_test_probe') as tool:
             probe = tool.node
-            want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'recorder'}
+            want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'scene', 'recorder'}
             waits.spin_until(tool, lambda: want <= set(probe.get_node_names()),
                              f'the nodes {sorted(want)} in the graph', proc=proc)
             waits.sim_time_started(out, proc)
@@ -177,6 +200,9 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
             for n in ('observer', 'guidance', 'smc', 'allocator'):
                 assert '/ship/state' not in subs[n], f'{n} subscribes to the truth'
             assert '/ship/state' in subs['sensors'] and '/ship/state' in subs['recorder']
+            assert '/ship/state' in subs['scene']  # it draws the truth; only the recorder reads what it draws
+            for t in graph.AT_SCENE_RATE:
+                assert not any('/' + t in subs[n] for n in want - {'recorder'}), t
             assert '/ship/state' in pubs['plant'] and '/clock' in pubs['plant']
             assert subs['observer'] >= {'/sensors/measurement', '/tugs/status'}  # the delivered wrench
             assert subs['smc'] >= {'/observer/state', '/guidance/reference'}
