@@ -46,7 +46,7 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     b = json.loads(out.read_text())
     keys = ('floor_ms_per_round', 'lockstep_ms_per_step', 'lockstep_real_time_factor', 'lockstep_over_floor',
             'inprocess_us_per_step', 'inprocess_real_time_factor', 'alloc_median_us', 'alloc_p99_us',
-            'alloc_lsq_median_us', 'alloc_max_cost_gap')
+            'alloc_lsq_median_us', 'alloc_max_cost_gap', 'scene_slowdown')
     for key in keys:
         assert isinstance(b[key], float) and b[key] >= 0.0, key
         assert key.split('_')[0] in r.stdout  # in the printed table too
@@ -86,3 +86,23 @@ def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.
     ex = data['executors']
     assert default == {'events': 'EventsExecutor', 'single': 'SingleThreadedExecutor'}[data['executor']]
     assert min(ex, key=lambda name: ex[name]['lockstep_ms_per_step']) == data['executor']
+
+
+@pytest.mark.system
+def test_the_scene_slows_the_lockstep_by_at_most_10_percent(tmp_path: Path) -> None:
+    """The default run with the scene (2 Hz) against the same run with none (0 Hz), three
+    alternating pairs of 120 s node runs, best of each; the scene runs drew their scenes."""
+    from tugdp_core import scenario
+    from tugdp_core import scene as scene_core
+    out = tmp_path / 'scene.json'
+    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--scene-only', '--out', str(out)], cwd=ROOT,
+                       env=dict(os.environ), capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr[-2000:]
+    b = json.loads(out.read_text())
+    sc = b['scene']
+    scenes = scene_core.from_values(scenario.load('paper').with_values(run__duration_s=sc['sim_s'])).count()
+    assert sc['rate_hz'] == 2.0 and sc['pairs'] == 3 and sc['with_scenes'] == [scenes] * 3
+    assert sc['without_scenes'] == [0, 0, 0]
+    assert b['scene_slowdown'] == pytest.approx(min(sc['with_ms_per_step']) / min(sc['without_ms_per_step']))
+    assert 'scene_slowdown' in r.stdout
+    assert b['scene_slowdown'] <= 1.10, b

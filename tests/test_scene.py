@@ -3,7 +3,9 @@ frames' definitions, and the scene's messages (frames, namespaces and ids, poses
 odometries, arrows proportional to the delivered force, colours by saturation, the rate)."""
 from __future__ import annotations
 
+import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -277,22 +279,79 @@ def test_scene_rate_is_a_checked_scenario_key_and_old_bags_have_none(tmp_path: P
     assert old['scene.rate_hz'] == 0.0 and scene_core.from_values(old).count() == 0
 
 
-def test_inprocess_bag_has_the_scene_at_its_rate_stamped_on_its_steps(tmp_path: Path) -> None:
+@pytest.fixture(scope='module')
+def inproc_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, list]]:
+    """A 12.3 s in-process run's bag, and its messages by topic as (log time, message),
+    deserialised by the independent rosbags library."""
     from rosbags.highlevel import AnyReader
 
     from tugdp_sim import closed_loop
     from tugdp_tools import bagseries
+    tmp = tmp_path_factory.mktemp('inproc')
     sc = scenario.load('paper').with_values(run__duration_s=12.3)
-    f = tmp_path / 'scenario.yaml'
+    f = tmp / 'scenario.yaml'
     f.write_text(scenario.dump(sc))
-    bagseries.write_inprocess(closed_loop.simulate(sc), tmp_path / 'bag', f, 0.0)
-    got: dict[str, list[int]] = {}
-    with AnyReader([tmp_path / 'bag']) as reader:
-        for conn, t, _ in reader.messages():
-            got.setdefault(conn.topic, []).append(t)
+    bagseries.write_inprocess(closed_loop.simulate(sc), tmp / 'bag', f, 0.0)
+    got: dict[str, list] = {}
+    with AnyReader([tmp / 'bag']) as reader:
+        for conn, t, raw in reader.messages():
+            got.setdefault(conn.topic, []).append((t, reader.deserialize(raw, conn.msgtype)))
+    return tmp / 'bag', got
+
+
+def test_inprocess_bag_has_the_scene_at_its_rate_stamped_on_its_steps(inproc_bag: tuple[Path, dict]) -> None:
+    from tugdp_tools import bagseries
+    bag_dir, got = inproc_bag
+    sc = scenario.load('paper').with_values(run__duration_s=12.3)
     expected = [k * 100_000_000 for k in range(124) if k % 5 == 0 or k == 123]
     assert len(expected) == scene_core.from_values(sc).count() == 26
     for topic in graph.AT_SCENE_RATE:
-        assert got['/' + topic] == expected, topic
-    series, _ = bagseries.read_series(tmp_path / 'bag')  # the series ignore the scene
+        assert [t for t, _ in got['/' + topic]] == expected, topic
+    series, _ = bagseries.read_series(bag_dir)  # the series ignore the scene
     assert series['eta'].shape == (124, 3)
+
+
+LAYOUT = Path(__file__).resolve().parent.parent / 'docs' / 'foxglove-layout.json'
+
+
+def field(msg: object, path: str) -> object:
+    """The value at a Foxglove message path's field part, e.g. 'force_delivered[3]'."""
+    for part in path.split('.'):
+        m = re.fullmatch(r'(\w+)(?:\[(\d+)\])?', part)
+        assert m, path
+        msg = getattr(msg, m[1])
+        if m[2] is not None:
+            msg = msg[int(m[2])]  # type: ignore[index]
+    return msg
+
+
+def test_the_foxglove_layout_uses_topics_and_fields_of_a_recorded_bag(inproc_bag: tuple[Path, dict]) -> None:
+    """Every path the layout plots resolves to a number on the bag's messages, its 3D panel
+    shows the scene topics in map, and its user script reads recorded fields."""
+    _, got = inproc_bag
+    layout = json.loads(LAYOUT.read_text())
+    (node,) = layout['userNodes'].values()
+    code = node['sourceCode']
+    inputs = re.findall(r'"(/[\w/]+)"', re.search(r'inputs = \[(.*?)\]', code)[1])
+    output = re.search(r'output = "(.*?)"', code)[1]
+    outputs = set(re.findall(r'(\w+): number', re.search(r'type Out = \{(.*?)\}', code)[1]))
+    assert set(inputs) == {'/ship/state', '/guidance/reference'} and outputs
+    assert set(re.findall(r'event\.message\.(\w+)', code)) == {'eta', 'eta_d', 'header'}
+    assert all(hasattr(got['/ship/state'][0][1], f) for f in ('eta', 'header'))
+    assert all(hasattr(got['/guidance/reference'][0][1], f) for f in ('eta_d', 'header'))
+    plotted = 0
+    for panel, cfg in layout['configById'].items():
+        if panel.startswith('3D!'):
+            assert cfg['followTf'] == frames.FRAME_MAP_ENU
+            assert set(cfg['topics']) == {'/' + t for t in graph.AT_SCENE_RATE}
+        elif panel.startswith('Plot!'):
+            for p in cfg['paths']:
+                topic, path = p['value'].split('.', 1)
+                if topic == output:
+                    assert path in outputs, p
+                else:
+                    assert isinstance(field(got[topic][-1][1], path), float), p
+                plotted += 1
+    assert plotted >= 4 + 4 + 2  # the four tugs' forces, commanded too, position and heading errors
+    panels = set(re.findall(r'"((?:3D|Plot)![\w]+)"', json.dumps(layout['layout'])))
+    assert panels == set(layout['configById'])

@@ -13,6 +13,9 @@ same run on the same machine; the in-process loop; the allocator against scipy's
     in-process  the closed loop of the cores on the same scenario (best of 5 runs)
     allocation  Allocator.allocate on every demand the lockstep run recorded, and
                 scipy.optimize.lsq_linear on the same demands: time and optimal cost
+    scene       the lockstep with the scene at the scenario's scene.rate_hz over the lockstep
+                with none (0 Hz), alternating short runs, best of each (`scene_slowdown`);
+                --scene-only measures this alone
 
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
 adds the cost per step at other control rates and run lengths; --doc adds both executors and
@@ -200,6 +203,29 @@ def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
             'max_force_vs_recorded_n': float(np.max(np.abs(np.array(f_osqp) - recorded)))}
 
 
+def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
+    """ms per step of the node system with the scene (the scenario's scene.rate_hz) and without
+    (0 Hz), in `pairs` pairs of runs of sim_s, in turn ABBA so neither always goes first; the
+    slowdown is the best with over the best without (on a shared machine other load only adds
+    time, so each best is the system's own cost)."""
+    rate = float(sc['scene.rate_hz'])
+    if rate <= 0.0:
+        raise BenchError(f'scene.rate_hz of {sc.name} is {rate}: no scene to measure')
+    walls: dict[str, list[float]] = {'with': [], 'without': []}
+    drawn: dict[str, list[int]] = {'with': [], 'without': []}  # scene/markers messages of each run
+    for i in range(pairs):
+        order = (('with', rate), ('without', 0.0)) if i % 2 == 0 else (('without', 0.0), ('with', rate))
+        for label, hz in order:
+            run = sc.with_values(run__duration_s=sim_s, scene__rate_hz=hz)
+            node = lockstep(run, work, f'scene-{label}-{i}', trace=False)
+            walls[label].append(node['ms_per_step'])
+            counts = json.loads((Path(node['bag']).parent / 'summary.json').read_text())['message_counts']
+            drawn[label].append(int(counts.get('/' + topics.SCENE_MARKERS, 0)))
+    return {'rate_hz': rate, 'sim_s': sim_s, 'pairs': pairs, 'with_ms_per_step': walls['with'],
+            'without_ms_per_step': walls['without'], 'with_scenes': drawn['with'], 'without_scenes': drawn['without'],
+            'slowdown': min(walls['with']) / min(walls['without'])}
+
+
 def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     """Cost per step against the control rate (fixed sim time) and the run length (fixed rate)."""
     rates = (10.0, 20.0) if quick else (10.0, 20.0, 40.0)
@@ -338,7 +364,16 @@ def table(r: dict[str, Any]) -> str:
     lines.append('  CPU ms per step of each process:')
     lines += [f'  {row}' for row in cpu_table(r)]
     lines.append(steptrace.table(r['lockstep']['timeline']))
+    if 'scene' in r:
+        lines.append(scene_line(r))
     return '\n'.join(lines)
+
+
+def scene_line(r: dict[str, Any]) -> str:
+    sc = r['scene']
+    return (f'  scene_slowdown {r["scene_slowdown"]:.3f}: {min(sc["with_ms_per_step"]):.3f} ms/step with the scene at '
+            f'{sc["rate_hz"]:g} Hz, {min(sc["without_ms_per_step"]):.3f} without (best of {sc["pairs"]} runs of '
+            f'{sc["sim_s"]:g} s each)')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -351,6 +386,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--doc', action='store_true',
                     help='--scaling plus both executors; write docs/data/bench.json and the tables of '
                          'docs/performance.md')
+    ap.add_argument('--scene-only', action='store_true',
+                    help="only the scene's slowdown of the lockstep (scene_slowdown)")
     ap.add_argument('--render-only', action='store_true',
                     help='with --doc: redraw the tables of docs/performance.md from docs/data/bench.json, no run')
     args = ap.parse_args(argv)
@@ -374,6 +411,21 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = args.out or Path('runs') / f'bench-{datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")}.json'
     rounds = 300 if args.quick else 3000
+    scene_sim_s, scene_pairs = (60.0, 2) if args.quick else (300.0, 3)
+    if args.scene_only:
+        try:
+            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+                print('tugdp bench: scene ...', file=sys.stderr, flush=True)
+                sc_r = scene_slowdown(sc, Path(tmp), 120.0, 3)
+        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+        only = {'scenario': sc.name, 'scene_slowdown': sc_r['slowdown'], 'scene': sc_r}
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(only, indent=2) + '\n')
+        print(scene_line(only))
+        print(f'tugdp bench: wrote {out}', file=sys.stderr)
+        return 0
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
     sizes = chain_message_bytes()
@@ -414,6 +466,9 @@ def main(argv: list[str] | None = None) -> int:
                 'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],
                 'floor': {'typed': typed, 'raw': raw, 'with_sink': sink},
                 'lockstep': {k: v for k, v in node.items() if k != 'bag'}, 'inprocess': ip, 'allocation': al})
+            print('tugdp bench: scene ...', file=sys.stderr, flush=True)
+            sc_r = scene_slowdown(sc, work, scene_sim_s, scene_pairs)
+            result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
             if args.scaling:
                 print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
                 result['scaling'] = scaling(sc, work, args.quick)

@@ -22,17 +22,17 @@ import numpy as np
 
 from tugdp_core import build as core_build
 from tugdp_core.maths import R, ssa_array
+from tugdp_core.scene import hull_outline
 from tugdp_sim import bag
 from tugdp_tools import bagseries
 
-HULL_L, HULL_B = 2.05, 0.4  # model ship length and assumed beam (m)
 WAVE_WINDOW_S = 60.0  # shown span of the wave-motion panels (s), after the transient
 
 
 def hull(x: float, y: float, psi: float) -> np.ndarray:
-    """Outline of the hull at (x north, y east, psi) as (east, north) points for a north-up plot."""
-    L, B = HULL_L / 2, HULL_B / 2
-    body = np.array([[L, 0], [0.6 * L, B], [-L, B], [-L, -B], [0.6 * L, -B], [L, 0]])  # x fwd, y stbd
+    """Outline of the hull at (x north, y east, psi) as (east, north) points for a north-up plot
+    (the scene's outline, tugdp_core.scene)."""
+    body = np.column_stack(hull_outline())  # x fwd, y stbd
     ned = np.column_stack([body, np.zeros(len(body))]) @ R(psi)[0:3, 0:3].T  # body FRD -> NED, eq. (2)
     return np.column_stack([y + ned[:, 1], x + ned[:, 0]])
 

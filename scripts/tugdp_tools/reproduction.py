@@ -258,7 +258,7 @@ def render(data: dict[str, Any]) -> str:
     capacity = np.minimum(cap_pos, -cap_neg)  # the smaller of the two ways, per DOF
     return environment().get_template('reproduction.md.j2').render(
         s=s, mc=mc, options=options, feas=feas, why=data['outside_criteria'],
-        p=Quote(sc), pf=Quote(feasible), nodes=len(graph.NODES), end=end,
+        p=Quote(sc), pf=Quote(feasible), nodes=s['message_counts']['/' + graph.READY], end=end,  # the run's own
         summary_rows=[(k, label.format(end=end), unit) for k, label, unit in SUMMARY_ROWS],
         base_differs=[k for k in metrics_keys(base) if base[k] != s[k]],
         base_equals_nodes=all(base[k] == s[k] for k in metrics_keys(base)),
