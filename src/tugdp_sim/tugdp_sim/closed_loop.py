@@ -14,7 +14,9 @@ Step k at t_k = k h (k = 0 .. N):
 With `oracle`, the SMC gets the true low-frequency state and bias in place of the observer's
 estimate: the floor every tuning is measured against (the observer still runs and is
 recorded, the truth reaches nothing else).
-This is the reference the node system reproduces exactly.
+This is the reference the node system reproduces exactly. The scene for RViz/Foxglove
+(tugdp_core.scene) feeds nothing back: it is drawn from these series when the run is written
+as a bag (tugdp_tools.bagseries.write_inprocess), from the same messages the scene node takes.
 """
 from __future__ import annotations
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
 
@@ -46,8 +47,8 @@ class SceneNode(TugdpNode):
             self.add_subscription(DiagnosticArray, graph.DIAGNOSTICS, self.on_diagnostics, raw=True)
             return
         self.classes = {t: topic_class(t) for t in spec.reads}
-        for t in spec.reads:
-            self.add_subscription(self.classes[t], t, lambda data, t=t: self.on_raw(t, data), raw=True)
+        self.names = {t: self.add_subscription(self.classes[t], t, lambda data, t=t: self.on_raw(t, data),
+                                               raw=True).topic_name for t in spec.reads}  # fully qualified
 
     def check_tugs_status(self, msg: TugStatus) -> str | None:
         if len(msg.available) != self.n_tugs or len(msg.force_delivered) != self.n_tugs:
@@ -57,6 +58,9 @@ class SceneNode(TugdpNode):
     def check_tugs_command(self, msg: TugCommand) -> str | None:
         if len(msg.force) != self.n_tugs:
             return f'{len(msg.force)} forces: expected {self.n_tugs} tugs'
+        f, limit = np.asarray(msg.force, dtype=float), self.scene.tugs.f_max  # the tugs' own limits (N)
+        if np.any(f < 0.0) or np.any(f > limit * (1 + 1e-9)):
+            return f'force {f.tolist()} N outside [0, f_max = {limit.tolist()}]'
         return None
 
     def on_diagnostics(self, data: bytes) -> None:
@@ -75,7 +79,7 @@ class SceneNode(TugdpNode):
         if t_ns >= 0 and not off and not self.scene.publishes(k):
             return
         msg = deserialize_message(data, self.classes[topic])
-        k_admitted = self.admission.admit(topic, msg)
+        k_admitted = self.admission.admit(self.names[topic], msg)
         if k_admitted is None:
             return
         got = self.pending.setdefault(k_admitted, {})
