@@ -22,6 +22,8 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     """Regression guard: the in-process loop of today's code gives the golden messages."""
     from rclpy.serialization import deserialize_message
 
+    from tugdp_core import graph
+    from tugdp_core import scene as scene_core
     from tugdp_ros.convert import message_class
     from tugdp_sim import bag, closed_loop
     from tugdp_tools import bagseries
@@ -39,10 +41,12 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
         for m in bag.read(src):
             if m.topic not in ('/system/ready', '/diagnostics'):
                 dst.setdefault(m.topic, {})[m.log_time_ns] = deserialize_message(m.data, message_class(m.type))
-    assert set(old) == set(new) and len(old) == 10  # the recorded data topics (dp/consequence the 10th)
+    # the recorded data topics (dp/consequence the 10th), and the scene's if the stored scenario has one
+    scenes = scene_core.from_values(sc).count()
+    assert set(old) == set(new) and len(old) == 10 + (len(graph.AT_SCENE_RATE) if scenes else 0)
     for topic in old:
         n, worst, problems = compare(old[topic], new[topic])
-        assert n == round(SPEC['duration_s'] / 0.1) + 1
+        assert n == (scenes if topic.lstrip('/') in graph.AT_SCENE_RATE else round(SPEC['duration_s'] / 0.1) + 1)
         assert worst <= 1e-9 and not problems, (topic, worst, problems[:3])
 
 
