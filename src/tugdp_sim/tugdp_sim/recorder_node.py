@@ -2,9 +2,8 @@
 
 Raw (CDR) subscriptions with reliable keep-all QoS, written as received. Log times are sim
 time: the stamp a message opens with (header or /clock; a MarkerArray's first marker's), else
-the node's sim clock. It ends
-by itself once it holds the plant's run outcome and the exit diagnostics of every node of
-`expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing, exit
+the node's sim clock. It ends by itself once it holds the plant's run outcome and the exit
+diagnostics of every node of `expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing, exit
 1), or on SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
 """
 from __future__ import annotations
