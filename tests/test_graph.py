@@ -1,6 +1,6 @@
 """The node graph (tugdp_core.graph) is the one description of the system: the lockstep chain
-is a cycle of it, the truth stays with the sensor model (and the scene, which draws it for the
-recorder alone), and the real nodes have exactly the endpoints it lists."""
+is a cycle of it, the truth stays with the sensor model (and the recorder, which records it and
+draws the scene no node reads), and the real nodes have exactly the endpoints it lists."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -22,18 +22,19 @@ def test_chain_is_the_lockstep_cycle_of_the_graph() -> None:
 def test_every_topic_has_one_publisher_and_truth_one_reader() -> None:
     published = [t for spec in graph.NODES.values() for t in spec.publishes]
     assert len(published) == len(set(published))
-    for t in graph.PER_STEP:
-        assert graph.TOPICS[t].recorded and graph.RECORDER in graph.readers(t), t
-    # the sensor model, the scene (it draws the truth) and the recorder: no estimator or controller
-    assert set(graph.TRUTH_READERS) == {'sensors', 'scene', graph.RECORDER}
+    recorder = graph.NODES[graph.RECORDER]
+    for t in graph.PER_STEP:  # recorded: read by the recorder, or drawn by it (the scene)
+        assert graph.TOPICS[t].recorded and (t in recorder.reads) != (t in recorder.publishes), t
+    # the sensor model and the recorder (which also draws the scene): no estimator or controller
+    assert set(graph.TRUTH_READERS) == {'sensors', graph.RECORDER}
     for t in graph.TRUTH:
         assert set(graph.readers(t)) <= set(graph.TRUTH_READERS), t
     assert set(graph.readers(graph.SHIP_STATE)) == set(graph.TRUTH_READERS)
-    # the scene reaches nothing but the recorder, so the truth it reads goes nowhere in the loop
-    for t in graph.NODES['scene'].publishes:
-        assert graph.readers(t) == (graph.RECORDER,), t
+    # the scene reaches no node, so the truth it draws goes nowhere in the loop
+    assert recorder.publishes == graph.AT_SCENE_RATE and set(graph.SCENE_FROM) <= set(recorder.reads)
+    for t in graph.AT_SCENE_RATE:
+        assert graph.readers(t) == (), t
     assert graph.TOPICS[graph.SCENE_TRUTH].truth and graph.TOPICS[graph.SCENE_MARKERS].truth
-    assert 'scene' not in graph.CHAIN
     assert graph.reader_count(graph.CLOCK) == 2 + len(graph.SIM_TIME)  # guidance, recorder, time sources
     assert not graph.TOPICS[graph.PROGRESS].recorded  # wall-clock data stays out of the bag
 
@@ -54,7 +55,6 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
                'guidance': 'tugdp_control.guidance_node:GuidanceNode', 'smc': 'tugdp_control.smc_node:SmcNode',
                'allocator': 'tugdp_allocation.allocator_node:AllocatorNode',
                'consequence': 'tugdp_allocation.consequence_node:ConsequenceNode',
-               'scene': 'tugdp_sim.scene_node:SceneNode',
                'recorder': 'tugdp_sim.recorder_node:RecorderNode'}
     assert set(classes) == set(graph.NODES)
     params = tmp_path / 'params.yaml'

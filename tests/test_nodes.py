@@ -150,7 +150,7 @@ def test_node_run_equals_in_process_run(runs: dict[str, Path]) -> None:
 
 
 def test_scene_is_recorded_at_its_rate_on_its_steps(runs: dict[str, Path]) -> None:
-    """The scene node publishes at scene.rate_hz of sim time (and on the last step), each
+    """The recorder draws the scene at scene.rate_hz of sim time (and on the last step), each
     message logged at its step's t_k, the hull at the truth's odometry pose."""
     sc = scenario_core.load('paper').with_values(run__duration_s=DURATION_S)
     s = scene_core.from_values(sc)
@@ -162,10 +162,10 @@ def test_scene_is_recorded_at_its_rate_on_its_steps(runs: dict[str, Path]) -> No
     for (_, odom), (_, markers) in zip(msgs['/scene/odometry'], msgs['/scene/markers'], strict=True):
         hull = next(m for m in markers.markers if m.ns == 'hull')
         assert repr(hull.pose) == repr(odom.pose.pose) and hull.header.stamp == odom.header.stamp
-    scene_report = json.loads((runs['nodes'] / 'logs' / 'scene.json').read_text())
-    assert scene_report['published'] == {'/' + t: len(expected) for t in graph.AT_SCENE_RATE} | {
-        '/system/ready': 1, '/diagnostics': 1}
-    assert sum(scene_report['rejected'].values()) == 0
+    report = json.loads((runs['nodes'] / 'logs' / 'recorder.json').read_text())
+    assert {t: n for t, n in report['published'].items() if t.startswith('/scene/')} == {
+        '/' + t: len(expected) for t in graph.AT_SCENE_RATE}
+    assert report['scene_rejected'] == {} and sum(report['rejected'].values()) == 0
 
 
 def test_summary_is_a_function_of_the_bag(runs: dict[str, Path]) -> None:
@@ -184,7 +184,7 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
     try:
         with ToolNode('tugdp_test_probe') as tool:
             probe = tool.node
-            want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'scene', 'recorder'}
+            want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'recorder'}
             waits.spin_until(tool, lambda: want <= set(probe.get_node_names()),
                              f'the nodes {sorted(want)} in the graph', proc=proc)
             waits.sim_time_started(out, proc)
@@ -200,9 +200,8 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
             for n in ('observer', 'guidance', 'smc', 'allocator'):
                 assert '/ship/state' not in subs[n], f'{n} subscribes to the truth'
             assert '/ship/state' in subs['sensors'] and '/ship/state' in subs['recorder']
-            assert '/ship/state' in subs['scene']  # it draws the truth; only the recorder reads what it draws
-            for t in graph.AT_SCENE_RATE:
-                assert not any('/' + t in subs[n] for n in want - {'recorder'}), t
+            for t in graph.AT_SCENE_RATE:  # the recorder draws the scene from the truth: no node reads it
+                assert '/' + t in pubs['recorder'] and not any('/' + t in subs[n] for n in want), t
             assert '/ship/state' in pubs['plant'] and '/clock' in pubs['plant']
             assert subs['observer'] >= {'/sensors/measurement', '/tugs/status'}  # the delivered wrench
             assert subs['smc'] >= {'/observer/state', '/guidance/reference'}

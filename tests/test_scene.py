@@ -129,8 +129,8 @@ def scene_of(tugs: TugConfig, **kw: np.ndarray) -> tuple[scene_core.Scene, dict,
             'available': np.ones(n, dtype=bool), **kw}
     sc = scene_core.Scene(tugs=tugs, target=np.array([10.0, 10.0, 0.0]), divider=5, last_step=1000)
     inputs = step_messages(tugs, **args)
-    out = dict(sim_convert.scene_msgs(12_500_000_000, sc, inputs['state'], inputs['est'], inputs['ref'],
-                                      inputs['status'], inputs['command']))
+    out = dict(sim_convert.SceneMessages(sc).update(12_500_000_000, inputs['state'], inputs['est'], inputs['ref'],
+                                                    inputs['status'], inputs['command']))
     return sc, inputs, out
 
 
@@ -143,7 +143,7 @@ def test_scene_messages_are_in_map_with_stable_namespaces_ids_and_stamps() -> No
     from visualization_msgs.msg import Marker
     for tugs in (SIX_TUGS, scenario_tugs()):
         _, _, out = scene_of(tugs, f_delivered=np.full(tugs.n, 0.1), f_command=np.full(tugs.n, 0.1))
-        assert list(out) == list(graph.NODES['scene'].publishes)
+        assert list(out) == list(graph.AT_SCENE_RATE)
         truth, est = out[graph.SCENE_TRUTH], out[graph.SCENE_ESTIMATE]
         assert (truth.header.frame_id, truth.child_frame_id) == (frames.FRAME_MAP_ENU, frames.FRAME_BODY_FLU)
         assert (est.header.frame_id, est.child_frame_id) == (frames.FRAME_MAP_ENU, frames.FRAME_BODY_FLU_ESTIMATE)
@@ -355,3 +355,28 @@ def test_the_foxglove_layout_uses_topics_and_fields_of_a_recorded_bag(inproc_bag
     assert plotted >= 4 + 4 + 2  # the four tugs' forces, commanded too, position and heading errors
     panels = set(re.findall(r'"((?:3D|Plot)![\w]+)"', json.dumps(layout['layout'])))
     assert panels == set(layout['configById'])
+
+
+def test_scene_messages_updated_in_place_equal_fresh_ones() -> None:
+    """SceneMessages builds the messages once and updates them: after a step with other
+    poses, forces and a lost tug, they serialise exactly as messages built for that step alone."""
+    from rclpy.serialization import serialize_message
+
+    from tugdp_sim import convert as sim_convert
+    sc = scene_core.Scene(tugs=SIX_TUGS, target=np.array([10.0, 10.0, 0.0]), divider=5, last_step=1000)
+    reused = sim_convert.SceneMessages(sc)
+    first = step_messages(SIX_TUGS, np.full(6, 0.1), np.full(6, 0.2), np.ones(6, dtype=bool), t_ns=0)
+    reused.update(0, first['state'], first['est'], first['ref'], first['status'], first['command'])
+    second = step_messages(SIX_TUGS, np.linspace(0.0, 0.3, 6), np.full(6, 0.29), np.array([1, 1, 0, 1, 1, 1], bool),
+                           t_ns=500_000_000)
+    second['state'].eta[:] = [1.0, -2.0, 0.7]
+    second['ref'].eta_d[:] = [0.5, 0.4, -0.2]
+    args = (second['state'], second['est'], second['ref'], second['status'], second['command'])
+    again = reused.update(500_000_000, *args)
+    fresh = sim_convert.SceneMessages(sc).update(500_000_000, *args)
+    assert [t for t, _ in again] == [t for t, _ in fresh]
+    for (topic, a), (_, b) in zip(again, fresh, strict=True):
+        assert serialize_message(a) == serialize_message(b), topic
+    assert serialize_message(again[0][1]) != serialize_message(
+        sim_convert.SceneMessages(sc).update(0, first['state'], first['est'], first['ref'], first['status'],
+                                             first['command'])[0][1])  # the steps did differ

@@ -47,6 +47,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     tug_status = sim_build.tug_status(sc)
     tugs = tug_status.tugs
     scene = scene_core.from_values(sc)
+    scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
     w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, mode),
                       attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()})
@@ -83,11 +84,11 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                     s['consequence_level'][k], s['consequence_margin'][k], s['consequence_intact_margin'][k],
                     s['consequence_loss_margin'][k], s['consequence_load'][k]))),
             ]
-            if scene.publishes(k):  # from the very messages the scene node takes
+            if scene.publishes(k):  # from the very messages the recorder draws it from
                 by_topic = dict(msgs)
-                msgs += sim_convert.scene_msgs(t, scene, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
-                                               by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
-                                               by_topic[topics.TUG_COMMAND])
+                msgs += scene_msgs.update(t, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
+                                          by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
+                                          by_topic[topics.TUG_COMMAND])
             if k == n:
                 msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s)))
             for topic, msg in msgs:

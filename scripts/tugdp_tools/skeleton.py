@@ -61,8 +61,8 @@ class Skeleton(Node):
         self.counts: dict[str, int] = {}
         self.role = topics.NODES[name]
         if name == RECORDER:
-            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t),
-                                                  qos.SUB, raw=True) for t in PER_STEP]
+            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t), qos.SUB,
+                                                  raw=True) for t in PER_STEP if t not in self.role.publishes]
         else:
             for t in self.role.publishes:
                 msg = message_class(topics.TYPES[t])()

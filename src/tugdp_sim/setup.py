@@ -25,7 +25,6 @@ setup(
             'plant = tugdp_sim.plant_node:main',
             'sensors = tugdp_sim.sensors_node:main',
             'recorder = tugdp_sim.recorder_node:main',
-            'scene = tugdp_sim.scene_node:main',
         ],
     },
 )

@@ -61,6 +61,8 @@ TOPICS: dict[str, Topic] = {
     SCENE_MARKERS: Topic('visualization_msgs/msg/MarkerArray', FRAME_MAP_ENU, truth=True),  # each marker's frame
 }
 TYPES: dict[str, str] = {name: t.type for name, t in TOPICS.items()}
+# Published at scene.rate_hz only, not every step (tugdp_core.scene.Scene.publishes)
+AT_SCENE_RATE: tuple[str, ...] = (SCENE_TRUTH, SCENE_ESTIMATE, SCENE_REFERENCE, SCENE_MARKERS)
 RECORDED: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.recorded)
 TRUTH: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.truth)
 
@@ -97,18 +99,17 @@ NODES: dict[str, Node] = {
     'consequence': Node('tugdp_allocation', 'consequence',
                         ('tugdp_allocation.consequence:from_values', 'tugdp_core.build:steps'),
                         reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),
-    # off the chain, visualisation: at scene.rate_hz only; it reads the truth to draw it,
-    # and what it publishes from the truth is truth itself (no node of the loop reads it)
-    'scene': Node('tugdp_sim', 'scene', ('tugdp_core.scene:from_values',),
-                  reads=(SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND),
-                  publishes=(SCENE_TRUTH, SCENE_ESTIMATE, SCENE_REFERENCE, SCENE_MARKERS)),
-    'recorder': Node('tugdp_sim', 'recorder', (), reads=RECORDED),
+    # The recorder also draws the scene (visualisation, off the chain: nothing waits for it)
+    # from the inputs it records anyway, at scene.rate_hz only: a separate scene process
+    # would add five deliveries a step for messages it mostly drops (docs/visualisation.md).
+    # What it draws from the truth is truth itself; no node reads it.
+    'recorder': Node('tugdp_sim', 'recorder', ('tugdp_core.scene:from_values',),
+                     reads=tuple(t for t in RECORDED if t not in AT_SCENE_RATE), publishes=AT_SCENE_RATE),
 }
 # Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
-# to it), the scene (drawing it; its truth topics are truth again) and the recorder.
-TRUTH_READERS = ('sensors', 'scene', 'recorder')
-# Published at scene.rate_hz only, not every step (tugdp_core.scene.Scene.publishes)
-AT_SCENE_RATE: tuple[str, ...] = NODES['scene'].publishes
+# to it) and the recorder (which records it and draws the scene from it).
+TRUTH_READERS = ('sensors', 'recorder')
+SCENE_FROM = (SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND)  # what the scene of step k draws
 RECORDER = 'recorder'
 TIME_AUTHORITY = 'plant'
 # The nodes that compute a step (all but the time authority and the recorder): stopped

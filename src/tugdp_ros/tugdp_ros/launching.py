@@ -72,8 +72,8 @@ def run_options(sc: Scenario, seed: int, bag_dir: Path, scenario_file: Path, dea
     return {
         graph.TIME_AUTHORITY: {'command_deadline_s': float(deadline_s), 'real_time_factor': float(real_time_factor),
                                'progress_period_s': float(progress_period_s)},
-        graph.RECORDER: {'output': str(bag_dir), 'topics': list(graph.RECORDED),
-                         'types': [graph.TYPES[t] for t in graph.RECORDED],
+        graph.RECORDER: {'output': str(bag_dir), 'topics': list(graph.NODES[graph.RECORDER].reads),
+                         'types': [graph.TYPES[t] for t in graph.NODES[graph.RECORDER].reads],
                          'custom_data': [f'{k}={v}' for k, v in custom_data(sc, seed).items()],
                          'attachments': [str(scenario_file)]},
     }

@@ -2,23 +2,36 @@
 
 Raw (CDR) subscriptions with reliable keep-all QoS, written as received. Log times are sim
 time: the stamp a message opens with (header or /clock; a MarkerArray's first marker's), else
-the node's sim clock. It ends by itself once it holds the plant's run outcome and the exit
-diagnostics of every node of `expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing, exit
-1), or on SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
+the node's sim clock.
+
+It also draws the scene for RViz and Foxglove (tugdp_core.scene) at scene.rate_hz of sim time:
+on a scene step k it deserialises that step's ship/state, observer/state, guidance/reference,
+tugs/status and tugs/command, once each has passed the admission every node applies (its own
+count, as it records garbage too), and publishes and records scene/odometry,
+scene/odometry_estimate, scene/reference and scene/markers stamped t_k. Every other step costs
+reading five stamps. Nothing waits for the scene and no node reads it.
+
+It ends by itself once it holds the plant's run outcome and the exit diagnostics of every node
+of `expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing,
+exit 1), or on SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
 """
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message, serialize_message
 
-from tugdp_core import graph
-from tugdp_ros.convert import message_class, time_msg
+from tugdp_core import graph, scene
+from tugdp_msgs.msg import TugCommand, TugStatus
+from tugdp_ros.admission import Admission
+from tugdp_ros.convert import message_class, time_msg, topic_class
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import PLANT_STATUS, TugdpNode
 from tugdp_sim import bag
+from tugdp_sim.convert import SceneMessages
 
 NAME = 'recorder'
 STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
@@ -35,8 +48,9 @@ class RecorderNode(TugdpNode):
         super().__init__(NAME)
         param = self.declare_option
         out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
-        names = list(param('topics', list(graph.RECORDED), 'topics to record'))
-        types = list(param('types', [graph.TYPES[t] for t in graph.RECORDED], 'message type of each topic'))
+        spec = graph.NODES[NAME]
+        names = list(param('topics', list(spec.reads), 'topics to record (the scene topics it draws come beside)'))
+        types = list(param('types', [graph.TYPES[t] for t in spec.reads], 'message type of each topic'))
         extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
         files = list(param('attachments', [''], 'files stored in the MCAP as attachments'))
         self.expected = set(param('expected_nodes', list(graph.NODES),
@@ -72,6 +86,16 @@ class RecorderNode(TugdpNode):
             self.stamped_sequence[fq] = first in STAMPED_SEQUENCE_FIRST
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
+        # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
+        self.scene = scene.from_values(self.values)
+        self.scene_pubs = {t: self.add_publisher(topic_class(t), t) for t in spec.publishes}
+        records += [bag.Topic(p.topic_name, graph.TYPES[t], bag.qos_profiles(graph.DEPTH))
+                    for t, p in self.scene_pubs.items()]
+        self.scene_inputs = {self.resolve_topic_name(t): t for t in graph.SCENE_FROM} if self.scene.divider else {}
+        self.scene_admission = Admission(self.h_ns, self._scene_check_for, lambda text: self.get_logger().warning(
+            f'scene: {text}', throttle_duration_sec=2.0))
+        self.scene_pending: dict[int, dict[str, Any]] = {}
+        self.scene_msgs = SceneMessages(self.scene)
         self.create_timer(0.2, self._check_end, clock=self._wall)
         try:
             self.writer = bag.BagWriter(Path(out), records, custom, attach)
@@ -92,7 +116,54 @@ class RecorderNode(TugdpNode):
             self.writer.write(topic, data, t)
             if topic == self.diag_pub.topic_name:
                 self._on_diagnostics_raw(data)
+            elif topic in self.scene_inputs:
+                self._scene_input(topic, data)
         return write
+
+    # -- the scene ------------------------------------------------------------------------
+    def _scene_check_for(self, topic: str) -> Any:
+        return {graph.TUG_STATUS: self._check_status, graph.TUG_COMMAND: self._check_command}.get(
+            self.scene_inputs.get(topic, ''))
+
+    def _check_status(self, msg: TugStatus) -> str | None:
+        n = self.scene.tugs.n
+        if len(msg.available) != n or len(msg.force_delivered) != n:
+            return f'{len(msg.available)} tugs, {len(msg.force_delivered)} forces: expected {n} tugs'
+        return None
+
+    def _check_command(self, msg: TugCommand) -> str | None:
+        f, limit = np.asarray(msg.force, dtype=float), self.scene.tugs.f_max  # the tugs' own limits (N)
+        if f.shape != limit.shape or np.any(f < 0.0) or np.any(f > limit * (1 + 1e-9)):
+            return f'force {f.tolist()} N outside [0, f_max = {limit.tolist()}]'
+        return None
+
+    def _scene_input(self, topic: str, data: bytes) -> None:
+        """A step without a scene is dropped on its stamp; one off the grid, and every message
+        of a scene step, goes to the scene's admission; a complete scene step is drawn."""
+        try:
+            t_ns = bag.cdr_stamp_ns(data)
+        except bag.BagError:
+            return
+        k, off = divmod(t_ns, self.h_ns)
+        if not off and not self.scene.publishes(k):
+            return
+        name = self.scene_inputs[topic]
+        msg = deserialize_message(data, topic_class(name))
+        k_admitted = self.scene_admission.admit(topic, msg)
+        if k_admitted is None:
+            return
+        got = self.scene_pending.setdefault(k_admitted, {})
+        got[name] = msg
+        if len(got) < len(self.scene_inputs):
+            return
+        del self.scene_pending[k_admitted]
+        t = graph.stamp_ns(k_admitted, self.h_ns)
+        for out, scene_msg in self.scene_msgs.update(t, got[graph.SHIP_STATE], got[graph.OBSERVER_STATE],
+                                                     got[graph.REFERENCE], got[graph.TUG_STATUS],
+                                                     got[graph.TUG_COMMAND]):
+            pub, data = self.scene_pubs[out], serialize_message(scene_msg)  # serialised once: sent and recorded
+            self.send(pub, data)
+            self.writer.write(pub.topic_name, data, t)
 
     def _on_diagnostics_raw(self, data: bytes) -> None:
         """Note the plant's outcome and each node's exit diagnostics (hardware_id 'tugdp')."""
@@ -139,7 +210,8 @@ class RecorderNode(TugdpNode):
         super().finish(executor, diagnostics_sent=True)
 
     def report(self) -> dict[str, Any]:
-        return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts)}
+        return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts),
+                'scene_rejected': dict(self.scene_admission.rejected)}
 
 
 def main() -> int:
