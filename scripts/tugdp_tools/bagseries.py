@@ -19,6 +19,7 @@ from tugdp_allocation.allocator import Allocation
 from tugdp_control import convert as control_convert
 from tugdp_core import graph as topics
 from tugdp_core import scenario
+from tugdp_core import scene as scene_core
 from tugdp_observer import convert as observer_convert
 from tugdp_observer.passive_observer import Estimate
 from tugdp_ros import convert
@@ -46,6 +47,8 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     tug_status = sim_build.tug_status(sc)
     tugs = tug_status.tugs
+    scene = scene_core.from_values(sc)
+    scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
     w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, mode),
                       attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()})
@@ -82,6 +85,11 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                     s['consequence_level'][k], s['consequence_margin'][k], s['consequence_intact_margin'][k],
                     s['consequence_loss_margin'][k], s['consequence_load'][k]))),
             ]
+            if scene.publishes(k):  # from the very messages the recorder draws it from
+                by_topic = dict(msgs)
+                msgs += scene_msgs.update(t, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
+                                          by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
+                                          by_topic[topics.TUG_COMMAND])
             if k == n:
                 msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s)))
             for topic, msg in msgs:
@@ -189,7 +197,7 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
     """
     sc, custom = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
-    rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES}
+    rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES if t not in topics.AT_SCENE_RATE}  # no signal
     counts: dict[str, int] = {}
     wanted = None if only is None else {fq(t) for t in (*only, topics.CLOCK, topics.DIAGNOSTICS, topics.SHIP_STATE)}
     messages = list(bag.read(bag_dir, None if wanted is None else sorted(wanted)))

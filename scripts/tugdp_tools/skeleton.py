@@ -61,13 +61,15 @@ class Skeleton(Node):
         self.counts: dict[str, int] = {}
         self.role = topics.NODES[name]
         if name == RECORDER:
-            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t),
-                                                  qos.SUB, raw=True) for t in PER_STEP]
+            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t), qos.SUB,
+                                                  raw=True) for t in PER_STEP if t not in self.role.publishes]
         else:
             for t in self.role.publishes:
                 msg = message_class(topics.TYPES[t])()
                 if hasattr(msg, 'header'):
                     msg.header.frame_id = topics.FRAME_MAP
+                if hasattr(msg, 'markers'):  # a MarkerArray: one marker, which carries the stamp
+                    msg.markers = [message_class('visualization_msgs/msg/Marker')()]
                 self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
             self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
                                                   qos.SUB) for t in self.role.reads + self.role.reads_previous]
