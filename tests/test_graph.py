@@ -99,6 +99,9 @@ def test_unmatched_names_what_a_topic_lacks() -> None:
         assert graph.unmatched(topic, writers, readers) is None, topic
         assert graph.unmatched(topic, [], readers) == f'{topic}: no writer'
         n = len(graph.readers(topic))
+        if n == 0:  # the scene's topics: published for viewers, read by no node of the graph
+            assert topic in graph.AT_SCENE_RATE, topic
+            continue
         lacking = graph.unmatched(topic, writers, [r for r in readers if r.node != graph.RECORDER or not r.reliable])
         assert lacking is not None and f'{n - 1} of {n} readers' in lacking and graph.RECORDER in lacking, lacking
         # a stranger reading too (a probe) is no harm; a writer of another QoS is named

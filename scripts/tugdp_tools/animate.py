@@ -29,9 +29,10 @@ from matplotlib.patches import Circle, FancyArrow, Polygon
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.maths import ssa
+from tugdp_core.scene import HULL_LENGTH_M
 from tugdp_sim import bag
 from tugdp_tools import bagseries
-from tugdp_tools.plot import HULL_L, hull
+from tugdp_tools.plot import hull
 
 WIDTH_PX, HEIGHT_PX, DPI = 1280, 720, 100  # frame size (px, even for yuv420p) and dots per inch
 READOUT_PT = 11.0  # read-out font size (pt)
@@ -40,7 +41,7 @@ FPS, GIF_FPS = 25, 10  # video frames per second (1/s)
 CLIP_S = 15.0  # default video length (s of video)
 ARROW_M_PER_N = 2.0  # arrow length per delivered force (m/N): a 0.5 N push draws 1 m
 NEAR_LIMIT = 0.95  # share of f_max from which a tug is drawn red
-MARGIN_M = HULL_L / 2 + 1.5  # view margin around every pose the run visits (m)
+MARGIN_M = HULL_LENGTH_M / 2 + 1.5  # view margin around every pose the run visits (m)
 TRAIL_FRAMES = 40  # frames of the watch circle's trail
 # The topics the drawing needs (the ship: ship/state; read_series already insists on it).
 NEEDED = (graph.SHIP_STATE, graph.OBSERVER_STATE, graph.REFERENCE, graph.TUG_STATUS)

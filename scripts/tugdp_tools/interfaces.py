@@ -32,13 +32,13 @@ CONTENT = {
     graph.REFERENCE: '`eta_d` [m, m, rad], `eta_d_dot` [m/s, m/s, rad/s], `eta_d_ddot` [m/s^2, m/s^2, rad/s^2], NED',
     graph.WRENCH: 'demanded tau_c: `wrench.force.x` X (N), `wrench.force.y` Y (N), `wrench.torque.z` N (N m), body; '
                   'the other three components 0',
-    graph.TUG_COMMAND: '`force`[4] (N, 0 <= f_i <= f_max_i), `push_angle`[4] (rad, from body x towards y), '
-                       '`contact_x`, `contact_y`[4] (m, body), `available`[4]',
-    graph.TUG_STATUS: '`available`[4], `f_max`[4] (N, 0 when not available), `force_delivered`[4] (N, mean over '
+    graph.TUG_COMMAND: '`force`[N] (N, 0 <= f_i <= f_max_i), `push_angle`[N] (rad, from body x towards y), '
+                       '`contact_x`, `contact_y`[N] (m, body), `available`[N]',
+    graph.TUG_STATUS: '`available`[N], `f_max`[N] (N, 0 when not available), `force_delivered`[N] (N, mean over '
                       '[t_k-1, t_k]), `tau_delivered` [N, N, N m] body',
-    graph.ALLOCATION_STATUS: '`tau_demanded`, `tau_achieved`, `residual` [N, N, N m] body, `force`[4] (N), '
-                             '`saturated_low`/`_high`[4], solver `status`, `status_text`, `iterations`, '
-                             '`available`[4], `unreachable`[6] (+X, -X, +Y, -Y, +N, -N)',
+    graph.ALLOCATION_STATUS: '`tau_demanded`, `tau_achieved`, `residual` [N, N, N m] body, `force`[N] (N), '
+                             '`saturated_low`/`_high`[N], solver `status`, `status_text`, `iterations`, '
+                             '`available`[N], `unreachable`[6] (+X, -X, +Y, -Y, +N, -N)',
     graph.CONSEQUENCE: 'one status: level OK / WARN (tugs whose loss would lose position) / ERROR; `margin` '
                        '(capability along the load / its magnitude - 1), the load [N, N, N m] body',
     graph.DIAGNOSTICS: "the plant's outcome (`tugdp/plant`: steps, missed deadlines, wall time (s)) and each tugdp "
@@ -46,11 +46,18 @@ CONTENT = {
     graph.READY: "a tugdp node's name once its subscriptions matched (information: the plant does not wait "
                  'for it)',
     graph.PROGRESS: 'JSON: `t`, `total`, `wall` (s), `missed`; before the start `waiting` (what the graph lacks)',
+    graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
+                       'position (m), orientation (quaternion), twist (m/s, rad/s) in `base_link`',
+    graph.SCENE_ESTIMATE: 'the same for the estimate, `map` to `base_link_estimate` (FLU)',
+    graph.SCENE_REFERENCE: 'the reference pose eta_d in `map` (ENU), position (m), orientation (quaternion)',
+    graph.SCENE_MARKERS: 'in `map`: hull at the true pose, the estimate as a ghost, the reference, berth B, each tug '
+                         'with an arrow of its delivered force (2 m per N; red at >= 95 % of f_max)',
 }
 STAMPS = {
     graph.DIAGNOSTICS: 't_N (outcome); the last step the node admitted (exit)',
     graph.READY: 'unstamped',
     graph.PROGRESS: 'unstamped (wall clock)',
+    **{t: 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)' for t in graph.AT_SCENE_RATE},
 }
 
 

@@ -30,19 +30,20 @@ import numpy as np
 
 from tugdp_core.capability import TOL, ZERO_N, load_directions, max_load
 from tugdp_core.maths import Mat, Vec
+from tugdp_core.scene import HULL_BEAM_M, HULL_LENGTH_M
+from tugdp_core.scene import hull_outline as scene_hull_outline
 from tugdp_core.tugs import configuration_matrix
 
-HULL_L_M = 2.05  # length of the model ship (m), the paper's
-HULL_B_M = 0.4  # beam (m), assumed: the paper's contact points at y = +-0.2 m
-SHOULDER = 0.6  # the bow taper starts at x = SHOULDER L/2 (the plots' outline)
+HULL_L_M = HULL_LENGTH_M  # the hull of the scene and the plots (tugdp_core.scene)
+HULL_B_M = HULL_BEAM_M
 LOWER_BOUND = 6  # no fleet of fewer tugs is single-loss tolerant (the module docstring's proof)
 
 
 def hull_outline() -> Mat:
     """Vertices (x forward, y starboard; body FRD, m) of the hull outline, clockwise seen
     from above (stem, starboard shoulder, starboard transom corner, port corner, port shoulder)."""
-    a, b = HULL_L_M / 2.0, HULL_B_M / 2.0
-    return np.array([[a, 0.0], [SHOULDER * a, b], [-a, b], [-a, -b], [SHOULDER * a, -b]])
+    x, y = scene_hull_outline()  # closed: its last vertex repeats the first
+    return np.column_stack([x[:-1], y[:-1]])
 
 
 @dataclass(frozen=True)
