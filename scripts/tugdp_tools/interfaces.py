@@ -57,7 +57,7 @@ STAMPS = {
     graph.DIAGNOSTICS: 't_N (outcome); the last step the node admitted (exit)',
     graph.READY: 'unstamped',
     graph.PROGRESS: 'unstamped (wall clock)',
-    **{t: 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)' for t in graph.AT_SCENE_RATE},
+    **dict.fromkeys(graph.AT_SCENE_RATE, 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)'),
 }
 
 
