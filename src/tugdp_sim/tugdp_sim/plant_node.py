@@ -7,8 +7,11 @@ through the rclpy graph API: every per-step topic of tugdp_core.graph (/clock to
 writer and as many readers as the graph has, with the graph's QoS (graph.unmatched). Any node
 that keeps the contract of docs/interfaces.md can so take a bundled node's place. After
 `graph_report_s` of waiting the plant logs what is missing (and sends it on system/progress),
-then as often again. A command missing for `command_deadline_s` of wall time
-is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
+then as often again. The first command (step 0) may take up to `first_command_deadline_s`:
+seeing every endpoint does not mean that every writer has matched every reader yet, and a
+chain hop matched late (discovery took seconds here) only delays step 0; once its command is
+in, every hop of the chain is matched. After it, a command missing for `command_deadline_s` of
+wall time is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
 then zero thrust: the safe command once the chain is gone) and the miss counted and reported.
 A lost tug (scenario faults) pushes nothing; tugs/status tells the allocator which tugs push.
 """
@@ -41,6 +44,8 @@ class PlantNode(TugdpNode):
         v = self.values
         param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
+        self.first_deadline_s = float(param('first_command_deadline_s', 30.0, 'wall-clock wait for the command of '
+                                            'step 0, while the last pairs of the graph match (s)', 1e-3))
         self.hold_missed = int(param('hold_missed_commands', 1, 'missed deadlines in a row during which the last '
                                      'command is held; after them zero thrust'))
         self.rtf = float(param('real_time_factor', 0.0, 'pace sim time at this multiple of wall time (0 = lockstep '
@@ -115,13 +120,14 @@ class PlantNode(TugdpNode):
             return
         if self.progress_s and now - self.t_progress >= self.progress_s:
             self.tell_progress(now)
-        if now - self.t_published > self.deadline_s:
+        limit = self.deadline_s if self.k > 0 else max(self.deadline_s, self.first_deadline_s)
+        if now - self.t_published > limit:
             self.missed += 1
             self.missed_in_a_row += 1
             if self.missed_in_a_row > self.hold_missed:
                 self.f = np.zeros_like(self.f)  # the chain is gone: the safe command is no push
             self.get_logger().warning(
-                f'no {graph.TUG_COMMAND} stamped t = {self.k * self.h:.1f} s within {self.deadline_s} s: '
+                f'no {graph.TUG_COMMAND} stamped t = {self.k * self.h:.1f} s within {limit:g} s: '
                 f'{"zero thrust" if self.missed_in_a_row > self.hold_missed else "holding the last command"} '
                 f'(missed {self.missed})')
             self.advance()

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 30000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 3027
+  message_count: 3271
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -159,7 +159,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_4bda1c0706119ffe6a6efc09b1fc7584ddac79b82328325b56744da591851b98
+      type_description_hash: RIHS01_3cca11462f0998ed2be7ae09db4e21cddac1b6a252b750c802b1cac0a4b1121c
     message_count: 301
   - topic_metadata:
       name: /tugs/status
@@ -181,7 +181,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_6af6b473787aacbc583a1d65438208f4844df063912c7f1b9a70c44489b0ce75
+      type_description_hash: RIHS01_43ff31f61740b8f535921dec71cd1d16fc99049322dec7ed3a48286544b16e9a
     message_count: 301
   - topic_metadata:
       name: /allocation/status
@@ -203,7 +203,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_948f699acb96869d5880815b4160121a87aaaaa5362d251e58da8100d651f67c
+      type_description_hash: RIHS01_8a896cd752b603f135fd49fbb21c6637d6c80ecd8c03f8b56262f8f45c8a347e
     message_count: 301
   - topic_metadata:
       name: /dp/consequence
@@ -271,6 +271,94 @@ rosbag2_bagfile_information:
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
     message_count: 8
+  - topic_metadata:
+      name: /scene/odometry
+      type: nav_msgs/msg/Odometry
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+    message_count: 61
+  - topic_metadata:
+      name: /scene/odometry_estimate
+      type: nav_msgs/msg/Odometry
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+    message_count: 61
+  - topic_metadata:
+      name: /scene/reference
+      type: geometry_msgs/msg/PoseStamped
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
+    message_count: 61
+  - topic_metadata:
+      name: /scene/markers
+      type: visualization_msgs/msg/MarkerArray
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
+    message_count: 61
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -281,7 +369,7 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 30000000000
-    message_count: 3027
+    message_count: 3271
   custom_data:
     tugdp.scenario: paper
     tugdp.seed: '20120927'
