@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import ROOT
-from scipy.optimize import linprog
+from independent import lp_capability
 
 from tugdp_core import build as core_build
 from tugdp_core import scenario
@@ -20,16 +20,6 @@ from tugdp_core.tugs import TugConfig, positively_spans
 
 BUNDLED = sorted(p.stem for p in scenario.scenario_dir().glob('*.yaml'))
 
-
-def linprog_capability(B: np.ndarray, upper: np.ndarray, w: np.ndarray) -> tuple[float, np.ndarray]:
-    """Independent LP: max F s.t. B f + F w = 0, 0 <= f <= upper, F >= 0 (HiGHS)."""
-    n = B.shape[1]
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    res = linprog(c, A_eq=np.hstack([B, w[:, None]]), b_eq=np.zeros(3),
-                  bounds=[(0.0, u) for u in upper] + [(0.0, None)], method='highs')
-    assert res.status == 0, res.message
-    return float(res.x[-1]), res.x[:n]
 
 
 def random_tug_sets(count: int, n: int, seed: int) -> list[TugConfig]:
@@ -72,7 +62,7 @@ def test_lp_equals_linprog_in_every_direction_intact_and_after_each_loss(tug_set
             for upper in cases(t):
                 F, at_max = max_load(t.B, upper, w)
                 for k in range(theta.size):
-                    ref, f = linprog_capability(t.B, upper, w[k])
+                    ref, f = lp_capability(t.B, upper, w[k])
                     assert F[k] == pytest.approx(ref, abs=1e-7), (point, upper, k)
                     # every tug the core reports at its limit is at it in linprog's optimum too
                     assert np.all(f[at_max[k]] >= upper[at_max[k]] - 1e-6), (upper, k, f, at_max[k])
@@ -89,7 +79,7 @@ def test_rank_deficient_tug_sets_equal_linprog() -> None:
         upper = rng.uniform(0.2, 1.0, B.shape[1])
         F, _ = max_load(B, upper, w)
         for k in range(w.shape[0]):
-            assert F[k] == pytest.approx(linprog_capability(B, upper, w[k])[0], abs=1e-7), (B.tolist(), k)
+            assert F[k] == pytest.approx(lp_capability(B, upper, w[k])[0], abs=1e-7), (B.tolist(), k)
 
 
 def test_load_model_is_a_force_coming_from_the_direction_acting_at_the_load_point() -> None:
@@ -161,7 +151,7 @@ def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
         assert np.allclose(data['worst_single_loss_n'], losses.min(axis=0))
         w = load_directions(np.radians(data['directions_deg']), np.array(sc['capability.load_point_m']))
         for k in (0, 9, 18, 40):
-            assert data['intact_n'][k] == pytest.approx(linprog_capability(t.B, t.f_max, w[k])[0], abs=1e-7)
+            assert data['intact_n'][k] == pytest.approx(lp_capability(t.B, t.f_max, w[k])[0], abs=1e-7)
         assert (out / 'capability.png').stat().st_size > 20_000
 
 

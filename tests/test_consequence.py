@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
+from independent import lp_capability
 
 from tugdp_allocation import consequence
 from tugdp_allocation.consequence import ERROR, OK, WARN, Consequence
@@ -22,18 +22,6 @@ from tugdp_core.tugs import TugConfig
 NEAR = 1e-6  # loads this close (relative) to a case's boundary are left out of the level comparison
 
 
-def lp_scale(B: np.ndarray, upper: np.ndarray, tau_env: np.ndarray) -> float:
-    """Independent LP: max s s.t. B f + s tau_env = 0, 0 <= f <= upper, s >= 0."""
-    n = B.shape[1]
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    res = linprog(c, A_eq=np.hstack([B, tau_env[:, None]]), b_eq=np.zeros(3),
-                  bounds=[(0.0, u) for u in upper] + [(0.0, None)], method='highs')
-    if res.status == 3:  # unbounded: only for a zero load
-        return math.inf
-    assert res.status == 0, res.message
-    return float(res.x[-1])
-
 
 def lp_cases(B: np.ndarray, upper: np.ndarray, tau_env: np.ndarray) -> tuple[float, dict[int, float]]:
     """s intact and with each available tug lost (0-based index -> s), by linprog."""
@@ -41,8 +29,8 @@ def lp_cases(B: np.ndarray, upper: np.ndarray, tau_env: np.ndarray) -> tuple[flo
     for i in np.flatnonzero(upper > 0.0):
         u = upper.copy()
         u[i] = 0.0
-        losses[int(i)] = lp_scale(B, u, tau_env)
-    return lp_scale(B, upper, tau_env), losses
+        losses[int(i)] = lp_capability(B, u, tau_env)[0]
+    return lp_capability(B, upper, tau_env)[0], losses
 
 
 def lp_level(intact: float, losses: dict[int, float]) -> int:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import ROOT
-from scipy.optimize import linprog
+from independent import lp_capability
 
 from tugdp_core import build as core_build
 from tugdp_core import fleet, scenario
@@ -22,16 +22,6 @@ from tugdp_core.tugs import positively_spans
 
 LOSS = 'fleet-tolerant-loss'
 
-
-def held(B: np.ndarray, upper: np.ndarray, w: np.ndarray) -> float:
-    """Independent LP (HiGHS): max F s.t. B f + F w = 0, 0 <= f <= upper, F >= 0."""
-    n = B.shape[1]
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    res = linprog(c, A_eq=np.hstack([B, w[:, None]]), b_eq=np.zeros(3),
-                  bounds=[(0.0, u) for u in upper] + [(0.0, None)], method='highs')
-    assert res.status == 0, res.message
-    return float(res.x[-1])
 
 
 def test_single_loss_lp_equals_linprog_on_hull_fleets() -> None:
@@ -46,7 +36,7 @@ def test_single_loss_lp_equals_linprog_on_hull_fleets() -> None:
             upper = u.copy()
             upper[i] = 0.0
             for d in range(w.shape[0]):
-                assert F[i, d] == pytest.approx(held(B, upper, w[d]), abs=1e-7), (n, i, d)
+                assert F[i, d] == pytest.approx(lp_capability(B, upper, w[d])[0], abs=1e-7), (n, i, d)
 
 
 def test_no_five_tugs_survive_every_single_loss_on_any_geometry() -> None:
@@ -86,7 +76,7 @@ def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by
         upper = t.f_max.copy()
         upper[k - 1] = 0.0
         for d in range(0, w.shape[0], 3):
-            assert F[d] == pytest.approx(held(t.B, upper, w[d]), abs=1e-7)
+            assert F[d] == pytest.approx(lp_capability(t.B, upper, w[d])[0], abs=1e-7)
         assert np.all(F > 0.05), k  # every direction keeps a load held after losing tug k
         assert positively_spans(np.delete(t.B, k - 1, axis=1))  # and every wrench direction too
         worst[k] = float(F.min())
