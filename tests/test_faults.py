@@ -155,10 +155,13 @@ def test_garbage_on_every_input_topic_is_rejected_and_never_reaches_the_tugs(tmp
         assert rejected.get(topic, 0) == sent[topic] * len(consumers), (topic, consumers, rejected, sent)
     with AnyReader([out / 'bag']) as r:
         conns = [c for c in r.connections if c.topic == '/tugs/command']
-        forces = np.array([r.deserialize(raw, c.msgtype).force for c, _, raw in r.messages(connections=conns)])
-    # the recorder keeps everything, the garbage too: no NaN anywhere, and exactly one valid command per step
-    assert np.all(np.isfinite(forces))
-    assert int(np.sum(np.all((forces >= 0.0) & (forces <= 0.5), axis=1))) == 3001 + sent['/tugs/command'] - 1
+        forces = [np.asarray(r.deserialize(raw, c.msgtype).force) for c, _, raw in r.messages(connections=conns)]
+    # the recorder keeps everything, the garbage too: no NaN anywhere, and exactly one valid
+    # command per step (the garbage's default forces are empty now that per-tug fields are
+    # unbounded, its one set of four is out of range)
+    assert len(forces) == 3001 + sent['/tugs/command'] and all(np.all(np.isfinite(f)) for f in forces)
+    valid = sum(1 for f in forces if f.shape == (4,) and np.all((f >= 0.0) & (f <= 0.5)))
+    assert valid == 3001
     assert s['missed_deadlines'] == 0 and s['steps'] == 3000
 
 

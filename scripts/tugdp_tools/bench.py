@@ -437,7 +437,7 @@ def main(argv: list[str] | None = None) -> int:
         try:
             with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
                 print('tugdp bench: scene ...', file=sys.stderr, flush=True)
-                sc_r = scene_slowdown(sc, Path(tmp), 120.0, 3)
+                sc_r = scene_slowdown(sc, Path(tmp), 30.0 if args.quick else 120.0, 3)
         except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1

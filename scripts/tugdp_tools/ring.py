@@ -33,7 +33,7 @@ from rclpy.task import Future
 from tugdp_core import graph as topics
 from tugdp_msgs.msg import ObserverState
 from tugdp_ros import qos as system_qos
-from tugdp_ros.lifecycle import make_executor, spin_for, teardown
+from tugdp_ros.lifecycle import make_executor, teardown
 
 MSG_TYPE = ObserverState  # the chain's largest per-step message (observer -> SMC)
 STOP = -1
@@ -109,7 +109,7 @@ def spin_until(executor: Any, done: Any, timeout_s: float) -> bool:
     while not done():
         if time.monotonic() > end:
             return False
-        spin_for(executor)  # as the nodes spin (tugdp_ros.lifecycle)
+        executor.spin_once(timeout_sec=0.05)  # as a node process spins (tugdp_ros.lifecycle)
     return True
 
 

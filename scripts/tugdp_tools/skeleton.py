@@ -36,7 +36,7 @@ from std_msgs.msg import String
 from tugdp_core import graph as topics
 from tugdp_ros import convert, qos
 from tugdp_ros.convert import message_class
-from tugdp_ros.lifecycle import cpu_s, make_executor, spin_for, teardown
+from tugdp_ros.lifecycle import cpu_s, make_executor, teardown
 
 RECORDER = topics.RECORDER
 TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_ros.lifecycle.teardown
@@ -172,7 +172,7 @@ def main(argv: list[str] | None = None) -> int:
             if node.started and time.monotonic() - node.last_heard > args.timeout:
                 print(f'skeleton {args.node}: nothing received for {args.timeout} s', file=sys.stderr)
                 return 1
-            spin_for(executor)  # as the nodes spin (tugdp_ros.lifecycle)
+            executor.spin_once(timeout_sec=0.05)  # as a node process spins (tugdp_ros.lifecycle)
         for pub, _ in node.pubs.values():  # nothing lost: every reader has the last step
             pub.wait_for_all_acked(Duration(seconds=2.0))
         if args.report:

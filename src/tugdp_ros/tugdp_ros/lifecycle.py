@@ -53,9 +53,11 @@ SLICE_S = 0.05  # wall time (s) an executor runs callbacks between two looks at 
 
 
 def spin_for(executor: Any, seconds: float = SLICE_S) -> None:
-    """Run the executor's callbacks for `seconds` of wall time (or less), in rclpy's C++ loop:
-    spin_once returns to Python after every event, which cost the lockstep twice the CPU a
-    step in one process here (spin_until_future_complete on a future nobody completes)."""
+    """Run the executor's callbacks for `seconds` of wall time (or less), in rclpy's C++ loop
+    (spin_until_future_complete on a future nobody completes) instead of returning to Python
+    after every event as spin_once does. Used by the composed process only: in a node process
+    of its own it made short runs end badly about one time in two here (a node's exit
+    diagnostics never recorded, or a teardown hanging), so those keep spin_once."""
     executor.spin_until_future_complete(Future(), timeout_sec=seconds)
 
 
@@ -87,7 +89,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         executor = make_executor()
         executor.add_node(node)
         while not stop and not node.done:
-            spin_for(executor)
+            executor.spin_once(timeout_sec=0.1)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.interrupted = bool(stop) and not node.done
         node.finish(executor)
