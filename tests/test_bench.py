@@ -98,7 +98,8 @@ def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     from tugdp_core import scenario
     from tugdp_core import scene as scene_core
     out = tmp_path / 'scene.json'
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--scene-only', '--quick', '--out', str(out)], cwd=ROOT,
+    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--scene-only', '--quick', '--out', str(out)],
+                       cwd=ROOT,
                        env=dict(os.environ), capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
