@@ -73,7 +73,8 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
             pubs = set(spec.publishes) | {graph.READY, graph.DIAGNOSTICS}
             subs = set(spec.reads + spec.reads_previous) | ({graph.CLOCK} if spec.sim_time else set())
             if name == graph.TIME_AUTHORITY:
-                pubs.add(graph.PROGRESS)  # and it reads no system/ready: it starts by graph matching
+                pubs.add(graph.PROGRESS)
+                subs.add(graph.READY)  # graph matching, and the word of each bundled node
             assert names(node.publishers) & set(graph.TOPICS) == pubs, name
             assert names(node.subscriptions) & set(graph.TOPICS) == subs, name
             if name == graph.RECORDER:

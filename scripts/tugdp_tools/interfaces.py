@@ -43,8 +43,8 @@ CONTENT = {
                        '(capability along the load / its magnitude - 1), the load [N, N, N m] body',
     graph.DIAGNOSTICS: "the plant's outcome (`tugdp/plant`: steps, missed deadlines, wall time (s)) and each tugdp "
                        "node's exit counts (`tugdp/<node>`, hardware_id `tugdp`: received, rejected per topic)",
-    graph.READY: "a tugdp node's name once its subscriptions matched (information: the plant does not wait "
-                 'for it)',
+    graph.READY: "a tugdp node's name once all its subscriptions matched (the plant also waits for the word of "
+                 'every node of `ready_nodes`: the bundled ones)',
     graph.PROGRESS: 'JSON: `t`, `total`, `wall` (s), `missed`; before the start `waiting` (what the graph lacks)',
     graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
                        'position (m), orientation (quaternion), twist (m/s, rad/s) in `base_link`',

@@ -230,8 +230,10 @@ def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, vide
 def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
               args: argparse.Namespace, tty: bool) -> None:
     extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
-    if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends
+    if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends, the plant for no word
         extra[graph.RECORDER]['expected_nodes'] = [n for n in graph.NODES if n not in args.replace]
+        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in graph.NODES
+                                                      if n not in args.replace and n != graph.TIME_AUTHORITY]
     params_file = out / 'params.yaml'
     if args.layout not in PLACED:
         print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '

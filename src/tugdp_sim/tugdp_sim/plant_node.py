@@ -5,7 +5,11 @@ then waits for the tug command stamped t_k, applies the wrench the tugs deliver 
 integrates to t_k+1. Simulated time starts once the graph is matched as the plant sees it
 through the rclpy graph API: every per-step topic of tugdp_core.graph (/clock too) has a
 writer and as many readers as the graph has, with the graph's QoS (graph.unmatched). Any node
-that keeps the contract of docs/interfaces.md can so take a bundled node's place. After
+that keeps the contract of docs/interfaces.md can so take a bundled node's place. Seeing every
+endpoint does not mean every writer has matched every reader, and a writer that ends before a
+late reader matched takes its history with it: so sim time also waits for the word on
+system/ready of each node in `ready_nodes` (a tugdp node sends it once all its subscriptions
+have matched; the launcher leaves replaced nodes out). After
 `graph_report_s` of waiting the plant logs what is missing (and sends it on system/progress),
 then as often again. The first command (step 0) may take up to `first_command_deadline_s`:
 seeing every endpoint does not mean that every writer has matched every reader yet, and a
@@ -54,6 +58,11 @@ class PlantNode(TugdpNode):
                                                                 'many wall seconds (0 = never)', 0.0))
         self.graph_report_s = float(param('graph_report_s', 5.0, 'wall seconds of waiting for the graph after which '
                                           'what is missing is logged (then as often)', 0.1))
+        self.ready_nodes = set(param('ready_nodes', [n for n in graph.NODES if n != NAME],
+                                     f'nodes whose announcement on {graph.READY} (every one of their '
+                                     'subscriptions matched) sim time also waits for; the launcher leaves out '
+                                     'replaced nodes'))
+        self.heard: set[str] = set()
         self.h = float(v['run.control_period_s'])
         self.n = build.steps(v)
         self.plant = build.plant(v)
@@ -78,6 +87,7 @@ class PlantNode(TugdpNode):
         self.pub_tugs = self.add_publisher(TugStatus, graph.TUG_STATUS)
         self.pub_progress = self.add_publisher(String, graph.PROGRESS) if self.progress_s else None
         self.add_subscription(TugCommand, graph.TUG_COMMAND, self.on_command)
+        self.add_subscription(String, graph.READY, lambda msg: self.heard.add(msg.data))
         self.create_timer(min(0.01, self.deadline_s / 4), self.on_tick, clock=self._wall)
 
     def unmatched(self) -> list[str]:
@@ -104,6 +114,9 @@ class PlantNode(TugdpNode):
             self.waiting = self.unmatched()
             if not self.is_ready:
                 self.waiting.append(f'{graph.TUG_COMMAND}: the plant\'s own reader has matched no writer')
+            if not self.ready_nodes <= self.heard:  # seeing endpoints is not every pair matched
+                silent = ', '.join(sorted(self.ready_nodes - self.heard))
+                self.waiting.append(f'{graph.READY}: no word yet from {silent}')
             if self.waiting:
                 if now - self.t_reported >= self.graph_report_s:
                     self.t_reported = now
