@@ -293,7 +293,9 @@ def test_the_plant_names_what_the_graph_lacks(tmp_path: Path) -> None:
     line = next(ln for ln in text.splitlines() if 'waiting for the graph' in ln)
     assert 'tugs/status: 3 of 4 readers (seen: allocator, consequence, recorder;' in line, line
     assert "observer/state: no writer; not the graph's QoS (reliable, transient-local): bad_observer" in line, line
-    assert line.count(' | ') == 1, line  # nothing else lacks
+    # the readers of the estimate have no writer to match, so they have not said so on system/ready
+    assert 'system/ready: no word yet from consequence, recorder, smc' in line, line
+    assert line.count(' | ') == 2, line  # nothing else lacks
 
 
 def test_the_contract_doc_holds_todays_tables() -> None:
