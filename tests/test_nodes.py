@@ -209,6 +209,7 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
             # the bench's graph floor (tugdp_tools.skeleton) carries each per-step topic to as many readers
             for name, n in per_step.items():
                 assert probe.count_subscribers(name) == n, name
+            tool.spin_for(1.0)  # some 20 s of sim time (x20) for the bag, whatever the checks took
     finally:  # stopped however the checks went
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=90)
