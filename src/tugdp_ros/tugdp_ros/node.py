@@ -227,6 +227,10 @@ class TugdpNode(Node):
             path = Path(self._trace_dir) / f'{self.get_name()}.trace.json'
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(self._trace))
+        self.write_report()
+
+    def write_report(self) -> None:
+        """The JSON report to `report_file` (if set), whole or not at all (a temporary, renamed)."""
         if self.report_file:
             path = Path(self.report_file)
             tmp = path.with_suffix('.tmp')

@@ -135,19 +135,13 @@ def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[s
                 node.finish(executor)
                 code = node.exit_code
             else:
-                write_report(node)
+                node.write_report()  # it cannot finish: the run failed
         for node in nodes:
             if node is not recorder:
                 executor.remove_node(node)
         recorder.finish(executor)
         code = code or recorder.exit_code
     return code
-
-
-def write_report(node: TugdpNode) -> None:
-    """A node's report when it could not finish its run (interrupted, or the run failed)."""
-    if node.report_file:
-        Path(node.report_file).write_text(json.dumps(node.report(), indent=2) + '\n')
 
 
 if __name__ == '__main__':
