@@ -47,7 +47,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     keys = ('floor_ms_per_round', 'lockstep_ms_per_step', 'lockstep_real_time_factor', 'lockstep_over_floor',
             'inprocess_us_per_step', 'inprocess_real_time_factor', 'alloc_median_us', 'alloc_p99_us',
             'alloc_lsq_median_us', 'alloc_max_cost_gap', 'composed_floor_ms_per_round', 'composed_ms_per_step',
-            'composed_real_time_factor', 'composed_over_floor', 'scene_slowdown')
+            'composed_real_time_factor', 'composed_over_floor', 'composed_graph_floor_ms_per_step',
+            'composed_over_graph_floor', 'composed_bound_real_time_factor', 'scene_slowdown')
     for key in keys:
         assert isinstance(b[key], float) and b[key] >= 0.0, key
         assert key.split('_')[0] in r.stdout  # in the printed table too
@@ -55,8 +56,22 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     assert b['lockstep_over_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_ms_per_round'])
     assert b['graph_floor_over_floor'] == pytest.approx(b['graph_floor_ms_per_step'] / b['floor_ms_per_round'])
     assert b['lockstep_over_graph_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['graph_floor_ms_per_step'])
+    cpu = sum(b['lockstep']['cpu_ms_per_step'].values())
+    assert b['lockstep_cpu_ms_per_step'] == pytest.approx(cpu)
+    assert b['lockstep_cpu_bound_over_floor'] == pytest.approx(cpu / b['machine']['cpus'] / b['floor_ms_per_round'])
     assert b['composed_over_floor'] == pytest.approx(b['composed_ms_per_step'] / b['composed_floor_ms_per_round'])
     assert b['composed']['steps'] == b['lockstep']['steps'] and b['composed']['timeline']['events']
+    assert b['composed_over_graph_floor'] == pytest.approx(b['composed_ms_per_step']
+                                                           / b['composed_graph_floor_ms_per_step'])
+    # the bound: the composed graph floor plus the in-process step, nothing for the glue
+    bound_ms = b['composed_graph_floor_ms_per_step'] + 1e-3 * b['inprocess_us_per_step']
+    assert b['composed_bound_real_time_factor'] == pytest.approx(b['control_period_s'] * 1e3 / bound_ms)
+    assert b['composed_glue_ms_per_step'] == pytest.approx(b['composed_ms_per_step'] - bound_ms)
+    raw_bound_ms = b['composed_raw_graph_floor_ms_per_step'] + 1e-3 * b['inprocess_us_per_step']
+    assert b['composed_raw_bound_real_time_factor'] == pytest.approx(b['control_period_s'] * 1e3 / raw_bound_ms)
+    for floor in (b['composed_graph_floor'], b['composed_raw_graph_floor']):  # the best of three full runs
+        assert floor['steps'] == 300 + 1 and floor['cpu_ms_per_step']['composed'] > 0
+        assert floor['ms_per_step'] == min(floor['runs_ms_per_step']) and len(floor['runs_ms_per_step']) == 3
     # every step of the skeleton ran, and every process of both systems used CPU time for it
     assert b['graph_floor']['steps'] == 300 + 1
     for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):

@@ -124,9 +124,23 @@ def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str,
     return {name: 1e3 * (r['cpu_s'] - r['cpu_ready_s']) / steps for name, r in reports.items()}
 
 
-def graph_floor(steps: int, work: Path) -> dict[str, Any]:
+def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1) -> dict[str, Any]:
     """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
-    seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system."""
+    seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system.
+    With `composed` every node in one process on one executor, as --layout composed (`raw`:
+    CDR bytes, no message conversion), the best of `repeats` runs (load from elsewhere only
+    adds time, so the best is the graph's own cost)."""
+    if composed:
+        runs = []
+        for i in range(repeats):
+            report = work / f'skeleton-composed{"-raw" if raw else ""}-{i}.json'
+            cmd = _python('tugdp_tools.skeleton', '--composed', '--steps', str(steps), '--report', str(report),
+                          *(['--raw'] if raw else []))
+            run = json.loads(processes(f'graph floor (composed{", raw" if raw else ""})', cmd, [], 120 + steps * 0.05))
+            run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
+            runs.append(run)
+        best = min(runs, key=lambda r: r['ms_per_step'])
+        return {**best, 'runs_ms_per_step': [r['ms_per_step'] for r in runs]}
     names = ('plant', *skeleton.SIM_TIME)
     reports = {name: work / f'skeleton-{name}.json' for name in names}
     cmd = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
@@ -266,10 +280,22 @@ ROWS = (  # (key, format, what it is)
     ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
     ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
     ('lockstep_over_graph_floor', '.2f', 'lockstep_ms_per_step / graph_floor_ms_per_step'),
+    ('lockstep_cpu_ms_per_step', '.3f', 'CPU time a step of all the node processes together (every thread)'),
+    ('lockstep_cpu_bound_over_floor', '.2f', ('the least lockstep_over_floor that CPU time allows: '
+                                              'lockstep_cpu_ms_per_step / {machine[cpus]} cores / floor_ms_per_round')),
     ('composed_floor_ms_per_round', '.3f', 'the same ring as {floor_hops} nodes of ONE process on one executor'),
     ('composed_ms_per_step', '.3f', 'node system composed (one process, one executor), same scenario'),
     ('composed_real_time_factor', '.1f', 'sim time / wall time of the composed node system'),
     ('composed_over_floor', '.2f', 'composed_ms_per_step / composed_floor_ms_per_round'),
+    ('composed_graph_floor_ms_per_step', '.3f', 'the graph alone (as graph_floor) as ONE process on one executor'),
+    ('composed_over_graph_floor', '.2f', 'composed_ms_per_step / composed_graph_floor_ms_per_step'),
+    ('composed_bound_real_time_factor', '.1f', ('the most a composed run could reach: h / (composed graph floor + '
+                                                'in-process step), the nodes\' glue costing nothing')),
+    ('composed_glue_ms_per_step', '.3f', ('what the composed run spends beyond that bound: the nodes\' Python glue '
+                                          '(messages, admission, bag writing)')),
+    ('composed_raw_graph_floor_ms_per_step', '.3f', ('the composed graph alone taking and publishing CDR bytes: '
+                                                     'rclpy and Fast DDS with no message conversion')),
+    ('composed_raw_bound_real_time_factor', '.1f', 'h / (composed raw graph floor + in-process step)'),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
                                       '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
     ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
@@ -472,12 +498,17 @@ def main(argv: list[str] | None = None) -> int:
             node = lockstep(sc, work, 'lockstep')
             print('tugdp bench: composed ...', file=sys.stderr, flush=True)
             cfloor = floor(rounds, 'typed', composed=True)
+            cgraph = graph_floor(rounds, work, composed=True, repeats=3)
+            cgraph_raw = graph_floor(rounds, work, composed=True, raw=True, repeats=3)
             comp = lockstep(sc, work, 'composed', trace=False, layout='composed')
             comp['timeline'] = lockstep(sc, work, 'composed-traced', layout='composed')['timeline']
             comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
             ip = inprocess(sc, repeats=1 if args.quick else 5)
             al = allocation(sc, Path(node['bag']))
+            h_ms = 1e3 * float(sc['run.control_period_s'])
+            bound_ms = cgraph['ms_per_step'] + 1e-3 * ip['us_per_step']  # the graph and the cores, no glue
+            bound_raw_ms = cgraph_raw['ms_per_step'] + 1e-3 * ip['us_per_step']  # the same with no conversion
             result.update({
                 'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
                 'floor_with_sink_ms_per_round': sink['ms_per_round'],
@@ -486,10 +517,21 @@ def main(argv: list[str] | None = None) -> int:
                 'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
                 'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
                 'lockstep_over_graph_floor': node['ms_per_step'] / graph['ms_per_step'],
+                'lockstep_cpu_ms_per_step': sum(node['cpu_ms_per_step'].values()),
+                'lockstep_cpu_bound_over_floor': (sum(node['cpu_ms_per_step'].values()) / (os.cpu_count() or 1)
+                                                  / typed['ms_per_round']),
                 'graph_floor': {k: v for k, v in graph.items() if k != 'ms'},
                 'composed_floor_ms_per_round': cfloor['ms_per_round'],
                 'composed_ms_per_step': comp['ms_per_step'], 'composed_real_time_factor': comp['real_time_factor'],
                 'composed_over_floor': comp['ms_per_step'] / cfloor['ms_per_round'],
+                'composed_graph_floor_ms_per_step': cgraph['ms_per_step'],
+                'composed_over_graph_floor': comp['ms_per_step'] / cgraph['ms_per_step'],
+                'composed_bound_real_time_factor': h_ms / bound_ms,
+                'composed_glue_ms_per_step': comp['ms_per_step'] - bound_ms,
+                'composed_raw_graph_floor_ms_per_step': cgraph_raw['ms_per_step'],
+                'composed_raw_bound_real_time_factor': h_ms / bound_raw_ms,
+                'composed_graph_floor': {k: v for k, v in cgraph.items() if k != 'ms'},
+                'composed_raw_graph_floor': {k: v for k, v in cgraph_raw.items() if k != 'ms'},
                 'composed': {k: v for k, v in comp.items() if k not in ('bag', 'cpu_ms_per_step')},
                 'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
                 'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],

@@ -131,17 +131,12 @@ class System:
             if p.popen.poll() is None:
                 p.popen.send_signal(signal.SIGINT)
         for p in running:
-            try:
-                problem = self.exit_problem(p, p.popen.wait(timeout=timeout_s))
-                if problem:
-                    problems.append(problem)
-            except subprocess.TimeoutExpired:
-                p.popen.send_signal(signal.SIGUSR1)  # the node dumps its threads' stacks to its log
-                time.sleep(1.0)
-                os.killpg(p.popen.pid, signal.SIGKILL)
-                p.popen.wait()
+            code = wait_or_kill(p.popen, timeout_s)
+            if code is None:
                 problems.append(f'{p.name}: did not stop within {timeout_s:g} s of SIGINT; killed (its stacks '
                                 f'are in {self.out / "logs" / (p.name + ".log")})')
+            elif problem := self.exit_problem(p, code):
+                problems.append(problem)
             p.stopped = True
             p.log.close()
         return problems
@@ -292,6 +287,20 @@ def checked_reports(reports: dict[str, dict[str, Any]], out: Path, expected_step
 COMPOSED = 'composed'  # the one process of the composed layout (tugdp_sim/composed.py)
 
 
+def wait_or_kill(popen: subprocess.Popen[Any], timeout_s: float) -> int | None:
+    """Wait for a process already told to stop (SIGINT); after `timeout_s` SIGUSR1 (a tugdp
+    process dumps its threads' stacks to its log), 1 s, then SIGKILL of its process group.
+    Returns its exit code, or None when it had to be killed."""
+    try:
+        return popen.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        popen.send_signal(signal.SIGUSR1)
+        time.sleep(1.0)
+        os.killpg(popen.pid, signal.SIGKILL)
+        popen.wait()
+        return None
+
+
 def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
                  progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
                  interrupted: Callable[[], bool] = lambda: False) -> dict[str, Any]:
@@ -319,13 +328,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
         except BaseException:
             if popen.poll() is None:
                 popen.send_signal(signal.SIGINT)  # every node finishes, the bag is finalised
-                try:
-                    popen.wait(timeout=60.0)
-                except subprocess.TimeoutExpired:
-                    popen.send_signal(signal.SIGUSR1)
-                    time.sleep(1.0)
-                    os.killpg(popen.pid, signal.SIGKILL)
-                    popen.wait()
+                wait_or_kill(popen, 60.0)
             raise
         finally:
             listener.close()

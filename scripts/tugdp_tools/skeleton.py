@@ -9,6 +9,13 @@ node publishes default messages of step k as soon as it has what the real node n
 step k. Its time per step is what the graph costs on this machine before any node computes.
 
     python -m tugdp_tools.skeleton --node NAME --steps N [--control-period S] [--timeout S]
+    python -m tugdp_tools.skeleton --composed --steps N [--raw]   every node in this one process
+
+With --composed the eight nodes are one process on one executor, spun in rclpy's C++ loop as
+tugdp_sim.composed spins: the graph floor of the composed layout. With --raw every per-step
+topic is taken as CDR bytes and published as bytes serialised once (only the stamp rewritten):
+what rclpy and the middleware cost with no message conversion at all, the least any node
+system of this graph could pay in Python.
 
 The plant leads: once every node has announced that its endpoints are matched, it publishes
 step 0, advances on each tugs/command and, after step N, prints one JSON line
@@ -21,6 +28,7 @@ import argparse
 import json
 import signal
 import statistics
+import struct
 import sys
 import time
 from typing import Any
@@ -30,13 +38,15 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from tugdp_core import graph as topics
 from tugdp_ros import convert, qos
 from tugdp_ros.convert import message_class
-from tugdp_ros.lifecycle import cpu_s, make_executor, teardown
+from tugdp_ros.lifecycle import cpu_s, make_executor, spin_for, teardown
+from tugdp_sim.bag import cdr_stamp_ns
 
 RECORDER = topics.RECORDER
 TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_ros.lifecycle.teardown
@@ -46,9 +56,9 @@ readers = topics.reader_count
 
 
 class Skeleton(Node):
-    def __init__(self, name: str, steps: int, h_ns: int) -> None:
+    def __init__(self, name: str, steps: int, h_ns: int, raw: bool = False) -> None:
         super().__init__(name, parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
-        self.steps, self.h_ns = steps, h_ns
+        self.steps, self.h_ns, self.raw = steps, h_ns, raw
         self.done = False
         self.started = False
         self.cpu_ready_s = 0.0
@@ -58,6 +68,7 @@ class Skeleton(Node):
         if name == 'plant':
             self.create_subscription(String, topics.READY, lambda m: self.heard.add(m.data), qos.PUB)
         self.pubs: dict[str, tuple[Any, Any]] = {}
+        self.raw_pubs: dict[str, tuple[bytearray, int]] = {}  # with raw: topic -> (CDR, stamp offset)
         self.counts: dict[str, int] = {}
         self.role = topics.NODES[name]
         if name == RECORDER:
@@ -71,8 +82,10 @@ class Skeleton(Node):
                 if hasattr(msg, 'markers'):  # a MarkerArray: one marker, which carries the stamp
                     msg.markers = [message_class('visualization_msgs/msg/Marker')()]
                 self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
+                if raw:  # the CDR bytes, and where the stamp is (after a MarkerArray's length)
+                    self.raw_pubs[t] = (bytearray(serialize_message(msg)), 8 if hasattr(msg, 'markers') else 4)
             self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
-                                                  qos.SUB) for t in self.role.reads + self.role.reads_previous]
+                                                  qos.SUB, raw=raw) for t in self.role.reads + self.role.reads_previous]
         self.pending: dict[int, set[str]] = {}
         self.previous_seen: dict[int, set[str]] = {}
         self.next_k = 0
@@ -103,6 +116,12 @@ class Skeleton(Node):
     # -- steps ------------------------------------------------------------------------
     def publish(self, k: int) -> None:
         t_ns = k * self.h_ns
+        if self.raw:
+            for t, (pub, _) in self.pubs.items():
+                data, at = self.raw_pubs[t]
+                struct.pack_into('<iI', data, at, *divmod(t_ns, 1_000_000_000))
+                pub.publish(bytes(data))
+            return
         for pub, msg in self.pubs.values():
             pub.publish(convert.set_stamp(msg, t_ns))
 
@@ -118,10 +137,15 @@ class Skeleton(Node):
     def _joiner(self, topic: str) -> Any:
         is_previous = topic in self.role.reads_previous
 
+        at = 8 if topics.TYPES[topic].endswith('/MarkerArray') else 4
+
         def join(msg: Any) -> None:
             self.last_heard = time.monotonic()
-            s = convert.stamp_of(msg)
-            k = topics.step_of(s.sec, s.nanosec, self.h_ns)
+            if self.raw:
+                k = cdr_stamp_ns(msg, at) // self.h_ns
+            else:
+                s = convert.stamp_of(msg)
+                k = topics.step_of(s.sec, s.nanosec, self.h_ns)
             (self.previous_seen if is_previous else self.pending).setdefault(k, set()).add(topic)
             self._advance()
         return join
@@ -150,7 +174,9 @@ class Skeleton(Node):
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--node', choices=tuple(topics.NODES), required=True)
+    ap.add_argument('--node', choices=tuple(topics.NODES), help='the node this process is (or --composed)')
+    ap.add_argument('--composed', action='store_true', help='every node of the graph in this one process')
+    ap.add_argument('--raw', action='store_true', help='per-step topics as CDR bytes, no message conversion')
     ap.add_argument('--steps', type=int, required=True, help='steps after step 0 (>= 1)')
     ap.add_argument('--control-period', type=float, default=0.1, help='h (s), for the stamps')
     ap.add_argument('--timeout', type=float, default=60.0, help='to match the graph, and the longest silence after (s)')
@@ -158,33 +184,44 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.steps < 1:
         ap.error(f'--steps {args.steps}: must be >= 1')
+    if (args.node is None) == (not args.composed):
+        ap.error('give either --node NAME or --composed')
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
-    node = Skeleton(args.node, args.steps, topics.period_ns(args.control_period))
+    h_ns = topics.period_ns(args.control_period)
+    nodes = [Skeleton(name, args.steps, h_ns, args.raw) for name in (topics.NODES if args.composed else (args.node,))]
     executor = make_executor()
-    executor.add_node(node)
+    for node in nodes:
+        executor.add_node(node)
+    plant = next((n for n in nodes if n.get_name() == 'plant'), None)
     try:
         end = time.monotonic() + args.timeout
-        while not node.done:
-            if not node.started and time.monotonic() > end:
-                print(f'skeleton {args.node}: the graph did not match within {args.timeout} s', file=sys.stderr)
+        while not all(n.done for n in nodes):
+            if not all(n.started for n in nodes) and time.monotonic() > end:
+                late = ', '.join(n.get_name() for n in nodes if not n.started)
+                print(f'skeleton {late}: the graph did not match within {args.timeout} s', file=sys.stderr)
                 return 1
-            if node.started and time.monotonic() - node.last_heard > args.timeout:
-                print(f'skeleton {args.node}: nothing received for {args.timeout} s', file=sys.stderr)
+            if any(n.started and time.monotonic() - n.last_heard > args.timeout for n in nodes):
+                print(f'skeleton: nothing received for {args.timeout} s', file=sys.stderr)
                 return 1
-            executor.spin_once(timeout_sec=0.05)  # as a node process spins (tugdp_ros.lifecycle)
-        for pub, _ in node.pubs.values():  # nothing lost: every reader has the last step
-            pub.wait_for_all_acked(Duration(seconds=2.0))
+            if args.composed:
+                spin_for(executor, 0.05)  # as the composed process spins (tugdp_sim.composed)
+            else:
+                executor.spin_once(timeout_sec=0.05)  # as a node process spins (tugdp_ros.lifecycle)
+        for node in nodes:  # nothing lost: every reader has the last step
+            for pub, _ in node.pubs.values():
+                pub.wait_for_all_acked(Duration(seconds=2.0))
         if args.report:
             with open(args.report, 'w', encoding='utf-8') as f:
-                json.dump({'node': args.node, 'cpu_s': cpu_s(), 'cpu_ready_s': node.cpu_ready_s}, f)
-        if args.node == 'plant':
-            ms = [t * 1e-6 for t in node.step_ns]
+                json.dump({'node': args.node or 'composed', 'cpu_s': cpu_s(),
+                           'cpu_ready_s': max(n.cpu_ready_s for n in nodes)}, f)
+        if plant is not None:
+            ms = [t * 1e-6 for t in plant.step_ns]
             print(json.dumps({'ms_per_step': statistics.fmean(ms), 'median_ms': statistics.median(ms),
                               'steps': len(ms), 'ms': ms}), flush=True)
         return 0
     finally:
-        teardown(executor, node, TEARDOWN_S)
+        teardown(executor, nodes, TEARDOWN_S)
 
 
 if __name__ == '__main__':

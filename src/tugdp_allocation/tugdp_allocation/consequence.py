@@ -49,8 +49,8 @@ class Result:
 
     @property
     def critical(self) -> tuple[int, ...]:
-        """Tugs (numbers 1..n) whose loss would lose position."""
-        return tuple(int(i) + 1 for i in np.flatnonzero(np.nan_to_num(self.loss_margin, nan=0.0) < 0.0))
+        """Tugs (numbers 1..n) whose loss would lose position (a tug already lost, NaN, is not)."""
+        return tuple(i + 1 for i, m in enumerate(self.loss_margin.tolist()) if m < 0.0)  # NaN < 0 is False
 
 
 @dataclass(frozen=True)
