@@ -69,9 +69,14 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     assert b['composed_glue_ms_per_step'] == pytest.approx(b['composed_ms_per_step'] - bound_ms)
     raw_bound_ms = b['composed_raw_graph_floor_ms_per_step'] + 1e-3 * b['inprocess_us_per_step']
     assert b['composed_raw_bound_real_time_factor'] == pytest.approx(b['control_period_s'] * 1e3 / raw_bound_ms)
-    for floor in (b['composed_graph_floor'], b['composed_raw_graph_floor']):  # the best of three full runs
+    for floor in (b['composed_graph_floor'], b['composed_raw_graph_floor']):  # the best of full runs
         assert floor['steps'] == 300 + 1 and floor['cpu_ms_per_step']['composed'] > 0
-        assert floor['ms_per_step'] == min(floor['runs_ms_per_step']) and len(floor['runs_ms_per_step']) == 3
+        assert floor['ms_per_step'] == min(floor['runs_ms_per_step']) and len(floor['runs_ms_per_step']) == b['repeats']
+    # the ratios take the best of the repeated runs of each side (--quick: one of each)
+    assert b['repeats'] == 1 and b['floor']['typed']['ms_per_round'] == min(b['floor']['typed']['runs_ms_per_round'])
+    for run in (b['lockstep'], b['composed']):
+        assert len(run['runs_ms_per_step']) == b['repeats'] and run['ms_per_step'] == min(run['runs_ms_per_step'])
+        assert run['traced_ms_per_step'] > 0.0
     # every step of the skeleton ran, and every process of both systems used CPU time for it
     assert b['graph_floor']['steps'] == 300 + 1
     for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):

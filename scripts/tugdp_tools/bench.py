@@ -103,20 +103,25 @@ def processes(what: str, lead: list[str], others: list[list[str]], timeout_s: fl
     return lines[-1]
 
 
-def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool = False) -> dict[str, Any]:
+def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool = False,
+          repeats: int = 1) -> dict[str, Any]:
     """Median ms per round of the ring (one process per hop of topics.CHAIN; with `composed`
-    every hop a node of one process)."""
+    every hop a node of one process), the best of `repeats` rings."""
     n = len(topics.CHAIN)
     common = ['--count', str(n), '--rounds', str(rounds), '--mode', mode]
-    if composed:
-        out = processes('ring (composed)', _python('tugdp_tools.ring', '--composed', *common,
-                                                   *(['--sink'] if sink else [])), [], 120 + rounds * 0.05)
+    runs = []
+    for _ in range(repeats):
+        if composed:
+            out = processes('ring (composed)', _python('tugdp_tools.ring', '--composed', *common,
+                                                       *(['--sink'] if sink else [])), [], 120 + rounds * 0.05)
+        else:
+            ring_of = [_python('tugdp_tools.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
+            out = processes(f'ring ({mode}{", sink" if sink else ""})', ring_of[0], ring_of[1:], 120 + rounds * 0.05)
         times = json.loads(out)['ms_per_round']
-        return {'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)), 'rounds': rounds}
-    ring_of = [_python('tugdp_tools.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
-    out = processes(f'ring ({mode}{", sink" if sink else ""})', ring_of[0], ring_of[1:], 120 + rounds * 0.05)
-    times = json.loads(out)['ms_per_round']
-    return {'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)), 'rounds': rounds}
+        runs.append({'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)),
+                     'mean_ms': statistics.fmean(times), 'rounds': rounds})
+    best = min(runs, key=lambda r: r['ms_per_round'])
+    return {**best, 'runs_ms_per_round': [r['ms_per_round'] for r in runs]}
 
 
 def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str, float]:
@@ -178,6 +183,18 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
     if trace:
         result['timeline'] = steptrace.timeline(out / 'trace')
     return result
+
+
+def best_lockstep(sc: scenario.Scenario, work: Path, label: str, repeats: int,
+                  layout: str = 'processes') -> dict[str, Any]:
+    """The best of `repeats` untraced runs (on a shared machine load from elsewhere only adds
+    time, so the best run is the system's own cost; every run's figure is kept beside it), with
+    the timeline of one more, traced run."""
+    runs = [lockstep(sc, work, f'{label}-{i}', trace=False, layout=layout) for i in range(repeats)]
+    best = min(runs, key=lambda r: r['ms_per_step'])
+    traced = lockstep(sc, work, f'{label}-traced', layout=layout)
+    return {**best, 'runs_ms_per_step': [r['ms_per_step'] for r in runs], 'timeline': traced['timeline'],
+            'traced_ms_per_step': traced['ms_per_step']}
 
 
 def inprocess(sc: scenario.Scenario, repeats: int = 5) -> dict[str, Any]:
@@ -269,14 +286,15 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
 
 ROWS = (  # (key, format, what it is)
     ('floor_ms_per_round', '.3f', ('ms per round of the ring: {floor_hops} rclpy processes, {floor_message} '
-                                   '({floor_message_bytes} B) taken typed')),
+                                   '({floor_message_bytes} B) taken typed; median, best of {repeats} rings')),
     ('floor_raw_ms_per_round', '.3f', 'the same ring forwarding raw bytes'),
     ('floor_with_sink_ms_per_round', '.3f', 'the typed ring plus a sink on every ring topic (as the recorder)'),
     ('graph_floor_ms_per_step', '.3f', ('the graph alone: {graph_processes} rclpy processes carrying '
                                         '{graph_topics} topics a step to {graph_readers} readers with the nodes\' '
                                         'joins, nothing computed')),
     ('graph_floor_over_floor', '.2f', 'graph_floor_ms_per_step / floor_ms_per_round'),
-    ('lockstep_ms_per_step', '.3f', 'node system, {scenario}, {steps} steps of {control_period_s} s'),
+    ('lockstep_ms_per_step', '.3f', ('node system, {scenario}, {steps} steps of {control_period_s} s; '
+                                     'best of {repeats} untraced runs')),
     ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
     ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
     ('lockstep_over_graph_floor', '.2f', 'lockstep_ms_per_step / graph_floor_ms_per_step'),
@@ -284,10 +302,12 @@ ROWS = (  # (key, format, what it is)
     ('lockstep_cpu_bound_over_floor', '.2f', ('the least lockstep_over_floor that CPU time allows: '
                                               'lockstep_cpu_ms_per_step / {machine[cpus]} cores / floor_ms_per_round')),
     ('composed_floor_ms_per_round', '.3f', 'the same ring as {floor_hops} nodes of ONE process on one executor'),
-    ('composed_ms_per_step', '.3f', 'node system composed (one process, one executor), same scenario'),
+    ('composed_ms_per_step', '.3f', ('node system composed (one process, one executor), same scenario; '
+                                     'best of {repeats} untraced runs')),
     ('composed_real_time_factor', '.1f', 'sim time / wall time of the composed node system'),
     ('composed_over_floor', '.2f', 'composed_ms_per_step / composed_floor_ms_per_round'),
-    ('composed_graph_floor_ms_per_step', '.3f', 'the graph alone (as graph_floor) as ONE process on one executor'),
+    ('composed_graph_floor_ms_per_step', '.3f', ('the graph alone (as graph_floor) as ONE process on one executor; '
+                                                 'best of {repeats}')),
     ('composed_over_graph_floor', '.2f', 'composed_ms_per_step / composed_graph_floor_ms_per_step'),
     ('composed_bound_real_time_factor', '.1f', ('the most a composed run could reach: h / (composed graph floor + '
                                                 'in-process step), the nodes\' glue costing nothing')),
@@ -458,6 +478,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = args.out or Path('runs') / f'bench-{datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")}.json'
     rounds = 300 if args.quick else 3000
+    repeats = 1 if args.quick else 3  # the best of: floors, lockstep and composed runs
     scene_sim_s, scene_pairs = (60.0, 2) if args.quick else (300.0, 3)
     if args.scene_only:
         try:
@@ -478,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
     sizes = chain_message_bytes()
     result: dict[str, Any] = {
         'scenario': sc.name, 'control_period_s': float(sc['run.control_period_s']),
-        'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': args.quick,
+        'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': args.quick, 'repeats': repeats,
         'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
         'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
         'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes,
@@ -491,17 +512,17 @@ def main(argv: list[str] | None = None) -> int:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             work = Path(tmp)
             print('tugdp bench: floor ...', file=sys.stderr, flush=True)
-            typed, raw, sink = floor(rounds, 'typed'), floor(rounds, 'raw'), floor(rounds, 'typed', sink=True)
+            typed = floor(rounds, 'typed', repeats=repeats)
+            raw, sink = floor(rounds, 'raw'), floor(rounds, 'typed', sink=True)
             print('tugdp bench: graph floor ...', file=sys.stderr, flush=True)
             graph = graph_floor(rounds, work)
             print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
-            node = lockstep(sc, work, 'lockstep')
+            node = best_lockstep(sc, work, 'lockstep', repeats)
             print('tugdp bench: composed ...', file=sys.stderr, flush=True)
-            cfloor = floor(rounds, 'typed', composed=True)
-            cgraph = graph_floor(rounds, work, composed=True, repeats=3)
-            cgraph_raw = graph_floor(rounds, work, composed=True, raw=True, repeats=3)
-            comp = lockstep(sc, work, 'composed', trace=False, layout='composed')
-            comp['timeline'] = lockstep(sc, work, 'composed-traced', layout='composed')['timeline']
+            cfloor = floor(rounds, 'typed', composed=True, repeats=repeats)
+            cgraph = graph_floor(rounds, work, composed=True, repeats=repeats)
+            cgraph_raw = graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
+            comp = best_lockstep(sc, work, 'composed', repeats, layout='composed')
             comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
             ip = inprocess(sc, repeats=1 if args.quick else 5)
