@@ -54,6 +54,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
         assert key.split('_')[0] in r.stdout  # in the printed table too
     assert b['floor_hops'] == len(topics.CHAIN) and b['floor_message_bytes'] >= max(b['chain_message_bytes'].values())
     assert b['lockstep_over_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_ms_per_round'])
+    assert b['floor_mean_ms_per_round'] == b['floor']['typed']['mean_ms']
+    assert b['lockstep_over_floor_mean'] == pytest.approx(b['lockstep_ms_per_step'] / b['floor_mean_ms_per_round'])
     assert b['graph_floor_over_floor'] == pytest.approx(b['graph_floor_ms_per_step'] / b['floor_ms_per_round'])
     assert b['lockstep_over_graph_floor'] == pytest.approx(b['lockstep_ms_per_step'] / b['graph_floor_ms_per_step'])
     cpu = sum(b['lockstep']['cpu_ms_per_step'].values())

@@ -297,6 +297,10 @@ ROWS = (  # (key, format, what it is)
                                      'best of {repeats} untraced runs')),
     ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
     ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
+    ('floor_mean_ms_per_round', '.3f', ('the mean round of the same ring (its slow rounds counted, as a '
+                                        'step\'s mean is)')),
+    ('lockstep_over_floor_mean', '.2f', ('lockstep_ms_per_step / floor_mean_ms_per_round: mean over mean '
+                                         '(the target is on lockstep_over_floor)')),
     ('lockstep_over_graph_floor', '.2f', 'lockstep_ms_per_step / graph_floor_ms_per_step'),
     ('lockstep_cpu_ms_per_step', '.3f', 'CPU time a step of all the node processes together (every thread)'),
     ('lockstep_cpu_bound_over_floor', '.2f', ('the least lockstep_over_floor that CPU time allows: '
@@ -537,6 +541,8 @@ def main(argv: list[str] | None = None) -> int:
                 'graph_floor_over_floor': graph['ms_per_step'] / typed['ms_per_round'],
                 'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
                 'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
+                'floor_mean_ms_per_round': typed['mean_ms'],
+                'lockstep_over_floor_mean': node['ms_per_step'] / typed['mean_ms'],
                 'lockstep_over_graph_floor': node['ms_per_step'] / graph['ms_per_step'],
                 'lockstep_cpu_ms_per_step': sum(node['cpu_ms_per_step'].values()),
                 'lockstep_cpu_bound_over_floor': (sum(node['cpu_ms_per_step'].values()) / (os.cpu_count() or 1)
