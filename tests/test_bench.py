@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -79,6 +80,14 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     for run in (b['lockstep'], b['composed']):
         assert len(run['runs_ms_per_step']) == b['repeats'] and run['ms_per_step'] == min(run['runs_ms_per_step'])
         assert run['traced_ms_per_step'] > 0.0
+    # the layouts' bags are the lockstep's, message for message; hosts runs here as root, or says why not
+    assert b['composed_bag_differences'] == 0 and b['composed']['bag_problems'] == []
+    if os.geteuid() == 0 and shutil.which('ip'):
+        assert b['hosts_bag_differences'] == 0 and b['hosts']['steps'] == b['lockstep']['steps'], b['hosts']
+        assert b['hosts_real_time_factor'] == pytest.approx(b['control_period_s'] * 1e3 / b['hosts_ms_per_step'],
+                                                            rel=1e-6)
+    else:
+        assert 'hosts_ms_per_step' not in b and 'needs' in b['hosts']['skipped']
     # every step of the skeleton ran, and every process of both systems used CPU time for it
     assert b['graph_floor']['steps'] == 300 + 1
     for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):

@@ -52,7 +52,7 @@ from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
 from tugdp_sim import closed_loop
-from tugdp_tools import bagseries, ring, skeleton, steptrace
+from tugdp_tools import bagseries, hosts, replay, ring, skeleton, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
 DOC = SCRIPTS.parent / 'docs' / 'performance.md'
@@ -197,6 +197,20 @@ def best_lockstep(sc: scenario.Scenario, work: Path, label: str, repeats: int,
             'traced_ms_per_step': traced['ms_per_step']}
 
 
+def layout_run(sc: scenario.Scenario, work: Path, layout: str, reference_bag: Path) -> dict[str, Any]:
+    """One untraced run of `layout`, its bag compared message for message with `reference_bag`
+    (replay.compare_bags: stamps identical, floats within 1e-9). `hosts` needs root and iproute2:
+    without them the result says why and nothing is run."""
+    if layout == 'hosts':
+        try:
+            hosts.check_usable()
+        except hosts.HostsError as exc:
+            return {'skipped': str(exc)}
+    run = lockstep(sc, work, f'layout-{layout}', trace=False, layout=layout)
+    problems = replay.compare_bags(reference_bag, Path(run['bag']))
+    return {**{k: v for k, v in run.items() if k != 'bag'}, 'bag_problems': problems}
+
+
 def inprocess(sc: scenario.Scenario, repeats: int = 5) -> dict[str, Any]:
     """The whole closed loop (construction included), best of `repeats` runs: on a shared
     machine other load only ever adds time, so the best run is the loop's own cost; the
@@ -320,6 +334,11 @@ ROWS = (  # (key, format, what it is)
     ('composed_raw_graph_floor_ms_per_step', '.3f', ('the composed graph alone taking and publishing CDR bytes: '
                                                      'rclpy and Fast DDS with no message conversion')),
     ('composed_raw_bound_real_time_factor', '.1f', 'h / (composed raw graph floor + in-process step)'),
+    ('composed_bag_differences', 'd', 'differences of the composed bag from the lockstep\'s (compare_bags, 1e-9)'),
+    ('hosts_ms_per_step', '.3f', ('the same scenario on --layout hosts: ship, bridge and shore in three network '
+                                  'namespaces, UDP between them (one run, untraced)')),
+    ('hosts_real_time_factor', '.1f', 'sim time / wall time on hosts'),
+    ('hosts_bag_differences', 'd', 'differences of the hosts bag from the lockstep\'s (compare_bags, 1e-9)'),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
                                       '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
     ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
@@ -362,7 +381,7 @@ def doc_block(r: dict[str, Any]) -> str:
               f'Python {r["machine"]["python"]}), executor `{r["executor"]}`; every figure from the same run '
               '([docs/data/bench.json](data/bench.json)).'), '',
              '| key | value | target | what |', '|---|---:|---|---|']
-    for key, fmt, what in ROWS:
+    for key, fmt, what in (row for row in ROWS if row[0] in r):  # hosts: absent where it could not run
         target = ''
         if key in TARGETS:
             op, bound = TARGETS[key]
@@ -425,7 +444,10 @@ def table(r: dict[str, Any]) -> str:
     fields = dict(r, steps=r['lockstep']['steps'])
     lines = [f'tugdp bench: {r["machine"]["cpus"]} CPUs, Python {r["machine"]["python"]}, executor {r["executor"]}'
              + (' (--quick: a check of the tool, not the benchmark)' if r['quick'] else '')]
-    lines += [f'  {key:<30} {format(r[key], fmt):>10}  {what.format(**fields)}' for key, fmt, what in ROWS]
+    lines += [f'  {key:<30} {format(r[key], fmt):>10}  {what.format(**fields)}' for key, fmt, what in ROWS
+              if key in r]
+    if 'skipped' in r.get('hosts', {}):
+        lines.append(f'  hosts: not run: {r["hosts"]["skipped"]}')
     if 'scaling' in r:
         lines.append('  scaling:   Hz   sim s   steps   lockstep ms/step   x real time   in-process us/step')
         lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} '
@@ -528,6 +550,9 @@ def main(argv: list[str] | None = None) -> int:
             cgraph_raw = graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
             comp = best_lockstep(sc, work, 'composed', repeats, layout='composed')
             comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
+            comp['bag_problems'] = replay.compare_bags(Path(node['bag']), Path(comp['bag']))
+            print('tugdp bench: hosts ...', file=sys.stderr, flush=True)
+            on_hosts = layout_run(sc, work, 'hosts', Path(node['bag']))
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
             ip = inprocess(sc, repeats=1 if args.quick else 5)
             al = allocation(sc, Path(node['bag']))
@@ -560,6 +585,12 @@ def main(argv: list[str] | None = None) -> int:
                 'composed_graph_floor': {k: v for k, v in cgraph.items() if k != 'ms'},
                 'composed_raw_graph_floor': {k: v for k, v in cgraph_raw.items() if k != 'ms'},
                 'composed': {k: v for k, v in comp.items() if k not in ('bag', 'cpu_ms_per_step')},
+                'composed_bag_differences': len(comp['bag_problems']),
+                **({} if 'skipped' in on_hosts else {
+                    'hosts_ms_per_step': on_hosts['ms_per_step'],
+                    'hosts_real_time_factor': on_hosts['real_time_factor'],
+                    'hosts_bag_differences': len(on_hosts['bag_problems'])}),
+                'hosts': on_hosts,
                 'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
                 'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],
                 'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],
