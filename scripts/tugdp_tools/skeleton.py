@@ -119,7 +119,8 @@ class Skeleton(Node):
         if self.raw:
             for t, (pub, _) in self.pubs.items():
                 data, at = self.raw_pubs[t]
-                struct.pack_into('<iI', data, at, *divmod(t_ns, 1_000_000_000))
+                order = '<' if data[1] & 1 else '>'  # the CDR encapsulation's byte order
+                struct.pack_into(f'{order}iI', data, at, *divmod(t_ns, 1_000_000_000))
                 pub.publish(bytes(data))
             return
         for pub, msg in self.pubs.values():
