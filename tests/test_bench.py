@@ -49,7 +49,7 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
             'inprocess_us_per_step', 'inprocess_real_time_factor', 'alloc_median_us', 'alloc_p99_us',
             'alloc_lsq_median_us', 'alloc_max_cost_gap', 'composed_floor_ms_per_round', 'composed_ms_per_step',
             'composed_real_time_factor', 'composed_over_floor', 'composed_graph_floor_ms_per_step',
-            'composed_over_graph_floor', 'composed_bound_real_time_factor', 'scene_slowdown')
+            'composed_over_graph_floor', 'composed_bound_real_time_factor', 'scene_slowdown', 'death_exit_max_s')
     for key in keys:
         assert isinstance(b[key], float) and b[key] >= 0.0, key
         assert key.split('_')[0] in r.stdout  # in the printed table too
@@ -142,3 +142,17 @@ def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     assert 'scene_slowdown' in r.stdout
     # the bound (<= 1.10) is a benchmark figure (docs/performance.md): on this VM identical runs
     # spread by more than 10 %, so a suite that asserted it would fail at random
+
+
+@pytest.mark.system
+def test_the_bench_measures_the_exit_after_a_node_death(tmp_path: Path) -> None:
+    """kill -9 of the observer mid-run to the launcher's exit, timed by the bench (issue 18's
+    2 s is a benchmark figure, docs/performance.md); each run failed naming the node."""
+    out = tmp_path / 'death.json'
+    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--death-only', '--quick', '--out', str(out)],
+                       cwd=ROOT, env=dict(os.environ), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    b = json.loads(out.read_text())
+    d = b['death']
+    assert d['node'] == 'observer' and d['runs'] == len(d['runs_s']) == 1
+    assert b['death_exit_max_s'] == max(d['runs_s']) > 0.0 and 'death_exit_max_s' in r.stdout

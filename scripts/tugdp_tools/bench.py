@@ -31,6 +31,7 @@ import argparse
 import json
 import os
 import platform
+import signal
 import statistics
 import subprocess
 import sys
@@ -51,7 +52,7 @@ from tugdp_core import scenario
 from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
-from tugdp_sim import closed_loop
+from tugdp_sim import bag, closed_loop
 from tugdp_tools import bagseries, hosts, replay, ring, skeleton, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
@@ -211,6 +212,44 @@ def layout_run(sc: scenario.Scenario, work: Path, layout: str, reference_bag: Pa
     return {**{k: v for k, v in run.items() if k != 'bag'}, 'bag_problems': problems}
 
 
+def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observer') -> dict[str, Any]:
+    """Wall seconds from `kill -9` of `node` to the exit of `scripts/tugdp run` (processes,
+    paced at 10 x real time so the kill lands mid-run), `runs` times: issue 18 asks for 2 s.
+    Each run must fail naming the node and leave its bag readable."""
+    times = []
+    for i in range(runs):
+        out = work / f'death-{i}'
+        scenario_file = work / f'death-{i}.yaml'
+        scenario_file.write_text(scenario.dump(sc.with_values(run__duration_s=600.0)))
+        proc = subprocess.Popen(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
+                                        '--no-plots', '--real-time-factor', '10'), env=_env(),
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        try:
+            log, end = out / 'logs' / f'{topics.TIME_AUTHORITY}.log', time.monotonic() + 120.0
+            while not (log.exists() and 'sim time starts' in log.read_text(errors='replace')):
+                if proc.poll() is not None or time.monotonic() > end:
+                    raise BenchError(f'node death run {i}: sim time did not start (see {out / "logs"})')
+                time.sleep(0.05)
+            time.sleep(2.0)  # some 20 s of sim time recorded
+            found = subprocess.run(['pgrep', '-f', f'lib/.*/{node} --ros-args.*{out}'], capture_output=True,
+                                   text=True).stdout.split()
+            if len(found) != 1:
+                raise BenchError(f'node death run {i}: expected one {node} process, found {found}')
+            os.kill(int(found[0]), signal.SIGKILL)
+            t0 = time.perf_counter()
+            _, err = proc.communicate(timeout=120)
+            times.append(time.perf_counter() - t0)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        if proc.returncode != 1 or f'node {node} died' not in err:
+            raise BenchError(f'node death run {i}: exit {proc.returncode}, expected 1 naming {node}: {err[-500:]}')
+        if not sum(1 for _ in bag.read(out / 'bag')):  # finalised: readable to the end (BagError if not)
+            raise BenchError(f'node death run {i}: the bag {out / "bag"} holds no message')
+    return {'node': node, 'runs': runs, 'runs_s': times, 'max_s': max(times), 'median_s': statistics.median(times)}
+
+
 def inprocess(sc: scenario.Scenario, repeats: int = 5) -> dict[str, Any]:
     """The whole closed loop (construction included), best of `repeats` runs: on a shared
     machine other load only ever adds time, so the best run is the loop's own cost; the
@@ -339,6 +378,8 @@ ROWS = (  # (key, format, what it is)
                                   'namespaces, UDP between them (one run, untraced)')),
     ('hosts_real_time_factor', '.1f', 'sim time / wall time on hosts'),
     ('hosts_bag_differences', 'd', 'differences of the hosts bag from the lockstep\'s (compare_bags, 1e-9)'),
+    ('death_exit_max_s', '.3f', ('wall s from kill -9 of the {death[node]} to the exit of scripts/tugdp run '
+                                 '(processes), the longest of {death[runs]} runs')),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
                                       '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
     ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
@@ -350,7 +391,7 @@ ROWS = (  # (key, format, what it is)
 
 
 TARGETS = {  # the issue's targets: key -> (comparison, bound)
-    'composed_real_time_factor': ('>=', 100.0), 'lockstep_over_floor': ('<=', 3.0),
+    'composed_real_time_factor': ('>=', 100.0), 'lockstep_over_floor': ('<=', 3.0), 'death_exit_max_s': ('<=', 2.0),
     'inprocess_real_time_factor': ('>=', 500.0), 'alloc_median_us': ('<=', 50.0), 'alloc_max_cost_gap': ('<=', 1e-4),
 }
 
@@ -469,6 +510,12 @@ def scene_line(r: dict[str, Any]) -> str:
             f'{sc["sim_s"]:g} s each)')
 
 
+def death_line(r: dict[str, Any]) -> str:
+    d = r['death']
+    return (f'  death_exit_max_s {r["death_exit_max_s"]:.3f}: kill -9 of the {d["node"]} to the launcher\'s exit, '
+            f'{len(d["runs_s"])} runs: {", ".join(f"{t:.3f}" for t in d["runs_s"])} s')
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/tugdp bench', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -481,6 +528,8 @@ def main(argv: list[str] | None = None) -> int:
                          'docs/performance.md')
     ap.add_argument('--scene-only', action='store_true',
                     help="only the scene's slowdown of the lockstep (scene_slowdown)")
+    ap.add_argument('--death-only', action='store_true',
+                    help='only the exit after a node death (death_exit_max_s)')
     ap.add_argument('--render-only', action='store_true',
                     help='with --doc: redraw the tables of docs/performance.md from docs/data/bench.json, no run')
     args = ap.parse_args(argv)
@@ -518,6 +567,21 @@ def main(argv: list[str] | None = None) -> int:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(only, indent=2) + '\n')
         print(scene_line(only))
+        print(f'tugdp bench: wrote {out}', file=sys.stderr)
+        return 0
+    death_runs = 1 if args.quick else 5
+    if args.death_only:
+        try:
+            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+                print('tugdp bench: node death ...', file=sys.stderr, flush=True)
+                death = node_death(sc, Path(tmp), death_runs)
+        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+        only = {'scenario': sc.name, 'death_exit_max_s': death['max_s'], 'death': death}
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(only, indent=2) + '\n')
+        print(death_line(only))
         print(f'tugdp bench: wrote {out}', file=sys.stderr)
         return 0
     if args.quick:
@@ -599,6 +663,9 @@ def main(argv: list[str] | None = None) -> int:
             print('tugdp bench: scene ...', file=sys.stderr, flush=True)
             sc_r = scene_slowdown(sc, work, scene_sim_s, scene_pairs)
             result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
+            print('tugdp bench: node death ...', file=sys.stderr, flush=True)
+            death = node_death(sc, work, death_runs)
+            result.update({'death_exit_max_s': death['max_s'], 'death': death})
             if args.scaling:
                 print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
                 result['scaling'] = scaling(sc, work, args.quick)
