@@ -37,6 +37,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -516,6 +517,25 @@ def death_line(r: dict[str, Any]) -> str:
             f'{len(d["runs_s"])} runs: {", ".join(f"{t:.3f}" for t in d["runs_s"])} s')
 
 
+def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]], key: str,
+          field: str, line: Callable[[dict[str, Any]], str]) -> int:
+    """One part of the bench by itself (--scene-only, --death-only): measured in a scratch
+    folder, written to `out` as {scenario, key: its figure, part: everything}, its line printed."""
+    try:
+        with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+            print(f'tugdp bench: {part} ...', file=sys.stderr, flush=True)
+            r = measure(Path(tmp))
+    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+        return 1
+    result = {'scenario': scenario_name, key: r[field], part: r}
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + '\n')
+    print(line(result))
+    print(f'tugdp bench: wrote {out}', file=sys.stderr)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/tugdp bench', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -555,35 +575,13 @@ def main(argv: list[str] | None = None) -> int:
     rounds = 300 if args.quick else 3000
     repeats = 1 if args.quick else 3  # the best of: floors, lockstep and composed runs
     scene_sim_s, scene_pairs = (60.0, 2) if args.quick else (300.0, 3)
-    if args.scene_only:
-        try:
-            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
-                print('tugdp bench: scene ...', file=sys.stderr, flush=True)
-                sc_r = scene_slowdown(sc, Path(tmp), 30.0 if args.quick else 120.0, 3)
-        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
-            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
-            return 1
-        only = {'scenario': sc.name, 'scene_slowdown': sc_r['slowdown'], 'scene': sc_r}
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(only, indent=2) + '\n')
-        print(scene_line(only))
-        print(f'tugdp bench: wrote {out}', file=sys.stderr)
-        return 0
     death_runs = 1 if args.quick else 5
+    if args.scene_only:
+        return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
+                     'scene_slowdown', 'slowdown', scene_line)
     if args.death_only:
-        try:
-            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
-                print('tugdp bench: node death ...', file=sys.stderr, flush=True)
-                death = node_death(sc, Path(tmp), death_runs)
-        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
-            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
-            return 1
-        only = {'scenario': sc.name, 'death_exit_max_s': death['max_s'], 'death': death}
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(only, indent=2) + '\n')
-        print(death_line(only))
-        print(f'tugdp bench: wrote {out}', file=sys.stderr)
-        return 0
+        return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
+                     'max_s', death_line)
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
     sizes = chain_message_bytes()
