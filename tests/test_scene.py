@@ -360,7 +360,7 @@ def test_the_foxglove_layout_uses_topics_and_fields_of_a_recorded_bag(inproc_bag
 def test_scene_messages_updated_in_place_equal_fresh_ones() -> None:
     """SceneMessages builds the messages once and updates them: after a step with other
     poses, forces and a lost tug, they serialise exactly as messages built for that step alone."""
-    from rclpy.serialization import serialize_message
+    from rclpy.serialization import deserialize_message, serialize_message
 
     from tugdp_sim import convert as sim_convert
     sc = scene_core.Scene(tugs=SIX_TUGS, target=np.array([10.0, 10.0, 0.0]), divider=5, last_step=1000)
@@ -375,8 +375,11 @@ def test_scene_messages_updated_in_place_equal_fresh_ones() -> None:
     again = reused.update(500_000_000, *args)
     fresh = sim_convert.SceneMessages(sc).update(500_000_000, *args)
     assert [t for t, _ in again] == [t for t, _ in fresh]
+    # field by field (the messages' own ==, floats exactly): their CDR bytes are not comparable,
+    # Fast CDR leaves the alignment padding after a string as it finds it in its buffer
     for (topic, a), (_, b) in zip(again, fresh, strict=True):
-        assert serialize_message(a) == serialize_message(b), topic
-    assert serialize_message(again[0][1]) != serialize_message(
-        sim_convert.SceneMessages(sc).update(0, first['state'], first['est'], first['ref'], first['status'],
-                                             first['command'])[0][1])  # the steps did differ
+        assert a == b, topic
+        sent = [deserialize_message(serialize_message(m), type(m)) for m in (a, b)]  # as sent (float32 colours)
+        assert sent[0] == sent[1], topic
+    assert again[0][1] != sim_convert.SceneMessages(sc).update(
+        0, first['state'], first['est'], first['ref'], first['status'], first['command'])[0][1]  # the steps did differ
