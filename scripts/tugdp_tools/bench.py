@@ -105,6 +105,12 @@ def processes(what: str, lead: list[str], others: list[list[str]], timeout_s: fl
     return lines[-1]
 
 
+def best_of(runs: list[dict[str, Any]], key: str) -> dict[str, Any]:
+    """The run with the least `key`, with every run's `key` beside it as runs_<key> (on a
+    shared machine load from elsewhere only adds time, so the best run is the system's own cost)."""
+    return {**min(runs, key=lambda r: r[key]), f'runs_{key}': [r[key] for r in runs]}
+
+
 def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool = False,
           repeats: int = 1) -> dict[str, Any]:
     """Median ms per round of the ring (one process per hop of topics.CHAIN; with `composed`
@@ -122,8 +128,7 @@ def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool =
         times = json.loads(out)['ms_per_round']
         runs.append({'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)),
                      'mean_ms': statistics.fmean(times), 'rounds': rounds})
-    best = min(runs, key=lambda r: r['ms_per_round'])
-    return {**best, 'runs_ms_per_round': [r['ms_per_round'] for r in runs]}
+    return best_of(runs, 'ms_per_round')
 
 
 def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str, float]:
@@ -135,8 +140,7 @@ def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = Fals
     """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
     seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system.
     With `composed` every node in one process on one executor, as --layout composed (`raw`:
-    CDR bytes, no message conversion), the best of `repeats` runs (load from elsewhere only
-    adds time, so the best is the graph's own cost)."""
+    CDR bytes, no message conversion), the best of `repeats` runs."""
     if composed:
         runs = []
         for i in range(repeats):
@@ -146,8 +150,7 @@ def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = Fals
             run = json.loads(processes(f'graph floor (composed{", raw" if raw else ""})', cmd, [], 120 + steps * 0.05))
             run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
             runs.append(run)
-        best = min(runs, key=lambda r: r['ms_per_step'])
-        return {**best, 'runs_ms_per_step': [r['ms_per_step'] for r in runs]}
+        return best_of(runs, 'ms_per_step')
     names = ('plant', *skeleton.SIM_TIME)
     reports = {name: work / f'skeleton-{name}.json' for name in names}
     cmd = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
@@ -189,14 +192,11 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
 
 def best_lockstep(sc: scenario.Scenario, work: Path, label: str, repeats: int,
                   layout: str = 'processes') -> dict[str, Any]:
-    """The best of `repeats` untraced runs (on a shared machine load from elsewhere only adds
-    time, so the best run is the system's own cost; every run's figure is kept beside it), with
-    the timeline of one more, traced run."""
-    runs = [lockstep(sc, work, f'{label}-{i}', trace=False, layout=layout) for i in range(repeats)]
-    best = min(runs, key=lambda r: r['ms_per_step'])
+    """The best of `repeats` untraced runs (best_of), with the timeline of one more, traced run."""
+    best = best_of([lockstep(sc, work, f'{label}-{i}', trace=False, layout=layout) for i in range(repeats)],
+                   'ms_per_step')
     traced = lockstep(sc, work, f'{label}-traced', layout=layout)
-    return {**best, 'runs_ms_per_step': [r['ms_per_step'] for r in runs], 'timeline': traced['timeline'],
-            'traced_ms_per_step': traced['ms_per_step']}
+    return {**best, 'timeline': traced['timeline'], 'traced_ms_per_step': traced['ms_per_step']}
 
 
 def layout_run(sc: scenario.Scenario, work: Path, layout: str, reference_bag: Path) -> dict[str, Any]:
@@ -222,9 +222,11 @@ def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observ
         out = work / f'death-{i}'
         scenario_file = work / f'death-{i}.yaml'
         scenario_file.write_text(scenario.dump(sc.with_values(run__duration_s=600.0)))
-        proc = subprocess.Popen(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
-                                        '--no-plots', '--real-time-factor', '10'), env=_env(),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        err_file = work / f'death-{i}.stderr'  # a file, not a pipe: nobody reads it until the run ends
+        with err_file.open('w') as err_out:
+            proc = subprocess.Popen(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
+                                            '--no-plots', '--real-time-factor', '10'), env=_env(),
+                                    stdout=subprocess.DEVNULL, stderr=err_out)
         try:
             log, end = out / 'logs' / f'{topics.TIME_AUTHORITY}.log', time.monotonic() + 120.0
             while not (log.exists() and 'sim time starts' in log.read_text(errors='replace')):
@@ -238,12 +240,13 @@ def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observ
                 raise BenchError(f'node death run {i}: expected one {node} process, found {found}')
             os.kill(int(found[0]), signal.SIGKILL)
             t0 = time.perf_counter()
-            _, err = proc.communicate(timeout=120)
+            proc.wait(timeout=120)
             times.append(time.perf_counter() - t0)
         finally:
             if proc.poll() is None:
                 proc.kill()
                 proc.wait()
+        err = err_file.read_text(errors='replace')
         if proc.returncode != 1 or f'node {node} died' not in err:
             raise BenchError(f'node death run {i}: exit {proc.returncode}, expected 1 naming {node}: {err[-500:]}')
         if not sum(1 for _ in bag.read(out / 'bag')):  # finalised: readable to the end (BagError if not)
@@ -514,7 +517,7 @@ def scene_line(r: dict[str, Any]) -> str:
 def death_line(r: dict[str, Any]) -> str:
     d = r['death']
     return (f'  death_exit_max_s {r["death_exit_max_s"]:.3f}: kill -9 of the {d["node"]} to the launcher\'s exit, '
-            f'{len(d["runs_s"])} runs: {", ".join(f"{t:.3f}" for t in d["runs_s"])} s')
+            f'{d["runs"]} runs: {", ".join(f"{t:.3f}" for t in d["runs_s"])} s')
 
 
 def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]], key: str,

@@ -55,6 +55,12 @@ SIM_TIME = topics.SIM_TIME  # each has a time source on /clock
 readers = topics.reader_count
 
 
+def stamp_offset(topic: str) -> int:
+    """Byte of the stamp in a topic's CDR: 4, after the encapsulation header; 8 for a
+    MarkerArray, whose first marker's header follows the sequence length."""
+    return 8 if topics.TYPES[topic].endswith('/MarkerArray') else 4
+
+
 class Skeleton(Node):
     def __init__(self, name: str, steps: int, h_ns: int, raw: bool = False) -> None:
         super().__init__(name, parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
@@ -82,8 +88,8 @@ class Skeleton(Node):
                 if hasattr(msg, 'markers'):  # a MarkerArray: one marker, which carries the stamp
                     msg.markers = [message_class('visualization_msgs/msg/Marker')()]
                 self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
-                if raw:  # the CDR bytes, and where the stamp is (after a MarkerArray's length)
-                    self.raw_pubs[t] = (bytearray(serialize_message(msg)), 8 if hasattr(msg, 'markers') else 4)
+                if raw:  # the CDR bytes, and where the stamp is
+                    self.raw_pubs[t] = (bytearray(serialize_message(msg)), stamp_offset(t))
             self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
                                                   qos.SUB, raw=raw) for t in self.role.reads + self.role.reads_previous]
         self.pending: dict[int, set[str]] = {}
@@ -137,8 +143,7 @@ class Skeleton(Node):
 
     def _joiner(self, topic: str) -> Any:
         is_previous = topic in self.role.reads_previous
-
-        at = 8 if topics.TYPES[topic].endswith('/MarkerArray') else 4
+        at = stamp_offset(topic)
 
         def join(msg: Any) -> None:
             self.last_heard = time.monotonic()

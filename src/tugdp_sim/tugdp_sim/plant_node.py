@@ -11,8 +11,7 @@ late reader matched takes its history with it: so sim time also waits for the wo
 system/ready of each node in `ready_nodes` (a tugdp node sends it once all its subscriptions
 have matched; the launcher leaves replaced nodes out). After
 `graph_report_s` of waiting the plant logs what is missing (and sends it on system/progress),
-then as often again. The first command (step 0) may take up to `first_command_deadline_s`:
-seeing every endpoint does not mean that every writer has matched every reader yet, and a
+then as often again. The first command (step 0) may take up to `first_command_deadline_s`: a
 chain hop matched late (discovery took seconds here) only delays step 0; once its command is
 in, every hop of the chain is matched. After it, a command missing for `command_deadline_s` of
 wall time is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
