@@ -28,10 +28,9 @@ SEEDS = (1, 2, 3)
 
 
 def _simulate(job: tuple[str, int | None, bool]) -> Any:  # a Run, built in a worker process
-    from tugdp_core import scenario
-    from tugdp_sim import closed_loop
+    from tugdp_sim import bundled, closed_loop
     name, seed, oracle = job
-    return closed_loop.simulate(scenario.load(name), seed=seed, oracle=oracle)
+    return closed_loop.simulate(bundled.load(name), seed=seed, oracle=oracle)
 
 
 # The full 1500 s in-process runs several tests share, simulated once, on both cores.

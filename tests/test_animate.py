@@ -12,13 +12,13 @@ from typing import Any
 import numpy as np
 import pytest
 from PIL import Image
+from tugdp_analysis.plot import hull
 
+from tugdp_analysis import animate, bagseries
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.maths import ssa
 from tugdp_sim import bag
-from tugdp_tools import animate, bagseries
-from tugdp_tools.plot import hull
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / 'tests' / 'data' / 'golden'
@@ -210,7 +210,8 @@ def test_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
 
 def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    from tugdp_tools import plot, run
+    from tugdp_analysis import plot
+    from tugdp_tools import run
     monkeypatch.setattr(plot, 'plot', lambda bag_dir, out: [])  # the figures have their own tests
     assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'a')]) == 0
     video = tmp_path / 'a' / 'berthing.mp4'
@@ -228,11 +229,11 @@ def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.
 
 
 def test_the_run_table_lists_the_animation() -> None:
-    from tugdp_tools import run
+    from tugdp_analysis import summary
     result = json.loads((GOLDEN / 'summary.json').read_text())
-    files = run.table(result, Path('r'), Path('r/bag'), 4, Path('r/berthing.mp4')).splitlines()[-1]
+    files = summary.table(result, Path('r'), Path('r/bag'), 4, Path('r/berthing.mp4')).splitlines()[-1]
     assert files.endswith('r/bag, 4 figures in r/plots, the animation r/berthing.mp4')
-    assert run.table(result, Path('r'), Path('r/bag'), 0).endswith('r/bag, no figures')
+    assert summary.table(result, Path('r'), Path('r/bag'), 0).endswith('r/bag, no figures')
 
 
 class FakeApt:

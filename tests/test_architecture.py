@@ -1,10 +1,25 @@
-"""The dependency rule, read from the sources: tugdp_core at the root (no rclpy, no other
-tugdp package); tugdp_ros on the core only; observer, control and allocation siblings on the
-core (their node and convert modules also on tugdp_ros and the messages), never on each other;
-tugdp_sim on all of them. Every package.xml declares what its package imports."""
+"""The dependency rule, read from the sources and checked at run time.
+
+Layers, each on those below it only: tugdp_core at the root (no rclpy, no other tugdp
+package); tugdp_ros on the core; observer, control and allocation siblings on the core (their
+node and convert modules also on tugdp_ros and the messages), never on each other; tugdp_sim
+on all of them; tugdp_analysis (the installed tools) on everything below; tugdp_bringup (the
+launch file) on top. Nothing under src/ imports the development tools of scripts/.
+
+An edge is an import statement, or a name that code resolves at run time: the node classes
+that tugdp_core.graph names as 'module:Class' strings (resolved by tugdp_sim.launching) and
+every importlib use in src/, each of which must be listed in RESOLVED with what it can
+reach. The package graph of all edges must follow the rule and have no cycle; a subprocess
+then imports every console entry point under an import tracer and checks the imports that
+really happen against the same rule. Every package.xml declares what its package imports.
+"""
 from __future__ import annotations
 
 import ast
+import configparser
+import json
+import re
+import subprocess
 import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -12,14 +27,38 @@ from pathlib import Path
 import pytest
 from conftest import ROOT
 
+from tugdp_core import graph
+
 SRC = ROOT / 'src'
-PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_sim')
+PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_sim',
+            'tugdp_analysis', 'tugdp_bringup')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
-       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs'}
+       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
-               'mcap': 'python3-mcap-pip'}
+               'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
+               'jinja2': 'python3-jinja2'}
+# What a package needs at run time without importing it: the tools decode the bag's
+# tugdp_msgs types by name (tugdp_ros.convert.message_class)
+RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}
+# Optional imports, only where a tool offers something extra (each guarded by its module)
+OPTIONAL = {'rosbags'}  # bagseries: decode a bag of another ROS distribution's type store
+
+
+def interface_packages() -> set[str]:
+    return {t.split('/')[0] for t in graph.TYPES.values()}
+
+
+# Every importlib use in src/: (module, function) -> the top-level packages it can reach.
+# A use not listed here fails the test: a run-time edge nobody can see is how cycles hide.
+RESOLVED: dict[tuple[str, str], set[str]] = {
+    # 'pkg/msg/Type' -> pkg.msg: message packages only (the interface packages of the graph's
+    # types and those a recorded bag names)
+    ('tugdp_ros.convert', 'message_class'): interface_packages(),
+    # graph.Node.node_class 'module:Class': the node packages
+    ('tugdp_sim.launching', 'node_class'): {spec.node_class.split('.')[0] for spec in graph.NODES.values()},
+}
 
 
 def imports(path: Path) -> set[str]:
@@ -33,14 +72,37 @@ def imports(path: Path) -> set[str]:
     return out
 
 
+def dynamic_imports(path: Path, module: str) -> dict[tuple[str, str], int]:
+    """Each function of a module that calls importlib.import_module or __import__: (module,
+    function) -> the line of the call."""
+    found: dict[tuple[str, str], int] = {}
+    tree = ast.parse(path.read_text(), str(path))
+    for fn in ast.walk(tree):
+        if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
+            continue
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Call):
+                f = node.func
+                name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ''
+                if name in ('import_module', '__import__', 'spec_from_file_location'):
+                    found[(module, fn.name)] = node.lineno
+    return found
+
+
 def modules(pkg: str) -> list[Path]:
     return sorted((SRC / pkg / pkg).glob('*.py'))
 
 
+def launch_files(pkg: str) -> list[Path]:
+    return sorted((SRC / pkg / 'launch').glob('*.launch.py'))
+
+
 def is_ros_glue(path: Path) -> bool:
-    """A node module, a package's message conversions, or the composed process hosting the
-    nodes (tugdp_sim.composed): the only places a sibling meets ROS."""
-    return path.stem.endswith('_node') or path.stem in ('convert', 'composed')
+    """A node module, a package's message conversions, the composed process hosting the
+    nodes or the module resolving their classes (tugdp_sim.launching), the bag writer, the
+    bundled scenarios (found through the ament index): the only places a package below the
+    tools meets ROS."""
+    return path.stem.endswith('_node') or path.stem in ('convert', 'composed', 'launching', 'bag', 'bundled')
 
 
 def allowed(pkg: str, path: Path) -> set[str]:
@@ -53,18 +115,65 @@ def allowed(pkg: str, path: Path) -> set[str]:
         return {'tugdp_core', pkg} | ({'tugdp_ros'} | ROS if is_ros_glue(path) else set())
     if pkg == 'tugdp_sim':
         base = {'tugdp_core', *SIBLINGS, 'tugdp_sim'}
-        return base | ({'tugdp_ros'} | ROS if is_ros_glue(path) or path.stem == 'bag' else set())
+        return base | ({'tugdp_ros'} | ROS if is_ros_glue(path) else set())
+    if pkg == 'tugdp_analysis':
+        return {'tugdp_core', 'tugdp_ros', *SIBLINGS, 'tugdp_sim', 'tugdp_analysis'} | ROS
+    if pkg == 'tugdp_bringup':
+        return {'tugdp_core', 'tugdp_sim', 'tugdp_bringup'} | ROS | {'launch', 'launch_ros'}
     raise AssertionError(pkg)
+
+
+def ours(names: set[str]) -> set[str]:
+    return {m for m in names if m.startswith('tugdp_') or m in ROS | {'launch', 'launch_ros'}}
+
+
+def edges() -> dict[Path, set[str]]:
+    """Every module's edges: what it imports, and what its importlib uses (RESOLVED) reach."""
+    out: dict[Path, set[str]] = {}
+    for pkg in PACKAGES:
+        for path in modules(pkg) + launch_files(pkg):
+            found = ours(imports(path))
+            for use in dynamic_imports(path, f'{pkg}.{path.stem}'):
+                found |= RESOLVED.get(use, {f'<unresolved {use[0]}.{use[1]}>'})
+            out[path] = found
+    return out
 
 
 def graph_violations() -> list[str]:
     bad = []
-    for pkg in PACKAGES:
-        for path in modules(pkg):
-            ours = {m for m in imports(path) if m.startswith('tugdp_') or m in ROS}
-            for m in sorted(ours - allowed(pkg, path)):
-                bad.append(f'{path.relative_to(ROOT)} imports {m}')
+    for path, found in edges().items():
+        pkg = path.relative_to(SRC).parts[0]
+        for m in sorted(found - allowed(pkg, path)):
+            bad.append(f'{path.relative_to(ROOT)} imports {m}')
     return bad
+
+
+def cycles(deps: dict[str, set[str]]) -> list[list[str]]:
+    """Every cycle of a package graph found by depth-first search (each once, from its first node)."""
+    found: list[list[str]] = []
+    state: dict[str, int] = {}  # 1: on the path, 2: done
+
+    def visit(n: str, path: list[str]) -> None:
+        state[n] = 1
+        for m in sorted(deps.get(n, ())):
+            if state.get(m) == 1:
+                found.append([*path[path.index(m):], m])
+            elif m not in state:
+                visit(m, [*path, m])
+        state[n] = 2
+
+    for n in sorted(deps):
+        if n not in state:
+            visit(n, [n])
+    return found
+
+
+def package_graph() -> dict[str, set[str]]:
+    deps: dict[str, set[str]] = {pkg: set() for pkg in PACKAGES}
+    for path, found in edges().items():
+        pkg = path.relative_to(SRC).parts[0]
+        deps[pkg] |= {m for m in found if m in PACKAGES and m != pkg}
+    return deps
 
 
 def test_every_package_is_checked() -> None:
@@ -76,11 +185,40 @@ def test_import_graph_follows_the_dependency_rule() -> None:
     assert graph_violations() == []
 
 
-def test_the_rule_catches_a_forbidden_edge(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The check is live: a sibling importing another sibling, and the core importing rclpy, fail."""
+def test_every_importlib_use_is_resolved_into_edges() -> None:
+    """A new importlib use must say here what it can reach, or this fails; a listed one that
+    is gone fails too (the table stays true)."""
+    uses: dict[tuple[str, str], int] = {}
+    for pkg in PACKAGES:
+        for path in modules(pkg):
+            uses |= dynamic_imports(path, f'{pkg}.{path.stem}')
+    assert set(uses) == set(RESOLVED), f'unresolved: {set(uses) - set(RESOLVED)}, gone: {set(RESOLVED) - set(uses)}'
+
+
+def test_the_node_classes_the_graph_names_are_edges_of_their_resolver() -> None:
+    """graph.NODES names each node's class; launching resolves them, so its package must be
+    above every node package, and each class lives in `<package>.<executable>_node`, whose
+    main is the executable (setup.py) that `ros2 run <package> <executable>` starts."""
+    for name, spec in graph.NODES.items():
+        module, _, cls = spec.node_class.partition(':')
+        assert module == f'{spec.package}.{spec.executable}_node' and cls, name
+        assert spec.package in allowed('tugdp_sim', SRC / 'tugdp_sim' / 'tugdp_sim' / 'launching.py'), name
+        assert f"'{spec.executable} = {module}:main'" in (SRC / spec.package / 'setup.py').read_text(), name
+
+
+def test_the_package_graph_has_no_cycle() -> None:
+    assert cycles(package_graph()) == []
+
+
+def test_the_rule_catches_a_forbidden_edge_and_a_cycle(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The checks are live: a sibling importing another sibling, the core importing rclpy, a
+    lower package importing a higher one and an importlib use nobody resolved all fail, and
+    a cycle is found."""
     fake = tmp_path / 'src'
     for pkg, text in (('tugdp_control', 'from tugdp_allocation import allocator\n'),
-                      ('tugdp_core', 'import rclpy\n')):
+                      ('tugdp_core', 'import rclpy\n'),
+                      ('tugdp_ros', 'import importlib\ndef f():\n    return importlib.import_module("tugdp_sim")\n'),
+                      ('tugdp_sim', 'from tugdp_analysis import summary\n')):
         (fake / pkg / pkg).mkdir(parents=True)
         (fake / pkg / pkg / 'bad.py').write_text(text)
     for pkg in PACKAGES:
@@ -88,21 +226,94 @@ def test_the_rule_catches_a_forbidden_edge(tmp_path: Path, monkeypatch: pytest.M
     monkeypatch.setattr(sys.modules[__name__], 'SRC', fake)
     monkeypatch.setattr(sys.modules[__name__], 'ROOT', tmp_path)
     assert graph_violations() == ['src/tugdp_core/tugdp_core/bad.py imports rclpy',
-                                  'src/tugdp_control/tugdp_control/bad.py imports tugdp_allocation']
+                                  'src/tugdp_ros/tugdp_ros/bad.py imports <unresolved tugdp_ros.bad.f>',
+                                  'src/tugdp_control/tugdp_control/bad.py imports tugdp_allocation',
+                                  'src/tugdp_sim/tugdp_sim/bad.py imports tugdp_analysis']
+    assert cycles({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': {'a'}}) == [['a', 'b', 'c', 'a']]
+    assert cycles({'a': {'b'}, 'b': set()}) == []
+
+
+def entry_points() -> dict[str, str]:
+    """Every console entry point of src/: 'pkg/exe' -> 'module:function', from setup.py."""
+    out = {}
+    for pkg in PACKAGES:
+        text = (SRC / pkg / 'setup.py').read_text()
+        for exe, target in re.findall(r"'([\w-]+) = ([\w.]+:\w+)'", text):
+            out[f'{pkg}/{exe}'] = target
+    return out
+
+
+TRACER = r'''
+import builtins, importlib, json, sys
+seen = set()
+real_import, real_import_module = builtins.__import__, importlib.import_module
+
+def note(importer, name):
+    if importer and name:
+        seen.add((importer, name))
+
+def traced(name, globals=None, locals=None, fromlist=(), level=0):
+    if level == 0:
+        note((globals or {}).get('__name__', ''), name)
+    return real_import(name, globals, locals, fromlist, level)
+
+def traced_module(name, package=None):
+    note(sys._getframe(1).f_globals.get('__name__', ''), name)
+    return real_import_module(name, package)
+
+builtins.__import__, importlib.import_module = traced, traced_module
+for target in json.loads(sys.argv[1]):
+    real_import_module(target.split(':')[0])
+# what a run resolves when it runs, not when it is imported: every node's keys and class
+from tugdp_core import graph
+from tugdp_sim import launching
+for name in graph.NODES:
+    launching.scenario_keys(name)
+print(json.dumps(sorted(seen)))
+'''
+
+
+def test_the_runtime_import_graph_follows_the_rule() -> None:
+    """Import every entry point (and resolve every node's class, as a run does) with
+    builtins.__import__ and importlib.import_module traced: each import that really happens,
+    importer module to imported module, must be allowed by the same rule."""
+    targets = sorted(set(entry_points().values()))
+    assert len(targets) >= 16, targets  # the eight nodes, composed and the analysis tools
+    r = subprocess.run([sys.executable, '-c', TRACER, json.dumps(targets)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-3000:]
+    bad = set()
+    seen = [tuple(e) for e in json.loads(r.stdout.splitlines()[-1])]
+    for importer, name in seen:
+        pkg, top = importer.split('.')[0], name.split('.')[0]
+        if pkg not in PACKAGES or top not in ours({top}):
+            continue
+        path = SRC / pkg / pkg / (importer.split('.')[-1] + '.py')
+        if top not in allowed(pkg, path):
+            bad.add(f'{importer} imports {name}')
+    assert sorted(bad) == []
+    assert any(i == 'tugdp_sim.launching' and n.startswith('tugdp_observer.') for i, n in seen)  # the tracer sees
 
 
 @pytest.mark.parametrize('pkg', PACKAGES)
 def test_package_xml_declares_every_import(pkg: str) -> None:
     declared = {e.text for e in ET.parse(SRC / pkg / 'package.xml').getroot()
                 if e.tag in ('depend', 'exec_depend')}
-    needed: set[str] = set()
+    needed: set[str] = set(RUNTIME_NEEDS.get(pkg, ()))
     for path in modules(pkg):
         for m in imports(path):
-            if m in sys.stdlib_module_names or m == pkg or m == '__future__':
+            if m in sys.stdlib_module_names or m == pkg or m == '__future__' or m in OPTIONAL:
                 continue
             needed.add(PROVIDED_BY.get(m, m))
-    for path in sorted((SRC / pkg / 'launch').glob('*.launch.py')):  # run by `ros2 launch` (ros2launch)
-        needed |= {'ros2launch'} | {PROVIDED_BY.get(m, m) for m in imports(path)
-                                    if m not in sys.stdlib_module_names and m != pkg}
+    for path in launch_files(pkg):  # run by `ros2 launch` (ros2launch), starting the graph's nodes and the summary
+        needed |= {'ros2launch', 'tugdp_analysis'} | {spec.package for spec in graph.NODES.values()}
+        needed |= {PROVIDED_BY.get(m, m) for m in imports(path) if m not in sys.stdlib_module_names and m != pkg}
+    needed.discard(pkg)
     assert needed - declared == set(), f'{pkg}/package.xml misses {sorted(needed - declared)}'
     assert declared - needed == set(), f'{pkg}/package.xml declares what it never imports: {sorted(declared - needed)}'
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_executables_install_where_ros2_run_looks(pkg: str) -> None:
+    cfg = configparser.ConfigParser()
+    cfg.read(SRC / pkg / 'setup.cfg')
+    assert cfg['install']['install_scripts'] == f'$base/lib/{pkg}'

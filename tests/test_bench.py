@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from tugdp_core import graph as topics
+from tugdp_sim import bundled
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -126,7 +127,6 @@ def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.
 def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     """The default run with the scene (2 Hz) against the same run with none (0 Hz), three
     alternating pairs of node runs, best of each; the scene runs drew their scenes."""
-    from tugdp_core import scenario
     from tugdp_core import scene as scene_core
     out = tmp_path / 'scene.json'
     r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--scene-only', '--quick', '--out', str(out)],
@@ -135,7 +135,7 @@ def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
     sc = b['scene']
-    scenes = scene_core.from_values(scenario.load('paper').with_values(run__duration_s=sc['sim_s'])).count()
+    scenes = scene_core.from_values(bundled.load('paper').with_values(run__duration_s=sc['sim_s'])).count()
     assert sc['rate_hz'] == 2.0 and sc['pairs'] == 3 and sc['with_scenes'] == [scenes] * 3
     assert sc['without_scenes'] == [0, 0, 0]
     assert b['scene_slowdown'] == pytest.approx(min(sc['with_ms_per_step']) / min(sc['without_ms_per_step']))

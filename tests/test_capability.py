@@ -13,12 +13,12 @@ from conftest import ROOT
 from independent import lp_capability
 
 from tugdp_core import build as core_build
-from tugdp_core import scenario
 from tugdp_core.capability import capability, load_directions, max_load
 from tugdp_core.maths import R
 from tugdp_core.tugs import TugConfig, positively_spans
+from tugdp_sim import bundled
 
-BUNDLED = sorted(p.stem for p in scenario.scenario_dir().glob('*.yaml'))
+BUNDLED = bundled.names()
 
 
 
@@ -50,7 +50,7 @@ def cases(t: TugConfig) -> list[np.ndarray]:
 
 @pytest.mark.parametrize('tug_set', ['paper', 'random'])
 def test_lp_equals_linprog_in_every_direction_intact_and_after_each_loss(tug_set: str) -> None:
-    sets = [core_build.tugs(scenario.load('paper'))] if tug_set == 'paper' else (
+    sets = [core_build.tugs(bundled.load('paper'))] if tug_set == 'paper' else (
         random_tug_sets(3, 4, seed=17) + random_tug_sets(2, 5, seed=18))
     # the paper's set in every 5 deg direction from two load points; the random sets (five of them,
     # each with every loss) in 15 deg steps from one: about 700 linprogs instead of 4000
@@ -96,7 +96,7 @@ def test_four_pushing_tugs_hold_every_direction_and_no_single_loss_does() -> Non
     """Four is the fewest vectors that positively span R^3: intact every direction has capability,
     after any loss the three left span a pointed cone, which meets the plane of load wrenches
     in a sector under 180 deg, so more than half the directions have none."""
-    for t in [core_build.tugs(scenario.load('paper')), *random_tug_sets(6, 4, seed=5)]:
+    for t in [core_build.tugs(bundled.load('paper')), *random_tug_sets(6, 4, seed=5)]:
         cap = capability(t, np.array([0.2, 0.0]))
         assert np.all(cap.intact > 1e-6)
         for k, F in cap.single_loss.items():
@@ -122,7 +122,7 @@ def test_a_fifth_tug_lets_a_loss_keep_every_direction() -> None:
 
 
 def test_bad_input_names_the_culprit() -> None:
-    t = core_build.tugs(scenario.load('paper'))
+    t = core_build.tugs(bundled.load('paper'))
     with pytest.raises(ValueError, match=r'capability\.load_point_m'):
         capability(t, np.array([0.2, 0.0, 1.0]))
     with pytest.raises(ValueError, match='step'):
@@ -130,19 +130,19 @@ def test_bad_input_names_the_culprit() -> None:
     with pytest.raises(ValueError, match='upper bounds'):
         max_load(t.B, np.array([0.5, -0.1, 0.5, 0.5]), np.array([[1.0, 0.0, 0.0]]))
     with pytest.raises(ValueError, match=r'capability\.load_point_m'):
-        scenario.load('paper').with_values(capability__load_point_m=[0.2])
+        bundled.load('paper').with_values(capability__load_point_m=[0.2])
 
 
 def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
-    from tugdp_tools import capability as tool
-    assert "'capability': 'tugdp_tools.capability'" in (ROOT / 'scripts' / 'tugdp').read_text()
+    from tugdp_analysis import capability as tool
+    assert "'capability': 'tugdp_analysis.capability'" in (ROOT / 'scripts' / 'tugdp').read_text()
     for name in BUNDLED:
         out = tmp_path / name
         t0 = time.monotonic()
         assert tool.main(['--scenario', name, '--out', str(out)]) == 0
         assert time.monotonic() - t0 < 5.0
         data = json.loads((out / 'capability.json').read_text())
-        sc = scenario.load(name)
+        sc = bundled.load(name)
         t = core_build.tugs(sc)
         assert data['directions_deg'] == [5.0 * k for k in range(72)]
         assert set(data['single_loss_n']) == {str(k) for k in range(1, t.n + 1)}
@@ -156,9 +156,9 @@ def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
 
 
 def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
+    from tugdp_analysis import capability as tool
     from tugdp_sim import closed_loop
-    from tugdp_tools import capability as tool
-    sc = scenario.load('paper-feasible').with_values(ship__target_psi_deg=30.0)
+    sc = bundled.load('paper-feasible').with_values(ship__target_psi_deg=30.0)
     held = tool.hold_scenario(sc, 60.0, 0.3, math.inf, lost_tug=2)
     w = load_directions(np.radians([60.0]), np.array(sc['capability.load_point_m']))[0]
     b0 = np.array(held['bias.b0'])
@@ -173,8 +173,8 @@ def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
 def test_time_domain_holds_below_the_lp_and_not_above() -> None:
     """One direction live (45 deg, where one tug works alone at f_max): 0.95 of the LP is held,
     1.05 of it is not."""
-    from tugdp_tools import capability as tool
-    sc = scenario.load('paper-feasible')
+    from tugdp_analysis import capability as tool
+    sc = bundled.load('paper-feasible')
     lp = tool.lp_result(sc)
     c = lp['intact_n'][lp['directions_deg'].index(45.0)]
     assert tool.hold_run(sc, 45.0, 0.95 * c, math.inf)['held']
@@ -182,7 +182,7 @@ def test_time_domain_holds_below_the_lp_and_not_above() -> None:
 
 
 def test_doc_is_rendered_from_its_data_and_meets_the_target() -> None:
-    from tugdp_tools import capability as tool
+    from tugdp_analysis import capability as tool
     lp = json.loads(tool.LP_DATA.read_text())
     v = json.loads(tool.VALIDATION_DATA.read_text())
     assert tool.DOC.read_text() == tool.render(lp, v)  # render also checks the LP against the scenario now

@@ -6,12 +6,11 @@ import sys
 
 import numpy as np
 
-from tugdp_core import scenario
-from tugdp_sim import closed_loop, metrics
+from tugdp_sim import bundled, closed_loop, metrics
 
 
 def test_same_seed_same_run_other_seed_other_run() -> None:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     a = closed_loop.simulate(sc, seed=7, duration_s=30.0).series
     b = closed_loop.simulate(sc, seed=7, duration_s=30.0).series
     c = closed_loop.simulate(sc, seed=8, duration_s=30.0).series

@@ -14,10 +14,10 @@ from independent import lp_capability
 
 from tugdp_allocation import consequence
 from tugdp_allocation.consequence import ERROR, OK, WARN, Consequence
-from tugdp_core import scenario
 from tugdp_core.capability import capability, load_directions
 from tugdp_core.maths import R
 from tugdp_core.tugs import TugConfig
+from tugdp_sim import bundled
 
 NEAR = 1e-6  # loads this close (relative) to a case's boundary are left out of the level comparison
 
@@ -39,7 +39,7 @@ def lp_level(intact: float, losses: dict[int, float]) -> int:
 
 def paper_tugs() -> TugConfig:
     from tugdp_core import build as core_build
-    return core_build.tugs(scenario.load('paper'))
+    return core_build.tugs(bundled.load('paper'))
 
 
 def eight_tugs() -> TugConfig:
@@ -199,7 +199,7 @@ def test_message_round_trip() -> None:
 def test_in_process_loop_records_the_check() -> None:
     """The in-process loop records the check of each step's estimate with that step's tugs."""
     from tugdp_sim import closed_loop
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     run = closed_loop.simulate(sc, duration_s=5.0)
     s = run.series
     check = consequence.from_values(sc)

@@ -10,8 +10,8 @@ from tugdp_control import build as control_build
 from tugdp_control.guidance import ReferenceLimits, ReferenceModel
 from tugdp_control.smc import SlidingModeController
 from tugdp_core import build as core_build
-from tugdp_core import scenario
 from tugdp_core.tugs import max_along
+from tugdp_sim import bundled
 from tugdp_sim.plant import Plant
 
 
@@ -52,7 +52,7 @@ def test_limited_reference_respects_limits() -> None:
 
 
 def test_thrust_aware_limits_fit_inside_the_attainable_set() -> None:
-    sc = scenario.load('paper-feasible')
+    sc = bundled.load('paper-feasible')
     lim = control_build.reference_limits(sc)
     t, D = core_build.tugs(sc), np.array(sc['ship.D'])
     share = sc['guidance.speed_share']
@@ -64,7 +64,7 @@ def test_thrust_aware_limits_fit_inside_the_attainable_set() -> None:
 
 
 def test_V_decreases_as_eq_26_with_exact_model() -> None:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     M, D = np.array(sc['ship.M']), np.array(sc['ship.D'])
     G, K, delta = np.ones(3), np.full(3, 1e-3), np.full(3, 0.01)
     smc = SlidingModeController(M, D, Lambda=[0.1, 1.0, 1.0], G=G, K=K, delta=delta)
@@ -96,7 +96,7 @@ def test_V_decreases_as_eq_26_with_exact_model() -> None:
 
 
 def test_bias_feedforward_needs_and_uses_b_hat() -> None:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     M, D = np.array(sc['ship.M']), np.array(sc['ship.D'])
     args = ([0.0, 0.0, 0.3], [0.0, 0.0, 0.0], [0.0, 0.0, 0.3], np.zeros(3), np.zeros(3))
     plain = SlidingModeController(M, D, [0.1, 1, 1], [1, 1, 1], [1e-3] * 3, [0.01] * 3)

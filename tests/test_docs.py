@@ -11,10 +11,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tugdp_sim import bundled
+
 DOCS = Path(__file__).resolve().parent.parent / 'docs'
 METRIC_KEYS = ('final_position_error_m', 'final_heading_error_deg', 'max_tracking_error_m', 'rms_tracking_error_m',
                'min_tug_thrust_n', 'max_tug_thrust_n', 'tug_saturation_fraction', 'observer_rms_position_error_m',
                'measurement_rms_position_error_m', 'observer_rms_heading_error_deg', 'bias_rms_error_rel')
+
+
+def same(stored: object, fresh: object, rel: float = 1e-9) -> bool:
+    """Equal, numbers to `rel` (a fresh run on another CPU may differ in the last bits: numpy's
+    SIMD paths round differently; the docs print far fewer digits)."""
+    if isinstance(stored, list) and isinstance(fresh, list):
+        return len(stored) == len(fresh) and all(same(a, b, rel) for a, b in zip(stored, fresh, strict=True))
+    if isinstance(stored, float | int) and isinstance(fresh, float | int) and not isinstance(stored, bool):
+        return stored == pytest.approx(fresh, rel=rel, abs=1e-15)
+    return stored == fresh
 
 
 @pytest.fixture(scope='module')
@@ -34,15 +46,14 @@ def faults() -> dict:
 
 
 def test_default_run_numbers_equal_a_fresh_run(doc: str, shared_runs: dict) -> None:
-    from tugdp_core import scenario
     from tugdp_sim import metrics
     from tugdp_tools.reproduction import SUMMARY_ROWS, fmt, num
     stored = json.loads((DOCS / 'data' / 'default_run_summary.json').read_text())
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     assert stored['seed'] == sc['run.seed'] and stored['mode'] == 'nodes' and stored['steps'] == 15000
     fresh = metrics.compute(shared_runs[('paper', None, False)].series, sc)  # fresh, in-process, its own seed
     for key in METRIC_KEYS:
-        assert stored[key] == fresh[key], key
+        assert same(stored[key], fresh[key]), (key, stored[key], fresh[key])
     for key, label, unit in SUMMARY_ROWS:
         row = f'| {label.format(end=num(fresh["sim_duration_s"]))} (`{key}`) | {fmt(fresh[key])} | {unit} |'
         assert row in doc, key
@@ -57,7 +68,7 @@ def test_montecarlo_rows_equal_fresh_runs_and_the_table(doc: str, paper_runs) ->
     for run in paper_runs:  # seeds 1, 2, 3, computed afresh for the closed-loop tests
         fresh = metrics.compute(run.series, run.scenario)
         for key in METRIC_KEYS:
-            assert rows[run.seed][key] == fresh[key], (run.seed, key)
+            assert same(rows[run.seed][key], fresh[key]), (run.seed, key)
     # the distribution and the table the montecarlo tool itself computes and prints
     assert mc['distribution'] == montecarlo.distribution(mc['runs'])
     assert montecarlo.table(montecarlo.distribution(mc['runs']), 20, 'paper') in doc
@@ -167,8 +178,7 @@ def test_reliability_claims_follow_the_data(faults: dict) -> None:
 
 
 def test_paper_notes_quote_the_scenario_matrices() -> None:
-    from tugdp_core import scenario
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     notes = (DOCS / 'paper-notes.md').read_text()
     for name, key in (('D', 'ship.D'), ('M', 'ship.M')):
         quoted = re.search(rf'{name} = (\[\[[^=]*?\]\])', notes)

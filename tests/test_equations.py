@@ -16,6 +16,7 @@ from tugdp_core.maths import R, rk4
 from tugdp_core.spec import SPEC
 from tugdp_core.tugs import configuration_matrix
 from tugdp_observer.passive_observer import ObserverGains
+from tugdp_sim import bundled
 from tugdp_sim.plant import Plant, ship_rk4
 
 M = np.array([[25.70, 0.0, 0.0], [0.0, 41.70, 0.65], [0.0, 0.65, 5.26]])
@@ -109,14 +110,15 @@ class Tracking(dict[str, Any]):
         return super().__getitem__(key)
 
 
-@pytest.mark.parametrize('name', [n for n, spec in graph.NODES.items() if spec.builders])
+@pytest.mark.parametrize('name', list(graph.NODES))
 @pytest.mark.parametrize('scenario_name', ['paper', 'paper-feasible', 'tug-loss'])
 def test_derived_keys_are_what_the_builders_read(name: str, scenario_name: str) -> None:
-    from tugdp_ros.params import builder
-    fns = [builder(r) for r in graph.NODES[name].builders]
+    from tugdp_sim.launching import node_class
+    fns = list(node_class(name).BUILDERS)
+    assert fns, f'{name} builds no core'
     derived = set(keys_of(*fns))
     assert derived <= set(SPEC)
-    v = Tracking(scenario.load(scenario_name))
+    v = Tracking(bundled.load(scenario_name))
     for fn in fns:
         fn(v)
     assert v.read <= derived, v.read - derived  # nothing read that the node would not declare

@@ -19,6 +19,7 @@ from tugdp_core import build as core_build
 from tugdp_core import fleet, scenario
 from tugdp_core.capability import capability
 from tugdp_core.tugs import positively_spans
+from tugdp_sim import bundled
 
 LOSS = 'fleet-tolerant-loss'
 
@@ -63,7 +64,7 @@ def test_no_five_tugs_survive_every_single_loss_on_any_geometry() -> None:
 
 
 def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by_linprog() -> None:
-    sc = scenario.load('fleet-tolerant')
+    sc = bundled.load('fleet-tolerant')
     t = core_build.tugs(sc)
     assert t.n == fleet.LOWER_BOUND == 6
     for i in range(t.n):  # on an edge of the hull outline, pushing along its inward normal
@@ -81,7 +82,7 @@ def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by
         assert positively_spans(np.delete(t.B, k - 1, axis=1))  # and every wrench direction too
         worst[k] = float(F.min())
     assert np.allclose(fleet.single_loss(t.B, t.f_max, w), np.vstack(list(cap.single_loss.values())))
-    lost = scenario.load(LOSS)['faults.tug_lost']
+    lost = bundled.load(LOSS)['faults.tug_lost']
     assert worst[lost] == pytest.approx(min(worst.values()), abs=1e-12)  # the fault loses the worst tug
     # the search's record: tolerant at six, not below; its fleet is this scenario's
     data = json.loads((ROOT / 'docs' / 'data' / 'fleet.json').read_text())
@@ -101,15 +102,15 @@ def test_per_tug_lists_need_one_length(tmp_path: Path) -> None:
     f.write_text(f'extends: {base}\noverrides:\n'
                  '  tugs.lag_s: {value: [1.0, 1.0, 1.0, 1.0], source: ours, reason: "four lags for six tugs"}\n')
     with pytest.raises(scenario.ScenarioError, match=r'tugs\.lag_s has 4 values but tugs\.contact_x_m lists 6'):
-        scenario.load(str(f))
+        bundled.load(str(f))
     f.write_text(f'extends: {base}\noverrides:\n'
                  '  tugs.f_max_n: {value: [], source: ours, reason: "none"}\n')
     with pytest.raises(scenario.ScenarioError, match=r'tugs\.f_max_n.*one per tug'):
-        scenario.load(str(f))
+        bundled.load(str(f))
     f.write_text(f'extends: {base}\noverrides:\n'
                  '  faults.tug_lost: {value: 7, source: ours, reason: "no such tug"}\n')
     with pytest.raises(scenario.ScenarioError, match=r'faults\.tug_lost = 7: there are only 6 tugs'):
-        scenario.load(str(f))
+        bundled.load(str(f))
 
 
 def test_losing_the_worst_tug_still_berths_and_the_consequence_holds_until_then(shared_runs: dict) -> None:
@@ -143,8 +144,8 @@ def test_node_run_of_six_tugs_losing_one_equals_the_in_process_loop(tmp_path: Pa
     """Six tugs end to end through the node system (messages, allocation, plant, observer,
     consequence, recorder, summary): the loss moved to 10 s of a 30 s run; the bag's per-tug
     series have six entries and equal the in-process loop's."""
+    from tugdp_analysis import bagseries
     from tugdp_sim import closed_loop
-    from tugdp_tools import bagseries
     f = tmp_path / 'loss-early.yaml'
     f.write_text(f'extends: {(ROOT / "src/tugdp_sim/scenarios" / LOSS).with_suffix(".yaml").as_posix()}\n'
                  'meta:\n  name: {value: loss-early, source: ours, reason: "test"}\n'
@@ -157,7 +158,7 @@ def test_node_run_of_six_tugs_losing_one_equals_the_in_process_loop(tmp_path: Pa
                         '--no-plots'], cwd=ROOT, text=True, capture_output=True, timeout=400)
     assert p.returncode == 0, p.stderr[-3000:]
     s, _ = bagseries.read_series(out / 'bag')
-    ref = closed_loop.simulate(scenario.load(str(f))).series
+    ref = closed_loop.simulate(bundled.load(str(f))).series
     for name in ('f', 'available', 'force_delivered', 'saturated_high', 'consequence_loss_margin', 'eta'):
         assert s[name].shape == ref[name].shape, name
         assert np.allclose(s[name], ref[name], atol=1e-9, equal_nan=True), name

@@ -11,7 +11,7 @@ GOLDEN = Path(__file__).parent / 'data' / 'golden'
 
 
 def test_golden_summary_is_reproduced_from_its_bag() -> None:
-    from tugdp_tools import summary
+    from tugdp_analysis import summary
     stored = json.loads((GOLDEN / 'summary.json').read_text())
     again = summary.from_bag(GOLDEN / 'bag')
     assert stored['mode'] == 'nodes'
@@ -20,12 +20,13 @@ def test_golden_summary_is_reproduced_from_its_bag() -> None:
 
 def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     """Regression guard: the in-process loop of today's code gives the golden messages."""
+    from tugdp_analysis.replay import compare
+
+    from tugdp_analysis import bagseries
     from tugdp_core import graph
     from tugdp_core import scene as scene_core
     from tugdp_sim import bag, closed_loop
-    from tugdp_tools import bagseries
     from tugdp_tools.golden import GOLDEN as SPEC
-    from tugdp_tools.replay import compare
     sc, custom = bagseries.read_scenario(GOLDEN / 'bag')
     assert (custom['tugdp.seed'], sc['run.duration_s']) == (str(SPEC['seed']), SPEC['duration_s'])
     f = tmp_path / 'scenario.yaml'
@@ -54,7 +55,7 @@ def test_golden_replays_into_a_fresh_node(node: str) -> None:
     import os
     import subprocess
     import sys
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.replay', str(GOLDEN / 'bag'), '--node', node],
+    r = subprocess.run([sys.executable, '-m', 'tugdp_analysis.replay', str(GOLDEN / 'bag'), '--node', node],
                        env=dict(os.environ), capture_output=True, text=True, timeout=120,
                        cwd=Path(__file__).resolve().parent.parent)
     assert r.returncode == 0 and 'equal' in r.stdout, r.stdout + r.stderr

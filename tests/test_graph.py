@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from tugdp_core import graph
+from tugdp_sim import bundled
 
 
 def test_chain_is_the_lockstep_cycle_of_the_graph() -> None:
@@ -41,42 +42,30 @@ def test_every_topic_has_one_publisher_and_truth_one_reader() -> None:
 
 @pytest.mark.system
 def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
-    """Each node, built in this process from a run's parameters file, publishes and reads the
-    graph topics its entry lists (and system/ready, its exit diagnostics, /clock of sim time),
-    no other graph topic."""
-    import importlib
-
+    """Each node, its row's class built in this process from a run's parameters file, publishes
+    and reads exactly the graph topics its row lists (and system/ready, its exit diagnostics,
+    /clock of sim time), no other graph topic; a node asking for one its row lacks is refused."""
     import rclpy
 
-    from tugdp_core import scenario
-    from tugdp_ros import launching
-    classes = {'plant': 'tugdp_sim.plant_node:PlantNode', 'sensors': 'tugdp_sim.sensors_node:SensorsNode',
-               'observer': 'tugdp_observer.observer_node:ObserverNode',
-               'guidance': 'tugdp_control.guidance_node:GuidanceNode', 'smc': 'tugdp_control.smc_node:SmcNode',
-               'allocator': 'tugdp_allocation.allocator_node:AllocatorNode',
-               'consequence': 'tugdp_allocation.consequence_node:ConsequenceNode',
-               'recorder': 'tugdp_sim.recorder_node:RecorderNode'}
-    assert set(classes) == set(graph.NODES)
+    from tugdp_sim import launching
     params = tmp_path / 'params.yaml'
     extra = {'recorder': {'output': str(tmp_path / 'bag')}, 'plant': {'progress_period_s': 1.0}}
-    launching.write_parameters(params, launching.parameters(scenario.load('paper'), 1, extra))
+    launching.write_parameters(params, launching.parameters(bundled.load('paper'), 1, extra))
 
     def names(endpoints: list) -> set[str]:
         return {e.topic_name if e.topic_name == graph.CLOCK else e.topic_name.lstrip('/') for e in endpoints}
 
     rclpy.init(args=['--ros-args', '--params-file', str(params)])
     try:
-        for name, ref in classes.items():
-            module, cls = ref.split(':')
-            node = getattr(importlib.import_module(module), cls)()
-            spec = graph.NODES[name]
-            pubs = set(spec.publishes) | {graph.READY, graph.DIAGNOSTICS}
-            subs = set(spec.reads + spec.reads_previous) | ({graph.CLOCK} if spec.sim_time else set())
-            if name == graph.TIME_AUTHORITY:
-                pubs.add(graph.PROGRESS)
-                subs.add(graph.READY)  # graph matching, and the word of each bundled node
+        for name, spec in graph.NODES.items():
+            node = launching.node_class(name)()
+            pubs = set(spec.publishes + spec.announces + graph.NODE_BASE_PUBLISHES)
+            subs = set(spec.reads + spec.listens) | ({graph.CLOCK} if spec.sim_time else set())
             assert names(node.publishers) & set(graph.TOPICS) == pubs, name
             assert names(node.subscriptions) & set(graph.TOPICS) == subs, name
+            other = next(t for t in graph.TOPICS if t not in spec.listens)
+            with pytest.raises(ValueError, match='not among the topics its row of the graph listens to'):
+                node.listen(other, lambda _msg: None)
             if name == graph.RECORDER:
                 node.writer.close()
             node.destroy_node()

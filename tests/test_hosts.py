@@ -195,8 +195,9 @@ def sim_started(out: Path) -> bool:
 @pytest.mark.system
 @needs_root
 def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subnet(tmp_path: Path) -> None:
+    from tugdp_analysis.replay import compare_bags
+
     from tugdp_sim import bag
-    from tugdp_tools.replay import compare_bags
     run = start_run(tmp_path / 'hosts', '--layout', 'hosts')
     sniffed = tmp_path / 'locators.jsonl'
     bridge = hosts.ns_name(run.pid, 'bridge')

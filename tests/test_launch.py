@@ -1,5 +1,5 @@
 """The launch file and what it stands on: installed where `ros2 launch` looks, its arguments,
-the installed parameters module (tugdp_ros.launching) it shares with `scripts/tugdp run`, and
+the installed parameters module (tugdp_sim.launching) it shares with `scripts/tugdp run`, and
 every node ending by itself at the end of a run when started alone, as `ros2 run` does.
 
 launch and launch_ros are not installable here: the launch file is parsed with ast, then run
@@ -20,16 +20,16 @@ from typing import Any
 import pytest
 
 from tugdp_core import graph, scenario
-from tugdp_ros import launching
+from tugdp_sim import bundled, launching
 
 ROOT = Path(__file__).resolve().parent.parent
-SOURCE = ROOT / 'src' / 'tugdp_sim' / 'launch' / 'berthing.launch.py'
-ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout'}
+SOURCE = ROOT / 'src' / 'tugdp_bringup' / 'launch' / 'berthing.launch.py'
+ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout', 'plots'}
 
 
 def installed_launch_file() -> Path:
     from ament_index_python.packages import get_package_share_directory
-    return Path(get_package_share_directory('tugdp_sim')) / 'launch' / 'berthing.launch.py'
+    return Path(get_package_share_directory('tugdp_bringup')) / 'launch' / 'berthing.launch.py'
 
 
 def test_the_launch_file_is_installed_where_ros2_launch_looks() -> None:
@@ -47,9 +47,11 @@ def test_the_launch_file_declares_exactly_its_arguments_and_imports_only_the_lau
     assert set(ast.literal_eval(assigned['ARGUMENTS'])) == ARGUMENTS
     imported = {(n.module, a.name) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
     assert imported == {('launch', 'LaunchDescription'), ('launch.actions', 'DeclareLaunchArgument'),
-                        ('launch.actions', 'OpaqueFunction'), ('launch.actions', 'RegisterEventHandler'),
-                        ('launch.event_handlers', 'OnProcessExit'), ('launch.substitutions', 'LaunchConfiguration'),
-                        ('launch_ros.actions', 'Node'), ('tugdp_core', 'graph'), ('tugdp_ros', 'launching')}
+                        ('launch.actions', 'ExecuteProcess'), ('launch.actions', 'OpaqueFunction'),
+                        ('launch.actions', 'RegisterEventHandler'), ('launch.event_handlers', 'OnProcessExit'),
+                        ('launch.substitutions', 'LaunchConfiguration'), ('launch_ros.actions', 'Node'),
+                        ('launch_ros.substitutions', 'ExecutableInPackage'), ('tugdp_core', 'graph'),
+                        ('tugdp_sim', 'launching')}
 
 
 # -- stand-ins with Jazzy's signatures -------------------------------------------------------------
@@ -83,6 +85,30 @@ class OnProcessExit:
         self.target_action, self.on_exit = target_action, on_exit
 
 
+class ExecuteProcess:
+    # ExecuteLocal's keywords, which ExecuteProcess passes on
+    EXECUTE_LOCAL = frozenset({'shell', 'sigterm_timeout', 'sigkill_timeout', 'emulate_tty', 'output',
+                               'output_format', 'cached_output', 'log_cmd', 'on_exit', 'respawn', 'respawn_delay',
+                               'respawn_max_retries'})
+
+    def __init__(self, *, cmd: Any, prefix: Any = None, name: Any = None, cwd: Any = None, env: Any = None,
+                 additional_env: Any = None, **kwargs: Any) -> None:
+        assert set(kwargs) <= self.EXECUTE_LOCAL, kwargs
+        self.cmd, self.name = list(cmd), name
+
+
+class ExecutableInPackage:
+    """launch_ros.substitutions.ExecutableInPackage: the executable's path, found as launch_ros
+    does (<prefix of the package>/lib/<package>/<executable>)."""
+
+    def __init__(self, executable: Any, package: Any) -> None:
+        self.executable, self.package = executable, package
+
+    def perform(self, _context: Any) -> str:
+        from ament_index_python.packages import get_package_prefix
+        return str(Path(get_package_prefix(self.package)) / 'lib' / self.package / self.executable)
+
+
 class LaunchConfiguration:
     def __init__(self, variable_name: Any, *, default: Any = None) -> None:
         self.variable_name = variable_name
@@ -109,10 +135,11 @@ class Node:
 def load_launch_file(monkeypatch: pytest.MonkeyPatch) -> types.ModuleType:
     stubs = {'launch': {'LaunchDescription': LaunchDescription},
              'launch.actions': {'DeclareLaunchArgument': DeclareLaunchArgument, 'OpaqueFunction': OpaqueFunction,
-                                'RegisterEventHandler': RegisterEventHandler},
+                                'RegisterEventHandler': RegisterEventHandler, 'ExecuteProcess': ExecuteProcess},
              'launch.event_handlers': {'OnProcessExit': OnProcessExit},
              'launch.substitutions': {'LaunchConfiguration': LaunchConfiguration},
-             'launch_ros': {}, 'launch_ros.actions': {'Node': Node}}
+             'launch_ros': {}, 'launch_ros.actions': {'Node': Node},
+             'launch_ros.substitutions': {'ExecutableInPackage': ExecutableInPackage}}
     for name, attrs in stubs.items():
         module = types.ModuleType(name)
         module.__dict__.update(attrs)
@@ -140,21 +167,29 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
     _, actions = launched(monkeypatch, seed='3', duration='12.5', out=str(out), real_time_factor='2')
     nodes = [a for a in actions if isinstance(a, Node)]
     assert [(n.name, n.package, n.executable) for n in nodes] == [
-        (name, graph.NODES[name].package, graph.NODES[name].executable) for name in launching.START_ORDER]
+        (name, graph.NODES[name].package, graph.NODES[name].executable) for name in graph.START_ORDER]
     assert sorted(n.name for n in nodes) == sorted(graph.NODES)
     assert all(n.parameters == [str(out / 'params.yaml')] for n in nodes)
-    sc = scenario.load('paper').with_values(run__seed=3, run__duration_s=12.5)
+    sc = bundled.load('paper').with_values(run__seed=3, run__duration_s=12.5)
     expected = launching.parameters(sc, 3, launching.run_options(sc, 3, out / 'bag', out / 'scenario.yaml',
                                                                  real_time_factor=2.0))
     import yaml
     assert yaml.safe_load((out / 'params.yaml').read_text()) == expected
     stored = scenario.load_text((out / 'scenario.yaml').read_text(), out / 'scenario.yaml')
     assert scenario.dump(stored) == scenario.dump(sc)
-    # every node's exit is watched: non-zero ends the launch (an exception in its event loop) naming it
+    # every node's exit is watched: non-zero ends the launch (an exception in its event loop)
+    # naming it; the recorder's exit 0 starts the summary
     handlers = [a.event_handler for a in actions if isinstance(a, RegisterEventHandler)]
     assert [h.target_action for h in handlers] == nodes
     for h, n in zip(handlers, nodes, strict=True):
-        assert h.on_exit(types.SimpleNamespace(returncode=0), None) is None
+        after = h.on_exit(types.SimpleNamespace(returncode=0), None)
+        if n.name == graph.RECORDER:
+            (summary,) = after
+            assert isinstance(summary, ExecuteProcess) and summary.name == 'summary'
+            assert summary.cmd[1:] == [str(out / 'bag'), '--out', str(out), '--layout', 'processes']
+            assert (summary.cmd[0].package, summary.cmd[0].executable) == ('tugdp_analysis', 'summary')
+        else:
+            assert after is None
         with pytest.raises(RuntimeError, match=f'node {n.name} exited with code -9'):
             h.on_exit(types.SimpleNamespace(returncode=-9), None)
 
@@ -171,15 +206,44 @@ def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch:
     (handler,) = [a.event_handler for a in actions if isinstance(a, RegisterEventHandler)]
     with pytest.raises(RuntimeError, match='node composed exited with code 1'):
         handler.on_exit(types.SimpleNamespace(returncode=1), None)
+    (summary,) = handler.on_exit(types.SimpleNamespace(returncode=0), None)
+    assert summary.cmd[-2:] == ['--layout', 'composed']
     with pytest.raises(ValueError, match="launch argument layout: 'hosts'"):
         launched(monkeypatch, out=str(tmp_path / 'other'), layout='hosts')
+
+
+def test_the_launch_files_summary_writes_summary_json_and_the_table(monkeypatch: pytest.MonkeyPatch,
+                                                                     tmp_path: Path) -> None:
+    """What the launch runs once the recorder has exited 0, run for real on a run's folder
+    (the golden bag copied in): the installed `summary` executable of tugdp_analysis writes
+    summary.json, equal to the one `scripts/tugdp run` wrote, and prints the closing table;
+    plots:=false leaves out the figures."""
+    import shutil
+    golden = ROOT / 'tests' / 'data' / 'golden'
+    out = tmp_path / 'run'
+    _, actions = launched(monkeypatch, duration='1', out=str(out), plots='false')
+    shutil.copytree(golden / 'bag', out / 'bag')
+    recorder = next(a.event_handler for a in actions if isinstance(a, RegisterEventHandler)
+                    and a.event_handler.target_action.name == graph.RECORDER)
+    (summary,) = recorder.on_exit(types.SimpleNamespace(returncode=0), None)
+    cmd = [c.perform(None) if isinstance(c, ExecutableInPackage) else c for c in summary.cmd]
+    assert cmd[-1] == '--no-plots'
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    written = json.loads((out / 'summary.json').read_text())
+    stored = json.loads((golden / 'summary.json').read_text())
+    assert {k: v for k, v in written.items() if k != 'bag'} == {k: v for k, v in stored.items() if k != 'bag'}
+    assert r.stdout.splitlines()[0] == 'tugdp run: paper, seed 20120927, nodes (processes)'
+    assert r.stdout.splitlines()[-1].endswith('no figures') and not (out / 'plots').exists()
+    with pytest.raises(ValueError, match="launch argument plots: 'maybe'"):
+        launched(monkeypatch, out=str(tmp_path / 'other'), plots='maybe')
 
 
 def test_the_launch_files_defaults_are_the_scenarios(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.chdir(tmp_path)
     launched(monkeypatch)
     (run,) = (tmp_path / 'runs').iterdir()
-    params = launching.parameters(scenario.load('paper'), int(scenario.load('paper')['run.seed']), {})
+    params = launching.parameters(bundled.load('paper'), int(bundled.load('paper')['run.seed']), {})
     import yaml
     got = yaml.safe_load((run / 'params.yaml').read_text())
     assert got['plant']['ros__parameters']['run'] == params['plant']['ros__parameters']['run']
@@ -202,12 +266,13 @@ def test_the_launch_file_and_tugdp_run_write_the_same_files(monkeypatch: pytest.
                                                             tmp_path: Path) -> None:
     """scripts/tugdp run's files (its launcher stopped before any node starts), then the
     launch file's for the same run: byte for byte the same."""
-    from tugdp_tools import launch, run
+    from tugdp_ros import launcher
+    from tugdp_tools import run
 
     def no_nodes(*_args: Any, **_kwargs: Any) -> dict[str, Any]:
-        raise launch.LaunchError('stopped by the test')
+        raise launcher.LaunchError('stopped by the test')
 
-    monkeypatch.setattr(launch, 'run_nodes', no_nodes)
+    monkeypatch.setattr(launcher, 'run_nodes', no_nodes)
     out = tmp_path / 'run'
     assert run.main(['--seed', '5', '--duration', '30', '--out', str(out), '--real-time-factor', '4']) == 1
     by_run = {f: (out / f).read_text() for f in ('params.yaml', 'scenario.yaml')}
@@ -218,12 +283,12 @@ def test_the_launch_file_and_tugdp_run_write_the_same_files(monkeypatch: pytest.
 
 
 def test_the_end_of_run_table_reads_summary_json() -> None:
-    from tugdp_tools import run
+    from tugdp_analysis import summary
     result = json.loads((ROOT / 'docs' / 'data' / 'default_run_summary.json').read_text())
     result.update(final_position_error_m=0.0125, final_heading_error_deg=0.25, tug_saturation_fraction=0.5,
                   thrust_rate_rms_n_per_s=[0.1, 0.3, 0.2, 0.1], thrust_hf_share=[0.5, 0.25, 0.75, 0.125],
                   real_time_factor=30.0, wall_time_s=50.0, sim_duration_s=1500.0)
-    text = run.table(result, Path('runs/x'), Path('runs/x/bag'), 5)
+    text = summary.table(result, Path('runs/x'), Path('runs/x/bag'), 5)
     lines = {line.split('  ')[1]: line for line in text.splitlines()[1:-1]}
     pos = lines['final position error']
     assert '0.0125 m' in pos and '<= 0.02 m' in pos and pos.endswith('pass')
@@ -234,7 +299,7 @@ def test_the_end_of_run_table_reads_summary_json() -> None:
     assert 'x30.0' in lines['real-time factor']
     assert text.splitlines()[-1] == '  files: runs/x/summary.json (every metric), runs/x/bag, 5 figures in runs/x/plots'
     assert len(text.splitlines()) == 9  # at a glance
-    short = run.table({**result, 'thrust_rate_rms_n_per_s': None, 'thrust_hf_share': [None] * 4}, Path('r'),
+    short = summary.table({**result, 'thrust_rate_rms_n_per_s': None, 'thrust_hf_share': [None] * 4}, Path('r'),
                       Path('r/bag'), 0)
     assert short.count('run too short') == 2 and short.endswith('r/bag, no figures')
 
@@ -248,7 +313,7 @@ def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> d
     logs.mkdir()
     procs: dict[str, subprocess.Popen[bytes]] = {}
     try:
-        for name in launching.START_ORDER:
+        for name in graph.START_ORDER:
             spec = graph.NODES[name]
             exe = Path(get_package_prefix(spec.package)) / 'lib' / spec.package / spec.executable
             extra = recorder if name == graph.RECORDER else ()
@@ -280,7 +345,7 @@ def test_every_node_started_alone_ends_by_itself_and_the_bag_is_complete(tmp_pat
     out = tmp_path / 'run'
     ended = run_alone(out, 20.0)
     logs = out / 'logs'
-    procs = launching.START_ORDER
+    procs = graph.START_ORDER
     print('exit code and wall s after the plant exited:', ended)
     assert {n: c for n, (c, _) in ended.items()} == dict.fromkeys(procs, 0), \
         {n: (logs / f'{n}.log').read_text()[-2000:] for n in procs if ended.get(n, (1,))[0]}

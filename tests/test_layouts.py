@@ -45,7 +45,7 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
 
 def test_composed_bag_equals_the_processes_bag_message_for_message(bags: dict[str, Path]) -> None:
-    from tugdp_tools.replay import bag_messages, compare_bags
+    from tugdp_analysis.replay import bag_messages, compare_bags
     assert compare_bags(bags['composed'], bags['processes']) == []
     got = bag_messages(bags['composed'])
     steps = round(DURATION_S / 0.1) + 1
@@ -55,13 +55,13 @@ def test_composed_bag_equals_the_processes_bag_message_for_message(bags: dict[st
 
 
 def test_composed_bag_equals_the_in_process_loop(bags: dict[str, Path]) -> None:
-    from tugdp_tools.replay import compare_bags
+    from tugdp_analysis.replay import compare_bags
     # the loop has no nodes, so no exit diagnostics: every data topic must agree
     assert compare_bags(bags['composed'], bags['in-process'], skip=('/diagnostics',)) == []
 
 
 def test_compare_bags_sees_a_different_seed(bags: dict[str, Path], tmp_path: Path) -> None:
-    from tugdp_tools.replay import compare_bags
+    from tugdp_analysis.replay import compare_bags
     other = tmp_path / 'other'
     finished(tugdp_run('--seed', str(SEED + 1), '--duration', str(DURATION_S), '--in-process', '--out', str(other)))
     problems = compare_bags(bags['in-process'], other / 'bag', skip=('/diagnostics',))
@@ -88,7 +88,7 @@ sys.exit(composed.main(sys.argv))
 
 
 def test_a_composed_node_raising_ends_the_run_naming_it_with_the_bag_finalised(tmp_path: Path) -> None:
-    from tugdp_ros import launching
+    from tugdp_sim import launching
     out = tmp_path / 'run'
     params = launching.from_arguments('paper', seed=str(SEED), duration='60', out=str(out))
     script = tmp_path / 'raising.py'

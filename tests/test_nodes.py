@@ -18,6 +18,7 @@ from tugdp_core import graph
 from tugdp_core import scenario as scenario_core
 from tugdp_core import scene as scene_core
 from tugdp_ros import lifecycle
+from tugdp_sim import bundled
 
 pytestmark = pytest.mark.system
 ROOT = Path(__file__).resolve().parent.parent
@@ -169,7 +170,7 @@ def test_scene_is_recorded_at_its_rate_on_its_steps(runs: dict[str, Path]) -> No
 
 
 def test_summary_is_a_function_of_the_bag(runs: dict[str, Path]) -> None:
-    from tugdp_tools import summary as summ
+    from tugdp_analysis import summary as summ
     d = runs['nodes']
     again = summ.from_bag(d / 'bag')
     assert again == summary(d)
@@ -236,9 +237,8 @@ def test_node_without_parameters_names_the_missing_one(pkg: str, exe: str, missi
 def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:
     from ament_index_python.packages import get_package_prefix
 
-    from tugdp_core import scenario
-    from tugdp_ros import launching
-    params = launching.parameters(scenario.load('paper'), SEED, {})
+    from tugdp_sim import launching
+    params = launching.parameters(bundled.load('paper'), SEED, {})
     params['allocator']['ros__parameters']['tugs']['f_max_n'] = [0.5, 0.5, -0.5, 0.5]
     f = tmp_path / 'params.yaml'
     launching.write_parameters(f, params)
@@ -251,8 +251,7 @@ def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:
 
 def test_run_writes_the_figures_from_its_bag(runs: dict[str, Path]) -> None:
     from PIL import Image
-
-    from tugdp_tools.plot import FIGURES
+    from tugdp_analysis.plot import FIGURES
     for mode, d in runs.items():
         for name in FIGURES:
             img = np.asarray(Image.open(d / 'plots' / name).convert('L'), dtype=float)
@@ -278,10 +277,9 @@ def test_a_node_stops_cleanly_on_a_signal(tmp_path: Path, sig: signal.Signals) -
     """On the executor the nodes use (EventsExecutor by default): exit 0, report written."""
     from ament_index_python.packages import get_package_prefix
 
-    from tugdp_core import scenario
-    from tugdp_ros import launching
+    from tugdp_sim import launching
     f = tmp_path / 'params.yaml'
-    launching.write_parameters(f, launching.parameters(scenario.load('paper'), SEED, {}))
+    launching.write_parameters(f, launching.parameters(bundled.load('paper'), SEED, {}))
     report = tmp_path / 'sensors.json'
     exe = Path(get_package_prefix('tugdp_sim')) / 'lib' / 'tugdp_sim' / 'sensors'
     p = subprocess.Popen([str(exe), '--ros-args', '-r', '__node:=sensors', '--params-file', str(f), '-p',
@@ -319,7 +317,7 @@ def up_and_spinning(p: subprocess.Popen[str], name: str = 'sensors') -> None:
     from tugdp_ros.convert import message_class
     from tugdp_ros.tool import ToolNode
     spec = graph.NODES[name]
-    reads = set(spec.reads + spec.reads_previous) | ({graph.CLOCK} if spec.sim_time else set())
+    reads = set(spec.reads + spec.listens) | ({graph.CLOCK} if spec.sim_time else set())
     ready: list[str] = []
     with ToolNode('tugdp_test_writers') as tool:
         for t in sorted(reads):
@@ -361,7 +359,7 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     takes as a warning, not a failure; any other exit code stays a failure."""
     from types import SimpleNamespace
 
-    from tugdp_tools import launch
+    from tugdp_ros import launcher
     report = tmp_path / 'hanging.json'
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'teardown',
                           '--ros-args', '-p', f'report_file:={report}'], env=dict(os.environ),
@@ -372,8 +370,8 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
     assert json.loads(report.read_text())['exit_code'] == 0
     system = SimpleNamespace(out=tmp_path)
-    proc = launch.Proc(name='hanging', popen=None, log=None, report=report)  # type: ignore[arg-type]
-    assert launch.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG) is None
-    assert 'exited with code 1' in launch.System.exit_problem(system, proc, 1)
+    proc = launcher.Proc(name='hanging', popen=None, log=None, report=report)  # type: ignore[arg-type]
+    assert launcher.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG) is None
+    assert 'exited with code 1' in launcher.System.exit_problem(system, proc, 1)
     report.write_text(json.dumps({'exit_code': 1}))  # the node had failed before its teardown hung
-    assert 'exited with code -14' in launch.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG)
+    assert 'exited with code -14' in launcher.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG)

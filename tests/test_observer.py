@@ -7,18 +7,17 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from tugdp_core import scenario
 from tugdp_core.maths import R
 from tugdp_observer import build as observer_build
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
-from tugdp_sim import closed_loop
+from tugdp_sim import bundled, closed_loop
 
 INF = math.inf
 
 
 def test_converges_without_noise_or_waves_under_constant_bias() -> None:
     b0 = [0.05, -0.04, 0.01]
-    sc = scenario.load('paper').with_values(
+    sc = bundled.load('paper').with_values(
         waves__sigma=[0.0, 0.0, 0.0], sensors__gnss_sigma_m=0.0, sensors__gyro_sigma_deg=0.0,
         bias__Psi=[0.0, 0.0, 0.0], bias__T_s=[INF, INF, INF], bias__b0=b0,
         observer__T_s=[INF, INF, INF], run__duration_s=600.0)
@@ -41,7 +40,7 @@ def test_filters_waves_and_noise(paper_runs) -> None:
 
 
 def _observer() -> PassiveObserver:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     return observer_build.observer(sc)
 
 
@@ -97,7 +96,7 @@ def test_bad_gains_are_named(change: dict, culprit: str) -> None:
 def test_linear_form_equals_rk4_stage_by_stage() -> None:
     """The matrix-polynomial step (heading measured) is RK4 itself, to rounding, also when
     the measured heading wraps across +-pi while the estimate does not."""
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     fast = observer_build.observer(sc)
     staged = observer_build.observer(sc)
     staged.linear_form = False

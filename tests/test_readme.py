@@ -1,4 +1,4 @@
-"""README.md's "by hand" block runs as written: the parameters file from tugdp_ros.launching,
+"""README.md's "by hand" block runs as written: the parameters file from tugdp_sim.launching,
 every node started alone as `ros2 run` starts it, all ending by themselves with a complete bag.
 
 ros2cli is not installable here, so `ros2 run PKG EXE ARGS` is a shell function doing what

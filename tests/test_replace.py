@@ -347,10 +347,10 @@ def test_the_launcher_keeps_what_the_plant_says_is_missing() -> None:
 
     from std_msgs.msg import String
 
-    from tugdp_tools import launch
+    from tugdp_ros import launcher
     shown: list[tuple] = []
     listener = SimpleNamespace(started=False, waiting=[], progress=lambda *a: shown.append(a))
-    launch.ProgressListener._on(listener, String(data=json.dumps({'waiting': ['control/wrench: no writer']})))
+    launcher.ProgressListener._on(listener, String(data=json.dumps({'waiting': ['control/wrench: no writer']})))
     assert not listener.started and listener.waiting == ['control/wrench: no writer'] and not shown
-    launch.ProgressListener._on(listener, String(data=json.dumps({'t': 1.0, 'total': 9.0, 'wall': 0.5, 'missed': 0})))
+    launcher.ProgressListener._on(listener, String(data=json.dumps({'t': 1.0, 'total': 9.0, 'wall': 0.5, 'missed': 0})))
     assert listener.started and shown == [(1.0, 9.0, 0.5, 0)]

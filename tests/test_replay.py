@@ -52,7 +52,7 @@ def values(topic: str, msg: object) -> np.ndarray:
 @pytest.mark.parametrize('node,outputs', [('observer', ['/observer/state']), ('smc', ['/control/wrench']),
                                           ('allocator', ['/allocation/status', '/tugs/command'])])
 def test_replayed_node_reproduces_the_recording(recorded: Path, tmp_path: Path, node: str, outputs: list[str]) -> None:
-    r = tool('tugdp_tools.replay', str(recorded), '--node', node, '--out', str(tmp_path / node))
+    r = tool('tugdp_analysis.replay', str(recorded), '--node', node, '--out', str(tmp_path / node))
     assert r.returncode == 0, r.stdout + r.stderr[-3000:]
     for topic in outputs:
         assert f'{topic}: 1201 messages' in r.stdout and 'equal' in r.stdout, r.stdout
@@ -64,8 +64,9 @@ def test_replayed_node_reproduces_the_recording(recorded: Path, tmp_path: Path, 
 
 
 def test_compare_sees_a_difference() -> None:
+    from tugdp_analysis.replay import compare
+
     from tugdp_msgs.msg import ObserverState
-    from tugdp_tools.replay import compare
     a, b = ObserverState(), ObserverState()
     b.eta_hat[1] = 1e-6
     b.measurement_used = True
@@ -88,18 +89,18 @@ def test_truncated_bag_gives_exit_2_naming_the_file(tmp_path: Path) -> None:
     (mcap,) = broken.glob('*.mcap')
     data = mcap.read_bytes()
     mcap.write_bytes(data[: len(data) // 2])
-    _one_line_error(tool('tugdp_tools.replay', str(broken), '--node', 'observer'), str(mcap))
+    _one_line_error(tool('tugdp_analysis.replay', str(broken), '--node', 'observer'), str(mcap))
 
 
 def test_missing_topic_and_missing_bag_give_exit_2(tmp_path: Path) -> None:
-    _one_line_error(tool('tugdp_tools.replay', str(GOLDEN_BAG), '--topics', '/no/such', '--rate', '0'),
+    _one_line_error(tool('tugdp_analysis.replay', str(GOLDEN_BAG), '--topics', '/no/such', '--rate', '0'),
                     '/no/such', 'no topic')
-    _one_line_error(tool('tugdp_tools.replay', str(tmp_path / 'nothing'), '--node', 'smc'), 'nothing')
+    _one_line_error(tool('tugdp_analysis.replay', str(tmp_path / 'nothing'), '--node', 'smc'), 'nothing')
 
 
 def test_empty_bag_gives_exit_2(tmp_path: Path) -> None:
     from tugdp_sim import bag
     w = bag.BagWriter(tmp_path / 'empty', [bag.Topic('/clock', 'rosgraph_msgs/msg/Clock', bag.qos_profiles(1000))])
     w.close()
-    _one_line_error(tool('tugdp_tools.replay', str(tmp_path / 'empty'), '--topics', '/clock', '--rate', '0'),
+    _one_line_error(tool('tugdp_analysis.replay', str(tmp_path / 'empty'), '--topics', '/clock', '--rate', '0'),
                     'no messages')

@@ -7,11 +7,12 @@ import pytest
 import yaml
 
 from tugdp_core import scenario
+from tugdp_sim import bundled
 
 
 def test_bundled_scenarios_load_with_reasons() -> None:
     for name in ('paper', 'paper-feasible'):
-        sc = scenario.load(name)
+        sc = bundled.load(name)
         assert sc.name == name
         assert set(sc.leaves) == set(scenario.SPEC)
         for key, leaf in sc.leaves.items():
@@ -19,13 +20,13 @@ def test_bundled_scenarios_load_with_reasons() -> None:
 
 
 def test_feasible_differs_only_in_the_two_options() -> None:
-    a, b = scenario.load('paper'), scenario.load('paper-feasible')
+    a, b = bundled.load('paper'), bundled.load('paper-feasible')
     diff = {k for k in a.leaves if a[k] != b[k]}
     assert diff == {'meta.name', 'meta.description', 'guidance.thrust_aware', 'smc.bias_feedforward'}
 
 
 def _write(tmp_path: Path, mutate) -> Path:
-    data = yaml.safe_load(scenario.resolve('paper').read_text())
+    data = yaml.safe_load(bundled.resolve('paper').read_text())
     mutate(data)
     p = tmp_path / 'bad.yaml'
     p.write_text(yaml.safe_dump(data))
@@ -45,13 +46,13 @@ def _write(tmp_path: Path, mutate) -> Path:
 def test_bad_files_name_file_and_key(tmp_path: Path, mutate, message: str) -> None:
     p = _write(tmp_path, mutate)
     with pytest.raises(scenario.ScenarioError, match=message) as exc:
-        scenario.load(str(p))
+        bundled.load(str(p))
     assert str(p) in str(exc.value)
 
 
 def test_unknown_scenario_lists_bundled() -> None:
     with pytest.raises(scenario.ScenarioError, match='paper-feasible'):
-        scenario.load('no-such-scenario')
+        bundled.load('no-such-scenario')
 
 
 def test_a_stored_scenario_without_a_later_key_takes_its_legacy_value(monkeypatch: pytest.MonkeyPatch,
@@ -61,7 +62,7 @@ def test_a_stored_scenario_without_a_later_key_takes_its_legacy_value(monkeypatc
     import dataclasses
 
     from tugdp_core import spec
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     text = scenario.dump(sc)
     key = 'allocation.eps'
     data = yaml.safe_load(text)
@@ -75,4 +76,4 @@ def test_a_stored_scenario_without_a_later_key_takes_its_legacy_value(monkeypatc
     with pytest.raises(scenario.ScenarioError, match='missing keys'):  # files stay strict
         p = tmp_path / 'old.yaml'
         p.write_text(old)
-        scenario.load(str(p))
+        bundled.load(str(p))

@@ -15,6 +15,7 @@ from tugdp_core import frames, graph, scenario
 from tugdp_core import scene as scene_core
 from tugdp_core.maths import ssa
 from tugdp_core.tugs import TugConfig
+from tugdp_sim import bundled
 
 RNG = np.random.default_rng(103)
 # Axes of each frame written in the other's coordinates, from REP-103's definitions:
@@ -163,7 +164,7 @@ def test_scene_messages_are_in_map_with_stable_namespaces_ids_and_stamps() -> No
 
 def scenario_tugs() -> TugConfig:
     from tugdp_core import build
-    return build.tugs(scenario.load('paper'))
+    return build.tugs(bundled.load('paper'))
 
 
 def test_hull_ghost_reference_and_berth_sit_at_their_poses() -> None:
@@ -254,7 +255,7 @@ def test_a_scene_with_the_wrong_number_of_tugs_names_the_array() -> None:
                                                      (0.5, 60.0, 31), (0.0, 60.0, 0)])
 def test_scene_steps_are_the_multiples_of_the_divider_and_the_last(rate: float, duration: float,
                                                                    expected: int) -> None:
-    sc = scenario.load('paper').with_values(scene__rate_hz=rate, run__duration_s=duration)
+    sc = bundled.load('paper').with_values(scene__rate_hz=rate, run__duration_s=duration)
     s = scene_core.from_values(sc)
     n = round(duration / 0.1)
     steps = [k for k in range(n + 1) if s.publishes(k)]
@@ -266,7 +267,7 @@ def test_scene_steps_are_the_multiples_of_the_divider_and_the_last(rate: float, 
 
 
 def test_scene_rate_is_a_checked_scenario_key_and_old_bags_have_none(tmp_path: Path) -> None:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     assert sc['scene.rate_hz'] == 2.0 and sc.leaves['scene.rate_hz'].reason
     with pytest.raises(scenario.ScenarioError, match=r'scene\.rate_hz'):
         scenario.validate_cross(sc.with_values(scene__rate_hz=3.0))  # 10 Hz / 3 Hz is no integer
@@ -285,10 +286,10 @@ def inproc_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str
     deserialised by the independent rosbags library."""
     from rosbags.highlevel import AnyReader
 
+    from tugdp_analysis import bagseries
     from tugdp_sim import closed_loop
-    from tugdp_tools import bagseries
     tmp = tmp_path_factory.mktemp('inproc')
-    sc = scenario.load('paper').with_values(run__duration_s=12.3)
+    sc = bundled.load('paper').with_values(run__duration_s=12.3)
     f = tmp / 'scenario.yaml'
     f.write_text(scenario.dump(sc))
     bagseries.write_inprocess(closed_loop.simulate(sc), tmp / 'bag', f, 0.0)
@@ -300,9 +301,9 @@ def inproc_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str
 
 
 def test_inprocess_bag_has_the_scene_at_its_rate_stamped_on_its_steps(inproc_bag: tuple[Path, dict]) -> None:
-    from tugdp_tools import bagseries
+    from tugdp_analysis import bagseries
     bag_dir, got = inproc_bag
-    sc = scenario.load('paper').with_values(run__duration_s=12.3)
+    sc = bundled.load('paper').with_values(run__duration_s=12.3)
     expected = [k * 100_000_000 for k in range(124) if k % 5 == 0 or k == 123]
     assert len(expected) == scene_core.from_values(sc).count() == 26
     for topic in graph.AT_SCENE_RATE:

@@ -9,8 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tugdp_core import scenario
-from tugdp_sim import closed_loop, metrics
+from tugdp_sim import bundled, closed_loop, metrics
 from tugdp_sim.actuators import TugStatusModel, respond_one
 from tugdp_tools.tune import VALIDATION_SEEDS
 
@@ -73,7 +72,7 @@ def test_tug_response_equals_its_closed_form_and_a_fine_integration(f0: float, u
 
 
 def test_ideal_tugs_deliver_the_command_and_a_lost_tug_nothing() -> None:
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     from tugdp_sim import build
     tugs = build.tug_status(sc)
     u = np.array([0.1, 0.2, 0.3, 0.4])
@@ -89,7 +88,7 @@ def test_the_oracle_feeds_the_smc_the_truth_and_only_then() -> None:
     the truth in an oracle run, recomputed from the recorded series; the runs differ."""
     from tugdp_control import build as control
     from tugdp_core.maths import ssa
-    sc = scenario.load('dp-tuned')
+    sc = bundled.load('dp-tuned')
     for oracle in (False, True):
         run = closed_loop.simulate(sc, duration_s=60.0, oracle=oracle)
         s, smc = run.series, control.smc(sc)
@@ -123,7 +122,7 @@ def tuned_runs(shared_runs: dict) -> dict[tuple[int, bool], dict[str, Any]]:
 @pytest.mark.parametrize('seed', VALIDATION_SEEDS)
 def test_dp_tuned_meets_its_targets_on_unseen_seeds(tuned_runs: dict, seed: int) -> None:
     m, oracle = tuned_runs[(seed, False)], tuned_runs[(seed, True)]
-    f_max = scenario.load('dp-tuned')['tugs.f_max_n']
+    f_max = bundled.load('dp-tuned')['tugs.f_max_n']
     assert max(m['thrust_rate_rms_n_per_s']) <= 0.02
     assert max(m['thrust_hf_share']) <= 0.3
     assert sum(m['thrust_impulse_ns']) <= 1.5 * sum(oracle['thrust_impulse_ns'])

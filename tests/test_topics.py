@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def tool(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, '-m', 'tugdp_tools.topics', *args], cwd=ROOT, env=dict(os.environ),
+    return subprocess.run([sys.executable, '-m', 'tugdp_analysis.topics', *args], cwd=ROOT, env=dict(os.environ),
                           text=True, capture_output=True, timeout=60)
 
 

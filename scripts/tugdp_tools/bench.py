@@ -47,14 +47,15 @@ from rclpy.serialization import serialize_message
 from scipy.optimize import lsq_linear
 
 from tugdp_allocation import build as allocation_build
+from tugdp_analysis import bagseries, replay
 from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
-from tugdp_sim import bag, closed_loop
-from tugdp_tools import bagseries, hosts, replay, ring, skeleton, steptrace
+from tugdp_sim import bag, bundled, closed_loop
+from tugdp_tools import hosts, ring, skeleton, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
 DOC = SCRIPTS.parent / 'docs' / 'performance.md'
@@ -570,7 +571,7 @@ def main(argv: list[str] | None = None) -> int:
         args.scaling = True
         args.out = args.out or DOC_JSON
     try:
-        sc = scenario.load(args.scenario)
+        sc = bundled.load(args.scenario)
     except scenario.ScenarioError as exc:
         print(f'tugdp bench: {exc}', file=sys.stderr)
         return 2

@@ -369,7 +369,7 @@ class RelayedProgress:
         self.buffer = b''
 
     def spin(self, timeout_s: float) -> None:
-        from tugdp_tools.launch import LaunchError
+        from tugdp_ros.launcher import LaunchError
         if not select.select([self.fd], [], [], timeout_s)[0]:
             return
         data = os.read(self.fd, 1 << 16)
@@ -399,7 +399,7 @@ class RelayedProgress:
 
 @contextlib.contextmanager
 def layout(out: Path) -> Iterator[dict[str, Any]]:
-    """run.py's layout hook: the keyword arguments of launch.run_nodes for this layout."""
+    """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
     with Hosts(out) as hosts:
         print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
               'cannot join from the root namespace', file=sys.stderr, flush=True)
@@ -408,7 +408,7 @@ def layout(out: Path) -> Iterator[dict[str, Any]]:
 
 def relay() -> int:
     """Print the plant's progress messages heard on this host as JSON lines, until stopped."""
-    from tugdp_tools.launch import ProgressListener
+    from tugdp_ros.launcher import ProgressListener
 
     def show(t: float, total: float, wall: float, missed: int) -> None:
         print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)

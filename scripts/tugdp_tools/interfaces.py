@@ -93,18 +93,18 @@ def topics_table() -> str:
 
 
 def nodes_table() -> str:
-    rows = ['| node | package/executable | step k waits for (stamped t_k) | and for (stamped t_k-1) | '
-            'publishes stamped t_k, in order | sim time | replaceable |',
-            '| --- | --- | --- | --- | --- | --- | --- |']
+    rows = ['| node | package/executable | class | step k waits for (stamped t_k) | '
+            'publishes stamped t_k, in order | also | sim time | replaceable |',
+            '| --- | --- | --- | --- | --- | --- | --- | --- |']
     for name, spec in graph.NODES.items():
         waits = 'every recorded topic' if name == graph.RECORDER else ', '.join(map(_topic, spec.reads)) or '-'
         if name == graph.TIME_AUTHORITY:
             waits = f'{_topic(graph.TUG_COMMAND)} of step k, to publish step k+1'
         replaceable = 'yes' if name in graph.WORKERS else 'no'
-        rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | {waits} | '
-                    f'{", ".join(map(_topic, spec.reads_previous)) or "-"} | '
-                    f'{", ".join(map(_topic, spec.publishes)) or "-"} | {"yes" if spec.sim_time else "no"} | '
-                    f'{replaceable} |')
+        also = [f'listens to {_topic(t)}' for t in spec.listens] + [f'announces {_topic(t)}' for t in spec.announces]
+        rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | `{spec.node_class}` | {waits} | '
+                    f'{", ".join(map(_topic, spec.publishes)) or "-"} | {"; ".join(also) or "-"} | '
+                    f'{"yes" if spec.sim_time else "no"} | {replaceable} |')
     return '\n'.join(rows)
 
 

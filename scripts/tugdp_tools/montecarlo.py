@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from tugdp_sim import bundled
+
 # metric key -> (label, unit); the distribution table has one row each
 METRICS = {
     'final_position_error_m': ('final position error', 'm'),
@@ -37,9 +39,8 @@ CRITERIA = (
 
 
 def one(scenario_name: str, seed: int) -> dict[str, Any]:
-    from tugdp_core import scenario
     from tugdp_sim import closed_loop, metrics
-    sc = scenario.load(scenario_name)
+    sc = bundled.load(scenario_name)
     run = closed_loop.simulate(sc, seed=seed)
     return {'seed': seed, **metrics.compute(run.series, sc)}
 
@@ -102,7 +103,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from tugdp_core import scenario
     try:
-        scenario.load(a.scenario)
+        bundled.load(a.scenario)
     except scenario.ScenarioError as exc:
         print(f'tugdp montecarlo: {exc}', file=sys.stderr)
         return 2

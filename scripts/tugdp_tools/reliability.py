@@ -21,6 +21,7 @@ from typing import Any
 
 from tugdp_core import build as core_build
 from tugdp_core import scenario
+from tugdp_sim import bundled
 from tugdp_tools.reproduction import Quote, StaleData, environment, expect
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -53,9 +54,9 @@ def check(summaries: dict[str, dict[str, Any]], scenarios: dict[str, scenario.Sc
 
 def render(summaries: dict[str, dict[str, Any]]) -> str:
     """docs/reliability.md from the fault runs' summaries (docs/data/faults.json) and their scenarios."""
-    scenarios = {name: scenario.load(name) for name in summaries}
+    scenarios = {name: bundled.load(name) for name in summaries}
     check(summaries, scenarios)
-    paper = scenario.load('paper')
+    paper = bundled.load('paper')
     changed = {name: [k for k, leaf in sc.leaves.items() if not k.startswith('meta.') and leaf != paper.leaves[k]]
                for name, sc in scenarios.items()}  # what each fault scenario's overrides set
     return environment().get_template('reliability.md.j2').render(

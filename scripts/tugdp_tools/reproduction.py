@@ -30,7 +30,7 @@ from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_core.maths import R, ssa_array
 from tugdp_core.tugs import attainable_extremes
-from tugdp_sim import closed_loop, metrics
+from tugdp_sim import bundled, closed_loop, metrics
 from tugdp_tools import montecarlo, tune
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -170,14 +170,14 @@ def expect(what: str, data: Any, scenario_value: Any) -> None:
 # --- the runs --------------------------------------------------------------------------------
 
 def variant(thrust_aware: bool, feedforward: bool) -> dict[str, Any]:
-    sc = scenario.load('paper').with_values(guidance__thrust_aware=thrust_aware, smc__bias_feedforward=feedforward)
+    sc = bundled.load('paper').with_values(guidance__thrust_aware=thrust_aware, smc__bias_feedforward=feedforward)
     run = closed_loop.simulate(sc)
     return metrics.compute(run.series, sc)
 
 
 def feasibility() -> dict[str, Any]:
     """The paper's reference against the tugs: body-frame demand of the reference vs capacity."""
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     ref = control_build.guidance(sc)
     M, D = np.array(sc['ship.M']), np.array(sc['ship.D'])
     h, n = float(sc['run.control_period_s']), core_build.steps(sc)
@@ -201,7 +201,7 @@ SETTLED_S = 1000.0  # the berthing is over by then (the reference settles in abo
 def explain(seed: int) -> dict[str, Any]:
     """What a seed outside the criteria did over the settled window [SETTLED_S, end], measured
     against the closed-loop criteria themselves (sample by sample)."""
-    sc = scenario.load('paper')
+    sc = bundled.load('paper')
     s = closed_loop.simulate(sc, seed=seed).series
     target = core_build.target(sc)
     w = s['t'] >= SETTLED_S
@@ -232,8 +232,8 @@ def load_data(data_dir: Path = DATA) -> dict[str, Any]:
 
 def render(data: dict[str, Any]) -> str:
     """docs/reproduction.md from the data of load_data() and the bundled scenarios."""
-    sc = scenario.load('paper')
-    feasible = scenario.load('paper-feasible')
+    sc = bundled.load('paper')
+    feasible = bundled.load('paper-feasible')
     s, mc, options = data['default_run_summary'], data['montecarlo'], data['options']
     expect('default run seed', s['seed'], sc['run.seed'])
     expect('default run duration', s['sim_duration_s'], sc['run.duration_s'])
@@ -286,7 +286,7 @@ def loop_gains(sc: scenario.Scenario) -> list[dict[str, float]]:
 def thrust_context(tuning: dict[str, Any]) -> dict[str, Any]:
     """What the thrust-quality section needs: the bundled scenarios, their loop gains, the
     comparison rows by seed, and whether dp-tuned meets each target on every validation seed."""
-    paper, tuned = scenario.load('paper'), scenario.load('dp-tuned')
+    paper, tuned = bundled.load('paper'), bundled.load('dp-tuned')
     rows = {(r['scenario'], r['seed'], r['oracle']): r for r in tuning['compare']}
     checks = []
     for seed in tuning['validation_seeds']:
@@ -323,7 +323,7 @@ def metrics_keys(row: dict[str, Any]) -> list[str]:
 
 
 def wave_window_s() -> float:
-    from tugdp_tools import plot  # matplotlib: only when rendering
+    from tugdp_analysis import plot  # matplotlib: only when rendering
     return plot.WAVE_WINDOW_S
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import shlex
 import signal
@@ -21,16 +20,17 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+from tugdp_analysis import bagseries, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
-from tugdp_ros import launching
-from tugdp_sim import closed_loop
+from tugdp_ros import launcher
+from tugdp_sim import closed_loop, launching
 from tugdp_sim.bag import BagError
-from tugdp_tools import animate, bagseries, hosts, launch, plot, summary
+from tugdp_tools import hosts
 
 LAYOUTS = ('processes', 'composed', 'hosts')
 # The layouts that place the nodes elsewhere: given the run's directory, a context manager
-# yielding launch.run_nodes' extra keyword arguments (placement, listener) while it lasts.
+# yielding launcher.run_nodes' extra keyword arguments (placement, listener) while it lasts.
 PLACED: dict[str, Callable[[Path], AbstractContextManager[dict[str, Any]]]] = {
     'hosts': hosts.layout,  # three network namespaces as hosts (tugdp_tools.hosts)
 }
@@ -124,7 +124,7 @@ def main(argv: list[str] | None = None) -> int:
             bagseries.write_inprocess(run, bag_dir, scenario_file, time.perf_counter() - t0)
         else:
             run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)
-    except launch.LaunchError as exc:
+    except launcher.LaunchError as exc:
         print(f'\ntugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
     except hosts.HostsError as exc:
@@ -136,23 +136,11 @@ def main(argv: list[str] | None = None) -> int:
     if tty:
         print(file=sys.stderr)
     try:
-        result = summary.from_bag(bag_dir)
+        summary.finish(bag_dir, out, plots=not args.no_plots,
+                       layout='' if args.in_process or args.oracle else args.layout, prog='tugdp run')
     except BagError as exc:
         print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
-    (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
-    if result['missed_deadlines']:
-        print(f'tugdp run: WARNING: {result["missed_deadlines"]} missed deadlines (the plant held the last tug '
-              'command); this run is not the lockstep reference', file=sys.stderr)
-    figures = [] if args.no_plots else plot.plot(bag_dir, out / 'plots')
-    video = None
-    if not args.no_plots:
-        try:
-            video = animate.animate(bag_dir, out / 'berthing.mp4')
-        except (BagError, animate.AnimateError) as exc:
-            print(f'tugdp run: WARNING: no animation: {exc}', file=sys.stderr)
-    print(table(result, out, bag_dir, len(figures), video,
-                layout='' if args.in_process or args.oracle else args.layout))
     return 0
 
 
@@ -181,52 +169,6 @@ def replacements(values: list[str]) -> dict[str, list[str]]:
     return out
 
 
-# The closed-loop criteria on the final errors (tugdp_tools.montecarlo.CRITERIA's first two).
-POSITION_CRITERION_M = 0.02
-HEADING_CRITERION_DEG = 0.2
-
-
-def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, video: Path | None = None,
-          layout: str = '') -> str:
-    """The run at a glance: final errors against the criteria, thrust, real time, files.
-    Every number is summary.json's (which holds the rest)."""
-    def verdict(value: float, limit: float) -> str:
-        return 'pass' if value <= limit else 'FAIL'
-
-    def largest(key: str, unit: str, scale: float = 1.0, digits: int = 3) -> tuple[str, str]:
-        """The largest tug's value and which tug; '-' when the run is too short to have one."""
-        values = [None if v is None else float(v) for v in result.get(key) or ()]
-        known = [(v, i) for i, v in enumerate(values) if v is not None]
-        if not known:
-            return '-', 'run too short'
-        v, i = max(known)
-        return f'{scale * v:.{digits}f} {unit}', f'tug {i + 1}'
-
-    pos, hdg = float(result['final_position_error_m']), float(result['final_heading_error_deg'])
-    rtf = result.get('real_time_factor')
-    wall = result.get('wall_time_s')
-    rows = [
-        ('final position error', f'{pos:.4f} m', f'<= {POSITION_CRITERION_M} m', verdict(pos, POSITION_CRITERION_M)),
-        ('final heading error', f'{hdg:.3f} deg', f'<= {HEADING_CRITERION_DEG} deg',
-         verdict(hdg, HEADING_CRITERION_DEG)),
-        ('max tug thrust', f'{float(result["max_tug_thrust_n"]):.3f} N',
-         f'a tug at its limit in {100 * float(result["tug_saturation_fraction"]):.1f}% of the steps', ''),
-        ('thrust rate RMS, largest', *largest('thrust_rate_rms_n_per_s', 'N/s'), ''),
-        ('thrust HF share, largest', *largest('thrust_hf_share', '%', 100.0, 1), ''),
-        ('real-time factor', '-' if rtf is None else f'x{float(rtf):.1f}',
-         '' if wall is None else f'{float(wall):.1f} s wall for {float(result["sim_duration_s"]):g} s sim', ''),
-        ('missed deadlines', str(result['missed_deadlines']), '', ''),
-    ]
-    w = [max(len(r[i]) for r in rows) for i in range(3)]
-    head = f'tugdp run: {result["scenario"]}, seed {result["seed"]}, {result["mode"]}'
-    lines = [head + (f' ({layout})' if layout else '')]
-    lines += [f'  {a:<{w[0]}}  {b:>{w[1]}}  {c:<{w[2]}}  {d}'.rstrip() for a, b, c, d in rows]
-    lines += [f'  files: {out / "summary.json"} (every metric), {bag_dir}, '
-              + (f'{n_figures} figures in {out / "plots"}' if n_figures else 'no figures')
-              + (f', the animation {video}' if video else '')]
-    return '\n'.join(lines)
-
-
 def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
               args: argparse.Namespace, tty: bool) -> None:
     extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
@@ -248,16 +190,16 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
     try:
         with PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
             if args.layout == 'composed':
-                reports = launch.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
+                reports = launcher.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
                                               _progress_printer(tty), interrupted=lambda: bool(stop))
             else:
-                reports = launch.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
+                reports = launcher.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
                                            _progress_printer(tty), interrupted=lambda: bool(stop),
                                            replace=args.replace, **placed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)
-    launch.check_counts(reports)
+    launcher.check_counts(reports)
 
 
 if __name__ == '__main__':

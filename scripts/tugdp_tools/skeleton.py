@@ -43,6 +43,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from tugdp_core import graph as topics
+from tugdp_core.join import StepJoin
 from tugdp_ros import convert, qos
 from tugdp_ros.convert import message_class
 from tugdp_ros.lifecycle import cpu_s, make_executor, spin_for, teardown
@@ -90,11 +91,9 @@ class Skeleton(Node):
                 self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
                 if raw:  # the CDR bytes, and where the stamp is
                     self.raw_pubs[t] = (bytearray(serialize_message(msg)), stamp_offset(t))
+            self.join = StepJoin(self.role.reads, self._step, in_order=True)  # the nodes' own join
             self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
-                                                  qos.SUB, raw=raw) for t in self.role.reads + self.role.reads_previous]
-        self.pending: dict[int, set[str]] = {}
-        self.previous_seen: dict[int, set[str]] = {}
-        self.next_k = 0
+                                                  qos.SUB, raw=raw) for t in self.role.reads]
         self.step_ns: list[int] = []
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
@@ -142,7 +141,6 @@ class Skeleton(Node):
         return count
 
     def _joiner(self, topic: str) -> Any:
-        is_previous = topic in self.role.reads_previous
         at = stamp_offset(topic)
 
         def join(msg: Any) -> None:
@@ -152,30 +150,21 @@ class Skeleton(Node):
             else:
                 s = convert.stamp_of(msg)
                 k = topics.step_of(s.sec, s.nanosec, self.h_ns)
-            (self.previous_seen if is_previous else self.pending).setdefault(k, set()).add(topic)
-            self._advance()
+            self.join.add(topic, k, msg)
         return join
 
-    def _advance(self) -> None:
-        need, prev = len(self.role.reads), len(self.role.reads_previous)
-        k = self.next_k
-        while (len(self.pending.get(k, ())) == need
-               and (k == 0 or not prev or len(self.previous_seen.get(k - 1, ())) == prev)):
-            self.pending.pop(k)
-            self.previous_seen.pop(k - 1, None)
-            if self.get_name() == 'plant':  # tugs/command of step k: the plant publishes step k+1
-                now = time.perf_counter_ns()
-                self.step_ns.append(now - self.t_last)
-                self.t_last = now
-                if k + 1 > self.steps:
-                    self.done = True
-                    return
-                self.publish(k + 1)
-            else:
-                self.publish(k)
-                self.done = k >= self.steps
-            k += 1
-        self.next_k = k
+    def _step(self, k: int, _msgs: dict[str, Any]) -> None:
+        if self.get_name() == 'plant':  # tugs/command of step k: the plant publishes step k+1
+            now = time.perf_counter_ns()
+            self.step_ns.append(now - self.t_last)
+            self.t_last = now
+            if k + 1 > self.steps:
+                self.done = True
+                return
+            self.publish(k + 1)
+        else:
+            self.publish(k)
+            self.done = k >= self.steps
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -17,8 +17,7 @@ from multiprocessing import Pool
 from pathlib import Path
 from typing import Any
 
-from tugdp_core import scenario
-from tugdp_sim import closed_loop, metrics
+from tugdp_sim import bundled, closed_loop, metrics
 
 ROOT = Path(__file__).resolve().parents[2]
 TUNING_SEED = 41
@@ -46,7 +45,7 @@ def grid() -> list[dict[str, Any]]:
 
 def run_one(job: tuple[str, dict[str, Any], int, bool]) -> dict[str, Any]:
     name, changes, seed, oracle = job
-    sc = scenario.load(name)
+    sc = bundled.load(name)
     if changes:
         sc = sc.with_values(**changes)
     run = closed_loop.simulate(sc, seed=seed, oracle=oracle)
@@ -61,7 +60,7 @@ def study(workers: int = 2) -> dict[str, Any]:
     with Pool(workers) as pool:
         rows = pool.map(run_one, jobs)
     sweep, compare = rows[:len(grid())], rows[len(grid()):]
-    tuned = scenario.load('dp-tuned')
+    tuned = bundled.load('dp-tuned')
     chosen = {'bandwidth': tuned['smc.Lambda'][0], 'k4_scale': tuned['observer.K4'][0] / K4_PAPER[0],
               'preload_n': tuned['allocation.preload_n']}
     return {'tuning_seed': TUNING_SEED, 'validation_seeds': list(VALIDATION_SEEDS), 'bandwidths': list(BANDWIDTHS),

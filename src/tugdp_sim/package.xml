@@ -24,10 +24,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-mcap-pip</exec_depend>
-  <!-- launch/berthing.launch.py (not a module of the package) -->
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
-  <exec_depend>ros2launch</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -14,35 +14,24 @@ import numpy as np
 from tugdp_allocation import build
 from tugdp_allocation.convert import command_msg, status_msg
 from tugdp_core import graph
-from tugdp_msgs.msg import AllocationStatus, TugCommand, TugStatus
-from tugdp_ros.convert import topic_class, wrench_of
+from tugdp_ros.convert import wrench_of
 from tugdp_ros.lifecycle import main as run_node
-from tugdp_ros.node import StepJoin, TugdpNode
+from tugdp_ros.node import TugdpNode
 
 NAME = 'allocator'
 
 
 class AllocatorNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (build.allocator,)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         self.allocator = build.allocator(self.values)
         self.unreachable = build.Reach(self.allocator.tugs)
-        self.pub_status = self.add_publisher(AllocationStatus, graph.ALLOCATION_STATUS)
-        self.pub_command = self.add_publisher(TugCommand, graph.TUG_COMMAND)
-        StepJoin(self, {t: topic_class(t) for t in graph.NODES[NAME].reads}, self.run)
-
-    def check_tugs_status(self, msg: TugStatus) -> str | None:
-        f_max = np.asarray(msg.f_max)
-        n = self.allocator.tugs.n
-        if f_max.shape != (n,) or len(msg.available) != n:
-            return f'{len(msg.available)} tugs, f_max {f_max.tolist()} N: expected {n} tugs'
-        if np.any(f_max < 0.0):
-            return f'f_max {f_max.tolist()} N: a limit below 0'
-        if np.any(f_max[~np.asarray(msg.available, dtype=bool)] != 0.0):
-            return f'f_max {f_max.tolist()} N: a tug that is not available has a limit'
-        return None
+        self.pub_status = self.pubs[graph.ALLOCATION_STATUS]
+        self.pub_command = self.pubs[graph.TUG_COMMAND]
+        self.join(self.run, tugs=self.allocator.tugs)
 
     def run(self, k: int, msgs: dict[str, Any]) -> None:
         """Allocate step k with its demand and the tugs' limits of step k."""

@@ -12,37 +12,27 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
 
 from tugdp_allocation import consequence
 from tugdp_allocation.convert import consequence_msg
 from tugdp_core import build as core
 from tugdp_core import graph
-from tugdp_msgs.msg import TugStatus
-from tugdp_ros.convert import topic_class
 from tugdp_ros.lifecycle import main as run_node
-from tugdp_ros.node import StepJoin, TugdpNode
+from tugdp_ros.node import TugdpNode
 
 NAME = 'consequence'
 
 
 class ConsequenceNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (consequence.from_values, core.steps)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         self.check = consequence.from_values(self.values)
         self.last_k = core.steps(self.values)  # N: the run's last step
-        self.pub = self.add_publisher(DiagnosticArray, graph.CONSEQUENCE)
-        StepJoin(self, {t: topic_class(t) for t in graph.NODES[NAME].reads}, self.run)
-
-    def check_tugs_status(self, msg: TugStatus) -> str | None:
-        f_max = np.asarray(msg.f_max)
-        if f_max.shape != (self.check.tugs.n,) or len(msg.available) != self.check.tugs.n:
-            return f'{len(msg.available)} tugs, f_max {f_max.tolist()} N: expected {self.check.tugs.n} tugs'
-        if np.any(f_max < 0.0):
-            return f'f_max {f_max.tolist()} N: a limit below 0'
-        return None
+        self.pub = self.pubs[graph.CONSEQUENCE]
+        self.join(self.run, tugs=self.check.tugs)
 
     def run(self, k: int, msgs: dict[str, Any]) -> None:
         """Check step k's load with step k's tugs."""

@@ -5,12 +5,11 @@ steps the model to t_k+1.
 """
 from __future__ import annotations
 
-from rosgraph_msgs.msg import Clock
+from typing import Any
 
 from tugdp_control import build
 from tugdp_control.convert import reference_msg
 from tugdp_core import graph
-from tugdp_msgs.msg import Reference
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
 
@@ -19,16 +18,17 @@ NAME = 'guidance'
 
 class GuidanceNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (build.guidance,)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         self.h = float(self.values['run.control_period_s'])
         self.model = build.guidance(self.values)
         self.next_k = 0
-        self.pub = self.add_publisher(Reference, graph.REFERENCE)
-        self.add_subscription(Clock, graph.CLOCK, self.on_clock)
+        self.pub = self.pubs[graph.REFERENCE]
+        self.join(self.on_clock)
 
-    def on_clock(self, msg: Clock, k: int) -> None:
+    def on_clock(self, k: int, _msgs: dict[str, Any]) -> None:
         while self.next_k <= k:  # a skipped tick is stepped through, not published
             out = self.model.output()
             self.model.step(self.h)

@@ -12,21 +12,22 @@ import numpy as np
 
 from tugdp_control import build
 from tugdp_core import graph
-from tugdp_ros.convert import topic_class, wrench_msg
+from tugdp_ros.convert import wrench_msg
 from tugdp_ros.lifecycle import main as run_node
-from tugdp_ros.node import StepJoin, TugdpNode
+from tugdp_ros.node import TugdpNode
 
 NAME = 'smc'
 
 
 class SmcNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (build.smc,)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         self.smc = build.smc(self.values)
-        self.pub = self.add_publisher(topic_class(graph.WRENCH), graph.WRENCH)
-        StepJoin(self, {t: topic_class(t) for t in graph.NODES[NAME].reads}, self.run)
+        self.pub = self.pubs[graph.WRENCH]
+        self.join(self.run)
 
     def run(self, k: int, msgs: dict[str, Any]) -> None:
         e, r = msgs[graph.OBSERVER_STATE], msgs[graph.REFERENCE]

@@ -2,7 +2,7 @@
 
 Tugs push on the hull outline, perpendicular to it and inwards: a tug's fendered bow pushes
 along the hull's inward normal (a push at an angle slides along the hull). The outline is the
-one the plots draw (tugdp_tools.plot): the 2.05 m hull, 0.4 m beam (assumed, as the paper's
+one the plots draw (tugdp_analysis.plot): the 2.05 m hull, 0.4 m beam (assumed, as the paper's
 contact points), a transom stern and a bow tapering from the shoulders at 0.6 L/2 to the stem.
 
 A fleet is **single-loss tolerant** when, after losing any one tug (f_max -> 0), the others

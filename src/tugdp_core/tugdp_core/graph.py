@@ -69,43 +69,49 @@ TRUTH: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.truth)
 
 @dataclass(frozen=True)
 class Node:
+    """A node of the graph: every endpoint it has is listed here, and the node base
+    (tugdp_ros.node.TugdpNode) creates exactly these, so a node cannot grow a hidden one."""
+
     package: str
     executable: str
-    builders: tuple[str, ...]  # 'module:function' cores the node builds: its scenario keys are what they read
-    reads: tuple[str, ...] = ()  # topics whose step-k messages step k waits for
-    reads_previous: tuple[str, ...] = ()  # topics whose step k-1 message step k also waits for (k > 0)
+    node_class: str  # 'module:Class' of its TugdpNode; its scenario keys are what Class.BUILDERS read
+    reads: tuple[str, ...] = ()  # topics whose step-k messages step k waits for (joined by step)
     publishes: tuple[str, ...] = ()  # per step, in the node's publish order
+    listens: tuple[str, ...] = ()  # topics it takes as they come, not by step (no stamp, no join)
+    announces: tuple[str, ...] = ()  # topics it publishes now and then, not every step
     sim_time: bool = True  # its clock follows /clock
 
 
 # Every node of the system by its default name. /clock (the time source of every sim-time
-# node), system/ready and each node's exit diagnostics aside. The plant publishes step k+1
-# once it has step k's command; the recorder reads every recorded topic.
+# node), system/ready and each node's exit diagnostics, which every tugdp node has
+# (NODE_BASE_PUBLISHES), aside. The plant publishes step k+1 once it has step k's command;
+# the recorder reads every recorded topic.
 NODES: dict[str, Node] = {
-    'plant': Node('tugdp_sim', 'plant',
-                  ('tugdp_sim.build:plant', 'tugdp_sim.build:tug_status', 'tugdp_sim.build:steps'),
-                  reads=(TUG_COMMAND,), publishes=(SHIP_STATE, CLOCK, TUG_STATUS), sim_time=False),
-    'sensors': Node('tugdp_sim', 'sensors', ('tugdp_sim.build:sensors',), reads=(SHIP_STATE,),
+    'plant': Node('tugdp_sim', 'plant', 'tugdp_sim.plant_node:PlantNode', reads=(TUG_COMMAND,),
+                  publishes=(SHIP_STATE, CLOCK, TUG_STATUS), listens=(READY,), announces=(PROGRESS,), sim_time=False),
+    'sensors': Node('tugdp_sim', 'sensors', 'tugdp_sim.sensors_node:SensorsNode', reads=(SHIP_STATE,),
                     publishes=(MEASUREMENT,)),
-    'observer': Node('tugdp_observer', 'observer', ('tugdp_observer.build:observer',),
+    'observer': Node('tugdp_observer', 'observer', 'tugdp_observer.observer_node:ObserverNode',
                      reads=(MEASUREMENT, TUG_STATUS), publishes=(OBSERVER_STATE,)),
-    'guidance': Node('tugdp_control', 'guidance', ('tugdp_control.build:guidance',), reads=(CLOCK,),
+    'guidance': Node('tugdp_control', 'guidance', 'tugdp_control.guidance_node:GuidanceNode', reads=(CLOCK,),
                      publishes=(REFERENCE,)),
-    'smc': Node('tugdp_control', 'smc', ('tugdp_control.build:smc',), reads=(OBSERVER_STATE, REFERENCE),
+    'smc': Node('tugdp_control', 'smc', 'tugdp_control.smc_node:SmcNode', reads=(OBSERVER_STATE, REFERENCE),
                 publishes=(WRENCH,)),
-    'allocator': Node('tugdp_allocation', 'allocator', ('tugdp_allocation.build:allocator',),
+    'allocator': Node('tugdp_allocation', 'allocator', 'tugdp_allocation.allocator_node:AllocatorNode',
                       reads=(WRENCH, TUG_STATUS), publishes=(TUG_COMMAND, ALLOCATION_STATUS)),
     # off the chain: nothing waits for it; stopped with the workers once the plant ends
-    'consequence': Node('tugdp_allocation', 'consequence',
-                        ('tugdp_allocation.consequence:from_values', 'tugdp_core.build:steps'),
+    'consequence': Node('tugdp_allocation', 'consequence', 'tugdp_allocation.consequence_node:ConsequenceNode',
                         reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),
     # The recorder also draws the scene (visualisation, off the chain: nothing waits for it)
     # from the inputs it records anyway, at scene.rate_hz only: a separate scene process
     # would add five deliveries a step for messages it mostly drops (docs/visualisation.md).
-    # What it draws from the truth is truth itself; no node reads it.
-    'recorder': Node('tugdp_sim', 'recorder', ('tugdp_core.scene:from_values',),
+    # What it draws from the truth is truth itself; no node reads it. It records what it
+    # reads as raw CDR (its `topics` parameter may add others) and joins SCENE_FROM by step.
+    'recorder': Node('tugdp_sim', 'recorder', 'tugdp_sim.recorder_node:RecorderNode',
                      reads=tuple(t for t in RECORDED if t not in AT_SCENE_RATE), publishes=AT_SCENE_RATE),
 }
+# Every tugdp node publishes its word on system/ready and its exit diagnostics.
+NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, DIAGNOSTICS)
 # Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
 # to it) and the recorder (which records it and draws the scene from it).
 TRUTH_READERS = ('sensors', 'recorder')
@@ -116,6 +122,8 @@ TIME_AUTHORITY = 'plant'
 # first at the end of a run, the recorder last.
 WORKERS: tuple[str, ...] = tuple(n for n in NODES if n not in (TIME_AUTHORITY, RECORDER))
 SIM_TIME: tuple[str, ...] = tuple(n for n, spec in NODES.items() if spec.sim_time)
+# Start order of a run: the recorder first (it must hear everything), the time authority last.
+START_ORDER: tuple[str, ...] = (RECORDER, *WORKERS, TIME_AUTHORITY)
 PER_STEP: tuple[str, ...] = tuple(dict.fromkeys(t for spec in NODES.values() for t in spec.publishes))
 
 # The lockstep's critical path: each node computes step k from the previous one's message of
@@ -129,7 +137,7 @@ CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND)
 def readers(topic: str) -> tuple[str, ...]:
     """Nodes that read a topic for their step (the recorder included); /clock also has the
     time source of every sim-time node, which `reader_count` counts."""
-    return tuple(n for n, spec in NODES.items() if topic in spec.reads + spec.reads_previous)
+    return tuple(n for n, spec in NODES.items() if topic in spec.reads)
 
 
 def reader_count(topic: str) -> int:

@@ -61,28 +61,21 @@ class Scenario:
         return out
 
 
-def scenario_dir() -> Path:
-    """Bundled scenarios: the installed share/tugdp_sim/scenarios, else the source tree."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        installed = Path(get_package_share_directory('tugdp_sim')) / 'scenarios'
-        if installed.is_dir():
-            return installed
-    except (ImportError, LookupError, ValueError):
-        pass
-    return Path(__file__).resolve().parents[2] / 'tugdp_sim' / 'scenarios'  # the source tree
-
-
-def resolve(name_or_path: str) -> Path:
+def resolve(name_or_path: str, directory: Path | None = None) -> Path:
+    """The file of a scenario: a path as given, or a bare name as `directory`/NAME.yaml. The
+    core knows no scenario directory: its caller hands it the one it means (the bundled
+    scenarios are tugdp_sim's, tugdp_sim.bundled)."""
     p = Path(name_or_path)
     if p.suffix in ('.yaml', '.yml') or p.exists():
         if not p.is_file():
             raise ScenarioError(f'{p}: no such scenario file')
         return p
-    p = scenario_dir() / f'{name_or_path}.yaml'
+    if directory is None:
+        raise ScenarioError(f'scenario {name_or_path!r}: not a file, and no scenario directory to look it up in')
+    p = Path(directory) / f'{name_or_path}.yaml'
     if not p.is_file():
-        known = sorted(f.stem for f in scenario_dir().glob('*.yaml'))
-        raise ScenarioError(f'unknown scenario {name_or_path!r}; bundled: {", ".join(known)}')
+        known = sorted(f.stem for f in Path(directory).glob('*.yaml'))
+        raise ScenarioError(f'unknown scenario {name_or_path!r}; in {directory}: {", ".join(known) or "none"}')
     return p
 
 
@@ -113,9 +106,11 @@ def _read(path: Path) -> dict[str, Any]:
     return data
 
 
-def load(name_or_path: str, _seen: tuple[Path, ...] = ()) -> Scenario:
-    """Load and validate a scenario by bundled name (`paper`) or by file path."""
-    path = resolve(name_or_path)
+def load(name_or_path: str, directory: Path | None = None, _seen: tuple[Path, ...] = ()) -> Scenario:
+    """Load and validate a scenario by file path, or by name in `directory` (`paper`: the
+    bundled ones are in tugdp_sim.bundled.directory()). `extends: NAME` is looked up beside
+    the file that says it."""
+    path = resolve(name_or_path, directory)
     if path.resolve() in _seen:
         raise ScenarioError(f'{path}: `extends` loops back to itself')
     return _from_data(path, _read(path), _seen)
@@ -147,7 +142,7 @@ def _from_data(path: Path, data: dict[str, Any], _seen: tuple[Path, ...], legacy
         if unknown:
             raise ScenarioError(f'{path}: with extends, only overrides and meta are allowed, got {sorted(unknown)}')
         base = load(str(path.parent / f'{data["extends"]}.yaml') if not str(data['extends']).endswith('.yaml')
-                    else data['extends'], (*_seen, path.resolve()))
+                    else data['extends'], _seen=(*_seen, path.resolve()))
         leaves = dict(base.leaves)
         for sec_key in ('meta.name', 'meta.description'):
             leaves.pop(sec_key)

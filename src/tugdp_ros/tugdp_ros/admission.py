@@ -1,5 +1,6 @@
 """What every subscriber checks before it computes: a stamp on the step grid, later than
-the last one admitted, finite numbers, and the node's own check of the topic.
+the last one admitted, finite numbers, and the rule of the topic's message type, registered
+for the topic by whoever subscribes (tugdp_ros.rules holds every type's rule).
 
 The float fields of a message type are found once, from a default instance, and kept as a
 plan (path, attribute chain, array or scalar): checking a message then costs a few
@@ -68,15 +69,21 @@ Check = Callable[[Any], 'str | None']
 
 
 class Admission:
-    """The admission rule of one node's subscriptions, with its counts of rejections."""
+    """The admission of one node's subscriptions, with its counts of rejections."""
 
-    def __init__(self, h_ns: int, check_for: Callable[[str], Check | None], warn: Callable[[str], None]) -> None:
+    def __init__(self, h_ns: int, warn: Callable[[str], None]) -> None:
         self.h_ns = h_ns  # control period (ns)
         self.rejected: Counter[str] = Counter()
         self.next_step: Counter[str] = Counter()  # per topic: the least step still acceptable
-        self._check_for = check_for
-        self._checks: dict[str, Check | None] = {}
+        self._checks: dict[str, Check] = {}
         self._warn = warn
+
+    def register(self, topic: str, check: Check | None) -> None:
+        """The rule of `topic`'s messages beyond stamp and finiteness (None: none); once per topic."""
+        if topic in self._checks:
+            raise ValueError(f'{topic}: an admission rule is registered already')
+        if check is not None:
+            self._checks[topic] = check
 
     def admit(self, topic: str, msg: Any) -> int | None:
         """Step index of an acceptable message, or None after rejecting it."""
@@ -91,9 +98,7 @@ class Admission:
         bad = non_finite(msg)
         if bad:
             return self.reject(topic, f'{bad} is not finite')
-        if topic not in self._checks:
-            self._checks[topic] = self._check_for(topic)
-        check = self._checks[topic]
+        check = self._checks.get(topic)
         problem = check(msg) if check is not None else None
         if problem:
             return self.reject(topic, problem)

@@ -3,7 +3,7 @@ publishers, admitted subscriptions (tugdp_ros.admission), readiness on system/re
 of the run, a JSON report and exit diagnostics. Its process life is tugdp_ros.lifecycle.
 
 The end of the run: a worker of the graph (tugdp_core.graph.WORKERS) also takes run.duration_s
-(`scenario_keys`) and is done once it has sent the last of its per-step topics for the last
+(`TugdpNode.scenario_keys`) and is done once it has sent the last of its per-step topics for the last
 step N; it then publishes its exit diagnostics, waits for their acknowledgement and exits by
 itself. The plant publishes its outcome on diagnostics (status 'tugdp/plant') after step N;
 the recorder ends on it and every node's exit diagnostics.
@@ -19,7 +19,7 @@ import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
@@ -30,11 +30,14 @@ from std_msgs.msg import String
 
 from tugdp_core import build as core_build
 from tugdp_core import graph
-from tugdp_ros import qos
+from tugdp_core.join import StepJoin
+from tugdp_core.keys import keys_of
+from tugdp_core.tugs import TugConfig
+from tugdp_ros import qos, rules
 from tugdp_ros.admission import Admission
-from tugdp_ros.convert import header, stamp_of
+from tugdp_ros.convert import header, stamp_of, topic_class
 from tugdp_ros.lifecycle import cpu_s
-from tugdp_ros.params import declare_option, declare_values, node_keys
+from tugdp_ros.params import BASE_KEYS, declare_option, declare_values
 
 TRACE_ENV = 'TUGDP_TRACE_DIR'
 PLANT_STATUS = f'tugdp/{graph.TIME_AUTHORITY}'  # the plant's diagnostics: the run outcome, then its exit
@@ -43,48 +46,40 @@ ACK_S = 2.0  # longest wait (s, wall) at exit for every subscriber to acknowledg
 INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
-def scenario_keys(name: str) -> tuple[str, ...]:
-    """The scenario keys of node `name` of the graph: those its builders read
-    (tugdp_ros.params.node_keys), and for a worker the run's length, to end after step N."""
-    keys = node_keys(name)
-    return tuple(dict.fromkeys(keys + END_KEYS)) if name in graph.WORKERS and keys else keys
-
-
-class StepJoin:
-    """Messages of several topics matched by step: `done(k, {topic: msg})` runs once every
-    topic's message of step k is in (in whichever order they arrive)."""
-
-    def __init__(self, node: TugdpNode, subscriptions: dict[str, Any],
-                 done: Callable[[int, dict[str, Any]], None]) -> None:
-        self.pending: dict[int, dict[str, Any]] = {}
-        self.need = len(subscriptions)
-        self.done = done
-        for topic, msg_type in subscriptions.items():
-            node.add_subscription(msg_type, topic, lambda msg, k, topic=topic: self.add(topic, k, msg))
-
-    def add(self, topic: str, k: int, msg: Any) -> None:
-        got = self.pending.setdefault(k, {})
-        got[topic] = msg
-        if len(got) == self.need:
-            del self.pending[k]
-            self.done(k, got)
-
-
 class TugdpNode(Node):
-    """Base of every tugdp node."""
+    """Base of every tugdp node.
 
+    A subclass names its row of tugdp_core.graph.NODES (`NAME`) and the cores it builds
+    (`BUILDERS`, builder functions taking the scenario values): its scenario keys are what
+    they read. Its endpoints are its row's, and only those: the base creates a publisher for
+    every topic the row publishes or announces (`self.pubs`), `join` subscribes to the row's
+    reads, joined by step, and `listen` to its listens. Each read topic is admitted with the
+    rule of its message type (tugdp_ros.rules)."""
+
+    NAME: ClassVar[str] = ''  # its row of tugdp_core.graph.NODES ('': a node outside the graph, e.g. a test's)
+    BUILDERS: ClassVar[tuple[Callable[..., Any], ...]] = ()  # the cores it builds from the scenario values
     TEARDOWN_S = 10.0  # longest finish + destroy + shutdown (s): acks take at most 2 s
 
-    def __init__(self, name: str, keys: Sequence[str] | None = None) -> None:
-        """`keys`: the scenario keys to declare; default: those of node `name` of the graph."""
-        super().__init__(name)
-        self.values = declare_values(self, scenario_keys(name) if keys is None else keys)
+    @classmethod
+    def scenario_keys(cls) -> tuple[str, ...]:
+        """The scenario keys it declares as parameters: the period and what its BUILDERS read
+        (tugdp_core.keys), and for a worker the run's length, to end after step N."""
+        if not cls.BUILDERS:
+            return ()
+        keys = BASE_KEYS + keys_of(*cls.BUILDERS) + (END_KEYS if cls.NAME in graph.WORKERS else ())
+        return tuple(dict.fromkeys(keys))
+
+    def __init__(self, name: str | None = None, keys: Sequence[str] | None = None) -> None:
+        """`name`: the ROS node name (default NAME); `keys`: the scenario keys to declare
+        (default: scenario_keys())."""
+        super().__init__(name or self.NAME)
+        self.row = graph.NODES.get(self.NAME, graph.Node('', '', ''))  # no endpoints outside the graph
+        self.values = declare_values(self, self.scenario_keys() if keys is None else keys)
         self.report_file = str(self.declare_option('report_file', '', 'JSON report written at exit ("" = none)'))
         self.published: Counter[str] = Counter()
         self.received: Counter[str] = Counter()
         self.h_ns = graph.period_ns(float(self.values.get('run.control_period_s', 0.1)))
-        self.admission = Admission(self.h_ns, self._check_for,
-                                   lambda text: self.get_logger().warning(text, throttle_duration_sec=2.0))
+        self.admission = Admission(self.h_ns, lambda text: self.get_logger().warning(text, throttle_duration_sec=2.0))
         self.rejected = self.admission.rejected
         self.done = False  # set by a node that has finished its job
         self.interrupted = False  # set when a signal ends the node before it is done
@@ -92,8 +87,7 @@ class TugdpNode(Node):
         self._pubs: dict[str, Publisher] = {}
         self._pub_names: dict[Publisher, str] = {}
         # A worker is done once it has sent its last per-step topic of the last step.
-        spec = graph.NODES.get(name)
-        self._end_topic = spec.publishes[-1] if spec and spec.publishes and name in graph.WORKERS else None
+        self._end_topic = self.row.publishes[-1] if self.row.publishes and self.NAME in graph.WORKERS else None
         self.last_step = core_build.steps(self.values) if 'run.duration_s' in self.values else None
         self._end_pub: Publisher | None = None
         # With TUGDP_TRACE_DIR set, every publish and receive is timed (monotonic ns, the same
@@ -101,15 +95,19 @@ class TugdpNode(Node):
         trace_dir = os.environ.get(TRACE_ENV, '')
         self._trace: list[tuple[int, str, str]] | None = [] if trace_dir else None
         self._trace_dir = trace_dir
-        self._ready_pub = self.add_publisher(String, graph.READY)
-        self.diag_pub = self.add_publisher(DiagnosticArray, graph.DIAGNOSTICS)
+        # Its publishers: those of every tugdp node, then its row's, by graph topic name
+        self.pubs: dict[str, Publisher] = {
+            t: self._publisher(topic_class(t), t)
+            for t in dict.fromkeys((*graph.NODE_BASE_PUBLISHES, *self.row.publishes, *self.row.announces))}
+        self._ready_pub = self.pubs[graph.READY]
+        self.diag_pub = self.pubs[graph.DIAGNOSTICS]
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
         self.is_ready = False
         self.cpu_ready_s = 0.0  # CPU time (s) used until every subscription matched
 
     # -- endpoints ---------------------------------------------------------------------
-    def add_publisher(self, msg_type: Any, topic: str) -> Publisher:
+    def _publisher(self, msg_type: Any, topic: str) -> Publisher:
         pub = self.create_publisher(msg_type, topic, qos.PUB)
         self._pubs[pub.topic_name] = pub
         self._pub_names[pub] = pub.topic_name  # (a call into rcl each time otherwise)
@@ -132,24 +130,43 @@ class TugdpNode(Node):
                 self.get_logger().info(f'step {self.last_step}, the last of the run, is sent: finishing')
                 self.done = True
 
-    def add_subscription(self, msg_type: Any, topic: str, callback: Callable[..., None], raw: bool = False) -> Any:
-        """Subscribe with the system's QoS, counting what arrives.
+    def join(self, done: Callable[[int, dict[str, Any]], None], in_order: bool = False,
+             tugs: TugConfig | None = None) -> StepJoin:
+        """Subscribe to every topic the node's row reads; `done(k, {topic: msg})` runs once
+        every one's message of step k is in (tugdp_core.join.StepJoin; `in_order`: steps in
+        sequence from 0). Each message is first admitted: its stamp on the step grid and later
+        than the topic's last, every float finite, and the rule of its type
+        (tugdp_ros.rules, knowing the fleet `tugs` if given). A message that fails is rejected:
+        counted, warned about (throttled), never passed on."""
+        joined = StepJoin(self.row.reads, done, in_order)
+        for topic in self.row.reads:
+            self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: joined.add(t, k, msg),
+                            rules.rule(graph.TYPES[topic], tugs), admitted=True)
+        return joined
 
-        A stamped message (header or /clock) is first admitted: its stamp must be on the step
-        grid and later than the last one admitted on this topic, every float in it finite, and
-        `self.check_<topic>(msg)` (if the node has one) must find no problem. A message that
-        fails is rejected: counted, warned about (throttled), never passed on. The callback
-        then gets (msg, k), k the step of the stamp. Raw and unstamped messages go through as is.
-        """
+    def listen(self, topic: str, callback: Callable[[Any], None]) -> Any:
+        """Subscribe to a topic of the row's `listens`: every message as it comes (no stamp rule)."""
+        if topic not in self.row.listens:
+            raise ValueError(f'{self.NAME}: {topic} is not among the topics its row of the graph listens to')
+        return self._subscribe(topic_class(topic), topic, callback, None, admitted=False)
+
+    def record(self, msg_type: Any, topic: str, callback: Callable[[bytes], None]) -> Any:
+        """A raw (CDR) subscription of a topic to record, counted, not admitted: the recorder
+        keeps garbage too, and judges only what it draws (the scene)."""
+        return self._subscribe(msg_type, topic, callback, None, admitted=False, raw=True)
+
+    def _subscribe(self, msg_type: Any, topic: str, callback: Callable[..., None], check: Any, admitted: bool,
+                   raw: bool = False) -> Any:
+        """Subscribe with the system's QoS, counting what arrives; admitted: the callback gets
+        (msg, k) of what passes admission, else (msg)."""
         holder: list[str] = []  # the fully qualified topic name, once the subscription exists
-        stamped = not raw and (hasattr(msg_type, 'header') or msg_type.__name__ == 'Clock')
 
         def counted(msg: Any) -> None:
             name = holder[0]
             if self._trace is not None:
                 self._trace.append((time.monotonic_ns(), 'received', name))
             self.received[name] += 1
-            if not stamped:
+            if not admitted:
                 callback(msg)
                 return
             k = self.admission.admit(name, msg)
@@ -158,11 +175,9 @@ class TugdpNode(Node):
 
         sub = self.create_subscription(msg_type, topic, counted, qos.SUB, raw=raw)
         holder.append(sub.topic_name)
+        if admitted:
+            self.admission.register(sub.topic_name, check)
         return sub
-
-    def _check_for(self, topic: str) -> Callable[[Any], str | None] | None:
-        """The node's own check of a topic's messages: its method check_<topic>, if any."""
-        return getattr(self, 'check_' + topic.strip('/').replace('/', '_'), None)
 
     def declare_option(self, name: str, default: Any, description: str, lo: float | None = None) -> Any:
         """A node's own read-only parameter (not a scenario key), with an optional lower bound."""

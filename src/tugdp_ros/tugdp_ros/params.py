@@ -1,10 +1,10 @@
 """Scenario keys as read-only ROS parameters: declared from tugdp_core.spec (description,
-range) without defaults, read back, checked. A node's keys are what its builders read."""
+range) without defaults, read back, checked. A node's keys are what its builders read
+(tugdp_ros.node.TugdpNode.scenario_keys)."""
 from __future__ import annotations
 
-import importlib
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -12,8 +12,6 @@ from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from tugdp_core import graph
-from tugdp_core.keys import keys_of
 from tugdp_core.spec import PER_TUG, SPEC, Key
 
 _ROS_TYPE = {'float': Parameter.Type.DOUBLE, 'int': Parameter.Type.INTEGER, 'bool': Parameter.Type.BOOL,
@@ -25,23 +23,6 @@ BASE_KEYS = ('run.control_period_s',)
 
 class ParameterError(ValueError):
     """A parameter is missing, of the wrong type or out of range; the message names it."""
-
-
-def builder(ref: str) -> Callable[..., Any]:
-    """The builder function named 'module:function' (as tugdp_core.graph.NODES names them)."""
-    module_name, _, name = ref.partition(':')
-    fn = getattr(importlib.import_module(module_name), name, None)
-    if not callable(fn):
-        raise ValueError(f'{ref}: no such builder')
-    return fn  # type: ignore[no-any-return]
-
-
-def node_keys(name: str) -> tuple[str, ...]:
-    """The scenario keys of a node of the graph: the period, and what its builders read."""
-    spec = graph.NODES[name]
-    if not spec.builders:
-        return ()
-    return tuple(dict.fromkeys(BASE_KEYS + keys_of(*(builder(r) for r in spec.builders))))
 
 
 def descriptor(key: str, spec: Key) -> ParameterDescriptor:

@@ -16,7 +16,7 @@ estimate: the floor every tuning is measured against (the observer still runs an
 recorded, the truth reaches nothing else).
 This is the reference the node system reproduces exactly. The scene for RViz/Foxglove
 (tugdp_core.scene) feeds nothing back: it is drawn from these series when the run is written
-as a bag (tugdp_tools.bagseries.write_inprocess), from the same messages the recorder draws it from.
+as a bag (tugdp_analysis.bagseries.write_inprocess), from the same messages the recorder draws it from.
 """
 from __future__ import annotations
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import faulthandler
-import importlib
 import json
 import signal
 import sys
@@ -35,22 +34,11 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
-from tugdp_ros.launching import START_ORDER
 from tugdp_ros.lifecycle import make_executor, spin_for, teardown
 from tugdp_ros.node import TugdpNode
+from tugdp_sim.launching import node_class
 
 NAME = 'composed'
-
-
-def node_class(name: str) -> type[TugdpNode]:
-    """The class behind graph node `name`: the TugdpNode defined in <package>.<executable>_node."""
-    spec = graph.NODES[name]
-    module = importlib.import_module(f'{spec.package}.{spec.executable}_node')
-    found = [v for v in vars(module).values()
-             if isinstance(v, type) and issubclass(v, TugdpNode) and v.__module__ == module.__name__]
-    if len(found) != 1:
-        raise LookupError(f'{module.__name__}: expected one TugdpNode class, found {len(found)}')
-    return found[0]
 
 
 def culprit(tb: TracebackType | None, nodes: Sequence[TugdpNode]) -> str:
@@ -82,7 +70,7 @@ def main(args: Sequence[str] | None = None) -> int:
     executor: Any = None
     outcome: dict[str, Any] = {'node': NAME, 'exit_code': 0, 'failed_node': None, 'error': None}
     try:
-        for name in START_ORDER:
+        for name in graph.START_ORDER:
             try:
                 node = node_class(name)()
             except ValueError as exc:  # ParameterError, or a core rejecting its values

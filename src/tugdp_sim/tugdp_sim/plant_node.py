@@ -26,11 +26,9 @@ from typing import Any
 
 import numpy as np
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from tugdp_core import graph
-from tugdp_msgs.msg import ShipState, TugCommand, TugStatus
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import build
@@ -41,9 +39,10 @@ NAME = 'plant'
 
 class PlantNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (build.plant, build.tug_status, build.steps)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         v = self.values
         param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
@@ -81,12 +80,12 @@ class PlantNode(TugdpNode):
         self.t_start = 0.0
         self.t_published = 0.0
         self.t_progress = 0.0
-        self.pub_clock = self.add_publisher(Clock, graph.CLOCK)
-        self.pub_state = self.add_publisher(ShipState, graph.SHIP_STATE)
-        self.pub_tugs = self.add_publisher(TugStatus, graph.TUG_STATUS)
-        self.pub_progress = self.add_publisher(String, graph.PROGRESS) if self.progress_s else None
-        self.add_subscription(TugCommand, graph.TUG_COMMAND, self.on_command)
-        self.add_subscription(String, graph.READY, lambda msg: self.heard.add(msg.data))
+        self.pub_clock = self.pubs[graph.CLOCK]
+        self.pub_state = self.pubs[graph.SHIP_STATE]
+        self.pub_tugs = self.pubs[graph.TUG_STATUS]
+        self.pub_progress = self.pubs[graph.PROGRESS] if self.progress_s else None
+        self.join(self.on_command, tugs=self.tugs.tugs)
+        self.listen(graph.READY, lambda msg: self.heard.add(msg.data))
         self.create_timer(min(0.01, self.deadline_s / 4), self.on_tick, clock=self._wall)
 
     def unmatched(self) -> list[str]:
@@ -157,16 +156,8 @@ class PlantNode(TugdpNode):
                            'missed': self.missed})
         self.pub_progress.publish(String(data=text))
 
-    def check_tugs_command(self, msg: TugCommand) -> str | None:
-        f = np.asarray(msg.force)
-        limit = self.tugs.tugs.f_max  # the tugs' own limits (N)
-        if f.shape != limit.shape:
-            return f'force {f.tolist()} N: {f.size} tugs, the scenario has {limit.size}'
-        if np.any(f < 0.0) or np.any(f > limit * (1 + 1e-9)):
-            return f'force {f.tolist()} N outside [0, f_max = {limit.tolist()}]'
-        return None
-
-    def on_command(self, msg: TugCommand, k: int) -> None:
+    def on_command(self, k: int, msgs: dict[str, Any]) -> None:
+        msg = msgs[graph.TUG_COMMAND]
         if self.k < 0 or self.done:
             return
         if k != self.k:

@@ -20,12 +20,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message, serialize_message
 
 from tugdp_core import graph, scene
-from tugdp_msgs.msg import TugCommand, TugStatus
+from tugdp_core.join import StepJoin
+from tugdp_ros import rules
 from tugdp_ros.admission import Admission
 from tugdp_ros.convert import message_class, time_msg, topic_class
 from tugdp_ros.lifecycle import main as run_node
@@ -42,13 +42,14 @@ STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
 
 class RecorderNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (scene.from_values,)
     TEARDOWN_S = 45.0  # the drain takes up to 30 s (finish), the launcher waits 60 s
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         param = self.declare_option
         out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
-        spec = graph.NODES[NAME]
+        spec = self.row
         names = list(param('topics', list(spec.reads), 'topics to record (the scene topics it draws come beside)'))
         types = list(param('types', [graph.TYPES[t] for t in spec.reads], 'message type of each topic'))
         extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
@@ -79,7 +80,7 @@ class RecorderNode(TugdpNode):
                 cls = message_class(type_name)
             except ValueError as exc:
                 raise ValueError(f'parameter types: {exc}') from None
-            sub = self.add_subscription(cls, name, self._writer_for(len(records)), raw=True)
+            sub = self.record(cls, name, self._writer_for(len(records)))
             fq = sub.topic_name
             first = next(iter(cls.get_fields_and_field_types().values()), '')
             self.stamped[fq] = first in STAMPED_FIRST
@@ -88,13 +89,16 @@ class RecorderNode(TugdpNode):
         self.topic_names = [r.name for r in records]
         # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
         self.scene = scene.from_values(self.values)
-        self.scene_pubs = {t: self.add_publisher(topic_class(t), t) for t in spec.publishes}
+        self.scene_pubs = {t: self.pubs[t] for t in spec.publishes}
         records += [bag.Topic(p.topic_name, graph.TYPES[t], bag.qos_profiles(graph.DEPTH))
                     for t, p in self.scene_pubs.items()]
         self.scene_inputs = {self.resolve_topic_name(t): t for t in graph.SCENE_FROM} if self.scene.divider else {}
-        self.scene_admission = Admission(self.h_ns, self._scene_check_for, lambda text: self.get_logger().warning(
+        # What the scene draws passes the admission every reader of those types applies
+        self.scene_admission = Admission(self.h_ns, lambda text: self.get_logger().warning(
             f'scene: {text}', throttle_duration_sec=2.0))
-        self.scene_pending: dict[int, dict[str, Any]] = {}
+        for fq, t in self.scene_inputs.items():
+            self.scene_admission.register(fq, rules.rule(graph.TYPES[t], self.scene.tugs))
+        self.scene_join = StepJoin(graph.SCENE_FROM, self._draw)
         self.scene_msgs = SceneMessages(self.scene)
         self.create_timer(0.2, self._check_end, clock=self._wall)
         try:
@@ -121,22 +125,6 @@ class RecorderNode(TugdpNode):
         return write
 
     # -- the scene ------------------------------------------------------------------------
-    def _scene_check_for(self, topic: str) -> Any:
-        return {graph.TUG_STATUS: self._check_status, graph.TUG_COMMAND: self._check_command}.get(
-            self.scene_inputs.get(topic, ''))
-
-    def _check_status(self, msg: TugStatus) -> str | None:
-        n = self.scene.tugs.n
-        if len(msg.available) != n or len(msg.force_delivered) != n:
-            return f'{len(msg.available)} tugs, {len(msg.force_delivered)} forces: expected {n} tugs'
-        return None
-
-    def _check_command(self, msg: TugCommand) -> str | None:
-        f, limit = np.asarray(msg.force, dtype=float), self.scene.tugs.f_max  # the tugs' own limits (N)
-        if f.shape != limit.shape or np.any(f < 0.0) or np.any(f > limit * (1 + 1e-9)):
-            return f'force {f.tolist()} N outside [0, f_max = {limit.tolist()}]'
-        return None
-
     def _scene_input(self, topic: str, data: bytes) -> None:
         """A step without a scene is dropped on its stamp; one off the grid, and every message
         of a scene step, goes to the scene's admission; a complete scene step is drawn."""
@@ -150,14 +138,12 @@ class RecorderNode(TugdpNode):
         name = self.scene_inputs[topic]
         msg = deserialize_message(data, topic_class(name))
         k_admitted = self.scene_admission.admit(topic, msg)
-        if k_admitted is None:
-            return
-        got = self.scene_pending.setdefault(k_admitted, {})
-        got[name] = msg
-        if len(got) < len(self.scene_inputs):
-            return
-        del self.scene_pending[k_admitted]
-        t = graph.stamp_ns(k_admitted, self.h_ns)
+        if k_admitted is not None:
+            self.scene_join.add(name, k_admitted, msg)
+
+    def _draw(self, k: int, got: dict[str, Any]) -> None:
+        """A complete scene step: drawn, published and recorded."""
+        t = graph.stamp_ns(k, self.h_ns)
         for out, scene_msg in self.scene_msgs.update(t, got[graph.SHIP_STATE], got[graph.OBSERVER_STATE],
                                                      got[graph.REFERENCE], got[graph.TUG_STATUS],
                                                      got[graph.TUG_COMMAND]):

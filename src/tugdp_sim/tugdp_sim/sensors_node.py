@@ -5,8 +5,9 @@ truth in the loop. Publishes sensors/measurement stamped with the state's t_k.
 """
 from __future__ import annotations
 
+from typing import Any
+
 from tugdp_core import graph, vessel
-from tugdp_msgs.msg import Measurement, ShipState
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import build
@@ -17,15 +18,17 @@ NAME = 'sensors'
 
 class SensorsNode(TugdpNode):
     NAME = NAME
+    BUILDERS = (build.sensors,)
 
     def __init__(self) -> None:
-        super().__init__(NAME)
+        super().__init__()
         self.sensors = build.sensors(self.values)
         self.next_k = 0
-        self.pub = self.add_publisher(Measurement, graph.MEASUREMENT)
-        self.add_subscription(ShipState, graph.SHIP_STATE, self.on_state)
+        self.pub = self.pubs[graph.MEASUREMENT]
+        self.join(self.on_state)
 
-    def on_state(self, msg: ShipState, k: int) -> None:
+    def on_state(self, k: int, msgs: dict[str, Any]) -> None:
+        msg = msgs[graph.SHIP_STATE]
         if k != self.next_k:
             self.get_logger().error(f'{graph.SHIP_STATE}: expected step {self.next_k}, got {k}; dropped')
             return

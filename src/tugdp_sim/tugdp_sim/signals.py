@@ -1,7 +1,7 @@
 """The recorded signals, one table: each signal of a run's series (first axis: step k), the
 topic and message field the node system carries it in, its width and its value when a step
 has no message. The in-process loop records exactly these names; a bag is read back into
-them (tugdp_tools.bagseries); the in-process bag is written from them with the nodes' own
+them (tugdp_analysis.bagseries); the in-process bag is written from them with the nodes' own
 message builders.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 No launch_ros here: each node is its installed executable (<prefix>/lib/<pkg>/<exe>, the
 one `ros2 run` starts), given a parameters file written from the scenario
-(tugdp_ros.launching, which the installed launch file uses too). Once the plant has run its
+(tugdp_sim.launching, which the installed launch file uses too). Once the plant has run its
 last step every node ends by itself; one that does not, or a node that dies, is reported.
 A worker can be replaced by a command of the user's (`replace`, docs/interfaces.md): it is
 started in the same environment, stopped (SIGINT, then SIGKILL) once the recorder is done,
@@ -26,7 +26,6 @@ from std_msgs.msg import String
 
 from tugdp_core import graph
 from tugdp_ros import qos
-from tugdp_ros.launching import START_ORDER  # the recorder first, the time authority last
 from tugdp_ros.lifecycle import TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
@@ -89,7 +88,7 @@ class System:
     procs: dict[str, Proc] = field(default_factory=dict)
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
 
-    def start(self, names: tuple[str, ...] = START_ORDER, placement: Placement | None = None) -> None:
+    def start(self, names: tuple[str, ...] = graph.START_ORDER, placement: Placement | None = None) -> None:
         logs = self.out / 'logs'
         logs.mkdir(parents=True, exist_ok=True)
         env = dict(self.env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
@@ -257,7 +256,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
     except BaseException:
         system.interrupt()  # all at once: the recorder drains while the others finish
-        system.stop(tuple(n for n in START_ORDER if n != graph.RECORDER), timeout_s=10.0)
+        system.stop(tuple(n for n in graph.START_ORDER if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
         raise
     finally:
@@ -272,7 +271,7 @@ def checked_reports(reports: dict[str, dict[str, Any]], out: Path, expected_step
                     replaced: tuple[str, ...] = ()) -> dict[str, dict[str, Any]]:
     """The nodes' reports of a run that ended well: one from every bundled node, the plant's
     steps all run (and with a replacement, no deadline missed)."""
-    missing = [n for n in START_ORDER if n not in reports and n not in replaced]
+    missing = [n for n in graph.START_ORDER if n not in reports and n not in replaced]
     if missing:
         raise LaunchError(f'no report from {", ".join(missing)}; see {out / "logs"}')
     plant_report = reports[graph.TIME_AUTHORITY]
@@ -309,7 +308,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
     logs = out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     env = dict(env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
-    for name in (*START_ORDER, COMPOSED):
+    for name in (*graph.START_ORDER, COMPOSED):
         (logs / f'{name}.json').unlink(missing_ok=True)
     cmd = [str(executable('tugdp_sim', COMPOSED)), '--reports', str(logs), '--ros-args', '--params-file',
            str(params_file)]
@@ -337,7 +336,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
         if report.get('failed_node'):
             raise LaunchError(f'node {report["failed_node"]}: {report.get("error")} (log: {log_file})')
         raise LaunchError(f'{COMPOSED}: exited with code {popen.returncode} (log: {log_file})')
-    reports = {n: r for n in START_ORDER if (r := read_report(logs / f'{n}.json')) is not None}
+    reports = {n: r for n in graph.START_ORDER if (r := read_report(logs / f'{n}.json')) is not None}
     return checked_reports(reports, out, expected_steps)
 
 

@@ -20,11 +20,11 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt
 import numpy as np
 
+from tugdp_analysis import bagseries
 from tugdp_core import build as core_build
 from tugdp_core.maths import R, ssa_array
 from tugdp_core.scene import hull_outline
 from tugdp_sim import bag
-from tugdp_tools import bagseries
 
 WAVE_WINDOW_S = 60.0  # shown span of the wave-motion panels (s), after the transient
 

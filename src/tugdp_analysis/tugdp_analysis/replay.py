@@ -12,6 +12,7 @@ Exit codes: 0 done (and equal), 1 the node disagreed or failed, 2 bad bag or arg
 from __future__ import annotations
 
 import argparse
+import array
 import math
 import os
 import shutil
@@ -24,10 +25,10 @@ from typing import Any
 
 import numpy as np
 
+from tugdp_analysis import bagseries
 from tugdp_core import graph as topics
-from tugdp_ros import launching, qos
-from tugdp_sim import bag
-from tugdp_tools import bagseries, launch
+from tugdp_ros import launcher, qos
+from tugdp_sim import bag, launching
 
 
 class ReplayError(Exception):
@@ -198,12 +199,31 @@ def _diff(a: Any, b: Any, path: str) -> tuple[float, list[str]]:
             d, p = _diff(getattr(a, f), getattr(b, f), f'{path}.{f}' if path else f)
             worst, bad = max(worst, d), bad + p
         return worst, bad
-    if isinstance(a, float) or (isinstance(a, np.ndarray) and a.dtype.kind == 'f'):
+    if isinstance(a, float) or (isinstance(a, np.ndarray) and a.dtype.kind == 'f') or (
+            isinstance(a, array.array) and a.typecode in 'fd'):  # rclpy gives sequence<double> as array('d')
         d = float(np.max(np.abs(np.asarray(a, dtype=float) - np.asarray(b, dtype=float)), initial=0.0))
         return (d, []) if math.isfinite(d) else (math.inf, [f'{path}: not finite'])
     if isinstance(a, (list, tuple, np.ndarray)):
         a, b = list(a), list(b)
+        if len(a) == len(b) and a and all(hasattr(x, 'get_fields_and_field_types') for x in a):
+            worst, bad = 0.0, []  # a sequence of messages (markers, statuses, key-values): element by element
+            for i, (x, y) in enumerate(zip(a, b, strict=True)):
+                d, p = _diff(x, y, f'{path}[{i}]')
+                worst, bad = max(worst, d), bad + p
+            return worst, bad
+    if isinstance(a, str) and isinstance(b, str) and a != b:
+        x, y = _number(a), _number(b)  # a number written as text (a diagnostic's value): as a number
+        if x is not None and y is not None:
+            d = abs(x - y)
+            return (d, []) if math.isfinite(d) or x == y else (math.inf, [f'{path}: {a!r} != {b!r}'])
     return (0.0, []) if a == b else (0.0, [f'{path}: {a!r} != {b!r}'])
+
+
+def _number(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -224,7 +244,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     fq = bagseries.fq
     spec = topics.NODES[a.node] if a.node else None
-    inputs, outputs = (spec.reads + spec.reads_previous, spec.publishes) if spec else ((), ())
+    inputs, outputs = (spec.reads, spec.publishes) if spec else ((), ())
     pub = [fq(t) for t in (a.topics or inputs)]
     await_ = [fq(t) for t in (a.await_ if a.await_ is not None else outputs)]
     if not pub:
@@ -248,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         if a.node:
             params = out / 'params.yaml'
             launching.write_parameters(params, launching.parameters(sc, int(sc['run.seed']), {}))
-            system = launch.System(out, params, dict(os.environ))
+            system = launcher.System(out, params, dict(os.environ))
             system.start((a.node,))
             rep.spin_until(lambda: a.node in rep.ready and rep.matched(), 60.0, f'node {a.node} to match')
         else:

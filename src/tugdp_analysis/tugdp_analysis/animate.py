@@ -25,14 +25,14 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Polygon
+from tugdp_analysis.plot import hull
 
+from tugdp_analysis import bagseries
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.maths import ssa
 from tugdp_core.scene import HULL_LENGTH_M
 from tugdp_sim import bag
-from tugdp_tools import bagseries
-from tugdp_tools.plot import hull
 
 WIDTH_PX, HEIGHT_PX, DPI = 1280, 720, 100  # frame size (px, even for yuv420p) and dots per inch
 READOUT_PT = 11.0  # read-out font size (pt)

@@ -1,11 +1,17 @@
 """A run's files from its scenario: every node's parameters (ROS 2 YAML keyed by node name),
 scenario.yaml (every value, stored in the bag) and the recorder's settings. One code path
-for `scripts/tugdp run` and the installed launch file (share/tugdp_sim/launch).
+for `scripts/tugdp run`, replay and the installed launch file (tugdp_bringup).
+
+It is the one place that resolves the graph's node classes (tugdp_core.graph.Node.node_class,
+'module:Class'): a node's parameters are the scenario keys its class's builders read, and
+the composed layout hosts those classes. tugdp_sim sits above every node package, so this
+edge to each of them is allowed (tests/test_architecture.py resolves these strings too).
 
 Files of a run in its output directory: scenario.yaml, params.yaml, bag/ (the recorder's).
 """
 from __future__ import annotations
 
+import importlib
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -15,17 +21,32 @@ import yaml
 from tugdp_core import graph, scenario
 from tugdp_core.scenario import Scenario
 from tugdp_core.spec import SPEC
-from tugdp_ros.node import scenario_keys
+from tugdp_ros.node import TugdpNode
+from tugdp_sim import bundled
 
-# Start order: the recorder first, the time authority last.
-START_ORDER = (graph.RECORDER, *graph.WORKERS, graph.TIME_AUTHORITY)
 MODE = 'nodes'  # the bag's tugdp.mode for a run of the node system
+
+
+def node_class(name: str) -> type[TugdpNode]:
+    """The TugdpNode class of graph node `name` (its row's node_class, 'module:Class');
+    LookupError naming the row if it is not one."""
+    ref = graph.NODES[name].node_class
+    module_name, _, class_name = ref.partition(':')
+    cls = getattr(importlib.import_module(module_name), class_name, None)
+    if not (isinstance(cls, type) and issubclass(cls, TugdpNode) and name == cls.NAME):
+        raise LookupError(f'graph node {name!r}: {ref} is not a TugdpNode class with NAME = {name!r}')
+    return cls
+
+
+def scenario_keys(name: str) -> tuple[str, ...]:
+    """The scenario keys graph node `name` declares (its class's, TugdpNode.scenario_keys)."""
+    return node_class(name).scenario_keys()
 
 
 def load(name_or_file: str, seed: int | None = None, duration_s: float | None = None) -> Scenario:
     """A bundled scenario by name (or a YAML file), with the seed and duration if given;
     scenario.ScenarioError names what is wrong."""
-    sc = scenario.load(name_or_file)
+    sc = bundled.load(name_or_file)
     changes: dict[str, Any] = {}
     if duration_s is not None:
         changes['run__duration_s'] = float(duration_s)
@@ -53,7 +74,7 @@ def parameters(sc: Scenario, seed: int, extra: dict[str, dict[str, Any]]) -> dic
     values = {k: sc[k] for k in SPEC}
     values['run.seed'] = int(seed)
     out: dict[str, Any] = {}
-    for name in START_ORDER:
+    for name in graph.START_ORDER:
         params = {k: SPEC[k].to_param(values[k]) for k in scenario_keys(name)}
         params.update(extra.get(name, {}))
         params['use_sim_time'] = name != graph.TIME_AUTHORITY

@@ -249,3 +249,46 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
             s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in ks],
                                dtype=DTYPES.get(name))
     return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc, 'custom_data': custom}
+
+
+def write_series(series: dict[str, np.ndarray], out: Path) -> Path:
+    """The series as NumPy's .npz (one array per signal, first axis step k) or as .csv (one
+    row per step; a signal of width n is n columns, `name[i]`). ValueError for another suffix."""
+    if out.suffix == '.npz':
+        np.savez_compressed(out, **series)
+        return out
+    if out.suffix != '.csv':
+        raise ValueError(f'{out}: write .npz or .csv')
+    columns: list[tuple[str, np.ndarray]] = []
+    for name, x in series.items():
+        x = np.asarray(x)
+        if x.ndim == 1:
+            columns.append((name, x))
+        else:
+            columns += [(f'{name}[{i}]', x[:, i]) for i in range(x.shape[1])]
+    table = np.column_stack([c.astype(float) for _, c in columns])
+    np.savetxt(out, table, delimiter=',', header=','.join(n for n, _ in columns), comments='', fmt='%.17g')
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`ros2 run tugdp_analysis series BAG --out FILE.npz|FILE.csv`: a bag as time series."""
+    import argparse
+    import sys
+    ap = argparse.ArgumentParser(prog='series', description='A run\'s bag as the time series of every recorded '
+                                 'signal (tugdp_sim.signals; first axis: step k, t in s), to .npz or .csv.')
+    ap.add_argument('bag', type=Path, help='a bag folder (metadata.yaml and one .mcap) or an .mcap file')
+    ap.add_argument('--out', type=Path, required=True, help='FILE.npz or FILE.csv')
+    args = ap.parse_args(argv)
+    try:
+        series, info = read_series(args.bag)
+        path = write_series(series, args.out)
+    except (bag.BagError, ValueError, OSError) as exc:
+        print(f'series: {exc}', file=sys.stderr)
+        return 2
+    print(f'series: {len(series)} signals over {len(series["t"])} steps of {info["scenario"].name} -> {path}')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,92 @@
+"""The berthing run of tugdp on ROS 2 Jazzy: the nodes of tugdp_core.graph, each its
+installed executable (layout:=processes) or all in one process (layout:=composed), with the
+parameters of a scenario, then the run's summary.
+
+    ros2 launch tugdp_bringup berthing.launch.py scenario:=paper seed:=7 duration:=60 out:=runs/x
+
+tugdp_sim.launching writes out/scenario.yaml and out/params.yaml, as `scripts/tugdp run`
+does; the recorder writes out/bag. Once the plant has run its last step every node ends by
+itself; when the recorder (composed: the one process) has exited 0, `summary` of
+tugdp_analysis writes out/summary.json, the figures and the animation (plots:=false: the
+summary only) and prints the closing table, as `scripts/tugdp run` does, and the launch ends
+(exit 0). A node exiting with a non-zero code ends the launch with code 1, naming the node
+(the others are interrupted; the recorder finalises the bag); composed, the node whose
+callback raised is named in out/logs/composed.json and the log.
+"""
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.substitutions import ExecutableInPackage
+
+from tugdp_core import graph
+from tugdp_sim import launching
+
+ARGUMENTS = {
+    'scenario': ('paper', 'bundled scenario name or YAML file'),
+    'seed': ('', "noise seed (empty: the scenario's)"),
+    'duration': ('', "sim time in s (empty: the scenario's)"),
+    'out': ('', 'output directory for scenario.yaml, params.yaml, bag/ and summary.json (empty: runs/<UTC time>)'),
+    'real_time_factor': ('0', 'pace sim time at this multiple of wall time (0: lockstep, as fast as it goes)'),
+    'layout': ('processes', 'processes: one process per node; composed: every node in one process, one executor'),
+    'plots': ('true', 'true: the figures and the animation beside summary.json; false: summary.json only'),
+}
+LAYOUTS = ('processes', 'composed')
+SWITCH = {'true': True, 'false': False}
+
+
+class NodeFailed(RuntimeError):
+    """Raised in the launch's event loop, which then shuts down and returns 1."""
+
+
+def check_exit(name, event, _context):
+    if event.returncode != 0:
+        raise NodeFailed(f'node {name} exited with code {event.returncode}')
+
+
+def summary(out, layout, plots):
+    """The end of the run: tugdp_analysis's summary of the bag (summary.json, figures, table)."""
+    cmd = [ExecutableInPackage(executable='summary', package='tugdp_analysis'), str(out / 'bag'), '--out', str(out),
+           '--layout', layout] + ([] if plots else ['--no-plots'])
+    return ExecuteProcess(cmd=cmd, name='summary', output='screen')
+
+
+def nodes(context):
+    args = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
+    layout = args.pop('layout')
+    if layout not in LAYOUTS:
+        raise ValueError(f'launch argument layout: {layout!r} is not one of {", ".join(LAYOUTS)}')
+    plots = args.pop('plots').lower()
+    if plots not in SWITCH:
+        raise ValueError(f'launch argument plots: {plots!r} is not true or false')
+    params_file = launching.from_arguments(args.pop('scenario'), **args)
+    out = params_file.parent
+
+    def last(name):  # the last process to end: once it has exited 0, the summary
+        def on_exit(event, ctx):
+            check_exit(name, event, ctx)
+            return [summary(out, layout, SWITCH[plots])]
+        return on_exit
+
+    if layout == 'composed':
+        node = Node(package='tugdp_sim', executable='composed', parameters=[str(params_file)], output='screen',
+                    arguments=['--reports', str(out / 'logs')])
+        return [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
+    actions = []
+    for name in graph.START_ORDER:
+        spec = graph.NODES[name]
+        node = Node(package=spec.package, executable=spec.executable, name=name, parameters=[str(params_file)],
+                    output='screen')
+        on_exit = last(name) if name == graph.RECORDER else (
+            lambda event, ctx, name=name: check_exit(name, event, ctx))
+        actions += [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))]
+    return actions
+
+
+def generate_launch_description():
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, (default, text) in ARGUMENTS.items()),
+        OpaqueFunction(function=nodes),
+    ])

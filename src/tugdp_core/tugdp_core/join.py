@@ -1,0 +1,49 @@
+"""The one step join of the lockstep: messages of several topics matched by step k.
+
+Every node that waits for more than one topic of step k (observer, smc, allocator,
+consequence, the recorder's scene) and every single-topic reader joins through it, so the
+rule "step k runs once every topic's message of step k is in" exists once. Pure Python: the
+node base feeds it admitted messages (tugdp_ros.node.TugdpNode.join).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+Done = Callable[[int, dict[str, Any]], None]
+
+
+class StepJoin:
+    """`done(k, {topic: msg})` runs once every topic's message of step k is in.
+
+    Unordered (the default), a step runs as soon as it is complete, in whichever order the
+    messages arrived. `in_order` runs steps strictly as k = first, first + 1, ...: a complete
+    step waits for every earlier one (a node integrating over [t_k-1, t_k], the observer,
+    must not skip a step)."""
+
+    def __init__(self, topics: Sequence[str], done: Done, in_order: bool = False, first: int = 0) -> None:
+        if not topics:
+            raise ValueError('a step join needs at least one topic')
+        self.topics = tuple(topics)
+        self.need = len(set(self.topics))
+        self.done = done
+        self.in_order = in_order
+        self.next_k = first  # in order: the next step to run
+        self.pending: dict[int, dict[str, Any]] = {}
+
+    def add(self, topic: str, k: int, msg: Any) -> None:
+        """Message `msg` of `topic`, step k (admitted: on the grid, later than the topic's last)."""
+        if self.need == 1 and not self.in_order:
+            self.done(k, {topic: msg})
+            return
+        got = self.pending.setdefault(k, {})
+        got[topic] = msg
+        if not self.in_order:
+            if len(got) == self.need:
+                del self.pending[k]
+                self.done(k, got)
+            return
+        while len(self.pending.get(self.next_k, ())) == self.need:
+            k_run = self.next_k
+            self.next_k += 1
+            self.done(k_run, self.pending.pop(k_run))

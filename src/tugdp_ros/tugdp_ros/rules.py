@@ -1,0 +1,84 @@
+"""The admission rule of each message type, in one place.
+
+Beyond what every subscription checks (a stamp on the step grid, later than the last, every
+float finite: tugdp_ros.admission), a message type may have a rule of its own. Each reader
+of the type applies the same rule (tugdp_ros.node.TugdpNode.join registers it per topic):
+a reader that knows the fleet (the scenario's tugs) also checks the tug count and the
+tugs' own limits; one that does not (the observer) checks what a message must hold alone.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from tugdp_core.tugs import TugConfig
+
+Check = Callable[[Any], 'str | None']
+TOLERANCE = 1e-9  # relative slack on a tug's limit (N): an allocation exactly at f_max may round above it
+POSITION_LIMIT_M = 1e6  # |x|, |y| of a fix beyond this is not a position of this world (m)
+
+
+def measurement(_tugs: TugConfig | None) -> Check:
+    """tugdp_msgs/Measurement: y = [x (m), y (m), psi (rad)], |psi| <= pi, |x|, |y| <= 1e6 m."""
+    def check(msg: Any) -> str | None:
+        y = np.asarray(msg.y, dtype=float)
+        if abs(y[2]) > math.pi or np.any(np.abs(y[0:2]) > POSITION_LIMIT_M):
+            return f'y = {y.tolist()} out of range (|x|, |y| <= {POSITION_LIMIT_M:g} m, psi in [-pi, pi])'
+        return None
+    return check
+
+
+def tug_status(tugs: TugConfig | None) -> Check:
+    """tugdp_msgs/TugStatus: one entry per tug in every per-tug field (as many as the fleet
+    has, if known), limits >= 0 (and within each tug's own, if known), 0 for a tug that is
+    not available, delivered forces in [0, limit of the tug]."""
+    def check(msg: Any) -> str | None:
+        f_max = np.asarray(msg.f_max, dtype=float)
+        delivered = np.asarray(msg.force_delivered, dtype=float)
+        available = np.asarray(msg.available, dtype=bool)
+        n = tugs.n if tugs is not None else len(available)
+        if not len(available) == f_max.size == delivered.size == n:
+            return (f'{len(available)} tugs, {f_max.size} limits, {delivered.size} delivered forces: expected {n} '
+                    'tugs in each')
+        if np.any(f_max < 0.0):
+            return f'f_max {f_max.tolist()} N: a limit below 0'
+        if np.any(f_max[~available] != 0.0):
+            return f'f_max {f_max.tolist()} N: a tug that is not available has a limit'
+        ceiling = tugs.f_max * (1 + TOLERANCE) if tugs is not None else None
+        if ceiling is not None and np.any(f_max > ceiling):
+            return f'f_max {f_max.tolist()} N above the tugs\' own limits {tugs.f_max.tolist()} N'  # type: ignore[union-attr]
+        if np.any(delivered < 0.0) or (ceiling is not None and np.any(delivered > ceiling)):
+            return f'force_delivered {delivered.tolist()} N outside [0, f_max] (a tug only pushes)'
+        return None
+    return check
+
+
+def tug_command(tugs: TugConfig | None) -> Check:
+    """tugdp_msgs/TugCommand: one force per tug (as many as the fleet has, if known), each in
+    [0, the tug's own limit] (0 <= f if the fleet is not known)."""
+    def check(msg: Any) -> str | None:
+        f = np.asarray(msg.force, dtype=float)
+        if tugs is not None and f.shape != tugs.f_max.shape:
+            return f'force {f.tolist()} N: {f.size} tugs, the scenario has {tugs.n}'
+        if np.any(f < 0.0) or (tugs is not None and np.any(f > tugs.f_max * (1 + TOLERANCE))):
+            limit = tugs.f_max.tolist() if tugs is not None else 'the tug\'s'
+            return f'force {f.tolist()} N outside [0, f_max = {limit}]'
+        return None
+    return check
+
+
+# Message type (pkg/msg/Type) -> its rule, given the fleet the reader knows (None: not known).
+RULES: dict[str, Callable[[TugConfig | None], Check]] = {
+    'tugdp_msgs/msg/Measurement': measurement,
+    'tugdp_msgs/msg/TugStatus': tug_status,
+    'tugdp_msgs/msg/TugCommand': tug_command,
+}
+
+
+def rule(type_name: str, tugs: TugConfig | None) -> Check | None:
+    """The rule of a message type for a reader that knows `tugs`, or None if it has none."""
+    factory = RULES.get(type_name)
+    return factory(tugs) if factory is not None else None
