@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 import pytest
 from PIL import Image
-from tugdp_analysis.plot import hull
 
 from tugdp_analysis import animate, bagseries
+from tugdp_analysis.plot import hull
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.maths import ssa

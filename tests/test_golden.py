@@ -20,9 +20,8 @@ def test_golden_summary_is_reproduced_from_its_bag() -> None:
 
 def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     """Regression guard: the in-process loop of today's code gives the golden messages."""
-    from tugdp_analysis.replay import compare
-
     from tugdp_analysis import bagseries
+    from tugdp_analysis.replay import compare
     from tugdp_core import graph
     from tugdp_core import scene as scene_core
     from tugdp_sim import bag, closed_loop

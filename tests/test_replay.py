@@ -65,7 +65,6 @@ def test_replayed_node_reproduces_the_recording(recorded: Path, tmp_path: Path, 
 
 def test_compare_sees_a_difference() -> None:
     from tugdp_analysis.replay import compare
-
     from tugdp_msgs.msg import ObserverState
     a, b = ObserverState(), ObserverState()
     b.eta_hat[1] = 1e-6

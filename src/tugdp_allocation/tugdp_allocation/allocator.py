@@ -59,8 +59,8 @@ class Allocator:
     (docs/performance.md).
     """
 
-    def __init__(self, tugs: TugConfig, W: Vec | Mat = (1.0, 1.0, 1.0), eps: float = 1e-4, preload: float = 0.0,
-                 tolerance: float = 1e-9, max_iter: int = 20000) -> None:
+    def __init__(self, tugs: TugConfig, W: Vec | Mat | tuple[float, float, float] = (1.0, 1.0, 1.0),
+                 eps: float = 1e-4, preload: float = 0.0, tolerance: float = 1e-9, max_iter: int = 20000) -> None:
         W = np.asarray(W, dtype=float)
         W = np.diag(W) if W.ndim == 1 else W
         if W.shape != (3, 3) or not np.all(np.isfinite(W)) or np.min(np.linalg.eigvalsh(0.5 * (W + W.T))) <= 0:

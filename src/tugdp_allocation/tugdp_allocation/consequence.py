@@ -36,7 +36,6 @@ from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
-LEVEL_NAMES = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR'}
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,9 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, FancyArrow, Polygon
-from tugdp_analysis.plot import hull
 
 from tugdp_analysis import bagseries
+from tugdp_analysis.plot import hull
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.maths import ssa

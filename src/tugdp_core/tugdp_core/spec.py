@@ -11,8 +11,6 @@ from typing import Any, Protocol
 
 import numpy as np
 
-KINDS = ('float', 'int', 'bool', 'str', 'vec', 'mat3')
-
 
 def _num(x: Any) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and not math.isnan(float(x))

@@ -123,7 +123,7 @@ class PassiveObserver:
         if int(self.substeps) != self.substeps or self.substeps < 1:
             raise ValueError(f'observer.substeps: must be an integer >= 1, got {self.substeps}')
         self.state = as_vector(self.state, N_STATE, 'observer.state').copy()
-        self._Minv = np.linalg.inv(self.M)
+        self._Minv: Mat = np.linalg.inv(self.M).astype(np.float64, copy=False)  # (typed: inv gives floating)
         self._Omega = self.gains.Omega
         self._K1 = self.gains.K1
         self._K2 = self.gains.K2

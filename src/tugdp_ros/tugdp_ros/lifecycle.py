@@ -9,7 +9,7 @@ import resource
 import signal
 import sys
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from typing import Any
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -22,17 +22,6 @@ from rclpy.task import Future
 TEARDOWN_HUNG = -signal.SIGALRM
 
 
-class Finishing(Protocol):
-    """What `main` needs of a node."""
-
-    TEARDOWN_S: float
-    done: bool
-    interrupted: bool
-    exit_code: int
-
-    def finish(self, executor: Any) -> None: ...
-
-
 def cpu_s() -> float:
     """CPU time (s, user + system, every thread) this process has used so far."""
     r = resource.getrusage(resource.RUSAGE_SELF)
@@ -40,7 +29,8 @@ def cpu_s() -> float:
 
 
 def make_executor() -> Any:
-    """The executor every node spins, driven by spin_for: rclpy's EventsExecutor (default; the
+    """The executor every node spins (a node process with spin_once, the composed process with
+    spin_for): rclpy's EventsExecutor (default; the
     lockstep ran 1.7x faster on it than on the SingleThreadedExecutor), or with
     TUGDP_EXECUTOR=single the SingleThreadedExecutor."""
     if os.environ.get('TUGDP_EXECUTOR', 'events') == 'events':

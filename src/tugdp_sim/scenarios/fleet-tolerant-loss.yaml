@@ -1,4 +1,4 @@
-# Beyond the paper (issue 17): the single-loss tolerant fleet loses its worst tug mid-run and
+# Beyond the paper: the single-loss tolerant fleet loses its worst tug mid-run and
 # for good. Where the four-tug fleet's consequence analysis warns (tug-loss, paper: a single
 # loss would lose position), this fleet's holds until the loss; after it five tugs are left,
 # and no five tugs are single-loss tolerant (tugdp_core.fleet), so it may then warn.

@@ -1,4 +1,4 @@
-# Beyond the paper (issue 17): the smallest fleet of pushing-only tugs that keeps capability in
+# Beyond the paper: the smallest fleet of pushing-only tugs that keeps capability in
 # every load direction after the loss of any one tug. No fleet of fewer than six can
 # (tugdp_core.fleet's proof); `scripts/tugdp capability --fleet-search` found this one on the
 # hull outline (docs/capability.md, "The smallest fleet that survives any single tug loss").

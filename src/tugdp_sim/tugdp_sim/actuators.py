@@ -93,7 +93,7 @@ class TugStatusModel:
     def deliver(self, command: Vec, available: np.ndarray, h: float) -> Vec:
         """The mean force (N) each tug delivers over the next period h (s) with `command` held;
         a tug that does not push delivers nothing (its contact is lost: its force drops to 0)."""
-        u = np.asarray(command, dtype=float) * available
+        u: Vec = np.asarray(command, dtype=float) * available
         if self.ideal:
             self.f = u
             return u.copy()

@@ -23,6 +23,7 @@ from __future__ import annotations
 from collections import defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     check = consequence.from_values(sc)
     tug_status = build.tug_status(sc)
 
-    rec: dict[str, list] = defaultdict(list)  # every signal, one entry per step, stacked at the end
+    rec: dict[str, list[Any]] = defaultdict(list)  # every signal, one entry per step, stacked at the end
     B = tug_status.tugs.B
     f_delivered = np.zeros(tug_status.n)  # mean force each tug delivered over [t_k-1, t_k] (N)
     tau_delivered = np.zeros(3)  # its wrench B f (N, N, N m), body FRD

@@ -21,7 +21,8 @@ def _rms(x: np.ndarray) -> float | None:
 
 def rate_rms(f: np.ndarray, h: float) -> np.ndarray:
     """RMS of the rate of change (diff / h) of each column of f, sampled every h (s)."""
-    return np.sqrt(np.mean((np.diff(f, axis=0) / h) ** 2, axis=0))
+    rms: np.ndarray = np.sqrt(np.mean((np.diff(f, axis=0) / h) ** 2, axis=0))
+    return rms
 
 
 def hf_share(f: np.ndarray, h: float, band_rad_s: float) -> np.ndarray:
@@ -40,7 +41,8 @@ def hf_share(f: np.ndarray, h: float, band_rad_s: float) -> np.ndarray:
     total = (weight[:, None] * P).sum(axis=0)
     high = (weight[:, None] * P * (w > band_rad_s)[:, None]).sum(axis=0)
     # Parseval: total = n^2 variance
-    return np.divide(high, total, out=np.zeros_like(total), where=total > n * n * VARIANCE_FLOOR)
+    share: np.ndarray = np.divide(high, total, out=np.zeros_like(total), where=total > n * n * VARIANCE_FLOOR)
+    return share
 
 
 def thrust_quality(f: np.ndarray, h: float, band_rad_s: float, prefix: str = '') -> dict[str, list[float] | None]:

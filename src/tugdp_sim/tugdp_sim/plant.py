@@ -153,7 +153,7 @@ class Plant:
 
     def output(self) -> Vec:
         """Noise-free y = eta + eta_w, heading wrapped by ssa."""
-        return output(self.state[0:3], self.state[12:15])
+        return vessel.output(self.state[0:3], self.state[12:15])
 
 
 
@@ -166,5 +166,3 @@ def ship_rk4(s: Vec, b0: Vec, b1: Vec, tau: Vec, M: Mat, D: Mat, dt: float) -> V
 
     return rk4(f, np.concatenate([np.asarray(s, dtype=float), [0.0]]), dt)[0:6]
 
-
-output = vessel.output
