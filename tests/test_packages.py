@@ -9,6 +9,9 @@ from ament_index_python.packages import get_package_prefix, get_packages_with_pr
 from conftest import ROOT
 
 NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation')
+TOOL_PACKAGE = 'tugdp_analysis'
+# The installed tools: a user who started the system with `ros2 launch` reads the bag with these
+TOOLS = ('summary', 'series', 'plot', 'animate', 'replay', 'topics', 'capability')
 
 
 def declared_executables(pkg: str) -> list[str]:
@@ -24,13 +27,13 @@ def declared_executables(pkg: str) -> list[str]:
 
 def test_packages_are_registered_in_the_workspace() -> None:
     found = get_packages_with_prefixes()
-    for pkg in (*NODE_PACKAGES, 'tugdp_core', 'tugdp_ros', 'tugdp_msgs'):
+    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE, 'tugdp_bringup', 'tugdp_core', 'tugdp_ros', 'tugdp_msgs'):
         assert pkg in found, f'{pkg} missing from the ament index'
         assert Path(found[pkg]).resolve().is_relative_to((ROOT / 'install').resolve())
 
 
 def test_declared_executables_are_where_ros2_run_looks() -> None:
-    for pkg in NODE_PACKAGES:
+    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE):
         prefix = Path(get_package_prefix(pkg))
         for exe in declared_executables(pkg):
             path = prefix / 'lib' / pkg / exe
@@ -58,3 +61,17 @@ def test_message_types_import_with_fields() -> None:
     assert {s.name: s.value for s in Status} == {  # the core's outcomes are the message's constants
         k[len('STATUS_'):]: getattr(AllocationStatus, k) for k in dir(AllocationStatus) if k.startswith('STATUS_')}
     assert Measurement().__slots__ and len(ShipState().eta_w) == 3
+
+
+def test_the_analysis_tools_are_installed_and_answer_help() -> None:
+    """Each tool runs from the installed workspace as `ros2 run tugdp_analysis <tool> --help`
+    runs it (ros2run executes <prefix>/lib/<pkg>/<exe>), from a folder outside the checkout."""
+    import subprocess
+    assert sorted(declared_executables(TOOL_PACKAGE)) == sorted(TOOLS)
+    prefix = Path(get_package_prefix(TOOL_PACKAGE))
+    for tool in TOOLS:
+        r = subprocess.run([str(prefix / 'lib' / TOOL_PACKAGE / tool), '--help'], capture_output=True, text=True,
+                           timeout=60, cwd='/', env={k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
+                           | {'PYTHONPATH': os.pathsep.join(p for p in os.environ.get('PYTHONPATH', '').split(
+                               os.pathsep) if p and not p.endswith('scripts'))})
+        assert r.returncode == 0 and r.stdout.startswith('usage: '), (tool, r.stdout[-500:], r.stderr[-2000:])

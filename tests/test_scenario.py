@@ -11,7 +11,9 @@ from tugdp_sim import bundled
 
 
 def test_bundled_scenarios_load_with_reasons() -> None:
-    for name in ('paper', 'paper-feasible'):
+    names = bundled.names()
+    assert {'paper', 'paper-feasible', 'dp-tuned', 'fleet-tolerant'} <= set(names)
+    for name in names:
         sc = bundled.load(name)
         assert sc.name == name
         assert set(sc.leaves) == set(scenario.SPEC)
@@ -48,6 +50,19 @@ def test_bad_files_name_file_and_key(tmp_path: Path, mutate, message: str) -> No
     with pytest.raises(scenario.ScenarioError, match=message) as exc:
         bundled.load(str(p))
     assert str(p) in str(exc.value)
+
+
+def test_the_core_knows_no_scenario_directory(tmp_path: Path) -> None:
+    """A bare name needs the directory its caller hands the core; a path needs none, and
+    `extends` is looked up beside the file that says it."""
+    with pytest.raises(scenario.ScenarioError, match="scenario 'paper': not a file, and no scenario directory"):
+        scenario.load('paper')
+    assert scenario.load('paper', bundled.directory()).name == 'paper'
+    child = tmp_path / 'child.yaml'
+    (tmp_path / 'paper.yaml').write_text(bundled.resolve('paper').read_text())
+    child.write_text('extends: paper\nmeta:\n  name: {value: child, source: ours, reason: a test}\n'
+                     '  description: {value: x, source: ours, reason: a test}\n')
+    assert scenario.load(str(child))['run.seed'] == bundled.load('paper')['run.seed']
 
 
 def test_unknown_scenario_lists_bundled() -> None:
