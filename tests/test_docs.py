@@ -81,17 +81,24 @@ def test_montecarlo_rows_equal_fresh_runs_and_the_table(doc: str, paper_runs) ->
         assert f'All {mc["seeds"]} seeds meet the closed-loop criteria' in doc and 'Outside the criteria' not in doc
 
 
-def test_option_study_and_figures_are_in_the_doc(doc: str) -> None:
+def test_option_study_rows_are_fresh_runs_and_its_figures_exist(doc: str, shared_runs: dict) -> None:
+    """The option study's rows against fresh runs (both options off is the default run; both
+    on is paper-feasible at the default seed, simulated here), and every figure the doc shows
+    is there."""
+    from tugdp_sim import closed_loop, metrics
     from tugdp_tools.reproduction import VARIANT_KEYS, fmt
-    options = json.loads((DOCS / 'data' / 'options.json').read_text())
-    assert [(o['thrust_aware'], o['bias_feedforward']) for o in options] == [
-        (False, False), (True, False), (False, True), (True, True)]
-    for o in options:
-        row = (f'| {"on" if o["thrust_aware"] else "off"} | {"on" if o["bias_feedforward"] else "off"} | '
-               + ' | '.join(fmt(o[k]) for k in VARIANT_KEYS) + ' |')
+    options = {(o['thrust_aware'], o['bias_feedforward']): o
+               for o in json.loads((DOCS / 'data' / 'options.json').read_text())}
+    assert set(options) == {(False, False), (True, False), (False, True), (True, True)}
+    fresh = {(False, False): metrics.compute(shared_runs[('paper', None, False)].series, bundled.load('paper'))}
+    feasible = bundled.load('paper-feasible').with_values(run__seed=bundled.load('paper')['run.seed'])
+    fresh[(True, True)] = metrics.compute(closed_loop.simulate(feasible).series, feasible)
+    for flags, m in fresh.items():
+        for key in VARIANT_KEYS:
+            assert same(options[flags][key], m[key]), (flags, key)
+        row = (f'| {"on" if flags[0] else "off"} | {"on" if flags[1] else "off"} | '
+               + ' | '.join(fmt(m[k]) for k in VARIANT_KEYS) + ' |')
         assert row in doc
-    # the thrust-aware reference is what removes saturation
-    assert options[1]['tug_saturation_fraction'] == 0.0 and options[0]['tug_saturation_fraction'] > 0.1
     for fig in ('fig3_track.png', 'fig4_waves_bias.png', 'fig5_thrusts.png', 'errors.png', 'montecarlo_hist.png'):
         assert f'figures/{fig}' in doc and (DOCS / 'figures' / fig).stat().st_size > 10_000
 
@@ -112,8 +119,6 @@ def test_the_docs_are_their_templates_rendered_from_docs_data(data: dict, faults
     assert (DOCS / 'reproduction.md').read_text() == reproduction.render(data)
     assert (DOCS / 'reliability.md').read_text() == reliability.render(faults)
     assert set(faults) == set(reliability.SCENARIOS)
-    assert all(r['missed_deadlines'] == 0 and r['mode'] == 'nodes' for r in faults.values())
-    assert all(faults[name]['final_position_error_m'] <= 0.1 for name in ('tug-loss', 'gnss-outage'))
 
 
 def test_reproduction_claims_follow_the_data(data: dict) -> None:

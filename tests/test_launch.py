@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import waits
 
 from tugdp_core import graph, scenario
 from tugdp_sim import bundled, launching
@@ -190,8 +191,12 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
             assert (summary.cmd[0].package, summary.cmd[0].executable) == ('tugdp_analysis', 'summary')
         else:
             assert after is None
+    for h, n in zip(handlers, nodes, strict=True):
         with pytest.raises(RuntimeError, match=f'node {n.name} exited with code -9'):
             h.on_exit(types.SimpleNamespace(returncode=-9), None)
+    # after a node failed, the recorder's clean exit (it finalises the bag on SIGINT) starts no summary
+    recorder = next(h for h, n in zip(handlers, nodes, strict=True) if n.name == graph.RECORDER)
+    assert recorder.on_exit(types.SimpleNamespace(returncode=0), None) is None
 
 
 def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch: pytest.MonkeyPatch,
@@ -204,10 +209,10 @@ def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch:
     from ament_index_python.packages import get_package_prefix
     assert (Path(get_package_prefix('tugdp_sim')) / 'lib' / 'tugdp_sim' / 'composed').is_file()
     (handler,) = [a.event_handler for a in actions if isinstance(a, RegisterEventHandler)]
-    with pytest.raises(RuntimeError, match='node composed exited with code 1'):
-        handler.on_exit(types.SimpleNamespace(returncode=1), None)
     (summary,) = handler.on_exit(types.SimpleNamespace(returncode=0), None)
     assert summary.cmd[-2:] == ['--layout', 'composed']
+    with pytest.raises(RuntimeError, match='node composed exited with code 1'):
+        handler.on_exit(types.SimpleNamespace(returncode=1), None)
     with pytest.raises(ValueError, match="launch argument layout: 'hosts'"):
         launched(monkeypatch, out=str(tmp_path / 'other'), layout='hosts')
 
@@ -322,12 +327,7 @@ def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> d
                                                 f'report_file:={logs / name}.json', *extra], stdout=log, stderr=log)
         procs['plant'].wait(timeout=120)
         t_plant = time.monotonic()
-        ended: dict[str, tuple[int, float]] = {}
-        while len(ended) < len(procs) and time.monotonic() - t_plant < 60.0:
-            for name, p in procs.items():
-                if name not in ended and p.poll() is not None:
-                    ended[name] = (p.returncode, round(time.monotonic() - t_plant, 2))
-            time.sleep(0.01)
+        ended = {name: (code, round(t - t_plant, 2)) for name, (code, t) in waits.exits(procs, 60.0).items()}
     finally:
         for p in procs.values():
             if p.poll() is None:

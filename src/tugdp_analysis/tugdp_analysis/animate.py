@@ -399,7 +399,7 @@ def animate(bag_dir: Path, out: Path, fps: float | None = None, speed: float | N
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='scripts/tugdp animate', description=__doc__,
+    ap = argparse.ArgumentParser(prog='animate', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('bag', type=Path, help='rosbag2 folder (or .mcap) of a tugdp run')
     ap.add_argument('--out', type=Path, help='.mp4 or .gif to write (default: BAG/../berthing.mp4)')

@@ -180,7 +180,7 @@ def plot(bag_dir: Path, out: Path) -> list[Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='scripts/tugdp plot', description=__doc__,
+    ap = argparse.ArgumentParser(prog='plot', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('bag', type=Path, help='rosbag2 folder (or .mcap) of a tugdp run')
     ap.add_argument('--out', type=Path, help='where to write the PNGs (default: BAG/../plots)')

@@ -227,7 +227,7 @@ def _number(text: str) -> float | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='scripts/tugdp replay', description=__doc__,
+    ap = argparse.ArgumentParser(prog='replay', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('bag', type=Path, help='rosbag2 folder or .mcap file')
     ap.add_argument('--node', choices=list(topics.WORKERS),

@@ -113,7 +113,7 @@ def cmd_hz(tool: Any, topic: str, window: int, duration: float, wait_s: float) -
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='scripts/tugdp topics', description=__doc__,
+    ap = argparse.ArgumentParser(prog='topics', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest='verb', required=True)
     p_list = sub.add_parser('list', help='topics and types')

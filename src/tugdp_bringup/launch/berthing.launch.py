@@ -40,8 +40,10 @@ class NodeFailed(RuntimeError):
     """Raised in the launch's event loop, which then shuts down and returns 1."""
 
 
-def check_exit(name, event, _context):
+def check_exit(name, event, _context, failed=None):
     if event.returncode != 0:
+        if failed is not None:
+            failed.append(name)
         raise NodeFailed(f'node {name} exited with code {event.returncode}')
 
 
@@ -62,11 +64,12 @@ def nodes(context):
         raise ValueError(f'launch argument plots: {plots!r} is not true or false')
     params_file = launching.from_arguments(args.pop('scenario'), **args)
     out = params_file.parent
+    failed = []  # nodes that exited non-zero: the run is over, its bag partial, no summary
 
-    def last(name):  # the last process to end: once it has exited 0, the summary
+    def last(name):  # the last process to end: once it has exited 0 after a clean run, the summary
         def on_exit(event, ctx):
-            check_exit(name, event, ctx)
-            return [summary(out, layout, SWITCH[plots])]
+            check_exit(name, event, ctx, failed)
+            return None if failed else [summary(out, layout, SWITCH[plots])]
         return on_exit
 
     if layout == 'composed':
@@ -79,7 +82,7 @@ def nodes(context):
         node = Node(package=spec.package, executable=spec.executable, name=name, parameters=[str(params_file)],
                     output='screen')
         on_exit = last(name) if name == graph.RECORDER else (
-            lambda event, ctx, name=name: check_exit(name, event, ctx))
+            lambda event, ctx, name=name: check_exit(name, event, ctx, failed))
         actions += [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))]
     return actions
 
