@@ -1,4 +1,4 @@
-"""Consequence analysis (issue 17, deliverable 3): the per-step check against an independent
+"""Consequence analysis: the per-step check against an independent
 LP (scipy's linprog, HiGHS) over a sweep of constant loads inside and outside the
 post-failure capability, the level's change at the boundary, agreement with
 tugdp_core.capability, its per-step cost, the message round trip and the in-process loop's
@@ -6,7 +6,6 @@ record."""
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -160,20 +159,22 @@ def test_agrees_with_capability_and_rotates_the_ned_bias() -> None:
     assert zero.level == OK and zero.margin == math.inf
 
 
-def test_per_step_cost_is_microseconds() -> None:
-    """Facets are computed once per availability pattern; a load costs well under a millisecond."""
+def test_facets_are_computed_once_per_availability_pattern(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The facets (the costly part) are computed once per availability and limit pattern, not
+    per step: 2000 steps over two patterns compute them for two patterns only (what a step
+    costs in time is a benchmark figure, the consequence process's CPU per step)."""
+    calls: list[int] = []
+    real = consequence.facet_normals
+    monkeypatch.setattr(consequence, 'facet_normals', lambda B: calls.append(B.shape[1]) or real(B))
     tugs = paper_tugs()
     check = Consequence(tugs)
     rng = np.random.default_rng(0)
     loads = rng.normal(size=(2000, 3)) * 0.1
     masks = [np.ones(4, dtype=bool), np.array([True, True, False, True])]
-    for m in masks:
-        check.check(loads[0], 0.0, m, tugs.f_max)
-    t0 = time.perf_counter()
     for j, b in enumerate(loads):
         check.check(b, 0.1 * j, masks[j % 2], tugs.f_max)
-    per_step = (time.perf_counter() - t0) / len(loads)
-    assert per_step < 2e-4, f'{per_step * 1e6:.0f} us per step'
+    # intact and each single loss: 1 + 4 facet sets for four tugs, 1 + 3 for three
+    assert sorted(calls) == sorted([4] + [3] * 4 + [3] + [2] * 3)
 
 
 def test_message_round_trip() -> None:

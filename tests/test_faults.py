@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -115,14 +114,13 @@ def test_killing_the_observer_stops_the_run_and_leaves_a_readable_bag(tmp_path: 
                                        QoSProfile(depth=1))
         waits.spin_until(probe, lambda: sim_s[0] >= 5, '/clock at 5 s of sim time', proc=p)
     os.kill(_pid_of(out, 'observer'), signal.SIGKILL)
-    t_kill = time.monotonic()
     _, err = p.communicate(timeout=60)
-    elapsed = time.monotonic() - t_kill
     assert p.returncode == 1 and 'node observer died' in err, err[-2000:]
-    # no hang; how fast (issue 18: within 2 s) is a benchmark figure, `bench --death-only`
-    # (docs/performance.md): on this shared VM one run in the suite took 2.3 s where five
-    # alone took 0.6 to 0.8 s
-    assert elapsed < 10.0, elapsed
+    # the run ended at the death, not at its end (600 s of sim): how fast it ends (the target:
+    # within 2 s of wall time) is a benchmark figure, `bench --death-only` (docs/performance.md)
+    from tugdp_sim import bag
+    last_clock_s = max(m.log_time_ns for m in bag.read(out / 'bag', ['/clock'])) * 1e-9
+    assert 5.0 <= last_clock_s < 300.0, last_clock_s
     assert not (out / 'summary.json').exists()
     left = subprocess.run(['pgrep', '-f', str(out / 'params.yaml')], capture_output=True, text=True)
     assert left.stdout.strip() == ''
