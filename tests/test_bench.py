@@ -1,9 +1,11 @@
-"""The benchmark tool and the step trace: they run and measure what they say. Their numbers
-are benchmark figures (docs/performance.md), not asserted here; the properties are."""
+"""The benchmark tool, its doc writer and the step trace: they run and measure what they say,
+and the documents show exactly the bench JSON's figures. The numbers are benchmark figures
+(docs/performance.md), not asserted here (no wall-clock bound); the properties are."""
 from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -108,19 +110,66 @@ def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.
     """docs/performance.md shows exactly the numbers of docs/data/bench.json (a full --doc run),
     which measured the executor the nodes spin by default, and found it the faster one."""
     from tugdp_ros import lifecycle
-    from tugdp_tools import bench
-    data = json.loads((ROOT / 'docs' / 'data' / 'bench.json').read_text())
+    from tugdp_tools import bench_doc
+    data = json.loads(bench_doc.DOC_JSON.read_text())
     assert not data['quick'] and 'scaling' in data and set(data['executors']) == {'events', 'single'}
-    text = (ROOT / 'docs' / 'performance.md').read_text()
-    block = text.split(bench.BEGIN, 1)[1].split(bench.END, 1)[0]
-    assert block.strip() == bench.doc_block(data).strip()
+    blocks = bench_doc.found(bench_doc.DOC.read_text())
+    assert blocks['tables'] == bench_doc.tables(data)
     # the executor tugdp_ros.lifecycle gives a node without TUGDP_EXECUTOR is the one that
     # run measured, and the faster one in it
     monkeypatch.delenv('TUGDP_EXECUTOR', raising=False)
     default = type(lifecycle.make_executor()).__name__  # EventsExecutor needs no rclpy.init
     ex = data['executors']
-    assert default == {'events': 'EventsExecutor', 'single': 'SingleThreadedExecutor'}[data['executor']]
+    assert default == bench_doc.EXECUTORS[data['executor']]
     assert min(ex, key=lambda name: ex[name]['lockstep_ms_per_step']) == data['executor']
+
+
+@pytest.mark.parametrize('doc', ['performance.md', 'README.md'])
+def test_every_generated_block_is_rendered_from_the_bench_json(doc: str) -> None:
+    """Every block between bench markers, in both documents, equals its rendering from
+    docs/data/bench.json: a hand-edited figure, a stale block or a lost marker fails."""
+    from tugdp_tools import bench_doc
+    path = next(p for p in bench_doc.DOCUMENTS if p.name == doc)
+    data = json.loads(bench_doc.DOC_JSON.read_text())
+    blocks, rendered = bench_doc.found(path.read_text(), doc), bench_doc.DOCUMENTS[path](data)
+    assert sorted(blocks) == sorted(rendered)
+    for name, text in rendered.items():
+        assert blocks[name] == text, f'{doc}: block {name} is not its rendering (python -m tugdp_tools.bench_doc)'
+
+
+# a figure: a number with a unit, a ratio or a factor of real time
+FIGURE = re.compile(r'\d(?:[\d.,]*\d)?\s*(?:ms|us|s|x|%|B|Hz|min|minutes|seconds?|cores?|CPUs?|times|fps)\b'
+                    r'|\d-core|\d+x\b')
+
+
+def test_no_figure_outside_the_generated_blocks() -> None:
+    """docs/performance.md and README.md's "How fast is it?" hold no figure the bench JSON does
+    not render: outside the blocks, no number with a unit."""
+    from tugdp_tools import bench_doc
+    perf = bench_doc.MARK.sub('', bench_doc.DOC.read_text())
+    fast = bench_doc.MARK.sub('', bench_doc.README.read_text()).split('## How fast is it?', 1)[1].split('\n## ', 1)[0]
+    for doc, text in (('performance.md', perf), ('README.md "How fast is it?"', fast)):
+        found = [(line, m.group()) for line in text.splitlines() for m in FIGURE.finditer(line)]
+        assert not found, f'{doc}: figures outside the bench blocks: {found}'
+
+
+def test_bench_doc_renders_a_json_without_measuring(tmp_path: Path) -> None:
+    """python -m tugdp_tools.bench_doc --json FILE --check: the committed JSON renders the
+    committed documents (exit 0); another JSON's figures differ (exit 1) and nothing is
+    written; unpaired markers are refused."""
+    from tugdp_tools import bench_doc
+    before = {p: p.read_text() for p in bench_doc.DOCUMENTS}
+    assert bench_doc.main(['--check']) == 0
+    data = json.loads(bench_doc.DOC_JSON.read_text())
+    data['lockstep']['runs_ms_per_step'][0] *= 1.5
+    other = tmp_path / 'bench.json'
+    other.write_text(json.dumps(data))
+    assert bench_doc.main(['--json', str(other), '--check']) == 1
+    assert {p: p.read_text() for p in bench_doc.DOCUMENTS} == before
+    with pytest.raises(bench_doc.DocError, match='unpaired'):
+        bench_doc.found('a <!-- bench:x -->b')
+    with pytest.raises(bench_doc.DocError, match='opens a line'):
+        bench_doc.found('<!-- bench:x -->b<!-- /bench:x -->')
 
 
 @pytest.mark.system
@@ -146,8 +195,8 @@ def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
 
 @pytest.mark.system
 def test_the_bench_measures_the_exit_after_a_node_death(tmp_path: Path) -> None:
-    """kill -9 of the observer mid-run to the launcher's exit, timed by the bench (issue 18's
-    2 s is a benchmark figure, docs/performance.md); each run failed naming the node."""
+    """kill -9 of the observer mid-run to the launcher's exit, timed by the bench (the 2 s exit
+    target is a benchmark figure, docs/performance.md); each run failed naming the node."""
     out = tmp_path / 'death.json'
     r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--death-only', '--quick', '--out', str(out)],
                        cwd=ROOT, env=dict(os.environ), capture_output=True, text=True, timeout=300)

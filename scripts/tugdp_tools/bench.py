@@ -20,10 +20,15 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 with none (0 Hz), alternating short runs, best of each (`scene_slowdown`);
                 --scene-only measures this alone
 
+    node death  kill -9 of the observer mid-run to the launcher's exit, against the 2 s exit
+                target (`death_exit_max_s`); --death-only measures this alone
+
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
-adds the cost per step at other control rates and run lengths; --doc adds both executors and
-writes docs/data/bench.json and the generated tables of docs/performance.md. --quick shortens
-everything (for the test suite; its numbers are not the benchmark).
+adds the cost per step at other control rates and run lengths; --doc adds both executors,
+writes docs/data/bench.json and then, from it, every generated block of docs/performance.md
+and README.md (tugdp_tools.bench_doc, which turns the JSON into text and measures nothing;
+`--doc --render-only` runs only that). --quick shortens everything (for the test suite; its
+numbers are not the benchmark).
 """
 from __future__ import annotations
 
@@ -55,11 +60,9 @@ from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
 from tugdp_sim import bag, bundled, closed_loop
-from tugdp_tools import hosts, ring, skeleton, steptrace
+from tugdp_tools import bench_doc, hosts, ring, skeleton, steptrace
 
 SCRIPTS = Path(__file__).resolve().parent.parent
-DOC = SCRIPTS.parent / 'docs' / 'performance.md'
-DOC_JSON = SCRIPTS.parent / 'docs' / 'data' / 'bench.json'
 
 
 TEARDOWN_WAIT_S = 15.0  # a helper's teardown watchdog (ring/skeleton TEARDOWN_S) ends it before this
@@ -216,7 +219,8 @@ def layout_run(sc: scenario.Scenario, work: Path, layout: str, reference_bag: Pa
 
 def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observer') -> dict[str, Any]:
     """Wall seconds from `kill -9` of `node` to the exit of `scripts/tugdp run` (processes,
-    paced at 10 x real time so the kill lands mid-run), `runs` times: issue 18 asks for 2 s.
+    paced at 10 x real time so the kill lands mid-run), `runs` times, against the 2 s exit
+    target (bench_doc.TARGETS).
     Each run must fail naming the node and leave its bag readable."""
     times = []
     for i in range(runs):
@@ -342,65 +346,6 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     return {'rows': rows}
 
 
-ROWS = (  # (key, format, what it is)
-    ('floor_ms_per_round', '.3f', ('ms per round of the ring: {floor_hops} rclpy processes, {floor_message} '
-                                   '({floor_message_bytes} B) taken typed; median, best of {repeats} rings')),
-    ('floor_raw_ms_per_round', '.3f', 'the same ring forwarding raw bytes'),
-    ('floor_with_sink_ms_per_round', '.3f', 'the typed ring plus a sink on every ring topic (as the recorder)'),
-    ('graph_floor_ms_per_step', '.3f', ('the graph alone: {graph_processes} rclpy processes carrying '
-                                        '{graph_topics} topics a step to {graph_readers} readers with the nodes\' '
-                                        'joins, nothing computed')),
-    ('graph_floor_over_floor', '.2f', 'graph_floor_ms_per_step / floor_ms_per_round'),
-    ('lockstep_ms_per_step', '.3f', ('node system, {scenario}, {steps} steps of {control_period_s} s; '
-                                     'best of {repeats} untraced runs')),
-    ('lockstep_real_time_factor', '.1f', 'sim time / wall time of the node system'),
-    ('lockstep_over_floor', '.2f', 'lockstep_ms_per_step / floor_ms_per_round'),
-    ('floor_mean_ms_per_round', '.3f', ('the mean round of the same ring (its slow rounds counted, as a '
-                                        'step\'s mean is)')),
-    ('lockstep_over_floor_mean', '.2f', ('lockstep_ms_per_step / floor_mean_ms_per_round: mean over mean '
-                                         '(the target is on lockstep_over_floor)')),
-    ('lockstep_over_graph_floor', '.2f', 'lockstep_ms_per_step / graph_floor_ms_per_step'),
-    ('lockstep_cpu_ms_per_step', '.3f', 'CPU time a step of all the node processes together (every thread)'),
-    ('lockstep_cpu_bound_over_floor', '.2f', ('the least lockstep_over_floor that CPU time allows: '
-                                              'lockstep_cpu_ms_per_step / {machine[cpus]} cores / floor_ms_per_round')),
-    ('composed_floor_ms_per_round', '.3f', 'the same ring as {floor_hops} nodes of ONE process on one executor'),
-    ('composed_ms_per_step', '.3f', ('node system composed (one process, one executor), same scenario; '
-                                     'best of {repeats} untraced runs')),
-    ('composed_real_time_factor', '.1f', 'sim time / wall time of the composed node system'),
-    ('composed_over_floor', '.2f', 'composed_ms_per_step / composed_floor_ms_per_round'),
-    ('composed_graph_floor_ms_per_step', '.3f', ('the graph alone (as graph_floor) as ONE process on one executor; '
-                                                 'best of {repeats}')),
-    ('composed_over_graph_floor', '.2f', 'composed_ms_per_step / composed_graph_floor_ms_per_step'),
-    ('composed_bound_real_time_factor', '.1f', ('the most a composed run could reach: h / (composed graph floor + '
-                                                'in-process step), the nodes\' glue costing nothing')),
-    ('composed_glue_ms_per_step', '.3f', ('what the composed run spends beyond that bound: the nodes\' Python glue '
-                                          '(messages, admission, bag writing)')),
-    ('composed_raw_graph_floor_ms_per_step', '.3f', ('the composed graph alone taking and publishing CDR bytes: '
-                                                     'rclpy and Fast DDS with no message conversion')),
-    ('composed_raw_bound_real_time_factor', '.1f', 'h / (composed raw graph floor + in-process step)'),
-    ('composed_bag_differences', 'd', 'differences of the composed bag from the lockstep\'s (compare_bags, 1e-9)'),
-    ('hosts_ms_per_step', '.3f', ('the same scenario on --layout hosts: ship, bridge and shore in three network '
-                                  'namespaces, UDP between them (one run, untraced)')),
-    ('hosts_real_time_factor', '.1f', 'sim time / wall time on hosts'),
-    ('hosts_bag_differences', 'd', 'differences of the hosts bag from the lockstep\'s (compare_bags, 1e-9)'),
-    ('death_exit_max_s', '.3f', ('wall s from kill -9 of the {death[node]} to the exit of scripts/tugdp run '
-                                 '(processes), the longest of {death[runs]} runs')),
-    ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
-                                      '{inprocess[runs]}; median {inprocess[median_us_per_step]:.1f})')),
-    ('inprocess_real_time_factor', '.0f', 'sim time / wall time in-process'),
-    ('alloc_median_us', '.1f', 'Allocator.allocate (OSQP) on the recorded demands, median'),
-    ('alloc_p99_us', '.1f', '... 99th percentile'),
-    ('alloc_lsq_median_us', '.1f', 'scipy.optimize.lsq_linear (bvls) on the same demands, median'),
-    ('alloc_max_cost_gap', '.1e', 'largest relative difference of the QP cost J at the two solutions'),
-)
-
-
-TARGETS = {  # the issue's targets: key -> (comparison, bound)
-    'composed_real_time_factor': ('>=', 100.0), 'lockstep_over_floor': ('<=', 3.0), 'death_exit_max_s': ('<=', 2.0),
-    'inprocess_real_time_factor': ('>=', 500.0), 'alloc_median_us': ('<=', 50.0), 'alloc_max_cost_gap': ('<=', 1e-4),
-}
-
-
 def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> dict[str, Any]:
     """Floor and lockstep on each executor a node can spin (TUGDP_EXECUTOR), same run."""
     out = {}
@@ -418,107 +363,6 @@ def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> d
         else:
             os.environ['TUGDP_EXECUTOR'] = saved
     return out
-
-
-def doc_block(r: dict[str, Any]) -> str:
-    """The generated part of docs/performance.md (between the bench markers)."""
-    fields = dict(r, steps=r['lockstep']['steps'])
-    lines = [(f'Measured by `scripts/tugdp bench --doc` on {r["machine"]["cpus"]} CPUs ({r["machine"]["platform"]}, '
-              f'Python {r["machine"]["python"]}), executor `{r["executor"]}`; every figure from the same run '
-              '([docs/data/bench.json](data/bench.json)).'), '',
-             '| key | value | target | what |', '|---|---:|---|---|']
-    for key, fmt, what in (row for row in ROWS if row[0] in r):  # hosts: absent where it could not run
-        target = ''
-        if key in TARGETS:
-            op, bound = TARGETS[key]
-            met = r[key] >= bound if op == '>=' else r[key] <= bound
-            target = f'{op} {bound:g}: ' + ('met' if met else '**not met**')
-        lines.append(f'| `{key}` | {format(r[key], fmt)} | {target} | {what.format(**fields)} |')
-    if 'executors' in r:
-        lines += ['', f'Executors, same run (ring of the floor; node system on a {r["executors_sim_s"]:g} s run):', '',
-                  '| executor | floor ms/round | lockstep ms/step | x real time |', '|---|---:|---:|---:|']
-        lines += [f'| `{name}` | {e["floor_ms_per_round"]:.3f} | {e["lockstep_ms_per_step"]:.3f} | '
-                  f'{e["lockstep_real_time_factor"]:.1f} |' for name, e in r['executors'].items()]
-    if 'scaling' in r:
-        lines += ['', 'Cost per step against the control rate (fixed sim time) and the run length (fixed rate):', '',
-                  '| control Hz | sim s | steps | lockstep ms/step | x real time | in-process us/step |',
-                  '|---:|---:|---:|---:|---:|---:|']
-        lines += [f'| {s["control_hz"]:g} | {s["sim_s"]:g} | {s["steps"]} | {s["lockstep_ms_per_step"]:.3f} | '
-                  f'{s["lockstep_real_time_factor"]:.1f} | {s["inprocess_us_per_step"]:.1f} |'
-                  for s in r['scaling']['rows']]
-    lines += ['', 'CPU time per step of each process (ms, every thread, from readiness to exit), same run:', '']
-    lines += cpu_table(r)
-    tl = r['lockstep']['timeline']
-    lines += ['', (f'One lockstep step (median over the run, {tl["step_us"]:.0f} us), from the plant publishing '
-                   'ship/state:'), '', '| t (us) | node | event | topic |', '|---:|---|---|---|']
-    lines += [f'| {e["t_us"]:.0f} | {e["node"]} | {e["event"]} | `{e["topic"]}` |' for e in tl['events']]
-    if 'timeline' in r.get('composed', {}):
-        tc, cpu = r['composed']['timeline'], r['composed']['process_cpu_ms_per_step']
-        lines += ['', (f'One composed step (one process, {cpu:.3f} ms of CPU a step '
-                       f'untraced; median traced step {tc["step_us"]:.0f} us), from the plant publishing ship/state: '
-                       'every gap is a node computing or rclpy handing a message over in the same thread:'), '',
-                  '| t (us) | node | event | topic |', '|---:|---|---|---|']
-        lines += [f'| {e["t_us"]:.0f} | {e["node"]} | {e["event"]} | `{e["topic"]}` |' for e in tc['events']]
-    return '\n'.join(lines)
-
-
-def cpu_table(r: dict[str, Any]) -> list[str]:
-    """Markdown rows: CPU ms per step of each process, graph floor against lockstep, and the
-    cores the processes kept busy on average (CPU time / wall time)."""
-    g, n = r['graph_floor']['cpu_ms_per_step'], r['lockstep']['cpu_ms_per_step']
-    rows = ['| process | graph floor | lockstep |', '|---|---:|---:|']
-    rows += [f'| {name} | {g[name]:.3f} | {n[name]:.3f} |' for name in n]
-    rows.append(f'| all | {sum(g.values()):.3f} | {sum(n.values()):.3f} |')
-    rows.append(f'| cores busy (all / wall per step) | {sum(g.values()) / r["graph_floor_ms_per_step"]:.2f} | '
-                f'{sum(n.values()) / r["lockstep_ms_per_step"]:.2f} |')
-    return rows
-
-
-BEGIN, END = '<!-- bench:begin (scripts/tugdp bench --doc writes this block) -->', '<!-- bench:end -->'
-
-
-def write_doc(r: dict[str, Any], doc: Path) -> None:
-    text = doc.read_text()
-    if BEGIN not in text or END not in text:
-        raise BenchError(f'{doc}: no {BEGIN} ... {END} block to fill')
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    doc.write_text(f'{head}{BEGIN}\n{doc_block(r)}\n{END}{tail}')
-
-
-def table(r: dict[str, Any]) -> str:
-    fields = dict(r, steps=r['lockstep']['steps'])
-    lines = [f'tugdp bench: {r["machine"]["cpus"]} CPUs, Python {r["machine"]["python"]}, executor {r["executor"]}'
-             + (' (--quick: a check of the tool, not the benchmark)' if r['quick'] else '')]
-    lines += [f'  {key:<30} {format(r[key], fmt):>10}  {what.format(**fields)}' for key, fmt, what in ROWS
-              if key in r]
-    if 'skipped' in r.get('hosts', {}):
-        lines.append(f'  hosts: not run: {r["hosts"]["skipped"]}')
-    if 'scaling' in r:
-        lines.append('  scaling:   Hz   sim s   steps   lockstep ms/step   x real time   in-process us/step')
-        lines += [f'            {s["control_hz"]:4.0f} {s["sim_s"]:7.0f} {s["steps"]:7d} '
-                  f'{s["lockstep_ms_per_step"]:18.3f} '
-                  f'{s["lockstep_real_time_factor"]:13.1f} {s["inprocess_us_per_step"]:20.1f}'
-                  for s in r['scaling']['rows']]
-    lines.append('  CPU ms per step of each process:')
-    lines += [f'  {row}' for row in cpu_table(r)]
-    lines.append(steptrace.table(r['lockstep']['timeline']))
-    if 'scene' in r:
-        lines.append(scene_line(r))
-    return '\n'.join(lines)
-
-
-def scene_line(r: dict[str, Any]) -> str:
-    sc = r['scene']
-    return (f'  scene_slowdown {r["scene_slowdown"]:.3f}: {min(sc["with_ms_per_step"]):.3f} ms/step with the scene at '
-            f'{sc["rate_hz"]:g} Hz, {min(sc["without_ms_per_step"]):.3f} without (best of {sc["pairs"]} runs of '
-            f'{sc["sim_s"]:g} s each)')
-
-
-def death_line(r: dict[str, Any]) -> str:
-    d = r['death']
-    return (f'  death_exit_max_s {r["death_exit_max_s"]:.3f}: kill -9 of the {d["node"]} to the launcher\'s exit, '
-            f'{d["runs"]} runs: {", ".join(f"{t:.3f}" for t in d["runs_s"])} s')
 
 
 def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]], key: str,
@@ -548,28 +392,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--scaling', action='store_true', help='also the cost per step at other rates and lengths')
     ap.add_argument('--quick', action='store_true', help='short runs (a check of the tool, not the benchmark)')
     ap.add_argument('--doc', action='store_true',
-                    help='--scaling plus both executors; write docs/data/bench.json and the tables of '
-                         'docs/performance.md')
+                    help='--scaling plus both executors; write docs/data/bench.json, then the generated blocks '
+                         'of docs/performance.md and README.md from it')
     ap.add_argument('--scene-only', action='store_true',
                     help="only the scene's slowdown of the lockstep (scene_slowdown)")
     ap.add_argument('--death-only', action='store_true',
                     help='only the exit after a node death (death_exit_max_s)')
     ap.add_argument('--render-only', action='store_true',
-                    help='with --doc: redraw the tables of docs/performance.md from docs/data/bench.json, no run')
+                    help='with --doc: only rewrite the generated blocks from docs/data/bench.json, no run '
+                         '(python -m tugdp_tools.bench_doc)')
     args = ap.parse_args(argv)
     if args.render_only:
         if not args.doc:
             ap.error('--render-only goes with --doc')
-        try:
-            write_doc(json.loads(DOC_JSON.read_text()), DOC)
-        except (BenchError, OSError, ValueError, KeyError) as exc:
-            print(f'tugdp bench: {exc}', file=sys.stderr)
-            return 2
-        print(f'tugdp bench: wrote {DOC} from {DOC_JSON}', file=sys.stderr)
-        return 0
+        return bench_doc.main(['--json', str(args.out or bench_doc.DOC_JSON)])
     if args.doc:
         args.scaling = True
-        args.out = args.out or DOC_JSON
+        args.out = args.out or bench_doc.DOC_JSON
     try:
         sc = bundled.load(args.scenario)
     except scenario.ScenarioError as exc:
@@ -582,10 +421,10 @@ def main(argv: list[str] | None = None) -> int:
     death_runs = 1 if args.quick else 5
     if args.scene_only:
         return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
-                     'scene_slowdown', 'slowdown', scene_line)
+                     'scene_slowdown', 'slowdown', bench_doc.scene_line)
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
-                     'max_s', death_line)
+                     'max_s', bench_doc.death_line)
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
     sizes = chain_message_bytes()
@@ -682,12 +521,13 @@ def main(argv: list[str] | None = None) -> int:
     out.write_text(json.dumps(result, indent=2) + '\n')
     if args.doc:
         try:
-            write_doc(result, DOC)
-        except (BenchError, OSError) as exc:
+            changed = bench_doc.write_docs(result)
+        except (bench_doc.DocError, OSError, KeyError) as exc:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1
-        print(f'tugdp bench: wrote {DOC}', file=sys.stderr)
-    print(table(result))
+        for path in changed:
+            print(f'tugdp bench: wrote {path}', file=sys.stderr)
+    print(bench_doc.table(result))
     print(f'tugdp bench: wrote {out}', file=sys.stderr)
     return 0
 
