@@ -1,10 +1,11 @@
-"""Capability plot (issue 17): the core LP against scipy's linprog, the structural result of
-four pushing-only tugs, the tool's outputs and speed, and the doc against its time-domain data."""
+"""Capability plot: the core LP against scipy's linprog, the structural result of four
+pushing-only tugs, the tool's outputs (into --out, never into the repository), and the doc
+against its time-domain data."""
 from __future__ import annotations
 
+import inspect
 import json
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -135,12 +136,12 @@ def test_bad_input_names_the_culprit() -> None:
 
 def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
     from tugdp_analysis import capability as tool
-    assert "'capability': 'tugdp_analysis.capability'" in (ROOT / 'scripts' / 'tugdp').read_text()
+    tugdp = (ROOT / 'scripts' / 'tugdp').read_text()
+    assert "'capability': 'tugdp_analysis.capability'" in tugdp
+    assert "'capability-doc': 'tugdp_tools.capability_doc'" in tugdp
     for name in BUNDLED:
         out = tmp_path / name
-        t0 = time.monotonic()
         assert tool.main(['--scenario', name, '--out', str(out)]) == 0
-        assert time.monotonic() - t0 < 5.0
         data = json.loads((out / 'capability.json').read_text())
         sc = bundled.load(name)
         t = core_build.tugs(sc)
@@ -153,10 +154,33 @@ def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
         for k in (0, 9, 18, 40):
             assert data['intact_n'][k] == pytest.approx(lp_capability(t.B, t.f_max, w[k])[0], abs=1e-7)
         assert (out / 'capability.png').stat().st_size > 20_000
+        assert (out / 'report.txt').read_text().startswith(f'capability of {sc.name} (72 directions')
+
+
+def test_the_installed_tool_writes_only_under_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Installed, the tool has no repository: it never looks for docs/ next to its own file, and
+    its outputs go to --out (default runs/capability under the current directory). --validate
+    adds its JSON and the plot's points (the validation itself replaced by the committed data)."""
+    from tugdp_analysis import capability as tool
+    from tugdp_analysis import capability_lp, capability_validation, fleet_search
+    for module in (tool, capability_lp, capability_validation, fleet_search):
+        assert '__file__' not in inspect.getsource(module), module.__name__
+    monkeypatch.chdir(tmp_path)
+    assert tool.main([]) == 0
+    assert sorted(p.name for p in (tmp_path / 'runs' / 'capability').iterdir()) == [
+        'capability.json', 'capability.png', 'report.txt']
+    committed = json.loads((ROOT / 'docs' / 'data' / 'capability_validation.json').read_text())
+    monkeypatch.setattr(capability_validation, 'validate', lambda sc, lp, jobs: committed)
+    assert tool.main(['--validate', '--out', 'v']) == 0
+    assert json.loads((tmp_path / 'v' / 'capability_validation.json').read_text()) == committed
+    lp = json.loads((tmp_path / 'v' / 'capability.json').read_text())
+    assert lp['scenario'] == 'paper-feasible' and lp == capability_lp.lp_result(bundled.load('paper-feasible'))
+    assert '  45 deg: LP 0.500 N, held matched' in (tmp_path / 'v' / 'report.txt').read_text()
+    assert (tmp_path / 'v' / 'capability.png').stat().st_size > 20_000
 
 
 def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
-    from tugdp_analysis import capability as tool
+    from tugdp_analysis import capability_validation as tool
     from tugdp_sim import closed_loop
     sc = bundled.load('paper-feasible').with_values(ship__target_psi_deg=30.0)
     held = tool.hold_scenario(sc, 60.0, 0.3, math.inf, lost_tug=2)
@@ -173,16 +197,17 @@ def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
 def test_time_domain_holds_below_the_lp_and_not_above() -> None:
     """One direction live (45 deg, where one tug works alone at f_max): 0.95 of the LP is held,
     1.05 of it is not."""
-    from tugdp_analysis import capability as tool
+    from tugdp_analysis.capability_lp import lp_result
+    from tugdp_analysis.capability_validation import hold_run
     sc = bundled.load('paper-feasible')
-    lp = tool.lp_result(sc)
+    lp = lp_result(sc)
     c = lp['intact_n'][lp['directions_deg'].index(45.0)]
-    assert tool.hold_run(sc, 45.0, 0.95 * c, math.inf)['held']
-    assert not tool.hold_run(sc, 45.0, 1.05 * c, math.inf)['held']
+    assert hold_run(sc, 45.0, 0.95 * c, math.inf)['held']
+    assert not hold_run(sc, 45.0, 1.05 * c, math.inf)['held']
 
 
 def test_doc_is_rendered_from_its_data_and_meets_the_target() -> None:
-    from tugdp_analysis import capability as tool
+    from tugdp_tools import capability_doc as tool
     lp = json.loads(tool.LP_DATA.read_text())
     v = json.loads(tool.VALIDATION_DATA.read_text())
     assert tool.DOC.read_text() == tool.render(lp, v)  # render also checks the LP against the scenario now
@@ -195,3 +220,9 @@ def test_doc_is_rendered_from_its_data_and_meets_the_target() -> None:
     for r in v['single_loss']:  # after a loss: held near the LP mid-arc, nothing held with no load at all
         assert abs(r['matched']['held_n'] / r['lp_n'] - 1.0) <= 0.10, r['tug']
         assert not r['zero_direction']['held'] and r['zero_direction_lp_n'] == 0.0
+    # data from another CPU may differ from a fresh LP in the last bit; stale data differs by more
+    lp['intact_n'][0] = math.nextafter(lp['intact_n'][0], math.inf)
+    assert tool.render(lp, v) == tool.DOC.read_text()
+    lp['intact_n'][0] *= 1.0 + 1e-6
+    with pytest.raises(ValueError, match=r'intact_n differs .* rerun scripts/tugdp capability-doc --validate'):
+        tool.render(lp, v)

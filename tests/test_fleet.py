@@ -1,7 +1,8 @@
-"""The smallest tug fleet that survives any single tug loss (issue 17): the search's LP against
-scipy's linprog, the bound (no five tugs survive every loss, on any geometry), the bundled
-six-tug fleet proved tolerant by linprog, any tug count through the scenario checks, and the
-fault scenario berthing after losing its worst tug, in process and as a node run."""
+"""The smallest tug fleet that survives any single tug loss: the search's LP against scipy's
+linprog, the bound (no five tugs survive every loss, on any geometry), the bundled six-tug
+fleet proved tolerant by linprog, the search's command (tugdp_analysis.fleet_search through
+`capability --fleet-search`), any tug count through the scenario checks, and the fault
+scenario berthing after losing its worst tug, in process and as a node run."""
 from __future__ import annotations
 
 import json
@@ -92,6 +93,22 @@ def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by
     assert six['worst_n'] == pytest.approx(min(worst.values()), abs=1e-6)  # the scenario's angles: 1e-5 deg
     assert sorted((round(f['x_m'], 6), round(f['y_m'], 6)) for f in six['fleet']) == sorted(
         (round(x, 6), round(y, 6)) for x, y in zip(t.contact_x, t.contact_y, strict=True))
+
+
+def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """`capability --fleet-search --out DIR`: fleet.json (a small search here, the loss runs left
+    out), the scenario's fleet LP in it, its plot and the printed report."""
+    from tugdp_analysis import capability as tool
+    from tugdp_analysis import capability_lp, fleet_search
+    monkeypatch.setattr(fleet_search, 'FLEET_SEARCH', {'counts': [4, 6], 'spacing_m': 0.2, 'starts': 2, 'seed': 0})
+    monkeypatch.setattr(fleet_search, 'loss_runs', lambda name: None)
+    assert tool.main(['--fleet-search', '--out', str(tmp_path)]) == 0
+    data = json.loads((tmp_path / 'fleet.json').read_text())
+    assert data['scenario'] == fleet_search.FLEET_SCENARIO and [r['tugs'] for r in data['counts']] == [4, 6]
+    assert not data['counts'][0]['tolerant'] and data['runs'] is None
+    assert data['lp'] == capability_lp.lp_result(bundled.load(fleet_search.FLEET_SCENARIO))
+    assert (tmp_path / 'capability.png').stat().st_size > 20_000
+    assert (tmp_path / 'report.txt').read_text().startswith(f'fleet search on the {fleet.HULL_L_M:g} m hull')
 
 
 def test_per_tug_lists_need_one_length(tmp_path: Path) -> None:

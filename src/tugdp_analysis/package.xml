@@ -20,7 +20,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
-  <exec_depend>python3-jinja2</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
