@@ -1,14 +1,16 @@
 """Bounded waits for the tests: on an event, never a fixed sleep. The event is a condition
-(a log file's line), a line of a process's output, or the ROS graph as a probe node sees it.
-On timeout each fails naming what it waited for; if the process under test died first, the
-failure says so, with the end of its stderr."""
+(a log file's line), a line of a process's output, processes' exits, the ROS graph as a probe
+node sees it, or the plant's progress on system/progress as a probe hears it. On timeout each
+fails naming what it waited for; if the process under test died first, the failure says so,
+with the end of its stderr."""
 from __future__ import annotations
 
 import contextlib
+import json
 import subprocess
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -71,16 +73,20 @@ class Lines:
 
     def wait_for(self, needle: str, what: str, timeout_s: float = 30.0) -> str:
         """The first line holding `needle`; AssertionError if the stream ends or time runs out."""
+        return self.wait_until(lambda ln: needle in ln, f'{what} ({needle!r})', timeout_s)
+
+    def wait_until(self, match: Callable[[str], bool], what: str, timeout_s: float = 30.0) -> str:
+        """The first line for which match(line) holds; otherwise as wait_for()."""
         end = time.monotonic() + timeout_s
         with self._changed:
             while True:
-                hit = next((ln for ln in self._lines if needle in ln), None)
+                hit = next((ln for ln in self._lines if match(ln)), None)
                 if hit is not None:
                     return hit
                 left = end - time.monotonic()
                 if self._ended or left <= 0:
                     why = 'the stream ended' if self._ended else f'timed out after {timeout_s:g} s'
-                    raise AssertionError(f'{why} waiting for {what} ({needle!r}); read so far:\n'
+                    raise AssertionError(f'{why} waiting for {what}; read so far:\n'
                                          + ''.join(self._lines)[-3000:])
                 self._changed.wait(left)
 
@@ -96,3 +102,54 @@ def spin_until(tool: Any, done: Callable[[], bool], what: str, timeout_s: float 
     """Spin a probe (a tugdp_ros.tool.ToolNode of the test's own) until done() holds, its
     callbacks running meanwhile; otherwise as until()."""
     until(done, what, timeout_s, proc, idle=tool.spin_once)
+
+
+def exits(procs: Mapping[str, subprocess.Popen[Any]], timeout_s: float) -> dict[str, tuple[int, float]]:
+    """Each process's exit code and the time.monotonic() it exited at, as a thread blocked in its
+    wait() sees it; returns once every one has exited or timeout_s has passed (those still
+    running are left out: the caller kills them, which also ends their threads)."""
+    ended: dict[str, tuple[int, float]] = {}
+    changed = threading.Condition()
+
+    def watch(name: str, proc: subprocess.Popen[Any]) -> None:
+        code = proc.wait()
+        with changed:
+            ended[name] = (code, time.monotonic())
+            changed.notify_all()
+
+    for name, proc in procs.items():
+        threading.Thread(target=watch, args=(name, proc), daemon=True).start()
+    end = time.monotonic() + timeout_s
+    with changed:
+        while len(ended) < len(procs) and (left := end - time.monotonic()) > 0:
+            changed.wait(left)
+        return dict(ended)
+
+
+class Progress:
+    """The plant's progress on system/progress (JSON, every progress_period_s of wall time, as
+    the launcher hears it) heard by a probe (a tugdp_ros.tool.ToolNode of the test's own); `t`
+    is the latest sim time (s) it announced, -1 before the first. Not a per-step topic: the
+    probe's reader changes nothing the plant waits for."""
+
+    def __init__(self, tool: Any) -> None:
+        from std_msgs.msg import String
+
+        from tugdp_core import graph
+        from tugdp_ros import qos
+        self.tool = tool
+        self.t = -1.0
+        tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
+
+    def _on(self, msg: Any) -> None:
+        p = json.loads(msg.data)
+        if 't' in p:  # not the plant's report of what the graph lacks, before the start
+            self.t = max(self.t, float(p['t']))
+
+    def reached(self, t_s: float, proc: subprocess.Popen[str] | None = None, timeout_s: float = 60.0) -> None:
+        """Spin the probe until the plant has announced sim time t_s (s): so many steps are done."""
+        try:
+            spin_until(self.tool, lambda: self.t >= t_s, f'the plant to announce t >= {t_s:g} s on system/progress',
+                       timeout_s, proc)
+        except AssertionError as exc:
+            raise AssertionError(f'{exc} (last heard: t = {self.t:g} s)') from None
