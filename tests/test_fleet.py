@@ -19,6 +19,7 @@ from independent import lp_capability
 from tugdp_core import build as core_build
 from tugdp_core import fleet, scenario
 from tugdp_core.capability import capability
+from tugdp_core.scene import HULL_LENGTH_M
 from tugdp_core.tugs import positively_spans
 from tugdp_sim import bundled
 
@@ -108,7 +109,7 @@ def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatc
     assert not data['counts'][0]['tolerant'] and data['runs'] is None
     assert data['lp'] == capability_lp.lp_result(bundled.load(fleet_search.FLEET_SCENARIO))
     assert (tmp_path / 'capability.png').stat().st_size > 20_000
-    assert (tmp_path / 'report.txt').read_text().startswith(f'fleet search on the {fleet.HULL_L_M:g} m hull')
+    assert (tmp_path / 'report.txt').read_text().startswith(f'fleet search on the {HULL_LENGTH_M:g} m hull')
 
 
 def test_per_tug_lists_need_one_length(tmp_path: Path) -> None:

@@ -13,6 +13,7 @@ import numpy as np
 
 from tugdp_analysis.capability_lp import STEP_DEG, lp_result
 from tugdp_core import fleet, scenario
+from tugdp_core.scene import HULL_BEAM_M, HULL_LENGTH_M
 from tugdp_sim import bundled
 
 FLEET_SCENARIO = 'fleet-tolerant'
@@ -67,7 +68,7 @@ def fleet_result(sc: scenario.Scenario, search: dict[str, Any] | None = None, ru
     tolerant = [r['tugs'] for r in rows if r['tolerant']]
     return {'scenario': sc.name, 'f_max_n': limits[0], 'search': cfg, 'candidates': int(cand.x.size),
             'runs': loss_runs(FLEET_LOSS) if run_loss else None,
-            'hull': {'length_m': fleet.HULL_L_M, 'beam_m': fleet.HULL_B_M, 'outline_m': fleet.hull_outline().tolist()},
+            'hull': {'length_m': HULL_LENGTH_M, 'beam_m': HULL_BEAM_M, 'outline_m': fleet.hull_outline().tolist()},
             'lower_bound': fleet.LOWER_BOUND, 'counts': rows, 'minimum_found': min(tolerant) if tolerant else None,
             'lp': lp_result(sc)}
 

@@ -30,12 +30,9 @@ import numpy as np
 
 from tugdp_core.capability import TOL, ZERO_N, load_directions, max_load
 from tugdp_core.maths import Mat, Vec
-from tugdp_core.scene import HULL_BEAM_M, HULL_LENGTH_M
 from tugdp_core.scene import hull_outline as scene_hull_outline
 from tugdp_core.tugs import configuration_matrix
 
-HULL_L_M = HULL_LENGTH_M  # the hull of the scene and the plots (tugdp_core.scene)
-HULL_B_M = HULL_BEAM_M
 LOWER_BOUND = 6  # no fleet of fewer tugs is single-loss tolerant (the module docstring's proof)
 
 
