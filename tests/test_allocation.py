@@ -83,6 +83,7 @@ def _reference(a: Allocator, tau: np.ndarray, upper: np.ndarray) -> tuple[np.nda
     return f, a.cost(f, tau)
 
 
+@pytest.mark.slow
 def test_allocator_matches_bounded_least_squares_on_1000_demands() -> None:
     t = tugs()
     a = Allocator(t)

@@ -57,6 +57,7 @@ def video_frames(path: Path, js: list[int], folder: Path) -> list[np.ndarray]:
     return [np.asarray(Image.open(folder / f'f{i + 1}.png').convert('RGB'), dtype=float) for i in range(len(js))]
 
 
+@pytest.mark.slow
 def test_a_frame_every_stride_steps_and_the_last(golden: Any, frames: Any) -> None:
     assert animate.frame_stride(0.1, FPS, SPEED) == STRIDE
     assert animate.frame_stride(0.1, 25.0, 1.0) == 1  # never less than a step per frame
@@ -72,6 +73,7 @@ def test_a_frame_every_stride_steps_and_the_last(golden: Any, frames: Any) -> No
     assert animate.default_speed(30.0, 0.1, animate.FPS) == pytest.approx(animate.FPS * 0.1)
 
 
+@pytest.mark.slow
 def test_the_mp4_is_h264_of_every_frame_at_the_frame_rate(mp4: Path) -> None:
     n = 61  # steps 0, 5, ..., 300
     st = probe(mp4)
@@ -118,6 +120,7 @@ def centroid(outline: np.ndarray) -> np.ndarray:
     return np.array([((x[:-1] + x[1:]) * cross).sum(), ((y[:-1] + y[1:]) * cross).sum()]) / (6 * area)
 
 
+@pytest.mark.slow
 def test_each_frame_shows_the_hull_where_the_bag_has_the_ship_and_its_numbers(mp4: Path, frames: Any,
                                                                              tmp_path: Path) -> None:
     s, info = frames
@@ -144,6 +147,7 @@ def test_each_frame_shows_the_hull_where_the_bag_has_the_ship_and_its_numbers(mp
     assert np.linalg.norm(seen[-1] - seen[0]) > 20.0  # the ship moved 0.8 m: these frames are not all the first
 
 
+@pytest.mark.slow
 def test_the_readout_numbers_are_the_bags(golden: Any) -> None:
     s, info = golden
     target = core_build.target(info['scenario'])
@@ -162,6 +166,7 @@ def test_the_readout_numbers_are_the_bags(golden: Any) -> None:
     assert values != animate.readout(s, target, 0).values()
 
 
+@pytest.mark.slow
 def test_only_reads_the_same_series_of_fewer_topics(golden: Any) -> None:
     s, info = golden
     full, full_info = bagseries.read_series(GOLDEN / 'bag')
@@ -171,6 +176,7 @@ def test_only_reads_the_same_series_of_fewer_topics(golden: Any) -> None:
     assert set(info['counts']) < set(full_info['counts'])
 
 
+@pytest.mark.slow
 def test_a_gif_through_pillow(tmp_path: Path) -> None:
     out = animate.animate(GOLDEN / 'bag', tmp_path / 'golden.gif', speed=30.0)
     with Image.open(out) as gif:
@@ -208,6 +214,7 @@ def test_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
     assert not list(tmp_path.glob('*.mp4*'))
 
 
+@pytest.mark.slow
 def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     from tugdp_analysis import plot

@@ -181,6 +181,7 @@ def test_every_package_is_checked() -> None:
     assert found == set(PACKAGES)
 
 
+@pytest.mark.slow
 def test_import_graph_follows_the_dependency_rule() -> None:
     assert graph_violations() == []
 
@@ -206,6 +207,7 @@ def test_the_node_classes_the_graph_names_are_edges_of_their_resolver() -> None:
         assert f"'{spec.executable} = {module}:main'" in (SRC / spec.package / 'setup.py').read_text(), name
 
 
+@pytest.mark.slow
 def test_the_package_graph_has_no_cycle() -> None:
     assert cycles(package_graph()) == []
 
@@ -273,6 +275,7 @@ print(json.dumps(sorted(seen)))
 '''
 
 
+@pytest.mark.slow
 def test_the_runtime_import_graph_follows_the_rule() -> None:
     """Import every entry point (and resolve every node's class, as a run does) with
     builtins.__import__ and importlib.import_module traced: each import that really happens,

@@ -72,6 +72,7 @@ def sweep_loads(tugs: TugConfig, upper: np.ndarray, directions: int,
     return loads
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('fleet, lost', [('eight', ()), ('eight', (4,)), ('paper', ()), ('paper', (2,))])
 def test_sweep_of_constant_loads_against_linprog(fleet: str, lost: tuple[int, ...]) -> None:
     """At least 200 constant loads per fleet: no load outside the post-failure capability is
@@ -116,6 +117,7 @@ def test_sweep_of_constant_loads_against_linprog(fleet: str, lost: tuple[int, ..
         assert seen[OK] == 0
 
 
+@pytest.mark.slow
 def test_level_changes_within_one_step_of_the_boundary() -> None:
     """A load ramped step by step through the post-failure and then the intact boundary: the
     level changes at the first step beyond each boundary (linprog's), one step at most late."""

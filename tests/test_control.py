@@ -15,6 +15,7 @@ from tugdp_sim import bundled
 from tugdp_sim.plant import Plant
 
 
+@pytest.mark.slow
 def test_unlimited_reference_is_eq_29_closed_form() -> None:
     wn = np.array([0.01, 0.015, 0.01])
     ref = ReferenceModel(omega_n=wn, zeta=np.ones(3))
@@ -51,6 +52,7 @@ def test_limited_reference_respects_limits() -> None:
     assert np.allclose(ref.eta_d, [10.0, 10.0, 0.0], atol=0.02)
 
 
+@pytest.mark.slow
 def test_thrust_aware_limits_fit_inside_the_attainable_set() -> None:
     sc = bundled.load('paper-feasible')
     lim = control_build.reference_limits(sc)

@@ -103,6 +103,7 @@ def test_option_study_rows_are_fresh_runs_and_its_figures_exist(doc: str, shared
         assert f'figures/{fig}' in doc and (DOCS / 'figures' / fig).stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_feasibility_numbers_are_those_of_a_fresh_analysis(doc: str) -> None:
     from tugdp_tools import reproduction
     stored = json.loads((DOCS / 'data' / 'feasibility.json').read_text())
@@ -142,6 +143,7 @@ def test_reproduction_claims_follow_the_data(data: dict) -> None:
         reproduction.render(d)
 
 
+@pytest.mark.slow
 def test_a_seed_outside_the_criteria_is_explained_from_its_run(data: dict) -> None:
     """The explanation of a seed is a condition on explain()'s measurements; 'nothing diverges'
     only where they show it."""

@@ -78,6 +78,7 @@ def test_smc_float_path_equals_matrix_form(feedforward: bool) -> None:
             assert np.allclose(a, b, rtol=1e-12, atol=1e-14)
 
 
+@pytest.mark.slow
 def test_reference_float_path_equals_rk4_of_eq_29() -> None:
     limits = ReferenceLimits(speed=0.02, accel=0.001, yaw_rate=0.005, yaw_accel=2e-4)
     for lim in (ReferenceLimits(), limits):

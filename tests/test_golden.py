@@ -18,6 +18,7 @@ def test_golden_summary_is_reproduced_from_its_bag() -> None:
     assert {k: v for k, v in again.items() if k != 'bag'} == {k: v for k, v in stored.items() if k != 'bag'}
 
 
+@pytest.mark.slow
 def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     """Regression guard: the in-process loop of today's code gives the golden messages."""
     from tugdp_analysis import bagseries

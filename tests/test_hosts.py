@@ -4,20 +4,22 @@ addresses of the hosts' private subnet; every namespace is gone after the run, a
 after a node is killed and after SIGTERM; stale ones of a dead launcher are removed."""
 from __future__ import annotations
 
+import contextlib
 import ipaddress
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
 import sys
-import time
 import xml.etree.ElementTree as ET
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
 from conftest import ROOT
-from waits import until
+from waits import Lines, until
 
 from tugdp_core import graph
 from tugdp_tools import hosts
@@ -111,6 +113,7 @@ def test_a_hosts_profile_is_udpv4_only_on_the_hosts_address_and_keeps_the_base()
 
 # -- namespaces, no ROS --------------------------------------------------------------------
 
+@pytest.mark.slow
 @needs_root
 def test_the_hosts_are_joined_only_to_each_other(tmp_path: Path) -> None:
     before = subprocess.run(['ip', '-br', 'link'], capture_output=True, text=True).stdout
@@ -161,12 +164,13 @@ def test_namespaces_of_a_dead_launcher_are_removed_at_the_next_start(tmp_path: P
         subprocess.run(['ip', 'netns', 'delete', stale], capture_output=True)
 
 
+@pytest.mark.slow
 @needs_root
 def test_sigterm_to_a_launcher_holding_hosts_deletes_them(tmp_path: Path) -> None:
-    code = ('import sys, time; from pathlib import Path; from tugdp_tools import hosts\n'
+    code = ('import signal; from pathlib import Path; from tugdp_tools import hosts\n'
             f'with hosts.Hosts(Path({str(tmp_path)!r})):\n'
             '    print("up", flush=True)\n'
-            '    time.sleep(600)\n')
+            '    signal.pause()\n')  # until the SIGTERM
     p = subprocess.Popen([sys.executable, '-c', code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert p.stdout is not None and p.stdout.readline().strip() == 'up', p.communicate(timeout=10)
@@ -196,7 +200,6 @@ def sim_started(out: Path) -> bool:
 @needs_root
 def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subnet(tmp_path: Path) -> None:
     from tugdp_analysis.replay import compare_bags
-
     from tugdp_sim import bag
     run = start_run(tmp_path / 'hosts', '--layout', 'hosts')
     sniffed = tmp_path / 'locators.jsonl'
@@ -242,17 +245,52 @@ def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subne
     assert traffic['shore']['rx_bytes'] >= payload > 0, (traffic, payload)
 
 
+@contextlib.contextmanager
+def progress_heard(out: Path, launcher_pid: int, domain: str, log: Path) -> Iterator[Lines]:
+    """The plant's progress as JSON lines ({"t": sim time, ...}), heard by a relay of the test's
+    own on the launcher's listener host (`python -m tugdp_tools.hosts relay`, as the launcher
+    starts one; its stderr to `log`): the root namespace hears no node. The run `out` of the
+    launcher `launcher_pid` on ROS domain `domain` must have its hosts up."""
+    h = hosts.Hosts(out, env={'ROS_DOMAIN_ID': domain}, pid=launcher_pid)
+    h.profiles[hosts.LISTENER_HOST] = h.profiles_dir() / f'{hosts.LISTENER_HOST}.xml'
+    env = dict(os.environ, **h.host_env(hosts.LISTENER_HOST))
+    with log.open('w') as stderr:
+        relay = subprocess.Popen(['ip', 'netns', 'exec', h.ns(hosts.LISTENER_HOST), sys.executable, '-m',
+                                  'tugdp_tools.hosts', 'relay'], env=env, stdout=subprocess.PIPE, stderr=stderr,
+                                 text=True)
+    try:
+        assert relay.stdout is not None
+        yield Lines(relay.stdout)
+    finally:  # the run's cleanup would kill it with its host too
+        relay.kill()
+        relay.wait(timeout=10)
+
+
+def sim_time_past(t_s: float) -> Callable[[str], bool]:
+    return lambda line: line.startswith('{') and json.loads(line).get('t', -1.0) >= t_s
+
+
 @pytest.mark.system
 @needs_root
 def test_sigint_mid_run_stops_it_with_130_a_readable_bag_and_no_namespaces(tmp_path: Path) -> None:
     from tugdp_sim import bag
     run = start_run(tmp_path, '--layout', 'hosts', duration='1500')
-    until(lambda: sim_started(tmp_path), 'sim time to start', 120, proc=run)
-    assert of_launcher(run.pid)
-    time.sleep(1.0)  # some steps recorded
-    run.send_signal(signal.SIGINT)
-    out, err = run.communicate(timeout=120)
-    assert run.returncode == 130, out + err
+    assert run.stdout is not None and run.stderr is not None
+    out, err = Lines(run.stdout), Lines(run.stderr)
+    try:
+        # the hosts are up and their profiles written: the launcher says so, with its domain id
+        up = err.wait_until(lambda line: 'hosts on' in line and 'ROS_DOMAIN_ID=' in line, 'the hosts to be up', 120)
+        domain = re.search(r'ROS_DOMAIN_ID=(\d+)', up)
+        assert domain is not None, up
+        assert of_launcher(run.pid)
+        relay_log = tmp_path / 'test-relay.log'
+        with progress_heard(tmp_path, run.pid, domain[1], relay_log) as progress:
+            progress.wait_until(sim_time_past(10.0), f'the plant to announce 10 s of sim time, 100 steps (relay '
+                                f'log: {relay_log})', 120)
+    finally:  # stopped however the waits went
+        run.send_signal(signal.SIGINT)
+    run.wait(timeout=120)
+    assert run.returncode == 130, out.text() + err.text()
     assert sum(1 for m in bag.read(tmp_path / 'bag') if m.topic == '/clock') > 0
     assert of_launcher(run.pid) == []
 

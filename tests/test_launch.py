@@ -217,6 +217,7 @@ def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch:
         launched(monkeypatch, out=str(tmp_path / 'other'), layout='hosts')
 
 
+@pytest.mark.slow
 def test_the_launch_files_summary_writes_summary_json_and_the_table(monkeypatch: pytest.MonkeyPatch,
                                                                      tmp_path: Path) -> None:
     """What the launch runs once the recorder has exited 0, run for real on a run's folder

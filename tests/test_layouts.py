@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -76,10 +75,10 @@ from tugdp_sim import composed
 run = ObserverNode.run
 
 
-def failing(self):
-    if self.next_k >= 30 and self.next_k in self.measurements and self.next_k in self.delivered:
+def failing(self, k, msgs):
+    if k >= 30:
         raise RuntimeError('injected failure at step 30')
-    run(self)
+    run(self, k, msgs)
 
 
 ObserverNode.run = failing
@@ -105,13 +104,19 @@ def test_a_composed_node_raising_ends_the_run_naming_it_with_the_bag_finalised(t
     assert (out / 'bag' / 'metadata.yaml').is_file()
 
 
+@pytest.mark.slow  # the composed run takes some 30 s to exit after SIGINT
 def test_sigint_stops_a_composed_run_with_a_readable_bag(tmp_path: Path) -> None:
+    from tugdp_ros.tool import ToolNode
     out = tmp_path / 'paced'
     p = tugdp_run('--layout', 'composed', '--seed', str(SEED), '--duration', '600', '--real-time-factor', '20',
                   '--out', str(out))
-    waits.sim_time_started(out, p, log_name='composed')
-    time.sleep(2.0)  # some 40 s of sim time
-    p.send_signal(signal.SIGINT)
+    try:
+        with ToolNode('tugdp_test_probe') as tool:
+            progress = waits.Progress(tool)
+            waits.sim_time_started(out, p, log_name='composed')
+            progress.reached(40.0, proc=p)  # 400 steps done: some for the bag
+    finally:  # stopped however the wait went
+        p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err[-2000:]
     assert 'interrupted' in err

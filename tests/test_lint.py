@@ -9,6 +9,7 @@ import sys
 import tomllib
 from pathlib import Path
 
+import pytest
 from conftest import ROOT
 
 
@@ -50,6 +51,7 @@ def test_mypy_covers_every_module_without_rclpy() -> None:
     assert 'src/tugdp_sim/tugdp_sim/closed_loop.py' in config['files']  # the check is live
 
 
+@pytest.mark.slow
 def test_mypy_strict_is_clean() -> None:
     p = run('mypy', '--no-incremental', '--cache-dir=/dev/null')
     assert p.returncode == 0, p.stdout + p.stderr

@@ -15,7 +15,6 @@ import pytest
 import waits
 
 from tugdp_core import graph
-from tugdp_core import scenario as scenario_core
 from tugdp_core import scene as scene_core
 from tugdp_ros import lifecycle
 from tugdp_sim import bundled
@@ -153,7 +152,7 @@ def test_node_run_equals_in_process_run(runs: dict[str, Path]) -> None:
 def test_scene_is_recorded_at_its_rate_on_its_steps(runs: dict[str, Path]) -> None:
     """The recorder draws the scene at scene.rate_hz of sim time (and on the last step), each
     message logged at its step's t_k, the hull at the truth's odometry pose."""
-    sc = scenario_core.load('paper').with_values(run__duration_s=DURATION_S)
+    sc = bundled.load('paper').with_values(run__duration_s=DURATION_S)
     s = scene_core.from_values(sc)
     expected = [k * 100_000_000 for k in range(round(DURATION_S / 0.1) + 1) if s.publishes(k)]
     assert len(expected) == s.count() == round(DURATION_S * sc['scene.rate_hz']) + 1
@@ -185,6 +184,7 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
     try:
         with ToolNode('tugdp_test_probe') as tool:
             probe = tool.node
+            progress = waits.Progress(tool)
             want = {'plant', 'sensors', 'observer', 'guidance', 'smc', 'allocator', 'recorder'}
             waits.spin_until(tool, lambda: want <= set(probe.get_node_names()),
                              f'the nodes {sorted(want)} in the graph', proc=proc)
@@ -210,7 +210,8 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
             # the bench's graph floor (tugdp_tools.skeleton) carries each per-step topic to as many readers
             for name, n in per_step.items():
                 assert probe.count_subscribers(name) == n, name
-            tool.spin_for(1.0)  # some 20 s of sim time (x20) for the bag, whatever the checks took
+            # steps for the bag, however fast the checks were: 20 s of sim time, 200 steps done
+            progress.reached(20.0, proc=proc)
     finally:  # stopped however the checks went
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=90)
@@ -251,6 +252,7 @@ def test_node_with_a_bad_parameter_names_it(tmp_path: Path) -> None:
 
 def test_run_writes_the_figures_from_its_bag(runs: dict[str, Path]) -> None:
     from PIL import Image
+
     from tugdp_analysis.plot import FIGURES
     for mode, d in runs.items():
         for name in FIGURES:

@@ -15,6 +15,7 @@ from tugdp_sim import bundled, closed_loop
 INF = math.inf
 
 
+@pytest.mark.slow
 def test_converges_without_noise_or_waves_under_constant_bias() -> None:
     b0 = [0.05, -0.04, 0.01]
     sc = bundled.load('paper').with_values(
@@ -93,6 +94,7 @@ def test_bad_gains_are_named(change: dict, culprit: str) -> None:
         ObserverGains(**{k: np.array(v) for k, v in base.items()})
 
 
+@pytest.mark.slow
 def test_linear_form_equals_rk4_stage_by_stage() -> None:
     """The matrix-polynomial step (heading measured) is RK4 itself, to rounding, also when
     the measured heading wraps across +-pi while the estimate does not."""

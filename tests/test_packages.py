@@ -5,6 +5,7 @@ import ast
 import os
 from pathlib import Path
 
+import pytest
 from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
 from conftest import ROOT
 
@@ -63,6 +64,7 @@ def test_message_types_import_with_fields() -> None:
     assert Measurement().__slots__ and len(ShipState().eta_w) == 3
 
 
+@pytest.mark.slow
 def test_the_analysis_tools_are_installed_and_answer_help() -> None:
     """Each tool runs from the installed workspace as `ros2 run tugdp_analysis <tool> --help`
     runs it (ros2run executes <prefix>/lib/<pkg>/<exe>), from a folder outside the checkout."""

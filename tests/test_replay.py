@@ -82,6 +82,7 @@ def _one_line_error(r: subprocess.CompletedProcess[str], *needles: str) -> None:
         assert n in lines[0], lines[0]
 
 
+@pytest.mark.slow
 def test_truncated_bag_gives_exit_2_naming_the_file(tmp_path: Path) -> None:
     broken = tmp_path / 'broken'
     shutil.copytree(GOLDEN_BAG, broken)
@@ -91,12 +92,14 @@ def test_truncated_bag_gives_exit_2_naming_the_file(tmp_path: Path) -> None:
     _one_line_error(tool('tugdp_analysis.replay', str(broken), '--node', 'observer'), str(mcap))
 
 
+@pytest.mark.slow
 def test_missing_topic_and_missing_bag_give_exit_2(tmp_path: Path) -> None:
     _one_line_error(tool('tugdp_analysis.replay', str(GOLDEN_BAG), '--topics', '/no/such', '--rate', '0'),
                     '/no/such', 'no topic')
     _one_line_error(tool('tugdp_analysis.replay', str(tmp_path / 'nothing'), '--node', 'smc'), 'nothing')
 
 
+@pytest.mark.slow
 def test_empty_bag_gives_exit_2(tmp_path: Path) -> None:
     from tugdp_sim import bag
     w = bag.BagWriter(tmp_path / 'empty', [bag.Topic('/clock', 'rosgraph_msgs/msg/Clock', bag.qos_profiles(1000))])

@@ -83,6 +83,7 @@ def test_ideal_tugs_deliver_the_command_and_a_lost_tug_nothing() -> None:
     assert mean[3] == 0.0 and 0.0 < mean[0] < u[0]
 
 
+@pytest.mark.slow
 def test_the_oracle_feeds_the_smc_the_truth_and_only_then() -> None:
     """The wrench of every step equals the SMC's law on the estimate in a normal run and on
     the truth in an oracle run, recomputed from the recorded series; the runs differ."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import scipy.linalg
 from scipy import signal
 
@@ -38,6 +39,7 @@ def test_ssa_wraps_to_half_open_interval() -> None:
         assert math.isclose(math.sin(w), math.sin(a), abs_tol=1e-12)
 
 
+@pytest.mark.slow
 def test_constant_tau_gives_nu_equal_D_inverse_tau() -> None:
     p = calm_plant()
     p.reset([0.0, 0.0, 0.5], np.zeros(3), np.zeros(3))
@@ -47,6 +49,7 @@ def test_constant_tau_gives_nu_equal_D_inverse_tau() -> None:
     assert np.allclose(p.nu, np.linalg.solve(D, tau), rtol=0, atol=1e-9)
 
 
+@pytest.mark.slow
 def test_rk4_matches_fine_step_reference_with_fourth_order() -> None:
     def run(substeps: int) -> np.ndarray:
         p = calm_plant(substeps)
@@ -61,6 +64,7 @@ def test_rk4_matches_fine_step_reference_with_fourth_order() -> None:
     assert 10.0 < e1 / e2 < 22.0  # halving the step cuts the error ~16x: fourth order
 
 
+@pytest.mark.slow
 def test_bias_variance_and_wave_spectral_peak() -> None:
     T, Psi, omega_0, zeta, sigma = 1.0, np.array([0.2, 0.1, 0.05]), 2.0, 0.1, np.array([0.3, 0.2, 0.1])
     p = Plant(M=M, D=D, T_b=np.full(3, T), Psi=Psi, omega_0=np.full(3, omega_0), zeta_w=np.full(3, zeta),
@@ -108,6 +112,7 @@ def test_wave_discretisation_is_exact() -> None:
     assert np.all(chol2(np.zeros((2, 2))) == 0.0)  # no noise: an exact zero factor
 
 
+@pytest.mark.slow
 def test_bias_statistics_are_exact_at_a_coarse_step() -> None:
     """One step of h = T: the exact map keeps the stationary variance Psi^2 T / 2 (an
     Euler-Maruyama step would give Psi^2 T / (2 - h/T) = twice that)."""
