@@ -71,9 +71,10 @@ def test_the_analysis_tools_are_installed_and_answer_help() -> None:
     import subprocess
     assert sorted(declared_executables(TOOL_PACKAGE)) == sorted(TOOLS)
     prefix = Path(get_package_prefix(TOOL_PACKAGE))
-    for tool in TOOLS:
-        r = subprocess.run([str(prefix / 'lib' / TOOL_PACKAGE / tool), '--help'], capture_output=True, text=True,
-                           timeout=60, cwd='/', env={k: v for k, v in os.environ.items() if k != 'PYTHONPATH'}
-                           | {'PYTHONPATH': os.pathsep.join(p for p in os.environ.get('PYTHONPATH', '').split(
-                               os.pathsep) if p and not p.endswith('scripts'))})
-        assert r.returncode == 0 and r.stdout.startswith('usage: '), (tool, r.stdout[-500:], r.stderr[-2000:])
+    paths = os.environ.get('PYTHONPATH', '').split(os.pathsep)
+    env = {**os.environ, 'PYTHONPATH': os.pathsep.join(p for p in paths if p and not p.endswith('scripts'))}
+    procs = {tool: subprocess.Popen([str(prefix / 'lib' / TOOL_PACKAGE / tool), '--help'], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True, cwd='/', env=env) for tool in TOOLS}
+    for tool, p in procs.items():  # all at once: each start costs seconds of imports
+        out, err = p.communicate(timeout=120)
+        assert p.returncode == 0 and out.startswith('usage: '), (tool, out[-500:], err[-2000:])
