@@ -54,40 +54,10 @@ SHARED_RUNS = [('paper', None, False), *(('paper', s, False) for s in SEEDS),
 # The session fixtures that simulate the shared runs (or stand on them): a test using any of
 # them, even through another fixture (item.fixturenames is the closure), is marked slow.
 SLOW_FIXTURES = frozenset({'shared_runs', 'paper_runs', 'feasible_runs'})
-# Slow tests of modules whose marks are set here, not in the module (their owners may move
-# them there): module file name -> test function names (every parametrization of each). A
-# name its module no longer has is a warning, so a rename shows instead of silently joining
-# the quick selection.
-SLOW_TESTS = {
-    'test_capability.py': ('test_lp_equals_linprog_in_every_direction_intact_and_after_each_loss',
-                           'test_capability_command_on_every_bundled_scenario',
-                           'test_the_installed_tool_writes_only_under_its_out_dir',
-                           'test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias',
-                           'test_time_domain_holds_below_the_lp_and_not_above'),
-    'test_bench.py': ('test_bench_quick_measures_every_key', 'test_the_bench_measures_the_scenes_slowdown'),
-    'test_fleet.py': ('test_single_loss_lp_equals_linprog_on_hull_fleets',
-                      'test_no_five_tugs_survive_every_single_loss_on_any_geometry',
-                      'test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by_linprog',
-                      'test_fleet_search_command_writes_into_its_out_dir',
-                      'test_per_tug_lists_need_one_length'),
-}
-
-
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    modules: dict[str, tuple[Any, tuple[str, ...]]] = {}
     for item in items:
-        module = getattr(item, 'module', None)
-        name = getattr(getattr(item, 'function', None), '__name__', '')
-        listed = SLOW_TESTS.get(item.path.name, ())
-        if module is not None and listed:
-            modules[module.__name__] = (module, listed)
-        if SLOW_FIXTURES & set(getattr(item, 'fixturenames', ())) or name in listed:
+        if SLOW_FIXTURES & set(getattr(item, 'fixturenames', ())):
             item.add_marker(pytest.mark.slow)
-    for module, listed in modules.values():
-        for name in listed:
-            if not hasattr(module, name):
-                config.issue_config_time_warning(pytest.PytestConfigWarning(
-                    f'tests/conftest.py SLOW_TESTS names {name}, which {module.__name__} no longer has'), stacklevel=2)
 
 
 @pytest.fixture(scope='session')

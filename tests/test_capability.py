@@ -49,6 +49,7 @@ def cases(t: TugConfig) -> list[np.ndarray]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize('tug_set', ['paper', 'random'])
 def test_lp_equals_linprog_in_every_direction_intact_and_after_each_loss(tug_set: str) -> None:
     sets = [core_build.tugs(bundled.load('paper'))] if tug_set == 'paper' else (
@@ -134,6 +135,7 @@ def test_bad_input_names_the_culprit() -> None:
         bundled.load('paper').with_values(capability__load_point_m=[0.2])
 
 
+@pytest.mark.slow
 def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
     from tugdp_analysis import capability as tool
     tugdp = (ROOT / 'scripts' / 'tugdp').read_text()
@@ -157,6 +159,7 @@ def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
         assert (out / 'report.txt').read_text().startswith(f'capability of {sc.name} (72 directions')
 
 
+@pytest.mark.slow
 def test_the_installed_tool_writes_only_under_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Installed, the tool has no repository: it never looks for docs/ next to its own file, and
     its outputs go to --out (default runs/capability under the current directory). --validate
@@ -179,6 +182,7 @@ def test_the_installed_tool_writes_only_under_its_out_dir(tmp_path: Path, monkey
     assert (tmp_path / 'v' / 'capability.png').stat().st_size > 20_000
 
 
+@pytest.mark.slow
 def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
     from tugdp_analysis import capability_validation as tool
     from tugdp_sim import closed_loop
@@ -194,6 +198,7 @@ def test_hold_scenario_puts_the_body_load_into_a_constant_ned_bias() -> None:
     assert np.all(s['f'][:, 1] == 0.0)  # the lost tug never pushes
 
 
+@pytest.mark.slow
 def test_time_domain_holds_below_the_lp_and_not_above() -> None:
     """One direction live (45 deg, where one tug works alone at f_max): 0.95 of the LP is held,
     1.05 of it is not."""

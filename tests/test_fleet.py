@@ -27,6 +27,7 @@ LOSS = 'fleet-tolerant-loss'
 
 
 
+@pytest.mark.slow
 def test_single_loss_lp_equals_linprog_on_hull_fleets() -> None:
     cand = fleet.candidates(0.1)
     w = fleet.load_wrenches(np.array([0.2, 0.0]), 30.0)
@@ -42,6 +43,7 @@ def test_single_loss_lp_equals_linprog_on_hull_fleets() -> None:
                 assert F[i, d] == pytest.approx(lp_capability(B, upper, w[d])[0], abs=1e-7), (n, i, d)
 
 
+@pytest.mark.slow
 def test_no_five_tugs_survive_every_single_loss_on_any_geometry() -> None:
     """The bound of tugdp_core.fleet: with rank 3, fewer than six columns always leave some loss
     with a load direction held by nothing. Checked on random hull fleets and on random vectors
@@ -65,6 +67,7 @@ def test_no_five_tugs_survive_every_single_loss_on_any_geometry() -> None:
     assert found.worst_n == 0.0 and found.covered < found.cases
 
 
+@pytest.mark.slow
 def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by_linprog() -> None:
     sc = bundled.load('fleet-tolerant')
     t = core_build.tugs(sc)
@@ -96,6 +99,7 @@ def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by
         (round(x, 6), round(y, 6)) for x, y in zip(t.contact_x, t.contact_y, strict=True))
 
 
+@pytest.mark.slow
 def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """`capability --fleet-search --out DIR`: fleet.json (a small search here, the loss runs left
     out), the scenario's fleet LP in it, its plot and the printed report."""
@@ -112,6 +116,7 @@ def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatc
     assert (tmp_path / 'report.txt').read_text().startswith(f'fleet search on the {HULL_LENGTH_M:g} m hull')
 
 
+@pytest.mark.slow
 def test_per_tug_lists_need_one_length(tmp_path: Path) -> None:
     base = (ROOT / 'src/tugdp_sim/scenarios/fleet-tolerant.yaml').as_posix() + (
         '\nmeta:\n  name: {value: bad, source: ours, reason: "test"}\n'
