@@ -121,4 +121,6 @@ def test_sigint_stops_a_composed_run_with_a_readable_bag(tmp_path: Path) -> None
     assert p.returncode == 130, err[-2000:]
     assert 'interrupted' in err
     n = sum(1 for m in bag.read(out / 'bag') if m.topic == '/ship/state')
-    assert n > 10
+    # stopped at the signal, not at the run's end (6001 states): a paced graph keeps the
+    # executor busy, and only the signal's completing its future ends the spinning
+    assert 400 <= n < 3000, n

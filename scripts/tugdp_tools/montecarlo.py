@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
 from tugdp_sim import bundled
 
 # metric key -> (label, unit); the distribution table has one row each
@@ -30,8 +31,10 @@ METRICS = {
 }
 # the closed-loop criteria of the cores issue (tests/test_closed_loop.py, tests/test_observer.py)
 CRITERIA = (
-    ('final position error <= 0.02 m', lambda r: r['final_position_error_m'] <= 0.02),
-    ('final heading error <= 0.2 deg', lambda r: r['final_heading_error_deg'] <= 0.2),
+    (f'final position error <= {POSITION_CRITERION_M} m',
+     lambda r: r['final_position_error_m'] <= POSITION_CRITERION_M),
+    (f'final heading error <= {HEADING_CRITERION_DEG} deg',
+     lambda r: r['final_heading_error_deg'] <= HEADING_CRITERION_DEG),
     ('0 <= f_i <= 0.5 N', lambda r: r['min_tug_thrust_n'] >= 0.0 and r['max_tug_thrust_n'] <= 0.5),
     ('observer RMS <= 0.2 x measurement RMS',
      lambda r: r['observer_rms_position_error_m'] <= 0.2 * r['measurement_rms_position_error_m']),

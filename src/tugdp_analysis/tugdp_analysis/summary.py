@@ -120,7 +120,7 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any) -> dict[str, Any]:
     return out
 
 
-# The closed-loop criteria on the final errors (tugdp_tools.montecarlo.CRITERIA's first two).
+# The closed-loop criteria on the final errors: the closing table's, and the Monte Carlo's first two.
 POSITION_CRITERION_M = 0.02
 HEADING_CRITERION_DEG = 0.2
 

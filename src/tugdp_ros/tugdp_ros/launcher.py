@@ -37,7 +37,7 @@ class LaunchError(RuntimeError):
 
 
 # Where a node runs: the command prefix and environment changes that start it there (e.g.
-# `ip netns exec NS` for tugdp_tools.hosts); None: a process here, with the run's environment.
+# `ip netns exec NS` for the hosts layout of scripts/tugdp run); None: a process here, with the run's environment.
 Placement = Callable[[str], tuple[list[str], dict[str, str]]]
 Progress = Callable[[float, float, float, int], None]
 

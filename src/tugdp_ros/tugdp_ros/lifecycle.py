@@ -42,13 +42,15 @@ def make_executor() -> Any:
 SLICE_S = 0.05  # wall time (s) an executor runs callbacks between two looks at the node and at signals
 
 
-def spin_for(executor: Any, seconds: float = SLICE_S) -> None:
+def spin_for(executor: Any, seconds: float = SLICE_S, until: Future | None = None) -> None:
     """Run the executor's callbacks for `seconds` of wall time (or less), in rclpy's C++ loop
-    (spin_until_future_complete on a future nobody completes) instead of returning to Python
-    after every event as spin_once does. Used by the composed process only: in a node process
-    of its own it made short runs end badly about one time in two here (a node's exit
+    (spin_until_future_complete) instead of returning to Python after every event as spin_once
+    does; sooner once `until` is done. While callbacks keep coming (a paced or busy graph) the
+    loop may not return at its timeout: only the future stops it, so whoever must stop the
+    spinning (a signal handler) completes `until`. Used by the composed process only: in a node
+    process of its own it made short runs end badly about one time in two here (a node's exit
     diagnostics never recorded, or a teardown hanging), so those keep spin_once."""
-    executor.spin_until_future_complete(Future(), timeout_sec=seconds)
+    executor.spin_until_future_complete(until if until is not None else Future(), timeout_sec=seconds)
 
 
 def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:

@@ -31,6 +31,7 @@ from typing import Any
 
 import rclpy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
@@ -64,8 +65,15 @@ def main(args: Sequence[str] | None = None) -> int:
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     stop: list[int] = []
-    signal.signal(signal.SIGINT, lambda signum, _f: stop.append(signum))
-    signal.signal(signal.SIGTERM, lambda signum, _f: stop.append(signum))
+    stopping = Future()  # done on a signal: the spinning returns at once (spin_for)
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        stop.append(signum)
+        if not stopping.done():
+            stopping.set_result(signum)
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
     nodes: list[TugdpNode] = []
     executor: Any = None
     outcome: dict[str, Any] = {'node': NAME, 'exit_code': 0, 'failed_node': None, 'error': None}
@@ -83,7 +91,7 @@ def main(args: Sequence[str] | None = None) -> int:
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
-        outcome['exit_code'] = spin(executor, nodes, stop, outcome)
+        outcome['exit_code'] = spin(executor, nodes, stop, outcome, stopping)
         return int(outcome['exit_code'])
     finally:
         if opts.reports is not None:
@@ -91,7 +99,8 @@ def main(args: Sequence[str] | None = None) -> int:
         teardown(executor, nodes, max((n.TEARDOWN_S for n in nodes), default=10.0))
 
 
-def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[str, Any]) -> int:
+def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[str, Any],
+         stopping: Future | None = None) -> int:
     """Spin until every node is done (or a signal, or a node raises), finishing each node as
     it gets done; the recorder finishes last, alone on the executor. The exit code."""
     recorder = next(n for n in nodes if n.get_name() == graph.RECORDER)
@@ -99,7 +108,7 @@ def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[s
     code = 0
     try:
         while not stop and recorder in running:
-            spin_for(executor)
+            spin_for(executor, until=stopping)
             for node in [n for n in running if n.done and (n is not recorder or len(running) == 1)]:
                 node.finish(executor)
                 running.remove(node)
