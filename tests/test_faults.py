@@ -197,3 +197,12 @@ def test_bad_scenario_file_gives_one_line_naming_the_key(tmp_path: Path, overrid
     assert code == 2 and len(lines) == 1 and 'Traceback' not in err, err
     assert key in lines[0] and needle in lines[0] and str(f) in lines[0], lines[0]
     assert not (out / 'summary.json').exists()
+
+
+@pytest.mark.parametrize('out', ['/proc/tugdp-no-such-dir', '/dev/null/run'])
+def test_an_output_folder_that_cannot_be_made_is_one_line_naming_it(out: str,
+                                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    from tugdp_tools import run
+    assert run.main(['--duration', '1', '--out', out]) == 2
+    err = capsys.readouterr().err
+    assert err.count('\n') == 1 and 'Traceback' not in err and f'--out {out}: cannot write there' in err, err

@@ -102,10 +102,14 @@ def main(argv: list[str] | None = None) -> int:
     if bag_dir.exists():
         print(f'tugdp run: {bag_dir} exists; choose a new --out', file=sys.stderr)
         return 2
-    out.mkdir(parents=True, exist_ok=True)
-    (out / 'summary.json').unlink(missing_ok=True)
     scenario_file = out / 'scenario.yaml'
-    launching.write_scenario(scenario_file, sc, seed)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / 'summary.json').unlink(missing_ok=True)
+        launching.write_scenario(scenario_file, sc, seed)
+    except OSError as exc:
+        print(f'tugdp run: --out {out}: cannot write there ({exc.strerror or exc})', file=sys.stderr)
+        return 2
     tty = sys.stderr.isatty()
     t0 = time.perf_counter()
     try:
