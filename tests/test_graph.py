@@ -106,3 +106,27 @@ def test_unmatched_names_what_a_topic_lacks() -> None:
     got = graph.unmatched(graph.CLOCK, writers, readers[:-1])  # a node without use_sim_time
     assert got == f'{graph.CLOCK}: {len(graph.SIM_TIME) - 1} of {len(graph.SIM_TIME)} time sources (nodes with ' \
                   'use_sim_time)', got
+
+
+def test_the_step_join_runs_a_step_once_every_topic_of_it_is_in() -> None:
+    """Unordered: a step runs when complete, whatever came first; in order: a complete step
+    waits for every earlier one; one topic: each message is its step."""
+    from tugdp_core.join import StepJoin
+    ran: list[tuple[int, dict]] = []
+    j = StepJoin(('a', 'b'), lambda k, m: ran.append((k, m)))
+    for topic, k, msg in (('a', 1, 'a1'), ('b', 0, 'b0'), ('b', 1, 'b1')):
+        j.add(topic, k, msg)
+    assert ran == [(1, {'a': 'a1', 'b': 'b1'})] and set(j.pending) == {0}
+    ran.clear()
+    j = StepJoin(('a', 'b'), lambda k, m: ran.append((k, m)), in_order=True)
+    j.add('a', 1, 'a1')
+    j.add('b', 1, 'b1')
+    assert ran == []  # step 1 is complete, step 0 is not
+    j.add('b', 0, 'b0')
+    j.add('a', 0, 'a0')
+    assert [k for k, _ in ran] == [0, 1] and ran[0][1] == {'b': 'b0', 'a': 'a0'} and not j.pending
+    ran.clear()
+    StepJoin(('c',), lambda k, m: ran.append((k, m))).add('c', 7, 'c7')
+    assert ran == [(7, {'c': 'c7'})]
+    with pytest.raises(ValueError, match='at least one topic'):
+        StepJoin((), lambda k, m: None)

@@ -17,18 +17,17 @@ class StepJoin:
     """`done(k, {topic: msg})` runs once every topic's message of step k is in.
 
     Unordered (the default), a step runs as soon as it is complete, in whichever order the
-    messages arrived. `in_order` runs steps strictly as k = first, first + 1, ...: a complete
-    step waits for every earlier one (a node integrating over [t_k-1, t_k], the observer,
-    must not skip a step)."""
+    messages arrived. `in_order` runs steps strictly as k = 0, 1, ...: a complete step waits
+    for every earlier one (a node integrating over [t_k-1, t_k], the observer, must not skip
+    a step)."""
 
-    def __init__(self, topics: Sequence[str], done: Done, in_order: bool = False, first: int = 0) -> None:
+    def __init__(self, topics: Sequence[str], done: Done, in_order: bool = False) -> None:
         if not topics:
             raise ValueError('a step join needs at least one topic')
-        self.topics = tuple(topics)
-        self.need = len(set(self.topics))
+        self.need = len(set(topics))
         self.done = done
         self.in_order = in_order
-        self.next_k = first  # in order: the next step to run
+        self.next_k = 0  # in order: the next step to run
         self.pending: dict[int, dict[str, Any]] = {}
 
     def add(self, topic: str, k: int, msg: Any) -> None:

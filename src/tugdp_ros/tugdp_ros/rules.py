@@ -35,11 +35,14 @@ def tug_status(tugs: TugConfig | None) -> Check:
     """tugdp_msgs/TugStatus: one entry per tug in every per-tug field (as many as the fleet
     has, if known), limits >= 0 (and within each tug's own, if known), 0 for a tug that is
     not available, delivered forces in [0, limit of the tug]."""
+    limits = tugs.f_max if tugs is not None else None  # the tugs' own limits (N)
+    ceiling = limits * (1 + TOLERANCE) if limits is not None else None
+
     def check(msg: Any) -> str | None:
         f_max = np.asarray(msg.f_max, dtype=float)
         delivered = np.asarray(msg.force_delivered, dtype=float)
         available = np.asarray(msg.available, dtype=bool)
-        n = tugs.n if tugs is not None else len(available)
+        n = limits.size if limits is not None else len(available)
         if not len(available) == f_max.size == delivered.size == n:
             return (f'{len(available)} tugs, {f_max.size} limits, {delivered.size} delivered forces: expected {n} '
                     'tugs in each')
@@ -47,9 +50,8 @@ def tug_status(tugs: TugConfig | None) -> Check:
             return f'f_max {f_max.tolist()} N: a limit below 0'
         if np.any(f_max[~available] != 0.0):
             return f'f_max {f_max.tolist()} N: a tug that is not available has a limit'
-        ceiling = tugs.f_max * (1 + TOLERANCE) if tugs is not None else None
-        if ceiling is not None and np.any(f_max > ceiling):
-            return f'f_max {f_max.tolist()} N above the tugs\' own limits {tugs.f_max.tolist()} N'  # type: ignore[union-attr]
+        if limits is not None and ceiling is not None and np.any(f_max > ceiling):
+            return f'f_max {f_max.tolist()} N above the tugs\' own limits {limits.tolist()} N'
         if np.any(delivered < 0.0) or (ceiling is not None and np.any(delivered > ceiling)):
             return f'force_delivered {delivered.tolist()} N outside [0, f_max] (a tug only pushes)'
         return None
@@ -59,12 +61,15 @@ def tug_status(tugs: TugConfig | None) -> Check:
 def tug_command(tugs: TugConfig | None) -> Check:
     """tugdp_msgs/TugCommand: one force per tug (as many as the fleet has, if known), each in
     [0, the tug's own limit] (0 <= f if the fleet is not known)."""
+    limits = tugs.f_max if tugs is not None else None  # the tugs' own limits (N)
+    ceiling = limits * (1 + TOLERANCE) if limits is not None else None
+
     def check(msg: Any) -> str | None:
         f = np.asarray(msg.force, dtype=float)
-        if tugs is not None and f.shape != tugs.f_max.shape:
-            return f'force {f.tolist()} N: {f.size} tugs, the scenario has {tugs.n}'
-        if np.any(f < 0.0) or (tugs is not None and np.any(f > tugs.f_max * (1 + TOLERANCE))):
-            limit = tugs.f_max.tolist() if tugs is not None else 'the tug\'s'
+        if limits is not None and f.shape != limits.shape:
+            return f'force {f.tolist()} N: {f.size} tugs, the scenario has {limits.size}'
+        if np.any(f < 0.0) or (ceiling is not None and np.any(f > ceiling)):
+            limit = limits.tolist() if limits is not None else 'the tug\'s'
             return f'force {f.tolist()} N outside [0, f_max = {limit}]'
         return None
     return check
