@@ -193,11 +193,11 @@ class Hosts:
             raise HostsError(f'hosts layout: node {node!r} is on no host')
         return [self.ip, 'netns', 'exec', self.ns(host)], self.host_env(host)
 
-    def progress_listener(self, progress: Progress | None) -> RelayedProgress:
+    def progress_listener(self, progress: Progress | None, clock: bool = False) -> RelayedProgress:
         prefix, extra = [self.ip, 'netns', 'exec', self.ns(LISTENER_HOST)], self.host_env(LISTENER_HOST)
         log = self.out / 'logs' / 'progress-relay.log'
         log.parent.mkdir(parents=True, exist_ok=True)
-        cmd = [*prefix, sys.executable, '-m', 'tugdp_tools.hosts', 'relay']
+        cmd = [*prefix, sys.executable, '-m', 'tugdp_tools.hosts', 'relay', *(['--clock'] if clock else [])]
         return RelayedProgress(cmd, dict(self.env, **extra), log, progress, LISTENER_HOST)
 
     def describe(self) -> str:
@@ -358,6 +358,7 @@ class RelayedProgress:
 
     def __init__(self, cmd: list[str], env: dict[str, str], log: Path, progress: Progress | None, host: str) -> None:
         self.started = False
+        self.clock_ns = -1
         self.progress = progress
         self.host = host
         self.log = log
@@ -380,6 +381,9 @@ class RelayedProgress:
         *lines, self.buffer = self.buffer.split(b'\n')
         for line in lines:
             p = json.loads(line)
+            if 'clock_ns' in p:
+                self.clock_ns = max(self.clock_ns, int(p['clock_ns']))
+                continue
             self.started = True
             if self.progress is not None:
                 self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
@@ -406,17 +410,22 @@ def layout(out: Path) -> Iterator[dict[str, Any]]:
         yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener}
 
 
-def relay() -> int:
-    """Print the plant's progress messages heard on this host as JSON lines, until stopped."""
+def relay(clock: bool = False) -> int:
+    """Print the plant's progress messages heard on this host as JSON lines (and /clock, with
+    `clock`), until stopped."""
     from tugdp_ros.launcher import ProgressListener
 
     def show(t: float, total: float, wall: float, missed: int) -> None:
         print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)
 
-    listener = ProgressListener(show)
+    listener = ProgressListener(show, clock)
+    clock = -1
     try:
         while True:
-            listener.spin(1.0)
+            listener.spin(0.05)
+            if listener.clock_ns != clock:  # sim time too, for the launcher's process faults
+                clock = listener.clock_ns
+                print(json.dumps({'clock_ns': clock}), flush=True)
     except (KeyboardInterrupt, BrokenPipeError):
         return 0
     finally:
@@ -424,7 +433,7 @@ def relay() -> int:
 
 
 if __name__ == '__main__':
-    if sys.argv[1:] != ['relay']:
-        print('usage: python -m tugdp_tools.hosts relay', file=sys.stderr)
+    if sys.argv[1:] not in (['relay'], ['relay', '--clock']):
+        print('usage: python -m tugdp_tools.hosts relay [--clock]', file=sys.stderr)
         sys.exit(2)
-    sys.exit(relay())
+    sys.exit(relay(clock=sys.argv[2:] == ['--clock']))

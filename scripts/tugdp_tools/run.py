@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io
+import json
 import os
 import shlex
 import signal
@@ -24,7 +26,7 @@ from tugdp_analysis import bagseries, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_ros import launcher
-from tugdp_sim import closed_loop, launching
+from tugdp_sim import bag, closed_loop, launching
 from tugdp_sim.bag import BagError
 from tugdp_tools import hosts
 
@@ -93,6 +95,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.replace and args.layout in PLACED:
         print(f'tugdp run: --replace is not supported with --layout {args.layout}', file=sys.stderr)
         return 2
+    if launcher.faults_of(sc) and (args.in_process or args.oracle or args.layout == 'composed'):
+        print(f'tugdp run: faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
+              'processes of their own (not --in-process, --oracle or --layout composed)', file=sys.stderr)
+        return 2
     if args.real_time_factor < 0 or args.deadline <= 0:
         print('tugdp run: --real-time-factor must be >= 0 and --deadline > 0', file=sys.stderr)
         return 2
@@ -129,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)
     except launcher.LaunchError as exc:
-        print(f'\ntugdp run: FAILED: {exc}', file=sys.stderr)
+        print(f'\ntugdp run: FAILED: {exc}{failed_summary(bag_dir, out, str(exc))}', file=sys.stderr)
         return 1
     except hosts.HostsError as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
@@ -146,6 +152,26 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
     return 0
+
+
+def failed_summary(bag_dir: Path, out: Path, error: str) -> str:
+    """After a failed run: summary.json of what the bag holds (marked failed, and partial if
+    the recorder could not finish it), and the end of the FAILED line that says so."""
+    try:
+        cond = bag.condition(bag_dir)
+    except BagError:
+        return ''  # no bag at all: nothing recorded
+    end = f't = {cond.t_end_ns * 1e-9:.1f} s' if cond.t_end_ns is not None else 'its start'
+    note = '' if cond.finished else (f'; the bag was not finished: its complete part ends at {end} '
+                                     f'(`scripts/tugdp recover {bag_dir}` makes it whole)')
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):  # the reader's own warning: said in this line
+            result = summary.from_bag(bag_dir)
+        result['failed'] = error
+        (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
+    except (BagError, OSError, ValueError, KeyError, IndexError):
+        return note + '; no summary.json (too little in the bag, or no room for it)'
+    return note + f'; {out / "summary.json"} says what the bag holds'
 
 
 REPLACEABLE = graph.WORKERS  # every node but the time authority and the recorder
@@ -199,7 +225,7 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
             else:
                 reports = launcher.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
                                            _progress_printer(tty), interrupted=lambda: bool(stop),
-                                           replace=args.replace, **placed)
+                                           replace=args.replace, faults=launcher.faults_of(sc), **placed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

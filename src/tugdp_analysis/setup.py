@@ -14,8 +14,8 @@ setup(
     zip_safe=True,
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
-    description='Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, the live '
-                'topics, and the DP capability analysis.',
+    description='Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, recovery '
+                'of a bag that was never finished, the live topics, and the DP capability analysis.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
@@ -24,6 +24,7 @@ setup(
             'plot = tugdp_analysis.plot:main',
             'animate = tugdp_analysis.animate:main',
             'replay = tugdp_analysis.replay:main',
+            'recover = tugdp_analysis.recover:main',
             'topics = tugdp_analysis.topics:main',
             'capability = tugdp_analysis.capability:main',
         ],

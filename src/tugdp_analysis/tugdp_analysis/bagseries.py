@@ -17,6 +17,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from tugdp_allocation import convert as allocation_convert
 from tugdp_allocation.allocator import Allocation
 from tugdp_control import convert as control_convert
+from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_core import scene as scene_core
@@ -51,7 +52,8 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
     w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, mode),
-                      attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()})
+                      attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()},
+                      flush_every_ns=core_build.flush_steps(sc) * h_ns, clock_topic=fq(topics.CLOCK))
     n = s['t'].size - 1
     try:
         for k in range(n + 1):

@@ -20,7 +20,7 @@ import numpy as np
 
 from tugdp_analysis import bagseries
 from tugdp_core import build as core_build
-from tugdp_sim import metrics
+from tugdp_sim import bag, metrics
 from tugdp_sim.bag import BagError
 
 DIRECTIONS = ('+X', '-X', '+Y', '-Y', '+N', '-N')
@@ -49,8 +49,19 @@ def from_bag(bag_dir: Path) -> dict[str, Any]:
         'faults': fault_effects(series, sc),
         'consequence': consequence(series),
         'bag': str(Path(bag_dir)),
+        'bag_state': bag_state(bag_dir, series, custom),
         'message_counts': dict(sorted(info['counts'].items())),
     }
+
+
+def bag_state(bag_dir: Path, series: dict[str, np.ndarray], custom: dict[str, str]) -> dict[str, Any]:
+    """Whether the bag was finished (a recorder that crashed or ran out of disk leaves its
+    complete chunks only), and the last step of the plant's state it holds."""
+    cond = bag.condition(bag_dir)
+    t = series['t']
+    return {'partial': not cond.finished, 'metadata_state': custom.get(bag.BAG_STATE, ''),
+            'last_step': round(float(t[-1]) / float(t[1] - t[0])) if t.size > 1 else 0,
+            'last_t_s': float(t[-1]), 'unreadable_bytes': cond.lost_bytes, 'cut': cond.cut}
 
 
 def _max(x: np.ndarray) -> float | None:

@@ -40,6 +40,12 @@ def steps(v: Values) -> int:
     return round(float(v['run.duration_s']) / float(v['run.control_period_s']))
 
 
+def flush_steps(v: Values) -> int:
+    """Control steps between two flushes of the recorder (its crash loses at most these)."""
+    period = float(v['recording.flush_period_s'])
+    return rate_divider(1.0 / period, float(v['run.control_period_s']), 'recording.flush_period_s')
+
+
 def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:
     """Control steps between two samples of a sensor at rate_hz; ValueError unless the rate
     divides the control rate."""

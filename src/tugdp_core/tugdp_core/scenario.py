@@ -225,6 +225,10 @@ def check_values(v: Values) -> None:
     build.rate_divider(float(v['sensors.gyro_rate_hz']), h, 'sensors.gyro_rate_hz')
     if float(v['scene.rate_hz']) > 0.0:
         build.rate_divider(float(v['scene.rate_hz']), h, 'scene.rate_hz')
+    build.flush_steps(v)
+    kill = str(v['faults.kill_node'])
+    if kill != 'none' and kill not in graph.NODES:
+        raise ValueError(f"faults.kill_node = {kill!r}: not a node of the graph ({', '.join(graph.NODES)}) or 'none'")
     lost = int(v['faults.tug_lost'])
     if lost > n_tugs:
         raise ValueError(f'faults.tug_lost = {lost}: there are only {n_tugs} tugs (0 = none)')

@@ -161,11 +161,17 @@ SPEC: dict[str, Key] = {
     'faults.tug_lost': Key('int', 'tug (1..N) lost at tug_lost_s and back at tug_back_s; 0 = none', lo=0),
     'faults.tug_lost_s': Key('float', 'time the tug is lost (s)', lo=0.0),
     'faults.tug_back_s': Key('float', 'time the tug is back (s); at or after the end = never', lo=0.0),
+    'faults.kill_node': Key('str', "node process the launcher kills (SIGKILL) at kill_s of sim time, as a crash "
+                            "would; 'none' = none", legacy='none'),
+    'faults.kill_s': Key('float', 'sim time (s) of the kill', lo=0.0, legacy=0.0),
     'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),
     'faults.gnss_outlier_probability': Key('float', 'chance that a GNSS fix is an outlier', lo=0.0),
     'faults.gnss_outlier_size_m': Key('float', 'distance of an outlier from the true position (m)', lo=0.0),
     'scene.rate_hz': Key('float', 'sim-time rate of the RViz/Foxglove scene topics (Hz), a divisor of the control '
                          'rate; 0 = no scene', lo=0.0, legacy=0.0),  # runs before the scene had none
+    'recording.flush_period_s': Key('float', "sim time (s) between the recorder's flushes: a crash loses at most "
+                                    'the window in progress; a multiple of the control period', **POS,
+                                    legacy=1.0),  # no run reads it back: any value reproduces older runs
     'capability.load_point_m': _vec('where the capability plot\'s environmental load acts, x forward and y starboard '
                                     'in base_link_frd (m): its yaw moment is N = x Y - y X', n=2,
                                     legacy=[0.2, 0.0]),  # no run reads it: any value reproduces older runs

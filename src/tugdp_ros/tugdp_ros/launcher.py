@@ -7,11 +7,18 @@ last step every node ends by itself; one that does not, or a node that dies, is 
 A worker can be replaced by a command of the user's (`replace`, docs/interfaces.md): it is
 started in the same environment, stopped (SIGINT, then SIGKILL) once the recorder is done,
 and writes no report; such a run is judged by the plant and the recorder.
+
+Faults of its own (`ProcessFault`, from the scenario's faults.kill_node and kill_s): it kills a
+node's process group with SIGKILL once /clock reaches the fault's sim time, as a crash would.
+What it did and saw (kills, the death it stopped on, the end) goes to logs/launcher.json with
+wall times (s since the epoch), which scripts/tugdp chaos reads.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -22,11 +29,12 @@ from pathlib import Path
 from typing import IO, Any, Protocol
 
 from ament_index_python.packages import get_package_prefix
+from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from tugdp_core import graph
 from tugdp_ros import qos
-from tugdp_ros.lifecycle import TEARDOWN_HUNG
+from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
 POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is seen within this
@@ -40,12 +48,15 @@ class LaunchError(RuntimeError):
 # `ip netns exec NS` for the hosts layout of scripts/tugdp run); None: a process here, with the run's environment.
 Placement = Callable[[str], tuple[list[str], dict[str, str]]]
 Progress = Callable[[float, float, float, int], None]
+MakeListener = Callable[[Progress | None, bool], 'Listener']  # (progress, hear /clock) -> listener
 
 
 class Listener(Protocol):
     """What run_nodes needs of its progress listener (ProgressListener, or a layout's)."""
 
     started: bool
+    clock_ns: int  # the latest /clock heard (sim time, ns); -1 before the first
+
 
     def spin(self, timeout_s: float) -> None: ...
 
@@ -57,6 +68,33 @@ def executable(pkg: str, exe: str) -> Path:
     if not os.access(path, os.X_OK):
         raise LaunchError(f'{pkg}/{exe}: not installed at {path} (run scripts/tugdp setup)')
     return path
+
+
+@dataclass(frozen=True)
+class ProcessFault:
+    """Kill `node`'s process group with SIGKILL once /clock reaches `kill_s` of sim time."""
+
+    node: str
+    kill_s: float
+
+
+def faults_of(values: Any) -> list[ProcessFault]:
+    """The process faults a scenario asks for (faults.kill_node, faults.kill_s)."""
+    node = str(values['faults.kill_node'])
+    return [] if node == 'none' else [ProcessFault(node, float(values['faults.kill_s']))]
+
+
+def output_problem(out: Path, node: str) -> str:
+    """Why a node that exited with OUTPUT_FAILED could not write: the disk of `out` full, or
+    what its report says."""
+    try:
+        free = shutil.disk_usage(out).free
+    except OSError:
+        free = -1
+    if 0 <= free < 1 << 20:
+        return f'no space left on the device of {out} ({free} bytes free)'
+    report = read_report(out / 'logs' / f'{node}.json') or {}
+    return str(report.get('output_error') or 'an I/O error')
 
 
 @dataclass
@@ -175,6 +213,18 @@ class System:
                 return None
         return f'{p.name}: exited with code {code} (log: {log})'
 
+    def kill(self, name: str, clock_ns: int) -> dict[str, Any]:
+        """A process fault: SIGKILL to a node's process group. Returns what was done."""
+        p = self.procs[name]
+        event = {'node': name, 'pid': p.popen.pid, 'sent_wall': time.time(), 'clock_ns': clock_ns}
+        try:
+            os.killpg(p.popen.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            event['gone'] = True  # it had ended already
+        print(f'tugdp run: fault: SIGKILL to {name} (pid {p.popen.pid}) at sim time {clock_ns * 1e-9:.1f} s',
+              file=sys.stderr, flush=True)
+        return event
+
     def kill_all(self) -> None:
         for p in self.procs.values():
             if p.popen.poll() is None:
@@ -189,12 +239,18 @@ class ProgressListener:
     """The launcher's own rclpy node: the plant's progress on system/progress (JSON: sim time,
     end, wall time, missed deadlines), the first message meaning that sim time has started."""
 
-    def __init__(self, progress: Callable[[float, float, float, int], None] | None) -> None:
+    def __init__(self, progress: Callable[[float, float, float, int], None] | None, clock: bool = False) -> None:
         self.tool = ToolNode('tugdp_launcher')
         self.started = False
+        self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
         self.tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
+        if clock:
+            self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB)
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
 
     def _on(self, msg: String) -> None:
         p = json.loads(msg.data)
@@ -216,14 +272,18 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
               progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
               interrupted: Callable[[], bool] = lambda: False,
               replace: dict[str, list[str]] | None = None, placement: Placement | None = None,
-              make_listener: Callable[[Progress | None], Listener] | None = None) -> dict[str, Any]:
-    """Run the system to the end, with `replace`'s commands instead of those workers. Returns
-    the nodes' reports (none from a replacement); LaunchError on any failure. `placement` and
-    `make_listener` (the progress listener's factory) come from a layout."""
+              make_listener: MakeListener | None = None,
+              faults: list[ProcessFault] | None = None) -> dict[str, Any]:
+    """Run the system to the end, with `replace`'s commands instead of those workers, and the
+    process `faults` played. Returns the nodes' reports (none from a replacement); LaunchError
+    on any failure. `placement` and `make_listener` (the progress listener's factory) come
+    from a layout."""
     system = System(out, params_file, env, replace=dict(replace or {}))
     bundled = tuple(n for n in graph.WORKERS if n not in system.replace)
     problems: list[str] = []
-    listener: Listener = (make_listener or ProgressListener)(progress)
+    pending = sorted(faults or [], key=lambda f: f.kill_s)
+    events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'death': None}
+    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending))
     try:
         system.start(placement=placement)
         plant = system.procs[graph.TIME_AUTHORITY]
@@ -231,15 +291,20 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         while True:
             if interrupted():
                 raise KeyboardInterrupt
-            listener.spin(POLL_S)
+            listener.spin(POLL_S if not pending else POLL_S / 10)  # a fault due: look at /clock often
+            while pending and listener.clock_ns >= round(pending[0].kill_s * 1e9):
+                events['kills'].append(system.kill(pending.pop(0).node, listener.clock_ns))
             dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
             if dead:
                 n, code = dead[0]
+                events['death'] = {'node': n, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
+                cause = f'exit code {code}'
+                if code == OUTPUT_FAILED:
+                    cause = f'could not write its output: {output_problem(out, n)}'
                 if system.procs[n].replaced:
                     n = f'{n} (replaced by {" ".join(system.replace[n])!r})'
-                print(f'\ntugdp run: node {n} died (exit code {code}); stopping the others', file=sys.stderr,
-                      flush=True)
-                raise LaunchError(f'node {n} died (exit code {code}); see {out / "logs" / (dead[0][0] + ".log")}')
+                print(f'\ntugdp run: node {n} died ({cause}); stopping the others', file=sys.stderr, flush=True)
+                raise LaunchError(f'node {n} died ({cause}); see {out / "logs" / (dead[0][0] + ".log")}')
             if plant.popen.poll() is not None:
                 break
             if not listener.started and time.monotonic() - t0 > ready_timeout_s:
@@ -249,12 +314,15 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         plant.log.close()
         problem = system.exit_problem(plant, plant.popen.returncode)
         if problem:
+            events['death'] = {'node': plant.name, 'code': plant.popen.returncode, 'seen_wall': time.time(),
+                               'clock_ns': listener.clock_ns}
             raise LaunchError(f'node {problem}')
         problems += system.wait_exit(bundled, timeout_s=15.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
         for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
-    except BaseException:
+    except BaseException as exc:
+        events['failed'] = str(exc) or type(exc).__name__
         system.interrupt()  # all at once: the recorder drains while the others finish
         system.stop(tuple(n for n in graph.START_ORDER if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
@@ -262,9 +330,17 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     finally:
         system.kill_all()
         listener.close()
+        events['stopped_wall'] = time.time()
+        write_events(out / 'logs' / 'launcher.json', events)
     if problems:
         raise LaunchError('; '.join(problems))
     return checked_reports(system.reports(), out, expected_steps, tuple(system.replace))
+
+
+def write_events(path: Path, events: dict[str, Any]) -> None:
+    """The launcher's own record of a run (logs/launcher.json); a full disk loses only it."""
+    with contextlib.suppress(OSError):
+        path.write_text(json.dumps(events, indent=2) + '\n')
 
 
 def checked_reports(reports: dict[str, dict[str, Any]], out: Path, expected_steps: int,

@@ -17,6 +17,9 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+# Exit status of a node that could not write its output (a full disk, an I/O error): EX_IOERR
+# of sysexits.h. What it had written stays readable (the recorder's bag: every complete chunk).
+OUTPUT_FAILED = 74
 # Exit status of a process whose rclpy teardown hung after its work was done (report written,
 # everything acknowledged): killed by its own SIGALRM after the stacks went to stderr.
 TEARDOWN_HUNG = -signal.SIGALRM

@@ -249,6 +249,10 @@ class TugdpNode(Node):
         if self.report_file:
             path = Path(self.report_file)
             tmp = path.with_suffix('.tmp')
-            tmp.write_text(json.dumps(self.report(), indent=2) + '\n')
-            tmp.replace(path)
+            try:
+                tmp.write_text(json.dumps(self.report(), indent=2) + '\n')
+                tmp.replace(path)
+            except OSError as exc:  # a full disk: the launcher sees no report and says so
+                tmp.unlink(missing_ok=True)
+                self.get_logger().error(f'cannot write the report {path}: {exc.strerror}')
 

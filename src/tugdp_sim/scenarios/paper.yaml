@@ -85,12 +85,17 @@ faults:
   tug_lost: {value: 0, source: ours, reason: "no fault in the paper's run (beyond the paper: see tug-loss)"}
   tug_lost_s: {value: 0.0, source: ours, reason: "unused without a lost tug"}
   tug_back_s: {value: 0.0, source: ours, reason: "unused without a lost tug"}
+  kill_node: {value: none, source: ours, reason: "no node process is killed (beyond the paper: scripts/tugdp chaos kills each in turn)"}
+  kill_s: {value: 0.0, source: ours, reason: "unused without a kill"}
   gnss_outage_s: {value: [0.0, 0.0], source: ours, reason: "no outage (see gnss-outage)"}
   gnss_outlier_probability: {value: 0.0, source: ours, reason: "no outliers (see gnss-outliers)"}
   gnss_outlier_size_m: {value: 1.0, source: ours, reason: "unused without outliers"}
 
 scene:
   rate_hz: {value: 2.0, source: ours, reason: "the RViz/Foxglove scene (odometries, reference pose, markers) every 0.5 s of sim time: smooth enough to watch a 0.01 rad/s berthing, 1/5 of the control rate so the lockstep barely slows (docs/visualisation.md); 0 = no scene"}
+
+recording:
+  flush_period_s: {value: 1.0, source: ours, reason: "the recorder closes its MCAP chunk and hands it to the OS every 1 s of sim time (10 steps): a recorder killed at any moment loses at most that window in progress, as the bench measures (docs/reliability.md), for a cost the bench measures too"}
 
 capability:
   load_point_m: {value: [0.2, 0.0], source: ours, reason: "the wind and current load's centre of pressure: L/10 = 0.2 m forward of the centre of gravity, the order of a ship's yaw moment over side force in bow-quartering loads, and on the centreline by port-starboard symmetry; read by scripts/tugdp capability only"}

@@ -4,14 +4,23 @@ What rosbag2 (Jazzy) writes and reads: profile `ros2`; per type a `ros2msg` sche
 is the .msg definition followed by each dependency, each after a line of 80 `=` and
 `MSG: pkg/Type`; channels with encoding `cdr` and metadata `offered_qos_profiles` (YAML) and
 `topic_type_hash`; a Statistics record; an MCAP metadata record `rosbag2`; and a
-metadata.yaml (version 9) beside the file. The writer keeps the file readable: the summary
-is written on close, and metadata.yaml replaces its temporary copy atomically.
+metadata.yaml (version 9) beside the file.
+
+Nothing is lost to a crash but the last moments: the writer closes its chunk and hands it to
+the OS (flush, no fsync) on the first message of `clock_topic` in each new window of
+`flush_every_ns` of log time, so a process killed at any moment leaves every message it had
+been given before that window began in complete chunks; metadata.yaml is written at the start
+(no messages yet, custom_data `tugdp.bag_state: recording`) and made true on close (`complete`),
+each time replacing a temporary copy atomically. A file that was never finished is read up to
+its last complete chunk (tugdp_sim.bagscan), with a warning, and `recover` rewrites it whole.
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 import struct
+import sys
 from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
@@ -22,6 +31,8 @@ import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.writer import Writer
+
+from tugdp_sim import bagscan
 
 BUILTIN = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16', 'int32', 'uint32',
            'int64', 'uint64', 'string', 'wstring'}
@@ -140,13 +151,52 @@ class Topic:
     name: str  # fully qualified, e.g. /ship/state
     type: str  # pkg/msg/Type
     qos: list[dict[str, Any]]
+    hash: str | None = None  # RIHS01 type hash (None: from the installed type)
+
+
+BAG_STATE = 'tugdp.bag_state'  # custom_data key: recording, complete or recovered
+
+
+def metadata_yaml(folder: Path, meta: dict[str, Any]) -> None:
+    """Write a bag's metadata.yaml through a temporary copy, replaced atomically."""
+    tmp = folder / 'metadata.yaml.tmp'
+    tmp.write_text(yaml.safe_dump(meta, sort_keys=False))
+    tmp.replace(folder / 'metadata.yaml')
+
+
+def bag_information(files: Sequence[str], topics: Sequence[Topic], counts: dict[str, int], t_min: int | None,
+                    t_max: int, custom_data: dict[str, str]) -> dict[str, Any]:
+    """The rosbag2 v9 metadata of a one-file bag."""
+    start = t_min or 0
+    duration = max(0, t_max - start)
+    total = sum(counts.get(t.name, 0) for t in topics)
+    return {'rosbag2_bagfile_information': {
+        'version': 9,
+        'storage_identifier': 'mcap',
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': total,
+        'topics_with_message_count': [
+            {'topic_metadata': {'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
+                                'offered_qos_profiles': t.qos,
+                                'type_description_hash': type_hash(t.type) if t.hash is None else t.hash},
+             'message_count': counts.get(t.name, 0)} for t in topics],
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': list(files),
+        'files': [{'path': f, 'starting_time': {'nanoseconds_since_epoch': start},
+                   'duration': {'nanoseconds': duration}, 'message_count': total} for f in files],
+        'custom_data': dict(custom_data),
+        'ros_distro': 'jazzy',
+    }}
 
 
 class BagWriter:
     """Writes one rosbag2 folder: <folder>/<folder name>_0.mcap and metadata.yaml."""
 
     def __init__(self, folder: Path, topics: Sequence[Topic], custom_data: dict[str, str] | None = None,
-                 attachments: dict[str, bytes] | None = None) -> None:
+                 attachments: dict[str, bytes] | None = None, flush_every_ns: int = 0,
+                 clock_topic: str = '/clock') -> None:
         self.folder = Path(folder)
         if self.folder.exists() and any(self.folder.iterdir()):
             raise BagError(f'{self.folder}: bag folder exists and is not empty')
@@ -174,8 +224,18 @@ class BagWriter:
         self.t_min: int | None = None
         self.t_max = 0
         self.closed = False
+        self.flush_every_ns = int(flush_every_ns)
+        self.clock_topic = clock_topic
+        self._flush_at = 0  # log time (ns) whose clock message starts the next window
+        self.flushes = 0
+        self._file.flush()  # the header and attachments are on disk before any message
+        metadata_yaml(self.folder, self.metadata(state='recording'))
 
     def write(self, topic: str, data: bytes, log_time_ns: int) -> None:
+        if self.flush_every_ns and topic == self.clock_topic and log_time_ns >= self._flush_at:
+            self._w.flush()  # everything before this window: a complete chunk, handed to the OS
+            self.flushes += 1
+            self._flush_at = (log_time_ns // self.flush_every_ns + 1) * self.flush_every_ns
         self._w.add_message(channel_id=self._channel[topic], log_time=log_time_ns, data=data,
                             publish_time=log_time_ns, sequence=self._seq[topic])
         self._seq[topic] += 1
@@ -183,43 +243,31 @@ class BagWriter:
         self.t_min = log_time_ns if self.t_min is None else min(self.t_min, log_time_ns)
         self.t_max = max(self.t_max, log_time_ns)
 
-    def metadata(self) -> dict[str, Any]:
-        start = self.t_min or 0
-        duration = max(0, self.t_max - start)
-        total = sum(self.counts.values())
-        return {'rosbag2_bagfile_information': {
-            'version': 9,
-            'storage_identifier': 'mcap',
-            'duration': {'nanoseconds': duration},
-            'starting_time': {'nanoseconds_since_epoch': start},
-            'message_count': total,
-            'topics_with_message_count': [
-                {'topic_metadata': {'name': t.name, 'type': t.type, 'serialization_format': 'cdr',
-                                    'offered_qos_profiles': t.qos, 'type_description_hash': type_hash(t.type)},
-                 'message_count': self.counts[t.name]} for t in self.topics],
-            'compression_format': '',
-            'compression_mode': '',
-            'relative_file_paths': [self.path.name],
-            'files': [{'path': self.path.name, 'starting_time': {'nanoseconds_since_epoch': start},
-                       'duration': {'nanoseconds': duration}, 'message_count': total}],
-            'custom_data': self.custom_data,
-            'ros_distro': 'jazzy',
-        }}
+    def metadata(self, state: str = 'complete') -> dict[str, Any]:
+        return bag_information([self.path.name], self.topics, self.counts, self.t_min, self.t_max,
+                               {**self.custom_data, BAG_STATE: state})
 
     def close(self) -> None:
-        """Finish the MCAP (summary, statistics) and write metadata.yaml; idempotent."""
+        """Finish the MCAP (summary, statistics) and make metadata.yaml true; idempotent.
+        OSError (a full disk) leaves the file as it is: every complete chunk readable."""
         if self.closed:
             return
         self.closed = True
-        meta = self.metadata()
-        text = yaml.safe_dump(meta, sort_keys=False)
-        self._w.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
-            meta['rosbag2_bagfile_information'], sort_keys=False)})
-        self._w.finish()
-        self._file.close()
-        tmp = self.folder / 'metadata.yaml.tmp'
-        tmp.write_text(text)
-        tmp.replace(self.folder / 'metadata.yaml')
+        try:
+            meta = self.metadata()
+            self._w.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(
+                meta['rosbag2_bagfile_information'], sort_keys=False)})
+            self._w.finish()
+            self._file.close()
+            metadata_yaml(self.folder, meta)
+        finally:
+            self.abandon()
+
+    def abandon(self) -> None:
+        """Close the file without finishing it (after a write failed): what is on disk stays."""
+        self.closed = True
+        with contextlib.suppress(OSError):  # the buffer could not be written out either (disk still full)
+            self._file.close()
 
 
 @dataclass(frozen=True)
@@ -244,10 +292,51 @@ def mcap_file(bag: Path) -> Path:
     return files[0]
 
 
+_warned: set[tuple[Path, int]] = set()
+
+
+def condition(bag: Path) -> bagscan.Condition:
+    """How much of a bag's MCAP is readable (finished, or up to its last complete chunk)."""
+    path = mcap_file(bag)
+    try:
+        return bagscan.condition(path)
+    except OSError as exc:
+        raise BagError(f'{path}: cannot read ({exc.strerror})') from None
+
+
+def _unfinished(path: Path) -> bagscan.Salvage | None:
+    """The complete part of a file that was never finished (a warning on stderr, once per
+    file and size), or None for a finished file."""
+    try:
+        if bagscan.is_finished(path):
+            return None
+        size = path.stat().st_size
+        got = bagscan.salvage(path)
+    except OSError as exc:
+        raise BagError(f'{path}: cannot read ({exc.strerror})') from None
+    if (path, size) not in _warned:
+        _warned.add((path, size))
+        print(f'warning: {got.condition.describe()}; `scripts/tugdp recover {path.parent}` writes a complete bag',
+              file=sys.stderr, flush=True)
+    return got
+
+
 def read(bag: Path, topics: Sequence[str] | None = None) -> Iterator[Message]:
-    """Every message of a bag in file order; BagError naming the file if it is damaged."""
+    """Every message of a bag in log-time order; from a file that was never finished, those of
+    its complete chunks (warning on stderr); BagError naming the file if it is damaged."""
     path = mcap_file(bag)
     wanted = None if topics is None else set(topics)
+    partial = _unfinished(path)
+    if partial is not None:
+        texts_: dict[int, str] = {i: s.data.decode(errors='replace') for i, s in partial.schemas.items()}
+        for m in sorted(partial.messages, key=lambda m: m.log_time):  # stable: file order within a time
+            channel = partial.channels.get(m.channel_id)
+            if channel is None or (wanted is not None and channel.topic not in wanted):
+                continue
+            schema = partial.schemas.get(channel.schema_id)
+            yield Message(channel.topic, schema.name if schema else '', m.log_time, m.data,
+                          texts_[schema.id] if schema else '')
+        return
     texts: dict[int, str] = {}  # schema id -> its definition, decoded once
     try:
         with path.open('rb') as f:
@@ -263,6 +352,12 @@ def read(bag: Path, topics: Sequence[str] | None = None) -> Iterator[Message]:
 
 def attachment(bag: Path, name: str) -> bytes:
     path = mcap_file(bag)
+    partial = _unfinished(path)
+    if partial is not None:
+        for a in partial.attachments:
+            if a.name == name:
+                return bytes(a.data)
+        raise BagError(f'{path}: no attachment {name!r} in its complete part')
     try:
         with path.open('rb') as f:
             for a in make_reader(f).iter_attachments():

@@ -23,11 +23,13 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message, serialize_message
 
+from tugdp_core import build as core_build
 from tugdp_core import graph, scene
 from tugdp_core.join import StepJoin
 from tugdp_ros import rules
 from tugdp_ros.admission import Admission
 from tugdp_ros.convert import message_class, time_msg, topic_class
+from tugdp_ros.lifecycle import OUTPUT_FAILED
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import PLANT_STATUS, TugdpNode
 from tugdp_sim import bag
@@ -42,7 +44,7 @@ STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
 
 class RecorderNode(TugdpNode):
     NAME = NAME
-    BUILDERS = (scene.from_values,)
+    BUILDERS = (scene.from_values, core_build.flush_steps)
     TEARDOWN_S = 45.0  # the drain takes up to 30 s (finish), the launcher waits 60 s
 
     def __init__(self) -> None:
@@ -61,6 +63,7 @@ class RecorderNode(TugdpNode):
                                           'outcome for the exit diagnostics of the expected nodes', 0.1))
         self.run_over_at: float | None = None  # wall time of the plant's first diagnostics
         self.exited: set[str] = set()  # nodes whose exit diagnostics are recorded
+        self.output_error = ''  # why the bag could not be written ('' if it could)
         if not out:
             raise ValueError("parameter 'output': the bag folder is required")
         if len(names) != len(types):
@@ -102,14 +105,16 @@ class RecorderNode(TugdpNode):
         self.scene_msgs = SceneMessages(self.scene)
         self.create_timer(0.2, self._check_end, clock=self._wall)
         try:
-            self.writer = bag.BagWriter(Path(out), records, custom, attach)
+            self.writer = bag.BagWriter(Path(out), records, custom, attach,
+                                        flush_every_ns=core_build.flush_steps(self.values) * self.h_ns,
+                                        clock_topic=self.resolve_topic_name(graph.CLOCK))
         except (bag.BagError, OSError) as exc:
             raise ValueError(f'parameter output: {exc}') from None
 
     def _writer_for(self, i: int) -> Any:
         def write(data: bytes) -> None:
             topic = self.topic_names[i]
-            if self.writer.closed:  # only our own exit diagnostics, already written
+            if self.writer.closed:  # only our own exit diagnostics, already written, or a failed disk
                 return
             if self.stamped[topic]:
                 t = bag.cdr_stamp_ns(data)
@@ -117,12 +122,30 @@ class RecorderNode(TugdpNode):
                 t = bag.cdr_stamp_ns(data, offset=8)
             else:
                 t = self.get_clock().now().nanoseconds
-            self.writer.write(topic, data, t)
+            if not self._write(topic, data, t):
+                return
             if topic == self.diag_pub.topic_name:
                 self._on_diagnostics_raw(data)
             elif topic in self.scene_inputs:
                 self._scene_input(topic, data)
         return write
+
+    def _write(self, topic: str, data: bytes, t_ns: int) -> bool:
+        """Into the bag; a write that fails (a full disk) ends the recording: what is on disk
+        stays (every complete chunk), the node exits with OUTPUT_FAILED."""
+        if self.writer.closed:
+            return False
+        try:
+            self.writer.write(topic, data, t_ns)
+            return True
+        except OSError as exc:
+            self.writer.abandon()
+            self.get_logger().error(f'cannot write the bag {self.writer.path}: {exc.strerror or exc} at sim time '
+                                    f'{t_ns * 1e-9:.1f} s; recording stopped, its complete chunks are readable')
+            self.output_error = exc.strerror or str(exc)
+            self.exit_code = OUTPUT_FAILED
+            self.done = True
+            return False
 
     # -- the scene ------------------------------------------------------------------------
     def _scene_input(self, topic: str, data: bytes) -> None:
@@ -149,7 +172,7 @@ class RecorderNode(TugdpNode):
                                                      got[graph.TUG_COMMAND]):
             pub, data = self.scene_pubs[out], serialize_message(scene_msg)  # serialised once: sent and recorded
             self.send(pub, data)
-            self.writer.write(pub.topic_name, data, t)
+            self._write(pub.topic_name, data, t)
 
     def _on_diagnostics_raw(self, data: bytes) -> None:
         """Note the plant's outcome and each node's exit diagnostics (hardware_id 'tugdp')."""
@@ -191,12 +214,20 @@ class RecorderNode(TugdpNode):
         diag.header.stamp = time_msg(self.writer.t_max)  # the bag's last sim time
         self.send(self.diag_pub, diag)
         if self.diag_pub.topic_name in self.stamped:  # recorded directly: our own subscription would be late
-            self.writer.write(self.diag_pub.topic_name, serialize_message(diag), self.writer.t_max)
-        self.writer.close()
+            self._write(self.diag_pub.topic_name, serialize_message(diag), self.writer.t_max)
+        if not self.writer.closed:
+            try:
+                self.writer.close()
+            except OSError as exc:
+                self.get_logger().error(f'cannot finish the bag {self.writer.path}: {exc.strerror or exc}; its '
+                                        'complete chunks are readable')
+                self.output_error = exc.strerror or str(exc)
+                self.exit_code = OUTPUT_FAILED
         super().finish(executor, diagnostics_sent=True)
 
     def report(self) -> dict[str, Any]:
         return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts),
+                'output_error': self.output_error, 'flushes': self.writer.flushes,
                 'scene_rejected': dict(self.scene_admission.rejected)}
 
 
