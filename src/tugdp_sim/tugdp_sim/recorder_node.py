@@ -201,11 +201,12 @@ class RecorderNode(TugdpNode):
             self.done = True
 
     def finish(self, executor: Any) -> None:
-        """Drain: spin until nothing has arrived for 0.3 s (at most 30 s), then close the bag."""
+        """Drain: spin until nothing has arrived for 0.3 s (at most 30 s), then close the bag;
+        at once when the bag could not be written (nothing more would reach it)."""
         idle_since = self.wall_time()
         start = idle_since
         seen = sum(self.received.values())
-        while self.wall_time() - idle_since < 0.3 and self.wall_time() - start < 30.0:
+        while not self.writer.closed and self.wall_time() - idle_since < 0.3 and self.wall_time() - start < 30.0:
             executor.spin_once(timeout_sec=0.05)
             now_seen = sum(self.received.values())
             if now_seen != seen:
