@@ -122,7 +122,7 @@ def test_a_writer_killed_at_any_moment_loses_only_the_window_in_progress(recorde
     topics = sorted({(m.topic, m.type) for m in msgs})
     h_ns = graph.period_ns(0.1)
     window_ns = 10 * h_ns  # recording.flush_period_s = 1 s: 10 steps
-    moments = set(int(i) for i in np.random.default_rng(7).integers(1, len(msgs), 40))
+    moments = {int(i) for i in np.random.default_rng(7).integers(1, len(msgs), 40)}
     w = bag.BagWriter(tmp_path / 'live', [bag.Topic(t, ty, bag.qos_profiles(graph.DEPTH)) for t, ty in topics],
                       flush_every_ns=window_ns)
     window_start = 0  # index of the message that opened the window in progress
@@ -237,3 +237,23 @@ def test_an_output_folder_on_a_read_only_disk_is_one_line_before_any_node_starts
         p = tugdp_run('--duration', '10', '--out', str(mnt / 'run'), timeout_s=60.0)
     assert p.returncode == 2 and p.stderr.count('\n') == 1 and 'Traceback' not in p.stderr, p.stderr
     assert f'--out {mnt / "run"}: cannot write there (Read-only file system)' in p.stderr
+
+
+def test_the_readers_take_what_is_complete_and_say_what_was_lost(recorded: Path, tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """summary and series on a bag cut mid-run (no footer, no index): they read its complete
+    chunks, warn naming the file and `recover`, and summary.json says partial and up to which step."""
+    from tugdp_analysis import bagseries, summary
+    from tugdp_sim import bag
+    data = bag.mcap_file(recorded).read_bytes()
+    cut = tmp_path / 'bag'
+    cut.mkdir()
+    (cut / 'bag_0.mcap').write_bytes(data[:len(data) // 2])
+    assert summary.main([str(cut), '--no-plots', '--out', str(tmp_path / 'out')]) == 0
+    err = capsys.readouterr().err
+    assert f'warning: {cut / "bag_0.mcap"} was not finished' in err and f'scripts/tugdp recover {cut}' in err, err
+    state = json.loads((tmp_path / 'out' / 'summary.json').read_text())['bag_state']
+    assert state['partial'] and 0 < state['last_step'] < DURATION_S * 10 and state['unreadable_bytes'] > 0
+    assert bagseries.main([str(cut), '--out', str(tmp_path / 's.npz')]) == 0
+    s = np.load(tmp_path / 's.npz')
+    assert len(s['t']) == state['last_step'] + 1 and np.isfinite(s['eta']).all()

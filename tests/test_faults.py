@@ -121,7 +121,8 @@ def test_killing_the_observer_stops_the_run_and_leaves_a_readable_bag(tmp_path: 
     from tugdp_sim import bag
     last_clock_s = max(m.log_time_ns for m in bag.read(out / 'bag', ['/clock'])) * 1e-9
     assert 5.0 <= last_clock_s < 300.0, last_clock_s
-    assert not (out / 'summary.json').exists()
+    summary = json.loads((out / 'summary.json').read_text())  # what the bag holds, marked failed
+    assert 'node observer died' in summary['failed'] and not summary['bag_state']['partial']
     left = subprocess.run(['pgrep', '-f', str(out / 'params.yaml')], capture_output=True, text=True)
     assert left.stdout.strip() == ''
     with AnyReader([out / 'bag']) as r:

@@ -20,6 +20,9 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 with none (0 Hz), alternating short runs, best of each (`scene_slowdown`);
                 --scene-only measures this alone
 
+    flush       the lockstep with the recorder flushing every recording.flush_period_s (what
+                bounds a crash's loss) over flushing once, alternating runs, best of each
+                (`flush_slowdown`); --flush-only measures this alone
     node death  kill -9 of the observer mid-run to the launcher's exit, against the 2 s exit
                 target (`death_exit_max_s`); --death-only measures this alone
 
@@ -329,6 +332,25 @@ def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
             'slowdown': min(walls['with']) / min(walls['without'])}
 
 
+def flush_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
+    """ms per step of the node system with the recorder flushing every recording.flush_period_s
+    (the crash bound) and flushing once (a period of the whole run: chunks closed only at their
+    1 MiB), ABBA pairs of sim_s runs, best of each; also the bag's size with and without."""
+    period = float(sc['recording.flush_period_s'])
+    walls: dict[str, list[float]] = {'with': [], 'without': []}
+    sizes: dict[str, int] = {}
+    for i in range(pairs):
+        order = (('with', period), ('without', sim_s)) if i % 2 == 0 else (('without', sim_s), ('with', period))
+        for label, p in order:
+            node = lockstep(sc.with_values(run__duration_s=sim_s, recording__flush_period_s=p), work,
+                            f'flush-{label}-{i}', trace=False)
+            walls[label].append(node['ms_per_step'])
+            sizes[label] = bag.mcap_file(Path(node['bag'])).stat().st_size
+    return {'period_s': period, 'sim_s': sim_s, 'pairs': pairs, 'with_ms_per_step': walls['with'],
+            'without_ms_per_step': walls['without'], 'with_bytes': sizes['with'], 'without_bytes': sizes['without'],
+            'slowdown': min(walls['with']) / min(walls['without'])}
+
+
 def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     """Cost per step against the control rate (fixed sim time) and the run length (fixed rate)."""
     rates = (10.0, 20.0) if quick else (10.0, 20.0, 40.0)
@@ -396,6 +418,8 @@ def main(argv: list[str] | None = None) -> int:
                          'of docs/performance.md and README.md from it')
     ap.add_argument('--scene-only', action='store_true',
                     help="only the scene's slowdown of the lockstep (scene_slowdown)")
+    ap.add_argument('--flush-only', action='store_true',
+                    help="only the recorder's crash-bound flushes' slowdown of the lockstep (flush_slowdown)")
     ap.add_argument('--death-only', action='store_true',
                     help='only the exit after a node death (death_exit_max_s)')
     ap.add_argument('--render-only', action='store_true',
@@ -422,6 +446,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.scene_only:
         return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
                      'scene_slowdown', 'slowdown', bench_doc.scene_line)
+    if args.flush_only:
+        return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 3),
+                     'flush_slowdown', 'slowdown', bench_doc.flush_line)
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
                      'max_s', bench_doc.death_line)
@@ -504,6 +531,9 @@ def main(argv: list[str] | None = None) -> int:
             print('tugdp bench: scene ...', file=sys.stderr, flush=True)
             sc_r = scene_slowdown(sc, work, scene_sim_s, scene_pairs)
             result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
+            print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
+            fl = flush_slowdown(sc, work, scene_sim_s, scene_pairs)
+            result.update({'flush_slowdown': fl['slowdown'], 'flush': fl})
             print('tugdp bench: node death ...', file=sys.stderr, flush=True)
             death = node_death(sc, work, death_runs)
             result.update({'death_exit_max_s': death['max_s'], 'death': death})

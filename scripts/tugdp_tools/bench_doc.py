@@ -82,6 +82,8 @@ ROWS = (  # (key, format, what it is): the printed table and the doc's main tabl
     ('hosts_bag_differences', 'd', 'differences of the hosts bag from the lockstep\'s (compare_bags, 1e-9)'),
     ('scene_slowdown', '.3f', ('lockstep with the scene at {scene[rate_hz]:g} Hz over the lockstep with none, best '
                                'of {scene[pairs]} alternating {scene[sim_s]:g} s runs of each')),
+    ('flush_slowdown', '.3f', ('lockstep with the recorder flushing every {flush[period_s]:g} s of sim time over '
+                               'flushing once, best of {flush[pairs]} alternating {flush[sim_s]:g} s runs of each')),
     ('death_exit_max_s', '.3f', ('wall s from kill -9 of the {death[node]} to the exit of scripts/tugdp run '
                                  '(processes), the longest of {death[runs]} runs')),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
@@ -613,6 +615,8 @@ def table(r: Bench) -> str:
     lines.append(steptrace.table(r['lockstep']['timeline']))
     if 'scene' in r:
         lines.append(scene_line(r))
+    if 'flush' in r:
+        lines.append(flush_line(r))
     return '\n'.join(lines)
 
 
@@ -621,6 +625,14 @@ def scene_line(r: Bench) -> str:
     return (f'  scene_slowdown {r["scene_slowdown"]:.3f}: {min(sc["with_ms_per_step"]):.3f} ms/step with the scene at '
             f'{sc["rate_hz"]:g} Hz, {min(sc["without_ms_per_step"]):.3f} without (best of {sc["pairs"]} runs of '
             f'{sc["sim_s"]:g} s each)')
+
+
+def flush_line(r: Bench) -> str:
+    f = r['flush']
+    return (f'  flush_slowdown {r["flush_slowdown"]:.3f}: {min(f["with_ms_per_step"]):.3f} ms/step with the recorder '
+            f'flushing every {f["period_s"]:g} s, {min(f["without_ms_per_step"]):.3f} flushing once (best of '
+            f'{f["pairs"]} runs of {f["sim_s"]:g} s each); the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as '
+            'large (compression per chunk)')
 
 
 def death_line(r: Bench) -> str:

@@ -52,8 +52,14 @@ def check(summaries: dict[str, dict[str, Any]], scenarios: dict[str, scenario.Sc
                    [sc['faults.gnss_outlier_probability'], sc['faults.gnss_outlier_size_m']])
 
 
-def render(summaries: dict[str, dict[str, Any]]) -> str:
-    """docs/reliability.md from the fault runs' summaries (docs/data/faults.json) and their scenarios."""
+CHAOS = ROOT / 'docs' / 'data' / 'chaos.json'  # written by scripts/tugdp chaos --doc
+
+
+def render(summaries: dict[str, dict[str, Any]], chaos: dict[str, Any] | None = None) -> str:
+    """docs/reliability.md from the fault runs' summaries (docs/data/faults.json), their
+    scenarios, and the chaos campaign (docs/data/chaos.json when `chaos` is None)."""
+    if chaos is None and CHAOS.is_file():
+        chaos = json.loads(CHAOS.read_text())
     scenarios = {name: bundled.load(name) for name in summaries}
     check(summaries, scenarios)
     paper = bundled.load('paper')
@@ -62,7 +68,8 @@ def render(summaries: dict[str, dict[str, Any]]) -> str:
     return environment().get_template('reliability.md.j2').render(
         runs=summaries, q={name: Quote(sc) for name, sc in scenarios.items()}, changed=changed,
         changed_sources=sorted({scenarios[n].leaves[k].source for n, keys in changed.items() for k in keys}),
-        lost=lost, n_tugs={name: core_build.tugs(sc).n for name, sc in scenarios.items()})
+        lost=lost, n_tugs={name: core_build.tugs(sc).n for name, sc in scenarios.items()}, chaos=chaos,
+        flush=Quote(paper))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -206,6 +206,9 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
         extra[graph.RECORDER]['expected_nodes'] = [n for n in graph.NODES if n not in args.replace]
         extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in graph.NODES
                                                       if n not in args.replace and n != graph.TIME_AUTHORITY]
+    if launcher.faults_of(sc):  # sim time waits until the launcher hears /clock, to play the fault in time
+        ready = extra[graph.TIME_AUTHORITY].get('ready_nodes', [n for n in graph.NODES if n != graph.TIME_AUTHORITY])
+        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [*ready, launcher.LISTENER]
     params_file = out / 'params.yaml'
     if args.layout not in PLACED:
         print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '

@@ -16,8 +16,10 @@ wall times (s since the epoch), which scripts/tugdp chaos reads.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -125,6 +127,7 @@ class System:
     env: dict[str, str]
     procs: dict[str, Proc] = field(default_factory=dict)
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
+    exit_walls: dict[str, float] = field(default_factory=dict)  # node -> when stop() saw it end (s since the epoch)
 
     def start(self, names: tuple[str, ...] = graph.START_ORDER, placement: Placement | None = None) -> None:
         logs = self.out / 'logs'
@@ -169,6 +172,7 @@ class System:
                 p.popen.send_signal(signal.SIGINT)
         for p in running:
             code = wait_or_kill(p.popen, timeout_s)
+            self.exit_walls.setdefault(p.name, time.time())
             if code is None:
                 problems.append(f'{p.name}: did not stop within {timeout_s:g} s of SIGINT; killed (its stacks '
                                 f'are in {self.out / "logs" / (p.name + ".log")})')
@@ -235,19 +239,25 @@ class System:
         return {n: r for n, p in self.procs.items() if (r := p.read_report()) is not None}
 
 
+LISTENER = 'tugdp_launcher'  # the progress listener's node name (and its word on system/ready)
+
+
 class ProgressListener:
     """The launcher's own rclpy node: the plant's progress on system/progress (JSON: sim time,
     end, wall time, missed deadlines), the first message meaning that sim time has started."""
 
     def __init__(self, progress: Callable[[float, float, float, int], None] | None, clock: bool = False) -> None:
-        self.tool = ToolNode('tugdp_launcher')
+        self.tool = ToolNode(LISTENER)
         self.started = False
         self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
         self.tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
-        if clock:
-            self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB)
+        self.clock_sub = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
+            if clock else None
+        # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
+        # waits for its word, sent once the plant's /clock has matched, so no fault comes too late
+        self.ready_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
 
     def _on_clock(self, msg: Clock) -> None:
         self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
@@ -263,6 +273,9 @@ class ProgressListener:
 
     def spin(self, timeout_s: float) -> None:
         self.tool.spin_once(timeout_s)
+        if self.ready_pub is not None and self.clock_sub is not None and self.clock_sub.get_publisher_count():
+            self.ready_pub.publish(String(data=LISTENER))
+            self.ready_pub = None
 
     def close(self) -> None:
         self.tool.close()
@@ -331,10 +344,44 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         system.kill_all()
         listener.close()
         events['stopped_wall'] = time.time()
+        events['stop_walls'] = system.exit_walls
+        if events['kills'] or events['death']:  # a killed node leaves its DDS segments behind
+            events['stale_dds_segments_removed'] = len(remove_stale_segments())
         write_events(out / 'logs' / 'launcher.json', events)
     if problems:
         raise LaunchError('; '.join(problems))
     return checked_reports(system.reports(), out, expected_steps, tuple(system.replace))
+
+
+SHM = Path('/dev/shm')
+SEGMENT = re.compile(r'fastrtps_([0-9a-f]{16}|port\d+)')
+
+
+def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
+    """Remove Fast DDS shared-memory segments and ports that no process holds: a participant
+    keeps an exclusive flock on the `<name>_el` file of its segment and of the port it listens
+    on for their life, and a process killed with SIGKILL leaves them in /dev/shm (a port with
+    its `sem.<name>_mutex`). One whose lock file we can lock is dead (Fast DDS's own zombie
+    test); one younger than `min_age_s` is left alone (its owner may be between creating the
+    file and locking it). Returns the names removed."""
+    removed = []
+    for el in sorted(SHM.glob('fastrtps_*_el')) if SHM.is_dir() else []:
+        name = el.name.removesuffix('_el')
+        try:
+            if not SEGMENT.fullmatch(name) or time.time() - el.stat().st_mtime < min_age_s:
+                continue
+            with el.open('rb') as fh:
+                try:
+                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except OSError:
+                    continue  # held: alive
+                (SHM / name).unlink(missing_ok=True)
+                (SHM / f'sem.{name}_mutex').unlink(missing_ok=True)
+                el.unlink(missing_ok=True)
+                removed.append(name)
+        except OSError:
+            continue
+    return removed
 
 
 def write_events(path: Path, events: dict[str, Any]) -> None:

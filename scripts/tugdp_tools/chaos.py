@@ -1,0 +1,230 @@
+"""`scripts/tugdp chaos --runs N --seed S`: kill one node per run with SIGKILL and see what is left.
+
+Each run is a `scripts/tugdp run` of a short `paper` (`--duration`, 60 s of sim by default)
+whose scenario sets the launcher's own process fault (faults.kill_node, faults.kill_s): a
+node of the graph drawn at random (seeded), killed at a step drawn at random, in a layout
+drawn from `--layouts` (processes; hosts needs root). For each run it records the outcome
+(survived, or ended by an exit that names the killed node), the wall time from the kill to
+the launcher's exit (logs/launcher.json) and to the command's, whether the bag was finished
+(readable by every tool without `recover`) or else recovered by `recover` and read back by
+rosbags, how many steps the bag lost against what the plant had sent, and whatever was left
+behind: a process of the run, a network namespace, a held domain lock, a temporary file, a
+dead Fast DDS shared-memory segment in /dev/shm.
+With --doc the figures go to docs/data/chaos.json and docs/reliability.md.
+"""
+from __future__ import annotations
+
+import argparse
+import fcntl
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tugdp_core import graph
+from tugdp_sim import bag, bagscan
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / 'docs' / 'data' / 'chaos.json'
+EXIT_TARGET_S = 2.0  # every run ends within this of the kill
+H_NS = 100_000_000  # paper's control period (0.1 s)
+LOCKS = Path('/tmp/tugdp-domain-locks')
+
+
+def netns() -> set[str]:
+    p = subprocess.run(['ip', 'netns', 'list'], capture_output=True, text=True)
+    return {line.split()[0] for line in p.stdout.splitlines() if line.strip()} if p.returncode == 0 else set()
+
+
+def held_locks() -> set[str]:
+    """Domain lock files some process holds now."""
+    held = set()
+    for path in sorted(LOCKS.glob('*.lock')) if LOCKS.is_dir() else []:
+        with open(path, 'a+') as fh:
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.flock(fh, fcntl.LOCK_UN)
+            except OSError:
+                held.add(path.name)
+    return held
+
+
+def dead_segments() -> set[str]:
+    """Fast DDS shared-memory segments in /dev/shm that no process holds (tugdp_ros.launcher)."""
+    dead = set()
+    for el in Path('/dev/shm').glob('fastrtps_*_el'):
+        try:
+            with el.open('rb') as fh:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                dead.add(el.name.removesuffix('_el'))
+        except OSError:
+            continue
+    return dead
+
+
+def tmp_entries() -> set[str]:
+    return {p.name for p in Path(tempfile.gettempdir()).iterdir()}
+
+
+def scenario_file(folder: Path, node: str, kill_s: float) -> Path:
+    f = folder / 'scenario.yaml'
+    f.write_text(f'extends: {ROOT / "src/tugdp_sim/scenarios/paper.yaml"}\n'
+                 'meta:\n  name: {value: chaos, source: ours, reason: "scripts/tugdp chaos"}\n'
+                 f'  description: {{value: "{node} killed at {kill_s:g} s", source: ours, reason: "chaos"}}\n'
+                 f'overrides:\n  faults.kill_node: {{value: {node}, source: ours, reason: "chaos"}}\n'
+                 f'  faults.kill_s: {{value: {kill_s}, source: ours, reason: "chaos"}}\n')
+    return f
+
+
+def one_run(i: int, rng: np.random.Generator, work: Path, duration_s: float, layouts: list[str]) -> dict[str, Any]:
+    node = str(rng.choice(list(graph.NODES)))
+    steps = round(duration_s / 0.1)
+    kill_step = int(rng.integers(20, steps - 20))
+    layout = str(rng.choice(layouts))
+    folder = work / f'run-{i:03d}'
+    folder.mkdir(parents=True)
+    out = folder / 'out'
+    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': dead_segments()}
+    cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
+           str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
+           '--out', str(out)]
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    ended = time.time()
+    (folder / 'stderr.txt').write_text(p.stderr)
+    events = json.loads((out / 'logs' / 'launcher.json').read_text()) if (out / 'logs' / 'launcher.json').is_file() \
+        else {}
+    kill = (events.get('kills') or [{}])[0]
+    row: dict[str, Any] = {'run': i, 'node': node, 'layout': layout, 'kill_step': kill_step, 'exit_code': p.returncode,
+                           'wall_s': ended - t0}
+    if not kill.get('sent_wall'):
+        row['outcome'] = 'no kill (the run ended first or failed to start)'
+    elif p.returncode == 0:
+        row['outcome'] = 'survived'
+    else:
+        named = f'node {node} died' in p.stderr or f'node {node}:' in p.stderr or f'{node}: exited' in p.stderr
+        row['outcome'] = f'ended naming {node}' if named else 'ended without naming it'
+    if kill.get('sent_wall'):
+        row['killed_at_step'] = int(kill['clock_ns']) // H_NS
+        row['kill_to_launcher_exit_s'] = float(events['stopped_wall']) - float(kill['sent_wall'])
+        row['kill_to_command_exit_s'] = ended - float(kill['sent_wall'])
+        if events.get('death'):
+            row['kill_to_death_seen_s'] = float(events['death']['seen_wall']) - float(kill['sent_wall'])
+    # the bag
+    try:
+        path = bag.mcap_file(out / 'bag')
+        row['bag_finished'] = bagscan.is_finished(path)
+    except (bag.BagError, OSError):
+        path, row['bag_finished'] = None, False
+    if path is not None and not row['bag_finished']:
+        from tugdp_analysis import recover
+        try:
+            rec = recover.recover(out / 'bag', folder / 'recovered')
+            row['recovered_messages'] = rec.kept
+            if rec.out is not None:
+                from rosbags.highlevel import AnyReader
+                with AnyReader([rec.out]) as r:
+                    row['recovered_readable'] = r.message_count == rec.kept
+            else:
+                row['recovered_readable'] = False
+        except bag.BagError as exc:
+            row['recovered_readable'], row['recover_error'] = False, str(exc)
+        bag_dir = folder / 'recovered' if row.get('recovered_readable') else None
+    else:
+        bag_dir = out / 'bag' if path is not None else None
+    states = [m.log_time_ns // H_NS for m in bag.read(bag_dir, ['/ship/state'])] if bag_dir is not None else []
+    plant = {}
+    if (out / 'logs' / 'plant.json').is_file():
+        plant = json.loads((out / 'logs' / 'plant.json').read_text())
+    sent = int(plant['steps']) if 'steps' in plant else (int(events['death']['clock_ns']) // H_NS
+                                                         if events.get('death') else None)
+    row['last_step_in_bag'] = states[-1] if states else None
+    row['last_step_sent'] = sent
+    row['steps_lost'] = None if sent is None else max(0, sent - (states[-1] + 1 if states else 0))
+    # left behind
+    time.sleep(0.2)
+    procs = subprocess.run(['pgrep', '-f', str(out)], capture_output=True, text=True).stdout.split()
+    row['left'] = {
+        'processes': len(procs),
+        'netns': sorted(netns() - before['netns']),
+        'domain_locks': sorted(held_locks() - before['locks']),
+        'tmp_files': sorted(tmp_entries() - before['tmp']),
+        'dds_segments': sorted(dead_segments() - before['shm']),
+        'partial_files': sorted(str(q.relative_to(out)) for q in out.rglob('*') if q.suffix in ('.tmp', '.recovering')),
+    }
+    row['nothing_left'] = not any(row['left'].values())
+    return row
+
+
+def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    killed = [r for r in rows if 'kill_to_launcher_exit_s' in r]
+    exits = [r['kill_to_launcher_exit_s'] for r in killed]
+    return {
+        'runs': len(rows),
+        'killed': len(killed),
+        'by_node': {n: sum(1 for r in rows if r['node'] == n) for n in graph.NODES},
+        'by_layout': {lay: sum(1 for r in rows if r['layout'] == lay) for lay in sorted({r['layout'] for r in rows})},
+        'ended_naming_the_node': sum(1 for r in killed if r['outcome'].startswith('ended naming')),
+        'survived': sum(1 for r in killed if r['outcome'] == 'survived'),
+        'bags_finished': sum(1 for r in rows if r['bag_finished']),
+        'bags_recovered': sum(1 for r in rows if not r['bag_finished'] and r.get('recovered_readable')),
+        'bags_lost': sum(1 for r in rows if not r['bag_finished'] and not r.get('recovered_readable')),
+        'exit_max_s': max(exits) if exits else None,
+        'exit_median_s': float(np.median(exits)) if exits else None,
+        'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
+        'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in killed), default=None),
+        'steps_lost_max': max((r['steps_lost'] for r in rows if r['steps_lost'] is not None), default=None),
+        'steps_lost_recorder_max': max((r['steps_lost'] for r in rows if r['node'] == graph.RECORDER
+                                        and r['steps_lost'] is not None), default=None),
+        'nothing_left': sum(1 for r in rows if r['nothing_left']),
+        'target_s': EXIT_TARGET_S,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp chaos', description=__doc__.split('\n\n')[0])
+    ap.add_argument('--runs', type=int, default=30, help='runs, one kill each (default 30)')
+    ap.add_argument('--seed', type=int, default=2012, help='seed of the nodes, steps and layouts drawn')
+    ap.add_argument('--duration', type=float, default=60.0, help='sim time of each run (s; default 60)')
+    ap.add_argument('--layouts', default='processes,hosts' if os.geteuid() == 0 else 'processes',
+                    help='layouts to draw from (default processes,hosts as root, else processes)')
+    ap.add_argument('--out', type=Path, help='keep the runs here (default: a temporary folder, removed)')
+    ap.add_argument('--doc', action='store_true', help='write docs/data/chaos.json and docs/reliability.md')
+    args = ap.parse_args(argv)
+    if args.runs < 1 or args.duration < 5.0:
+        ap.error('--runs must be >= 1 and --duration >= 5 s')
+    rng = np.random.default_rng(args.seed)
+    layouts = [s.strip() for s in args.layouts.split(',') if s.strip()]
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory(prefix='tugdp-chaos-') as scratch:
+        work = args.out or Path(scratch)
+        for i in range(args.runs):
+            row = one_run(i, rng, work, args.duration, layouts)
+            rows.append(row)
+            state = 'finished' if row['bag_finished'] else 'recovered' if row.get('recovered_readable') else 'LOST'
+            print(f'chaos {i + 1}/{args.runs}: {row["node"]:11s} at step {row.get("killed_at_step", "-")!s:>4s} '
+                  f'({row["layout"]}): {row["outcome"]}; exit {row.get("kill_to_launcher_exit_s", float("nan")):.2f} '
+                  f's after the kill; bag {state}, {row["steps_lost"]} steps lost; '
+                  f'{"nothing left" if row["nothing_left"] else row["left"]}', file=sys.stderr, flush=True)
+    result = {'seed': args.seed, 'duration_s': args.duration, 'layouts': layouts, **report(rows), 'rows': rows}
+    print(json.dumps({k: v for k, v in result.items() if k != 'rows'}, indent=2))
+    if args.out:
+        (args.out / 'chaos.json').write_text(json.dumps(result, indent=2) + '\n')
+    if args.doc:
+        DATA.write_text(json.dumps(result, indent=2) + '\n')
+        from tugdp_tools import reliability
+        reliability.DOC.write_text(reliability.render(json.loads(reliability.DATA.read_text())))
+        print(f'chaos: wrote {DATA} and {reliability.DOC}', file=sys.stderr)
+    ok = (result['bags_lost'] == 0 and result['nothing_left'] == result['runs']
+          and result['exits_within_target'] == result['killed'])
+    return 0 if ok else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
