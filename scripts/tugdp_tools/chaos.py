@@ -1,9 +1,9 @@
 """`scripts/tugdp chaos --runs N --seed S`: kill one node per run with SIGKILL and see what is left.
 
 Each run is a `scripts/tugdp run` of a short `paper` (`--duration`, 60 s of sim by default)
-whose scenario sets the launcher's own process fault (faults.kill_node, faults.kill_s): a
-node of the graph drawn at random (seeded), killed at a step drawn at random, in a layout
-drawn from `--layouts` (processes; hosts needs root). For each run it records the outcome
+whose scenario sets the launcher's own process fault (faults.kill_node, faults.kill_s): every
+node of the graph in turn (a seeded random order each round), killed at a step drawn at
+random, in a layout drawn from `--layouts` (processes; hosts needs root). For each run it records the outcome
 (survived, or ended by an exit that names the killed node), the wall time from the kill to
 the launcher's exit (logs/launcher.json) and to the command's, whether the bag was finished
 (readable by every tool without `recover`) or else recovered by `recover` and read back by
@@ -18,6 +18,7 @@ import argparse
 import fcntl
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -82,8 +83,17 @@ def scenario_file(folder: Path, node: str, kill_s: float) -> Path:
     return f
 
 
-def one_run(i: int, rng: np.random.Generator, work: Path, duration_s: float, layouts: list[str]) -> dict[str, Any]:
-    node = str(rng.choice(list(graph.NODES)))
+def victims(rng: np.random.Generator, runs: int) -> list[str]:
+    """The node each run kills: every node of the graph in turn, in a fresh random order each
+    round, so N runs kill each node N / 8 times (give or take one)."""
+    out: list[str] = []
+    while len(out) < runs:
+        out += [str(n) for n in rng.permutation(list(graph.NODES))]
+    return out[:runs]
+
+
+def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,
+            layouts: list[str]) -> dict[str, Any]:
     steps = round(duration_s / 0.1)
     kill_step = int(rng.integers(20, steps - 20))
     layout = str(rng.choice(layouts))
@@ -95,9 +105,20 @@ def one_run(i: int, rng: np.random.Generator, work: Path, duration_s: float, lay
            str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
            '--out', str(out)]
     t0 = time.time()
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    with (folder / 'stderr.txt').open('w') as err:
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, text=True)
+        try:
+            proc.wait(timeout=600)
+        except BaseException:  # interrupted (SIGINT, SIGTERM) or hung: the run stops cleanly first
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+            raise
     ended = time.time()
-    (folder / 'stderr.txt').write_text(p.stderr)
+    p = subprocess.CompletedProcess(cmd, proc.returncode, '', (folder / 'stderr.txt').read_text())
     events = json.loads((out / 'logs' / 'launcher.json').read_text()) if (out / 'logs' / 'launcher.json').is_file() \
         else {}
     kill = (events.get('kills') or [{}])[0]
@@ -147,6 +168,9 @@ def one_run(i: int, rng: np.random.Generator, work: Path, duration_s: float, lay
     row['last_step_in_bag'] = states[-1] if states else None
     row['last_step_sent'] = sent
     row['steps_lost'] = None if sent is None else max(0, sent - (states[-1] + 1 if states else 0))
+    # of what the recorder had been sent by the kill (a dead recorder hears nothing after it)
+    row['steps_lost_by_the_kill'] = None if 'killed_at_step' not in row else \
+        max(0, row['killed_at_step'] - (states[-1] if states else -1))
     # left behind
     time.sleep(0.2)
     procs = subprocess.run(['pgrep', '-f', str(out)], capture_output=True, text=True).stdout.split()
@@ -180,8 +204,10 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
         'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
         'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in killed), default=None),
         'steps_lost_max': max((r['steps_lost'] for r in rows if r['steps_lost'] is not None), default=None),
-        'steps_lost_recorder_max': max((r['steps_lost'] for r in rows if r['node'] == graph.RECORDER
-                                        and r['steps_lost'] is not None), default=None),
+        'steps_lost_others_max': max((r['steps_lost'] for r in rows if r['node'] != graph.RECORDER
+                                      and r['steps_lost'] is not None), default=None),
+        'steps_lost_recorder_max': max((r['steps_lost_by_the_kill'] for r in rows if r['node'] == graph.RECORDER
+                                        and r['steps_lost_by_the_kill'] is not None), default=None),
         'nothing_left': sum(1 for r in rows if r['nothing_left']),
         'target_s': EXIT_TARGET_S,
     }
@@ -199,13 +225,14 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.runs < 1 or args.duration < 5.0:
         ap.error('--runs must be >= 1 and --duration >= 5 s')
+    signal.signal(signal.SIGTERM, signal.default_int_handler)  # `kill` stops the run in progress cleanly too
     rng = np.random.default_rng(args.seed)
     layouts = [s.strip() for s in args.layouts.split(',') if s.strip()]
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix='tugdp-chaos-') as scratch:
         work = args.out or Path(scratch)
-        for i in range(args.runs):
-            row = one_run(i, rng, work, args.duration, layouts)
+        for i, node in enumerate(victims(rng, args.runs)):
+            row = one_run(i, node, rng, work, args.duration, layouts)
             rows.append(row)
             state = 'finished' if row['bag_finished'] else 'recovered' if row.get('recovered_readable') else 'LOST'
             print(f'chaos {i + 1}/{args.runs}: {row["node"]:11s} at step {row.get("killed_at_step", "-")!s:>4s} '

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import faulthandler
-import math
 import os
 import resource
 import signal
@@ -17,6 +16,9 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+# Longest teardown (s) of a node stopped by a signal before it was done (its report is written):
+# the launcher is stopping a failed run, and a teardown that hangs must not hold it up.
+INTERRUPTED_TEARDOWN_S = 1.5
 # Exit status of a node that could not write its output (a full disk, an I/O error): EX_IOERR
 # of sysexits.h. What it had written stays readable (the recorder's bag: every complete chunk).
 OUTPUT_FAILED = 74
@@ -91,7 +93,10 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         return int(node.exit_code)
     finally:
         faulthandler.cancel_dump_traceback_later()  # finish is over: teardown() guards the rest
-        teardown(executor, node, node.TEARDOWN_S if node is not None else 10.0)
+        limit = 10.0 if node is None else node.TEARDOWN_S
+        if node is not None and node.interrupted:  # the run is being stopped: its report is written, end soon
+            limit = min(limit, INTERRUPTED_TEARDOWN_S)
+        teardown(executor, node, limit)
 
 
 def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) -> None:
@@ -106,7 +111,7 @@ def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) 
     armed through interpreter exit: call this only at the end of a process's entry point.
     """
     faulthandler.register(signal.SIGALRM, all_threads=True, chain=True)
-    signal.alarm(max(1, math.ceil(limit_s)))
+    signal.setitimer(signal.ITIMER_REAL, max(0.1, limit_s))
     if executor is not None:
         executor.shutdown(timeout_sec=2.0)
     for n in [node] if isinstance(node, Node) else node or ():
