@@ -338,6 +338,7 @@ def flush_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
     1 MiB), ABBA pairs of sim_s runs, best of each; also the bag's size with and without."""
     period = float(sc['recording.flush_period_s'])
     walls: dict[str, list[float]] = {'with': [], 'without': []}
+    cpus: dict[str, list[float]] = {'with': [], 'without': []}  # the recorder's CPU ms per step
     sizes: dict[str, int] = {}
     for i in range(pairs):
         order = (('with', period), ('without', sim_s)) if i % 2 == 0 else (('without', sim_s), ('with', period))
@@ -345,9 +346,12 @@ def flush_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
             node = lockstep(sc.with_values(run__duration_s=sim_s, recording__flush_period_s=p), work,
                             f'flush-{label}-{i}', trace=False)
             walls[label].append(node['ms_per_step'])
+            cpus[label].append(node['cpu_ms_per_step'][topics.RECORDER])
             sizes[label] = bag.mcap_file(Path(node['bag'])).stat().st_size
     return {'period_s': period, 'sim_s': sim_s, 'pairs': pairs, 'with_ms_per_step': walls['with'],
             'without_ms_per_step': walls['without'], 'with_bytes': sizes['with'], 'without_bytes': sizes['without'],
+            'recorder_cpu_with_ms_per_step': cpus['with'], 'recorder_cpu_without_ms_per_step': cpus['without'],
+            'recorder_cpu_ratio': statistics.median(cpus['with']) / statistics.median(cpus['without']),
             'slowdown': min(walls['with']) / min(walls['without'])}
 
 
@@ -447,7 +451,7 @@ def main(argv: list[str] | None = None) -> int:
         return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
                      'scene_slowdown', 'slowdown', bench_doc.scene_line)
     if args.flush_only:
-        return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 3),
+        return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
                      'flush_slowdown', 'slowdown', bench_doc.flush_line)
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
@@ -533,7 +537,8 @@ def main(argv: list[str] | None = None) -> int:
             result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
             print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
             fl = flush_slowdown(sc, work, scene_sim_s, scene_pairs)
-            result.update({'flush_slowdown': fl['slowdown'], 'flush': fl})
+            result.update({'flush_slowdown': fl['slowdown'], 'flush_recorder_cpu_ratio': fl['recorder_cpu_ratio'],
+                           'flush': fl})
             print('tugdp bench: node death ...', file=sys.stderr, flush=True)
             death = node_death(sc, work, death_runs)
             result.update({'death_exit_max_s': death['max_s'], 'death': death})

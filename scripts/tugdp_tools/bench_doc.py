@@ -84,6 +84,8 @@ ROWS = (  # (key, format, what it is): the printed table and the doc's main tabl
                                'of {scene[pairs]} alternating {scene[sim_s]:g} s runs of each')),
     ('flush_slowdown', '.3f', ('lockstep with the recorder flushing every {flush[period_s]:g} s of sim time over '
                                'flushing once, best of {flush[pairs]} alternating {flush[sim_s]:g} s runs of each')),
+    ('flush_recorder_cpu_ratio', '.3f', "the recorder's own CPU per step flushing every {flush[period_s]:g} s over "
+                                         'flushing once, median of the same runs (what the flushes cost it)'),
     ('death_exit_max_s', '.3f', ('wall s from kill -9 of the {death[node]} to the exit of scripts/tugdp run '
                                  '(processes), the longest of {death[runs]} runs')),
     ('inprocess_us_per_step', '.1f', ('the in-process closed loop, same scenario, construction included (best of '
@@ -547,8 +549,19 @@ def speed(r: Bench) -> str:
             f'{r["composed_raw_bound_real_time_factor"]:.1f} x taking and publishing raw CDR)')
 
 
+def flush_cost(r: Bench) -> str:
+    if 'flush' not in r:
+        return 'the bench measures what it costs (`scripts/tugdp bench --flush-only`)'
+    f = r['flush']
+    ratio = f.get('recorder_cpu_ratio')
+    cpu = f'the recorder\'s own CPU per step {ratio:.2f} x' if ratio is not None else ''
+    return (f'in the bench {cpu + ", " if cpu else ""}the lockstep\'s wall time per step {r["flush_slowdown"]:.2f} x '
+            f'(best of {f["pairs"]} alternating {f["sim_s"]:g} s runs each way; run to run it varies more than '
+            f'that here), the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as large, against flushing once')
+
+
 def readme_blocks(r: Bench) -> dict[str, str]:
-    return {'run-time': run_time(r), 'death-exit': death_exit(r), 'speed': speed(r)}
+    return {'run-time': run_time(r), 'death-exit': death_exit(r), 'speed': speed(r), 'flush-cost': flush_cost(r)}
 
 
 DOCUMENTS: dict[Path, Callable[[Bench], dict[str, str]]] = {DOC: performance_blocks, README: readme_blocks}
@@ -631,8 +644,10 @@ def flush_line(r: Bench) -> str:
     f = r['flush']
     return (f'  flush_slowdown {r["flush_slowdown"]:.3f}: {min(f["with_ms_per_step"]):.3f} ms/step with the recorder '
             f'flushing every {f["period_s"]:g} s, {min(f["without_ms_per_step"]):.3f} flushing once (best of '
-            f'{f["pairs"]} runs of {f["sim_s"]:g} s each); the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as '
-            'large (compression per chunk)')
+            f'{f["pairs"]} runs of {f["sim_s"]:g} s each)'
+            + (f'; the recorder\'s own CPU per step {f["recorder_cpu_ratio"]:.2f} x (median), the less noisy figure'
+               if 'recorder_cpu_ratio' in f else '')
+            + f'; the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as large (compression per chunk)')
 
 
 def death_line(r: Bench) -> str:
