@@ -173,6 +173,8 @@ def test_garbage_on_every_input_topic_is_rejected_and_never_reaches_the_tugs(tmp
     ('tugs.push_angle_deg: {value: [90.0, -90.0, 90.0, -90.0], source: ours, reason: t}', 'rank', 'tug'),
     ('smc.typo: {value: 1, source: ours, reason: t}', 'smc.typo', 'unknown'),
     ('run.seed: {value: "seven", source: ours, reason: t}', 'run.seed', 'integer'),
+    ('faults.kill_node: {value: pilot, source: ours, reason: t}', 'faults.kill_node', 'not a node of the graph'),
+    ('recording.flush_period_s: {value: 0.25, source: ours, reason: t}', 'recording.flush_period_s', 'whole number'),
     ('ship.D: {value: [[-17.4, 0, 0], [0, 6.7, 0.5], [0, 0.5, 1.78]], source: ours, reason: t}', 'ship.D',
      'positive definite'),
 ])

@@ -30,7 +30,7 @@ SUMMARY_KEYS = {'scenario', 'seed', 'mode', 'sim_duration_s', 'wall_time_s', 're
                 'observer_rms_heading_error_deg', 'bias_rms_error_rel', 'station_keeping_rms_tracking_error_m',
                 'thrust_rate_rms_n_per_s', 'thrust_hf_share', 'mean_thrust_n', 'delivered_thrust_rate_rms_n_per_s',
                 'delivered_thrust_hf_share', 'delivered_mean_thrust_n', 'thrust_impulse_ns',
-                'rejected_messages', 'faults', 'consequence', 'bag', 'message_counts'}
+                'rejected_messages', 'faults', 'consequence', 'bag', 'bag_state', 'message_counts'}
 
 
 def tugdp_run(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
@@ -117,7 +117,7 @@ def test_mcap_is_a_ros2_profile_file_with_schemas_qos_and_statistics(runs: dict[
 
 def test_recorder_lost_nothing(runs: dict[str, Path]) -> None:
     logs = runs['nodes'] / 'logs'
-    reports = [json.loads(p.read_text()) for p in logs.glob('*.json')]
+    reports = [json.loads(p.read_text()) for p in logs.glob('*.json') if p.stem in graph.NODES]  # not launcher.json
     assert {r['node'] for r in reports} == set(graph.NODES)  # every node of the graph
     published: dict[str, int] = {}
     for r in reports:

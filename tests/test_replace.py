@@ -252,7 +252,7 @@ def test_a_replacement_that_dies_is_named_and_the_bag_finalised(tmp_path: Path) 
     r = tugdp_run(out, '--replace', f'smc={script(tmp_path, "pd.py", PD_SCRIPT)} 50')
     assert r.returncode == 1, r.stderr[-3000:]
     assert 'node smc (replaced by' in r.stderr and 'died (exit code 3)' in r.stderr, r.stderr[-3000:]
-    assert not (out / 'summary.json').exists()
+    assert 'node smc (replaced by' in json.loads((out / 'summary.json').read_text())['failed']  # what the bag holds
     # the others were stopped, the recorder finalised the bag: the wrenches of steps 0..49
     wrench = messages(out / 'bag', '/control/wrench')
     assert [stamp_ns(m) for _, m in wrench] == [k * H_NS for k in range(50)]

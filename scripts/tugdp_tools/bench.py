@@ -536,7 +536,7 @@ def main(argv: list[str] | None = None) -> int:
             sc_r = scene_slowdown(sc, work, scene_sim_s, scene_pairs)
             result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
             print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
-            fl = flush_slowdown(sc, work, scene_sim_s, scene_pairs)
+            fl = flush_slowdown(sc, work, 30.0 if args.quick else scene_sim_s, 1 if args.quick else scene_pairs)
             result.update({'flush_slowdown': fl['slowdown'], 'flush_recorder_cpu_ratio': fl['recorder_cpu_ratio'],
                            'flush': fl})
             print('tugdp bench: node death ...', file=sys.stderr, flush=True)

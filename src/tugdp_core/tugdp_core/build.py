@@ -42,8 +42,12 @@ def steps(v: Values) -> int:
 
 def flush_steps(v: Values) -> int:
     """Control steps between two flushes of the recorder (its crash loses at most these)."""
-    period = float(v['recording.flush_period_s'])
-    return rate_divider(1.0 / period, float(v['run.control_period_s']), 'recording.flush_period_s')
+    period, h = float(v['recording.flush_period_s']), float(v['run.control_period_s'])
+    n = period / h
+    if not (math.isfinite(n) and n >= 1.0 - 1e-9 and abs(n - round(n)) <= 1e-9):
+        raise ValueError(f'recording.flush_period_s = {period:g} s must be a whole number of control periods '
+                         f'(run.control_period_s = {h:g} s)')
+    return round(n)
 
 
 def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:

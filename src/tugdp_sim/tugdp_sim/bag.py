@@ -314,6 +314,8 @@ def _unfinished(path: Path) -> bagscan.Salvage | None:
         got = bagscan.salvage(path)
     except OSError as exc:
         raise BagError(f'{path}: cannot read ({exc.strerror})') from None
+    if not got.messages:  # nothing to take: an error, not a warning
+        raise BagError(f'{path}: unreadable MCAP: {got.condition.cut}, and no complete chunk before it')
     if (path, size) not in _warned:
         _warned.add((path, size))
         print(f'warning: {got.condition.describe()}; `scripts/tugdp recover {path.parent}` writes a complete bag',
