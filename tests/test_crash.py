@@ -94,8 +94,12 @@ def test_recover_keeps_every_message_of_every_complete_chunk_and_nothing_else(re
         (cut / 'cut_0.mcap').write_bytes(data[:offset])
         expected = stream_messages(data[:offset])
         assert len(expected) == sum(n for end, n in chunks if end <= offset), offset
-        # the readers take what is complete without recover
-        assert sorted((m.topic, m.log_time_ns, m.data) for m in bag.read(cut)) == sorted(expected)
+        # the readers take what is complete without recover (and a file with no complete chunk is an error)
+        if expected:
+            assert sorted((m.topic, m.log_time_ns, m.data) for m in bag.read(cut)) == sorted(expected)
+        else:
+            with pytest.raises(bag.BagError, match='no complete chunk'):
+                list(bag.read(cut))
         result = recover.recover(cut, tmp_path / f'rec{i}')
         assert result.kept == len(expected), offset
         if not expected:
