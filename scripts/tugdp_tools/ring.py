@@ -68,6 +68,7 @@ class Sink(Node):
         self.subs = [self.create_subscription(MSG_TYPE, topic(i), self.on_message, sub_qos, raw=True)
                      for i in range(count)]
         self.stopped = False
+        self.matched = False  # every ring topic has had a writer
         self.count = count
 
     def on_message(self, msg: bytes) -> None:
@@ -75,6 +76,13 @@ class Sink(Node):
         if seq_of(msg) == STOP:
             self.stops += 1
             self.stopped = self.stops == self.count
+
+    def orphaned(self) -> bool:
+        """Every ring writer it had matched is gone: a stop token it never got (a writer that
+        ended before this reader matched it) will not come, so it ends too."""
+        counts = [s.get_publisher_count() for s in self.subs]
+        self.matched = self.matched or all(counts)
+        return self.matched and not any(counts)
 
 
 class Ring(Node):
@@ -166,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
             times = lead(node, executor, args.rounds, args.timeout)
             print(json.dumps({'ms_per_round': times}), flush=True)
         elif args.index == args.count:
-            spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
+            spin_until(executor, lambda: node.stopped or node.orphaned(), args.timeout + 600.0)
         else:
             spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
             # stay until the stop token is acknowledged downstream
