@@ -293,8 +293,8 @@ def hold_domain_id(env: dict[str, str], role: str = '') -> IO[str]:
                      f'by other tugdp processes (locks in {DOMAIN_LOCK_DIR})')
 
 
-def active_domains(role: str) -> list[tuple[int, int]]:
-    """(domain id, pid) of every live tugdp process holding a domain in this role."""
+def active_domains(role: str | None) -> list[tuple[int, int]]:
+    """(domain id, pid) of every live tugdp process holding a domain in this role (None: in any)."""
     found = []
     for path in sorted(DOMAIN_LOCK_DIR.glob('*.lock')) if DOMAIN_LOCK_DIR.is_dir() else []:
         with open(path, 'a+') as fh:
@@ -306,7 +306,7 @@ def active_domains(role: str) -> list[tuple[int, int]]:
                 pass
             fh.seek(0)
             parts = fh.read().split()
-        if len(parts) == 2 and parts[0] == role and path.stem.isdigit():
+        if len(parts) == 2 and (role is None or parts[0] == role) and path.stem.isdigit():
             found.append((int(path.stem), int(parts[1])))
     return found
 

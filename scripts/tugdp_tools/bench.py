@@ -309,24 +309,34 @@ def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
             'max_force_vs_recorded_n': float(np.max(np.abs(np.array(f_osqp) - recorded)))}
 
 
+def alternating(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int, name: str,
+                settings: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Lockstep runs of sim_s with each of two settings ({'with': values, 'without': values},
+    scenario keys as with_values takes them), `pairs` times, in turn ABBA so neither always
+    goes first: each setting's runs, in order."""
+    runs: dict[str, list[dict[str, Any]]] = {label: [] for label in settings}
+    labels = list(settings)
+    for i in range(pairs):
+        for label in labels if i % 2 == 0 else labels[::-1]:
+            runs[label].append(lockstep(sc.with_values(run__duration_s=sim_s, **settings[label]), work,
+                                        f'{name}-{label}-{i}', trace=False))
+    return runs
+
+
 def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
     """ms per step of the node system with the scene (the scenario's scene.rate_hz) and without
-    (0 Hz), in `pairs` pairs of runs of sim_s, in turn ABBA so neither always goes first; the
-    slowdown is the best with over the best without (on a shared machine other load only adds
-    time, so each best is the system's own cost)."""
+    (0 Hz), in `pairs` alternating pairs of runs of sim_s; the slowdown is the best with over
+    the best without (on a shared machine other load only adds time, so each best is the
+    system's own cost)."""
     rate = float(sc['scene.rate_hz'])
     if rate <= 0.0:
         raise BenchError(f'scene.rate_hz of {sc.name} is {rate}: no scene to measure')
-    walls: dict[str, list[float]] = {'with': [], 'without': []}
-    drawn: dict[str, list[int]] = {'with': [], 'without': []}  # scene/markers messages of each run
-    for i in range(pairs):
-        order = (('with', rate), ('without', 0.0)) if i % 2 == 0 else (('without', 0.0), ('with', rate))
-        for label, hz in order:
-            run = sc.with_values(run__duration_s=sim_s, scene__rate_hz=hz)
-            node = lockstep(run, work, f'scene-{label}-{i}', trace=False)
-            walls[label].append(node['ms_per_step'])
-            counts = json.loads((Path(node['bag']).parent / 'summary.json').read_text())['message_counts']
-            drawn[label].append(int(counts.get('/' + topics.SCENE_MARKERS, 0)))
+    runs = alternating(sc, work, sim_s, pairs, 'scene', {'with': {'scene__rate_hz': rate},
+                                                          'without': {'scene__rate_hz': 0.0}})
+    walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
+    drawn = {label: [int(json.loads((Path(r['bag']).parent / 'summary.json').read_text())['message_counts']
+                         .get('/' + topics.SCENE_MARKERS, 0)) for r in rs]
+             for label, rs in runs.items()}  # scene/markers messages of each run
     return {'rate_hz': rate, 'sim_s': sim_s, 'pairs': pairs, 'with_ms_per_step': walls['with'],
             'without_ms_per_step': walls['without'], 'with_scenes': drawn['with'], 'without_scenes': drawn['without'],
             'slowdown': min(walls['with']) / min(walls['without'])}
@@ -335,19 +345,14 @@ def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
 def flush_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
     """ms per step of the node system with the recorder flushing every recording.flush_period_s
     (the crash bound) and flushing once (a period of the whole run: chunks closed only at their
-    1 MiB), ABBA pairs of sim_s runs, best of each; also the bag's size with and without."""
+    1 MiB), alternating pairs of sim_s runs, best of each; also the recorder's own CPU per step
+    and the bag's size with and without."""
     period = float(sc['recording.flush_period_s'])
-    walls: dict[str, list[float]] = {'with': [], 'without': []}
-    cpus: dict[str, list[float]] = {'with': [], 'without': []}  # the recorder's CPU ms per step
-    sizes: dict[str, int] = {}
-    for i in range(pairs):
-        order = (('with', period), ('without', sim_s)) if i % 2 == 0 else (('without', sim_s), ('with', period))
-        for label, p in order:
-            node = lockstep(sc.with_values(run__duration_s=sim_s, recording__flush_period_s=p), work,
-                            f'flush-{label}-{i}', trace=False)
-            walls[label].append(node['ms_per_step'])
-            cpus[label].append(node['cpu_ms_per_step'][topics.RECORDER])
-            sizes[label] = bag.mcap_file(Path(node['bag'])).stat().st_size
+    runs = alternating(sc, work, sim_s, pairs, 'flush', {'with': {'recording__flush_period_s': period},
+                                                          'without': {'recording__flush_period_s': sim_s}})
+    walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
+    cpus = {label: [r['cpu_ms_per_step'][topics.RECORDER] for r in rs] for label, rs in runs.items()}
+    sizes = {label: bag.mcap_file(Path(rs[-1]['bag'])).stat().st_size for label, rs in runs.items()}
     return {'period_s': period, 'sim_s': sim_s, 'pairs': pairs, 'with_ms_per_step': walls['with'],
             'without_ms_per_step': walls['without'], 'with_bytes': sizes['with'], 'without_bytes': sizes['without'],
             'recorder_cpu_with_ms_per_step': cpus['with'], 'recorder_cpu_without_ms_per_step': cpus['without'],

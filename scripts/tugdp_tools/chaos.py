@@ -15,7 +15,6 @@ With --doc the figures go to docs/data/chaos.json and docs/reliability.md.
 from __future__ import annotations
 
 import argparse
-import fcntl
 import json
 import os
 import signal
@@ -29,13 +28,14 @@ from typing import Any
 import numpy as np
 
 from tugdp_core import graph
+from tugdp_env import bootstrap
+from tugdp_ros import launcher
 from tugdp_sim import bag, bagscan
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / 'docs' / 'data' / 'chaos.json'
 EXIT_TARGET_S = 2.0  # every run ends within this of the kill
 H_NS = 100_000_000  # paper's control period (0.1 s)
-LOCKS = Path('/tmp/tugdp-domain-locks')
 
 
 def netns() -> set[str]:
@@ -43,30 +43,9 @@ def netns() -> set[str]:
     return {line.split()[0] for line in p.stdout.splitlines() if line.strip()} if p.returncode == 0 else set()
 
 
-def held_locks() -> set[str]:
-    """Domain lock files some process holds now."""
-    held = set()
-    for path in sorted(LOCKS.glob('*.lock')) if LOCKS.is_dir() else []:
-        with open(path, 'a+') as fh:
-            try:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                fcntl.flock(fh, fcntl.LOCK_UN)
-            except OSError:
-                held.add(path.name)
-    return held
-
-
-def dead_segments() -> set[str]:
-    """Fast DDS shared-memory segments in /dev/shm that no process holds (tugdp_ros.launcher)."""
-    dead = set()
-    for el in Path('/dev/shm').glob('fastrtps_*_el'):
-        try:
-            with el.open('rb') as fh:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                dead.add(el.name.removesuffix('_el'))
-        except OSError:
-            continue
-    return dead
+def held_locks() -> set[int]:
+    """Domain ids some live tugdp process holds now (any role)."""
+    return {domain for domain, _pid in bootstrap.active_domains(None)}
 
 
 def tmp_entries() -> set[str]:
@@ -100,7 +79,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
     folder = work / f'run-{i:03d}'
     folder.mkdir(parents=True)
     out = folder / 'out'
-    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': dead_segments()}
+    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': set(launcher.dead_segments())}
     cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
            str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
            '--out', str(out)]
@@ -179,7 +158,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
         'netns': sorted(netns() - before['netns']),
         'domain_locks': sorted(held_locks() - before['locks']),
         'tmp_files': sorted(tmp_entries() - before['tmp']),
-        'dds_segments': sorted(dead_segments() - before['shm']),
+        'dds_segments': sorted(set(launcher.dead_segments()) - before['shm']),
         'partial_files': sorted(str(q.relative_to(out)) for q in out.rglob('*') if q.suffix in ('.tmp', '.recovering')),
     }
     row['nothing_left'] = not any(row['left'].values())

@@ -30,7 +30,7 @@ from tugdp_sim import convert as sim_convert
 from tugdp_sim.closed_loop import Run
 from tugdp_sim.signals import DTYPES, SIGNALS, Signal
 
-SCENARIO_ATTACHMENT = 'scenario.yaml'
+SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 DATA_TOPICS = [t for t in topics.RECORDED if t != topics.READY]  # the in-process bag: no readiness
 
 

@@ -25,8 +25,6 @@ from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_sim import bag, bagscan
 
-SCENARIO_ATTACHMENT = 'scenario.yaml'
-
 
 @dataclass
 class TopicKept:
@@ -36,13 +34,13 @@ class TopicKept:
 
     def ranges(self) -> str:
         """The kept steps as ranges, e.g. '0-2377' or '0-99, 120-130'."""
-        out: list[str] = []
+        runs: list[list[int]] = []  # [first, last] of each run of consecutive steps
         for k in self.steps:
-            if out and int(out[-1].split('-')[-1]) == k - 1:
-                out[-1] = f'{out[-1].split("-")[0]}-{k}'
+            if runs and runs[-1][1] == k - 1:
+                runs[-1][1] = k
             else:
-                out.append(str(k))
-        return ', '.join(out) or 'none'
+                runs.append([k, k])
+        return ', '.join(str(a) if a == b else f'{a}-{b}' for a, b in runs) or 'none'
 
 
 @dataclass
@@ -99,9 +97,9 @@ def _custom_data(folder: Path) -> dict[str, str]:
 def _expected_last_step(got: bagscan.Salvage, path: Path) -> tuple[int | None, int | None]:
     """(last step, control period in ns) of the run, from the stored scenario (None if absent)."""
     for a in got.attachments:
-        if a.name == SCENARIO_ATTACHMENT:
+        if a.name == bag.SCENARIO_ATTACHMENT:
             try:
-                sc = scenario.load_text(bytes(a.data).decode(), path / SCENARIO_ATTACHMENT)
+                sc = scenario.load_text(bytes(a.data).decode(), path / bag.SCENARIO_ATTACHMENT)
             except scenario.ScenarioError:
                 return None, None
             return core_build.steps(sc), graph.period_ns(float(sc['run.control_period_s']))
@@ -147,12 +145,13 @@ def recover(bag_dir: Path, out: Path | None = None) -> Recovery:
         out.mkdir(parents=True, exist_ok=True)
     name = f'{target.name}_0.mcap' if out is not None else path.name
     tmp = target / f'{name}.recovering'
+    meta = _metadata(got, custom, name)
     try:
-        _write(tmp, got, custom, name)
+        _write(tmp, got, meta)
         if out is None:
             path.replace(folder / f'{path.name}.unfinished')
         tmp.replace(target / name)
-        bag.metadata_yaml(target, _metadata(got, custom, name))
+        bag.metadata_yaml(target, meta)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
         raise bag.BagError(f'{target}: cannot write the recovered bag ({exc.strerror})') from None
@@ -184,7 +183,7 @@ def _metadata(got: bagscan.Salvage, custom: dict[str, str], name: str) -> dict[s
                                max(times) if times else 0, {**custom, bag.BAG_STATE: 'recovered'})
 
 
-def _write(tmp: Path, got: bagscan.Salvage, custom: dict[str, str], name: str) -> None:
+def _write(tmp: Path, got: bagscan.Salvage, meta: dict[str, Any]) -> None:
     with tmp.open('wb') as f:
         w = Writer(f)
         w.start(profile='ros2', library='tugdp recover')
@@ -199,8 +198,8 @@ def _write(tmp: Path, got: bagscan.Salvage, custom: dict[str, str], name: str) -
         for md in got.metadata:
             if md.name != 'rosbag2':  # rebuilt below from what was kept
                 w.add_metadata(md.name, dict(md.metadata))
-        info = _metadata(got, custom, name)['rosbag2_bagfile_information']
-        w.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(info, sort_keys=False)})
+        w.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(meta['rosbag2_bagfile_information'],
+                                                                         sort_keys=False)})
         w.finish()
 
 

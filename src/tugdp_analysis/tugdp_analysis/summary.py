@@ -56,12 +56,13 @@ def from_bag(bag_dir: Path) -> dict[str, Any]:
 
 def bag_state(bag_dir: Path, series: dict[str, np.ndarray], custom: dict[str, str]) -> dict[str, Any]:
     """Whether the bag was finished (a recorder that crashed or ran out of disk leaves its
-    complete chunks only), and the last step of the plant's state it holds."""
+    complete chunks only), and the last step of the plant's state it holds (the series has
+    one row per step from 0)."""
     cond = bag.condition(bag_dir)
     t = series['t']
     return {'partial': not cond.finished, 'metadata_state': custom.get(bag.BAG_STATE, ''),
-            'last_step': round(float(t[-1]) / float(t[1] - t[0])) if t.size > 1 else 0,
-            'last_t_s': float(t[-1]), 'unreadable_bytes': cond.lost_bytes, 'cut': cond.cut}
+            'last_step': int(t.size - 1), 'last_t_s': float(t[-1]), 'unreadable_bytes': cond.lost_bytes,
+            'cut': cond.cut}
 
 
 def _max(x: np.ndarray) -> float | None:

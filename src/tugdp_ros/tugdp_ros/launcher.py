@@ -59,7 +59,6 @@ class Listener(Protocol):
     started: bool
     clock_ns: int  # the latest /clock heard (sim time, ns); -1 before the first
 
-
     def spin(self, timeout_s: float) -> None: ...
 
     def close(self) -> None: ...
@@ -253,7 +252,7 @@ class ProgressListener:
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
         self.tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
-        self.clock_sub = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
+        self.clock_sub: Any = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
             if clock else None
         # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
         # waits for its word, sent once the plant's /clock has matched, so no fault comes too late
@@ -273,7 +272,7 @@ class ProgressListener:
 
     def spin(self, timeout_s: float) -> None:
         self.tool.spin_once(timeout_s)
-        if self.ready_pub is not None and self.clock_sub is not None and self.clock_sub.get_publisher_count():
+        if self.ready_pub is not None and self.clock_sub.get_publisher_count():  # both exist or neither
             self.ready_pub.publish(String(data=LISTENER))
             self.ready_pub = None
 
@@ -297,6 +296,10 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     pending = sorted(faults or [], key=lambda f: f.kill_s)
     events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'death': None}
     listener: Listener = (make_listener or ProgressListener)(progress, bool(pending))
+
+    def death(name: str, code: int) -> None:
+        events['death'] = {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
+
     try:
         system.start(placement=placement)
         plant = system.procs[graph.TIME_AUTHORITY]
@@ -310,7 +313,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
             if dead:
                 n, code = dead[0]
-                events['death'] = {'node': n, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
+                death(n, code)
                 cause = f'exit code {code}'
                 if code == OUTPUT_FAILED:
                     cause = f'could not write its output: {output_problem(out, n)}'
@@ -327,8 +330,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         plant.log.close()
         problem = system.exit_problem(plant, plant.popen.returncode)
         if problem:
-            events['death'] = {'node': plant.name, 'code': plant.popen.returncode, 'seen_wall': time.time(),
-                               'clock_ns': listener.clock_ns}
+            death(plant.name, plant.popen.returncode)
             raise LaunchError(f'node {problem}')
         problems += system.wait_exit(bundled, timeout_s=15.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
@@ -357,30 +359,33 @@ SHM = Path('/dev/shm')
 SEGMENT = re.compile(r'fastrtps_([0-9a-f]{16}|port\d+)')
 
 
-def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
-    """Remove Fast DDS shared-memory segments and ports that no process holds: a participant
-    keeps an exclusive flock on the `<name>_el` file of its segment and of the port it listens
-    on for their life, and a process killed with SIGKILL leaves them in /dev/shm (a port with
-    its `sem.<name>_mutex`). One whose lock file we can lock is dead (Fast DDS's own zombie
-    test); one younger than `min_age_s` is left alone (its owner may be between creating the
-    file and locking it). Returns the names removed."""
-    removed = []
+def dead_segments(min_age_s: float = 0.0) -> list[str]:
+    """Fast DDS shared-memory segments and ports in /dev/shm that no process holds: a
+    participant keeps an exclusive flock on the `<name>_el` file of its segment and of the
+    port it listens on for their life, and a process killed with SIGKILL leaves them behind
+    (a port with its `sem.<name>_mutex`). One whose lock file we can lock is dead (Fast DDS's
+    own zombie test); one younger than `min_age_s` is not counted (its owner may be between
+    creating the file and locking it)."""
+    dead = []
     for el in sorted(SHM.glob('fastrtps_*_el')) if SHM.is_dir() else []:
         name = el.name.removesuffix('_el')
         try:
             if not SEGMENT.fullmatch(name) or time.time() - el.stat().st_mtime < min_age_s:
                 continue
             with el.open('rb') as fh:
-                try:
-                    fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                except OSError:
-                    continue  # held: alive
-                (SHM / name).unlink(missing_ok=True)
-                (SHM / f'sem.{name}_mutex').unlink(missing_ok=True)
-                el.unlink(missing_ok=True)
-                removed.append(name)
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # OSError: held, alive
+            dead.append(name)
         except OSError:
             continue
+    return dead
+
+
+def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
+    """Remove the dead segments and ports of dead_segments (older than `min_age_s`); their names."""
+    removed = dead_segments(min_age_s)
+    for name in removed:
+        for f in (name, f'sem.{name}_mutex', f'{name}_el'):
+            (SHM / f).unlink(missing_ok=True)
     return removed
 
 

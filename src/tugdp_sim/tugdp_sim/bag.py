@@ -155,6 +155,7 @@ class Topic:
 
 
 BAG_STATE = 'tugdp.bag_state'  # custom_data key: recording, complete or recovered
+SCENARIO_ATTACHMENT = 'scenario.yaml'  # the run's complete scenario, attached to its MCAP
 
 
 def metadata_yaml(folder: Path, meta: dict[str, Any]) -> None:

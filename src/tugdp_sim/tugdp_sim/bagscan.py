@@ -55,6 +55,7 @@ class Condition:
                 f'the last {self.lost_bytes} bytes{cut} are not readable')
 
 
+NO_MAGIC = 'a footer without the closing magic'  # every record complete, the file not closed
 TAIL = FRAME + FOOTER_BODY + len(MAGIC)  # a finished file's last bytes: footer record, magic
 
 
@@ -150,9 +151,9 @@ def condition(path: Path) -> Condition:
             if isinstance(r.record, Chunk) and r.record.data:
                 chunks += 1
                 t_end = max(t_end or 0, r.record.message_end_time)
-        raise Cut(len(data), 'footer without its closing magic')  # a footer found but the file goes on
     except Cut as cut:
         return Condition(path, len(data), False, cut.offset, chunks, t_end, cut.why, cut.chunk_ns)
+    return Condition(path, len(data), False, len(data), chunks, t_end, NO_MAGIC, None)
 
 
 @dataclass
@@ -201,8 +202,7 @@ def salvage(path: Path) -> Salvage:
             if isinstance(r.record, Chunk) and r.inner:
                 chunks += 1
                 t_end = max([t_end or 0, *(m.log_time for m in r.inner if isinstance(m, Message))])
-        cond = Condition(path, len(data), fin, len(data), chunks, t_end, '' if fin else 'footer without its magic',
-                         None)
+        cond = Condition(path, len(data), fin, len(data), chunks, t_end, '' if fin else NO_MAGIC, None)
     except Cut as cut:
         cond = Condition(path, len(data), False, cut.offset, chunks, t_end, cut.why, cut.chunk_ns)
     return Salvage(cond, schemas, channels, messages, attachments, metadata)
