@@ -188,14 +188,30 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
     """The launcher's own fault kills the recorder (SIGKILL) at a seeded sim time; the bag's
     complete part reaches the window before the kill, every reader opens it, recover makes it
     whole and rosbags reads that, and summary.json says it is partial and up to which step."""
+    from nav_msgs.msg import Odometry
     from rosbags.highlevel import AnyReader
 
     from tugdp_analysis import recover
+    from tugdp_core import graph
+    from tugdp_ros import qos
+    from tugdp_ros.tool import ToolNode
     from tugdp_sim import bag
     kill_s = round(float(np.random.default_rng(seed).uniform(5.0, 50.0)), 1)
     out = tmp_path / 'run'
-    p = tugdp_run('--scenario', str(kill_scenario(tmp_path, 'recorder', kill_s)), '--duration', '60',
-                  '--out', str(out))
+    # A witness of what the recorder had received: it publishes scene/odometry of step k only
+    # once it holds step k, so the last one heard is a step it had (it may lag /clock under load)
+    scene_steps: list[int] = []
+    with ToolNode('tugdp_test_scene') as probe:
+        probe.node.create_subscription(Odometry, '/' + graph.SCENE_TRUTH, lambda m: scene_steps.append(
+            (m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec) // 100_000_000), qos.SUB)
+        proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', '--scenario',
+                                 str(kill_scenario(tmp_path, 'recorder', kill_s)), '--duration', '60', '--out',
+                                 str(out)], cwd=ROOT, env=dict(os.environ), text=True, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE)
+        while proc.poll() is None:
+            probe.spin_once(0.05)
+        _, stderr = proc.communicate(timeout=60)
+        p = subprocess.CompletedProcess(proc.args, proc.returncode, '', stderr)
     assert p.returncode == 1 and 'node recorder died (exit code -9)' in p.stderr, p.stderr[-2000:]
     assert 'the bag was not finished' in p.stderr and 'scripts/tugdp recover' in p.stderr
     events = json.loads((out / 'logs' / 'launcher.json').read_text())
@@ -204,8 +220,9 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
     states = [m.log_time_ns // 100_000_000 for m in bag.read(out / 'bag', ['/ship/state'])]
     window = 10  # recording.flush_period_s / run.control_period_s
     assert states == list(range(len(states)))
-    # lost: at most the window in progress (and a step the recorder may lag the launcher's /clock)
-    assert kill_step - states[-1] <= window + 1, (kill_step, states[-1])
+    # lost: at most the window in progress of what the recorder had received
+    assert scene_steps, 'no scene/odometry heard before the kill'
+    assert max(scene_steps) - states[-1] <= window, (max(scene_steps), states[-1], kill_step)
     summary = json.loads((out / 'summary.json').read_text())
     # its last step: the last whose /clock is in the bag too (the plant sends /clock after the state)
     assert summary['bag_state']['partial'] and states[-1] - 1 <= summary['bag_state']['last_step'] <= states[-1]
