@@ -30,9 +30,9 @@ from conftest import ROOT
 from tugdp_core import graph
 
 SRC = ROOT / 'src'
-PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_sim',
+PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug', 'tugdp_sim',
             'tugdp_analysis', 'tugdp_bringup')
-SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation')
+SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
        'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).

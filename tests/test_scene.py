@@ -118,7 +118,7 @@ def step_messages(tugs: TugConfig, f_delivered: np.ndarray, f_command: np.ndarra
         'ref': control_convert.reference_msg(t_ns, np.array([4.2, 2.6, math.radians(-150.0)]), np.zeros(3),
                                              np.zeros(3)),
         'status': sim_convert.tug_status_msg(t_ns, available, np.where(available, tugs.f_max, 0.0), f_delivered,
-                                             tugs.B),
+                                             tugs.B, np.zeros(tugs.n), available, ~available),
         'command': allocation_convert.command_msg(t_ns, tugs, f_command, available),
     }
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from tugdp_sim import bundled, closed_loop, metrics
-from tugdp_sim.actuators import TugStatusModel, respond_one
 from tugdp_tools.tune import VALIDATION_SEEDS
+from tugdp_tug.tug import respond_one
 
 H = 0.1
 
@@ -72,14 +72,16 @@ def test_tug_response_equals_its_closed_form_and_a_fine_integration(f0: float, u
 
 
 def test_ideal_tugs_deliver_the_command_and_a_lost_tug_nothing() -> None:
+    from tugdp_sim.fleet_status import local_fleet
     sc = bundled.load('paper')
-    from tugdp_sim import build
-    tugs = build.tug_status(sc)
     u = np.array([0.1, 0.2, 0.3, 0.4])
-    assert np.array_equal(tugs.deliver(u, np.ones(4, dtype=bool), H), u)
-    dyn = TugStatusModel(tugs.tugs, 0, 0.0, 0.0, np.ones(4), np.full(4, 0.1))
-    for _ in range(5):
-        mean = dyn.deliver(u, np.array([True, True, True, False]), H)
+    assert np.array_equal(local_fleet(sc).step(0, u), u)
+    lost = sc.with_values(faults__tug_lost=4, faults__tug_lost_s=0.0, faults__tug_back_s=100.0,
+                          tugs__lag_s=[1.0] * 4, tugs__rate_limit_n_per_s=[0.1] * 4)
+    fleet = local_fleet(lost)
+    assert not fleet.status.available[3]
+    for k in range(5):
+        mean = fleet.step(k, u)
     assert mean[3] == 0.0 and 0.0 < mean[0] < u[0]
 
 

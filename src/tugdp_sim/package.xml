@@ -13,6 +13,7 @@
   <exec_depend>tugdp_observer</exec_depend>
   <exec_depend>tugdp_control</exec_depend>
   <exec_depend>tugdp_allocation</exec_depend>
+  <exec_depend>tugdp_tug</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>

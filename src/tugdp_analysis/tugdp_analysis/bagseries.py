@@ -25,10 +25,9 @@ from tugdp_observer import convert as observer_convert
 from tugdp_observer.passive_observer import Estimate
 from tugdp_ros import convert
 from tugdp_sim import bag, sensors
-from tugdp_sim import build as sim_build
 from tugdp_sim import convert as sim_convert
 from tugdp_sim.closed_loop import Run
-from tugdp_sim.signals import DTYPES, SIGNALS, Signal
+from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
 
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 DATA_TOPICS = [t for t in topics.RECORDED if t != topics.READY]  # the in-process bag: no readiness
@@ -46,8 +45,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     """The in-process run as the bag the node system records (no readiness topic)."""
     sc, s = run.scenario, run.series
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
-    tug_status = sim_build.tug_status(sc)
-    tugs = tug_status.tugs
+    tugs = core_build.tugs(sc)
     scene = scene_core.from_values(sc)
     scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
@@ -77,9 +75,9 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                                                                 int(s['rejected_total'][k]),
                                                                 float(s['since_fix_s'][k]))),
                 (topics.WRENCH, convert.wrench_msg(t, s['tau_c'][k])),
-                (topics.TUG_STATUS, sim_convert.tug_status_msg(t, s['available'][k],
-                                                               tug_status.f_max(s['available'][k]),
-                                                               s['force_delivered'][k], tugs.B)),
+                (topics.TUG_STATUS, sim_convert.tug_status_msg(
+                    t, s['available'][k], np.where(s['available'][k], tugs.f_max, 0.0), s['force_delivered'][k],
+                    tugs.B, s['tug_state'][k], s['command_received'][k], s['lost'][k])),
                 (topics.ALLOCATION_STATUS, allocation_convert.status_msg(t, s['tau_c'][k], alloc, s['available'][k],
                                                                      s['unreachable'][k])),
                 (topics.TUG_COMMAND, allocation_convert.command_msg(t, tugs, s['f'][k], s['available'][k])),
@@ -148,9 +146,12 @@ class Decoder:
 
 def _copy_into(old: Any, cls: Any) -> Any:
     """A `cls` message with the fields of a rosbags-decoded message (nested messages copied
-    the same way; arrays as lists)."""
+    the same way; arrays as lists). A field the recorded definition lacks (added since)
+    keeps its default."""
     msg = cls()
     for name in cls.get_fields_and_field_types():
+        if not hasattr(old, name):
+            continue
         value = getattr(old, name)
         current = getattr(msg, name)
         if hasattr(current, 'get_fields_and_field_types'):
@@ -238,10 +239,13 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
             return [m.eta[0], m.eta[1], m.psi_unwrapped]
         if name == 'tau_c':
             return list(convert.wrench_of(m))
-        v = getattr(m, sig.field)
+        v = getattr(m, sig.field, None)
+        if v is None or (sig.width == PER_TUG and len(v) != n_tugs):  # a bag from before the field
+            width = sig.values(n_tugs)
+            return [sig.missing] * width if width else sig.missing
         return list(v) if sig.width else v
 
-    n_tugs = sim_build.tug_status(sc).tugs.n
+    n_tugs = core_build.tugs(sc).n
     s: dict[str, np.ndarray] = {'t': np.array(ks) * (h_ns * 1e-9)}
     for name, sig in SIGNALS.items():
         if sig.topic and (wanted is None or fq(sig.topic) in wanted):

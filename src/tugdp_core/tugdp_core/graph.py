@@ -16,7 +16,7 @@ OBSERVER_STATE = 'observer/state'
 REFERENCE = 'guidance/reference'
 WRENCH = 'control/wrench'
 TUG_COMMAND = 'tugs/command'
-TUG_STATUS = 'tugs/status'  # which tugs push and their limits (beyond the paper: tug loss)
+TUG_STATUS = 'tugs/status'  # the fleet as its tugs report it: who pushes, limits, delivered forces, states
 ALLOCATION_STATUS = 'allocation/status'
 CONSEQUENCE = 'dp/consequence'  # OK / WARN / ERROR: the load held intact and after each single tug loss
 DIAGNOSTICS = 'diagnostics'  # the plant's run outcome and each node's exit counts
@@ -132,6 +132,17 @@ PER_STEP: tuple[str, ...] = tuple(dict.fromkeys(t for spec in NODES.values() for
 # which CHAIN[i + 1] reads (a test checks it against NODES).
 CHAIN = ('plant', 'sensors', 'observer', 'smc', 'allocator')
 CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND)
+
+
+def tug_name(i: int) -> str:
+    """The name of tug i (1..N) of the fleet: tug_i."""
+    return f'tug_{i}'
+
+
+def tug_of(name: str) -> int:
+    """The tug number of the name tug_i, else 0."""
+    rest = name.removeprefix('tug_')
+    return int(rest) if name.startswith('tug_') and rest.isdigit() and int(rest) >= 1 else 0
 
 
 def readers(topic: str) -> tuple[str, ...]:

@@ -209,9 +209,10 @@ def check_values(v: Values) -> None:
     per_tug = [k for k, key in SPEC.items() if key.kind == 'vec' and key.n == PER_TUG]
     n_tugs = len(v['tugs.contact_x_m'])  # N: the tug list sets the count, every per-tug key follows it
     for k in per_tug:
-        if len(v[k]) != n_tugs:
+        if len(v[k]) != n_tugs and not (SPEC[k].broadcast and len(v[k]) == 1):
             raise ValueError(f'{k} has {len(v[k])} values but tugs.contact_x_m lists {n_tugs} tugs: '
-                             'every tugs.* list needs one value per tug')
+                             'every per-tug list needs one value per tug' +
+                             (' (or one for all)' if SPEC[k].broadcast else ''))
     build.tugs(v)  # contact points on the hull, pushing inwards, B positively spanning
     problem = observer_gain_problem(*(np.array(v[f'observer.{k}'], dtype=float)
                                       for k in ('omega_0', 'zeta', 'zeta_n', 'omega_c', 'T_s', 'K3', 'K4')))
@@ -227,8 +228,16 @@ def check_values(v: Values) -> None:
         build.rate_divider(float(v['scene.rate_hz']), h, 'scene.rate_hz')
     build.flush_steps(v)
     kill = str(v['faults.kill_node'])
-    if kill != 'none' and kill not in graph.NODES:
-        raise ValueError(f"faults.kill_node = {kill!r}: not a node of the graph ({', '.join(graph.NODES)}) or 'none'")
+    if kill != 'none' and kill not in graph.NODES and not 1 <= graph.tug_of(kill) <= n_tugs:
+        raise ValueError(f"faults.kill_node = {kill!r}: not a node of the graph ({', '.join(graph.NODES)}), a tug "
+                         f"(tug_1 .. tug_{n_tugs}) or 'none'")
+    restart = float(v['faults.restart_s'])
+    if restart and (kill == 'none' or restart <= float(v['faults.kill_s'])):
+        raise ValueError(f'faults.restart_s = {restart:g}: a restart needs a killed node (faults.kill_node) and a '
+                         f'time after faults.kill_s = {v["faults.kill_s"]}')
+    if restart and not graph.tug_of(kill):
+        raise ValueError(f'faults.restart_s: {kill} cannot be restarted (only a tug rejoins: its loss does not end '
+                         'the run)')
     lost = int(v['faults.tug_lost'])
     if lost > n_tugs:
         raise ValueError(f'faults.tug_lost = {lost}: there are only {n_tugs} tugs (0 = none)')

@@ -27,6 +27,8 @@ class Key:
     # For a key added after bags were recorded: the value that reproduces what runs did before
     # it existed, used when a stored scenario (a bag's) lacks the key. None: always required.
     legacy: Any = None
+    broadcast: bool = False  # a PER_TUG list of one value gives every tug that value
+
 
     def bound(self) -> str:
         return f'{">" if self.lo_open else ">="} {self.lo:g}'
@@ -49,7 +51,8 @@ class Key:
         if self.kind == 'vec':
             if self.n == PER_TUG:
                 if not isinstance(v, (list, tuple)) or not v or not all(_num(e) for e in v):
-                    return 'expected a list of numbers, one per tug (at least one)'
+                    return ('expected a list of numbers, one per tug or one for all' if self.broadcast else
+                            'expected a list of numbers, one per tug (at least one)')
             elif not isinstance(v, (list, tuple)) or len(v) != self.n or not all(_num(e) for e in v):
                 return f'expected a list of {self.n} numbers'
             for e in map(float, v):
@@ -130,6 +133,28 @@ SPEC: dict[str, Key] = {
                        n=PER_TUG, lo=0.0, legacy=[0.0, 0.0, 0.0, 0.0]),
     'tugs.rate_limit_n_per_s': _vec('rate limit of each tug\'s delivered force (N/s); .inf = none', n=PER_TUG,
                                     **POS, allow_inf=True, legacy=[math.inf] * 4),
+    # Beyond the paper: each tug's loss policy and radio link (tugdp_tug). One value per tug,
+    # or a list of one value for every tug; the legacy values are those of a perfect link.
+    'tugs.hold_s': _vec('how long a tug holds its last command when none comes, before it ramps to zero at its '
+                        'rate limit (s)', n=PER_TUG, lo=0.0, broadcast=True, legacy=[1.0]),
+    'links.latency_steps': _vec('control periods between the DP computer sending a command and the tug getting it',
+                                n=PER_TUG, lo=0.0, broadcast=True, legacy=[0]),
+    'links.p_good_bad': _vec('Gilbert-Elliott chance per step of the link going from good to bad', n=PER_TUG,
+                             lo=0.0, broadcast=True, legacy=[0.0]),
+    'links.p_bad_good': _vec('Gilbert-Elliott chance per step of the link going from bad to good (1 / mean '
+                             'burst length in steps)', n=PER_TUG, lo=0.0, broadcast=True, legacy=[1.0]),
+    'links.loss_good': _vec('chance that a command is lost while the link is good', n=PER_TUG, lo=0.0,
+                            broadcast=True, legacy=[0.0]),
+    'links.loss_bad': _vec('chance that a command is lost while the link is bad', n=PER_TUG, lo=0.0,
+                           broadcast=True, legacy=[1.0]),
+    'links.loss_from_s': _vec('start of the window in which the Gilbert-Elliott chain loses commands (s)',
+                              n=PER_TUG, lo=0.0, broadcast=True, legacy=[0.0]),
+    'links.loss_until_s': _vec('end of that window (s); <= its start: never', n=PER_TUG, lo=0.0, broadcast=True,
+                               legacy=[0.0]),
+    'links.outage_from_s': _vec('start of an outage: every command lost (s)', n=PER_TUG, lo=0.0, broadcast=True,
+                                legacy=[0.0]),
+    'links.outage_until_s': _vec('end of the outage (s); <= its start: none', n=PER_TUG, lo=0.0, broadcast=True,
+                                 legacy=[0.0]),
     'allocation.W': _vec('weights of the wrench error X, Y, N in the allocation QP', **POS),
     'allocation.eps': Key('float', 'thrust penalty of the allocation QP (1/N^2 relative)', **POS),
     'allocation.preload_n': Key('float', 'preferred thrust of every tug in the allocation QP (N); 0 = none', lo=0.0,
@@ -164,6 +189,8 @@ SPEC: dict[str, Key] = {
     'faults.kill_node': Key('str', "node process the launcher kills (SIGKILL) at kill_s of sim time, as a crash "
                             "would; 'none' = none", legacy='none'),
     'faults.kill_s': Key('float', 'sim time (s) of the kill', lo=0.0, legacy=0.0),
+    'faults.restart_s': Key('float', 'sim time (s) at which the launcher starts the killed node again (a tug: it '
+                            'rejoins the fleet); 0 = never', lo=0.0, legacy=0.0),
     'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),
     'faults.gnss_outlier_probability': Key('float', 'chance that a GNSS fix is an outlier', lo=0.0),
     'faults.gnss_outlier_size_m': Key('float', 'distance of an outlier from the true position (m)', lo=0.0),

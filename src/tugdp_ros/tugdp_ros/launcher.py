@@ -80,9 +80,11 @@ class ProcessFault:
 
 
 def faults_of(values: Any) -> list[ProcessFault]:
-    """The process faults a scenario asks for (faults.kill_node, faults.kill_s)."""
+    """The process faults a scenario asks for (faults.kill_node, faults.kill_s) of the graph's
+    nodes; a tug's (tug_i) is played by the tugs' own cores (tugdp_sim.fleet_status), which
+    run inside the plant."""
     node = str(values['faults.kill_node'])
-    return [] if node == 'none' else [ProcessFault(node, float(values['faults.kill_s']))]
+    return [ProcessFault(node, float(values['faults.kill_s']))] if node in graph.NODES else []
 
 
 def output_problem(out: Path, node: str) -> str:

@@ -45,6 +45,18 @@ tugs:
   f_max_n: {value: [0.5, 0.5, 0.5, 0.5], source: paper, reason: "pushing force limit of Fig. 5"}
   lag_s: {value: [0.0, 0.0, 0.0, 0.0], source: paper, reason: "the paper's tugs deliver their command at once (ideal actuators); dp-tuned gives them dynamics"}
   rate_limit_n_per_s: {value: [.inf, .inf, .inf, .inf], source: paper, reason: "no rate limit on the paper's ideal tugs"}
+  hold_s: {value: [1.0], source: ours, reason: "beyond the paper: a tug whose command stops coming holds the last one 1 s (10 periods; about 6 s at full scale, Froude-scaled like dp-tuned's lag), long enough to ride out a short burst of radio loss, short enough that a tug cut off does not push blind; then it ramps to zero at its rate limit. One value for every tug"}
+
+links:
+  latency_steps: {value: [0], source: ours, reason: "beyond the paper: the paper's tugs get their command at once; a radio link's latency in control periods can be set here (every tug)"}
+  p_good_bad: {value: [0.0], source: ours, reason: "no loss: the Gilbert-Elliott chain never leaves its good state (see tug-link-loss)"}
+  p_bad_good: {value: [1.0], source: ours, reason: "unused without loss (1 / mean burst length in steps)"}
+  loss_good: {value: [0.0], source: ours, reason: "no loss in the good state"}
+  loss_bad: {value: [1.0], source: ours, reason: "Gilbert's model: every command is lost in the bad state"}
+  loss_from_s: {value: [0.0], source: ours, reason: "no loss window"}
+  loss_until_s: {value: [0.0], source: ours, reason: "no loss window"}
+  outage_from_s: {value: [0.0], source: ours, reason: "no outage"}
+  outage_until_s: {value: [0.0], source: ours, reason: "no outage"}
 
 allocation:
   W: {value: [1.0, 1.0, 1.0], source: ours, reason: "equal weight on X (N), Y (N), N (N m): moment arms are about 1 m"}
@@ -87,6 +99,7 @@ faults:
   tug_back_s: {value: 0.0, source: ours, reason: "unused without a lost tug"}
   kill_node: {value: none, source: ours, reason: "no node process is killed (beyond the paper: scripts/tugdp chaos kills each in turn)"}
   kill_s: {value: 0.0, source: ours, reason: "unused without a kill"}
+  restart_s: {value: 0.0, source: ours, reason: "no restart (see tug-restart)"}
   gnss_outage_s: {value: [0.0, 0.0], source: ours, reason: "no outage (see gnss-outage)"}
   gnss_outlier_probability: {value: 0.0, source: ours, reason: "no outliers (see gnss-outliers)"}
   gnss_outlier_size_m: {value: 1.0, source: ours, reason: "unused without outliers"}

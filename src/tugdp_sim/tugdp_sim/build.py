@@ -10,7 +10,6 @@ import numpy as np
 
 from tugdp_core import build as core
 from tugdp_core.spec import Values
-from tugdp_sim.actuators import TugStatusModel
 from tugdp_sim.plant import Plant
 from tugdp_sim.sensors import Sensors
 
@@ -33,13 +32,6 @@ def plant(v: Values, seed: int | None = None) -> Plant:
               rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'))
     p.reset(core.start(v), np.zeros(3), np.array(v['bias.b0'], dtype=float))
     return p
-
-
-def tug_status(v: Values) -> TugStatusModel:
-    """The tugs as the plant knows them: geometry, limits, dynamics, and which push when (faults)."""
-    return TugStatusModel(core.tugs(v), int(v['faults.tug_lost']), float(v['faults.tug_lost_s']),
-                          float(v['faults.tug_back_s']), np.array(v['tugs.lag_s'], dtype=float),
-                          np.array(v['tugs.rate_limit_n_per_s'], dtype=float))
 
 
 def sensors(v: Values, seed: int | None = None) -> Sensors:

@@ -9,8 +9,11 @@ Step k at t_k = k h (k = 0 .. N):
  5. the allocator turns tau_c,k into f_k within the tug limits of t_k (tugs/status),
     delivering B f_k; the consequence check takes the estimate's bias as the load with
     the same limits (it feeds nothing back);
- 6. the tugs answer f_k through their dynamics (ideal: at once) and the plant integrates
-    [t_k, t_k+1] with the wrench of their mean force (not after the last step).
+ 6. each tug's radio link delivers (or loses, or delays) its share of f_k, each tug answers
+    what came through its dynamics and loss policy (tugdp_tug), and the plant integrates
+    [t_k, t_k+1] with the wrench of the mean forces they report (not after the last step). A
+    tug whose process is killed (faults.kill_node = tug_i) reports nothing from the kill's
+    step and is counted lost; restarted (faults.restart_s) it rejoins fresh at that step.
 With `oracle`, the SMC gets the true low-frequency state and bias in place of the observer's
 estimate: the floor every tuning is measured against (the observer still runs and is
 recorded, the truth reaches nothing else).
@@ -34,6 +37,7 @@ from tugdp_core.maths import ssa
 from tugdp_core.scenario import Scenario
 from tugdp_observer import build as observation
 from tugdp_sim import build
+from tugdp_sim.fleet_status import local_fleet
 from tugdp_sim.signals import DTYPES, SIGNALS
 
 Series = dict[str, np.ndarray]
@@ -62,11 +66,11 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     alloc = allocation.allocator(sc)
     reach = allocation.Reach(alloc.tugs)
     check = consequence.from_values(sc)
-    tug_status = build.tug_status(sc)
+    tugs = local_fleet(sc, seed)
+    fleet = tugs.status
 
     rec: dict[str, list[Any]] = defaultdict(list)  # every signal, one entry per step, stacked at the end
-    B = tug_status.tugs.B
-    f_delivered = np.zeros(tug_status.n)  # mean force each tug delivered over [t_k-1, t_k] (N)
+    f_delivered = np.zeros(fleet.n)  # mean force each tug delivered over [t_k-1, t_k] (N)
     tau_delivered = np.zeros(3)  # its wrench B f (N, N, N m), body FRD
     for k in range(n + 1):
         truth = (('eta', plant.eta), ('nu', plant.nu), ('b', plant.b), ('xi', plant.xi), ('eta_w', plant.eta_w))
@@ -84,14 +88,15 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
             ctrl = smc.control(eta, plant.nu, eta_d, eta_d_dot, eta_d_ddot, plant.b)
         else:
             ctrl = smc.control(est.eta_hat, est.nu_hat, eta_d, eta_d_dot, eta_d_ddot, est.b_hat)
-        available = tug_status.available(k * h)
-        f_max = tug_status.f_max(available)
+        available, f_max = fleet.available.copy(), fleet.f_max.copy()
+        tug_record = (('tug_state', fleet.state.copy()), ('command_received', fleet.received.copy()),
+                      ('lost', fleet.lost.copy()))
         res = alloc.allocate(ctrl.tau_c, f_max)
         cq = check.check(est.b_hat, float(est.eta_hat[2]), available, f_max)
         delivered = (('force_delivered', f_delivered), ('tau_delivered', tau_delivered))  # over [t_k-1, t_k]
         if k < n:
-            f_delivered = tug_status.deliver(res.f, available, h)  # over [t_k, t_k+1]
-            tau_delivered = B @ f_delivered
+            f_delivered = tugs.step(k, res.f)  # over [t_k, t_k+1]
+            tau_delivered = fleet.tau
             plant.step(tau_delivered, h)
         for name, value in (
                 *truth, *delivered, ('y', meas.y), ('position_valid', meas.position_valid),
@@ -103,7 +108,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
                 ('saturated_low', res.saturated_low), ('residual', res.residual), ('iterations', res.iterations),
                 ('status_text', res.status_text), ('innovation', observer.innovation),
                 ('measurement_used', k > 0 and (meas.position_valid or meas.heading_valid)),
-                ('available', available), ('unreachable', reach(available)),
+                ('available', available), ('unreachable', reach(available)), *tug_record,
                 ('position_rejected', observer.position_rejected), ('rejected_total', observer.rejected),
                 ('since_fix_s', observer.since_fix_s), ('consequence_level', cq.level),
                 ('consequence_margin', cq.margin), ('consequence_intact_margin', cq.intact_margin),
@@ -116,3 +121,4 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     out: Series = {name: np.array(rec[name], dtype=DTYPES.get(name)) for name in SIGNALS}
     out['t'] = np.arange(n + 1) * h
     return Run(scenario=sc, seed=seed, series=out, oracle=oracle)
+

@@ -40,11 +40,14 @@ def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: in
 
 
 def tug_status_msg(t_ns: int, available: np.ndarray, f_max: np.ndarray, f_delivered: np.ndarray,
-                   B: np.ndarray) -> TugStatus:
-    """Which tugs push and each one's limit now (N, 0 for a tug that does not push), and what
-    each delivered over the last period (N) with its wrench B f (N, N, N m; body FRD)."""
+                   B: np.ndarray, state: np.ndarray, received: np.ndarray, lost: np.ndarray) -> TugStatus:
+    """The fleet at t_k: which tugs push and each one's limit now (N, 0 for a tug that does not
+    push), what each delivered over the last period (N) with its wrench B f (N, N, N m; body
+    FRD), what each did (tugdp_tug.tug states), whether its command came, and who is lost."""
     return TugStatus(header=header(t_ns, graph.FRAME_BODY), available=available.tolist(), f_max=f_max,
-                     force_delivered=f_delivered, tau_delivered=B @ f_delivered)
+                     force_delivered=f_delivered, tau_delivered=B @ f_delivered,
+                     state=[int(x) for x in state], command_received=[bool(x) for x in received],
+                     lost=[bool(x) for x in lost])
 
 
 def clock_msg(t_ns: int) -> Clock:

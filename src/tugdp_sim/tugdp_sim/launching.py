@@ -146,7 +146,7 @@ def from_arguments(scenario_name: str, seed: str = '', duration: str = '', out: 
         raise ValueError(f'launch argument real_time_factor: {real_time_factor} must be >= 0')
     sc = load(scenario_name, number('seed', seed, int) if seed else None,
               number('duration', duration, float) if duration else None)
-    if str(sc['faults.kill_node']) != 'none':  # played by scripts/tugdp run's launcher, not by ros2 launch
+    if str(sc['faults.kill_node']) in graph.NODES:  # played by scripts/tugdp run's launcher, not by ros2 launch
         raise ValueError(f'launch argument scenario: faults.kill_node = {sc["faults.kill_node"]} kills a node '
                          'process, which only `scripts/tugdp run` does; this launch file would run without the fault')
     return prepare(Path(out) if out else default_out(), sc, real_time_factor=rtf)

@@ -16,7 +16,9 @@ chain hop matched late (discovery took seconds here) only delays step 0; once it
 in, every hop of the chain is matched. After it, a command missing for `command_deadline_s` of
 wall time is a missed deadline: the last command is held (for `hold_missed_commands` periods in a row,
 then zero thrust: the safe command once the chain is gone) and the miss counted and reported.
-A lost tug (scenario faults) pushes nothing; tugs/status tells the allocator which tugs push.
+The tugs (tugdp_tug's cores: each one's radio link, dynamics and loss policy) are stepped
+here with the command (tugdp_sim.fleet_status.LocalFleet, as in the in-process loop); the
+plant integrates with the mean forces they report, and tugs/status is the fleet's reports.
 """
 from __future__ import annotations
 
@@ -33,13 +35,14 @@ from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import build
 from tugdp_sim.convert import clock_msg, diagnostics_msg, state_msg, tug_status_msg
+from tugdp_sim.fleet_status import local_fleet
 
 NAME = 'plant'
 
 
 class PlantNode(TugdpNode):
     NAME = NAME
-    BUILDERS = (build.plant, build.tug_status, build.steps)
+    BUILDERS = (build.plant, local_fleet, build.steps)
 
     def __init__(self) -> None:
         super().__init__()
@@ -64,12 +67,9 @@ class PlantNode(TugdpNode):
         self.h = float(v['run.control_period_s'])
         self.n = build.steps(v)
         self.plant = build.plant(v)
-        self.tugs = build.tug_status(v)
-        self.B = self.tugs.tugs.B
-        self.f = np.zeros(self.tugs.n)  # last command applied (N)
-        self.f_delivered = np.zeros(self.tugs.n)  # mean force delivered over the last period (N)
-        self.available = np.ones(self.tugs.n, dtype=bool)
-        self.f_max = self.tugs.f_max(self.available)  # each tug's limit now (N)
+        self.tugs = local_fleet(v)
+        self.fleet = self.tugs.status
+        self.f = np.zeros(self.fleet.n)  # last command applied (N)
         self.k = -1  # -1: waiting for the graph
         self.missed = 0
         self.missed_in_a_row = 0
@@ -84,7 +84,7 @@ class PlantNode(TugdpNode):
         self.pub_state = self.pubs[graph.SHIP_STATE]
         self.pub_tugs = self.pubs[graph.TUG_STATUS]
         self.pub_progress = self.pubs[graph.PROGRESS] if self.progress_s else None
-        self.join(self.on_command, tugs=self.tugs.tugs)
+        self.join(self.on_command, tugs=self.fleet.tugs)
         self.listen(graph.READY, lambda msg: self.heard.add(msg.data))
         self.create_timer(min(0.01, self.deadline_s / 4), self.on_tick, clock=self._wall)
 
@@ -175,9 +175,9 @@ class PlantNode(TugdpNode):
             self.send(self.diag_pub, diagnostics_msg(graph.stamp_ns(self.k, self.h_ns), self.k, self.n, self.missed,
                                                      self.stale, self.wall_s))
             return
-        # The tugs' response to the held command (a lost tug pushes nothing), felt as its mean.
-        self.f_delivered = self.tugs.deliver(self.f, self.available, self.h)
-        self.plant.step(self.B @ self.f_delivered, self.h)
+        # The tugs' response to the held command through their links, felt as its mean.
+        self.tugs.step(self.k, self.f)
+        self.plant.step(self.fleet.tau, self.h)
         self.k += 1
         if self.rtf > 0.0:  # paced mode: wall time by definition, never used by the maths
             wait = self.t_start + self.k * self.h / self.rtf - self.wall_time()
@@ -187,14 +187,14 @@ class PlantNode(TugdpNode):
 
     def publish_step(self) -> None:
         t_ns = graph.stamp_ns(self.k, self.h_ns)
-        self.available = self.tugs.available(self.k * self.h)
-        self.f_max = self.tugs.f_max(self.available)
         # The lockstep's critical path first: ship/state starts the chain (sensors), /clock
         # (guidance) and tugs/status (allocator) are needed hops later. A write takes 0.25 ms
         # of wall time here, /clock with its 8 readers 0.8 ms (docs/performance.md).
         self.send(self.pub_state, state_msg(t_ns, self.plant.state))
         self.send(self.pub_clock, clock_msg(t_ns))
-        self.send(self.pub_tugs, tug_status_msg(t_ns, self.available, self.f_max, self.f_delivered, self.B))
+        f = self.fleet
+        self.send(self.pub_tugs, tug_status_msg(t_ns, f.available, f.f_max, f.force, f.tugs.B, f.state, f.received,
+                                                f.lost))
         self.t_published = self.wall_time()
 
     def report(self) -> dict[str, Any]:

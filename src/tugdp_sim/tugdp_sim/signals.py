@@ -77,7 +77,10 @@ SIGNALS: dict[str, Signal] = {
     'available': Signal(graph.TUG_STATUS, 'available', PER_TUG, True),
     'force_delivered': Signal(graph.TUG_STATUS, 'force_delivered', PER_TUG, NAN),
     'tau_delivered': Signal(graph.TUG_STATUS, 'tau_delivered', 3, NAN),
+    'tug_state': Signal(graph.TUG_STATUS, 'state', PER_TUG, -1),  # tugdp_tug.tug.PUSHING .. OFF
+    'command_received': Signal(graph.TUG_STATUS, 'command_received', PER_TUG, False),
+    'lost': Signal(graph.TUG_STATUS, 'lost', PER_TUG, False),
 }
 # numpy dtype of the series whose values are not floats or bools
 DTYPES: dict[str, Any] = {'status': int, 'iterations': int, 'rejected_total': int, 'status_text': object,
-                          'consequence_level': int}
+                          'consequence_level': int, 'tug_state': int}
