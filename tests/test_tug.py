@@ -117,3 +117,32 @@ def test_bad_link_and_hold_values_are_named(key: str, value: list[float]) -> Non
         from tugdp_core import scenario
         scenario.validate_cross(changed)
         closed_loop.simulate(changed, duration_s=1.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('name', ['fleet-tolerant-link-loss', 'fleet-tolerant-silent', 'fleet-tolerant-restart'])
+def test_the_six_tug_fleet_berths_through_each_tug_fault(name: str) -> None:
+    """In-process, the whole 1500 s run: within 0.02 m and 0.2 deg of B, no tug at f_max, and
+    the summary says what the fault did to the faulty tug (tug 1) and to no other."""
+    from tugdp_analysis import summary
+    from tugdp_core import build as core_build
+    from tugdp_core.maths import ssa
+    from tugdp_sim import bundled, closed_loop
+    sc = bundled.load(name)
+    s = closed_loop.simulate(sc).series
+    b = core_build.target(sc)
+    assert math.hypot(*(s['eta'][-1, :2] - b[:2])) < 0.02
+    assert abs(math.degrees(ssa(float(s['eta'][-1, 2] - b[2])))) < 0.2
+    assert s['f'].max() < 0.5 - 1e-6
+    links = summary.tug_links(s, float(sc['run.control_period_s']))
+    assert [x['tug'] for x in links if x['commands_lost']] == [1]
+    first = links[0]
+    if name.endswith('link-loss'):
+        assert first['holding_s'] > 0 and first['lost_from_s'] is None
+        lost = ~s['command_received'][1:, 0]
+        window = (s['t'][:-1] >= 600.0) & (s['t'][:-1] < 800.0)
+        assert not lost[~window].any()
+        assert abs(lost[window].mean() - 0.3) < 0.15  # 200 s of a chain whose bursts last 2 s: about 100 bursts
+    else:
+        assert first['lost_from_s'] == pytest.approx(700.0)
+        assert first['back_from_s'] == (pytest.approx(900.0) if name.endswith('restart') else None)

@@ -22,6 +22,7 @@ from tugdp_analysis import bagseries
 from tugdp_core import build as core_build
 from tugdp_sim import bag, metrics
 from tugdp_sim.bag import BagError
+from tugdp_tug.tug import HOLDING, OFF, PUSHING, RAMPING
 
 DIRECTIONS = ('+X', '-X', '+Y', '-Y', '+N', '-N')
 
@@ -103,6 +104,9 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any) -> dict[str, Any]:
             'max_distance_to_b_during_m': _max(to_b[during]),
             'max_distance_to_b_after_m': _max(to_b[after]),
         }
+    links = tug_links(s, float(sc['run.control_period_s']))
+    if links:
+        out['tug_links'] = links
     start, end = (float(x) for x in sc['faults.gnss_outage_s'])
     if end > start:
         during, after = (t >= start) & (t < end), (t >= end) & (t < end + 60.0)
@@ -129,6 +133,34 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any) -> dict[str, Any]:
             'outliers_rejected': int((outlier & s['position_rejected']).sum()),
             'good_fixes_rejected': int((~outlier & s['position_rejected']).sum()),
         }
+    return out
+
+
+def tug_links(s: dict[str, np.ndarray], h: float) -> list[dict[str, Any]]:
+    """Per tug, what its radio link and its loss policy did (none if every command came and no
+    tug was lost, or the bag predates the tugs' states): commands lost, time holding, ramping
+    and off, when it was counted lost and back, and the thrust error, delivered minus commanded
+    over each period (N): its RMS over the run, and its impulse (N s) while it was not pushing."""
+    state, received, lost = s['tug_state'][1:], s['command_received'][1:], s['lost'][1:]  # about [t_k-1, t_k]
+    if state.size == 0 or np.any(state < 0) or (received.all() and not lost.any()):
+        return []
+    error = s['force_delivered'][1:] - s['f'][:-1]
+    t = s['t'][1:] - h  # the start of each period
+    out = []
+    for i in range(state.shape[1]):
+        gone = np.flatnonzero(lost[:, i])
+        back = np.flatnonzero(~lost[gone[0]:, i]) if gone.size else np.array([], dtype=int)
+        off_duty = state[:, i] != PUSHING
+        out.append({
+            'tug': i + 1, 'commands_lost': int((~received[:, i]).sum()),
+            'holding_s': float((state[:, i] == HOLDING).sum() * h),
+            'ramping_s': float((state[:, i] == RAMPING).sum() * h),
+            'off_s': float((state[:, i] == OFF).sum() * h),
+            'lost_from_s': float(t[gone[0]]) if gone.size else None,
+            'back_from_s': float(t[gone[0] + back[0]]) if back.size else None,
+            'thrust_error_rms_n': float(np.sqrt(np.mean(error[:, i] ** 2))),
+            'thrust_error_impulse_not_pushing_ns': float(np.abs(error[off_duty, i]).sum() * h),
+        })
     return out
 
 
