@@ -181,7 +181,7 @@ rosbag2_bagfile_information:
           sec: 9223372036
           nsec: 854775807
         avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_43ff31f61740b8f535921dec71cd1d16fc99049322dec7ed3a48286544b16e9a
+      type_description_hash: RIHS01_20683caa53fffff3bbc1539ec24a794559ae3f2d40ad817f1af04a934fe93c8b
     message_count: 301
   - topic_metadata:
       name: /allocation/status
@@ -374,4 +374,5 @@ rosbag2_bagfile_information:
     tugdp.scenario: paper
     tugdp.seed: '20120927'
     tugdp.mode: nodes
+    tugdp.bag_state: complete
   ros_distro: jazzy
