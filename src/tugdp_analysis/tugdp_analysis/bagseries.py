@@ -239,8 +239,8 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
             return [m.eta[0], m.eta[1], m.psi_unwrapped]
         if name == 'tau_c':
             return list(convert.wrench_of(m))
-        v = getattr(m, sig.field, None)
-        if v is None or (sig.width == PER_TUG and len(v) != n_tugs):  # a bag from before the field
+        v = getattr(m, sig.field)
+        if sig.width == PER_TUG and len(v) != n_tugs:  # a bag from before the field: its default, empty
             width = sig.values(n_tugs)
             return [sig.missing] * width if width else sig.missing
         return list(v) if sig.width else v

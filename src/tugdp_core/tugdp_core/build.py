@@ -40,6 +40,11 @@ def steps(v: Values) -> int:
     return round(float(v['run.duration_s']) / float(v['run.control_period_s']))
 
 
+def step_at(t: float, h: float) -> int:
+    """The first step k with t_k = k h at or after t (s), within 1e-9 of a period."""
+    return math.ceil(t / h - 1e-9)
+
+
 def flush_steps(v: Values) -> int:
     """Control steps between two flushes of the recorder (its crash loses at most these)."""
     period, h = float(v['recording.flush_period_s']), float(v['run.control_period_s'])

@@ -134,11 +134,6 @@ CHAIN = ('plant', 'sensors', 'observer', 'smc', 'allocator')
 CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND)
 
 
-def tug_name(i: int) -> str:
-    """The name of tug i (1..N) of the fleet: tug_i."""
-    return f'tug_{i}'
-
-
 def tug_of(name: str) -> int:
     """The tug number of the name tug_i, else 0."""
     rest = name.removeprefix('tug_')

@@ -29,7 +29,6 @@ class Key:
     legacy: Any = None
     broadcast: bool = False  # a PER_TUG list of one value gives every tug that value
 
-
     def bound(self) -> str:
         return f'{">" if self.lo_open else ">="} {self.lo:g}'
 

@@ -121,4 +121,3 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     out: Series = {name: np.array(rec[name], dtype=DTYPES.get(name)) for name in SIGNALS}
     out['t'] = np.arange(n + 1) * h
     return Run(scenario=sc, seed=seed, series=out, oracle=oracle)
-

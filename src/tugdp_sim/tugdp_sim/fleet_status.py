@@ -7,13 +7,12 @@ those reports (`take`) and integrates with their mean forces, and the fleet's st
 k+1 is theirs: who pushes, each one's limit, what each delivered. A tug whose report of step k
 does not come (its process died, its link is cut, it hangs) is counted lost from step k
 (`lose`): it pushes nothing, the allocator sees it unavailable from step k+1, and the plant no
-longer waits for it. A lost tug that says it is back (the restart handshake,
-docs/interfaces.md) is counted again from the step named (`rejoin`).
+longer waits for it. A lost tug that is back (its process started again) is counted again
+from the step it rejoins at (`rejoin`).
 """
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -23,50 +22,31 @@ from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
 from tugdp_tug import build as tug_build
 from tugdp_tug.link import Link
-from tugdp_tug.tug import OFF, PUSHING, Report, Tug
-
-
-@dataclass(frozen=True)
-class Event:
-    """A change in who the fleet counts: tug `tug` lost (or back) from step `k`, and how it was seen."""
-
-    k: int
-    tug: int  # 1..N
-    what: str  # 'lost' or 'rejoined'
-    how: str  # for a loss: 'deadline' (its report of step k missed the step deadline) or 'liveliness'
-
-    def text(self, h: float) -> str:
-        return f'tug_{self.tug} {self.what} from step {self.k} (t = {self.k * h:.1f} s)' + \
-            (f', detected by {self.how}' if self.what == 'lost' else '')
+from tugdp_tug.tug import OFF, PUSHING, Report, Tug, TugParams
 
 
 class FleetStatus:
-    def __init__(self, tugs: TugConfig, available: np.ndarray, f_max: np.ndarray) -> None:
-        """`available`, `f_max`: what each tug offers at t_0 (tugdp_tug.build.offers)."""
+    def __init__(self, tugs: TugConfig, start: list[TugParams]) -> None:
+        """`start`: each tug, for what it offers at t_0 before any report (in contact: its f_max)."""
         self.tugs, self.n = tugs, tugs.n
-        self.available = np.array(available, dtype=bool)  # at t_k, for the allocation of step k
-        self.f_max = np.array(f_max, dtype=float)  # each tug's limit at t_k (N)
+        self.available = np.array([p.in_contact(0.0) for p in start], dtype=bool)  # at t_k, for step k's allocation
+        self.f_max = np.where(self.available, [p.f_max for p in start], 0.0)  # each tug's limit at t_k (N)
         self.force = np.zeros(self.n)  # mean delivered force over [t_k-1, t_k] (N)
         self.state = np.full(self.n, PUSHING, dtype=np.uint8)  # over [t_k-1, t_k]
         self.received = np.ones(self.n, dtype=bool)  # its link delivered its command of step k-1
         self.lost = np.zeros(self.n, dtype=bool)  # counted lost: silent
-        self.events: list[Event] = []
 
     def counted(self) -> list[int]:
         """The tugs (1..N) whose report of a step the plant waits for."""
         return [i + 1 for i in range(self.n) if not self.lost[i]]
 
-    def lose(self, tug: int, k: int, how: str) -> None:
-        """Tug `tug` did not report step k: lost from k (no force over [t_k, t_k+1])."""
-        if not self.lost[tug - 1]:
-            self.lost[tug - 1] = True
-            self.events.append(Event(k, tug, 'lost', how))
+    def lose(self, tug: int) -> None:
+        """Tug `tug` did not report this step: lost from it (no force over the period)."""
+        self.lost[tug - 1] = True
 
-    def rejoin(self, tug: int, k: int) -> None:
-        """Tug `tug` is back: its report of step k is awaited and counted."""
-        if self.lost[tug - 1]:
-            self.lost[tug - 1] = False
-            self.events.append(Event(k, tug, 'rejoined', 'handshake'))
+    def rejoin(self, tug: int) -> None:
+        """Tug `tug` is back: its report of this step is awaited and counted."""
+        self.lost[tug - 1] = False
 
     def take(self, k: int, reports: dict[int, Report]) -> np.ndarray:
         """The reports of step k of every counted tug (by number); the mean force each tug
@@ -108,9 +88,9 @@ class LocalFleet:
         fleet, i = self.status, self.killed
         if i and k == self.back_at:
             self.tugs[i], self.links[i] = self.fresh(i)
-            fleet.rejoin(i, k)
+            fleet.rejoin(i)
         if i and self.dead_from <= k < self.back_at:
-            fleet.lose(i, k, 'deadline')
+            fleet.lose(i)
         reports = {}
         for j in fleet.counted():
             self.links[j].send(k, float(command[j - 1]))
@@ -124,7 +104,7 @@ def local_fleet(v: Values, seed: int | None = None) -> LocalFleet:
     n = tug_build.count(v)
     tugs = {i: tug_build.tug(v, i) for i in range(1, n + 1)}
     links = {i: tug_build.link(v, i, seed) for i in range(1, n + 1)}
-    status = FleetStatus(core_build.tugs(v), *tug_build.offers(v))
+    status = FleetStatus(core_build.tugs(v), [t.p for t in tugs.values()])
 
     def fresh(i: int) -> tuple[Tug, Link]:
         return tug_build.tug(v, i), tug_build.link(v, i, seed)
@@ -139,5 +119,5 @@ def killed_tug(v: Values) -> tuple[int, int, int]:
         return 0, 0, 0
     h = float(v['run.control_period_s'])
     restart = float(v['faults.restart_s'])
-    back = tug_build.step_at(restart, h) if restart else core_build.steps(v) + 1
-    return i, tug_build.step_at(float(v['faults.kill_s']), h), back
+    back = core_build.step_at(restart, h) if restart else core_build.steps(v) + 1
+    return i, core_build.step_at(float(v['faults.kill_s']), h), back

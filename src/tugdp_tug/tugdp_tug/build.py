@@ -72,14 +72,3 @@ def link(v: Values, i: int, seed: int | None = None) -> Link:
     rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(LINK_STREAM, i)))
     return Link(link_params(v, i), float(v['run.control_period_s']), core.steps(v), rng)
 
-
-def offers(v: Values) -> tuple[np.ndarray, np.ndarray]:
-    """What each tug offers the allocator at t_0, before any report: (available, f_max (N))."""
-    tugs = [tug(v, i) for i in range(1, count(v) + 1)]
-    available = np.array([t.p.in_contact(0.0) for t in tugs], dtype=bool)
-    return available, np.array([t.p.f_max if a else 0.0 for t, a in zip(tugs, available, strict=True)])
-
-
-def step_at(t: float, h: float) -> int:
-    """The first step k with t_k = k h at or after t (s)."""
-    return math.ceil(t / h - 1e-9)

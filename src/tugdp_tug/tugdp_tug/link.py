@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tugdp_core.build import step_at
+
 
 @dataclass(frozen=True)
 class LinkParams:
@@ -54,9 +56,10 @@ class LinkParams:
         return (1.0 - b) * self.loss_good + b * self.loss_bad
 
 
-def window(t: np.ndarray, span: tuple[float, float]) -> np.ndarray:
-    start, end = span
-    return (t >= start) & (t < end)
+def window(n: int, span: tuple[float, float], h: float) -> np.ndarray:
+    """Which of the steps 0..n fall in [start, end) (s), by the steps at or after each end."""
+    k = np.arange(n + 1)
+    return (k >= step_at(span[0], h)) & (k < step_at(span[1], h))
 
 
 class Link:
@@ -64,19 +67,16 @@ class Link:
     step at once from `rng`), and the commands in flight."""
 
     def __init__(self, p: LinkParams, h: float, n: int, rng: np.random.Generator) -> None:
-        self.p, self.h, self.n = p, h, n
-        t = np.arange(n + 1) * h
+        self.p, self.n = p, n
         u_loss, u_move = rng.random(n + 1), rng.random(n + 1)  # two draws per step, always
-        bad = np.zeros(n + 1, dtype=bool)
+        bad = np.zeros(n + 1, dtype=bool)  # the chain's state per step
         if p.p_good_bad > 0.0:
-            state = bool(u_move[0] < p.stationary_bad)  # started from the stationary law
+            bad[0] = u_move[0] < p.stationary_bad  # started from the stationary law
             stay_bad, go_bad = 1.0 - p.p_bad_good, p.p_good_bad
-            for k in range(n + 1):
-                bad[k] = state
-                state = bool(u_move[k + 1] < (stay_bad if state else go_bad)) if k < n else state
+            for k in range(1, n + 1):
+                bad[k] = u_move[k] < (stay_bad if bad[k - 1] else go_bad)
         chance = np.where(bad, p.loss_bad, p.loss_good)
-        self.bad = bad  # the chain's state per step
-        self.lost = (window(t, p.loss_s) & (u_loss < chance)) | window(t, p.outage_s)
+        self.lost = (window(n, p.loss_s, h) & (u_loss < chance)) | window(n, p.outage_s, h)
         self.in_flight: dict[int, float] = {}  # arrival step -> command
 
     def send(self, k: int, command: float) -> None:

@@ -27,8 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-PUSHING, HOLDING, RAMPING, OFF = 0, 1, 2, 3
-STATE_NAMES = ('pushing', 'holding', 'ramping', 'off')  # by state number (TugStatus.STATE_*)
+PUSHING, HOLDING, RAMPING, OFF = 0, 1, 2, 3  # TugStatus.STATE_*
 
 
 def respond_one(f: float, u: float, T: float, r: float, h: float) -> tuple[float, float]:
@@ -115,16 +114,13 @@ class Tug:
         self.u = 0.0  # the command it follows or holds (N)
         self.state = PUSHING
         self.missing_s = 0.0  # time since its last command (s)
-        self.commands_lost = 0
 
     def step(self, k: int, command: float | None) -> Report:
         """Period [t_k, t_k+1] with the command the link delivered at step k (None: none)."""
         p, h = self.p, self.h
         t = k * h
-        if command is not None and not (math.isfinite(command)):
+        if command is not None and not math.isfinite(command):
             raise ValueError(f'tug {p.tug}: command of step {k} is {command}, not a finite force')
-        if command is None:
-            self.commands_lost += 1
         contact = p.in_contact(t)
         if not contact:  # out of contact: nothing pushes, whatever comes
             self.state, self.f, self.u, self.missing_s = OFF, 0.0, 0.0, 0.0
