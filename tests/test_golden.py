@@ -15,7 +15,7 @@ def test_golden_summary_is_reproduced_from_its_bag() -> None:
     stored = json.loads((GOLDEN / 'summary.json').read_text())
     again = summary.from_bag(GOLDEN / 'bag')
     assert stored['mode'] == 'nodes'
-    # where the bag is and the state of its file are not the run's (the golden bag predates bag_state)
+    # where the bag is and the state of its file are not the run's
     assert {k: v for k, v in again.items() if k not in ('bag', 'bag_state')} == \
         {k: v for k, v in stored.items() if k not in ('bag', 'bag_state')}
     assert again['bag_state']['partial'] is False and again['bag_state']['last_step'] == again['steps']

@@ -238,9 +238,9 @@ def test_the_launch_files_summary_writes_summary_json_and_the_table(monkeypatch:
     assert r.returncode == 0, r.stderr
     written = json.loads((out / 'summary.json').read_text())
     stored = json.loads((golden / 'summary.json').read_text())
-    # where the bag is and the state of its file are not the run's (the golden bag predates bag_state)
+    # where the bag is and the state of its file are not the run's
     assert {k: v for k, v in written.items() if k not in ('bag', 'bag_state')} == \
-        {k: v for k, v in stored.items() if k != 'bag'}
+        {k: v for k, v in stored.items() if k not in ('bag', 'bag_state')}
     assert r.stdout.splitlines()[0] == 'tugdp run: paper, seed 20120927, nodes (processes)'
     assert r.stdout.splitlines()[-1].endswith('no figures') and not (out / 'plots').exists()
     with pytest.raises(ValueError, match="launch argument plots: 'maybe'"):

@@ -88,7 +88,12 @@ def test_truncated_bag_gives_exit_2_naming_the_file(tmp_path: Path) -> None:
     shutil.copytree(GOLDEN_BAG, broken)
     (mcap,) = broken.glob('*.mcap')
     data = mcap.read_bytes()
-    mcap.write_bytes(data[: len(data) // 2])
+    from mcap.records import Chunk
+
+    from tugdp_sim import bagscan
+    # cut inside the first chunk: nothing complete is left (a later cut keeps what is, by design)
+    first = next(r for r in bagscan.records(data, decode_chunks=False) if isinstance(r.record, Chunk))
+    mcap.write_bytes(data[: (first.offset + first.end) // 2])
     _one_line_error(tool('tugdp_analysis.replay', str(broken), '--node', 'observer'), str(mcap))
 
 
