@@ -101,8 +101,8 @@ def pick_subnet(pid: int, taken: Iterable[ipaddress.IPv4Network]) -> ipaddress.I
 
 
 def host_profile(base: Path, address: str) -> str:
-    """Fast DDS profile of one host: the base profile's (tugdp's writer defaults) plus UDPv4
-    only, whitelisted to the host's address, and data sharing off."""
+    """Fast DDS profile of one host: the base profile's (tugdp's writer and discovery
+    defaults) plus UDPv4 only, whitelisted to the host's address, and data sharing off."""
     ET.register_namespace('', FASTDDS_NS)
     try:
         root = ET.parse(base).getroot()
@@ -122,8 +122,14 @@ def host_profile(base: Path, address: str) -> str:
     sub(udp, 'transport_id', 'tugdp_host_udp')
     sub(udp, 'type', 'UDPv4')
     sub(sub(udp, 'interfaceWhiteList'), 'address', address)
-    participant = sub(root, 'participant', profile_name='tugdp_host', is_default_profile='true')
-    rtps = sub(participant, 'rtps')
+    # the base's default participant (its discovery lease) gains the host's transport
+    participant = next((e for e in root if e.tag == f'{{{FASTDDS_NS}}}participant'
+                        and e.get('is_default_profile') == 'true'), None)
+    if participant is None:
+        participant = sub(root, 'participant', profile_name='tugdp_host', is_default_profile='true')
+    rtps = participant.find(f'{{{FASTDDS_NS}}}rtps')
+    if rtps is None:
+        rtps = sub(participant, 'rtps')
     sub(sub(rtps, 'userTransports'), 'transport_id', 'tugdp_host_udp')
     sub(rtps, 'useBuiltinTransports', 'false')
     endpoints = {e.tag.split('}')[1]: e for e in root if e.get('is_default_profile') == 'true'}

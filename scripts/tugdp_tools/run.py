@@ -26,9 +26,10 @@ from tugdp_analysis import bagseries, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_ros import launcher
-from tugdp_sim import bag, closed_loop, launching
+from tugdp_sim import bag, closed_loop, fleet_status, launching
 from tugdp_sim.bag import BagError
 from tugdp_tools import hosts
+from tugdp_tug import build as tug_build
 
 LAYOUTS = ('processes', 'composed', 'hosts')
 # The layouts that place the nodes elsewhere: given the run's directory, a context manager
@@ -72,11 +73,13 @@ def main(argv: list[str] | None = None) -> int:
                     help='skip the figures and the animation (scripts/tugdp plot BAG and scripts/tugdp animate BAG '
                          'make them later)')
     ap.add_argument('--replace', action='append', default=[], metavar='NODE=COMMAND',
-                    help=f'start COMMAND (shlex-split) instead of the bundled node NODE ({", ".join(REPLACEABLE)}); '
-                         'it must keep docs/interfaces.md; repeatable')
+                    help='start COMMAND (shlex-split) instead of the bundled node NODE ('
+                         + ', '.join(w for w in graph.WORKERS if w != graph.TUG)
+                         + ' or a tug: tug_1 .. tug_N); it must keep docs/interfaces.md; repeatable')
     args = ap.parse_args(argv)
-    try:
-        args.replace = replacements(args.replace)
+    try:  # the tugs are known once the scenario is (below); the form of each is checked now
+        replacements(args.replace, tuple(v.partition('=')[0].strip() for v in args.replace if graph.tug_of(
+            v.partition('=')[0].strip())) + graph.WORKERS)
     except ValueError as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
         return 2
@@ -89,13 +92,19 @@ def main(argv: list[str] | None = None) -> int:
     except scenario.ScenarioError as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
         return 2
+    try:
+        args.replace = replacements(args.replace, replaceable(sc))
+    except ValueError as exc:
+        print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
     if (args.in_process or args.oracle) and args.layout in PLACED:
         print(f'tugdp run: --layout {args.layout} places nodes; --in-process and --oracle run none', file=sys.stderr)
         return 2
     if args.replace and args.layout in PLACED:
         print(f'tugdp run: --replace is not supported with --layout {args.layout}', file=sys.stderr)
         return 2
-    if launcher.faults_of(sc) and (args.in_process or args.oracle or args.layout == 'composed'):
+    tug_fault = bool(graph.tug_of(str(sc['faults.kill_node'])))  # in-process, the tugs' cores play it
+    if launcher.faults_of(sc) and (args.layout == 'composed' or (not tug_fault and (args.in_process or args.oracle))):
         print(f'tugdp run: faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
               'processes of their own (not --in-process, --oracle or --layout composed)', file=sys.stderr)
         return 2
@@ -174,19 +183,22 @@ def failed_summary(bag_dir: Path, out: Path, error: str) -> str:
     return note + f'; {out / "summary.json"} says what the bag holds'
 
 
-REPLACEABLE = graph.WORKERS  # every node but the time authority and the recorder
+def replaceable(sc: scenario.Scenario) -> tuple[str, ...]:
+    """Every node of a run of `sc` but the time authority and the recorder (each tug_i too)."""
+    return graph.workers(tug_build.count(sc))
 
 
-def replacements(values: list[str]) -> dict[str, list[str]]:
-    """--replace NODE=COMMAND values to {node: argv}; ValueError naming a bad one."""
+def replacements(values: list[str], names: tuple[str, ...]) -> dict[str, list[str]]:
+    """--replace NODE=COMMAND values to {node: argv}, NODE one of `names` (replaceable);
+    ValueError naming a bad one."""
     out: dict[str, list[str]] = {}
     for value in values:
         name, eq, command = value.partition('=')
         name = name.strip()
         if not eq:
             raise ValueError(f'--replace {value!r}: expected NODE=COMMAND')
-        if name not in REPLACEABLE:
-            raise ValueError(f'--replace {value!r}: {name!r} is not a replaceable node ({", ".join(REPLACEABLE)})')
+        if name not in names:
+            raise ValueError(f'--replace {value!r}: {name!r} is not a replaceable node ({", ".join(names)})')
         if name in out:
             raise ValueError(f'--replace {value!r}: {name} is replaced twice')
         try:
@@ -202,13 +214,15 @@ def replacements(values: list[str]) -> dict[str, list[str]]:
 def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
               args: argparse.Namespace, tty: bool) -> None:
     extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
+    names = launching.node_names(sc)
     if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends, the plant for no word
-        extra[graph.RECORDER]['expected_nodes'] = [n for n in graph.NODES if n not in args.replace]
-        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in graph.NODES
+        extra[graph.RECORDER]['expected_nodes'] = [n for n in names if n not in args.replace]
+        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in names
                                                       if n not in args.replace and n != graph.TIME_AUTHORITY]
     if launcher.faults_of(sc):  # sim time waits until the launcher hears /clock, to play the fault in time
-        ready = extra[graph.TIME_AUTHORITY].get('ready_nodes', [n for n in graph.NODES if n != graph.TIME_AUTHORITY])
+        ready = extra[graph.TIME_AUTHORITY].get('ready_nodes', [n for n in names if n != graph.TIME_AUTHORITY])
         extra[graph.TIME_AUTHORITY]['ready_nodes'] = [*ready, launcher.LISTENER]
+        extra[graph.TIME_AUTHORITY]['fault_gates'] = list(fleet_status.gates(sc)) or [-1]  # a tug's: on its step
     params_file = out / 'params.yaml'
     if args.layout not in PLACED:
         print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '

@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Reference.msg"
   "msg/ShipState.msg"
   "msg/TugCommand.msg"
+  "msg/TugReport.msg"
   "msg/TugStatus.msg"
   DEPENDENCIES std_msgs
 )

@@ -7,6 +7,7 @@
   <maintainer email="maintainers@tugdp.org">tugdp maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>tugdp_core</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>ament_index_python</exec_depend>

@@ -16,5 +16,5 @@ setup(
     maintainer_email='maintainers@tugdp.org',
     description='An autonomous pushing tug for tugdp: its dynamics, radio link and loss policy.',
     license='Apache-2.0',
-    entry_points={'console_scripts': []},  # the tugs run inside the plant for now (tugdp_sim.fleet_status)
+    entry_points={'console_scripts': ['tug = tugdp_tug.tug_node:main']},
 )

@@ -4,6 +4,8 @@ parameters of a scenario, then the run's summary.
 
     ros2 launch tugdp_bringup berthing.launch.py scenario:=paper seed:=7 duration:=60 out:=runs/x
 
+Each tug of the scenario is a node `tug` in namespace /tug_i (4 for paper, 6 for
+fleet-tolerant); a tug that exits is counted lost by the plant and the run goes on.
 tugdp_sim.launching writes out/scenario.yaml and out/params.yaml, as `scripts/tugdp run`
 does; the recorder writes out/bag. Once the plant has run its last step every node ends by
 itself; when the recorder (composed: the one process) has exited 0, `summary` of
@@ -54,6 +56,11 @@ def summary(out, layout, plots):
     return ExecuteProcess(cmd=cmd, name='summary', output='screen')
 
 
+def yaml_scenario(out):
+    """The run's scenario.yaml (every value, the tug count among them)."""
+    return out / 'scenario.yaml'
+
+
 def nodes(context):
     args = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
     layout = args.pop('layout')
@@ -77,12 +84,17 @@ def nodes(context):
                     arguments=['--reports', str(out / 'logs')])
         return [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
     actions = []
-    for name in graph.START_ORDER:
-        spec = graph.NODES[name]
-        node = Node(package=spec.package, executable=spec.executable, name=name, parameters=[str(params_file)],
-                    output='screen')
-        on_exit = last(name) if name == graph.RECORDER else (
-            lambda event, ctx, name=name: check_exit(name, event, ctx, failed))
+    for name in launching.node_names(launching.load(str(yaml_scenario(out)))):
+        spec = graph.row(name)
+        node = Node(package=spec.package, executable=spec.executable, name=graph.ros_node(name),
+                    namespace=graph.namespace(name), parameters=[str(params_file)], output='screen')
+        if graph.tug_of(name):  # a tug that dies is counted lost by the plant: the run goes on
+            on_exit = lambda event, ctx, name=name: print(  # noqa: E731
+                f'tugdp: {name} exited with code {event.returncode}; the plant counts it lost') if event.returncode \
+                else None
+        else:
+            on_exit = last(name) if name == graph.RECORDER else (
+                lambda event, ctx, name=name: check_exit(name, event, ctx, failed))
         actions += [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=on_exit))]
     return actions
 

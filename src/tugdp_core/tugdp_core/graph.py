@@ -17,6 +17,7 @@ REFERENCE = 'guidance/reference'
 WRENCH = 'control/wrench'
 TUG_COMMAND = 'tugs/command'
 TUG_STATUS = 'tugs/status'  # the fleet as its tugs report it: who pushes, limits, delivered forces, states
+TUG_REPORT = 'report'  # a tug's own report, in its namespace: tug_i/report (FLEET_TOPICS)
 ALLOCATION_STATUS = 'allocation/status'
 CONSEQUENCE = 'dp/consequence'  # OK / WARN / ERROR: the load held intact and after each single tug loss
 DIAGNOSTICS = 'diagnostics'  # the plant's run outcome and each node's exit counts
@@ -50,6 +51,7 @@ TOPICS: dict[str, Topic] = {
     WRENCH: Topic('geometry_msgs/msg/WrenchStamped', FRAME_BODY),
     TUG_COMMAND: Topic('tugdp_msgs/msg/TugCommand', FRAME_BODY),
     TUG_STATUS: Topic('tugdp_msgs/msg/TugStatus', FRAME_BODY),
+    TUG_REPORT: Topic('tugdp_msgs/msg/TugReport', FRAME_BODY),
     ALLOCATION_STATUS: Topic('tugdp_msgs/msg/AllocationStatus', FRAME_BODY),
     CONSEQUENCE: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_BODY),
     DIAGNOSTICS: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_MAP),
@@ -80,6 +82,7 @@ class Node:
     listens: tuple[str, ...] = ()  # topics it takes as they come, not by step (no stamp, no join)
     announces: tuple[str, ...] = ()  # topics it publishes now and then, not every step
     sim_time: bool = True  # its clock follows /clock
+    fleet: bool = False  # one instance per tug of the scenario: tug_i in namespace /tug_i (FLEET)
 
 
 # Every node of the system by its default name. /clock (the time source of every sim-time
@@ -87,7 +90,7 @@ class Node:
 # (NODE_BASE_PUBLISHES), aside. The plant publishes step k+1 once it has step k's command;
 # the recorder reads every recorded topic.
 NODES: dict[str, Node] = {
-    'plant': Node('tugdp_sim', 'plant', 'tugdp_sim.plant_node:PlantNode', reads=(TUG_COMMAND,),
+    'plant': Node('tugdp_sim', 'plant', 'tugdp_sim.plant_node:PlantNode', reads=(TUG_COMMAND, TUG_REPORT),
                   publishes=(SHIP_STATE, CLOCK, TUG_STATUS), listens=(READY,), announces=(PROGRESS,), sim_time=False),
     'sensors': Node('tugdp_sim', 'sensors', 'tugdp_sim.sensors_node:SensorsNode', reads=(SHIP_STATE,),
                     publishes=(MEASUREMENT,)),
@@ -99,6 +102,10 @@ NODES: dict[str, Node] = {
                 publishes=(WRENCH,)),
     'allocator': Node('tugdp_allocation', 'allocator', 'tugdp_allocation.allocator_node:AllocatorNode',
                       reads=(WRENCH, TUG_STATUS), publishes=(TUG_COMMAND, ALLOCATION_STATUS)),
+    # One per tug (fleet): its slot of tugs/command through its radio link, its report of
+    # what it delivered; it answers the plant's join grant (listens to system/ready).
+    'tug': Node('tugdp_tug', 'tug', 'tugdp_tug.tug_node:TugNode', reads=(TUG_COMMAND,), publishes=(TUG_REPORT,),
+                listens=(READY,), fleet=True),
     # off the chain: nothing waits for it; stopped with the workers once the plant ends
     'consequence': Node('tugdp_allocation', 'consequence', 'tugdp_allocation.consequence_node:ConsequenceNode',
                         reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),
@@ -118,8 +125,12 @@ TRUTH_READERS = ('sensors', 'recorder')
 SCENE_FROM = (SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND)  # what the scene of step k draws
 RECORDER = 'recorder'
 TIME_AUTHORITY = 'plant'
+TUG = 'tug'  # the fleet's row: one node per tug of the scenario (fleet_names)
+# Topics of a fleet node, in its own namespace: tug i's is tug_i/<topic> from the root
+# (fleet_topic); a row that reads one reads every tug's (expand).
+FLEET_TOPICS: tuple[str, ...] = (TUG_REPORT,)
 # The nodes that compute a step (all but the time authority and the recorder): stopped
-# first at the end of a run, the recorder last.
+# first at the end of a run, the recorder last. TUG stands for every tug (workers(n)).
 WORKERS: tuple[str, ...] = tuple(n for n in NODES if n not in (TIME_AUTHORITY, RECORDER))
 SIM_TIME: tuple[str, ...] = tuple(n for n, spec in NODES.items() if spec.sim_time)
 # Start order of a run: the recorder first (it must hear everything), the time authority last.
@@ -127,11 +138,12 @@ START_ORDER: tuple[str, ...] = (RECORDER, *WORKERS, TIME_AUTHORITY)
 PER_STEP: tuple[str, ...] = tuple(dict.fromkeys(t for spec in NODES.values() for t in spec.publishes))
 
 # The lockstep's critical path: each node computes step k from the previous one's message of
-# step k, and the plant needs the allocator's to advance. Its length is the number of hops of
-# the rclpy floor that scripts/tugdp bench measures. CHAIN[i] publishes CHAIN_TOPICS[i],
-# which CHAIN[i + 1] reads (a test checks it against NODES).
-CHAIN = ('plant', 'sensors', 'observer', 'smc', 'allocator')
-CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND)
+# step k, and the plant needs every tug's report to advance. Its length is the number of
+# hops of the rclpy floor that scripts/tugdp bench measures. CHAIN[i] publishes
+# CHAIN_TOPICS[i], which CHAIN[i + 1] reads, and the last one's the plant (a test checks it
+# against NODES).
+CHAIN = ('plant', 'sensors', 'observer', 'smc', 'allocator', TUG)
+CHAIN_TOPICS = (SHIP_STATE, MEASUREMENT, OBSERVER_STATE, WRENCH, TUG_COMMAND, TUG_REPORT)
 
 
 def tug_of(name: str) -> int:
@@ -140,16 +152,98 @@ def tug_of(name: str) -> int:
     return int(rest) if name.startswith('tug_') and rest.isdigit() and int(rest) >= 1 else 0
 
 
-def readers(topic: str) -> tuple[str, ...]:
-    """Nodes that read a topic for their step (the recorder included); /clock also has the
-    time source of every sim-time node, which `reader_count` counts."""
-    return tuple(n for n, spec in NODES.items() if topic in spec.reads)
+def fleet_names(n: int) -> tuple[str, ...]:
+    """The graph names of a fleet of n tugs: tug_1 .. tug_n (node `tug` in namespace /tug_i)."""
+    return tuple(f'tug_{i}' for i in range(1, n + 1))
 
 
-def reader_count(topic: str) -> int:
-    """DDS readers of a per-step topic in the running graph."""
-    n = len(readers(topic))
-    return n + len(SIM_TIME) if topic == CLOCK else n
+def fleet_topic(topic: str, i: int) -> str:
+    """Tug i's own topic (FLEET_TOPICS) from the root: tug_i/<topic>."""
+    return f'tug_{i}/{topic}'
+
+
+def base_topic(topic: str) -> str:
+    """The graph topic a name stands for: tug_i/<topic> is <topic> of FLEET_TOPICS."""
+    head, _, rest = topic.lstrip('/').partition('/')
+    return rest if tug_of(head) and rest in FLEET_TOPICS else topic
+
+
+def type_of(topic: str) -> str:
+    """The ROS type of a topic of the graph (tug_i/report too); KeyError if it is none."""
+    return TYPES[base_topic(topic)]
+
+
+def row(name: str) -> Node:
+    """The row of graph name `name` (tug_i: the fleet's row); KeyError if it has none."""
+    return NODES[TUG] if tug_of(name) else NODES[name]
+
+
+def namespace(name: str) -> str:
+    """The ROS namespace graph node `name` runs in: /tug_i for a tug (a vessel of its own), else /."""
+    return f'/{name}' if tug_of(name) else '/'
+
+
+def ros_node(name: str) -> str:
+    """Its ROS node name: the fleet row's executable (tug) in its namespace, else its graph name."""
+    return NODES[TUG].executable if tug_of(name) else name
+
+
+def params_key(name: str) -> str:
+    """Its key in a ROS 2 parameters file: the fully qualified name of a namespaced node."""
+    return f'{namespace(name)}/{ros_node(name)}' if tug_of(name) else name
+
+
+def fleet_size(params_keys: list[str]) -> int:
+    """The tugs of a run from the keys of its parameters file (params_key of each node)."""
+    return sum(1 for key in params_keys if tug_of(key.strip('/').partition('/')[0]))
+
+
+def _names(names: tuple[str, ...], n: int) -> tuple[str, ...]:
+    return tuple(x for name in names for x in (fleet_names(n) if name == TUG else (name,)))
+
+
+def expand(topics: tuple[str, ...], n: int) -> tuple[str, ...]:
+    """Topics with each of FLEET_TOPICS as every tug's of a fleet of n."""
+    return tuple(x for t in topics for x in ([fleet_topic(t, i) for i in range(1, n + 1)] if t in FLEET_TOPICS
+                                             else [t]))
+
+
+def workers(n: int) -> tuple[str, ...]:
+    """WORKERS with a fleet of n tugs."""
+    return _names(WORKERS, n)
+
+
+def start_order(n: int) -> tuple[str, ...]:
+    """START_ORDER with a fleet of n tugs: every node of the run by its graph name."""
+    return _names(START_ORDER, n)
+
+
+def per_step(n: int) -> tuple[str, ...]:
+    """PER_STEP with a fleet of n tugs (each one's report)."""
+    return expand(PER_STEP, n)
+
+
+def reads(name: str, n: int) -> tuple[str, ...]:
+    """What graph node `name` reads by step with a fleet of n (a tug: the fleet topics of no other)."""
+    return expand(row(name).reads, n)
+
+
+def readers(topic: str, n: int) -> tuple[str, ...]:
+    """Nodes of a run with a fleet of n that read a topic for their step (the recorder
+    included); /clock also has the time source of every sim-time node, which `reader_count`
+    counts."""
+    return tuple(name for name in start_order(n) if topic in reads(name, n))
+
+
+def reader_count(topic: str, n: int) -> int:
+    """DDS readers of a per-step topic in the running graph with a fleet of n."""
+    k = len(readers(topic, n))
+    return k + len(sim_time_nodes(n)) if topic == CLOCK else k
+
+
+def sim_time_nodes(n: int) -> tuple[str, ...]:
+    """The nodes whose clock follows /clock, with a fleet of n."""
+    return _names(SIM_TIME, n)
 
 
 @dataclass(frozen=True)
@@ -167,6 +261,11 @@ class QoS:
 
 QOS = QoS()
 DEPTH = QOS.depth
+# A tug's report writer asserts its liveliness (AUTOMATIC: its process's DDS participant does,
+# whatever its Python is doing) within this lease (s); the plant's reader requests the same,
+# so a dead tug process or a cut link is seen as liveliness lost within it. A writer that
+# offers a longer lease does not match the plant's reader (docs/interfaces.md).
+FLEET_LEASE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -183,9 +282,9 @@ class Endpoint:
         return self.reliable == QOS.reliable and self.transient_local == QOS.transient_local
 
 
-def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint]) -> str | None:
+def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint], n: int) -> str | None:
     """What keeps per-step `topic` from the lockstep's start, or None: it needs a writer and
-    as many readers as the graph has (`readers`), with the graph's QoS; /clock also the
+    as many readers as the graph has with a fleet of n (`readers`), with the graph's QoS; /clock also the
     time source of every sim-time node (rclpy's own QoS: best effort, volatile, depth 1).
 
     Counting endpoints does not show that each writer has matched each reader yet; with the
@@ -198,13 +297,13 @@ def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint])
     if not any(w.graph_qos for w in writers):
         problems.append('no writer')
     good = [r for r in readers_seen if r.graph_qos]
-    want = len(readers(topic))
-    if len(good) < want:
-        problems.append(f'{len(good)} of {want} readers (seen: {named(good)}; '
-                        f'the graph\'s: {", ".join(readers(topic))})')
+    want = readers(topic, n)
+    if len(good) < len(want):
+        problems.append(f'{len(good)} of {len(want)} readers (seen: {named(good)}; '
+                        f'the graph\'s: {", ".join(want)})')
     clocks = len(readers_seen) - len(good)  # /clock: the other readers are time sources
-    if topic == CLOCK and clocks < len(SIM_TIME):
-        problems.append(f'{clocks} of {len(SIM_TIME)} time sources (nodes with use_sim_time)')
+    if topic == CLOCK and clocks < len(sim_time_nodes(n)):
+        problems.append(f'{clocks} of {len(sim_time_nodes(n))} time sources (nodes with use_sim_time)')
     wrong = [w for w in writers if not w.graph_qos] + ([] if topic == CLOCK else
                                                        [r for r in readers_seen if not r.graph_qos])
     if wrong:

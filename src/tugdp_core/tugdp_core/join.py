@@ -24,7 +24,8 @@ class StepJoin:
     def __init__(self, topics: Sequence[str], done: Done, in_order: bool = False) -> None:
         if not topics:
             raise ValueError('a step join needs at least one topic')
-        self.need = len(set(topics))
+        self.topics = frozenset(topics)
+        self.need = len(self.topics)
         self.done = done
         self.in_order = in_order
         self.next_k = 0  # in order: the next step to run
@@ -32,6 +33,8 @@ class StepJoin:
 
     def add(self, topic: str, k: int, msg: Any) -> None:
         """Message `msg` of `topic`, step k (admitted: on the grid, later than the topic's last)."""
+        if topic not in self.topics:  # no longer awaited (require): dropped
+            return
         if self.need == 1 and not self.in_order:
             self.done(k, {topic: msg})
             return
@@ -42,7 +45,28 @@ class StepJoin:
                 del self.pending[k]
                 self.done(k, got)
             return
+        self._run_in_order()
+
+    def _run_in_order(self) -> None:
         while len(self.pending.get(self.next_k, ())) == self.need:
             k_run = self.next_k
             self.next_k += 1
             self.done(k_run, self.pending.pop(k_run))
+
+    def require(self, topics: Sequence[str]) -> None:
+        """From now on a step needs these topics (a fleet whose members come and go: the
+        plant awaits the reports of the tugs it counts). What is pending loses the messages of
+        topics no longer needed, and every step now complete runs (in step order)."""
+        if not topics:
+            raise ValueError('a step join needs at least one topic')
+        self.topics = frozenset(topics)
+        self.need = len(self.topics)
+        for k in sorted(self.pending):
+            got = {t: m for t, m in self.pending[k].items() if t in self.topics}
+            self.pending[k] = got
+        if self.in_order:
+            self._run_in_order()
+            return
+        for k in sorted(self.pending):
+            if len(self.pending.get(k, ())) == self.need:
+                self.done(k, self.pending.pop(k))

@@ -65,4 +65,4 @@ def message_class(type_name: str) -> Any:
 
 def topic_class(topic: str) -> Any:
     """The message class of a topic of the graph."""
-    return message_class(graph.TYPES[topic])
+    return message_class(graph.type_of(topic))

@@ -10,6 +10,12 @@ and writes no report; such a run is judged by the plant and the recorder.
 
 Faults of its own (`ProcessFault`, from the scenario's faults.kill_node and kill_s): it kills a
 node's process group with SIGKILL once /clock reaches the fault's sim time, as a crash would.
+A tug's (faults.kill_node = tug_i) falls on an exact step: the plant pauses before the step
+(its fault_gates, {"gate": k} on system/progress), the launcher kills the tug's process and
+sees it gone, or at faults.restart_s starts it again and hears it ask to join, and releases
+the gate (tugdp_core.handshake). A tug whose process dies does not end the run: the plant
+counts it lost and the others carry on; only the plant, the recorder or a node of the
+control chain ending badly does.
 What it did and saw (kills, the death it stopped on, the end) goes to logs/launcher.json with
 wall times (s since the epoch), which scripts/tugdp chaos reads.
 """
@@ -30,11 +36,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Protocol
 
+import yaml  # rclpy's own dependency
 from ament_index_python.packages import get_package_prefix
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from tugdp_core import graph
+from tugdp_core import graph, handshake
+from tugdp_core.build import step_at
 from tugdp_ros import qos
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
@@ -73,18 +81,37 @@ def executable(pkg: str, exe: str) -> Path:
 
 @dataclass(frozen=True)
 class ProcessFault:
-    """Kill `node`'s process group with SIGKILL once /clock reaches `kill_s` of sim time."""
+    """Kill `node`'s process group with SIGKILL once /clock reaches `kill_s` of sim time; a
+    tug's at the plant's gate of that step, and started again at `restart_s` (0: never)."""
 
     node: str
     kill_s: float
+    restart_s: float = 0.0
 
 
 def faults_of(values: Any) -> list[ProcessFault]:
-    """The process faults a scenario asks for (faults.kill_node, faults.kill_s) of the graph's
-    nodes; a tug's (tug_i) is played by the tugs' own cores (tugdp_sim.fleet_status), which
-    run inside the plant."""
+    """The process faults a scenario asks for (faults.kill_node, kill_s, restart_s)."""
     node = str(values['faults.kill_node'])
-    return [ProcessFault(node, float(values['faults.kill_s']))] if node in graph.NODES else []
+    if node in graph.NODES:
+        return [ProcessFault(node, float(values['faults.kill_s']))]
+    if graph.tug_of(node):
+        return [ProcessFault(node, float(values['faults.kill_s']), float(values['faults.restart_s']))]
+    return []
+
+
+def period_of(params_file: Path) -> float:
+    """run.control_period_s of a run (s), from its parameters file (the plant's)."""
+    params = yaml.safe_load(params_file.read_text())[graph.TIME_AUTHORITY]['ros__parameters']
+    return float(params['run']['control_period_s'])
+
+
+def fleet_of(params_file: Path) -> int:
+    """The tugs of a run, from its parameters file (a key /tug_i/tug per tug)."""
+    try:
+        keys = list((yaml.safe_load(params_file.read_text()) or {}).keys())
+    except (OSError, yaml.YAMLError) as exc:
+        raise LaunchError(f'{params_file}: not a readable parameters file ({exc})') from None
+    return graph.fleet_size([str(k) for k in keys])
 
 
 def output_problem(out: Path, node: str) -> str:
@@ -129,18 +156,22 @@ class System:
     procs: dict[str, Proc] = field(default_factory=dict)
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
     exit_walls: dict[str, float] = field(default_factory=dict)  # node -> when stop() saw it end (s since the epoch)
+    gone: set[str] = field(default_factory=set)  # tugs whose process died (killed or not): no report expected
 
-    def start(self, names: tuple[str, ...] = graph.START_ORDER, placement: Placement | None = None) -> None:
+    def start(self, names: tuple[str, ...], placement: Placement | None = None, again: bool = False) -> None:
+        """Start each node (`again`: a tug started once more, its log appended to)."""
         logs = self.out / 'logs'
         logs.mkdir(parents=True, exist_ok=True)
         env = dict(self.env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
         for name in names:
-            pkg, exe = graph.NODES[name].package, graph.NODES[name].executable
+            spec = graph.row(name)
             report = logs / f'{name}.json'
             report.unlink(missing_ok=True)
-            cmd = self.replace.get(name) or [str(executable(pkg, exe)), '--ros-args', '-r', f'__node:={name}',
-                                             '--params-file', str(self.params_file), '-p', f'report_file:={report}']
-            log = (logs / f'{name}.log').open('wb')
+            ns = ['-r', f'__ns:={graph.namespace(name)}'] if graph.tug_of(name) else []
+            cmd = self.replace.get(name) or [str(executable(spec.package, spec.executable)), '--ros-args', '-r',
+                                             f'__node:={graph.ros_node(name)}', *ns, '--params-file',
+                                             str(self.params_file), '-p', f'report_file:={report}']
+            log = (logs / f'{name}.log').open('ab' if again else 'wb')
             node_env = dict(env, TUGDP_NODE=name, TUGDP_PARAMS_FILE=str(self.params_file)) if name in self.replace \
                 else env
             if placement is not None:  # where the layout runs it: a command prefix, environment changes
@@ -154,8 +185,20 @@ class System:
             self.procs[name] = Proc(name, popen, log, report, replaced=name in self.replace)
 
     def dead(self) -> list[tuple[str, int]]:
+        """Nodes that ended, not stopped by us, and not tugs (a tug's death is the plant's to survive: `tugs_gone`)."""
         return [(p.name, p.popen.returncode) for p in self.procs.values()
-                if not p.stopped and p.popen.poll() is not None]
+                if not p.stopped and not graph.tug_of(p.name) and p.popen.poll() is not None]
+
+    def tugs_gone(self) -> list[tuple[str, int]]:
+        """Tugs whose process ended badly since the last look (the plant counts them lost)."""
+        out = []
+        for p in self.procs.values():
+            if graph.tug_of(p.name) and not p.stopped and p.popen.poll() not in (None, 0):
+                p.stopped = True
+                p.log.close()
+                self.gone.add(p.name)
+                out.append((p.name, int(p.popen.returncode)))
+        return out
 
     def interrupt(self) -> None:
         """SIGINT to every node still running: each finishes (its exit diagnostics, a short
@@ -226,6 +269,11 @@ class System:
             os.killpg(p.popen.pid, signal.SIGKILL)
         except ProcessLookupError:
             event['gone'] = True  # it had ended already
+        if graph.tug_of(name):  # survived by the plant: seen gone at once, not a death of the run
+            p.popen.wait()
+            p.stopped = True
+            p.log.close()
+            self.gone.add(name)
         print(f'tugdp run: fault: SIGKILL to {name} (pid {p.popen.pid}) at sim time {clock_ns * 1e-9:.1f} s',
               file=sys.stderr, flush=True)
         return event
@@ -240,7 +288,7 @@ class System:
         return {n: r for n, p in self.procs.items() if (r := p.read_report()) is not None}
 
 
-LISTENER = 'tugdp_launcher'  # the progress listener's node name (and its word on system/ready)
+LISTENER = handshake.LAUNCHER  # the progress listener's node name (and its word on system/ready)
 
 
 class ProgressListener:
@@ -250,6 +298,8 @@ class ProgressListener:
     def __init__(self, progress: Callable[[float, float, float, int], None] | None, clock: bool = False) -> None:
         self.tool = ToolNode(LISTENER)
         self.started = False
+        self.gate = -1  # the plant's gate it waits at for a fault to be played (-1: none)
+        self.words: list[str] = []  # what was said on system/ready (with a fault due)
         self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
@@ -259,6 +309,9 @@ class ProgressListener:
         # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
         # waits for its word, sent once the plant's /clock has matched, so no fault comes too late
         self.ready_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
+        self.say_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
+        if clock:
+            self.tool.node.create_subscription(String, graph.READY, lambda m: self.words.append(m.data), qos.SUB)
 
     def _on_clock(self, msg: Clock) -> None:
         self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
@@ -269,6 +322,8 @@ class ProgressListener:
             self.waiting = [str(w) for w in p['waiting']]
             return
         self.started = True
+        if 'gate' in p:
+            self.gate = int(p['gate'])
         if self.progress is not None:
             self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
 
@@ -278,8 +333,45 @@ class ProgressListener:
             self.ready_pub.publish(String(data=LISTENER))
             self.ready_pub = None
 
+    def say(self, word: str) -> None:
+        """A word on system/ready (a gate released)."""
+        if self.say_pub is not None:
+            self.say_pub.publish(String(data=word))
+
     def close(self) -> None:
         self.tool.close()
+
+
+def play_gate(system: System, listener: Any, fault: ProcessFault, h_s: float, placement: Placement | None,
+              events: dict[str, Any], timeout_s: float = 30.0) -> bool:
+    """The plant waits at gate k for `fault` (a tug's): kill the tug at its kill step, start it
+    again at its restart step (and hear it ask to join). True once the gate is released."""
+    k = listener.gate
+    tug = fault.node
+    if k == step_at(fault.kill_s, h_s) and tug not in system.gone:
+        events['kills'].append(system.kill(tug, k * round(h_s * 1e9)))
+        listener.gate = -1
+        listener.say(handshake.release(k))
+        return True
+    if fault.restart_s and k == step_at(fault.restart_s, h_s) and tug in system.gone:
+        listener.words.clear()
+        system.start((tug,), placement, again=True)
+        system.gone.discard(tug)
+        started = time.monotonic()
+        print(f'tugdp run: fault: {tug} started again at sim time {k * h_s:.1f} s', file=sys.stderr, flush=True)
+        while not any(handshake.parse(w)[:2] == ('join', tug) for w in listener.words):
+            if time.monotonic() - started > timeout_s:
+                raise LaunchError(f'{tug}, started again, did not ask to join within {timeout_s:g} s; see '
+                                  f'{system.out / "logs" / (tug + ".log")}')
+            if system.procs[tug].popen.poll() is not None:
+                raise LaunchError(f'{tug}, started again, exited with code {system.procs[tug].popen.returncode}; '
+                                  f'see {system.out / "logs" / (tug + ".log")}')
+            listener.spin(POLL_S / 10)
+        events['restarts'].append({'node': tug, 'clock_ns': k * round(h_s * 1e9), 'started_wall': time.time()})
+        listener.gate = -1
+        listener.say(handshake.release(k, tug))
+        return True
+    return False
 
 
 def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
@@ -293,25 +385,38 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     on any failure. `placement` and `make_listener` (the progress listener's factory) come
     from a layout."""
     system = System(out, params_file, env, replace=dict(replace or {}))
-    bundled = tuple(n for n in graph.WORKERS if n not in system.replace)
+    fleet = fleet_of(params_file)
+    names = graph.start_order(fleet)
+    bundled = tuple(n for n in graph.workers(fleet) if n not in system.replace)
     problems: list[str] = []
-    pending = sorted(faults or [], key=lambda f: f.kill_s)
-    events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'death': None}
-    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending))
+    gated = [f for f in faults or [] if graph.tug_of(f.node)]  # played at the plant's gates
+    pending = sorted((f for f in faults or [] if not graph.tug_of(f.node)), key=lambda f: f.kill_s)
+    h_s = period_of(params_file) if gated else 0.0
+    events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'restarts': [], 'tugs_gone': [],
+                              'death': None}
+    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending or gated))
 
     def death(name: str, code: int) -> None:
         events['death'] = {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
 
     try:
-        system.start(placement=placement)
+        system.start(names, placement=placement)
         plant = system.procs[graph.TIME_AUTHORITY]
         t0 = time.monotonic()
         while True:
             if interrupted():
                 raise KeyboardInterrupt
-            listener.spin(POLL_S if not pending else POLL_S / 10)  # a fault due: look at /clock often
+            listener.spin(POLL_S if not (pending or gated) else POLL_S / 10)  # a fault due: look often
             while pending and listener.clock_ns >= round(pending[0].kill_s * 1e9):
                 events['kills'].append(system.kill(pending.pop(0).node, listener.clock_ns))
+            if gated and getattr(listener, 'gate', -1) >= 0:
+                for fault in gated:
+                    if play_gate(system, listener, fault, h_s, placement, events):
+                        break
+            for name, code in system.tugs_gone():  # survived: the plant counts it lost
+                events['tugs_gone'].append({'node': name, 'code': code, 'seen_wall': time.time()})
+                print(f'tugdp run: {name} exited with code {code}; the plant counts it lost and the run goes on',
+                      file=sys.stderr, flush=True)
             dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
             if dead:
                 n, code = dead[0]
@@ -334,14 +439,14 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         if problem:
             death(plant.name, plant.popen.returncode)
             raise LaunchError(f'node {problem}')
-        problems += system.wait_exit(bundled, timeout_s=15.0)
+        problems += system.wait_exit(tuple(n for n in bundled if n not in system.gone), timeout_s=15.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
         for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
     except BaseException as exc:
         events['failed'] = str(exc) or type(exc).__name__
         system.interrupt()  # all at once: the recorder drains while the others finish
-        system.stop(tuple(n for n in graph.START_ORDER if n != graph.RECORDER), timeout_s=10.0)
+        system.stop(tuple(n for n in names if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
         raise
     finally:
@@ -354,7 +459,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         write_events(out / 'logs' / 'launcher.json', events)
     if problems:
         raise LaunchError('; '.join(problems))
-    return checked_reports(system.reports(), out, expected_steps, tuple(system.replace))
+    return checked_reports(system.reports(), out, expected_steps, (*system.replace, *system.gone), names)
 
 
 SHM = Path('/dev/shm')
@@ -398,10 +503,11 @@ def write_events(path: Path, events: dict[str, Any]) -> None:
 
 
 def checked_reports(reports: dict[str, dict[str, Any]], out: Path, expected_steps: int,
-                    replaced: tuple[str, ...] = ()) -> dict[str, dict[str, Any]]:
-    """The nodes' reports of a run that ended well: one from every bundled node, the plant's
-    steps all run (and with a replacement, no deadline missed)."""
-    missing = [n for n in graph.START_ORDER if n not in reports and n not in replaced]
+                    replaced: tuple[str, ...] = (), names: tuple[str, ...] = ()) -> dict[str, dict[str, Any]]:
+    """The nodes' reports of a run that ended well: one from every bundled node of `names`
+    (but `replaced` and tugs gone), the plant's steps all run (and with a replacement, no
+    deadline missed)."""
+    missing = [n for n in names if n not in reports and n not in replaced]
     if missing:
         raise LaunchError(f'no report from {", ".join(missing)}; see {out / "logs"}')
     plant_report = reports[graph.TIME_AUTHORITY]
@@ -438,7 +544,8 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
     logs = out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     env = dict(env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
-    for name in (*graph.START_ORDER, COMPOSED):
+    names = graph.start_order(fleet_of(params_file))
+    for name in (*names, COMPOSED):
         (logs / f'{name}.json').unlink(missing_ok=True)
     cmd = [str(executable('tugdp_sim', COMPOSED)), '--reports', str(logs), '--ros-args', '--params-file',
            str(params_file)]
@@ -466,8 +573,8 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
         if report.get('failed_node'):
             raise LaunchError(f'node {report["failed_node"]}: {report.get("error")} (log: {log_file})')
         raise LaunchError(f'{COMPOSED}: exited with code {popen.returncode} (log: {log_file})')
-    reports = {n: r for n in graph.START_ORDER if (r := read_report(logs / f'{n}.json')) is not None}
-    return checked_reports(reports, out, expected_steps)
+    reports = {n: r for n in names if (r := read_report(logs / f'{n}.json')) is not None}
+    return checked_reports(reports, out, expected_steps, names=names)
 
 
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:

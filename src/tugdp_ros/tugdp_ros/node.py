@@ -42,7 +42,8 @@ from tugdp_ros.params import BASE_KEYS, declare_option, declare_values
 TRACE_ENV = 'TUGDP_TRACE_DIR'
 PLANT_STATUS = f'tugdp/{graph.TIME_AUTHORITY}'  # the plant's diagnostics: the run outcome, then its exit
 END_KEYS = ('run.duration_s',)  # what a worker needs to know its last step
-ACK_S = 2.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent
+ACK_S = 4.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent: past the
+# 3 s discovery lease (scripts/tugdp_env/fastdds_profile.xml) in which a killed tug's readers are removed
 INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
@@ -58,7 +59,7 @@ class TugdpNode(Node):
 
     NAME: ClassVar[str] = ''  # its row of tugdp_core.graph.NODES ('': a node outside the graph, e.g. a test's)
     BUILDERS: ClassVar[tuple[Callable[..., Any], ...]] = ()  # the cores it builds from the scenario values
-    TEARDOWN_S = 10.0  # longest finish + destroy + shutdown (s): acks take at most 2 s
+    TEARDOWN_S = 10.0  # longest finish + destroy + shutdown (s): acks take at most ACK_S
 
     @classmethod
     def scenario_keys(cls) -> tuple[str, ...]:
@@ -69,10 +70,14 @@ class TugdpNode(Node):
         keys = BASE_KEYS + keys_of(*cls.BUILDERS) + (END_KEYS if cls.NAME in graph.WORKERS else ())
         return tuple(dict.fromkeys(keys))
 
-    def __init__(self, name: str | None = None, keys: Sequence[str] | None = None) -> None:
+    def __init__(self, name: str | None = None, keys: Sequence[str] | None = None, namespace: str | None = None,
+                 graph_name: str | None = None) -> None:
         """`name`: the ROS node name (default NAME); `keys`: the scenario keys to declare
-        (default: scenario_keys())."""
-        super().__init__(name or self.NAME)
+        (default: scenario_keys()); `namespace`: its ROS namespace (default: the one it is
+        started in); `graph_name`: its name in the graph (default the node name; a fleet
+        node's is tug_i), which its word on system/ready, its diagnostics and its report carry."""
+        super().__init__(name or self.NAME, namespace=namespace)
+        self.graph_name = graph_name or self.get_name()
         self.row = graph.NODES.get(self.NAME, graph.Node('', '', ''))  # no endpoints outside the graph
         self.values = declare_values(self, self.scenario_keys() if keys is None else keys)
         self.report_file = str(self.declare_option('report_file', '', 'JSON report written at exit ("" = none)'))
@@ -107,8 +112,17 @@ class TugdpNode(Node):
         self.cpu_ready_s = 0.0  # CPU time (s) used until every subscription matched
 
     # -- endpoints ---------------------------------------------------------------------
+    def topic_name(self, topic: str) -> str:
+        """The name it uses for a graph topic: as is, but for a fleet node (in namespace
+        <parent>/tug_i) a topic of the whole system is <parent>'s (tugs/command, not
+        tug_i/tugs/command), so a tug needs no remapping to join the ship's graph."""
+        if not self.row.fleet or topic in graph.FLEET_TOPICS or topic.startswith('/'):
+            return topic
+        parent = self.get_namespace().rstrip('/').rpartition('/')[0]
+        return f'{parent}/{topic}'
+
     def _publisher(self, msg_type: Any, topic: str) -> Publisher:
-        pub = self.create_publisher(msg_type, topic, qos.PUB)
+        pub = self.create_publisher(msg_type, self.topic_name(topic), qos.pub(topic))
         self._pubs[pub.topic_name] = pub
         self._pub_names[pub] = pub.topic_name  # (a call into rcl each time otherwise)
         if topic == self._end_topic and self.last_step is not None:
@@ -131,17 +145,20 @@ class TugdpNode(Node):
                 self.done = True
 
     def join(self, done: Callable[[int, dict[str, Any]], None], in_order: bool = False,
-             tugs: TugConfig | None = None) -> StepJoin:
-        """Subscribe to every topic the node's row reads; `done(k, {topic: msg})` runs once
-        every one's message of step k is in (tugdp_core.join.StepJoin; `in_order`: steps in
-        sequence from 0). Each message is first admitted: its stamp on the step grid and later
-        than the topic's last, every float finite, and the rule of its type
-        (tugdp_ros.rules, knowing the fleet `tugs` if given). A message that fails is rejected:
-        counted, warned about (throttled), never passed on."""
-        joined = StepJoin(self.row.reads, done, in_order)
-        for topic in self.row.reads:
+             tugs: TugConfig | None = None, profiles: dict[str, Any] | None = None) -> StepJoin:
+        """Subscribe to every topic the node's row reads (a fleet topic: every tug's of
+        `tugs`); `done(k, {topic: msg})` runs once every one's message of step k is in
+        (tugdp_core.join.StepJoin; `in_order`: steps in sequence from 0). Each message is first
+        admitted: its stamp on the step grid and later than the topic's last, every float
+        finite, and the rule of its type (tugdp_ros.rules, knowing the fleet `tugs` if given).
+        A message that fails is rejected: counted, warned about (throttled), never passed on.
+        `profiles`: a topic's own QoS profile (with event callbacks), else the system's."""
+        topics = graph.expand(self.row.reads, tugs.n if tugs is not None else 0)
+        joined = StepJoin(topics, done, in_order)
+        for topic in topics:
             self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: joined.add(t, k, msg),
-                            rules.rule(graph.TYPES[topic], tugs), admitted=True)
+                            rules.rule(graph.type_of(topic), tugs), admitted=True,
+                            profile=(profiles or {}).get(topic))
         return joined
 
     def listen(self, topic: str, callback: Callable[[Any], None]) -> Any:
@@ -156,7 +173,7 @@ class TugdpNode(Node):
         return self._subscribe(msg_type, topic, callback, None, admitted=False, raw=True)
 
     def _subscribe(self, msg_type: Any, topic: str, callback: Callable[..., None], check: Any, admitted: bool,
-                   raw: bool = False) -> Any:
+                   raw: bool = False, profile: Any = None) -> Any:
         """Subscribe with the system's QoS, counting what arrives; admitted: the callback gets
         (msg, k) of what passes admission, else (msg)."""
         holder: list[str] = []  # the fully qualified topic name, once the subscription exists
@@ -173,7 +190,11 @@ class TugdpNode(Node):
             if k is not None:
                 callback(msg, k)
 
-        sub = self.create_subscription(msg_type, topic, counted, qos.SUB, raw=raw)
+        if profile is None:
+            sub = self.create_subscription(msg_type, self.topic_name(topic), counted, qos.SUB, raw=raw)
+        else:  # (QoS, event callbacks)
+            sub = self.create_subscription(msg_type, self.topic_name(topic), counted, profile[0], raw=raw,
+                                           event_callbacks=profile[1])
         holder.append(sub.topic_name)
         if admitted:
             self.admission.register(sub.topic_name, check)
@@ -196,12 +217,12 @@ class TugdpNode(Node):
             self.is_ready = True
             self.cpu_ready_s = cpu_s()
             self._ready_timer.cancel()
-            self.send(self._ready_pub, String(data=self.get_name()))
+            self.send(self._ready_pub, String(data=self.graph_name))
             self.get_logger().debug('ready: every subscription matched')
 
     # -- exit -----------------------------------------------------------------------------
     def report(self) -> dict[str, Any]:
-        return {'node': self.get_name(), 'published': dict(self.published), 'received': dict(self.received),
+        return {'node': self.graph_name, 'published': dict(self.published), 'received': dict(self.received),
                 'rejected': dict(self.rejected), 'exit_code': self.exit_code,
                 'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
 
@@ -211,7 +232,7 @@ class TugdpNode(Node):
         values += [KeyValue(key=f'rejected {t}', value=str(n)) for t, n in sorted(self.rejected.items())]
         total = sum(self.rejected.values())
         return DiagnosticStatus(level=DiagnosticStatus.WARN if total else DiagnosticStatus.OK,
-                                name=f'tugdp/{self.get_name()}', hardware_id='tugdp',
+                                name=f'tugdp/{self.graph_name}', hardware_id='tugdp',
                                 message=f'{total} messages rejected' if total else 'no message rejected',
                                 values=values)
 
@@ -239,7 +260,7 @@ class TugdpNode(Node):
                 self.get_logger().error(f'{topic}: not every subscriber acknowledged within {limit:g} s')
                 self.exit_code = self.exit_code or 1
         if self._trace is not None:
-            path = Path(self._trace_dir) / f'{self.get_name()}.trace.json'
+            path = Path(self._trace_dir) / f'{self.graph_name}.trace.json'
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(self._trace))
         self.write_report()

@@ -75,11 +75,36 @@ def tug_command(tugs: TugConfig | None) -> Check:
     return check
 
 
+STATES = 4  # TugReport.STATE_PUSHING .. STATE_OFF
+
+
+def tug_report(tugs: TugConfig | None) -> Check:
+    """tugdp_msgs/TugReport: a tug number 1..N (N the fleet's, if known), a state of the four,
+    a limit >= 0 (within the tug's own, if known), 0 unless available, and a delivered force
+    in [0, the tug's own limit] (>= 0 if the fleet is not known)."""
+    limits = tugs.f_max if tugs is not None else None  # the tugs' own limits (N)
+
+    def check(msg: Any) -> str | None:
+        i = int(msg.tug)
+        if i < 1 or (limits is not None and i > limits.size):
+            return f'tug {i}: not a tug of the fleet (1..{limits.size if limits is not None else "N"})'
+        if int(msg.state) >= STATES:
+            return f'tug {i}: state {msg.state} is none of pushing, holding, ramping, off (0..3)'
+        ceiling = limits[i - 1] * (1 + TOLERANCE) if limits is not None else math.inf
+        if not 0.0 <= msg.f_max <= ceiling or (not msg.available and msg.f_max != 0.0):
+            return f'tug {i}: f_max {msg.f_max} N outside [0, its own limit], or a limit while not available'
+        if not 0.0 <= msg.force <= ceiling:
+            return f'tug {i}: force {msg.force} N outside [0, its own limit] (a tug only pushes)'
+        return None
+    return check
+
+
 # Message type (pkg/msg/Type) -> its rule, given the fleet the reader knows (None: not known).
 RULES: dict[str, Callable[[TugConfig | None], Check]] = {
     'tugdp_msgs/msg/Measurement': measurement,
     'tugdp_msgs/msg/TugStatus': tug_status,
     'tugdp_msgs/msg/TugCommand': tug_command,
+    'tugdp_msgs/msg/TugReport': tug_report,
 }
 
 

@@ -13,6 +13,9 @@ A node whose callback raises ends the run: its name and the exception go to stde
 nodes leave the executor, the recorder drains what has arrived and finalises the bag, and
 the process exits 1. SIGINT/SIGTERM end every node cleanly, the bag finalised, exit 0.
 
+The tugs are one TugNode each (node `tug` in namespace /tug_i), as many as the parameters
+file has (its keys /tug_i/tug).
+
 Options before --ros-args: `--reports DIR` writes each node's JSON report to DIR/<node>.json
 and this process's own (which node failed, if one did) to DIR/composed.json.
 """
@@ -35,6 +38,7 @@ from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
+from tugdp_ros.launcher import fleet_of
 from tugdp_ros.lifecycle import make_executor, spin_for, teardown
 from tugdp_ros.node import TugdpNode
 from tugdp_sim.launching import node_class
@@ -45,7 +49,7 @@ NAME = 'composed'
 def culprit(tb: TracebackType | None, nodes: Sequence[TugdpNode]) -> str:
     """The node whose code raised: the innermost frame of the traceback that runs on one of
     `nodes` (a bound method's or a closure's `self`)."""
-    ids = {id(n): n.get_name() for n in nodes}
+    ids = {id(n): n.graph_name for n in nodes}
     name = 'unknown node'
     while tb is not None:
         owner = tb.tb_frame.f_locals.get('self')
@@ -78,9 +82,11 @@ def main(args: Sequence[str] | None = None) -> int:
     executor: Any = None
     outcome: dict[str, Any] = {'node': NAME, 'exit_code': 0, 'failed_node': None, 'error': None}
     try:
-        for name in graph.START_ORDER:
+        files = [Path(argv[i + 1]) for i, a in enumerate(argv[:-1]) if a == '--params-file']
+        fleet = fleet_of(files[-1]) if files else 0
+        for name in graph.start_order(fleet):
             try:
-                node = node_class(name)()
+                node = node_class(name)(namespace=graph.namespace(name)) if graph.tug_of(name) else node_class(name)()
             except ValueError as exc:  # ParameterError, or a core rejecting its values
                 print(f'{NAME}: node {name}: {exc}', file=sys.stderr, flush=True)
                 outcome.update(exit_code=2, failed_node=name, error=str(exc))
@@ -103,7 +109,7 @@ def spin(executor: Any, nodes: list[TugdpNode], stop: list[int], outcome: dict[s
          stopping: Future | None = None) -> int:
     """Spin until every node is done (or a signal, or a node raises), finishing each node as
     it gets done; the recorder finishes last, alone on the executor. The exit code."""
-    recorder = next(n for n in nodes if n.get_name() == graph.RECORDER)
+    recorder = next(n for n in nodes if n.graph_name == graph.RECORDER)
     running = list(nodes)  # not finished yet, the recorder last
     code = 0
     try:

@@ -28,14 +28,30 @@ def state_msg(t_ns: int, x: np.ndarray) -> ShipState:
                      xi=x[9:15], psi_unwrapped=float(x[2]))
 
 
-def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: int, wall_s: float) -> DiagnosticArray:
-    """The run's outcome, published once at the end: recorded, so a bag tells its own story."""
+def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: int, wall_s: float,
+                    lost_tugs: tuple[str, ...] = ()) -> DiagnosticArray:
+    """The run's outcome, published once at the end: recorded, so a bag tells its own story.
+    `lost_tugs`: the tugs counted lost at the end (no exit diagnostics to wait for from them)."""
     ok = steps == expected and missed == 0
     values = {'steps': steps, 'steps_expected': expected, 'missed_deadlines': missed, 'stale_commands': stale,
-              'wall_time_s': repr(wall_s)}
+              'wall_time_s': repr(wall_s), 'lost_tugs': ','.join(lost_tugs)}
     st = DiagnosticStatus(level=DiagnosticStatus.OK if ok else DiagnosticStatus.WARN, name='tugdp/plant',
                           message='run complete' if ok else f'{missed} missed deadlines, {steps}/{expected} steps',
                           hardware_id='simulation', values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+    return DiagnosticArray(header=header(t_ns, graph.FRAME_MAP), status=[st])
+
+
+FLEET_STATUS = 'tugdp/fleet'  # the plant's diagnostics of a tug lost or back (hardware_id 'fleet')
+
+
+def fleet_event_msg(t_ns: int, tug: int, event: str, detected_by: str, text: str) -> DiagnosticArray:
+    """A tug counted lost from step k (WARN) or back from it (OK), stamped t_k: which tug,
+    what happened, how it was seen (`deadline`: no report within the step deadline;
+    `liveliness`: its writer's liveliness lost; `handshake`: it asked to join and was granted)."""
+    st = DiagnosticStatus(level=DiagnosticStatus.WARN if event == 'lost' else DiagnosticStatus.OK, name=FLEET_STATUS,
+                          message=text, hardware_id='fleet',
+                          values=[KeyValue(key='tug', value=f'tug_{tug}'), KeyValue(key='event', value=event),
+                                  KeyValue(key='detected_by', value=detected_by)])
     return DiagnosticArray(header=header(t_ns, graph.FRAME_MAP), status=[st])
 
 

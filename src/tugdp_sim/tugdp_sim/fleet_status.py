@@ -64,6 +64,14 @@ class FleetStatus:
             self.state[i], self.received[i] = r.state, r.received
         return self.force.copy()
 
+    def hold(self, k: int, zero: bool) -> np.ndarray:
+        """Step k without the tugs' reports (the DP computer sent no command within its
+        deadline, so no tug could report): the forces of the last reports held, or none
+        (`zero`: the chain is gone); who is counted and their limits stay. The forces (N)."""
+        if zero:
+            self.force[:] = 0.0
+        return self.force.copy()
+
     @property
     def tau(self) -> np.ndarray:
         """The wrench the delivered forces give, B f (N, N, N m), body FRD."""
@@ -109,6 +117,20 @@ def local_fleet(v: Values, seed: int | None = None) -> LocalFleet:
     def fresh(i: int) -> tuple[Tug, Link]:
         return tug_build.tug(v, i), tug_build.link(v, i, seed)
     return LocalFleet(tugs, links, status, killed_tug(v), fresh)
+
+
+def fleet_status(v: Values) -> FleetStatus:
+    """The fleet's status at t_0 as the plant keeps it from the tug nodes' reports."""
+    return FleetStatus(core_build.tugs(v), [tug_build.tug(v, i).p for i in range(1, tug_build.count(v) + 1)])
+
+
+def gates(v: Values) -> tuple[int, ...]:
+    """The steps before which the plant waits for the launcher to play a tug's process
+    fault (killed_tug): the kill's, and the restart's if it comes within the run."""
+    i, dead_from, back_at = killed_tug(v)
+    if not i:
+        return ()
+    return (dead_from, back_at) if back_at <= core_build.steps(v) else (dead_from,)
 
 
 def killed_tug(v: Values) -> tuple[int, int, int]:

@@ -23,19 +23,26 @@ from tugdp_core.scenario import Scenario
 from tugdp_core.spec import SPEC
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import bundled
+from tugdp_tug import build as tug_build
 
 MODE = 'nodes'  # the bag's tugdp.mode for a run of the node system
 
 
 def node_class(name: str) -> type[TugdpNode]:
-    """The TugdpNode class of graph node `name` (its row's node_class, 'module:Class');
-    LookupError naming the row if it is not one."""
-    ref = graph.NODES[name].node_class
-    module_name, _, class_name = ref.partition(':')
+    """The TugdpNode class of graph node `name` (its row's node_class, 'module:Class'; tug_i:
+    the fleet row's); LookupError naming the row if it is not one."""
+    spec = graph.row(name)
+    row = graph.TUG if spec.fleet else name
+    module_name, _, class_name = spec.node_class.partition(':')
     cls = getattr(importlib.import_module(module_name), class_name, None)
-    if not (isinstance(cls, type) and issubclass(cls, TugdpNode) and name == cls.NAME):
-        raise LookupError(f'graph node {name!r}: {ref} is not a TugdpNode class with NAME = {name!r}')
+    if not (isinstance(cls, type) and issubclass(cls, TugdpNode) and row == cls.NAME):
+        raise LookupError(f'graph node {name!r}: {spec.node_class} is not a TugdpNode class with NAME = {row!r}')
     return cls
+
+
+def node_names(sc: Scenario) -> tuple[str, ...]:
+    """Every node of a run of `sc` by graph name, in start order (a tug_i per tug)."""
+    return graph.start_order(tug_build.count(sc))
 
 
 def scenario_keys(name: str) -> tuple[str, ...]:
@@ -74,11 +81,13 @@ def parameters(sc: Scenario, seed: int, extra: dict[str, dict[str, Any]]) -> dic
     values = {k: sc[k] for k in SPEC}
     values['run.seed'] = int(seed)
     out: dict[str, Any] = {}
-    for name in graph.START_ORDER:
+    for name in node_names(sc):
         params = {k: SPEC[k].to_param(values[k]) for k in scenario_keys(name)}
+        if graph.tug_of(name):
+            params['tug'] = graph.tug_of(name)
         params.update(extra.get(name, {}))
-        params['use_sim_time'] = name != graph.TIME_AUTHORITY
-        out[name] = {'ros__parameters': _nest(params)}
+        params['use_sim_time'] = graph.row(name).sim_time
+        out[graph.params_key(name)] = {'ros__parameters': _nest(params)}
     return out
 
 
@@ -90,11 +99,13 @@ def custom_data(sc: Scenario, seed: int, mode: str = MODE) -> dict[str, str]:
 def run_options(sc: Scenario, seed: int, bag_dir: Path, scenario_file: Path, deadline_s: float = 2.0,
                 real_time_factor: float = 0.0, progress_period_s: float = 0.5) -> dict[str, dict[str, Any]]:
     """The nodes' own options of a run: the plant's pacing and deadline, the recorder's bag."""
+    recorded = graph.reads(graph.RECORDER, tug_build.count(sc))
     return {
         graph.TIME_AUTHORITY: {'command_deadline_s': float(deadline_s), 'real_time_factor': float(real_time_factor),
                                'progress_period_s': float(progress_period_s)},
-        graph.RECORDER: {'output': str(bag_dir), 'topics': list(graph.NODES[graph.RECORDER].reads),
-                         'types': [graph.TYPES[t] for t in graph.NODES[graph.RECORDER].reads],
+        graph.RECORDER: {'output': str(bag_dir), 'topics': list(recorded),
+                         'types': [graph.type_of(t) for t in recorded],
+                         'expected_nodes': list(node_names(sc)),
                          'custom_data': [f'{k}={v}' for k, v in custom_data(sc, seed).items()],
                          'attachments': [str(scenario_file)]},
     }
@@ -146,7 +157,7 @@ def from_arguments(scenario_name: str, seed: str = '', duration: str = '', out: 
         raise ValueError(f'launch argument real_time_factor: {real_time_factor} must be >= 0')
     sc = load(scenario_name, number('seed', seed, int) if seed else None,
               number('duration', duration, float) if duration else None)
-    if str(sc['faults.kill_node']) in graph.NODES:  # played by scripts/tugdp run's launcher, not by ros2 launch
+    if str(sc['faults.kill_node']) in node_names(sc):  # played by scripts/tugdp run's launcher, not by ros2 launch
         raise ValueError(f'launch argument scenario: faults.kill_node = {sc["faults.kill_node"]} kills a node '
                          'process, which only `scripts/tugdp run` does; this launch file would run without the fault')
     return prepare(Path(out) if out else default_out(), sc, real_time_factor=rtf)

@@ -12,8 +12,9 @@ scene/odometry_estimate, scene/reference and scene/markers stamped t_k. Every ot
 reading five stamps. Nothing waits for the scene and no node reads it.
 
 It ends by itself once it holds the plant's run outcome and the exit diagnostics of every node
-of `expected_nodes` (at most `exit_timeout_s` after the outcome, then naming who is missing,
-exit 1), or on SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
+of `expected_nodes` but the tugs the outcome says are lost (at most `exit_timeout_s` after the
+outcome, then naming who is missing, exit 1), or on SIGINT/SIGTERM; either way it first drains
+what has arrived, then finalises the bag.
 """
 from __future__ import annotations
 
@@ -52,13 +53,16 @@ class RecorderNode(TugdpNode):
         param = self.declare_option
         out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
         spec = self.row
-        names = list(param('topics', list(spec.reads), 'topics to record (the scene topics it draws come beside)'))
-        types = list(param('types', [graph.TYPES[t] for t in spec.reads], 'message type of each topic'))
+        self.scene = scene.from_values(self.values)
+        reads = graph.reads(NAME, self.scene.tugs.n)
+        names = list(param('topics', list(reads), 'topics to record (the scene topics it draws come beside)'))
+        types = list(param('types', [graph.type_of(t) for t in reads], 'message type of each topic'))
         extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
         files = list(param('attachments', [''], 'files stored in the MCAP as attachments'))
-        self.expected = set(param('expected_nodes', list(graph.NODES),
-                                  "nodes whose exit diagnostics end the recording once the plant's outcome is in"))
-        self.expected.discard(self.get_name())
+        self.expected = set(param('expected_nodes', list(graph.start_order(self.scene.tugs.n)),
+                                  "nodes whose exit diagnostics end the recording once the plant's outcome is in "
+                                  '(but the tugs it counts lost at the end)'))
+        self.expected.discard(self.graph_name)
         self.exit_timeout_s = float(param('exit_timeout_s', 20.0, "longest wait (s, wall) after the plant's "
                                           'outcome for the exit diagnostics of the expected nodes', 0.1))
         self.run_over_at: float | None = None  # wall time of the plant's first diagnostics
@@ -91,7 +95,6 @@ class RecorderNode(TugdpNode):
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
         # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
-        self.scene = scene.from_values(self.values)
         self.scene_pubs = {t: self.pubs[t] for t in spec.publishes}
         records += [bag.Topic(p.topic_name, graph.TYPES[t], bag.qos_profiles(graph.DEPTH))
                     for t, p in self.scene_pubs.items()]
@@ -183,6 +186,8 @@ class RecorderNode(TugdpNode):
         for st in statuses:
             if st.name == PLANT_STATUS and self.run_over_at is None:
                 self.run_over_at = self.wall_time()
+                lost = next((kv.value for kv in st.values if kv.key == 'lost_tugs'), '')
+                self.expected -= set(lost.split(','))  # a lost tug sends nothing more
             if st.hardware_id == 'tugdp' and st.name.startswith('tugdp/'):
                 self.exited.add(st.name.removeprefix('tugdp/'))
         self._check_end()

@@ -1,0 +1,125 @@
+"""tug: one autonomous pushing tug on its radio link from the ship (beyond the paper).
+
+Started once per tug of the scenario, tug i as node `tug` in namespace /tug_i (parameter
+`tug` = i, default the i of its namespace). It reads its slot of tugs/command (the whole
+fleet's one allocation: one message is one decision of the DP computer, so no tug can act on
+a step's command while another acts on the previous one's), passes it through its radio link
+(tugdp_tug.link: latency, bursts of loss, outages, seeded per tug) and steps its own dynamics
+and loss policy (tugdp_tug.tug: lag, rate limit, pushing / holding / ramping / off). Every
+step it publishes tug_i/report stamped t_k: the mean force it delivered over [t_k, t_k+1],
+its state, whether its command came, and what it offers for step k+1.
+
+Joining the ship (docs/interfaces.md, the handshake). Once its subscriptions have matched it
+says `tug_i` on system/ready, then asks to join: `tug_i join <nonce>` (a nonce of its
+process's own). The plant answers `plant grants tug_i <nonce> from <R>`: from step R the
+plant awaits and sums its reports. The tug steps from the command of step R on (what it
+hears before, from the writers' history, is the past) as a fresh tug: PUSHING a held 0 N,
+its link where the seed puts it at step R. A tug the plant has counted lost (`plant lost
+tug_i`: its report did not come within the step deadline) asks to join again.
+"""
+from __future__ import annotations
+
+import secrets
+from typing import Any
+
+from std_msgs.msg import String
+
+from tugdp_core import build as core_build
+from tugdp_core import graph
+from tugdp_core.handshake import join_request, parse
+from tugdp_ros.lifecycle import main as run_node
+from tugdp_ros.node import TugdpNode
+from tugdp_tug import build
+from tugdp_tug.convert import report_msg
+
+NAME = graph.TUG
+
+
+def tug_number(namespace: str) -> int:
+    """The i of a namespace ending in tug_i, else 0."""
+    return graph.tug_of(namespace.rstrip('/').rpartition('/')[2])
+
+
+class TugNode(TugdpNode):
+    NAME = NAME
+    BUILDERS = (build.tug, build.link, core_build.tugs, core_build.steps)
+
+    def __init__(self, namespace: str | None = None) -> None:
+        super().__init__(namespace=namespace)
+        default = tug_number(self.get_namespace())
+        self.i = int(self.declare_option('tug', default, 'its number 1..N in the fleet (default: the i of its '
+                                         'namespace /tug_i)'))
+        fleet = core_build.tugs(self.values)
+        if not 1 <= self.i <= fleet.n:
+            raise ValueError(f'parameter tug: {self.i} is not a tug of the scenario\'s fleet (1..{fleet.n}); start '
+                             'it in namespace /tug_i or set tug:=i')
+        self.graph_name = f'tug_{self.i}'
+        self.nonce = secrets.token_hex(8)  # this process's: a grant in the history is not for it
+        self.first: int | None = None  # the step it joins at (granted)
+        self.next_k = 0
+        self.pending: dict[int, float] = {}  # commands heard before the grant (step -> its slot, N)
+        self.tug, self.link = self.fresh()
+        self.pub = self.pubs[graph.TUG_REPORT]
+        self.ready_pub = self.pubs[graph.READY]
+        self.join(self.on_command, tugs=fleet)
+        self.listen(graph.READY, self.on_word)
+        self.asked = False
+
+    def fresh(self) -> tuple[Any, Any]:
+        """Its dynamics as a tug starts, and its link over the run (from the run's seed)."""
+        return build.tug(self.values, self.i), build.link(self.values, self.i)
+
+    def _check_ready(self) -> None:
+        super()._check_ready()
+        if self.is_ready and not self.asked:
+            self.asked = True
+            self.send(self.ready_pub, String(data=join_request(self.graph_name, self.nonce)))
+
+    def on_word(self, msg: Any) -> None:
+        word = parse(msg.data)
+        if word[:3] == ('grants', self.graph_name, self.nonce):
+            self.start_at(int(word[3]))
+        elif word == ('lost', self.graph_name) and self.first is not None:
+            # counted lost while alive (its reports were late, its link was cut): it asks again
+            self.get_logger().warning(f'the plant counts {self.graph_name} lost; asking to join again')
+            self.first = None
+            self.nonce = secrets.token_hex(8)
+            self.send(self.ready_pub, String(data=join_request(self.graph_name, self.nonce)))
+
+    def start_at(self, k: int) -> None:
+        """Granted from step k: a fresh tug on its link; the commands of steps >= k heard so far run."""
+        if self.first is not None and k <= self.first:
+            return
+        self.get_logger().info(f'{self.graph_name}: joined the ship from step {k}')
+        self.first = self.next_k = k
+        self.tug, self.link = self.fresh()
+        for j in sorted(self.pending):
+            if j >= k:
+                self.step(j, self.pending[j])
+        self.pending.clear()
+
+    def on_command(self, k: int, msgs: dict[str, Any]) -> None:
+        u = float(msgs[graph.TUG_COMMAND].force[self.i - 1])
+        if self.first is None:
+            self.pending[k] = u
+            return
+        if k >= self.next_k:
+            self.step(k, u)
+
+    def step(self, k: int, u: float) -> None:
+        """Step k with its slot u (N) of the allocator's command; a gap in the steps (the DP
+        computer missed some) is missing commands, as a lost one is."""
+        while self.next_k < k:
+            self.publish(self.next_k, None)
+        self.publish(k, u)
+
+    def publish(self, k: int, u: float | None) -> None:
+        if u is not None:
+            self.link.send(k, u)
+        r = self.tug.step(k, self.link.receive(k))
+        self.next_k = k + 1
+        self.send(self.pub, report_msg(graph.stamp_ns(k, self.h_ns), self.i, r))
+
+
+def main() -> int:
+    return run_node(TugNode)
