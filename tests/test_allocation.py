@@ -153,3 +153,33 @@ def test_preload_is_the_optimum_of_its_qp() -> None:
     assert np.all(small.f > 0.02), small.f  # no tug leaves the hull for a small demand
     with pytest.raises(ValueError, match='preload'):
         Allocator(t, preload=0.6)
+
+
+def test_vertex_enumeration_is_the_one_at_a_time_enumeration_to_the_last_bit() -> None:
+    """The batched vertex enumeration of the capability LPs returns what testing each vertex
+    alone in combinations order returns (the first best, bit for bit), and the LP optimum."""
+    import itertools
+
+    from tugdp_core import tugs as tugs_mod
+
+    def one_at_a_time(c: np.ndarray, G: np.ndarray, h: np.ndarray) -> tuple[float, np.ndarray]:
+        best, arg = -math.inf, np.zeros(c.size)
+        for rows in itertools.combinations(range(G.shape[0]), c.size):
+            A = G[list(rows)]
+            if abs(np.linalg.det(A)) < 1e-12:
+                continue
+            x = np.linalg.solve(A, h[list(rows)])
+            if np.all(G @ x <= h + 1e-9) and c @ x > best:
+                best, arg = float(c @ x), x
+        return best, arg
+
+    rng = np.random.default_rng(7)
+    for _ in range(150):
+        d = int(rng.integers(1, 5))
+        G = np.vstack([rng.normal(size=(int(rng.integers(d, 11)), d)), np.eye(d), -np.eye(d)])  # bounded
+        h = np.concatenate([rng.uniform(0.1, 2.0, size=G.shape[0] - 2 * d), np.full(2 * d, 3.0)])
+        c = rng.normal(size=d)
+        got, want = tugs_mod._lp_max_by_vertices(c, G, h), one_at_a_time(c, G, h)
+        assert got[0] == want[0] and np.array_equal(got[1], want[1])
+        lp = linprog(-c, A_ub=G, b_ub=h, bounds=[(None, None)] * d, method='highs')
+        assert lp.status == 0 and abs(-lp.fun - got[0]) < 1e-7 * max(1.0, abs(got[0]))

@@ -188,7 +188,7 @@ def test_a_gif_through_pillow(tmp_path: Path) -> None:
 def without(topic: str, src: Path, dst: Path) -> Path:
     """A copy of bag src without one topic (its scenario and custom_data kept)."""
     _, custom = bagseries.read_scenario(src)
-    names = [t for t in bagseries.DATA_TOPICS if t != topic]
+    names = [t for t in bagseries.data_topics(4) if t != topic]
     w = bag.BagWriter(dst, bagseries.bag_topics(names), custom_data=custom,
                       attachments={bagseries.SCENARIO_ATTACHMENT: bag.attachment(src, bagseries.SCENARIO_ATTACHMENT)})
     for m in bag.read(src, [bagseries.fq(t) for t in names]):

@@ -1,6 +1,7 @@
 """One readable function per equation, and every fast float path equal to it."""
 from __future__ import annotations
 
+import inspect
 import math
 from typing import Any
 
@@ -120,8 +121,9 @@ def test_derived_keys_are_what_the_builders_read(name: str, scenario_name: str) 
     derived = set(keys_of(*fns))
     assert derived <= set(SPEC)
     v = Tracking(bundled.load(scenario_name))
-    for fn in fns:
-        fn(v)
+    for fn in fns:  # a tug's builders also take its number i (tugdp_tug.build): tug 1's
+        required = [p for p in inspect.signature(fn).parameters.values() if p.default is inspect.Parameter.empty]
+        fn(v, *([1] * (len(required) - 1)))
     assert v.read <= derived, v.read - derived  # nothing read that the node would not declare
 
 

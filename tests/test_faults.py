@@ -153,7 +153,7 @@ def test_garbage_on_every_input_topic_is_rejected_and_never_reaches_the_tugs(tmp
             rejected[topic] = rejected.get(topic, 0) + n
     from tugdp_core import graph
     for topic in GARBAGE_TOPICS:  # every consumer of the topic (the recorder keeps it all) rejects each
-        consumers = [n for n in graph.readers(topic.lstrip('/')) if n != graph.RECORDER]
+        consumers = [n for n in graph.readers(topic.lstrip('/'), 4) if n != graph.RECORDER]
         assert rejected.get(topic, 0) == sent[topic] * len(consumers), (topic, consumers, rejected, sent)
     with AnyReader([out / 'bag']) as r:
         conns = [c for c in r.connections if c.topic == '/tugs/command']

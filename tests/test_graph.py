@@ -29,14 +29,35 @@ def test_every_topic_has_one_publisher_and_truth_one_reader() -> None:
     # the sensor model and the recorder (which also draws the scene): no estimator or controller
     assert set(graph.TRUTH_READERS) == {'sensors', graph.RECORDER}
     for t in graph.TRUTH:
-        assert set(graph.readers(t)) <= set(graph.TRUTH_READERS), t
-    assert set(graph.readers(graph.SHIP_STATE)) == set(graph.TRUTH_READERS)
+        assert set(graph.readers(t, 4)) <= set(graph.TRUTH_READERS), t
+    assert set(graph.readers(graph.SHIP_STATE, 6)) == set(graph.TRUTH_READERS)
     # the scene reaches no node, so the truth it draws goes nowhere in the loop
     assert recorder.publishes == graph.AT_SCENE_RATE and set(graph.SCENE_FROM) <= set(recorder.reads)
     for t in graph.AT_SCENE_RATE:
-        assert graph.readers(t) == (), t
+        assert graph.readers(t, 4) == (), t
     assert graph.TOPICS[graph.SCENE_TRUTH].truth and graph.TOPICS[graph.SCENE_MARKERS].truth
-    assert graph.reader_count(graph.CLOCK) == 2 + len(graph.SIM_TIME)  # guidance, recorder, time sources
+    # guidance, recorder, time sources (a tug has none: it needs no clock)
+    assert graph.reader_count(graph.CLOCK, 6) == 2 + len(graph.SIM_TIME) == 2 + len(graph.sim_time_nodes(6))
+
+
+@pytest.mark.parametrize('n', [4, 6])
+def test_the_fleet_is_one_row_expanded_per_tug(n: int) -> None:
+    """Every tug is its row's node tug_i in namespace /tug_i; its report tug_i/report is read by
+    the plant and the recorder; tugs/command by every tug, the plant and the recorder."""
+    tugs = graph.fleet_names(n)
+    assert tugs == tuple(f'tug_{i}' for i in range(1, n + 1))
+    order = graph.start_order(n)
+    assert order[0] == graph.RECORDER and order[-1] == graph.TIME_AUTHORITY and set(tugs) <= set(order)
+    assert len(order) == len(graph.NODES) - 1 + n and graph.TUG not in order
+    for i in range(1, n + 1):
+        topic = graph.fleet_topic(graph.TUG_REPORT, i)
+        assert graph.readers(topic, n) == (graph.RECORDER, graph.TIME_AUTHORITY), topic
+        assert graph.base_topic(topic) == graph.TUG_REPORT and graph.type_of(topic) == 'tugdp_msgs/msg/TugReport'
+        assert graph.namespace(f'tug_{i}') == f'/tug_{i}' and graph.params_key(f'tug_{i}') == f'/tug_{i}/tug'
+        assert graph.row(f'tug_{i}') is graph.NODES[graph.TUG]
+    assert set(graph.readers(graph.TUG_COMMAND, n)) == {graph.RECORDER, graph.TIME_AUTHORITY, *tugs}
+    assert graph.fleet_size([graph.params_key(x) for x in order]) == n
+    assert graph.base_topic('tug_x/report') == 'tug_x/report' and graph.base_topic('tugs/command') == 'tugs/command'
     assert not graph.TOPICS[graph.PROGRESS].recorded  # wall-clock data stays out of the bag
 
 
@@ -53,12 +74,13 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
     launching.write_parameters(params, launching.parameters(bundled.load('paper'), 1, extra))
 
     def names(endpoints: list) -> set[str]:
-        return {e.topic_name if e.topic_name == graph.CLOCK else e.topic_name.lstrip('/') for e in endpoints}
+        return {e.topic_name if e.topic_name == graph.CLOCK else graph.base_topic(e.topic_name.lstrip('/'))
+                for e in endpoints}
 
     rclpy.init(args=['--ros-args', '--params-file', str(params)])
     try:
         for name, spec in graph.NODES.items():
-            node = launching.node_class(name)()
+            node = launching.node_class(name)(namespace='/tug_2') if spec.fleet else launching.node_class(name)()
             pubs = set(spec.publishes + spec.announces + graph.NODE_BASE_PUBLISHES)
             subs = set(spec.reads + spec.listens) | ({graph.CLOCK} if spec.sim_time else set())
             assert names(node.publishers) & set(graph.TOPICS) == pubs, name
@@ -73,37 +95,38 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
         rclpy.try_shutdown()
 
 
-def complete(topic: str) -> tuple[list[graph.Endpoint], list[graph.Endpoint]]:
+def complete(topic: str, tugs: int = 4) -> tuple[list[graph.Endpoint], list[graph.Endpoint]]:
     """The writer and readers of a per-step topic in the bundled graph, with the graph's QoS
     (/clock's time sources with rclpy's: best effort, volatile)."""
-    writer = next(n for n, spec in graph.NODES.items() if topic in spec.publishes)
-    readers = [graph.Endpoint(n, True, True) for n in graph.readers(topic)]
+    writer = next(n for n, spec in graph.NODES.items() if graph.base_topic(topic) in spec.publishes)
+    readers = [graph.Endpoint(n, True, True) for n in graph.readers(topic, tugs)]
     if topic == graph.CLOCK:
-        readers += [graph.Endpoint(n, False, False) for n in graph.SIM_TIME]
+        readers += [graph.Endpoint(n, False, False) for n in graph.sim_time_nodes(tugs)]
     return [graph.Endpoint(writer, True, True)], readers
 
 
 def test_unmatched_names_what_a_topic_lacks() -> None:
-    for topic in graph.PER_STEP:
+    for topic in graph.per_step(4):
         writers, readers = complete(topic)
-        assert graph.unmatched(topic, writers, readers) is None, topic
-        assert graph.unmatched(topic, [], readers) == f'{topic}: no writer'
-        n = len(graph.readers(topic))
+        assert graph.unmatched(topic, writers, readers, 4) is None, topic
+        assert graph.unmatched(topic, [], readers, 4) == f'{topic}: no writer'
+        n = len(graph.readers(topic, 4))
         if n == 0:  # the scene's topics: published for viewers, read by no node of the graph
             assert topic in graph.AT_SCENE_RATE, topic
             continue
-        lacking = graph.unmatched(topic, writers, [r for r in readers if r.node != graph.RECORDER or not r.reliable])
+        lacking = graph.unmatched(topic, writers, [r for r in readers if r.node != graph.RECORDER or not r.reliable],
+                                  4)
         assert lacking is not None and f'{n - 1} of {n} readers' in lacking and graph.RECORDER in lacking, lacking
         # a stranger reading too (a probe) is no harm; a writer of another QoS is named
-        assert graph.unmatched(topic, writers, [*readers, graph.Endpoint('probe', True, True)]) is None
-        volatile = graph.unmatched(topic, [*writers, graph.Endpoint('mine', True, False)], readers)
+        assert graph.unmatched(topic, writers, [*readers, graph.Endpoint('probe', True, True)], 4) is None
+        volatile = graph.unmatched(topic, [*writers, graph.Endpoint('mine', True, False)], readers, 4)
         assert volatile == f"{topic}: not the graph's QoS (reliable, transient-local): mine", volatile
     writers, readers = complete(graph.WRENCH)
     best_effort = [graph.Endpoint('pd', False, True), *readers[1:]]  # the allocator's place taken
-    got = graph.unmatched(graph.WRENCH, writers, best_effort)
+    got = graph.unmatched(graph.WRENCH, writers, best_effort, 4)
     assert got is not None and '1 of 2 readers' in got and "QoS (reliable, transient-local): pd" in got, got
     writers, readers = complete(graph.CLOCK)
-    got = graph.unmatched(graph.CLOCK, writers, readers[:-1])  # a node without use_sim_time
+    got = graph.unmatched(graph.CLOCK, writers, readers[:-1], 4)  # a node without use_sim_time
     assert got == f'{graph.CLOCK}: {len(graph.SIM_TIME) - 1} of {len(graph.SIM_TIME)} time sources (nodes with ' \
                   'use_sim_time)', got
 

@@ -130,6 +130,7 @@ class Node:
         assert set(kwargs) <= self.EXECUTE_PROCESS, kwargs
         assert parameters is None or isinstance(parameters, list)
         self.package, self.executable, self.name, self.parameters = package, executable, name, parameters
+        self.namespace = namespace
         self.arguments = arguments
 
 
@@ -167,9 +168,10 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
     out = tmp_path / 'run'
     _, actions = launched(monkeypatch, seed='3', duration='12.5', out=str(out), real_time_factor='2')
     nodes = [a for a in actions if isinstance(a, Node)]
-    assert [(n.name, n.package, n.executable) for n in nodes] == [
-        (name, graph.NODES[name].package, graph.NODES[name].executable) for name in graph.START_ORDER]
-    assert sorted(n.name for n in nodes) == sorted(graph.NODES)
+    names = graph.start_order(4)  # paper's four tugs, each node tug in namespace /tug_i
+    assert [(n.name, n.namespace, n.package, n.executable) for n in nodes] == [
+        (graph.ros_node(name), graph.namespace(name), graph.row(name).package, graph.row(name).executable)
+        for name in names]
     assert all(n.parameters == [str(out / 'params.yaml')] for n in nodes)
     sc = bundled.load('paper').with_values(run__seed=3, run__duration_s=12.5)
     expected = launching.parameters(sc, 3, launching.run_options(sc, 3, out / 'bag', out / 'scenario.yaml',
@@ -191,7 +193,10 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
             assert (summary.cmd[0].package, summary.cmd[0].executable) == ('tugdp_analysis', 'summary')
         else:
             assert after is None
-    for h, n in zip(handlers, nodes, strict=True):
+    for h, n, name in zip(handlers, nodes, names, strict=True):
+        if graph.tug_of(name):  # a tug that dies is the plant's to survive: the launch goes on
+            assert h.on_exit(types.SimpleNamespace(returncode=-9), None) is None
+            continue
         with pytest.raises(RuntimeError, match=f'node {n.name} exited with code -9'):
             h.on_exit(types.SimpleNamespace(returncode=-9), None)
     # after a node failed, the recorder's clean exit (it finalises the bag on SIGINT) starts no summary
@@ -321,12 +326,13 @@ def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> d
     logs.mkdir()
     procs: dict[str, subprocess.Popen[bytes]] = {}
     try:
-        for name in graph.START_ORDER:
-            spec = graph.NODES[name]
+        for name in graph.start_order(4):
+            spec = graph.row(name)
             exe = Path(get_package_prefix(spec.package)) / 'lib' / spec.package / spec.executable
             extra = recorder if name == graph.RECORDER else ()
+            ns = ('-r', f'__ns:={graph.namespace(name)}') if graph.tug_of(name) else ()  # ros2 run tugdp_tug tug ..
             with (logs / f'{name}.log').open('wb') as log:
-                procs[name] = subprocess.Popen([str(exe), '--ros-args', '--params-file', str(params), '-p',
+                procs[name] = subprocess.Popen([str(exe), '--ros-args', *ns, '--params-file', str(params), '-p',
                                                 f'report_file:={logs / name}.json', *extra], stdout=log, stderr=log)
         procs['plant'].wait(timeout=120)
         t_plant = time.monotonic()
@@ -348,7 +354,7 @@ def test_every_node_started_alone_ends_by_itself_and_the_bag_is_complete(tmp_pat
     out = tmp_path / 'run'
     ended = run_alone(out, 20.0)
     logs = out / 'logs'
-    procs = graph.START_ORDER
+    procs = graph.start_order(4)
     print('exit code and wall s after the plant exited:', ended)
     assert {n: c for n, (c, _) in ended.items()} == dict.fromkeys(procs, 0), \
         {n: (logs / f'{n}.log').read_text()[-2000:] for n in procs if ended.get(n, (1,))[0]}
@@ -364,14 +370,15 @@ def test_every_node_started_alone_ends_by_itself_and_the_bag_is_complete(tmp_pat
             if conn.topic == '/diagnostics':
                 exits |= {s.name for s in reader.deserialize(raw, conn.msgtype).status if s.hardware_id == 'tugdp'}
     assert counts['/ship/state'] == counts['/clock'] == counts['/tugs/command'] == steps, counts
-    assert exits == {f'tugdp/{n}' for n in graph.NODES}
-    assert counts['/diagnostics'] == len(graph.NODES) + 1  # and the plant's outcome
+    assert exits == {f'tugdp/{n}' for n in procs}
+    assert counts['/diagnostics'] == len(procs) + 1  # and the plant's outcome
+    assert all(counts[f'/tug_{i}/report'] == steps for i in range(1, 5)), counts
 
 
 @pytest.mark.system
 def test_the_recorder_ends_within_its_timeout_naming_a_node_that_never_exited(tmp_path: Path) -> None:
     out = tmp_path / 'run'
-    expected = ', '.join(["'ghost'", *(f"'{n}'" for n in graph.NODES)])
+    expected = ', '.join(["'ghost'", *(f"'{n}'" for n in graph.start_order(4))])
     ended = run_alone(out, 2.0, ('-p', f'expected_nodes:=[{expected}]', '-p', 'exit_timeout_s:=1.0'))
     # its timeout runs from the outcome's arrival, and the plant exits a varying time after
     # sending it (its own acknowledgements, its teardown): the recorder ends after the plant

@@ -117,8 +117,9 @@ def test_mcap_is_a_ros2_profile_file_with_schemas_qos_and_statistics(runs: dict[
 
 def test_recorder_lost_nothing(runs: dict[str, Path]) -> None:
     logs = runs['nodes'] / 'logs'
-    reports = [json.loads(p.read_text()) for p in logs.glob('*.json') if p.stem in graph.NODES]  # not launcher.json
-    assert {r['node'] for r in reports} == set(graph.NODES)  # every node of the graph
+    names = graph.start_order(4)
+    reports = [json.loads(p.read_text()) for p in logs.glob('*.json') if p.stem in names]  # not launcher.json
+    assert {r['node'] for r in reports} == set(names)  # every node of the graph, each tug
     published: dict[str, int] = {}
     for r in reports:
         for t, c in r['published'].items():

@@ -9,7 +9,7 @@ import pytest
 from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
 from conftest import ROOT
 
-NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation')
+NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 TOOL_PACKAGE = 'tugdp_analysis'
 # The installed tools: a user who started the system with `ros2 launch` reads the bag with these
 TOOLS = ('summary', 'series', 'plot', 'animate', 'replay', 'recover', 'topics', 'capability')

@@ -41,8 +41,9 @@ def by_hand_block() -> str:
 
 def test_the_by_hand_block_starts_every_node_of_the_graph() -> None:
     block = by_hand_block()
-    started = re.findall(r'^ros2 run (\w+) (\w+) \$P', block, re.M)
+    started = re.findall(r'^(?:for i in 1 2 3 4; do )?ros2 run (\w+) (\w+) \$P', block, re.M)
     assert sorted(started) == sorted((spec.package, spec.executable) for spec in graph.NODES.values())
+    assert 'for i in 1 2 3 4; do ros2 run tugdp_tug tug $P -r __ns:=/tug_$i & done' in block  # paper's four tugs
 
 
 @pytest.mark.system
@@ -59,4 +60,4 @@ def test_the_by_hand_block_runs_as_written(tmp_path: Path) -> None:
     from rclpy.serialization import deserialize_message
     names = {st.name for m in messages if m.topic == '/diagnostics'
              for st in deserialize_message(m.data, DiagnosticArray).status}
-    assert names == {f'tugdp/{n}' for n in graph.NODES}  # each node's exit diagnostics, the plant's outcome
+    assert names == {f'tugdp/{n}' for n in graph.start_order(4)}  # each node's exit diagnostics, the plant's outcome

@@ -304,7 +304,8 @@ def test_the_contract_doc_holds_todays_tables() -> None:
     assert set(interfaces.CONTENT) == set(graph.TOPICS)  # no topic without a description, none stale
     text = interfaces.DOC.read_text()
     assert interfaces.render(text) == text, 'docs/interfaces.md is stale: python -m tugdp_tools.interfaces'
-    for name in (*graph.TOPICS, *graph.NODES):
+    for name in (*(t for t in graph.TOPICS if t not in graph.FLEET_TOPICS), *graph.NODES,
+                 *(graph.fleet_topic(t, 1).replace('1', 'i') for t in graph.FLEET_TOPICS)):
         assert f'| `{name}` |' in text, name
 
 
@@ -334,12 +335,18 @@ def test_replace_needs_processes_of_their_own(capsys: pytest.CaptureFixture[str]
 
 
 def test_replace_values_become_commands() -> None:
+    from tugdp_sim import bundled
     from tugdp_tools import run
-    got = run.replacements(['smc=python3 "my pd.py" --gain 2', 'observer = ./obs'])
-    assert got == {'smc': ['python3', 'my pd.py', '--gain', '2'], 'observer': ['./obs']}
+    names = run.replaceable(bundled.load('paper'))
+    got = run.replacements(['smc=python3 "my pd.py" --gain 2', 'observer = ./obs', 'tug_2=./tug.py'], names)
+    assert got == {'smc': ['python3', 'my pd.py', '--gain', '2'], 'observer': ['./obs'], 'tug_2': ['./tug.py']}
     with pytest.raises(ValueError, match='smc is replaced twice'):
-        run.replacements(['smc=a', 'smc=b'])
-    assert set(run.REPLACEABLE) == {'sensors', 'observer', 'guidance', 'smc', 'allocator', 'consequence'}
+        run.replacements(['smc=a', 'smc=b'], names)
+    assert set(names) == {'sensors', 'observer', 'guidance', 'smc', 'allocator', 'consequence', 'tug_1', 'tug_2',
+                          'tug_3', 'tug_4'}
+    assert {'tug_5', 'tug_6'} <= set(run.replaceable(bundled.load('fleet-tolerant')))
+    with pytest.raises(ValueError, match="'tug_5' is not a replaceable node"):
+        run.replacements(['tug_5=./tug.py'], names)
 
 
 def test_the_launcher_keeps_what_the_plant_says_is_missing() -> None:

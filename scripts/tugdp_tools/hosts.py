@@ -37,14 +37,15 @@ import subprocess
 import sys
 import threading
 import time
-import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
 from tugdp_core import graph
+from tugdp_ros import transport
 
-# Which nodes run on which host; every node of the graph on exactly one.
+# Which nodes run on which host; every node of the graph on exactly one, and each tug on a
+# vessel of its own (host tug_i, `fleet_hosts`).
 HOSTS: dict[str, tuple[str, ...]] = {
     'ship': ('plant', 'sensors'),
     'bridge': ('observer', 'guidance', 'smc', 'allocator', 'consequence'),
@@ -57,8 +58,8 @@ LINK = 'eth0'  # each host's veth, inside its namespace (interface names are per
 BRIDGE_DEVICE = 'br0'
 MULTICAST = '224.0.0.0/4'
 SPACE = ipaddress.IPv4Network('10.192.0.0/10')  # 16384 /24s to pick a run's subnet from
-FASTDDS_NS = 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'
-_NAME = re.compile(rf'^{PREFIX}(\d+)-([a-z]+)$')
+FASTDDS_NS = transport.FASTDDS_NS
+_NAME = re.compile(rf'^{PREFIX}(\d+)-([a-z0-9_]+)$')
 
 Progress = Callable[[float, float, float, int], None]
 
@@ -101,49 +102,11 @@ def pick_subnet(pid: int, taken: Iterable[ipaddress.IPv4Network]) -> ipaddress.I
 
 
 def host_profile(base: Path, address: str) -> str:
-    """Fast DDS profile of one host: the base profile's (tugdp's writer and discovery
-    defaults) plus UDPv4 only, whitelisted to the host's address, and data sharing off."""
-    ET.register_namespace('', FASTDDS_NS)
+    """Fast DDS profile of one host (tugdp_ros.transport.udp_profile); HostsError naming a bad base."""
     try:
-        root = ET.parse(base).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise HostsError(f'{base}: cannot read the Fast DDS profile: {exc}') from exc
-    if root.tag != f'{{{FASTDDS_NS}}}profiles':
-        raise HostsError(f'{base}: expected a <profiles> root in the Fast DDS namespace')
-
-    def sub(parent: ET.Element, tag: str, text: str | None = None, **attrs: str) -> ET.Element:
-        e = ET.SubElement(parent, f'{{{FASTDDS_NS}}}{tag}', attrs)
-        e.text = text
-        return e
-
-    descriptors = ET.Element(f'{{{FASTDDS_NS}}}transport_descriptors')
-    root.insert(0, descriptors)
-    udp = sub(descriptors, 'transport_descriptor')
-    sub(udp, 'transport_id', 'tugdp_host_udp')
-    sub(udp, 'type', 'UDPv4')
-    sub(sub(udp, 'interfaceWhiteList'), 'address', address)
-    # the base's default participant (its discovery lease) gains the host's transport
-    participant = next((e for e in root if e.tag == f'{{{FASTDDS_NS}}}participant'
-                        and e.get('is_default_profile') == 'true'), None)
-    if participant is None:
-        participant = sub(root, 'participant', profile_name='tugdp_host', is_default_profile='true')
-    rtps = participant.find(f'{{{FASTDDS_NS}}}rtps')
-    if rtps is None:
-        rtps = sub(participant, 'rtps')
-    sub(sub(rtps, 'userTransports'), 'transport_id', 'tugdp_host_udp')
-    sub(rtps, 'useBuiltinTransports', 'false')
-    endpoints = {e.tag.split('}')[1]: e for e in root if e.get('is_default_profile') == 'true'}
-    for kind in ('data_writer', 'data_reader'):
-        e = endpoints.get(kind)
-        if e is None:
-            e = sub(root, kind, profile_name=f'tugdp_host_{kind}', is_default_profile='true')
-        qos = e.find(f'{{{FASTDDS_NS}}}qos')
-        if qos is None:
-            qos = ET.Element(f'{{{FASTDDS_NS}}}qos')
-            e.insert(0, qos)
-        sub(sub(qos, 'data_sharing'), 'kind', 'OFF')
-    ET.indent(root)
-    return ET.tostring(root, encoding='unicode', xml_declaration=True) + '\n'
+        return transport.udp_profile(base, address)
+    except ValueError as exc:
+        raise HostsError(str(exc)) from None
 
 
 def _alive(pid: int) -> bool:
@@ -156,15 +119,22 @@ def _alive(pid: int) -> bool:
     return True
 
 
+def fleet_hosts(n: int) -> dict[str, tuple[str, ...]]:
+    """A host (a vessel) per tug: host tug_i runs tug_i."""
+    return {name: (name,) for name in graph.fleet_names(n)}
+
+
 class Hosts:
     """The namespaces of one run (a context manager); `placement` says how to start a node
     on its host, `progress_listener` makes the launcher's listener (a relay on a host)."""
 
     def __init__(self, out: Path, env: Mapping[str, str] | None = None, pid: int | None = None,
-                 hosts: Mapping[str, tuple[str, ...]] = HOSTS) -> None:
+                 hosts: Mapping[str, tuple[str, ...]] = HOSTS, tugs: int = 0) -> None:
+        hosts = {**hosts, **fleet_hosts(tugs)}
         placed = [n for names in hosts.values() for n in names]
-        missing = sorted(set(graph.NODES) - set(placed))
-        extra = sorted({n for n in placed if n not in graph.NODES or placed.count(n) > 1})
+        nodes = graph.start_order(tugs)
+        missing = sorted(set(nodes) - set(placed))
+        extra = sorted({n for n in placed if n not in nodes or placed.count(n) > 1})
         if missing or extra:
             raise HostsError(f'hosts layout: nodes unplaced: {missing or "none"}; unknown or placed twice: '
                              f'{extra or "none"}')
@@ -410,7 +380,8 @@ class RelayedProgress:
 @contextlib.contextmanager
 def layout(out: Path) -> Iterator[dict[str, Any]]:
     """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
-    with Hosts(out) as hosts:
+    from tugdp_ros.launcher import fleet_of
+    with Hosts(out, tugs=fleet_of(out / 'params.yaml')) as hosts:
         print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
               'cannot join from the root namespace', file=sys.stderr, flush=True)
         yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener}

@@ -33,18 +33,26 @@ CONTENT = {
     graph.WRENCH: 'demanded tau_c: `wrench.force.x` X (N), `wrench.force.y` Y (N), `wrench.torque.z` N (N m), body; '
                   'the other three components 0',
     graph.TUG_COMMAND: '`force`[N] (N, 0 <= f_i <= f_max_i), `push_angle`[N] (rad, from body x towards y), '
-                       '`contact_x`, `contact_y`[N] (m, body), `available`[N]',
-    graph.TUG_STATUS: '`available`[N], `f_max`[N] (N, 0 when not available), `force_delivered`[N] (N, mean over '
-                      '[t_k-1, t_k]), `tau_delivered` [N, N, N m] body',
+                       '`contact_x`, `contact_y`[N] (m, body), `available`[N]; tug i takes slot i',
+    graph.TUG_STATUS: 'assembled from the reports of step k-1: `available`[N], `f_max`[N] (N, 0 when not available), '
+                      '`force_delivered`[N] (N, mean over [t_k-1, t_k]), `tau_delivered` [N, N, N m] body, '
+                      '`state`[N] (0 pushing, 1 holding, 2 ramping, 3 off), `command_received`[N], `lost`[N] '
+                      '(counted lost by the plant)',
+    graph.TUG_REPORT: 'what tug i did over [t_k, t_k+1]: `tug` (i), `state` (0 pushing, 1 holding, 2 ramping, 3 off), '
+                      '`force` (N, mean delivered, >= 0), `command_received`, and for step k+1 `available`, `f_max` '
+                      '(N, 0 unless available); writer liveliness AUTOMATIC, lease <= 1 s',
     graph.ALLOCATION_STATUS: '`tau_demanded`, `tau_achieved`, `residual` [N, N, N m] body, `force`[N] (N), '
                              '`saturated_low`/`_high`[N], solver `status`, `status_text`, `iterations`, '
                              '`available`[N], `unreachable`[6] (+X, -X, +Y, -Y, +N, -N)',
     graph.CONSEQUENCE: 'one status: level OK / WARN (tugs whose loss would lose position) / ERROR; `margin` '
                        '(capability along the load / its magnitude - 1), the load [N, N, N m] body',
-    graph.DIAGNOSTICS: "the plant's outcome (`tugdp/plant`: steps, missed deadlines, wall time (s)) and each tugdp "
-                       "node's exit counts (`tugdp/<node>`, hardware_id `tugdp`: received, rejected per topic)",
+    graph.DIAGNOSTICS: "the plant's outcome (`tugdp/plant`: steps, missed deadlines, wall time (s), `lost_tugs`), "
+                       'each tug lost or back (`tugdp/fleet`, hardware_id `fleet`: `tug`, `event` lost / rejoined, '
+                       "`detected_by` deadline / liveliness / handshake) and each tugdp node's exit counts "
+                       '(`tugdp/<node>`, hardware_id `tugdp`: received, rejected per topic)',
     graph.READY: "a tugdp node's name once all its subscriptions matched (the plant also waits for the word of "
-                 'every node of `ready_nodes`: the bundled ones)',
+                 'every node of `ready_nodes`: the bundled ones); the tugs\' handshake: `tug_i join <nonce>`, '
+                 '`plant grants tug_i <nonce> from <k>`, `plant lost tug_i`; the launcher\'s `tugdp_launcher@<k>`',
     graph.PROGRESS: 'JSON: `t`, `total`, `wall` (s), `missed`; before the start `waiting` (what the graph lacks)',
     graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
                        'position (m), orientation (quaternion), twist (m/s, rad/s) in `base_link`',
@@ -66,7 +74,18 @@ def _names(nodes: tuple[str, ...] | list[str]) -> str:
 
 
 def _topic(name: str) -> str:
-    return f'`{name}`'
+    return f'`{graph.fleet_topic(name, 1).replace("tug_1", "tug_i")}`' if name in graph.FLEET_TOPICS else f'`{name}`'
+
+
+def _readers(topic: str) -> list[str]:
+    """The readers of a graph topic (a fleet topic: tug 1's), the tugs as `tug_i` (each tug)."""
+    name = graph.fleet_topic(topic, 1) if topic in graph.FLEET_TOPICS else topic
+    out: list[str] = []
+    for r in graph.readers(name, 2):
+        text = '`tug_i` (each tug)' if graph.tug_of(r) else f'`{r}`'
+        if text not in out:
+            out.append(text)
+    return out
 
 
 def topics_table() -> str:
@@ -82,9 +101,11 @@ def topics_table() -> str:
             writers = 'every tugdp node (once matched)'
         elif name == graph.PROGRESS:
             writers = _names([graph.TIME_AUTHORITY])
-        readers = [f'`{r}`' for r in graph.readers(name)]
+        readers = _readers(name)
         if name == graph.CLOCK:
             readers.append(f'the time source of every use_sim_time node ({len(graph.SIM_TIME)})')
+        if name in graph.FLEET_TOPICS:
+            writers = '`tug_i` (tug i)'
         frame = f'`{t.frame}`' if t.frame else '-'
         read_by = (', '.join(readers) or '-') + ('' if t.recorded else ' (not recorded)')
         rows.append(f'| {_topic(name)} | `{t.type}` | {frame} | {STAMPS.get(name, "t_k")} | {CONTENT[name]} | '
@@ -99,9 +120,15 @@ def nodes_table() -> str:
     for name, spec in graph.NODES.items():
         waits = 'every recorded topic' if name == graph.RECORDER else ', '.join(map(_topic, spec.reads)) or '-'
         if name == graph.TIME_AUTHORITY:
-            waits = f'{_topic(graph.TUG_COMMAND)} of step k, to publish step k+1'
+            waits = (f'{_topic(graph.TUG_COMMAND)} and the {_topic(graph.TUG_REPORT)} of every tug it counts, of '
+                     'step k, to publish step k+1')
+        elif name == graph.RECORDER:
+            waits = 'every recorded topic (every tug\'s report)'
         replaceable = 'yes' if name in graph.WORKERS else 'no'
         also = [f'listens to {_topic(t)}' for t in spec.listens] + [f'announces {_topic(t)}' for t in spec.announces]
+        if spec.fleet:
+            replaceable = 'yes (`tug_i`)'
+            also.insert(0, 'one per tug: `tug_i`, node `tug` in namespace `/tug_i`')
         rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | `{spec.node_class}` | {waits} | '
                     f'{", ".join(map(_topic, spec.publishes)) or "-"} | {"; ".join(also) or "-"} | '
                     f'{"yes" if spec.sim_time else "no"} | {replaceable} |')

@@ -9,6 +9,7 @@
 
   <exec_depend>tugdp_core</exec_depend>
   <exec_depend>tugdp_sim</exec_depend>
+  <exec_depend>tugdp_tug</exec_depend>
   <exec_depend>tugdp_observer</exec_depend>
   <exec_depend>tugdp_control</exec_depend>
   <exec_depend>tugdp_allocation</exec_depend>

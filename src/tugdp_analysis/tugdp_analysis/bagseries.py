@@ -28,9 +28,16 @@ from tugdp_sim import bag, sensors
 from tugdp_sim import convert as sim_convert
 from tugdp_sim.closed_loop import Run
 from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
+from tugdp_tug import convert as tug_convert
+from tugdp_tug.tug import Report
 
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 DATA_TOPICS = [t for t in topics.RECORDED if t != topics.READY]  # the in-process bag: no readiness
+
+
+def data_topics(n: int) -> list[str]:
+    """The topics of an in-process bag with a fleet of n (each tug's report)."""
+    return list(topics.expand(tuple(DATA_TOPICS), n))
 
 
 def fq(topic: str) -> str:
@@ -38,7 +45,7 @@ def fq(topic: str) -> str:
 
 
 def bag_topics(names: list[str]) -> list[bag.Topic]:
-    return [bag.Topic(fq(t), topics.TYPES[t], bag.qos_profiles(topics.DEPTH)) for t in names]
+    return [bag.Topic(fq(t), topics.type_of(t), bag.qos_profiles(topics.DEPTH)) for t in names]
 
 
 def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) -> None:
@@ -49,7 +56,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
     scene = scene_core.from_values(sc)
     scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
-    w = bag.BagWriter(folder, bag_topics(DATA_TOPICS), custom_data=custom_data(sc, run.seed, mode),
+    w = bag.BagWriter(folder, bag_topics(data_topics(tugs.n)), custom_data=custom_data(sc, run.seed, mode),
                       attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()},
                       flush_every_ns=core_build.flush_steps(sc) * h_ns, clock_topic=fq(topics.CLOCK))
     n = s['t'].size - 1
@@ -90,8 +97,15 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                 msgs += scene_msgs.update(t, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
                                           by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
                                           by_topic[topics.TUG_COMMAND])
+            if k < n:  # each tug counted over [t_k, t_k+1] reported what tugs/status k+1 holds
+                msgs += [(topics.fleet_topic(topics.TUG_REPORT, i + 1), tug_convert.report_msg(t, i + 1, Report(
+                    k=k, state=int(s['tug_state'][k + 1][i]), force=float(s['force_delivered'][k + 1][i]),
+                    received=bool(s['command_received'][k + 1][i]), available=bool(s['available'][k + 1][i]),
+                    f_max=float(tugs.f_max[i]) if s['available'][k + 1][i] else 0.0)))
+                    for i in range(tugs.n) if not s['lost'][k + 1][i]]
             if k == n:
-                msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s)))
+                lost = tuple(f'tug_{i + 1}' for i in range(tugs.n) if s['lost'][k][i])
+                msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s, lost)))
             for topic, msg in msgs:
                 w.write(fq(topic), serialize_message(msg), t)
     finally:

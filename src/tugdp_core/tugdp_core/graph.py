@@ -105,7 +105,7 @@ NODES: dict[str, Node] = {
     # One per tug (fleet): its slot of tugs/command through its radio link, its report of
     # what it delivered; it answers the plant's join grant (listens to system/ready).
     'tug': Node('tugdp_tug', 'tug', 'tugdp_tug.tug_node:TugNode', reads=(TUG_COMMAND,), publishes=(TUG_REPORT,),
-                listens=(READY,), fleet=True),
+                listens=(READY,), sim_time=False, fleet=True),
     # off the chain: nothing waits for it; stopped with the workers once the plant ends
     'consequence': Node('tugdp_allocation', 'consequence', 'tugdp_allocation.consequence_node:ConsequenceNode',
                         reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),

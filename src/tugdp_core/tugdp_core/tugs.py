@@ -5,6 +5,7 @@ body FRD (m), push angle a_i (rad) from body x towards body y. Thrusts 0 <= f_i 
 """
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -106,17 +107,30 @@ def max_strict_null(B: Mat) -> float:
 
 
 def _lp_max_by_vertices(c: Vec, G: Mat, h: Vec) -> tuple[float, Vec]:
-    """max c'x s.t. G x <= h by enumerating vertices (exact for the tiny LPs used here)."""
+    """max c'x s.t. G x <= h by enumerating vertices (exact for the tiny LPs used here): every
+    d rows of G taken as equalities (one batched solve), then, among the vertices a loose
+    batched test keeps, the exact test and objective of each in itertools.combinations order,
+    so the result is the first best vertex, to the last bit that of testing one at a time."""
     d = c.size
+    idx = _combinations(G.shape[0], d)
+    A = G[idx]  # (m, d, d)
+    keep = np.abs(np.linalg.det(A)) >= 1e-12
     best, arg = -math.inf, np.zeros(d)
-    for rows in itertools.combinations(range(G.shape[0]), d):
-        A = G[list(rows)]
-        if abs(np.linalg.det(A)) < 1e-12:
-            continue
-        x: Vec = np.asarray(np.linalg.solve(A, h[list(rows)]), dtype=np.float64)
-        if np.all(G @ x <= h + 1e-9) and c @ x > best:
-            best, arg = float(c @ x), x
+    if not keep.any():
+        return best, arg
+    x = np.linalg.solve(A[keep], h[idx[keep]][..., None])[..., 0]  # (m', d) vertices
+    near = np.flatnonzero(np.all(x @ G.T <= h + 1e-6, axis=1))  # a superset of the feasible ones
+    for j in near:
+        xj: Vec = np.asarray(x[j], dtype=np.float64)
+        if np.all(G @ xj <= h + 1e-9) and c @ xj > best:
+            best, arg = float(c @ xj), xj
     return best, arg
+
+
+@functools.lru_cache(maxsize=32)
+def _combinations(m: int, d: int) -> np.ndarray:
+    """Every d of range(m), in itertools.combinations order, as an (m choose d, d) index array."""
+    return np.array(list(itertools.combinations(range(m), d)), dtype=np.intp).reshape(-1, d)
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,7 @@ from std_msgs.msg import String
 
 from tugdp_core import graph, handshake
 from tugdp_core.build import step_at
-from tugdp_ros import qos
+from tugdp_ros import qos, transport
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
@@ -174,6 +174,8 @@ class System:
             log = (logs / f'{name}.log').open('ab' if again else 'wb')
             node_env = dict(env, TUGDP_NODE=name, TUGDP_PARAMS_FILE=str(self.params_file)) if name in self.replace \
                 else env
+            if graph.tug_of(name):  # a vessel of its own: UDPv4 on loopback, no shared memory (tugdp_ros.transport)
+                node_env = dict(node_env, FASTRTPS_DEFAULT_PROFILES_FILE=str(self.vessel_profile()))
             if placement is not None:  # where the layout runs it: a command prefix, environment changes
                 prefix, extra = placement(name)
                 cmd, node_env = [*prefix, *cmd], dict(node_env, **extra)
@@ -183,6 +185,14 @@ class System:
                 log.close()
                 raise LaunchError(f'--replace {name}: cannot start {cmd[0]!r}: {exc.strerror}') from None
             self.procs[name] = Proc(name, popen, log, report, replaced=name in self.replace)
+
+    def vessel_profile(self) -> Path:
+        """The Fast DDS profile of a tug's process (written once per run, in logs/)."""
+        path = self.out / 'logs' / 'vessel.xml'
+        if not path.exists():
+            base = self.env.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+            path.write_text(transport.udp_profile(Path(base) if base else None, transport.LOOPBACK))
+        return path
 
     def dead(self) -> list[tuple[str, int]]:
         """Nodes that ended, not stopped by us, and not tugs (a tug's death is the plant's to survive: `tugs_gone`)."""

@@ -121,8 +121,10 @@ class PlantNode(TugdpNode):
 
     # -- the fleet --------------------------------------------------------------------------
     def await_counted(self) -> None:
-        """The step join awaits the command and the reports of the tugs counted now."""
-        self.joined.require([graph.TUG_COMMAND, *(self.report_topic[i] for i in self.fleet.counted())])
+        """The step join awaits the command and the reports of the tugs counted now (at step
+        N the command only: the tugs report steps 0..N-1, N ends the run)."""
+        last = self.k >= self.n
+        self.joined.require([graph.TUG_COMMAND, *(self.report_topic[i] for i in self.fleet.counted() if not last)])
 
     def on_word(self, msg: Any) -> None:
         word = msg.data
@@ -205,7 +207,7 @@ class PlantNode(TugdpNode):
             return
         got = self.joined.pending.get(self.k, {})
         wait = now - self.t_published
-        silent = [i for i in self.fleet.counted() if self.report_topic[i] not in got]
+        silent = [i for i in self.fleet.counted() if self.report_topic[i] not in got] if self.k < self.n else []
         # liveliness lost: no use waiting for its report; past the deadline, with the command in
         late = [(i, 'liveliness') for i in silent if i in self.dead]
         if graph.TUG_COMMAND in got and wait > self.report_deadline_s:
@@ -333,7 +335,8 @@ class PlantNode(TugdpNode):
         self.send(self.pub_tugs, tug_status_msg(t_ns, f.available, f.f_max, f.force, f.tugs.B, f.state, f.received,
                                                 f.lost))
         self.t_published = self.wall_time()
-        self.grant(self.k)  # after the status: a tug back from step k is unavailable in k's, as in-process
+        # (and the step's join) after the status: a tug back from step k is unavailable in k's, as in-process
+        self.grant(self.k)
 
     def report(self) -> dict[str, Any]:
         return {**super().report(), 'steps': max(self.k, 0), 'steps_expected': self.n, 'finished': self.done,

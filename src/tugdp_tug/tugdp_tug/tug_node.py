@@ -6,7 +6,7 @@ fleet's one allocation: one message is one decision of the DP computer, so no tu
 a step's command while another acts on the previous one's), passes it through its radio link
 (tugdp_tug.link: latency, bursts of loss, outages, seeded per tug) and steps its own dynamics
 and loss policy (tugdp_tug.tug: lag, rate limit, pushing / holding / ramping / off). Every
-step it publishes tug_i/report stamped t_k: the mean force it delivered over [t_k, t_k+1],
+step k < N it publishes tug_i/report stamped t_k: the mean force it delivered over [t_k, t_k+1],
 its state, whether its command came, and what it offers for step k+1.
 
 Joining the ship (docs/interfaces.md, the handshake). Once its subscriptions have matched it
@@ -59,6 +59,9 @@ class TugNode(TugdpNode):
         self.next_k = 0
         self.pending: dict[int, float] = {}  # commands heard before the grant (step -> its slot, N)
         self.tug, self.link = self.fresh()
+        # Its last step is N-1: the command of step N would act past the run's end (the plant
+        # ends at step N), so it reports steps 0..N-1.
+        self.last_step = core_build.steps(self.values) - 1
         self.pub = self.pubs[graph.TUG_REPORT]
         self.ready_pub = self.pubs[graph.READY]
         self.join(self.on_command, tugs=fleet)
@@ -99,6 +102,8 @@ class TugNode(TugdpNode):
         self.pending.clear()
 
     def on_command(self, k: int, msgs: dict[str, Any]) -> None:
+        if self.last_step is not None and k > self.last_step:
+            return
         u = float(msgs[graph.TUG_COMMAND].force[self.i - 1])
         if self.first is None:
             self.pending[k] = u
