@@ -109,11 +109,11 @@ def _read(path: Path) -> dict[str, Any]:
 def load(name_or_path: str, directory: Path | None = None, _seen: tuple[Path, ...] = ()) -> Scenario:
     """Load and validate a scenario by file path, or by name in `directory` (`paper`: the
     bundled ones are in tugdp_sim.bundled.directory()). `extends: NAME` is looked up beside
-    the file that says it."""
+    the file that says it, else in `directory` (a file of the user's may extend a bundled one)."""
     path = resolve(name_or_path, directory)
     if path.resolve() in _seen:
         raise ScenarioError(f'{path}: `extends` loops back to itself')
-    return _from_data(path, _read(path), _seen)
+    return _from_data(path, _read(path), _seen, directory=directory)
 
 
 def load_text(text: str, path: Path) -> Scenario:
@@ -135,14 +135,17 @@ def dump(sc: Scenario) -> str:
     return yaml.safe_dump(sc.to_yaml_dict(), sort_keys=False, width=120)
 
 
-def _from_data(path: Path, data: dict[str, Any], _seen: tuple[Path, ...], legacy: bool = False) -> Scenario:
+def _from_data(path: Path, data: dict[str, Any], _seen: tuple[Path, ...], legacy: bool = False,
+               directory: Path | None = None) -> Scenario:
     leaves: dict[str, Leaf] = {}
     if 'extends' in data:
         unknown = set(data) - {'extends', 'overrides', 'meta'}
         if unknown:
             raise ScenarioError(f'{path}: with extends, only overrides and meta are allowed, got {sorted(unknown)}')
-        base = load(str(path.parent / f'{data["extends"]}.yaml') if not str(data['extends']).endswith('.yaml')
-                    else data['extends'], _seen=(*_seen, path.resolve()))
+        name = str(data['extends'])
+        beside = path.parent / (name if name.endswith('.yaml') else f'{name}.yaml')
+        base = load(str(beside) if beside.is_file() or directory is None else name, directory,
+                    _seen=(*_seen, path.resolve()))
         leaves = dict(base.leaves)
         for sec_key in ('meta.name', 'meta.description'):
             leaves.pop(sec_key)
