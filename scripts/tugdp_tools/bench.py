@@ -64,6 +64,7 @@ from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
 from tugdp_sim import bag, bundled, closed_loop
 from tugdp_tools import bench_doc, hosts, ring, skeleton, steptrace
+from tugdp_tug import build as tug_build
 
 SCRIPTS = Path(__file__).resolve().parent.parent
 
@@ -145,7 +146,7 @@ def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str,
 
 def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1) -> dict[str, Any]:
     """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
-    seven processes, endpoints, types, QoS, sim-time clocks and joins of the node system.
+    processes (a tug each), endpoints, types, QoS, sim-time clocks and joins of the node system.
     With `composed` every node in one process on one executor, as --layout composed (`raw`:
     CDR bytes, no message conversion), the best of `repeats` runs."""
     if composed:
@@ -158,7 +159,7 @@ def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = Fals
             run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
             runs.append(run)
         return best_of(runs, 'ms_per_step')
-    names = ('plant', *skeleton.SIM_TIME)
+    names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))
     reports = {name: work / f'skeleton-{name}.json' for name in names}
     cmd = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
            for name in names]
@@ -191,7 +192,8 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
               'ms_per_step': 1e3 * summary['wall_time_s'] / summary['steps'],
               'real_time_factor': summary['real_time_factor'], 'bag': str(out / 'bag')}
     result['cpu_ms_per_step'] = cpu_ms_per_step(
-        {name: json.loads((out / 'logs' / f'{name}.json').read_text()) for name in topics.NODES}, summary['steps'])
+        {name: json.loads((out / 'logs' / f'{name}.json').read_text())
+         for name in topics.start_order(tug_build.count(sc))}, summary['steps'])
     if trace:
         result['timeline'] = steptrace.timeline(out / 'trace')
     return result
@@ -470,7 +472,7 @@ def main(argv: list[str] | None = None) -> int:
         'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
         'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
         'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes,
-        'graph_processes': len(skeleton.SIM_TIME) + 1, 'graph_topics': len(skeleton.PER_STEP),
+        'graph_processes': len(skeleton.NAMES), 'graph_topics': len(skeleton.PER_STEP),
         'graph_readers': sum(skeleton.readers(t) for t in skeleton.PER_STEP)}
     if result['floor_message_bytes'] < max(sizes.values()):
         print('tugdp bench: the ring message is smaller than the chain\'s largest', file=sys.stderr)

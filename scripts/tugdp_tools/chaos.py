@@ -2,8 +2,10 @@
 
 Each run is a `scripts/tugdp run` of a short `paper` (`--duration`, 60 s of sim by default)
 whose scenario sets the launcher's own process fault (faults.kill_node, faults.kill_s): every
-node of the graph in turn (a seeded random order each round), killed at a step drawn at
-random, in a layout drawn from `--layouts` (processes; hosts needs root). For each run it records the outcome
+node of the run in turn, each tug too, in a seeded random order each round, killed at a step
+drawn at random, in a layout drawn from `--layouts` (processes; hosts needs root). A tug's
+death is survived (the run goes on): its row says how soon the plant counted it lost, from
+which step the fleet reallocates. For each run it records the outcome
 (survived, or ended by an exit that names the killed node), the wall time from the kill to
 the launcher's exit (logs/launcher.json) and to the command's, whether the bag was finished
 (readable by every tool without `recover`) or else recovered by `recover` and read back by
@@ -16,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
@@ -34,7 +37,8 @@ from tugdp_sim import bag, bagscan
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / 'docs' / 'data' / 'chaos.json'
-EXIT_TARGET_S = 2.0  # every run ends within this of the kill
+EXIT_TARGET_S = 2.0  # every run ends within this of the kill (but a tug's, which the run survives)
+COUNTED_LOST_TARGET_S = 1.5  # a killed tug is counted lost within the step deadline (1 s) + 0.5 s
 H_NS = 100_000_000  # paper's control period (0.1 s)
 
 
@@ -62,12 +66,15 @@ def scenario_file(folder: Path, node: str, kill_s: float) -> Path:
     return f
 
 
+NAMES = graph.start_order(4)  # paper's nodes, each of its four tugs among them
+
+
 def victims(rng: np.random.Generator, runs: int) -> list[str]:
-    """The node each run kills: every node of the graph in turn, in a fresh random order each
-    round, so N runs kill each node N / 8 times (give or take one)."""
+    """The node each run kills: every node of the run in turn (each tug too), in a fresh
+    random order each round, so N runs kill each node N / 12 times (give or take one)."""
     out: list[str] = []
     while len(out) < runs:
-        out += [str(n) for n in rng.permutation(list(graph.NODES))]
+        out += [str(n) for n in rng.permutation(list(NAMES))]
     return out[:runs]
 
 
@@ -106,7 +113,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
     if not kill.get('sent_wall'):
         row['outcome'] = 'no kill (the run ended first or failed to start)'
     elif p.returncode == 0:
-        row['outcome'] = 'survived'
+        row['outcome'] = 'survived'  # a tug's death is survived: the plant counts it lost
     else:
         named = f'node {node} died' in p.stderr or f'node {node}:' in p.stderr or f'{node}: exited' in p.stderr
         row['outcome'] = f'ended naming {node}' if named else 'ended without naming it'
@@ -116,6 +123,11 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
         row['kill_to_command_exit_s'] = ended - float(kill['sent_wall'])
         if events.get('death'):
             row['kill_to_death_seen_s'] = float(events['death']['seen_wall']) - float(kill['sent_wall'])
+        plant_report = launcher.read_report(out / 'logs' / 'plant.json') or {}
+        lost = [e for e in plant_report.get('fleet_events', []) if e['event'] == 'lost' and f'tug_{e["tug"]}' == node]
+        if lost:  # the fleet reallocates from the next step: the time to count the tug lost
+            row['kill_to_counted_lost_s'] = float(lost[0]['epoch_s']) - float(kill['sent_wall'])
+            row['lost_detected_by'] = lost[0]['detected_by']
     # the bag
     try:
         path = bag.mcap_file(out / 'bag')
@@ -167,11 +179,13 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
 
 def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
     killed = [r for r in rows if 'kill_to_launcher_exit_s' in r]
-    exits = [r['kill_to_launcher_exit_s'] for r in killed]
+    fatal = [r for r in killed if not graph.tug_of(r['node'])]  # the run ends on it
+    tugs = [r for r in killed if graph.tug_of(r['node'])]  # survived: counted lost, the run goes on
+    exits = [r['kill_to_launcher_exit_s'] for r in fatal]
     return {
         'runs': len(rows),
         'killed': len(killed),
-        'by_node': {n: sum(1 for r in rows if r['node'] == n) for n in graph.NODES},
+        'by_node': {n: sum(1 for r in rows if r['node'] == n) for n in NAMES},
         'by_layout': {lay: sum(1 for r in rows if r['layout'] == lay) for lay in sorted({r['layout'] for r in rows})},
         'ended_naming_the_node': sum(1 for r in killed if r['outcome'].startswith('ended naming')),
         'survived': sum(1 for r in killed if r['outcome'] == 'survived'),
@@ -179,6 +193,11 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
         'bags_recovered': sum(1 for r in rows if not r['bag_finished'] and r.get('recovered_readable')),
         'bags_lost': sum(1 for r in rows if not r['bag_finished'] and not r.get('recovered_readable')),
         'exit_max_s': max(exits) if exits else None,
+        'tugs_killed': len(tugs),
+        'tugs_survived': sum(1 for r in tugs if r['outcome'] == 'survived'),
+        'counted_lost_max_s': max((r.get('kill_to_counted_lost_s', math.inf) for r in tugs), default=None),
+        'counted_lost_within_target': sum(1 for r in tugs if r.get('kill_to_counted_lost_s', math.inf)
+                                          <= COUNTED_LOST_TARGET_S),
         'exit_median_s': float(np.median(exits)) if exits else None,
         'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
         'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in killed), default=None),
@@ -189,6 +208,7 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
                                         and r['steps_lost_by_the_kill'] is not None), default=None),
         'nothing_left': sum(1 for r in rows if r['nothing_left']),
         'target_s': EXIT_TARGET_S,
+        'counted_lost_target_s': COUNTED_LOST_TARGET_S,
     }
 
 
@@ -228,7 +248,8 @@ def main(argv: list[str] | None = None) -> int:
         reliability.DOC.write_text(reliability.render(json.loads(reliability.DATA.read_text())))
         print(f'chaos: wrote {DATA} and {reliability.DOC}', file=sys.stderr)
     ok = (result['bags_lost'] == 0 and result['nothing_left'] == result['runs']
-          and result['exits_within_target'] == result['killed'])
+          and result['exits_within_target'] == result['killed'] - result['tugs_killed']
+          and result['counted_lost_within_target'] == result['tugs_survived'] == result['tugs_killed'])
     return 0 if ok else 1
 
 

@@ -1,8 +1,8 @@
 """One process of the graph floor: the tugdp graph's per-step traffic with nothing computed.
 
 The ring of tugdp_tools.ring is the floor of the lockstep's chain alone. The node system
-carries more every step: nine topics, /clock to guidance and to the time source of every
-sim-time node, every topic to the recorder. This stand-in has the seven processes, the
+carries more every step: its topics (a report per tug), /clock to guidance and to the time source of every
+sim-time node, every topic to the recorder. This stand-in has the processes (the paper's four tugs), the
 endpoints (tugdp_core.graph.NODES), the message types, the QoS, the sim-time clocks, the publish order
 and the step joins of the real nodes, and no maths, no validation and no bag writing: each
 node publishes default messages of step k as soon as it has what the real node needs for
@@ -26,11 +26,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import statistics
 import struct
 import sys
+import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 import rclpy
@@ -44,56 +47,71 @@ from std_msgs.msg import String
 
 from tugdp_core import graph as topics
 from tugdp_core.join import StepJoin
-from tugdp_ros import convert, qos
+from tugdp_ros import convert, qos, transport
 from tugdp_ros.convert import message_class
 from tugdp_ros.lifecycle import cpu_s, make_executor, spin_for, teardown
 from tugdp_sim.bag import cdr_stamp_ns
 
 RECORDER = topics.RECORDER
 TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_ros.lifecycle.teardown
-PER_STEP = topics.PER_STEP  # what the skeleton's recorder takes
-SIM_TIME = topics.SIM_TIME  # each has a time source on /clock
-readers = topics.reader_count
+TUGS = 4  # the paper's fleet: a tug node each (tug_i in namespace /tug_i)
+PER_STEP = topics.per_step(TUGS)  # what the skeleton's recorder takes
+SIM_TIME = topics.sim_time_nodes(TUGS)  # each has a time source on /clock
+NAMES = topics.start_order(TUGS)  # one process each
+
+
+def readers(topic: str) -> int:
+    return topics.reader_count(topic, TUGS)
+
+
+def shared(name: str, topic: str) -> str:
+    """A tug's name for a topic of the whole system (from its namespace /tug_i: the root's)."""
+    return topic if not topics.tug_of(name) or topic in topics.FLEET_TOPICS or topic.startswith('/') else '/' + topic
 
 
 def stamp_offset(topic: str) -> int:
     """Byte of the stamp in a topic's CDR: 4, after the encapsulation header; 8 for a
     MarkerArray, whose first marker's header follows the sequence length."""
-    return 8 if topics.TYPES[topic].endswith('/MarkerArray') else 4
+    return 8 if topics.type_of(topic).endswith('/MarkerArray') else 4
 
 
 class Skeleton(Node):
     def __init__(self, name: str, steps: int, h_ns: int, raw: bool = False) -> None:
-        super().__init__(name, parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
+        super().__init__(topics.ros_node(name), namespace=topics.namespace(name),
+                         parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
+        self.graph_name = name
         self.steps, self.h_ns, self.raw = steps, h_ns, raw
         self.done = False
         self.started = False
         self.cpu_ready_s = 0.0
         self.last_heard = time.monotonic()
         self.heard: set[str] = set()
-        self.ready_pub = self.create_publisher(String, topics.READY, qos.PUB)
+        self.ready_pub = self.create_publisher(String, shared(name, topics.READY), qos.PUB)
         if name == 'plant':
             self.create_subscription(String, topics.READY, lambda m: self.heard.add(m.data), qos.PUB)
         self.pubs: dict[str, tuple[Any, Any]] = {}
         self.raw_pubs: dict[str, tuple[bytearray, int]] = {}  # with raw: topic -> (CDR, stamp offset)
         self.counts: dict[str, int] = {}
-        self.role = topics.NODES[name]
+        self.role = topics.row(name)
         if name == RECORDER:
-            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._counter(t), qos.SUB,
+            self.subs = [self.create_subscription(message_class(topics.type_of(t)), t, self._counter(t), qos.SUB,
                                                   raw=True) for t in PER_STEP if t not in self.role.publishes]
         else:
             for t in self.role.publishes:
-                msg = message_class(topics.TYPES[t])()
+                msg = message_class(topics.type_of(t))()
                 if hasattr(msg, 'header'):
                     msg.header.frame_id = topics.FRAME_MAP
                 if hasattr(msg, 'markers'):  # a MarkerArray: one marker, which carries the stamp
                     msg.markers = [message_class('visualization_msgs/msg/Marker')()]
-                self.pubs[t] = (self.create_publisher(type(msg), t, qos.PUB), msg)
+                full = topics.fleet_topic(t, topics.tug_of(name)) if t in topics.FLEET_TOPICS else t
+                self.pubs[full] = (self.create_publisher(type(msg), shared(name, t), qos.pub(t)), msg)
                 if raw:  # the CDR bytes, and where the stamp is
-                    self.raw_pubs[t] = (bytearray(serialize_message(msg)), stamp_offset(t))
-            self.join = StepJoin(self.role.reads, self._step, in_order=True)  # the nodes' own join
-            self.subs = [self.create_subscription(message_class(topics.TYPES[t]), t, self._joiner(t),
-                                                  qos.SUB, raw=raw) for t in self.role.reads]
+                    self.raw_pubs[full] = (bytearray(serialize_message(msg)), stamp_offset(t))
+            reads = topics.reads(name, TUGS)
+            self.join = StepJoin(reads, self._step, in_order=True)  # the nodes' own join
+            self.subs = [self.create_subscription(message_class(topics.type_of(t)), shared(name, t), self._joiner(t),
+                                                  qos.FLEET_SUB if topics.base_topic(t) in topics.FLEET_TOPICS
+                                                  else qos.SUB, raw=raw) for t in reads]
         self.step_ns: list[int] = []
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
@@ -107,10 +125,10 @@ class Skeleton(Node):
         if self.started or not self._matched():
             return
         self.cpu_ready_s = cpu_s()
-        if self.get_name() != 'plant':
+        if self.graph_name != 'plant':
             self.started = True
-            self.ready_pub.publish(String(data=self.get_name()))
-        elif self.heard >= set(SIM_TIME):
+            self.ready_pub.publish(String(data=self.graph_name))
+        elif self.heard >= set(NAMES) - {'plant'}:
             self.started = True
             self.t_last = time.perf_counter_ns()
             self.publish(0)
@@ -123,7 +141,7 @@ class Skeleton(Node):
         t_ns = k * self.h_ns
         if self.raw:
             for t, (pub, _) in self.pubs.items():
-                data, at = self.raw_pubs[t]
+                data, at = self.raw_pubs[t]  # t: the graph name (tug_i/report)
                 order = '<' if data[1] & 1 else '>'  # the CDR encapsulation's byte order
                 struct.pack_into(f'{order}iI', data, at, *divmod(t_ns, 1_000_000_000))
                 pub.publish(bytes(data))
@@ -154,7 +172,7 @@ class Skeleton(Node):
         return join
 
     def _step(self, k: int, _msgs: dict[str, Any]) -> None:
-        if self.get_name() == 'plant':  # tugs/command of step k: the plant publishes step k+1
+        if self.graph_name == 'plant':  # tugs/command and every tug's report of step k: step k+1
             now = time.perf_counter_ns()
             self.step_ns.append(now - self.t_last)
             self.t_last = now
@@ -169,7 +187,7 @@ class Skeleton(Node):
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument('--node', choices=tuple(topics.NODES), help='the node this process is (or --composed)')
+    ap.add_argument('--node', choices=NAMES, help='the node this process is (or --composed)')
     ap.add_argument('--composed', action='store_true', help='every node of the graph in this one process')
     ap.add_argument('--raw', action='store_true', help='per-step topics as CDR bytes, no message conversion')
     ap.add_argument('--steps', type=int, required=True, help='steps after step 0 (>= 1)')
@@ -181,14 +199,19 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f'--steps {args.steps}: must be >= 1')
     if (args.node is None) == (not args.composed):
         ap.error('give either --node NAME or --composed')
+    if args.node and topics.tug_of(args.node):  # a vessel: UDPv4 on loopback, as the launcher runs a tug
+        base = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+        profile = Path(tempfile.mkdtemp(prefix='tugdp-vessel-')) / 'vessel.xml'
+        profile.write_text(transport.udp_profile(Path(base) if base else None, transport.LOOPBACK))
+        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     h_ns = topics.period_ns(args.control_period)
-    nodes = [Skeleton(name, args.steps, h_ns, args.raw) for name in (topics.NODES if args.composed else (args.node,))]
+    nodes = [Skeleton(name, args.steps, h_ns, args.raw) for name in (NAMES if args.composed else (args.node,))]
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
-    plant = next((n for n in nodes if n.get_name() == 'plant'), None)
+    plant = next((n for n in nodes if n.graph_name == 'plant'), None)
     try:
         end = time.monotonic() + args.timeout
         while not all(n.done for n in nodes):

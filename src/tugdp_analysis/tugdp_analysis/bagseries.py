@@ -227,11 +227,18 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
         last = max(steps)
         steps = {k for k in steps if k % stride == 0 or k == last}
     diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
+    fleet: list[dict[str, Any]] = []  # each tug lost or back, as the plant said (tugdp/fleet), in order
     for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
         if m.topic == diagnostics:
             for st in decode(m).status:
-                diag.setdefault(st.name, {}).update({kv.key: kv.value for kv in st.values})
+                values = {kv.key: kv.value for kv in st.values}
+                if st.name == sim_convert.FLEET_STATUS:
+                    fleet.append({'t_s': m.log_time_ns * 1e-9, 'tug': values.get('tug', ''),
+                                  'event': values.get('event', ''), 'detected_by': values.get('detected_by', ''),
+                                  'message': st.message})
+                    continue
+                diag.setdefault(st.name, {}).update(values)
         k, off = divmod(m.log_time_ns, h_ns)
         if (m.topic in rows and m.topic not in (fq(topics.READY), diagnostics) and not off
                 and k in steps and k not in rows[m.topic]):
@@ -268,7 +275,7 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
             missing = [sig.missing] * width if width else sig.missing
             s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in ks],
                                dtype=DTYPES.get(name))
-    return s, {'counts': counts, 'diagnostics': diag, 'scenario': sc, 'custom_data': custom}
+    return s, {'counts': counts, 'diagnostics': diag, 'fleet_events': fleet, 'scenario': sc, 'custom_data': custom}
 
 
 def write_series(series: dict[str, np.ndarray], out: Path) -> Path:

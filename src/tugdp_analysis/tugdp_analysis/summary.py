@@ -47,7 +47,7 @@ def from_bag(bag_dir: Path) -> dict[str, Any]:
         'missed_deadlines': int(plant.get('missed_deadlines', 0)),
         **m,
         'rejected_messages': {n: r for n, r in sorted(rejected.items()) if r},
-        'faults': fault_effects(series, sc),
+        'faults': fault_effects(series, sc, info['fleet_events']),
         'consequence': consequence(series),
         'bag': str(Path(bag_dir)),
         'bag_state': bag_state(bag_dir, series, custom),
@@ -82,8 +82,10 @@ def consequence(s: dict[str, np.ndarray]) -> dict[str, Any]:
             'worst_margin': float(finite.min()) if finite.size else None}
 
 
-def fault_effects(s: dict[str, np.ndarray], sc: Any) -> dict[str, Any]:
-    """What each fault of the scenario did, measured against the truth."""
+def fault_effects(s: dict[str, np.ndarray], sc: Any, fleet_events: list[dict[str, Any]] | None = None
+                  ) -> dict[str, Any]:
+    """What each fault of the scenario did, measured against the truth; `fleet_events`: each
+    tug the plant counted lost or back, and how it saw it (the bag's tugdp/fleet diagnostics)."""
     t, eta = s['t'], s['eta']
     target = core_build.target(sc)
     to_b = np.hypot(eta[:, 0] - target[0], eta[:, 1] - target[1])
@@ -105,8 +107,14 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any) -> dict[str, Any]:
             'max_distance_to_b_after_m': _max(to_b[after]),
         }
     links = tug_links(s, float(sc['run.control_period_s']))
+    for link in links:  # how the plant saw it go (none in-process: the fault is scheduled there)
+        seen = [e for e in fleet_events or () if e['tug'] == f'tug_{link["tug"]}' and e['event'] == 'lost']
+        link['lost_detected_by'] = seen[0]['detected_by'] if seen else (
+            'scheduled (in-process)' if link['lost_from_s'] is not None else None)
     if links:
         out['tug_links'] = links
+    if fleet_events:
+        out['fleet_events'] = fleet_events
     start, end = (float(x) for x in sc['faults.gnss_outage_s'])
     if end > start:
         during, after = (t >= start) & (t < end), (t >= end) & (t < end + 60.0)

@@ -154,8 +154,9 @@ class PlantNode(TugdpNode):
             self.fleet.lose(i)
             self.dead.discard(i)
             self.requests.pop(i, None)
+            # wall times for the bench only (how soon a dead tug is counted lost), never for the maths
             self.losses.append({'tug': i, 'event': 'lost', 'step': k, 'detected_by': how,
-                                'after_wall_s': self.wall_time() - self.t_published})
+                                'after_step_start_s': self.wall_time() - self.t_published, 'epoch_s': time.time()})
             self.send(self.diag_pub, fleet_event_msg(graph.stamp_ns(k, self.h_ns), i, 'lost', how, text))
             self.send(self.pub_ready, String(data=handshake.lost(f'tug_{i}')))
         self.await_counted()
