@@ -314,3 +314,67 @@ def test_a_killed_node_fails_the_run_naming_it_and_leaves_no_namespaces(tmp_path
     assert 'node observer died' in err, err
     assert sum(1 for m in bag.read(tmp_path / 'bag') if m.topic == '/clock') > 0
     assert of_launcher(run.pid) == []
+
+
+def scenario_with(tmp_path: Path, name: str, **overrides: str) -> Path:
+    """A scenario file of ours extending `paper` with these overrides (key__sub: its YAML value)."""
+    lines = ['extends: paper', 'meta:', f'  name: {{value: {name}, source: ours, reason: "a test"}}',
+             '  description: {value: "a test", source: ours, reason: "a test"}', 'overrides:']
+    lines += [f'  {k.replace("__", ".")}: {{value: {v}, source: ours, reason: "a test"}}' for k, v in overrides.items()]
+    f = tmp_path / f'{name}.yaml'
+    f.write_text('\n'.join(lines) + '\n')
+    return f
+
+
+@pytest.mark.system
+@needs_root
+def test_a_tugs_link_cut_mid_run_is_survived_and_the_tug_rejoins_once_it_is_up(tmp_path: Path) -> None:
+    """tug_2's vessel loses its network link (its veth down) at 10 s of sim time and gets it
+    back at 20 s: the plant counts tug_2 lost at about the step of the cut, the others carry
+    on, and once the link is up the tug hears it was lost, asks to join again and is granted;
+    the run ends well and every namespace is gone."""
+    f = scenario_with(tmp_path, 'cut', run__duration_s='60.0', links__cut_from_s='[0.0, 10.0, 0.0, 0.0]',
+                      links__cut_until_s='[0.0, 20.0, 0.0, 0.0]')
+    out = tmp_path / 'run'
+    run = subprocess.Popen([str(TUGDP), 'run', '--scenario', str(f), '--layout', 'hosts', '--no-plots', '--out',
+                            str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    stdout, err = run.communicate(timeout=400)
+    assert run.returncode == 0, stdout + err
+    assert of_launcher(run.pid) == []
+    launched = json.loads((out / 'logs' / 'launcher.json').read_text())
+    assert [a['what'] for a in launched['actions']] == ['tug_2 link down', 'tug_2 link up']
+    assert launched['actions'][0]['clock_ns'] >= 100 * 10**8 and launched['actions'][1]['clock_ns'] >= 200 * 10**8
+    events = json.loads((out / 'logs' / 'plant.json').read_text())['fleet_events']
+    assert [(e['tug'], e['event']) for e in events] == [(2, 'lost'), (2, 'rejoined')], events
+    cut_step = launched['actions'][0]['clock_ns'] // 10**8
+    assert cut_step <= events[0]['step'] <= cut_step + 5 and events[0]['detected_by'] in ('liveliness', 'deadline')
+    assert events[1]['step'] >= launched['actions'][1]['clock_ns'] // 10**8 and events[1]['detected_by'] == 'handshake'
+    summary = json.loads((out / 'summary.json').read_text())
+    link = summary['faults']['tug_links'][1]
+    assert link['lost_from_s'] is not None and link['back_from_s'] is not None
+    assert summary['missed_deadlines'] == 0
+
+
+@needs_root
+def test_netem_on_a_tugs_link_is_set_or_named_as_missing_from_the_kernel(tmp_path: Path) -> None:
+    """links.netem_* on tug_1's link: where the kernel has sch_netem the qdisc is on its veth
+    (the run goes); where it lacks it (this machine's), one line naming it, exit 2, and no
+    namespace is left."""
+    probe = f'tugdp-netem-probe-{os.getpid()}'
+    subprocess.run(['ip', 'netns', 'add', probe], check=True)
+    try:
+        subprocess.run(['ip', '-n', probe, 'link', 'set', 'lo', 'up'], check=True)
+        have = subprocess.run(['ip', 'netns', 'exec', probe, 'tc', 'qdisc', 'add', 'dev', 'lo', 'root', 'netem',
+                               'delay', '1ms'], capture_output=True).returncode == 0
+    finally:
+        subprocess.run(['ip', 'netns', 'delete', probe], check=True)
+    f = scenario_with(tmp_path, 'netem', run__duration_s='5.0', links__netem_delay_ms='[20.0, 0.0, 0.0, 0.0]',
+                      links__netem_loss_pct='[5.0, 0.0, 0.0, 0.0]')
+    run = subprocess.run([str(TUGDP), 'run', '--scenario', str(f), '--layout', 'hosts', '--no-plots', '--out',
+                          str(tmp_path / 'run')], capture_output=True, text=True, timeout=300)
+    if have:
+        assert run.returncode == 0, run.stderr[-3000:]
+    else:
+        assert run.returncode == 2 and run.stderr.count('\n') == 1, run.stderr
+        assert 'tug_1' in run.stderr and 'netem' in run.stderr and 'sch_netem' in run.stderr, run.stderr
+    assert [n for n in namespaces() if n.startswith(hosts.PREFIX)] == []

@@ -147,6 +147,78 @@ spin(PassThrough().node)
 '''
 
 
+# A tug of the user's in place of tug_2: node `tug` in namespace /tug_2, ideal (it delivers its
+# command: the paper's tugs have no lag and no rate limit), on a perfect link. It keeps the
+# tug's contract of docs/interfaces.md: its slot of /tugs/command, its report on
+# /tug_2/report (liveliness AUTOMATIC, lease 1 s), the handshake on /system/ready; it ends by
+# itself after step N-1, the last a tug reports. argv: its number, its limit (N), N.
+TUG_SCRIPT = COMMON + '''
+import secrets
+
+from rclpy.duration import Duration
+from rclpy.qos import LivelinessPolicy
+from std_msgs.msg import String
+from tugdp_msgs.msg import TugCommand, TugReport
+
+I, F_MAX, N = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
+NAME = f'tug_{I}'
+REPORT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                    durability=DurabilityPolicy.TRANSIENT_LOCAL, liveliness=LivelinessPolicy.AUTOMATIC,
+                    liveliness_lease_duration=Duration(seconds=1.0))
+
+
+class MyTug:
+    def __init__(self):
+        self.node = Node('tug', namespace=f'/{NAME}')
+        self.node.finished = False
+        self.nonce = secrets.token_hex(4)
+        self.first = None  # granted from this step
+        self.pending = {}  # step -> command heard before the grant
+        self.asked = False
+        self.report = self.node.create_publisher(TugReport, f'/{NAME}/report', REPORT)
+        self.ready = self.node.create_publisher(String, '/system/ready', PUB)
+        self.commands = self.node.create_subscription(TugCommand, '/tugs/command', self.on_command, SUB)
+        self.node.create_subscription(String, '/system/ready', self.on_word, SUB)
+        self.node.create_timer(0.05, self.ask)
+
+    def ask(self):
+        if not self.asked and self.commands.get_publisher_count() and self.report.get_subscription_count() >= 2:
+            self.asked = True
+            self.ready.publish(String(data=NAME))
+            self.ready.publish(String(data=f'{NAME} join {self.nonce}'))
+
+    def on_word(self, msg):
+        f = msg.data.split()
+        if f[:4] == ['plant', 'grants', NAME, self.nonce] and self.first is None:
+            self.first = int(f[5])
+            for k in sorted(self.pending):
+                self.step(k, self.pending[k])
+
+    def on_command(self, msg):
+        k = ns(msg.header.stamp) // 100_000_000
+        if self.first is None:
+            self.pending[k] = msg
+        elif self.first <= k < N:
+            self.step(k, msg)
+
+    def step(self, k, cmd):
+        if k < self.first or k >= N:
+            return
+        out = TugReport(tug=I, state=TugReport.STATE_PUSHING, force=cmd.force[I - 1], command_received=True,
+                        available=True, f_max=F_MAX)
+        out.header.stamp = cmd.header.stamp
+        out.header.frame_id = 'base_link_frd'
+        self.report.publish(out)
+        if k == N - 1:
+            self.report.wait_for_all_acked(Duration(seconds=2.0))
+            self.node.finished = True
+
+
+rclpy.init(args=sys.argv)
+spin(MyTug().node)
+'''
+
+
 def tugdp_run(out: Path, *args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--seed', '7', '--duration', str(DURATION_S),
                            '--no-plots', '--out', str(out), *args], cwd=ROOT, env=dict(os.environ), text=True,
@@ -223,6 +295,25 @@ def test_a_plain_rclpy_pd_controller_replaces_the_smc(tmp_path: Path) -> None:
     for (_, w), (_, a) in zip(wrench, status, strict=True):
         assert stamp_ns(a) == stamp_ns(w)
         assert list(a.tau_demanded) == [w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z]
+
+
+@pytest.mark.system
+def test_a_tug_of_the_users_replaces_tug_2_and_the_ship_moves_as_with_the_bundled_one(tmp_path: Path) -> None:
+    """A tug written here (rclpy and the message packages only) takes tug_2's place: the plant
+    grants it, sums its reports, and the ship's state is the bundled tugs' to the last bit."""
+    out, ref = tmp_path / 'mytug', tmp_path / 'bundled'
+    r = tugdp_run(out, '--replace', f'tug_2={script(tmp_path, "mytug.py", TUG_SCRIPT)} 2 0.5 {STEPS}')
+    lockstep_done(out, 'tug_2', r)
+    assert r.returncode == 0 and tugdp_run(ref, '--in-process').returncode == 0
+    reports = messages(out / 'bag', '/tug_2/report')
+    assert [stamp_ns(m) for _, m in reports] == [k * H_NS for k in range(STEPS)]  # steps 0..N-1
+    states = [m for _, m in messages(out / 'bag', '/ship/state')]
+    want = [m for _, m in messages(ref / 'bag', '/ship/state')]
+    assert len(states) == len(want) == STEPS + 1
+    for a, b in zip(states, want, strict=True):
+        assert list(a.eta) == list(b.eta) and list(a.nu) == list(b.nu), stamp_ns(a)
+    words = [m.data for _, m in messages(out / 'bag', '/system/ready')]
+    assert any(w.startswith('plant grants tug_2 ') and w.endswith(' from 0') for w in words), words
 
 
 @pytest.mark.system

@@ -1,7 +1,13 @@
 """The tug core (tugdp_tug): its loss policy and its radio link against closed forms."""
 from __future__ import annotations
 
+import json
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -146,3 +152,84 @@ def test_the_six_tug_fleet_berths_through_each_tug_fault(name: str) -> None:
     else:
         assert first['lost_from_s'] == pytest.approx(700.0)
         assert first['back_from_s'] == (pytest.approx(900.0) if name.endswith('restart') else None)
+
+
+# -- the tugs as nodes: one process each, faults played by the launcher ---------------------
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def short(tmp_path: Path, base: str, duration_s: float, **overrides: Any) -> Path:
+    """A scenario file of ours extending bundled `base`, shorter, its faults moved early."""
+    lines = [f'extends: {base}', 'meta:', f'  name: {{value: short-{base}, source: ours, reason: "a test"}}',
+             '  description: {value: "a short run of it", source: ours, reason: "a test"}', 'overrides:',
+             f'  run.duration_s: {{value: {duration_s}, source: ours, reason: "short"}}']
+    lines += [f'  {k.replace("__", ".")}: {{value: {v}, source: ours, reason: "early"}}' for k, v in overrides.items()]
+    f = tmp_path / f'short-{base}.yaml'
+    f.write_text('\n'.join(lines) + '\n')
+    return f
+
+
+def run_both(tmp_path: Path, scenario_file: Path) -> tuple[Path, Path]:
+    """The scenario across nodes (processes) and in-process; both run folders."""
+    nodes, inproc = tmp_path / 'nodes', tmp_path / 'inproc'
+    for out, extra in ((nodes, []), (inproc, ['--in-process'])):
+        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', str(scenario_file), '--no-plots',
+                            '--out', str(out), *extra], cwd=ROOT, env=dict(os.environ), text=True, capture_output=True,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr[-3000:]
+    return nodes, inproc
+
+
+def equal_series(a: Path, b: Path) -> list[str]:
+    """Every signal of the two bags equal to the last bit (the names of those that differ)."""
+    from tugdp_analysis import bagseries
+    sa, sb = bagseries.read_series(a / 'bag')[0], bagseries.read_series(b / 'bag')[0]
+    assert set(sa) == set(sb)
+    return [k for k in sa if not np.array_equal(sa[k], sb[k], equal_nan=sa[k].dtype.kind == 'f')]
+
+
+def fleet_events(run: Path) -> list[dict[str, Any]]:
+    return json.loads((run / 'summary.json').read_text())['faults'].get('fleet_events', [])
+
+
+@pytest.mark.system
+def test_a_killed_tug_process_is_counted_lost_at_its_step_and_a_restarted_one_rejoins(tmp_path: Path) -> None:
+    """fleet-tolerant-restart, shortened: the launcher kills tug_1's process at the step of
+    10 s and starts it again at 20 s; the plant counts it lost from step 100 (by liveliness or
+    the step deadline), grants its new process from step 200, and the run equals the
+    in-process one to the last bit (the fault is on a step; the tugs' cores are the same)."""
+    f = short(tmp_path, 'fleet-tolerant-restart', 30.0, faults__kill_s=10.0, faults__restart_s=20.0)
+    nodes, inproc = run_both(tmp_path, f)
+    assert equal_series(nodes, inproc) == []
+    events = fleet_events(nodes)
+    assert [(e['tug'], e['event'], round(e['t_s'], 6)) for e in events] == [('tug_1', 'lost', 10.0),
+                                                                            ('tug_1', 'rejoined', 20.0)]
+    assert events[0]['detected_by'] in ('liveliness', 'deadline') and events[1]['detected_by'] == 'handshake'
+    launched = json.loads((nodes / 'logs' / 'launcher.json').read_text())
+    assert [k['node'] for k in launched['kills']] == ['tug_1'] and launched['kills'][0]['clock_ns'] == 100 * 10**8
+    assert [r['node'] for r in launched['restarts']] == ['tug_1']
+    plant = json.loads((nodes / 'logs' / 'plant.json').read_text())
+    lost = plant['fleet_events'][0]
+    assert lost['step'] == 100 and lost['epoch_s'] - launched['kills'][0]['sent_wall'] < 1.0 + 0.5 + 1.0
+    link = json.loads((nodes / 'summary.json').read_text())['faults']['tug_links'][0]
+    assert link['lost_from_s'] == pytest.approx(10.0) and link['back_from_s'] == pytest.approx(20.0)
+    assert link['lost_detected_by'] == events[0]['detected_by']
+
+
+@pytest.mark.system
+def test_a_silent_tug_is_survived_and_the_radio_link_is_the_same_across_nodes(tmp_path: Path) -> None:
+    """tug-silent on the paper's four tugs, shortened, with tug 2's link losing commands in
+    bursts meanwhile: tug_1's process killed at 10 s is never back, the recorder ends without
+    its exit diagnostics, the run exits 0, and every signal equals the in-process run's."""
+    f = short(tmp_path, 'tug-silent', 25.0, faults__kill_s=10.0, links__p_good_bad='[0.0, 0.2, 0.0, 0.0]',
+              links__p_bad_good='[1.0, 0.3, 1.0, 1.0]', links__loss_from_s=5.0, links__loss_until_s=20.0)
+    nodes, inproc = run_both(tmp_path, f)
+    assert equal_series(nodes, inproc) == []
+    assert [(e['tug'], e['event']) for e in fleet_events(nodes)] == [('tug_1', 'lost')]
+    from tugdp_analysis import bagseries
+    s = bagseries.read_series(nodes / 'bag')[0]
+    assert s['lost'][101:, 0].all() and not s['lost'][:101].any() and not s['available'][101:, 0].any()
+    assert 20 < (~s['command_received'][:, 1]).sum() < 120  # tug 2's link lost commands in bursts
+    recorder = json.loads((nodes / 'logs' / 'recorder.json').read_text())
+    assert recorder['exit_code'] == 0 and not (nodes / 'logs' / 'tug_1.json').exists()

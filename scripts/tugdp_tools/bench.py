@@ -433,6 +433,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="only the recorder's crash-bound flushes' slowdown of the lockstep (flush_slowdown)")
     ap.add_argument('--death-only', action='store_true',
                     help='only the exit after a node death (death_exit_max_s)')
+    ap.add_argument('--tugs-only', action='store_true',
+                    help='only the tugs as nodes: a killed tug counted lost, processes over their ring floor, '
+                         'composed real time (tugdp_tools.bench_tugs; with --doc into docs/data/tugs_bench.json)')
     ap.add_argument('--render-only', action='store_true',
                     help='with --doc: only rewrite the generated blocks from docs/data/bench.json, no run '
                          '(python -m tugdp_tools.bench_doc)')
@@ -460,6 +463,22 @@ def main(argv: list[str] | None = None) -> int:
     if args.flush_only:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
                      'flush_slowdown', 'slowdown', bench_doc.flush_line)
+    if args.tugs_only:
+        from tugdp_tools import bench_tugs
+        stamp = time.strftime('%Y%m%dT%H%M%S')
+        target = bench_tugs.DATA if args.doc else (args.out or Path('runs') / f'bench-tugs-{stamp}.json')
+        try:
+            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+                r = bench_tugs.measure(sc, Path(tmp), silence_runs=2 if args.quick else 5,
+                                       repeats=1 if args.quick else 2)
+        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(json.dumps(r, indent=2) + '\n')
+        print(bench_tugs.line(r))
+        print(f'tugdp bench: wrote {target}', file=sys.stderr)
+        return 0
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
                      'max_s', bench_doc.death_line)

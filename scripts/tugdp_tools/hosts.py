@@ -1,10 +1,18 @@
-"""`scripts/tugdp run --layout hosts`: the node graph on three "hosts", each a Linux network
-namespace of its own, joined through a fourth namespace holding a Linux bridge (the switch):
+"""`scripts/tugdp run --layout hosts`: the node graph on "hosts", each a Linux network
+namespace of its own, joined through one more namespace holding a Linux bridge (the switch):
+the ship's two, the shore, and a vessel per tug.
 
     host (namespace tugdp<pid>-<host>)                        link                switch (tugdp<pid>-switch)
     ship    plant, sensors                                    eth0 .1 --veth-- port ship    -+
-    bridge  observer, guidance, smc, allocator, consequence   eth0 .2 --veth-- port bridge  -+- br0
-    shore   recorder (and the launcher's progress relay)      eth0 .3 --veth-- port shore   -+
+    bridge  observer, guidance, smc, allocator, consequence   eth0 .2 --veth-- port bridge  -+
+    shore   recorder (and the launcher's progress relay)      eth0 .3 --veth-- port shore   -+- br0
+    tug_1   tug_1                                             eth0 .4 --veth-- port tug_1   -+
+    ...     (one per tug of the scenario)                                                    -+
+
+A scenario can put tc netem delay and loss on a tug's link (links.netem_delay_ms,
+links.netem_loss_pct: every packet its vessel sends) and cut it mid-run (links.cut_from_s,
+links.cut_until_s: its veth down, then up, at those sim times, played by the launcher on
+/clock): the plant counts the tug lost, and it joins again once its link is back.
 
 The hosts share a private /24 (10.192.0.0/10 space, picked from the launcher's pid) that
 exists only inside them: each host has loopback, its veth `eth0` with one address, the
@@ -38,11 +46,12 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from tugdp_core import graph
-from tugdp_ros import transport
+from tugdp_ros import launcher, transport
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
 # vessel of its own (host tug_i, `fleet_hosts`).
@@ -119,6 +128,38 @@ def _alive(pid: int) -> bool:
     return True
 
 
+@dataclass(frozen=True)
+class NetLink:
+    """The network under a tug's radio link in this layout (its veth): tc netem delay and
+    loss, and a cut (link down at cut_from_s of sim time, up at cut_until_s; none if not after)."""
+
+    delay_ms: float = 0.0
+    loss_pct: float = 0.0
+    cut_from_s: float = 0.0
+    cut_until_s: float = 0.0
+
+    @property
+    def netem(self) -> bool:
+        return self.delay_ms > 0.0 or self.loss_pct > 0.0
+
+    @property
+    def cut(self) -> bool:
+        return self.cut_until_s > self.cut_from_s
+
+
+def net_links(v: Any) -> dict[str, NetLink]:
+    """Each tug's NetLink from scenario values (links.netem_*, links.cut_*), by host name, if any is set."""
+    def entry(values: Any, i: int) -> float:
+        return float(values[0] if len(values) == 1 else values[i - 1])
+    out = {}
+    for i in range(1, len(v['tugs.contact_x_m']) + 1):
+        link = NetLink(entry(v['links.netem_delay_ms'], i), entry(v['links.netem_loss_pct'], i),
+                       entry(v['links.cut_from_s'], i), entry(v['links.cut_until_s'], i))
+        if link.netem or link.cut:
+            out[f'tug_{i}'] = link
+    return out
+
+
 def fleet_hosts(n: int) -> dict[str, tuple[str, ...]]:
     """A host (a vessel) per tug: host tug_i runs tug_i."""
     return {name: (name,) for name in graph.fleet_names(n)}
@@ -129,8 +170,12 @@ class Hosts:
     on its host, `progress_listener` makes the launcher's listener (a relay on a host)."""
 
     def __init__(self, out: Path, env: Mapping[str, str] | None = None, pid: int | None = None,
-                 hosts: Mapping[str, tuple[str, ...]] = HOSTS, tugs: int = 0) -> None:
+                 hosts: Mapping[str, tuple[str, ...]] = HOSTS, tugs: int = 0,
+                 links: Mapping[str, NetLink] | None = None) -> None:
         hosts = {**hosts, **fleet_hosts(tugs)}
+        self.links = dict(links or {})
+        if set(self.links) - set(hosts):
+            raise HostsError(f'hosts layout: network faults for hosts it lacks: {sorted(set(self.links) - set(hosts))}')
         placed = [n for names in hosts.values() for n in names]
         nodes = graph.start_order(tugs)
         missing = sorted(set(nodes) - set(placed))
@@ -285,10 +330,43 @@ class Hosts:
             self.profiles[host] = self.profiles_dir() / f'{host}.xml'
             self.profiles[host].write_text(host_profile(base, address))
         self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'up')
+        for host, link in self.links.items():
+            if link.netem:
+                self._netem(host, link)
         (self.profiles_dir() / 'layout.json').write_text(json.dumps(
             {'subnet': str(self.subnet), 'pid': self.pid,
              'hosts': {h: {'namespace': self.ns(h), 'address': self.addresses[h], 'nodes': list(names)}
                        for h, names in self.hosts.items()}}, indent=2) + '\n')
+
+    def _netem(self, host: str, link: NetLink) -> None:
+        """tc netem on a tug's veth, inside its namespace (delay and loss of every packet it sends)."""
+        tc = shutil.which('tc') or '/usr/sbin/tc'
+        cmd = [self.ip, 'netns', 'exec', self.ns(host), tc, 'qdisc', 'add', 'dev', LINK, 'root', 'netem']
+        cmd += ['delay', f'{link.delay_ms:g}ms'] if link.delay_ms > 0.0 else []
+        cmd += ['loss', f'{link.loss_pct:g}%'] if link.loss_pct > 0.0 else []
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        if p.returncode != 0:
+            raise HostsError(f'hosts layout: {host}: `{" ".join(cmd[4:])}` failed: {p.stderr.strip()} (tc netem needs '
+                             "the kernel's sch_netem qdisc)")
+
+    def set_link(self, host: str, up: bool) -> None:
+        """A tug's link down (cut) or up again (with its multicast route, which went with it)."""
+        ns = self.ns(host)
+        self._run('-n', ns, 'link', 'set', LINK, 'up' if up else 'down')
+        if up:
+            self._run('-n', ns, 'route', 'replace', MULTICAST, 'dev', LINK)
+        print(f'tugdp run: hosts: {host}\'s link {"up again" if up else "cut (down)"}', file=sys.stderr, flush=True)
+
+    def actions(self) -> list[launcher.ClockAction]:
+        """The cuts of the run: each tug's link down, then up, at their sim times."""
+        out = []
+        for host, link in sorted(self.links.items()):
+            if link.cut:
+                out += [launcher.ClockAction(link.cut_from_s, f'{host} link down',
+                                             lambda h=host: self.set_link(h, False)),
+                        launcher.ClockAction(link.cut_until_s, f'{host} link up',
+                                             lambda h=host: self.set_link(h, True))]
+        return out
 
     def profiles_dir(self) -> Path:
         return self.out / 'hosts'
@@ -335,11 +413,14 @@ class RelayedProgress:
     def __init__(self, cmd: list[str], env: dict[str, str], log: Path, progress: Progress | None, host: str) -> None:
         self.started = False
         self.clock_ns = -1
+        self.gate = -1  # the plant's gate for a tug's process fault (-1: none)
+        self.words: list[str] = []  # what the relay heard on system/ready
         self.progress = progress
         self.host = host
         self.log = log
         self._log: IO[bytes] = log.open('wb')
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=self._log, env=env, start_new_session=True)
+        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._log, env=env,
+                                     start_new_session=True)
         assert self.proc.stdout is not None
         self.fd = self.proc.stdout.fileno()
         os.set_blocking(self.fd, False)
@@ -360,11 +441,25 @@ class RelayedProgress:
             if 'clock_ns' in p:
                 self.clock_ns = max(self.clock_ns, int(p['clock_ns']))
                 continue
+            if 'word' in p:
+                self.words.append(str(p['word']))
+                continue
             self.started = True
+            if 'gate' in p:
+                self.gate = int(p['gate'])
+                continue
             if self.progress is not None:
                 self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
 
+    def say(self, word: str) -> None:
+        """A word on system/ready, said by the relay on its host (a gate released)."""
+        assert self.proc.stdin is not None
+        self.proc.stdin.write(word.encode() + b'\n')
+        self.proc.stdin.flush()
+
     def close(self) -> None:
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
         if self.proc.poll() is None:
             self.proc.send_signal(signal.SIGINT)
             try:
@@ -380,29 +475,46 @@ class RelayedProgress:
 @contextlib.contextmanager
 def layout(out: Path) -> Iterator[dict[str, Any]]:
     """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
-    from tugdp_ros.launcher import fleet_of
-    with Hosts(out, tugs=fleet_of(out / 'params.yaml')) as hosts:
+    from tugdp_sim import launching
+    sc = launching.load(str(out / 'scenario.yaml'))
+    with Hosts(out, tugs=launcher.fleet_of(out / 'params.yaml'), links=net_links(sc)) as hosts:
         print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
               'cannot join from the root namespace', file=sys.stderr, flush=True)
-        yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener}
+        yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener, 'actions': hosts.actions()}
 
 
 def relay(clock: bool = False) -> int:
-    """Print the plant's progress messages heard on this host as JSON lines (and /clock, with
-    `clock`), until stopped."""
+    """Print the plant's progress messages heard on this host as JSON lines (and, with
+    `clock`, /clock, the plant's fault gates and the words on system/ready), until stopped;
+    each line on stdin is said on system/ready (the launcher releasing a gate)."""
     from tugdp_ros.launcher import ProgressListener
 
     def show(t: float, total: float, wall: float, missed: int) -> None:
         print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)
 
     listener = ProgressListener(show, clock)
-    clock = -1
+    clock_ns, gate, heard = -1, -1, 0
+    os.set_blocking(sys.stdin.fileno(), False)
+    pending = b''
     try:
         while True:
             listener.spin(0.05)
-            if listener.clock_ns != clock:  # sim time too, for the launcher's process faults
-                clock = listener.clock_ns
-                print(json.dumps({'clock_ns': clock}), flush=True)
+            if listener.clock_ns != clock_ns:  # sim time too, for the launcher's process faults
+                clock_ns = listener.clock_ns
+                print(json.dumps({'clock_ns': clock_ns}), flush=True)
+            if listener.gate != gate:
+                gate = listener.gate
+                if gate >= 0:
+                    print(json.dumps({'gate': gate}), flush=True)
+            for word in listener.words[heard:]:
+                print(json.dumps({'word': word}), flush=True)
+            heard = len(listener.words)
+            with contextlib.suppress(BlockingIOError):
+                pending += os.read(sys.stdin.fileno(), 1 << 12)
+            *lines, pending = pending.split(b'\n')
+            for line in lines:
+                if line.strip():
+                    listener.say(line.decode().strip())
     except (KeyboardInterrupt, BrokenPipeError):
         return 0
     finally:

@@ -27,7 +27,11 @@ from tugdp_tools.reproduction import Quote, StaleData, environment, expect
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / 'docs' / 'reliability.md'
 DATA = ROOT / 'docs' / 'data' / 'faults.json'
-SCENARIOS = ('tug-loss', 'gnss-outage', 'gnss-outliers')
+# The tugs' faults beyond a contact loss: their radio link, their process killed, restarted;
+# each on the paper's four tugs and on the six-tug fleet
+TUG_SCENARIOS = ('tug-link-loss', 'fleet-tolerant-link-loss', 'tug-silent', 'fleet-tolerant-silent', 'tug-restart',
+                 'fleet-tolerant-restart')
+SCENARIOS = ('tug-loss', 'gnss-outage', 'gnss-outliers', *TUG_SCENARIOS)
 
 
 def lost(s: dict[str, Any]) -> str:
@@ -53,6 +57,7 @@ def check(summaries: dict[str, dict[str, Any]], scenarios: dict[str, scenario.Sc
 
 
 CHAOS = ROOT / 'docs' / 'data' / 'chaos.json'  # written by scripts/tugdp chaos --doc
+TUGS_BENCH = ROOT / 'docs' / 'data' / 'tugs_bench.json'  # written by scripts/tugdp bench --tugs-only --doc
 
 
 def render(summaries: dict[str, dict[str, Any]], chaos: dict[str, Any] | None = None) -> str:
@@ -63,12 +68,19 @@ def render(summaries: dict[str, dict[str, Any]], chaos: dict[str, Any] | None = 
     scenarios = {name: bundled.load(name) for name in summaries}
     check(summaries, scenarios)
     paper = bundled.load('paper')
-    changed = {name: [k for k, leaf in sc.leaves.items() if not k.startswith('meta.') and leaf != paper.leaves[k]]
+    fleet = bundled.load('fleet-tolerant')
+
+    def base(sc: scenario.Scenario) -> scenario.Scenario:  # the scenario a fault scenario extends
+        return fleet if sc.name.startswith('fleet-tolerant') else paper
+    changed = {name: [k for k, leaf in sc.leaves.items()
+                      if not k.startswith('meta.') and leaf != base(sc).leaves[k]]
                for name, sc in scenarios.items()}  # what each fault scenario's overrides set
     return environment().get_template('reliability.md.j2').render(
         runs=summaries, q={name: Quote(sc) for name, sc in scenarios.items()}, changed=changed,
         changed_sources=sorted({scenarios[n].leaves[k].source for n, keys in changed.items() for k in keys}),
-        lost=lost, n_tugs={name: core_build.tugs(sc).n for name, sc in scenarios.items()}, chaos=chaos,
+        lost=lost, tug_scenarios=TUG_SCENARIOS, chaos=chaos,
+        tugs_bench=json.loads(TUGS_BENCH.read_text()) if TUGS_BENCH.is_file() else None,
+        n_tugs={name: core_build.tugs(sc).n for name, sc in scenarios.items()},
         flush=Quote(paper))
 
 

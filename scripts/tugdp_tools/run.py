@@ -103,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.replace and args.layout in PLACED:
         print(f'tugdp run: --replace is not supported with --layout {args.layout}', file=sys.stderr)
         return 2
+    if hosts.net_links(sc) and args.layout != 'hosts':
+        print(f'tugdp run: note: links.netem_* and links.cut_* act on the network of --layout hosts only; '
+              f'--layout {args.layout if not args.in_process else "(in-process)"} runs without them', file=sys.stderr)
     tug_fault = bool(graph.tug_of(str(sc['faults.kill_node'])))  # in-process, the tugs' cores play it
     if launcher.faults_of(sc) and (args.layout == 'composed' or (not tug_fault and (args.in_process or args.oracle))):
         print(f'tugdp run: faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
@@ -219,7 +222,8 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
         extra[graph.RECORDER]['expected_nodes'] = [n for n in names if n not in args.replace]
         extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in names
                                                       if n not in args.replace and n != graph.TIME_AUTHORITY]
-    if launcher.faults_of(sc):  # sim time waits until the launcher hears /clock, to play the fault in time
+    cuts = args.layout == 'hosts' and any(link.cut for link in hosts.net_links(sc).values())
+    if launcher.faults_of(sc) or cuts:  # sim time waits until the launcher hears /clock, to play the fault in time
         ready = extra[graph.TIME_AUTHORITY].get('ready_nodes', [n for n in names if n != graph.TIME_AUTHORITY])
         extra[graph.TIME_AUTHORITY]['ready_nodes'] = [*ready, launcher.LISTENER]
         extra[graph.TIME_AUTHORITY]['fault_gates'] = list(fleet_status.gates(sc)) or [-1]  # a tug's: on its step

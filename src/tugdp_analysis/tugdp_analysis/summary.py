@@ -168,6 +168,9 @@ def tug_links(s: dict[str, np.ndarray], h: float) -> list[dict[str, Any]]:
             'back_from_s': float(t[gone[0] + back[0]]) if back.size else None,
             'thrust_error_rms_n': float(np.sqrt(np.mean(error[:, i] ** 2))),
             'thrust_error_impulse_not_pushing_ns': float(np.abs(error[off_duty, i]).sum() * h),
+            # what the allocator's capability analysis found unreachable while it was lost
+            'unreachable_while_lost': [d for d, u in zip(DIRECTIONS, s['unreachable'][1:][lost[:, i]].any(axis=0),
+                                                         strict=True) if u] if gone.size else [],
         })
     return out
 

@@ -89,6 +89,15 @@ class ProcessFault:
     restart_s: float = 0.0
 
 
+@dataclass(frozen=True)
+class ClockAction:
+    """Something a layout does once /clock reaches `t_s` of sim time (a tug's link cut, then up)."""
+
+    t_s: float
+    what: str
+    run: Callable[[], None]
+
+
 def faults_of(values: Any) -> list[ProcessFault]:
     """The process faults a scenario asks for (faults.kill_node, kill_s, restart_s)."""
     node = str(values['faults.kill_node'])
@@ -389,11 +398,11 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
               interrupted: Callable[[], bool] = lambda: False,
               replace: dict[str, list[str]] | None = None, placement: Placement | None = None,
               make_listener: MakeListener | None = None,
-              faults: list[ProcessFault] | None = None) -> dict[str, Any]:
+              faults: list[ProcessFault] | None = None, actions: list[ClockAction] | None = None) -> dict[str, Any]:
     """Run the system to the end, with `replace`'s commands instead of those workers, and the
     process `faults` played. Returns the nodes' reports (none from a replacement); LaunchError
     on any failure. `placement` and `make_listener` (the progress listener's factory) come
-    from a layout."""
+    from a layout, as do `actions` (played at their sim times)."""
     system = System(out, params_file, env, replace=dict(replace or {}))
     fleet = fleet_of(params_file)
     names = graph.start_order(fleet)
@@ -403,8 +412,9 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     pending = sorted((f for f in faults or [] if not graph.tug_of(f.node)), key=lambda f: f.kill_s)
     h_s = period_of(params_file) if gated else 0.0
     events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'restarts': [], 'tugs_gone': [],
-                              'death': None}
-    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending or gated))
+                              'actions': [], 'death': None}
+    due = sorted(actions or [], key=lambda a: a.t_s)
+    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending or gated or due))
 
     def death(name: str, code: int) -> None:
         events['death'] = {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
@@ -419,6 +429,10 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             listener.spin(POLL_S if not (pending or gated) else POLL_S / 10)  # a fault due: look often
             while pending and listener.clock_ns >= round(pending[0].kill_s * 1e9):
                 events['kills'].append(system.kill(pending.pop(0).node, listener.clock_ns))
+            while due and listener.clock_ns >= round(due[0].t_s * 1e9):
+                action = due.pop(0)
+                action.run()
+                events['actions'].append({'what': action.what, 'clock_ns': listener.clock_ns, 'wall': time.time()})
             if gated and getattr(listener, 'gate', -1) >= 0:
                 for fault in gated:
                     if play_gate(system, listener, fault, h_s, placement, events):

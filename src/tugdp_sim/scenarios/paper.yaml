@@ -57,6 +57,10 @@ links:
   loss_until_s: {value: [0.0], source: ours, reason: "no loss window"}
   outage_from_s: {value: [0.0], source: ours, reason: "no outage"}
   outage_until_s: {value: [0.0], source: ours, reason: "no outage"}
+  netem_delay_ms: {value: [0.0], source: ours, reason: "hosts layout only: no delay added on a tug's network link (tc netem; the radio link above is the model, this is the real network under the DDS traffic)"}
+  netem_loss_pct: {value: [0.0], source: ours, reason: "hosts layout only: no packet loss added on a tug's network link (tc netem)"}
+  cut_from_s: {value: [0.0], source: ours, reason: "hosts layout only: no tug's network link is cut (a test cuts one mid-run and the tug rejoins)"}
+  cut_until_s: {value: [0.0], source: ours, reason: "hosts layout only: no cut"}
 
 allocation:
   W: {value: [1.0, 1.0, 1.0], source: ours, reason: "equal weight on X (N), Y (N), N (N m): moment arms are about 1 m"}

@@ -59,9 +59,10 @@ class TugNode(TugdpNode):
         self.next_k = 0
         self.pending: dict[int, float] = {}  # commands heard before the grant (step -> its slot, N)
         self.tug, self.link = self.fresh()
-        # Its last step is N-1: the command of step N would act past the run's end (the plant
-        # ends at step N), so it reports steps 0..N-1.
-        self.last_step = core_build.steps(self.values) - 1
+        # It reports steps 0..N-1: the command of step N would act past the run's end (the plant
+        # ends at step N). It is done once that command has come, so that what it admitted, and
+        # the stamp of its exit diagnostics, are the same in every layout.
+        self.n = core_build.steps(self.values)
         self.pub = self.pubs[graph.TUG_REPORT]
         self.ready_pub = self.pubs[graph.READY]
         self.join(self.on_command, tugs=fleet)
@@ -102,7 +103,10 @@ class TugNode(TugdpNode):
         self.pending.clear()
 
     def on_command(self, k: int, msgs: dict[str, Any]) -> None:
-        if self.last_step is not None and k > self.last_step:
+        if k >= self.n:  # step N: the run is over (the plant needs step N-1's reports to send it)
+            if not self.done:
+                self.get_logger().info(f'step {self.n}, the end of the run: finishing')
+            self.done = True
             return
         u = float(msgs[graph.TUG_COMMAND].force[self.i - 1])
         if self.first is None:
@@ -119,6 +123,8 @@ class TugNode(TugdpNode):
         self.publish(k, u)
 
     def publish(self, k: int, u: float | None) -> None:
+        if k >= self.n:
+            return
         if u is not None:
             self.link.send(k, u)
         r = self.tug.step(k, self.link.receive(k))

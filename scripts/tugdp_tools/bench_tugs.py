@@ -1,0 +1,115 @@
+"""`scripts/tugdp bench --tugs-only`: what the tugs as nodes of their own cost and how soon a
+silent one is counted lost, each against a baseline measured in the same run.
+
+- silence: `kill -9` of a tug's process mid-run (paper, processes, paced at 10 x real time so
+  the kill lands mid-step), the wall time until the plant counts it lost (its report's step
+  deadline is report_deadline_s, 1 s; the target is that plus 0.5 s), and how it was seen;
+- processes: the 1500 s paper run across processes (a tug process each) over the ring floor
+  of as many processes as the chain has hops (tug included), measured the same minute;
+- composed: the same run as one process, its real-time factor and its ratio to the composed
+  graph floor (the graph's traffic with nothing computed, the paper's four tugs among it).
+
+Writes docs/data/tugs_bench.json with --doc; docs/reliability.md renders it.
+"""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import statistics
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+from tugdp_core import build as core_build
+from tugdp_core import graph, scenario
+from tugdp_tools import bench
+
+ROOT = Path(__file__).resolve().parents[2]
+DATA = ROOT / 'docs' / 'data' / 'tugs_bench.json'
+REPORT_DEADLINE_S = 1.0  # the plant's report_deadline_s (its default)
+SILENCE_TARGET_S = REPORT_DEADLINE_S + 0.5
+COMPOSED_TARGET = 40.0  # x real time, 1500 s paper
+PROCESSES_TARGET = 3.5  # x the ring floor
+
+
+def silence(sc: scenario.Scenario, work: Path, runs: int) -> dict[str, Any]:
+    """Wall seconds from `kill -9` of tug_(1 + i mod N)'s process to the plant counting it lost."""
+    n = len(sc['tugs.contact_x_m'])
+    rows = []
+    for i in range(runs):
+        tug = f'tug_{1 + i % n}'
+        out = work / f'silence-{i}'
+        f = work / f'silence-{i}.yaml'
+        f.write_text(scenario.dump(sc.with_values(run__duration_s=120.0)))
+        with (work / f'silence-{i}.stderr').open('w') as err:
+            proc = subprocess.Popen(bench._python('tugdp_tools.run', '--scenario', str(f), '--out', str(out),
+                                                  '--no-plots', '--real-time-factor', '10'), env=bench._env(),
+                                    stdout=subprocess.DEVNULL, stderr=err)
+        try:
+            log, end = out / 'logs' / 'plant.log', time.monotonic() + 120.0
+            while not (log.exists() and 'sim time starts' in log.read_text(errors='replace')):
+                if proc.poll() is not None or time.monotonic() > end:
+                    raise bench.BenchError(f'tug silence run {i}: sim time did not start (see {out / "logs"})')
+                time.sleep(0.05)
+            time.sleep(3.0 + 0.37 * i)  # some 30 s of sim time, a different moment within a step each run
+            found = subprocess.run(['pgrep', '-f', f'lib/tugdp_tug/tug --ros-args .*__ns:=/{tug} .*{out}'],
+                                   capture_output=True, text=True).stdout.split()
+            if len(found) != 1:
+                raise bench.BenchError(f'tug silence run {i}: expected one {tug} process, found {found}')
+            os.kill(int(found[0]), signal.SIGKILL)
+            killed = time.time()
+            proc.wait(timeout=300)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+        if proc.returncode != 0:
+            raise bench.BenchError(f'tug silence run {i}: exit {proc.returncode}, expected 0 (the run survives)')
+        events = json.loads((out / 'logs' / 'plant.json').read_text())['fleet_events']
+        lost = [e for e in events if e['event'] == 'lost' and f'tug_{e["tug"]}' == tug]
+        if not lost:
+            raise bench.BenchError(f'tug silence run {i}: the plant never counted {tug} lost')
+        rows.append({'tug': tug, 'to_lost_s': float(lost[0]['epoch_s']) - killed, 'step': lost[0]['step'],
+                     'detected_by': lost[0]['detected_by']})
+    times = [r['to_lost_s'] for r in rows]
+    return {'runs': runs, 'rows': rows, 'max_s': max(times), 'median_s': statistics.median(times),
+            'report_deadline_s': REPORT_DEADLINE_S, 'target_s': SILENCE_TARGET_S,
+            'by': sorted({r['detected_by'] for r in rows})}
+
+
+def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: int = 5,
+            rounds: int = 3000) -> dict[str, Any]:
+    """Every figure of this part (the 1500 s runs at sc's length)."""
+    out: dict[str, Any] = {'scenario': sc.name, 'tugs': len(sc['tugs.contact_x_m']), 'hops': len(graph.CHAIN),
+                           'steps': core_build.steps(sc)}
+    print('tugdp bench: tugs: a killed tug counted lost ...', flush=True)
+    out['silence'] = silence(sc, work, silence_runs)
+    print('tugdp bench: tugs: ring floor, processes ...', flush=True)
+    ring = bench.floor(rounds, repeats=repeats)
+    procs = bench.best_of([bench.lockstep(sc, work, f'tugs-processes-{i}', trace=False) for i in range(repeats)],
+                          'ms_per_step')
+    out['processes'] = {'ms_per_step': procs['ms_per_step'], 'real_time_factor': procs['real_time_factor'],
+                        'runs_ms_per_step': procs['runs_ms_per_step'], 'floor_ms_per_round': ring['ms_per_round'],
+                        'runs_floor_ms_per_round': ring['runs_ms_per_round'],
+                        'over_floor': procs['ms_per_step'] / ring['ms_per_round'], 'target': PROCESSES_TARGET}
+    print('tugdp bench: tugs: composed ...', flush=True)
+    floor = bench.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
+    comp = bench.best_of([bench.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
+                          for i in range(repeats)], 'ms_per_step')
+    out['composed'] = {'ms_per_step': comp['ms_per_step'], 'real_time_factor': comp['real_time_factor'],
+                       'runs_ms_per_step': comp['runs_ms_per_step'], 'graph_floor_ms_per_step': floor['ms_per_step'],
+                       'over_graph_floor': comp['ms_per_step'] / floor['ms_per_step'], 'target': COMPOSED_TARGET}
+    return out
+
+
+def line(r: dict[str, Any]) -> str:
+    s, p, c = r['silence'], r['processes'], r['composed']
+    return (f'  tugs ({r["tugs"]} tug processes, {r["hops"]} hops): a killed tug counted lost after at most '
+            f'{s["max_s"]:.3f} s (median {s["median_s"]:.3f}, {s["runs"]} runs, by {", ".join(s["by"])}; '
+            f'target {s["target_s"]:g} s); processes {p["ms_per_step"]:.3f} ms a step, '
+            f'{p["real_time_factor"]:.1f} x real time, {p["over_floor"]:.2f} x the {p["floor_ms_per_round"]:.3f} ms '
+            f'ring (target <= {p["target"]:g}); '
+            f'composed {c["real_time_factor"]:.1f} x real time, {c["over_graph_floor"]:.2f} x its graph floor '
+            f'(target >= {c["target"]:g} x)')
