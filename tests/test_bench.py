@@ -95,7 +95,7 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     # every step of the skeleton ran, and every process of both systems used CPU time for it
     assert b['graph_floor']['steps'] == 300 + 1
     for cpu in (b['graph_floor']['cpu_ms_per_step'], b['lockstep']['cpu_ms_per_step']):
-        assert set(cpu) == set(topics.NODES) and all(v > 0.0 for v in cpu.values()), cpu
+        assert set(cpu) == set(topics.start_order(4)) and all(v > 0.0 for v in cpu.values()), cpu
     assert b['lockstep_real_time_factor'] == pytest.approx(
         b['control_period_s'] * 1e3 / b['lockstep_ms_per_step'], rel=1e-6)
     # the allocator solved every recorded demand to lsq_linear's optimum, and reproduced the recorded forces

@@ -372,7 +372,7 @@ def test_every_node_started_alone_ends_by_itself_and_the_bag_is_complete(tmp_pat
     assert counts['/ship/state'] == counts['/clock'] == counts['/tugs/command'] == steps, counts
     assert exits == {f'tugdp/{n}' for n in procs}
     assert counts['/diagnostics'] == len(procs) + 1  # and the plant's outcome
-    assert all(counts[f'/tug_{i}/report'] == steps for i in range(1, 5)), counts
+    assert all(counts[f'/tug_{i}/report'] == steps - 1 for i in range(1, 5)), counts  # steps 0..N-1
 
 
 @pytest.mark.system

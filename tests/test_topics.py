@@ -32,8 +32,8 @@ def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
         r = tool('list', '--wait', '3')
         assert r.returncode == 0, r.stderr
         listed = dict(re.findall(r'^(\S+) \[(.+)\]$', r.stdout, re.M))
-        for name, type_name in topics.TYPES.items():
-            assert listed.get(name if name.startswith('/') else '/' + name) == type_name, (name, r.stdout)
+        for name in topics.expand(tuple(topics.TYPES), 4):  # every tug's report
+            assert listed.get(name if name.startswith('/') else '/' + name) == topics.type_of(name), (name, r.stdout)
         r = tool('echo', '/observer/state', '--count', '2')
         assert r.returncode == 0 and r.stdout.count('---') == 2 and 'eta_hat: [' in r.stdout, r.stdout + r.stderr
         assert "frame_id: 'map_ned'" in r.stdout

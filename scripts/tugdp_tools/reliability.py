@@ -88,6 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/tugdp reliability', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--runs', nargs='+', type=Path, help='finished run directories of the fault scenarios')
+    ap.add_argument('--only', nargs='+', choices=SCENARIOS, metavar='NAME',
+                    help='run only these scenarios; the others keep their runs in docs/data/faults.json')
     ap.add_argument('--render-only', action='store_true',
                     help='render docs/reliability.md from the committed docs/data/faults.json; run nothing')
     a = ap.parse_args(argv)
@@ -105,7 +107,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='tugdp-reliability-') as tmp:
         dirs = a.runs or []
         if not dirs:
-            for name in SCENARIOS:
+            for name in a.only or SCENARIOS:
                 d = Path(tmp) / name
                 print(f'tugdp reliability: running {name} across the nodes ...', file=sys.stderr)
                 r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', name, '--out', str(d)],
@@ -121,6 +123,10 @@ def main(argv: list[str] | None = None) -> int:
         for d in dirs:
             s = json.loads((d / 'summary.json').read_text())
             summaries[s['scenario']] = s
+    if a.only or a.runs:  # the scenarios not run now keep their committed runs
+        kept = json.loads(DATA.read_text()) if DATA.is_file() else {}
+        summaries = {name: summaries.get(name, kept.get(name)) for name in SCENARIOS
+                     if summaries.get(name, kept.get(name)) is not None}
     DATA.parent.mkdir(parents=True, exist_ok=True)
     DATA.write_text(json.dumps(summaries, indent=2) + '\n')
     DOC.write_text(render(json.loads(DATA.read_text())))  # exactly what --render-only renders

@@ -66,7 +66,7 @@ def main(names: list[str]) -> int:
     for t in names:
         pubs[t] = node.create_publisher(message_class(topics.TYPES[t.lstrip('/')]), t, qos.PUB)
     end = time.monotonic() + 30.0
-    while any(p.get_subscription_count() < topics.reader_count(t.lstrip('/')) for t, p in pubs.items()):
+    while any(p.get_subscription_count() < topics.reader_count(t.lstrip('/'), 4) for t, p in pubs.items()):
         if time.monotonic() > end:
             print('garbage: subscribers not matched', file=sys.stderr)
             return 3
