@@ -3,7 +3,7 @@ silent one is counted lost, each against a baseline measured in the same run.
 
 - silence: `kill -9` of a tug's process mid-run (paper, processes, paced at 10 x real time so
   the kill lands mid-step), the wall time until the plant counts it lost (its report's step
-  deadline is report_deadline_s, 1 s; the target is that plus 0.5 s), and how it was seen;
+  deadline is report_deadline_s, 2 s; the target is that plus 0.5 s), and how it was seen;
 - processes: the 1500 s paper run across processes (a tug process each) over the ring floor
   of as many processes as the chain has hops (tug included), measured the same minute;
 - composed: the same run as one process, its real-time factor and its ratio to the composed
@@ -28,7 +28,7 @@ from tugdp_tools import bench
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / 'docs' / 'data' / 'tugs_bench.json'
-REPORT_DEADLINE_S = 1.0  # the plant's report_deadline_s (its default)
+REPORT_DEADLINE_S = 2.0  # the plant's report_deadline_s (its default)
 SILENCE_TARGET_S = REPORT_DEADLINE_S + 0.5
 COMPOSED_TARGET = 40.0  # x real time, 1500 s paper
 PROCESSES_TARGET = 3.5  # x the ring floor

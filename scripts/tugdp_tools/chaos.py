@@ -38,7 +38,7 @@ from tugdp_sim import bag, bagscan
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / 'docs' / 'data' / 'chaos.json'
 EXIT_TARGET_S = 2.0  # every run ends within this of the kill (but a tug's, which the run survives)
-COUNTED_LOST_TARGET_S = 1.5  # a killed tug is counted lost within the step deadline (1 s) + 0.5 s
+COUNTED_LOST_TARGET_S = 2.5  # a killed tug is counted lost within the step deadline (2 s) + 0.5 s
 H_NS = 100_000_000  # paper's control period (0.1 s)
 
 

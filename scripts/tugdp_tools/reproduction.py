@@ -78,9 +78,11 @@ def words(n: int) -> str:
 
 
 def num(x: Any) -> str:
-    """A scenario number as written: 0.1, 45, 0.015, 1e-05."""
+    """A scenario number as written: 0.1, 45, 0.015, 1e-05 (a name, as it is: tug_1)."""
     if isinstance(x, bool):
         return json.dumps(x)
+    if isinstance(x, str):
+        return x
     return str(x) if isinstance(x, int) else f'{x:g}'
 
 

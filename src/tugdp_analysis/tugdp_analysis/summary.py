@@ -146,9 +146,10 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any, fleet_events: list[dict[str
 
 def tug_links(s: dict[str, np.ndarray], h: float) -> list[dict[str, Any]]:
     """Per tug, what its radio link and its loss policy did (none if every command came and no
-    tug was lost, or the bag predates the tugs' states): commands lost, time holding, ramping
-    and off, when it was counted lost and back, and the thrust error, delivered minus commanded
-    over each period (N): its RMS over the run, and its impulse (N s) while it was not pushing."""
+    tug was lost, or the bag predates the tugs' states): the commands that did not reach it
+    (its link lost them, or it was counted lost), time holding, ramping and off, when it was
+    counted lost and back, and the thrust error, delivered minus commanded over each period
+    (N): its RMS over the run, and its impulse (N s) while it was not pushing."""
     state, received, lost = s['tug_state'][1:], s['command_received'][1:], s['lost'][1:]  # about [t_k-1, t_k]
     if state.size == 0 or np.any(state < 0) or (received.all() and not lost.any()):
         return []

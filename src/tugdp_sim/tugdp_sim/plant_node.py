@@ -65,7 +65,7 @@ class PlantNode(TugdpNode):
         v = self.values
         param = self.declare_option
         self.deadline_s = float(param('command_deadline_s', 2.0, 'wall-clock wait for the tug command (s)', 1e-3))
-        self.report_deadline_s = float(param('report_deadline_s', 1.0, 'wall-clock wait (s) from the start of a step '
+        self.report_deadline_s = float(param('report_deadline_s', 2.0, 'wall-clock wait (s) from the start of a step '
                                              "for a counted tug's report, its command being in; then it is lost",
                                              1e-3))
         self.first_deadline_s = float(param('first_command_deadline_s', 30.0, 'wall-clock wait for the command of '

@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 30000000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 3271
+  message_count: 4487
   topics_with_message_count:
   - topic_metadata:
       name: /clock
@@ -184,6 +184,94 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_20683caa53fffff3bbc1539ec24a794559ae3f2d40ad817f1af04a934fe93c8b
     message_count: 301
   - topic_metadata:
+      name: /tug_1/report
+      type: tugdp_msgs/msg/TugReport
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_9d82c6ebbf41fc0dbf1e3b1bc3ef554370ff0cd7b222d96dd7835a8f69956775
+    message_count: 300
+  - topic_metadata:
+      name: /tug_2/report
+      type: tugdp_msgs/msg/TugReport
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_9d82c6ebbf41fc0dbf1e3b1bc3ef554370ff0cd7b222d96dd7835a8f69956775
+    message_count: 300
+  - topic_metadata:
+      name: /tug_3/report
+      type: tugdp_msgs/msg/TugReport
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_9d82c6ebbf41fc0dbf1e3b1bc3ef554370ff0cd7b222d96dd7835a8f69956775
+    message_count: 300
+  - topic_metadata:
+      name: /tug_4/report
+      type: tugdp_msgs/msg/TugReport
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: keep_last
+        depth: 1000
+        reliability: reliable
+        durability: transient_local
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_9d82c6ebbf41fc0dbf1e3b1bc3ef554370ff0cd7b222d96dd7835a8f69956775
+    message_count: 300
+  - topic_metadata:
       name: /allocation/status
       type: tugdp_msgs/msg/AllocationStatus
       serialization_format: cdr
@@ -248,7 +336,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 9
+    message_count: 13
   - topic_metadata:
       name: /system/ready
       type: std_msgs/msg/String
@@ -270,7 +358,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-    message_count: 8
+    message_count: 20
   - topic_metadata:
       name: /scene/odometry
       type: nav_msgs/msg/Odometry
@@ -369,7 +457,7 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 30000000000
-    message_count: 3271
+    message_count: 4487
   custom_data:
     tugdp.scenario: paper
     tugdp.seed: '20120927'
