@@ -103,7 +103,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     assert b['alloc_max_cost_gap'] <= 1e-4 and b['allocation']['max_force_vs_recorded_n'] <= 1e-12
     # the trace saw the whole chain, in order
     seen = [(e['node'], e['event'], e['topic']) for e in b['lockstep']['timeline']['events']]
-    chain = [(node, 'publish', '/' + topics.CHAIN_TOPICS[i]) for i, node in enumerate(topics.CHAIN)]
+    chain = [('tug_1', 'publish', '/' + topics.fleet_topic(topics.CHAIN_TOPICS[i], 1)) if node == topics.TUG
+             else (node, 'publish', '/' + topics.CHAIN_TOPICS[i]) for i, node in enumerate(topics.CHAIN)]
     assert [seen.index(c) for c in chain] == sorted(seen.index(c) for c in chain)
 
 

@@ -44,11 +44,16 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
             if m.topic not in ('/system/ready', '/diagnostics'):
                 dst.setdefault(m.topic, {})[m.log_time_ns] = decode(m)
     # the recorded data topics (dp/consequence the 10th), and the scene's if the stored scenario has one
+    # and each tug's report (a bag from before the tugs were nodes has none)
     scenes = scene_core.from_values(sc).count()
-    assert set(old) == set(new) and len(old) == 10 + (len(graph.AT_SCENE_RATE) if scenes else 0)
+    reports = sum(1 for t in old if graph.base_topic(t.lstrip('/')) in graph.FLEET_TOPICS)
+    assert reports in (0, len(sc['tugs.contact_x_m']))
+    assert set(old) == set(new) and len(old) == 10 + reports + (len(graph.AT_SCENE_RATE) if scenes else 0)
     for topic in old:
         n, worst, problems = compare(old[topic], new[topic])
-        assert n == (scenes if topic.lstrip('/') in graph.AT_SCENE_RATE else round(SPEC['duration_s'] / 0.1) + 1)
+        steps = round(SPEC['duration_s'] / 0.1)
+        report = graph.base_topic(topic.lstrip('/')) in graph.FLEET_TOPICS  # steps 0..N-1
+        assert n == (scenes if topic.lstrip('/') in graph.AT_SCENE_RATE else steps if report else steps + 1)
         assert worst <= 1e-9 and not problems, (topic, worst, problems[:3])
 
 
