@@ -463,7 +463,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         if problem:
             death(plant.name, plant.popen.returncode)
             raise LaunchError(f'node {problem}')
-        problems += system.wait_exit(tuple(n for n in bundled if n not in system.gone), timeout_s=15.0)
+        problems += system.wait_exit(tuple(n for n in bundled if n not in system.gone), timeout_s=25.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
         for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)

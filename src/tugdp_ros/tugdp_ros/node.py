@@ -42,8 +42,9 @@ from tugdp_ros.params import BASE_KEYS, declare_option, declare_values
 TRACE_ENV = 'TUGDP_TRACE_DIR'
 PLANT_STATUS = f'tugdp/{graph.TIME_AUTHORITY}'  # the plant's diagnostics: the run outcome, then its exit
 END_KEYS = ('run.duration_s',)  # what a worker needs to know its last step
-ACK_S = 4.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent: past the
-# 3 s discovery lease (scripts/tugdp_env/fastdds_profile.xml) in which a killed tug's readers are removed
+ACK_S = 10.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent: past the
+# 3 s discovery lease (scripts/tugdp_env/fastdds_profile.xml) in which a killed tug's readers are removed, and
+# the recorder's backlog at the end of a loaded run (off the chain, it may trail the lockstep by seconds)
 INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
@@ -59,7 +60,7 @@ class TugdpNode(Node):
 
     NAME: ClassVar[str] = ''  # its row of tugdp_core.graph.NODES ('': a node outside the graph, e.g. a test's)
     BUILDERS: ClassVar[tuple[Callable[..., Any], ...]] = ()  # the cores it builds from the scenario values
-    TEARDOWN_S = 10.0  # longest finish + destroy + shutdown (s): acks take at most ACK_S
+    TEARDOWN_S = 15.0  # longest finish + destroy + shutdown (s): acks take at most ACK_S
 
     @classmethod
     def scenario_keys(cls) -> tuple[str, ...]:
