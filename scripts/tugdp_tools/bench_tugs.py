@@ -7,7 +7,9 @@ silent one is counted lost, each against a baseline measured in the same run.
 - processes: the 1500 s paper run across processes (a tug process each) over the ring floor
   of as many processes as the chain has hops (tug included), measured the same minute;
 - composed: the same run as one process, its real-time factor and its ratio to the composed
-  graph floor (the graph's traffic with nothing computed, the paper's four tugs among it).
+  graph floor (the graph's traffic with nothing computed, the paper's four tugs among it), and
+  the bound the floor and the cores (the in-process step) leave: the real-time factor if the
+  nodes' Python glue (messages, admission, bag writing) cost nothing.
 
 Writes docs/data/tugs_bench.json with --doc; docs/reliability.md renders it.
 """
@@ -93,14 +95,29 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
     out['processes'] = {'ms_per_step': procs['ms_per_step'], 'real_time_factor': procs['real_time_factor'],
                         'runs_ms_per_step': procs['runs_ms_per_step'], 'floor_ms_per_round': ring['ms_per_round'],
                         'runs_floor_ms_per_round': ring['runs_ms_per_round'],
-                        'over_floor': procs['ms_per_step'] / ring['ms_per_round'], 'target': PROCESSES_TARGET}
+                        'over_floor': procs['ms_per_step'] / ring['ms_per_round'], 'target': PROCESSES_TARGET,
+                        # CPU (ms a step, every process from readiness to exit): over two cores
+                        # the step is at least half the total; the tug processes' share of it
+                        'cpu_ms_per_step': sum(procs['cpu_ms_per_step'].values()),
+                        'tugs_cpu_ms_per_step': sum(v for k, v in procs['cpu_ms_per_step'].items()
+                                                    if graph.tug_of(k))}
     print('tugdp bench: tugs: composed ...', flush=True)
     floor = bench.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
     comp = bench.best_of([bench.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
                           for i in range(repeats)], 'ms_per_step')
+    # What the floors leave: the graph's traffic (the floor) plus the cores (the in-process
+    # step) is a composed step with the nodes' Python glue costing nothing.
+    cores = bench.inprocess(sc, repeats=2)
+    h_ms = 1e3 * float(sc['run.control_period_s'])
+    bound_ms = floor['ms_per_step'] + 1e-3 * cores['us_per_step']
+    glue_ms = comp['ms_per_step'] - bound_ms
     out['composed'] = {'ms_per_step': comp['ms_per_step'], 'real_time_factor': comp['real_time_factor'],
                        'runs_ms_per_step': comp['runs_ms_per_step'], 'graph_floor_ms_per_step': floor['ms_per_step'],
-                       'over_graph_floor': comp['ms_per_step'] / floor['ms_per_step'], 'target': COMPOSED_TARGET}
+                       'over_graph_floor': comp['ms_per_step'] / floor['ms_per_step'], 'target': COMPOSED_TARGET,
+                       'cores_ms_per_step': 1e-3 * cores['us_per_step'],
+                       'bound_real_time_factor': h_ms / bound_ms, 'glue_ms_per_step': glue_ms,
+                       # the share of the glue the target needs gone (> 1: even none would not do)
+                       'glue_cut_needed': (comp['ms_per_step'] - h_ms / COMPOSED_TARGET) / glue_ms}
     return out
 
 
@@ -110,6 +127,8 @@ def line(r: dict[str, Any]) -> str:
             f'{s["max_s"]:.3f} s (median {s["median_s"]:.3f}, {s["runs"]} runs, by {", ".join(s["by"])}; '
             f'target {s["target_s"]:g} s); processes {p["ms_per_step"]:.3f} ms a step, '
             f'{p["real_time_factor"]:.1f} x real time, {p["over_floor"]:.2f} x the {p["floor_ms_per_round"]:.3f} ms '
-            f'ring (target <= {p["target"]:g}); '
+            f'ring (target <= {p["target"]:g}; {p["cpu_ms_per_step"]:.3f} ms of CPU a step, '
+            f'{p["tugs_cpu_ms_per_step"]:.3f} of it the tugs\'); '
             f'composed {c["real_time_factor"]:.1f} x real time, {c["over_graph_floor"]:.2f} x its graph floor '
-            f'(target >= {c["target"]:g} x)')
+            f'(target >= {c["target"]:g} x; at most {c["bound_real_time_factor"]:.1f} x with no glue, the target '
+            f'needs {100 * c["glue_cut_needed"]:.0f} % of the {c["glue_ms_per_step"]:.3f} ms glue gone)')
