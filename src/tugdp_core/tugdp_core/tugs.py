@@ -77,10 +77,13 @@ class TugConfig:
     def n(self) -> int:
         return int(self.f_max.size)
 
-    @property
+    @functools.cached_property
     def B(self) -> Mat:
-        """Configuration matrix (3 x n), eq. (6)."""
-        return configuration_matrix(self.contact_x, self.contact_y, self.push_angle)
+        """Configuration matrix (3 x n), eq. (6): computed once (the plant and the allocator
+        read it every step), read-only."""
+        B = configuration_matrix(self.contact_x, self.contact_y, self.push_angle)
+        B.flags.writeable = False
+        return B
 
 
 def positively_spans(B: Mat) -> bool:

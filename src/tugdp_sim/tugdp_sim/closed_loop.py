@@ -24,7 +24,7 @@ as a bag (tugdp_analysis.bagseries.write_inprocess), from the same messages the 
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from typing import Any
 
@@ -33,6 +33,7 @@ import numpy as np
 from tugdp_allocation import build as allocation
 from tugdp_allocation import consequence
 from tugdp_control import build as control
+from tugdp_core.keys import keys_of
 from tugdp_core.maths import ssa
 from tugdp_core.scenario import Scenario
 from tugdp_observer import build as observation
@@ -51,21 +52,57 @@ class Run:
     oracle: bool = False  # the SMC was fed the truth (tugdp_sim.closed_loop.simulate)
 
 
+# What the consequence analysis records: it feeds nothing back, so a run that records none
+# of it (a sweep's task, which needs the metrics only) skips it.
+CONSEQUENCE = frozenset({'consequence_level', 'consequence_margin', 'consequence_intact_margin',
+                         'consequence_loss_margin', 'consequence_load'})
+TUG_RECORD = frozenset({'tug_state', 'command_received', 'lost'})
+_REFERENCES: dict[tuple[Any, ...], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}  # the last few, by inputs
+
+
+def reference(sc: Scenario) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(eta_d, eta_d_dot, eta_d_ddot) at t_0 .. t_N, rows by step: the guidance alone, which
+    reads nothing of the loop (the same for every seed). Computed once per set of its inputs
+    in a process (a sweep's worker reuses it), the same floats as stepping it in the loop."""
+    key = (*(repr(sc[k]) for k in keys_of(control.guidance)), build.steps(sc), float(sc['run.control_period_s']))
+    if key not in _REFERENCES:
+        h, n = float(sc['run.control_period_s']), build.steps(sc)
+        guidance = control.guidance(sc)
+        rows: list[list[np.ndarray]] = [[], [], []]
+        for _ in range(n + 1):
+            for row, x in zip(rows, guidance.output(), strict=True):
+                row.append(x)
+            guidance.step(h)
+        if len(_REFERENCES) >= 4:
+            _REFERENCES.pop(next(iter(_REFERENCES)))
+        arrays = (np.array(rows[0]), np.array(rows[1]), np.array(rows[2]))
+        for a in arrays:
+            a.flags.writeable = False  # shared by every run of the process: a write would be a bug
+        _REFERENCES[key] = arrays
+    return _REFERENCES[key]
+
+
 def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = None,
-             progress: Callable[[int, int], None] | None = None, oracle: bool = False) -> Run:
+             progress: Callable[[int, int], None] | None = None, oracle: bool = False,
+             record: Collection[str] | None = None) -> Run:
+    """The run of `sc` on `seed` (default the scenario's). `record`: the signals to keep
+    (default every one of tugdp_sim.signals; a sweep keeps what its metrics read)."""
     seed = int(sc['run.seed'] if seed is None else seed)
     if duration_s is not None:
         sc = sc.with_values(run__duration_s=float(duration_s))
+    want = frozenset(SIGNALS if record is None else record)
+    if want - set(SIGNALS):
+        raise ValueError(f'closed loop: no signal {sorted(want - set(SIGNALS))} (tugdp_sim.signals)')
     h = float(sc['run.control_period_s'])
     n = build.steps(sc)
     plant = build.plant(sc, seed)
     sensors = build.sensors(sc, seed)
     observer = observation.observer(sc)
-    guidance = control.guidance(sc)
+    ref_eta, ref_eta_dot, ref_eta_ddot = reference(sc)
     smc = control.smc(sc)
     alloc = allocation.allocator(sc)
     reach = allocation.Reach(alloc.tugs)
-    check = consequence.from_values(sc)
+    check = consequence.from_values(sc) if want & CONSEQUENCE else None
     tugs = local_fleet(sc, seed)
     fleet = tugs.status
 
@@ -80,8 +117,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         else:
             observer.step(meas.y, meas.position_valid, meas.heading_valid, tau_delivered, h)
         est = observer.estimate()
-        eta_d, eta_d_dot, eta_d_ddot = guidance.output()
-        guidance.step(h)
+        eta_d, eta_d_dot, eta_d_ddot = ref_eta[k], ref_eta_dot[k], ref_eta_ddot[k]
         if oracle:  # the true low-frequency pose (heading wrapped, as estimates are), velocity and bias
             eta = plant.eta
             eta[2] = ssa(float(eta[2]))
@@ -89,10 +125,11 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
         else:
             ctrl = smc.control(est.eta_hat, est.nu_hat, eta_d, eta_d_dot, eta_d_ddot, est.b_hat)
         available, f_max = fleet.available.copy(), fleet.f_max.copy()
-        tug_record = (('tug_state', fleet.state.copy()), ('command_received', fleet.received.copy()),
-                      ('lost', fleet.lost.copy()))
+        tug_record = ((('tug_state', fleet.state.copy()), ('command_received', fleet.received.copy()),
+                       ('lost', fleet.lost.copy())) if want & TUG_RECORD else ())
+        unreachable = reach(available) if 'unreachable' in want else None
         res = alloc.allocate(ctrl.tau_c, f_max)
-        cq = check.check(est.b_hat, float(est.eta_hat[2]), available, f_max)
+        cq = check.check(est.b_hat, float(est.eta_hat[2]), available, f_max) if check is not None else None
         delivered = (('force_delivered', f_delivered), ('tau_delivered', tau_delivered))  # over [t_k-1, t_k]
         if k < n:
             f_delivered = tugs.step(k, res.f)  # over [t_k, t_k+1]
@@ -108,16 +145,21 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
                 ('saturated_low', res.saturated_low), ('residual', res.residual), ('iterations', res.iterations),
                 ('status_text', res.status_text), ('innovation', observer.innovation),
                 ('measurement_used', k > 0 and (meas.position_valid or meas.heading_valid)),
-                ('available', available), ('unreachable', reach(available)), *tug_record,
+                ('available', available), ('unreachable', unreachable), *tug_record,
                 ('position_rejected', observer.position_rejected), ('rejected_total', observer.rejected),
-                ('since_fix_s', observer.since_fix_s), ('consequence_level', cq.level),
-                ('consequence_margin', cq.margin), ('consequence_intact_margin', cq.intact_margin),
-                ('consequence_loss_margin', cq.loss_margin), ('consequence_load', cq.load)):
-            rec[name].append(value)
+                ('since_fix_s', observer.since_fix_s)):
+            if name in want:
+                rec[name].append(value)
+        if cq is not None:
+            for name, value in (('consequence_level', cq.level), ('consequence_margin', cq.margin),
+                                ('consequence_intact_margin', cq.intact_margin),
+                                ('consequence_loss_margin', cq.loss_margin), ('consequence_load', cq.load)):
+                if name in want:
+                    rec[name].append(value)
         if progress is not None:
             progress(k, n)
-    if set(rec) != set(SIGNALS):
-        raise RuntimeError(f'closed loop records {sorted(set(rec) ^ set(SIGNALS))} unlike tugdp_sim.signals')
-    out: Series = {name: np.array(rec[name], dtype=DTYPES.get(name)) for name in SIGNALS}
+    if set(rec) != want:
+        raise RuntimeError(f'closed loop records {sorted(set(rec) ^ want)} unlike tugdp_sim.signals')
+    out: Series = {name: np.array(rec[name], dtype=DTYPES.get(name)) for name in SIGNALS if name in want}
     out['t'] = np.arange(n + 1) * h
     return Run(scenario=sc, seed=seed, series=out, oracle=oracle)

@@ -11,6 +11,9 @@ from tugdp_core.maths import ssa, ssa_array
 from tugdp_core.spec import Values
 
 Series = dict[str, np.ndarray]
+# The signals compute() reads (with t): a run that only needs its metrics records these
+# (tugdp_sim.closed_loop.simulate(record=READS)), a sweep's task among them.
+READS = ('eta', 'eta_d', 'eta_hat', 'y', 'position_valid', 'b_hat', 'b', 'f', 'saturated_high', 'force_delivered')
 VARIANCE_FLOOR = 1e-20  # a force variance below this (N^2) is rounding, not motion
 
 
