@@ -3,7 +3,7 @@
 <package format="3">
   <name>tugdp_analysis</name>
   <version>0.1.0</version>
-  <description>Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, the live topics, and the DP capability analysis.</description>
+  <description>Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, the live topics, the DP capability analysis, and the sweep layer (many in-process runs on Dask distributed, resumable).</description>
   <maintainer email="maintainers@tugdp.org">tugdp maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -11,7 +11,6 @@
   <exec_depend>tugdp_ros</exec_depend>
   <exec_depend>tugdp_msgs</exec_depend>
   <exec_depend>tugdp_sim</exec_depend>
-  <exec_depend>tugdp_tug</exec_depend>
   <exec_depend>tugdp_tug</exec_depend>
   <exec_depend>tugdp_observer</exec_depend>
   <exec_depend>tugdp_control</exec_depend>
@@ -23,6 +22,7 @@
   <exec_depend>python3-mcap-pip</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-distributed</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
