@@ -81,6 +81,29 @@ def test_montecarlo_rows_equal_fresh_runs_and_the_table(doc: str, paper_runs) ->
         assert f'All {mc["seeds"]} seeds meet the closed-loop criteria' in doc and 'Outside the criteria' not in doc
 
 
+@pytest.mark.slow
+def test_the_monte_carlo_with_confidence_is_over_1000_seeds_of_fresh_runs(doc: str) -> None:
+    """docs/data/montecarlo_confidence.json: each scenario it holds (paper among them) over seeds
+    1..N >= 1000, its rates those of its rows (reproduction.render checks it too), its first
+    and last seeds equal to fresh runs, and the doc shows its tables and figure."""
+    from tugdp_sim import closed_loop, metrics
+    from tugdp_tools import montecarlo, reproduction
+    conf = json.loads((DOCS / 'data' / 'montecarlo_confidence.json').read_text())
+    assert 'paper' in conf and set(conf) <= set(reproduction.CONFIDENCE_SCENARIOS)
+    for name, mc in conf.items():
+        rows = montecarlo.expand(mc)
+        assert mc['seeds'] >= 1000 and [r['seed'] for r in rows] == list(range(1, mc['seeds'] + 1))
+        assert mc['criteria'] == montecarlo.rates(rows) and mc['distribution'] == montecarlo.distribution(rows)
+        assert mc['worst'] == montecarlo.worst(rows, name)
+        sc = bundled.load(name)
+        for seed in (1, mc['seeds']):
+            fresh = metrics.compute(closed_loop.simulate(sc, seed=seed, record=metrics.READS).series, sc)
+            for key in montecarlo.COLUMNS[1:]:
+                assert same(rows[seed - 1][key], fresh[key]), (name, seed, key)
+        assert montecarlo.markdown(mc) in doc
+        assert f'figures/montecarlo_{name}.png' in doc and (DOCS / 'figures' / f'montecarlo_{name}.png').is_file()
+
+
 def test_option_study_rows_are_fresh_runs_and_its_figures_exist(doc: str, shared_runs: dict) -> None:
     """The option study's rows against fresh runs (both options off is the default run; both
     on is paper-feasible at the default seed, simulated here), and every figure the doc shows

@@ -98,10 +98,13 @@ def rates(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def worst(rows: list[dict[str, Any]], name: str, count: int = 5) -> list[dict[str, Any]]:
-    """The seeds outside the criteria first, then the largest final position errors; each with
-    the command that reruns it across the nodes to a bag."""
+    """The seeds outside the most criteria first, then those whose final position or heading
+    error uses the largest share of its criterion's bound; each with the command that reruns
+    it across the nodes to a bag."""
     def badness(r: dict[str, Any]) -> tuple[int, float]:
-        return (sum(1 for _, ok in CRITERIA if not ok(r)), r['final_position_error_m'])
+        use = max(r['final_position_error_m'] / POSITION_CRITERION_M,
+                  r['final_heading_error_deg'] / HEADING_CRITERION_DEG)
+        return (sum(1 for _, ok in CRITERIA if not ok(r)), use)
     picked = sorted(rows, key=badness, reverse=True)[:count]
     return [{'seed': r['seed'], 'outside': [c for c, ok in CRITERIA if not ok(r)],
              **{k: r[k] for k in METRICS}, 'rerun': rerun(name, r['seed'])} for r in picked]
@@ -226,8 +229,8 @@ def expand(mc: dict[str, Any]) -> list[dict[str, Any]]:
 def markdown(mc: dict[str, Any]) -> str:
     """The confidence table, the distribution and the worst seeds of a (compact) montecarlo.json."""
     return (confidence_table(mc) + '\n' + table(mc['distribution'], mc['seeds'], mc['scenario']) +
-            '\nThe worst seeds (outside a criterion first, then by final position error), each rerun across the '
-            'nodes to a bag by its command:\n\n' + worst_table(mc))
+            '\nThe worst seeds (outside the most criteria first, then by the share of its bound the final position '
+            'or heading error uses), each rerun across the nodes to a bag by its command:\n\n' + worst_table(mc))
 
 
 def main(argv: list[str] | None = None) -> int:

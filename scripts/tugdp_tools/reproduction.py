@@ -8,6 +8,9 @@ renders the document from them with templates/reproduction.md.j2. Every number i
 from that data or from the scenario (with its key and source), and every claim on the results
 is a condition on the data; tests/test_docs.py recomputes some numbers and re-renders the doc.
 --render-only renders the document from the committed docs/data/*.json and runs nothing.
+--confidence N also recomputes the Monte Carlo with confidence (CONFIDENCE_SCENARIOS over
+seeds 1..N on the sweep layer: about 45 min for 1000 seeds each on 2 cores) into
+docs/data/montecarlo_confidence.json; without it that file is kept as it is.
 """
 from __future__ import annotations
 
@@ -37,6 +40,8 @@ ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / 'docs'
 DATA = DOCS / 'data'
 TEMPLATES = Path(__file__).resolve().parent / 'templates'
+CONFIDENCE = DATA / 'montecarlo_confidence.json'  # the Monte Carlo with confidence (scripts/tugdp docs --confidence)
+CONFIDENCE_SCENARIOS = ('paper', 'dp-tuned')
 DATA_FILES = ('default_run_summary', 'montecarlo', 'options', 'feasibility', 'outside_criteria', 'tuning')
 # metric key, label ({end} is the run's end time), unit: one row each of the default run's table
 SUMMARY_ROWS = (
@@ -229,7 +234,26 @@ def explain(seed: int) -> dict[str, Any]:
 # --- the document ----------------------------------------------------------------------------
 
 def load_data(data_dir: Path = DATA) -> dict[str, Any]:
-    return {n: json.loads((data_dir / f'{n}.json').read_text()) for n in DATA_FILES}
+    data = {n: json.loads((data_dir / f'{n}.json').read_text()) for n in DATA_FILES}
+    conf = data_dir / CONFIDENCE.name
+    data['montecarlo_confidence'] = json.loads(conf.read_text()) if conf.is_file() else None
+    return data
+
+
+def confidence(seeds: int, work: Path) -> dict[str, Any]:
+    """The Monte Carlo with confidence of each of CONFIDENCE_SCENARIOS over seeds 1..N (compact),
+    its figures into docs/figures/montecarlo_<name>.png."""
+    out = {}
+    for name in CONFIDENCE_SCENARIOS:
+        print(f'tugdp docs: Monte Carlo with confidence, {name}, {seeds} seeds ...', file=sys.stderr)
+        d = work / f'confidence-{name}'
+        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.montecarlo', '--scenario', name, '--seeds', str(seeds),
+                            '--out', str(d)], stdout=subprocess.DEVNULL)
+        if r.returncode != 0:
+            raise StaleData(f'the Monte Carlo of {name} failed (exit {r.returncode}); see {d}')
+        out[name] = montecarlo.compact(json.loads((d / 'montecarlo.json').read_text()))
+        shutil.copy(d / 'montecarlo_hist.png', DOCS / 'figures' / f'montecarlo_{name}.png')
+    return out
 
 
 def render(data: dict[str, Any]) -> str:
@@ -271,7 +295,21 @@ def render(data: dict[str, Any]) -> str:
         heading_criterion=criterion('final heading error')[0], position_criterion=criterion('final position error')[0],
         errata=[k for k, leaf in leaves.items() if leaf.source == 'errata'], ours=ours,
         beyond=[k for k in leaves if feasible[k] != sc[k]], leaves=leaves,
-        n_tugs=core_build.tugs(sc).n, wave_window_s=wave_window_s(), **thrust_context(data['tuning']))
+        n_tugs=core_build.tugs(sc).n, wave_window_s=wave_window_s(), **thrust_context(data['tuning']),
+        confidence=confidence_context(data.get('montecarlo_confidence')))
+
+
+def confidence_context(conf: dict[str, Any] | None) -> dict[str, Any] | None:
+    """Per scenario of the Monte Carlo with confidence: its data and its tables as the tool prints them."""
+    if conf is None:
+        return None
+    out = {}
+    for name, mc in conf.items():
+        rows = montecarlo.expand(mc)
+        if mc['criteria'] != montecarlo.rates(rows) or mc['worst'] != montecarlo.worst(rows, name):
+            raise StaleData(f'montecarlo_confidence.json: the rates or worst seeds of {name} are not those of its rows')
+        out[name] = {**mc, 'markdown': montecarlo.markdown(mc)}
+    return out
 
 
 def loop_gains(sc: scenario.Scenario) -> list[dict[str, float]]:
@@ -339,7 +377,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--seeds', type=int, default=20, help='Monte Carlo seeds (default 20)')
     ap.add_argument('--render-only', action='store_true',
                     help='render docs/reproduction.md from the committed docs/data/*.json; run nothing')
+    ap.add_argument('--confidence', type=int, metavar='N',
+                    help='also recompute the Monte Carlo with confidence over N seeds per scenario (long)')
+    ap.add_argument('--confidence-only', action='store_true',
+                    help='with --confidence: only that part, then render')
     a = ap.parse_args(argv)
+    if a.confidence is not None:
+        if a.confidence < 1:
+            ap.error('--confidence needs N >= 1 seeds')
+        (DOCS / 'figures').mkdir(parents=True, exist_ok=True)
+        work = Path('runs') / 'docs-confidence'  # kept: its sweep stores make an interrupted job resume
+        try:
+            conf = confidence(a.confidence, work)
+        except StaleData as exc:
+            print(f'tugdp docs: {exc}', file=sys.stderr)
+            return 1
+        CONFIDENCE.write_text(json.dumps(conf, indent=1) + '\n')
+        print(f'tugdp docs: wrote {CONFIDENCE}', file=sys.stderr)
+        if a.confidence_only:
+            a.render_only = True
+    elif a.confidence_only:
+        ap.error('--confidence-only goes with --confidence N')
     if a.render_only:
         try:
             write(load_data())

@@ -1,9 +1,8 @@
 """sweep: many independent in-process runs, on every core or on a cluster, resumable.
 
-The one layer under the project's many-run jobs (Monte Carlo, the gain study, the capability
-validation, the fleet search). A task is a module-level function and its arguments (the
-in-process loop and what it is judged by); its result, a JSON value, is identical to the same
-call made alone: nothing of the sweep reaches it.
+The layer for the project's many-run jobs (the Monte Carlo is on it). A task is a
+module-level function and its arguments (the in-process loop and what it is judged by); its
+result, a JSON value, is identical to the same call made alone: nothing of the sweep reaches it.
 
 Engine: Dask distributed. With no address a LocalCluster of one single-threaded worker
 process per core, every port on 127.0.0.1, started and stopped by the sweep; with
