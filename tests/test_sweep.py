@@ -83,9 +83,11 @@ def test_sweep_results_equal_the_runs_done_alone(tmp_path: Path) -> None:
     out = sweep.run('mc', montecarlo.one, tasks, tmp_path / 'store.sqlite', sweep.fingerprint(text), workers=2,
                     progress=False)
     assert out.ran == 4 and not out.failed and out.engine.startswith('local (2 worker processes')
-    for s in (1, 2, 3, 4):
-        alone = sweep.to_json(montecarlo.one_alone(str(f), s))
-        assert out.results[str(s)] == alone, s
+    from tugdp_sim import closed_loop, metrics
+    for s in (1, 2, 3, 4):  # alone: the scenario loaded from its file, every signal recorded
+        alone = bundled.load(str(f))
+        m = metrics.compute(closed_loop.simulate(alone, seed=s).series, alone)
+        assert out.results[str(s)] == sweep.to_json({'seed': s, **m}), s
     assert out.results['1'] != out.results['2']  # the seed reaches the run
 
 

@@ -55,18 +55,10 @@ def _scenario(text: str, name: str) -> Any:
 
 def one(text: str, name: str, seed: int) -> dict[str, Any]:
     """The sweep's task: the in-process loop of the scenario dumped as `text` on `seed`, and its
-    metrics (what `one_alone(name, seed)` gives, run alone)."""
+    metrics (what the same run done alone gives)."""
     from tugdp_sim import closed_loop, metrics
     sc = _scenario(text, name)
     run = closed_loop.simulate(sc, seed=seed, record=metrics.READS)
-    return {'seed': seed, **metrics.compute(run.series, sc)}
-
-
-def one_alone(name: str, seed: int) -> dict[str, Any]:
-    """The same run done alone: the scenario loaded from its file."""
-    from tugdp_sim import closed_loop, metrics
-    sc = bundled.load(name)
-    run = closed_loop.simulate(sc, seed=seed)
     return {'seed': seed, **metrics.compute(run.series, sc)}
 
 
@@ -146,6 +138,10 @@ def confidence_table(mc: dict[str, Any]) -> str:
     return '\n'.join(lines) + '\n'
 
 
+WORST_INTRO = ('The worst seeds (outside the most criteria first, then by the share of its bound the final position '
+               'or heading error uses), each rerun across the nodes to a bag by its command:\n\n')
+
+
 def worst_table(mc: dict[str, Any]) -> str:
     lines = ['| seed | outside | final position error (m) | final heading error (deg) | rerun to a bag |',
              '| ---: | --- | ---: | ---: | --- |']
@@ -163,7 +159,7 @@ def report(mc: dict[str, Any]) -> str:
     else:
         md += '\nOutside the criteria: ' + '; '.join(mc['failures']) + '\n'
     if 'criteria' in mc:
-        md += '\n' + confidence_table(mc) + '\nThe worst seeds:\n\n' + worst_table(mc)
+        md += '\n' + confidence_table(mc) + '\n' + WORST_INTRO + worst_table(mc)
     if mc.get('failed_tasks'):
         md += '\nTasks that failed twice: ' + '; '.join(f'seed {f["seed"]}: {f["error"]}'
                                                       for f in mc['failed_tasks']) + '\n'
@@ -228,9 +224,8 @@ def expand(mc: dict[str, Any]) -> list[dict[str, Any]]:
 
 def markdown(mc: dict[str, Any]) -> str:
     """The confidence table, the distribution and the worst seeds of a (compact) montecarlo.json."""
-    return (confidence_table(mc) + '\n' + table(mc['distribution'], mc['seeds'], mc['scenario']) +
-            '\nThe worst seeds (outside the most criteria first, then by the share of its bound the final position '
-            'or heading error uses), each rerun across the nodes to a bag by its command:\n\n' + worst_table(mc))
+    return (confidence_table(mc) + '\n' + table(mc['distribution'], mc['seeds'], mc['scenario']) + '\n' +
+            WORST_INTRO + worst_table(mc))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,6 +8,7 @@ so a node declares exactly the parameters of the cores it builds.
 from __future__ import annotations
 
 import ast
+import functools
 import inspect
 import textwrap
 from collections.abc import Callable
@@ -50,8 +51,10 @@ def _walk(fn: Callable[..., Any], seen: set[Any], found: dict[str, None]) -> Non
                 _walk(callee, seen, found)
 
 
+@functools.lru_cache(maxsize=256)
 def keys_of(*builders: Callable[..., Any]) -> tuple[str, ...]:
-    """Every scenario key the builders read (in first-read order), with what they call on `v`."""
+    """Every scenario key the builders read (in first-read order), with what they call on `v`.
+    Parsed once per set of builders in a process (a source does not change while it runs)."""
     found: dict[str, None] = {}
     seen: set[Any] = set()
     for fn in builders:
