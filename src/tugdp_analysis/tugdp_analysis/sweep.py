@@ -242,6 +242,17 @@ def engine(address: str | None = None, workers: int | None = None) -> Iterator[t
         cluster.close()
 
 
+@contextmanager
+def _session(session: tuple[Any, str] | None, address: str | None,
+             workers: int | None) -> Iterator[tuple[Any, str]]:
+    """The engine given (left open), or one opened and closed here."""
+    if session is not None:
+        yield session
+        return
+    with engine(address, workers) as opened:
+        yield opened
+
+
 def error_text(exc: BaseException) -> str:
     """The exception and the innermost frame of the task that raised it."""
     frames = traceback.extract_tb(exc.__traceback__)
@@ -251,9 +262,11 @@ def error_text(exc: BaseException) -> str:
 
 def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Path, fingerprint: str,
         address: str | None = None, workers: int | None = None, fresh: bool = False,
-        progress: bool = True) -> Outcome:
+        progress: bool = True, session: tuple[Any, str] | None = None) -> Outcome:
     """Run every task of `tasks` not in the store, `fn(*task.args)` each, on the engine;
-    write each result as it comes. KeyboardInterrupt stops it (what finished is kept)."""
+    write each result as it comes. KeyboardInterrupt stops it (what finished is kept).
+    session: an engine already open (what `engine()` yields), for a job of several sweeps
+    (the tuning's batches); otherwise one is opened from address/workers for this sweep."""
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
         raise SweepError(f'sweep {name}: two tasks share a key')
@@ -270,7 +283,7 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
         run_id = uuid.uuid4().hex
         if todo:
             from dask.distributed import as_completed
-            with engine(address, workers) as (client, what):
+            with _session(session, address, workers) as (client, what):
                 store.start(run_id, what, len(todo), len(results))
                 bar.show(force=True)
                 futures = {client.submit(_timed, fn, *t.args, key=f'{name}-{t.key}-{run_id}', retries=RETRIES,
