@@ -378,3 +378,43 @@ def test_netem_on_a_tugs_link_is_set_or_named_as_missing_from_the_kernel(tmp_pat
         assert run.returncode == 2 and run.stderr.count('\n') == 1, run.stderr
         assert 'tug_1' in run.stderr and 'netem' in run.stderr and 'sch_netem' in run.stderr, run.stderr
     assert [n for n in namespaces() if n.startswith(hosts.PREFIX)] == []
+
+
+# -- hosts for other processes than the graph's nodes ---------------------------------------
+
+def test_hosts_not_for_the_graph_place_nothing_and_a_pair_joins_exactly_two(tmp_path: Path) -> None:
+    pair = hosts.Hosts(tmp_path, hosts={'head': (), 'worker': ()}, ros=False, switch=False)
+    assert pair.hosts == {'head': (), 'worker': ()} and pair.host_of == {}
+    with pytest.raises(hosts.HostsError, match='place no node'):
+        hosts.Hosts(tmp_path, hosts={'head': ('plant',), 'worker': ()}, ros=False)
+    with pytest.raises(hosts.HostsError, match='exactly two hosts, not 3'):
+        hosts.Hosts(tmp_path, hosts={'a': (), 'b': (), 'c': ()}, ros=False, switch=False)
+    with pytest.raises(hosts.HostsError, match='at most 15'):
+        hosts.Hosts(tmp_path, hosts={'Head': (), 'worker': ()}, ros=False, switch=False)
+
+
+@pytest.mark.slow
+@needs_root
+def test_two_hosts_without_a_switch_are_one_veth_pair_and_only_each_other(tmp_path: Path) -> None:
+    before = subprocess.run(['ip', '-br', 'link'], capture_output=True, text=True).stdout
+    with hosts.Hosts(tmp_path, hosts={'head': (), 'worker': ()}, ros=False, switch=False) as h:
+        assert set(of_launcher(os.getpid())) == {h.ns('head'), h.ns('worker')}  # no switch
+        assert subprocess.run(['ip', '-br', 'link'], capture_output=True, text=True).stdout == before
+        for host in ('head', 'worker'):
+            routes = subprocess.run(['ip', '-n', h.ns(host), '-4', 'route', 'show'], capture_output=True,
+                                    text=True).stdout.splitlines()
+            assert [r.split()[0] for r in routes] == [str(h.subnet)], routes  # no multicast: not for DDS
+            links = subprocess.run(['ip', '-n', h.ns(host), '-br', 'link'], capture_output=True, text=True).stdout
+            assert sorted(line.split()[0].split('@')[0] for line in links.splitlines()) == ['eth0', 'lo']
+        assert not (tmp_path / 'hosts' / 'head.xml').exists()  # no Fast DDS profile
+        worker = h.addresses['worker']
+        recv = subprocess.Popen([*h.exec_prefix('worker'), sys.executable, '-c',
+                                 'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); '
+                                 f's.bind(("{worker}", 47001)); print("ready", flush=True); '
+                                 'print(s.recvfrom(100)[0].decode(), flush=True)'], stdout=subprocess.PIPE, text=True)
+        assert recv.stdout is not None and recv.stdout.readline().strip() == 'ready'
+        subprocess.run([*h.exec_prefix('head'), sys.executable, '-c',
+                        'import socket; s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM); '
+                        f's.sendto(b"paired", ("{worker}", 47001))'], check=True)
+        assert recv.communicate(timeout=10)[0].strip() == 'paired'
+    assert of_launcher(os.getpid()) == []

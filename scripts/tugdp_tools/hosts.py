@@ -30,6 +30,10 @@ Namespaces are named `tugdp<pid>-<role>` (pid: the launcher's), so that a later 
 removes those of a launcher that died without cleaning up. Leaving the context (normally,
 on an exception, KeyboardInterrupt, or SIGTERM when nobody else handles it) kills every
 process left in the namespaces and deletes them.
+
+The same machinery makes hosts for processes that are not nodes (`Hosts(..., ros=False)`):
+the sweep bench's two-node Dask cluster, a head and a worker joined by one veth pair
+(`switch=False`), under the same names, subnet, isolation and cleanup.
 """
 from __future__ import annotations
 
@@ -167,24 +171,39 @@ def fleet_hosts(n: int) -> dict[str, tuple[str, ...]]:
 
 class Hosts:
     """The namespaces of one run (a context manager); `placement` says how to start a node
-    on its host, `progress_listener` makes the launcher's listener (a relay on a host)."""
+    on its host, `progress_listener` makes the launcher's listener (a relay on a host).
+
+    With `ros` False the hosts are for processes other than the graph's nodes (a Dask
+    scheduler and worker: tugdp_tools.bench_sweep): no node is placed, no Fast DDS profile
+    or multicast route is made, no host must be the listener's; `exec_prefix` starts a
+    process on one. With `switch` False exactly two hosts are joined by one veth pair, with
+    no switch namespace between them."""
 
     def __init__(self, out: Path, env: Mapping[str, str] | None = None, pid: int | None = None,
                  hosts: Mapping[str, tuple[str, ...]] = HOSTS, tugs: int = 0,
-                 links: Mapping[str, NetLink] | None = None) -> None:
-        hosts = {**hosts, **fleet_hosts(tugs)}
+                 links: Mapping[str, NetLink] | None = None, ros: bool = True, switch: bool = True) -> None:
+        self.ros, self.switch = ros, switch
+        if ros:
+            hosts = {**hosts, **fleet_hosts(tugs)}
+        elif tugs or any(hosts.values()):
+            raise HostsError('hosts not for the ROS graph place no node and no tug')
         self.links = dict(links or {})
         if set(self.links) - set(hosts):
             raise HostsError(f'hosts layout: network faults for hosts it lacks: {sorted(set(self.links) - set(hosts))}')
-        placed = [n for names in hosts.values() for n in names]
-        nodes = graph.start_order(tugs)
-        missing = sorted(set(nodes) - set(placed))
-        extra = sorted({n for n in placed if n not in nodes or placed.count(n) > 1})
-        if missing or extra:
-            raise HostsError(f'hosts layout: nodes unplaced: {missing or "none"}; unknown or placed twice: '
-                             f'{extra or "none"}')
-        if SWITCH in hosts or LISTENER_HOST not in hosts:
+        if ros:
+            placed = [n for names in hosts.values() for n in names]
+            nodes = graph.start_order(tugs)
+            missing = sorted(set(nodes) - set(placed))
+            extra = sorted({n for n in placed if n not in nodes or placed.count(n) > 1})
+            if missing or extra:
+                raise HostsError(f'hosts layout: nodes unplaced: {missing or "none"}; unknown or placed twice: '
+                                 f'{extra or "none"}')
+        if SWITCH in hosts or (ros and LISTENER_HOST not in hosts):
             raise HostsError(f'hosts layout: a host may not be called {SWITCH!r}, and {LISTENER_HOST!r} must exist')
+        if not switch and len(hosts) != 2:
+            raise HostsError(f'hosts without a switch: one veth pair joins exactly two hosts, not {len(hosts)}')
+        if bad := sorted(h for h in hosts if not re.fullmatch(r'[a-z0-9_]{1,15}', h)):
+            raise HostsError(f'hosts: names of lower-case letters, digits and _, at most 15 (an interface name): {bad}')
         self.out = out
         self.env = dict(os.environ if env is None else env)
         self.pid = os.getpid() if pid is None else pid
@@ -207,12 +226,16 @@ class Hosts:
         return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET', 'FASTRTPS_DEFAULT_PROFILES_FILE': str(self.profiles[host]),
                 'ROS_DOMAIN_ID': self.env.get('ROS_DOMAIN_ID', '0'), 'TUGDP_HOST': host}
 
+    def exec_prefix(self, host: str) -> list[str]:
+        """The command prefix that runs a process on `host` (inside its namespace, this environment)."""
+        return [self.ip, 'netns', 'exec', self.ns(host)]
+
     def placement(self, node: str) -> tuple[list[str], dict[str, str]]:
         """Command prefix and environment changes that start `node` on its host."""
         host = self.host_of.get(node)
         if host is None:
             raise HostsError(f'hosts layout: node {node!r} is on no host')
-        return [self.ip, 'netns', 'exec', self.ns(host)], self.host_env(host)
+        return self.exec_prefix(host), self.host_env(host)
 
     def progress_listener(self, progress: Progress | None, clock: bool = False) -> RelayedProgress:
         prefix, extra = [self.ip, 'netns', 'exec', self.ns(LISTENER_HOST)], self.host_env(LISTENER_HOST)
@@ -222,6 +245,9 @@ class Hosts:
         return RelayedProgress(cmd, dict(self.env, **extra), log, progress, LISTENER_HOST)
 
     def describe(self) -> str:
+        if not self.ros:
+            hosts = '; '.join(f'{h} {self.addresses[h]}' for h in self.hosts)
+            return f'hosts on {self.subnet} (network namespaces {PREFIX}{self.pid}-*): {hosts}'
         hosts = '; '.join(f'{h} {self.addresses[h]} ({", ".join(names)})' for h, names in self.hosts.items())
         return (f'hosts on {self.subnet} (network namespaces {PREFIX}{self.pid}-*, UDPv4 only, '
                 f'ROS_DOMAIN_ID={self.env.get("ROS_DOMAIN_ID")}): {hosts}')
@@ -302,34 +328,42 @@ class Hosts:
 
     def _create(self) -> None:
         hosts = list(self.hosts)
-        for role in [SWITCH, *hosts]:
+        for role in [SWITCH, *hosts] if self.switch else hosts:
             self._run('netns', 'add', self.ns(role))
             self.created.append(self.ns(role))
         for host in hosts:
             self._run('-n', self.ns(host), 'link', 'set', 'lo', 'up')
         sw = self.ns(SWITCH)
-        # no IGMP snooping: the bridge floods discovery multicast to every port, as a plain switch
-        self._run('-n', sw, 'link', 'add', BRIDGE_DEVICE, 'type', 'bridge', 'mcast_snooping', '0')
-        self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'addrgenmode', 'none')
+        if self.switch:
+            # no IGMP snooping: the bridge floods discovery multicast to every port, as a plain switch
+            self._run('-n', sw, 'link', 'add', BRIDGE_DEVICE, 'type', 'bridge', 'mcast_snooping', '0')
+            self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'addrgenmode', 'none')
+        else:  # one pair, an end in each host: it never exists in the root namespace
+            self._run('-n', self.ns(hosts[0]), 'link', 'add', LINK, 'type', 'veth', 'peer', 'name', LINK,
+                      'netns', self.ns(hosts[1]))
         self.profiles_dir().mkdir(parents=True, exist_ok=True)
         base = Path(self.env.get('FASTRTPS_DEFAULT_PROFILES_FILE')
                     or Path(__file__).resolve().parents[1] / 'tugdp_env' / 'fastdds_profile.xml')
         for i, host in enumerate(hosts, start=1):
             ns = self.ns(host)
             address = str(self.subnet.network_address + i)
-            # both ends made inside their namespaces: the pair never exists in the root namespace
-            self._run('-n', sw, 'link', 'add', host, 'type', 'veth', 'peer', 'name', LINK, 'netns', ns)
-            for where, dev in ((sw, host), (ns, LINK)):
-                self._run('-n', where, 'link', 'set', dev, 'addrgenmode', 'none')  # no IPv6 link-local
-            self._run('-n', sw, 'link', 'set', host, 'master', BRIDGE_DEVICE)
-            self._run('-n', sw, 'link', 'set', host, 'up')
+            if self.switch:
+                # both ends made inside their namespaces: the pair never exists in the root namespace
+                self._run('-n', sw, 'link', 'add', host, 'type', 'veth', 'peer', 'name', LINK, 'netns', ns)
+                self._run('-n', sw, 'link', 'set', host, 'addrgenmode', 'none')
+            self._run('-n', ns, 'link', 'set', LINK, 'addrgenmode', 'none')  # no IPv6 link-local
+            if self.switch:
+                self._run('-n', sw, 'link', 'set', host, 'master', BRIDGE_DEVICE)
+                self._run('-n', sw, 'link', 'set', host, 'up')
             self._run('-n', ns, 'addr', 'add', f'{address}/{self.subnet.prefixlen}', 'dev', LINK)
             self._run('-n', ns, 'link', 'set', LINK, 'up')
-            self._run('-n', ns, 'route', 'add', MULTICAST, 'dev', LINK)
             self.addresses[host] = address
-            self.profiles[host] = self.profiles_dir() / f'{host}.xml'
-            self.profiles[host].write_text(host_profile(base, address))
-        self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'up')
+            if self.ros:  # DDS discovery: the multicast route and a profile bound to the host's address
+                self._run('-n', ns, 'route', 'add', MULTICAST, 'dev', LINK)
+                self.profiles[host] = self.profiles_dir() / f'{host}.xml'
+                self.profiles[host].write_text(host_profile(base, address))
+        if self.switch:
+            self._run('-n', sw, 'link', 'set', BRIDGE_DEVICE, 'up')
         for host, link in self.links.items():
             if link.netem:
                 self._netem(host, link)
