@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import importlib
 import json
 import math
 import sys
@@ -260,7 +261,10 @@ def main(argv: list[str] | None = None) -> int:
     tasks = [sweep.Task(key=str(s), args=(text, sc.name, s), label=f'seed {s}') for s in range(1, a.seeds + 1)]
     try:
         a.out.mkdir(parents=True, exist_ok=True)
-        outcome = sweep.run(f'montecarlo {sc.name}', one, tasks, store, sweep.fingerprint(text),
+        # the task by its module's name, also when this file runs as __main__ (python -m): a cluster's
+        # scheduler and workers unpickle it, and their __main__ is another
+        task = importlib.import_module('tugdp_tools.montecarlo').one
+        outcome = sweep.run(f'montecarlo {sc.name}', task, tasks, store, sweep.fingerprint(text),
                             address=a.address, workers=a.workers, fresh=a.fresh)
     except sweep.SweepError as exc:
         print(f'tugdp montecarlo: {exc}', file=sys.stderr)
