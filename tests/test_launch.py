@@ -317,6 +317,17 @@ def test_the_end_of_run_table_reads_summary_json() -> None:
     assert short.count('run too short') == 2 and short.endswith('r/bag, no figures')
 
 
+def work_code(code: int, report: Path) -> int:
+    """A node's exit code as the launcher judges it: a teardown that hung after the node's work
+    was done (its report says exit 0), ended by its watchdog, counts as 0 (tugdp_ros.lifecycle)."""
+    from tugdp_ros.launcher import read_report
+    from tugdp_ros.lifecycle import TEARDOWN_HUNG
+    if code == TEARDOWN_HUNG and (read_report(report) or {}).get('exit_code') == 0:
+        print(f'{report.stem}: rclpy teardown hung after its work, ended by its watchdog')
+        return 0
+    return code
+
+
 def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> dict[str, tuple[int, float]]:
     """Every node by its installed executable with the run's params file; each one's exit code
     and wall time (s) from the plant's exit to its own."""
@@ -336,7 +347,8 @@ def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> d
                                                 f'report_file:={logs / name}.json', *extra], stdout=log, stderr=log)
         procs['plant'].wait(timeout=120)
         t_plant = time.monotonic()
-        ended = {name: (code, round(t - t_plant, 2)) for name, (code, t) in waits.exits(procs, 60.0).items()}
+        ended = {name: (work_code(code, logs / f'{name}.json'), round(t - t_plant, 2))
+                 for name, (code, t) in waits.exits(procs, 60.0).items()}
     finally:
         for p in procs.values():
             if p.poll() is None:

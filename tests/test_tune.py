@@ -1,7 +1,7 @@
 """The multi-objective tuning (tugdp_tools.tune) on the sweep layer: each trial's constraints as
 Optuna stores them equal to metric - bound of the same run done alone, the front the feasible
-non-dominated trials (and Optuna's own best trials), and a study interrupted mid-batch resumed
-to the same trials as one never interrupted, without redoing a finished run.
+non-dominated trials (and Optuna's own best trials), and a study interrupted mid-batch on two
+workers resumed to the same trials as one never interrupted on one, without redoing a finished run.
 
 Short studies (6 trials of 400 s runs, station keeping judged from 200 s), so the heading bound
 is the test's own: the runs have not berthed by 400 s."""
@@ -74,9 +74,10 @@ def test_constraints_are_stored_per_trial_and_the_front_is_feasible_and_non_domi
     assert found['chosen'] == (min(quiet, key=lambda n: rows[n]['values'][0]) if quiet else None)
 
 
-def test_an_interrupted_study_resumes_to_the_same_trials_without_redoing_a_run(
+def test_an_interrupted_study_resumes_to_the_trials_of_one_never_interrupted_without_redoing_a_run(
         tmp_path: Path, session: Any, monkeypatch: pytest.MonkeyPatch) -> None:
-    whole = study(tmp_path / 'whole', session)
+    with sweep.engine(workers=1) as one:  # never interrupted, on one worker instead of two
+        whole = study(tmp_path / 'whole', one)
     real_run = sweep.run
     outcomes: list[sweep.Outcome] = []
 
