@@ -347,7 +347,8 @@ def thrust_context(tuning: dict[str, Any]) -> dict[str, Any]:
     rate = max(chosen['thrust_rate_rms_n_per_s'])
     quieter = [r for r in tuning['sweep'] if max(r['thrust_rate_rms_n_per_s']) < rate]
     no_preload = [r for r in tuning['sweep'] if r['changes']['allocation__preload_n'] == 0.0]
-    return {'tuning': tuning, 't_rows': rows, 'chosen_row': chosen, 'quieter': quieter,
+    return {**study_context(tuning, chosen), 'tuning': tuning, 't_rows': rows, 'chosen_row': chosen,
+            'quieter': quieter,
             'quieter_bandwidths': sorted({r['changes']['smc__Lambda'][0] for r in quieter}),
             'quieter_err_min': min((r['station_keeping_rms_tracking_error_m'] for r in quieter), default=None),
             'no_preload_share_min': (min(max(r['thrust_hf_share']) for r in no_preload) if no_preload
@@ -355,6 +356,37 @@ def thrust_context(tuning: dict[str, Any]) -> dict[str, Any]:
             'tuned_gains': loop_gains(tuned), 'tuned_checks': checks,
             'tuned_ok': all(all(v for k, v in c.items() if k not in ('seed', 'impulse_ratio')) for c in checks),
             'n_sweep': len(tuning['sweep']), 'k4_paper': tune.K4_PAPER[0]}
+
+
+def study_context(tuning: dict[str, Any], tuned_row: dict[str, Any]) -> dict[str, Any]:
+    """The Optuna study's part: its front's rows, its chosen point beside dp-tuned's grid point
+    (tuned_row) on the tuning seed and, with their oracles, on the unseen seeds."""
+    st = tuning.get('study')
+    if not st:
+        return {'st': None}
+    by = {t['number']: t for t in st['trials']}
+    front_rows = [by[n] for n in st['front']]
+    feasible_grid = [t for t in st['trials'] if t['number'] < st['seeded'] and t['feasible']]
+    out: dict[str, Any] = {
+        'st': st, 'st_front': front_rows, 'st_feasible': sum(1 for t in st['trials'] if t['feasible']),
+        'st_found': sum(1 for n in st['front'] if n >= st['seeded']),
+        'st_grid_beaten': sum(1 for g in feasible_grid if any(tune.dominates(f['values'], g['values'])
+                                                             for f in front_rows)),
+        'st_grid_feasible': len(feasible_grid), 'st_chosen': by.get(st['chosen']) if st['chosen'] is not None else None,
+        'st_rows': {(r['seed'], r['oracle']): r for r in st['compare']}, 'st_space': st['space'],
+        'st_bounds': {k: v[1] for k, v in st['constraints'].items()}}
+    tuned = [t for t in st['trials'] if t['number'] < st['seeded'] and t['changes'] == tuned_row['changes']]
+    out['st_tuned'] = tuned[0] if tuned else None
+    out['st_tuned_beaten_by'] = [t['number'] for t in front_rows if tuned and tune.dominates(t['values'],
+                                                                                              tuned[0]['values'])]
+    c = out['st_chosen']
+    if c is not None:
+        err, rate = c['values']
+        t_err, t_rate = tune.objectives(tuned_row)
+        assert t_err is not None and t_rate is not None, 'dp-tuned has a station-keeping window'
+        out['st_vs_tuned'] = {'error_ratio': err / t_err, 'rate_ratio': rate / t_rate,
+                              'dominates': tune.dominates([err, rate], [t_err, t_rate])}
+    return out
 
 
 def metrics_keys(row: dict[str, Any]) -> list[str]:
@@ -429,7 +461,7 @@ def main(argv: list[str] | None = None) -> int:
         mc = json.loads((mc_dir / 'montecarlo.json').read_text())
         shutil.copy(mc_dir / 'montecarlo_hist.png', DOCS / 'figures' / 'montecarlo_hist.png')
     print('tugdp docs: the gain study of dp-tuned (scripts/tugdp tune) ...', file=sys.stderr)
-    tuning = tune.study()
+    tuning = tune.study(Path('runs') / 'tuning')  # kept: its stores make an interrupted study resume
     tune.pareto(tuning, DOCS / 'figures' / 'pareto.png')
     print('tugdp docs: the option study and the feasibility analysis ...', file=sys.stderr)
     data = {'default_run_summary': summary, 'montecarlo': mc,
