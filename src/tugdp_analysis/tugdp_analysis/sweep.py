@@ -44,6 +44,13 @@ from typing import Any
 
 STORE_NAME = 'sweep.sqlite'  # the default store, beside a sweep's outputs
 RETRIES = 1  # a failing task is run once more before it is reported
+# A local cluster's workers without what costs a task holding the GIL: the statistical
+# profiler's samples every 10 ms (nothing reads them: no dashboard), the event loop's tick every
+# 20 ms and the memory monitor's every 100 ms, each a GIL hand-over from the task's thread
+# (measured by tugdp_tools.bench_sweep: 5-10 % of a 1500 s paper task). A cluster's workers
+# take the same as DASK_* environment variables.
+WORKER_CONFIG: dict[str, Any] = {'distributed.worker.profile.enabled': False, 'distributed.admin.tick.interval': '1s',
+                                 'distributed.worker.memory.monitor-interval': '1s'}
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS sweeps (name TEXT PRIMARY KEY, fingerprint TEXT NOT NULL, created REAL NOT NULL);
@@ -230,10 +237,13 @@ def engine(address: str | None = None, workers: int | None = None) -> Iterator[t
         finally:
             client.close()
         return
+    import dask
     n = max(1, workers or os.cpu_count() or 1)
-    # the scheduler's HTTP routes (health, metrics; no Bokeh dashboard is installed) on a free port
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
-                           dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
+    # the scheduler's HTTP routes (health, metrics; no Bokeh dashboard is installed) on a free port;
+    # each worker's nanny takes the config as it is made
+    with dask.config.set(WORKER_CONFIG):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
+                               dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
     client = Client(cluster)
     try:
         yield client, f'local ({n} worker process{"es" if n > 1 else ""})'
