@@ -6,13 +6,16 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import sqlite3
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 from conftest import ROOT
 from independent import lp_capability
 
+from tugdp_analysis import sweep
 from tugdp_core import build as core_build
 from tugdp_core.capability import capability, load_directions, max_load
 from tugdp_core.maths import R
@@ -173,8 +176,15 @@ def test_the_installed_tool_writes_only_under_its_out_dir(tmp_path: Path, monkey
     assert sorted(p.name for p in (tmp_path / 'runs' / 'capability').iterdir()) == [
         'capability.json', 'capability.png', 'report.txt']
     committed = json.loads((ROOT / 'docs' / 'data' / 'capability_validation.json').read_text())
-    monkeypatch.setattr(capability_validation, 'validate', lambda sc, lp, jobs: committed)
-    assert tool.main(['--validate', '--out', 'v']) == 0
+    given: dict[str, Any] = {}
+
+    def validate(sc: Any, lp: Any, jobs: int, store: Path, address: str | None = None,
+                 fresh: bool = False) -> dict[str, Any]:
+        given.update(jobs=jobs, store=store, address=address, fresh=fresh)
+        return committed
+    monkeypatch.setattr(capability_validation, 'validate', validate)
+    assert tool.main(['--validate', '--out', 'v', '--jobs', '1', '--fresh']) == 0
+    assert given == {'jobs': 1, 'store': Path('v') / sweep.STORE_NAME, 'address': None, 'fresh': True}
     assert json.loads((tmp_path / 'v' / 'capability_validation.json').read_text()) == committed
     lp = json.loads((tmp_path / 'v' / 'capability.json').read_text())
     assert lp['scenario'] == 'paper-feasible' and lp == capability_lp.lp_result(bundled.load('paper-feasible'))
@@ -209,6 +219,70 @@ def test_time_domain_holds_below_the_lp_and_not_above() -> None:
     c = lp['intact_n'][lp['directions_deg'].index(45.0)]
     assert hold_run(sc, 45.0, 0.95 * c, math.inf)['held']
     assert not hold_run(sc, 45.0, 1.05 * c, math.inf)['held']
+
+
+def short_protocol(monkeypatch: pytest.MonkeyPatch, degrees: tuple[int, ...]) -> None:
+    """The validation's protocol with 60 s runs and a coarse bisection, in `degrees` only (the
+    protocol travels in each job, so the sweep's worker processes run it too)."""
+    from tugdp_analysis import capability_validation as cv
+    monkeypatch.setattr(cv, 'VALIDATION', {**cv.VALIDATION, 'duration_s': 60.0, 'settle_s': 40.0, 'resolution': 0.1})
+    monkeypatch.setattr(cv, 'VALIDATE_DEG', degrees)
+
+
+@pytest.mark.slow
+def test_validation_on_the_sweep_layer_equals_bisect_alone_and_resumes(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A reduced validation (45 deg, both observer variants, tug 2 lost; 60 s runs) on two
+    worker processes: every job's result is bisect's on the same job in this process, the
+    document assembled from them is the one validate returns, and a second call with the same
+    store runs nothing and returns the same."""
+    from tugdp_analysis import capability_validation as cv
+    from tugdp_analysis.capability_lp import lp_result
+    short_protocol(monkeypatch, (45,))
+    sc = bundled.load('paper-feasible')
+    full = lp_result(sc)
+    lp = {**full, 'single_loss_n': {'2': full['single_loss_n']['2']}}
+    store = tmp_path / sweep.STORE_NAME
+    v = cv.validate(sc, lp, 2, store)
+    assert f'capability validation: 5 jobs run, 0 from {store} (local (2 worker processes' in capsys.readouterr().err
+    work, losses = cv.plan(sc, lp)
+    assert [key for key, _, _ in work] == ['intact-45-matched', 'intact-45-configured', 'loss-2-matched',
+                                           'loss-2-zero_load', 'loss-2-zero_direction']
+    alone = {key: sweep.to_json(cv.bisect(job)) for key, _, job in work}
+    assert v['directions'][0]['matched'] == alone['intact-45-matched']  # floats bit for bit
+    assert v['single_loss'][0]['zero_load'] == alone['loss-2-zero_load']['runs'][0]
+    assert v == cv.assemble(sc, lp, work, losses, alone, v['wall_s'], 2)
+    assert v['protocol']['duration_s'] == 60.0 and v['runs'] == sum(len(r['runs']) for r in alone.values())
+    again = cv.validate(sc, lp, 2, store)
+    assert f'capability validation: 0 jobs run, 5 from {store} (nothing to run)' in capsys.readouterr().err
+    assert {**again, 'wall_s': None} == {**v, 'wall_s': None}
+
+
+@pytest.mark.slow
+def test_a_validation_job_failing_twice_fails_the_command_naming_it(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """`capability --validate` whose 45 deg jobs raise (an LP value of NaN): exit 1, the message
+    names both jobs and their direction, no capability_validation.json; the jobs that finished
+    (the lost tugs') are in the store for the next start."""
+    from tugdp_analysis import capability as tool
+    from tugdp_analysis import capability_lp
+    short_protocol(monkeypatch, (45,))
+
+    def nan_at_45(sc: Any) -> dict[str, Any]:
+        lp = capability_lp.lp_result(sc)
+        lp['intact_n'][lp['directions_deg'].index(45.0)] = math.nan
+        return lp
+    monkeypatch.setattr(tool, 'lp_result', nan_at_45)
+    assert tool.main(['--validate', '--out', str(tmp_path), '--jobs', '2']) == 1
+    err = capsys.readouterr().err
+    assert 'intact-45-matched (direction 45 deg, matched observer): ValueError: capability: load must be' in err
+    assert 'intact-45-configured (direction 45 deg, configured observer)' in err
+    assert not (tmp_path / 'capability_validation.json').exists()
+    with sqlite3.connect(tmp_path / sweep.STORE_NAME) as db:
+        done = {k for (k,) in db.execute('SELECT key FROM results')}
+        failed = {k for (k,) in db.execute('SELECT key FROM failures')}
+    assert failed == {'intact-45-matched', 'intact-45-configured'}
+    assert {'loss-1-matched', 'loss-2-zero_load'} <= done and not done & failed
 
 
 def test_doc_is_rendered_from_its_data_and_meets_the_target() -> None:

@@ -100,20 +100,35 @@ def test_the_bundled_fleet_is_six_tugs_on_the_outline_and_survives_every_loss_by
 
 
 @pytest.mark.slow
-def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_fleet_search_command_writes_into_its_out_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
     """`capability --fleet-search --out DIR`: fleet.json (a small search here, the loss runs left
-    out), the scenario's fleet LP in it, its plot and the printed report."""
+    out), the scenario's fleet LP in it, its plot and the printed report. Each count's search is
+    a task on the sweep layer: its row is the search done alone (and the task's own wall time),
+    and the same command again takes every row from DIR/sweep.sqlite and writes the same file."""
+    import functools
+
     from tugdp_analysis import capability as tool
-    from tugdp_analysis import capability_lp, fleet_search
+    from tugdp_analysis import capability_lp, fleet_search, sweep
     monkeypatch.setattr(fleet_search, 'FLEET_SEARCH', {'counts': [4, 6], 'spacing_m': 0.2, 'starts': 2, 'seed': 0})
-    monkeypatch.setattr(fleet_search, 'loss_runs', lambda name: None)
-    assert tool.main(['--fleet-search', '--out', str(tmp_path)]) == 0
-    data = json.loads((tmp_path / 'fleet.json').read_text())
+    monkeypatch.setattr(fleet_search, 'fleet_result', functools.partial(fleet_search.fleet_result, run_loss=False))
+    assert tool.main(['--fleet-search', '--out', str(tmp_path), '--jobs', '2']) == 0
+    assert f'fleet search: 2 tasks run, 0 from {tmp_path / sweep.STORE_NAME}' in capsys.readouterr().err
+    text = (tmp_path / 'fleet.json').read_text()
+    data = json.loads(text)
     assert data['scenario'] == fleet_search.FLEET_SCENARIO and [r['tugs'] for r in data['counts']] == [4, 6]
     assert not data['counts'][0]['tolerant'] and data['runs'] is None
-    assert data['lp'] == capability_lp.lp_result(bundled.load(fleet_search.FLEET_SCENARIO))
+    sc = bundled.load(fleet_search.FLEET_SCENARIO)
+    alone = fleet_search.count_search(6, 0.2, 0.5, sc['capability.load_point_m'], 2, 0)
+    assert {k: v for k, v in data['counts'][1].items() if k != 'wall_s'} == sweep.to_json(alone)
+    assert list(data['counts'][1]) == ['tugs', 'covered', 'cases', 'worst_n', 'tolerant', 'evaluations', 'wall_s',
+                                       'fleet']
+    assert data['lp'] == capability_lp.lp_result(sc)
     assert (tmp_path / 'capability.png').stat().st_size > 20_000
     assert (tmp_path / 'report.txt').read_text().startswith(f'fleet search on the {HULL_LENGTH_M:g} m hull')
+    assert tool.main(['--fleet-search', '--out', str(tmp_path)]) == 0
+    assert f'fleet search: 0 tasks run, 2 from {tmp_path / sweep.STORE_NAME}' in capsys.readouterr().err
+    assert (tmp_path / 'fleet.json').read_text() == text  # each count's wall_s is its task's, kept in the store
 
 
 @pytest.mark.slow

@@ -1,4 +1,4 @@
-"""`scripts/tugdp capability-doc [--validate [--scenario NAME] [--jobs N] | --fleet-search [--scenario NAME]]`:
+"""`scripts/tugdp capability-doc [--validate | --fleet-search] [--scenario NAME] [--jobs N] [--address A] [--fresh]`:
 regenerate docs/capability.md.
 
 Without options it renders the document from the committed docs/data/capability.json,
@@ -13,6 +13,9 @@ docs/data/capability.json, docs/data/capability_validation.json and docs/figures
 --fleet-search reruns the fleet search (tugdp_analysis.fleet_search; default scenario
 fleet-tolerant) into docs/data/fleet.json and docs/figures/capability_fleet.png. Either then
 renders the document. The installed tool `capability` computes the same into a folder of its own.
+Both run on the sweep layer (tugdp_analysis.sweep: --jobs local worker processes or the Dask
+scheduler at --address), their finished tasks kept in runs/capability-doc/sweep.sqlite of the
+repository (STORE): an interrupted run resumes, --fresh starts over.
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ from typing import Any
 import jinja2
 import numpy as np
 
-from tugdp_analysis import capability_validation, fleet_search
+from tugdp_analysis import capability_validation, fleet_search, sweep
 from tugdp_analysis.capability_lp import arcs, held_value, lp_result, plot, report
 from tugdp_analysis.capability_validation import OBSERVER_VARIANTS
 from tugdp_core import fleet, scenario
@@ -42,6 +45,7 @@ VALIDATION_DATA = ROOT / 'docs' / 'data' / 'capability_validation.json'
 FIGURE = ROOT / 'docs' / 'figures' / 'capability.png'
 FLEET_DATA = ROOT / 'docs' / 'data' / 'fleet.json'
 FLEET_FIGURE = ROOT / 'docs' / 'figures' / 'capability_fleet.png'
+STORE = ROOT / 'runs' / 'capability-doc' / sweep.STORE_NAME  # the sweeps' results, kept out of docs/
 CHECKED = ('directions_deg', 'intact_n', 'single_loss_n', 'load_model', 'tugs')  # the LP's keys the render checks
 # The data and a fresh LP agree to within rounding: the zonotope's facets give the same
 # capability in a different last bit on another CPU.
@@ -263,7 +267,7 @@ def render_doc() -> None:
     DOC.write_text(render(json.loads(LP_DATA.read_text()), json.loads(VALIDATION_DATA.read_text())))
 
 
-def validate_main(sc: scenario.Scenario, jobs: int) -> None:
+def validate_main(sc: scenario.Scenario, jobs: int, address: str | None = None, fresh: bool = False) -> None:
     """--validate: the LP and the time-domain validation of sc into docs/data and docs/figures."""
     lp = lp_result(sc)
     print(report(lp))
@@ -271,8 +275,8 @@ def validate_main(sc: scenario.Scenario, jobs: int) -> None:
     if note:
         print(f'tugdp capability-doc: {note}', file=sys.stderr)
     print(f'tugdp capability-doc: time-domain validation, {len(capability_validation.VALIDATE_DEG)} directions x '
-          f'{len(OBSERVER_VARIANTS)} observer variants on {jobs} processes ...', file=sys.stderr)
-    v = capability_validation.validate(sc, lp, jobs)
+          f'{len(OBSERVER_VARIANTS)} observer variants on {address or f"{jobs} processes"} ...', file=sys.stderr)
+    v = capability_validation.validate(sc, lp, jobs, STORE, address, fresh)
     print(capability_validation.validation_report(v))
     write_json(LP_DATA, lp)
     write_json(VALIDATION_DATA, v)
@@ -281,9 +285,10 @@ def validate_main(sc: scenario.Scenario, jobs: int) -> None:
           file=sys.stderr)
 
 
-def fleet_main(sc: scenario.Scenario) -> None:
+def fleet_main(sc: scenario.Scenario, jobs: int | None = None, address: str | None = None,
+               fresh: bool = False) -> None:
     """--fleet-search: the search with sc's tugs into docs/data/fleet.json and the fleet's plot."""
-    fr = fleet_search.fleet_result(sc)
+    fr = fleet_search.fleet_result(sc, STORE, address, jobs, fresh)
     print(fleet_search.fleet_report(fr))
     write_json(FLEET_DATA, fr)
     plot(fr['lp'], FLEET_FIGURE)
@@ -300,21 +305,33 @@ def main(argv: list[str] | None = None) -> int:
                          f'{fleet_search.FLEET_SCENARIO})')
     ap.add_argument('--scenario', help='bundled name or YAML file for --validate (default: paper-feasible) or '
                                        '--fleet-search')
-    ap.add_argument('--jobs', type=int, default=os.cpu_count() or 1, help='processes for --validate')
+    ap.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
+                    help='local worker processes for --validate and --fleet-search (default: one per core)')
+    ap.add_argument('--address', help='a running Dask scheduler (tcp://HOST:8786) for --validate and --fleet-search')
+    ap.add_argument('--fresh', action='store_true', help=f'forget what {STORE.relative_to(ROOT)} holds of this '
+                                                         'validation or search, start over')
     a = ap.parse_args(argv)
     if a.validate and a.fleet_search:
         ap.error('--validate and --fleet-search run one at a time')
     if a.scenario and not (a.validate or a.fleet_search):
         ap.error('--scenario needs --validate or --fleet-search (the render reads the committed data)')
+    if (a.address or a.fresh) and not (a.validate or a.fleet_search):
+        ap.error('--address and --fresh need --validate or --fleet-search')
+    if a.jobs < 1:
+        ap.error(f'--jobs must be >= 1, got {a.jobs}')
     try:
         if a.validate:
-            validate_main(bundled.load(a.scenario or 'paper-feasible'), a.jobs)
+            validate_main(bundled.load(a.scenario or 'paper-feasible'), a.jobs, a.address, a.fresh)
         elif a.fleet_search:
-            fleet_main(bundled.load(a.scenario or fleet_search.FLEET_SCENARIO))
+            fleet_main(bundled.load(a.scenario or fleet_search.FLEET_SCENARIO), a.jobs, a.address, a.fresh)
         render_doc()
-    except (scenario.ScenarioError, ValueError) as exc:
+    except (scenario.ScenarioError, ValueError, sweep.SweepError) as exc:
         print(f'tugdp capability-doc: {exc}', file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f'tugdp capability-doc: interrupted; the finished tasks are in {STORE}: the same command resumes',
+              file=sys.stderr)
+        return 130
     if not (a.validate or a.fleet_search):  # as the data has it: with the time-domain points
         plot(json.loads(LP_DATA.read_text()), FIGURE, json.loads(VALIDATION_DATA.read_text()))
     print(f'tugdp capability-doc: rendered {DOC}', file=sys.stderr)

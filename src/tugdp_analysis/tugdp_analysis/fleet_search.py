@@ -2,15 +2,18 @@
 outline (pushing along its inward normal, the scenario's f_max) that keeps the most capability
 after the worst single loss (tugdp_core.fleet: fewer than six tugs never keep every direction),
 the LP of the scenario's own fleet, and its fault scenario run in process beside the four-tug
-fleet's.
+fleet's. Each count's search and each loss run is a task on the sweep layer
+(tugdp_analysis.sweep), stored as it finishes: an interrupted search resumes.
 """
 from __future__ import annotations
 
-import time
+import sys
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from tugdp_analysis import sweep
 from tugdp_analysis.capability_lp import STEP_DEG, lp_result
 from tugdp_core import fleet, scenario
 from tugdp_core.scene import HULL_BEAM_M, HULL_LENGTH_M
@@ -41,33 +44,67 @@ def loss_run(name: str) -> dict[str, Any]:
             'warn_share_before': float(np.mean(level[before] == 1))}
 
 
-def loss_runs(name: str) -> dict[str, Any]:
-    """The fleet's fault scenario beside the four-tug fleet's."""
-    return {'seed': int(bundled.load(name)['run.seed']), 'fleet': loss_run(name), 'four': loss_run('tug-loss')}
+LOSS_RUNS = {'fleet': FLEET_LOSS, 'four': 'tug-loss'}  # fleet.json's runs: the fleet's fault scenario, the four tugs'
 
 
-def fleet_result(sc: scenario.Scenario, search: dict[str, Any] | None = None, run_loss: bool = True) -> dict[str, Any]:
+def count_search(n: int, spacing_m: float, f_max_n: float, load_point_m: list[float], starts: int,
+                 seed: int) -> dict[str, Any]:
+    """The most tolerant n-tug fleet the search finds (fleet.json's row of a count, but its wall_s)."""
+    cand = fleet.candidates(spacing_m)
+    w = fleet.load_wrenches(np.array(load_point_m, dtype=float), STEP_DEG)
+    found = fleet.search(n, cand, f_max_n, w, starts=starts, seed=seed)
+    return {'tugs': found.n, 'covered': found.covered, 'cases': found.cases, 'worst_n': found.worst_n,
+            'tolerant': found.worst_n > 0.0, 'evaluations': found.evaluations,
+            'fleet': [{'edge': cand.edge[i], 'x_m': float(cand.x[i]), 'y_m': float(cand.y[i]),
+                       'push_angle_deg': float(np.degrees(cand.alpha[i]))} for i in found.index]}
+
+
+def task(kind: str, args: tuple[Any, ...]) -> dict[str, Any]:
+    """A task of the fleet sweep: ('count', count_search's arguments) or ('loss', (scenario name,))."""
+    return count_search(*args) if kind == 'count' else loss_run(*args)
+
+
+def fleet_result(sc: scenario.Scenario, store: Path, address: str | None = None, workers: int | None = None,
+                 fresh: bool = False, search: dict[str, Any] | None = None, run_loss: bool = True) -> dict[str, Any]:
     """fleet.json: per tug count, the most tolerant fleet the search found on the hull outline
-    (tugs with the scenario's f_max, its load point), and the LP of the scenario's own fleet."""
+    (tugs with the scenario's f_max, its load point), and the LP of the scenario's own fleet.
+    Each count's search and each loss run a task on the sweep layer (local worker processes,
+    default one per core, or the Dask scheduler at `address`), stored in `store` (SQLite) as it
+    finishes; fresh: start over. A task that fails twice raises SweepError naming it."""
     cfg = dict(FLEET_SEARCH if search is None else search)
     limits = sorted({float(x) for x in sc["tugs.f_max_n"]})
     if len(limits) != 1:
         raise ValueError(f'{sc.path}: tugs.f_max_n = {sc["tugs.f_max_n"]}: the fleet search needs one f_max for '
                          'every tug')
     cand = fleet.candidates(float(cfg['spacing_m']))
-    w = fleet.load_wrenches(np.array(sc['capability.load_point_m'], dtype=float), STEP_DEG)
+    point = [float(x) for x in sc['capability.load_point_m']]
+    tasks = [sweep.Task(f'count-{int(n)}', ('count', (int(n), float(cfg['spacing_m']), limits[0], point,
+                                                      int(cfg['starts']), int(cfg['seed']))), f'{int(n)} tugs')
+             for n in cfg['counts']]
+    if run_loss:
+        tasks += [sweep.Task(f'loss-{k}', ('loss', (name,)), f'loss run {name}') for k, name in LOSS_RUNS.items()]
+    losses = {k: scenario.dump(bundled.load(name)) for k, name in LOSS_RUNS.items()}  # what the loss runs load
+    fp = sweep.fingerprint(scenario.dump(sc), cfg, losses)
+    outcome = sweep.run(f'fleet-search {sc.name}', task, tasks, store, fp, address=address, workers=workers,
+                        fresh=fresh)
+    if outcome.failed:
+        names = {t.key: t.name for t in tasks}
+        raise sweep.SweepError(
+            f'fleet search of {sc.name}: {len(outcome.failed)} of {len(tasks)} tasks failed twice: '
+            + '; '.join(f'{names[key]} ({key}): {err}' for key, err in outcome.failed.items())
+            + f'; the finished ones are in {store}: the same command tries the failed ones again')
+    print(f'fleet search: {outcome.ran} tasks run, {outcome.resumed} from {store} ({outcome.engine})', file=sys.stderr)
     rows: list[dict[str, Any]] = []
     for n in cfg['counts']:
-        t0 = time.monotonic()
-        found = fleet.search(int(n), cand, limits[0], w, starts=int(cfg['starts']), seed=int(cfg['seed']))
-        rows.append({'tugs': found.n, 'covered': found.covered, 'cases': found.cases, 'worst_n': found.worst_n,
-                     'tolerant': found.worst_n > 0.0, 'evaluations': found.evaluations,
-                     'wall_s': time.monotonic() - t0,
-                     'fleet': [{'edge': cand.edge[i], 'x_m': float(cand.x[i]), 'y_m': float(cand.y[i]),
-                                'push_angle_deg': float(np.degrees(cand.alpha[i]))} for i in found.index]})
+        key = f'count-{int(n)}'
+        r = outcome.results[key]
+        rows.append({**{k: r[k] for k in ('tugs', 'covered', 'cases', 'worst_n', 'tolerant', 'evaluations')},
+                     'wall_s': outcome.task_wall_s[key], 'fleet': r['fleet']})
+    runs = ({'seed': int(bundled.load(FLEET_LOSS)['run.seed']),
+             **{k: outcome.results[f'loss-{k}'] for k in LOSS_RUNS}} if run_loss else None)
     tolerant = [r['tugs'] for r in rows if r['tolerant']]
     return {'scenario': sc.name, 'f_max_n': limits[0], 'search': cfg, 'candidates': int(cand.x.size),
-            'runs': loss_runs(FLEET_LOSS) if run_loss else None,
+            'runs': runs,
             'hull': {'length_m': HULL_LENGTH_M, 'beam_m': HULL_BEAM_M, 'outline_m': fleet.hull_outline().tolist()},
             'lower_bound': fleet.LOWER_BOUND, 'counts': rows, 'minimum_found': min(tolerant) if tolerant else None,
             'lp': lp_result(sc)}
