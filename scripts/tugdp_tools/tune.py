@@ -373,19 +373,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--fresh', action='store_true', help='forget the stored runs and study, start over')
     a = ap.parse_args(argv)
     config = {**STUDY, 'trials': a.trials, 'batch': a.batch}
+    data_dir = a.out or ROOT / 'docs' / 'data'
+    fig_dir = a.out or ROOT / 'docs' / 'figures'
+    for d in (data_dir, fig_dir):  # before the runs: an output that cannot be written is said at once
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            print(f'tugdp tune: --out {d}: {exc.strerror or exc}', file=sys.stderr)
+            return 2
     try:
         data = study(a.work, a.storage, a.address, a.workers, config, a.fresh)
     except (TuneError, sweep.SweepError) as exc:
         print(f'tugdp tune: {exc}', file=sys.stderr)
         return 2
+    except OSError as exc:  # --work cannot be made or written
+        print(f'tugdp tune: --work {a.work}: {exc.strerror or exc}', file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print(f'tugdp tune: interrupted; the finished runs and the study are in {a.work}: the same command resumes',
               file=sys.stderr)
         return 130
-    data_dir = a.out or ROOT / 'docs' / 'data'
-    fig_dir = a.out or ROOT / 'docs' / 'figures'
-    data_dir.mkdir(parents=True, exist_ok=True)
-    fig_dir.mkdir(parents=True, exist_ok=True)
     (data_dir / 'tuning.json').write_text(json.dumps(data, indent=2) + '\n')
     pareto(data, fig_dir / 'pareto.png')
     st = data['study']
