@@ -25,6 +25,10 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 (`flush_slowdown`); --flush-only measures this alone
     node death  kill -9 of the observer mid-run to the launcher's exit, against the 2 s exit
                 target (`death_exit_max_s`); --death-only measures this alone
+    sweep       --sweep-only (tugdp_tools.bench_sweep): the sweep layer's task alone (x real time,
+                where its step goes), tasks/s on 1 and 2 workers against a plain process pool,
+                a two-node Dask cluster in network namespaces against the same seeds run locally;
+                with --doc into docs/data/sweep_bench.json and docs/sweeps.md
 
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
 adds the cost per step at other control rates and run lengths; --doc adds both executors,
@@ -417,6 +421,57 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
     return 0
 
 
+def sweep_only(args: argparse.Namespace) -> int:
+    """--sweep-only (tugdp_tools.bench_sweep): measured, written, and with --doc rendered into docs/sweeps.md."""
+    from tugdp_tools import bench_sweep
+    if args.render_only:
+        if not args.doc:
+            print('tugdp bench: --render-only goes with --doc', file=sys.stderr)
+            return 2
+        try:
+            changed = bench_sweep.write_doc(json.loads(bench_sweep.DATA.read_text()))
+        except (bench_doc.DocError, OSError, ValueError, KeyError) as exc:
+            print(f'tugdp bench: FAILED: {exc!r}', file=sys.stderr)
+            return 1
+        print(f'tugdp bench: {bench_sweep.DOC} {"rewritten" if changed else "unchanged"} from {bench_sweep.DATA}',
+              file=sys.stderr)
+        return 0
+    try:
+        sc = bundled.load(args.scenario)
+    except scenario.ScenarioError as exc:
+        print(f'tugdp bench: {exc}', file=sys.stderr)
+        return 2
+    stamp = time.strftime('%Y%m%dT%H%M%S')
+    target = bench_sweep.DATA if args.doc else (args.out or Path('runs') / f'bench-sweep-{stamp}.json')
+
+    def stop(_signum: int, _frame: Any) -> None:  # SIGTERM as Ctrl-C: every cluster and namespace cleaned up
+        raise KeyboardInterrupt('SIGTERM')
+    old = signal.signal(signal.SIGTERM, stop)
+    try:
+        with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+            r = bench_sweep.measure(sc, args.scenario, Path(tmp), quick=args.quick)
+    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired, bench_sweep.sweep.SweepError) as exc:
+        print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print('tugdp bench: interrupted; nothing written', file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, old)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps(r, indent=2) + '\n')
+    if args.doc:
+        try:
+            if bench_sweep.write_doc(r):
+                print(f'tugdp bench: wrote {bench_sweep.DOC}', file=sys.stderr)
+        except (bench_doc.DocError, OSError, KeyError) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+    print(bench_sweep.line(r))
+    print(f'tugdp bench: wrote {target}', file=sys.stderr)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/tugdp bench', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -436,10 +491,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--tugs-only', action='store_true',
                     help='only the tugs as nodes: a killed tug counted lost, processes over their ring floor, '
                          'composed real time (tugdp_tools.bench_tugs; with --doc into docs/data/tugs_bench.json)')
+    ap.add_argument('--sweep-only', action='store_true',
+                    help='only the sweep layer: the task alone and where its step goes, tasks/s on 1 and 2 workers '
+                         'against a plain process pool, a two-node cluster in network namespaces '
+                         '(tugdp_tools.bench_sweep; with --doc into docs/data/sweep_bench.json and docs/sweeps.md)')
     ap.add_argument('--render-only', action='store_true',
                     help='with --doc: only rewrite the generated blocks from docs/data/bench.json, no run '
-                         '(python -m tugdp_tools.bench_doc)')
+                         '(python -m tugdp_tools.bench_doc); with --sweep-only, docs/sweeps.md\'s from '
+                         'docs/data/sweep_bench.json')
     args = ap.parse_args(argv)
+    if args.sweep_only:
+        return sweep_only(args)
     if args.render_only:
         if not args.doc:
             ap.error('--render-only goes with --doc')
