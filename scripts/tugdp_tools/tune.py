@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib
 import itertools
 import json
 import math
@@ -108,6 +109,12 @@ def run_one(name: str, changes: dict[str, Any], seed: int, oracle: bool) -> dict
     run = closed_loop.simulate(sc, seed=seed, oracle=oracle, record=metrics.READS)
     m = metrics.compute(run.series, run.scenario)
     return {'scenario': name, 'changes': changes, 'seed': seed, 'oracle': oracle, **{k: m[k] for k in KEYS}}
+
+
+def task() -> Any:
+    """run_one by its module's name, also when this file runs as __main__ (python -m): a
+    cluster's scheduler and workers unpickle it, and their __main__ is another."""
+    return importlib.import_module('tugdp_tools.tune').run_one
 
 
 def objectives(r: dict[str, Any]) -> list[float | None]:
@@ -218,7 +225,7 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
             pending = [t for t in st.get_trials(deepcopy=False) if t.state == TrialState.RUNNING]
         tasks = [sweep.Task(key=f'trial-{t.number}', args=(TUNED, {**changes_of(t.params), **more}, TUNING_SEED, False),
                             label=f'trial {t.number}') for t in pending]
-        out = sweep.run('tuning study', run_one, tasks, store, fp, fresh=clear, session=session)
+        out = sweep.run('tuning study', task(), tasks, store, fp, fresh=clear, session=session)
         clear = False
         for t in sorted(pending, key=lambda t: t.number):
             r = out.results.get(f'trial-{t.number}')
@@ -274,7 +281,7 @@ def study(out: Path, storage: str | None = None, address: str | None = None, wor
         check_tasks = [sweep.Task(key=f'{what}-{seed}-{"oracle" if oracle else "estimate"}',
                                   args=(TUNED if what == 'chosen' else what, ch, seed, oracle))
                        for what, ch in checks for seed in VALIDATION_SEEDS for oracle in (False, True)]
-        checked = sweep.run('tuning check', run_one, check_tasks, store,
+        checked = sweep.run('tuning check', task(), check_tasks, store,
                             sweep.fingerprint(checks, VALIDATION_SEEDS), fresh=fresh, session=session)
     gridded = [t for t in found['trials'] if t['number'] < len(points)]
     missing = [f'grid point {i}' for i in sorted(set(range(len(points))) - {t['number'] for t in gridded})]
