@@ -455,7 +455,8 @@ def measure(sc: scenario.Scenario, scenario_arg: str, work: Path, quick: bool = 
     text = scenario.dump(sc)
     out: dict[str, Any] = {'scenario': sc.name, 'quick': quick,
                            'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(),
-                                       'platform': platform.platform()}}
+                                       'platform': platform.platform(),
+                                       'load_at_start': os.getloadavg()[0]}}  # 1-min load average
     print('tugdp bench: sweep: the task alone ...', file=sys.stderr, flush=True)
     out['task'] = task(text, sc.name, 1, repeats=2 if quick else 5, staged_runs=1 if quick else 2)
     out['workers'] = workers_bench(text, sc.name, 4 if quick else 8, 1 if quick else 3, work)
@@ -495,9 +496,11 @@ def render(r: dict[str, Any]) -> str:
     """The block of docs/sweeps.md, from a sweep bench JSON."""
     t, w, c = r['task'], r['workers'], r['cluster']
     m = r['machine']
-    lines = [f'Measured by `scripts/tugdp bench --sweep-only --doc` (`docs/data/sweep_bench.json`) on a '
-             f'{m["cpus"]}-core machine shared with other work (Python {m["python"]}): figures to re-measure on a '
-             'quiet one; each ratio is against a baseline of the same run.', '']
+    load = m.get('load_at_start')
+    where = (f'{m["cpus"]}-core machine, its 1-min load average {load:.2f} at the start' if load is not None
+             else f'{m["cpus"]}-core machine')
+    lines = [f'Measured by `scripts/tugdp bench --sweep-only --doc` (`docs/data/sweep_bench.json`) on a {where} '
+             f'(Python {m["python"]}); each ratio is against a baseline of the same run.', '']
     ok = t['real_time_factor'] >= t['target']
     lines += [f'**The task** (`montecarlo.one`: the metrics-only {t["duration_s"]:g} s `{r["scenario"]}` run and '
               f'its metrics, {t["steps"]} steps): {t["real_time_factor"]:.0f} x real time, {t["wall_s"]:.3f} s '
