@@ -62,6 +62,7 @@ def test_the_sweeps_doc_block_is_the_rendering_of_its_bench_json() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_the_sweep_bench_quick_measures_every_figure(tmp_path: Path) -> None:
     """`scripts/tugdp bench --sweep-only --quick` on a shortened paper: every figure, its
     ratios computed as the doc says, every engine's results identical, rendered."""
@@ -97,6 +98,7 @@ def test_the_sweep_bench_quick_measures_every_figure(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 @needs_root
 def test_a_two_node_cluster_in_namespaces_gives_the_local_results_and_leaves_nothing(tmp_path: Path) -> None:
     """The head (scheduler, the Monte Carlo's client) and the worker each in a namespace of
