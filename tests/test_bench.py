@@ -42,6 +42,7 @@ def test_steptrace_places_events_against_the_step_start(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 @pytest.mark.system
 def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     out = tmp_path / 'bench.json'
@@ -175,6 +176,7 @@ def test_bench_doc_renders_a_json_without_measuring(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 @pytest.mark.system
 def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     """The default run with the scene (2 Hz) against the same run with none (0 Hz), three

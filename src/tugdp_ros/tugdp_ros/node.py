@@ -247,10 +247,11 @@ class TugdpNode(Node):
         has acknowledged everything published, then write the report. Interrupted (SIGINT,
         SIGTERM: the run is being stopped, perhaps because a reader died, which never acks),
         the wait is INTERRUPTED_ACK_S and a missing acknowledgement is only logged."""
-        if not diagnostics_sent:
-            self.send(self.diag_pub, self.final_diagnostics())
         limit = INTERRUPTED_ACK_S if self.interrupted else ACK_S
         end = self.wall_time() + limit
+        if not diagnostics_sent:
+            self._await_recorder(end)
+            self.send(self.diag_pub, self.final_diagnostics())
         for topic, pub in self._pubs.items():
             if self.published[topic] and not pub.wait_for_all_acked(
                     Duration(seconds=max(end - self.wall_time(), 0.01))):
@@ -265,6 +266,20 @@ class TugdpNode(Node):
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(self._trace))
         self.write_report()
+
+    def _await_recorder(self, end: float) -> None:
+        """Wait (until wall time `end`) for the recorder's diagnostics reader to match this
+        node's writer, when the recorder is in the graph. Sent before it matched, the exit
+        diagnostics would be acknowledged by nobody and leave with this process (its
+        transient-local history goes with it): seen in the hosts layout under load, where
+        discovery of this one endpoint came after the run's last step."""
+        if graph.RECORDER not in self.get_node_names() or self.graph_name == graph.RECORDER:
+            return
+        while self.diag_pub.get_subscription_count() == 0 and self.wall_time() < end:
+            time.sleep(0.01)
+        if self.diag_pub.get_subscription_count() == 0:
+            self.get_logger().warning(f'{graph.DIAGNOSTICS}: the recorder\'s reader had not matched by the exit '
+                                      'deadline; the exit diagnostics may not be recorded')
 
     def write_report(self) -> None:
         """The JSON report to `report_file` (if set), whole or not at all (a temporary, renamed)."""
