@@ -464,10 +464,6 @@ def measure(sc: scenario.Scenario, scenario_arg: str, work: Path, quick: bool = 
     return out
 
 
-def verdict(ok: bool) -> str:
-    return 'met' if ok else '**not met**'
-
-
 def line(r: dict[str, Any]) -> str:
     t, w, c = r['task'], r['workers'], r['cluster']
     o = w['overhead']
@@ -488,10 +484,6 @@ def line(r: dict[str, Any]) -> str:
 
 # ---- docs/sweeps.md ---------------------------------------------------------------------------
 
-def _listing(values: list[float], fmt: str = '.2f') -> str:
-    return bench_doc.listing(values, fmt)
-
-
 def render(r: dict[str, Any]) -> str:
     """The block of docs/sweeps.md, from a sweep bench JSON."""
     t, w, c = r['task'], r['workers'], r['cluster']
@@ -505,11 +497,11 @@ def render(r: dict[str, Any]) -> str:
     lines += [f'**The task** (`montecarlo.one`: the metrics-only {t["duration_s"]:g} s `{r["scenario"]}` run and '
               f'its metrics, {t["steps"]} steps): {t["real_time_factor"]:.0f} x real time, {t["wall_s"]:.3f} s '
               f'({t["us_per_step"]:.1f} us a step), the best of {len(t["runs_s"])} runs in one process of '
-              f'{_listing(t["runs_s"], ".3f")} s; target >= {t["target"]:g} x: {verdict(ok)}. The first task '
-              f'in a process (timed stage by stage) took {t["cold_wall_s"]:.3f} s, {t["cold_guidance_s"]:.3f} s '
-              'of it the guidance reference (computed once a process, then shared by its tasks). Where a step '
-              'goes, from a run with '
-              f'every stage timed ({t["staged_wall_s"]:.3f} s, {t["staged_over_untimed"]:.2f} x the untimed best; '
+              f'{bench_doc.listing(t["runs_s"])} s; target >= {t["target"]:g} x: {bench_doc.verdict(ok)}. '
+              f'The first task in a process (timed stage by stage) took {t["cold_wall_s"]:.3f} s, '
+              f'{t["cold_guidance_s"]:.3f} s of it the guidance reference (computed once a process, then shared by '
+              'its tasks). Where a step goes, from a run with every stage timed ('
+              f'{t["staged_wall_s"]:.3f} s, {t["staged_over_untimed"]:.2f} x the untimed best; '
               f'the timers\' own cost, {t["timer_us"]["total"]:.2f} us a call measured on a no-op, '
               f'{t["timer_us"]["inside"]:.2f} us of it inside the timed interval, taken out: {t["timers_s"]:.3f} s, '
               f'leaving {t["staged_net_s"]:.3f} s):', '',
@@ -532,14 +524,14 @@ def render(r: dict[str, Any]) -> str:
     pool_ok = w['pool_efficiency'] >= w['efficiency_target']
     lines += ['', f'- Parallel efficiency on 2 workers, rate(2) / (2 rate(1)): {w["sweep_efficiency"]:.3f} '
               f'({w["sweep_efficiency_with_startup"]:.3f} with the start-up); target >= {w["efficiency_target"]:g}: '
-              f'{verdict(eff_ok)}. The plain pool\'s on the same tasks is {w["pool_efficiency"]:.3f}'
+              f'{bench_doc.verdict(eff_ok)}. The plain pool\'s on the same tasks is {w["pool_efficiency"]:.3f}'
               + ('' if pool_ok else ', below the target too: two workers on this machine do not give it') + '.']
     for n, o in w['overhead'].items():
         lines.append(f'- The engine\'s overhead on {n} worker{"s" if n != "1" else ""}, (sweep - pool) / tasks: '
                      f'{1e3 * o["per_task_s"]:.1f} ms a task, {100 * o["share"]:.2f} % of the median task '
                      f'(with both start-ups {1e3 * o["with_startup_per_task_s"]:.1f} ms, '
                      f'{100 * o["with_startup_share"]:.2f} %); target <= {100 * w["overhead_target"]:g} %: '
-                     f'{verdict(o["share"] <= w["overhead_target"])}'
+                     f'{bench_doc.verdict(o["share"] <= w["overhead_target"])}'
                      + ('; the pool the slower one: the overhead is below what this machine\'s load resolves.'
                         if o['per_task_s'] < 0.0 else '.'))
     lines.append(f'- Every result, on the sweep layer with either count and on the pool, is the same bit for bit: '

@@ -87,11 +87,6 @@ def grid_points() -> list[dict[str, float]]:
             for bw, k4, p in itertools.product(BANDWIDTHS, K4_SCALES, PRELOADS)]
 
 
-def grid() -> list[dict[str, Any]]:
-    """The grid's points as scenario changes of dp-tuned."""
-    return [changes_of(p) for p in grid_points()]
-
-
 def changes_of(params: dict[str, float]) -> dict[str, Any]:
     """A point of the search space as scenario changes of dp-tuned."""
     bw, yaw, k4 = params['bandwidth'], params['yaw_bandwidth'], params['k4_scale']

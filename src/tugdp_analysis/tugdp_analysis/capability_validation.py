@@ -185,15 +185,10 @@ def validate(sc: scenario.Scenario, lp: dict[str, Any], jobs: int, store: Path, 
                             for key, _, job in work])
     tasks = [sweep.Task(key, (job,), f'{key} ({label(tag)})') for key, tag, job in work]
     outcome = sweep.run(sweep_name(sc), bisect, tasks, store, fp, address=address, workers=max(1, jobs), fresh=fresh)
-    if outcome.failed:
-        tags = {key: tag for key, tag, _ in work}
-        raise sweep.SweepError(
-            f'capability validation of {sc.name}: {len(outcome.failed)} of {len(work)} jobs failed twice: '
-            + '; '.join(f'{key} ({label(tags[key])}): {err}' for key, err in outcome.failed.items())
-            + f'; the finished ones are in {store}: the same command tries the failed ones again')
+    results = sweep.complete(outcome, f'capability validation of {sc.name}', tasks, store)
     print(f'capability validation: {outcome.ran} jobs run, {outcome.resumed} from {store} ({outcome.engine})',
           file=sys.stderr)
-    return assemble(sc, lp, work, losses, outcome.results, outcome.wall_s, jobs)
+    return assemble(sc, lp, work, losses, results, outcome.wall_s, jobs)
 
 
 def assemble(sc: scenario.Scenario, lp: dict[str, Any], work: Work, losses: dict[str, dict[str, Any]],

@@ -79,29 +79,25 @@ def fleet_result(sc: scenario.Scenario, store: Path, address: str | None = None,
     cand = fleet.candidates(float(cfg['spacing_m']))
     point = [float(x) for x in sc['capability.load_point_m']]
     tasks = [sweep.Task(f'count-{int(n)}', ('count', (int(n), float(cfg['spacing_m']), limits[0], point,
-                                                      int(cfg['starts']), int(cfg['seed']))), f'{int(n)} tugs')
-             for n in cfg['counts']]
+                                                      int(cfg['starts']), int(cfg['seed']))),
+                        f'{int(n)} tugs (count-{int(n)})') for n in cfg['counts']]
     if run_loss:
-        tasks += [sweep.Task(f'loss-{k}', ('loss', (name,)), f'loss run {name}') for k, name in LOSS_RUNS.items()]
+        tasks += [sweep.Task(f'loss-{k}', ('loss', (name,)), f'loss run {name} (loss-{k})')
+                  for k, name in LOSS_RUNS.items()]
     losses = {k: scenario.dump(bundled.load(name)) for k, name in LOSS_RUNS.items()}  # what the loss runs load
     fp = sweep.fingerprint(scenario.dump(sc), cfg, losses)
     outcome = sweep.run(f'fleet-search {sc.name}', task, tasks, store, fp, address=address, workers=workers,
                         fresh=fresh)
-    if outcome.failed:
-        names = {t.key: t.name for t in tasks}
-        raise sweep.SweepError(
-            f'fleet search of {sc.name}: {len(outcome.failed)} of {len(tasks)} tasks failed twice: '
-            + '; '.join(f'{names[key]} ({key}): {err}' for key, err in outcome.failed.items())
-            + f'; the finished ones are in {store}: the same command tries the failed ones again')
+    results = sweep.complete(outcome, f'fleet search of {sc.name}', tasks, store)
     print(f'fleet search: {outcome.ran} tasks run, {outcome.resumed} from {store} ({outcome.engine})', file=sys.stderr)
     rows: list[dict[str, Any]] = []
     for n in cfg['counts']:
         key = f'count-{int(n)}'
-        r = outcome.results[key]
+        r = results[key]
         rows.append({**{k: r[k] for k in ('tugs', 'covered', 'cases', 'worst_n', 'tolerant', 'evaluations')},
                      'wall_s': outcome.task_wall_s[key], 'fleet': r['fleet']})
     runs = ({'seed': int(bundled.load(FLEET_LOSS)['run.seed']),
-             **{k: outcome.results[f'loss-{k}'] for k in LOSS_RUNS}} if run_loss else None)
+             **{k: results[f'loss-{k}'] for k in LOSS_RUNS}} if run_loss else None)
     tolerant = [r['tugs'] for r in rows if r['tolerant']]
     return {'scenario': sc.name, 'f_max_n': limits[0], 'search': cfg, 'candidates': int(cand.x.size),
             'runs': runs,

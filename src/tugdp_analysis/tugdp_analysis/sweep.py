@@ -1,8 +1,9 @@
 """sweep: many independent in-process runs, on every core or on a cluster, resumable.
 
-The layer for the project's many-run jobs (the Monte Carlo is on it). A task is a
-module-level function and its arguments (the in-process loop and what it is judged by); its
-result, a JSON value, is identical to the same call made alone: nothing of the sweep reaches it.
+The one layer under the project's many-run jobs (Monte Carlo, the gain study, the capability
+validation, the fleet search). A task is a module-level function and its arguments (the
+in-process loop and what it is judged by); its result, a JSON value, is identical to the same
+call made alone: nothing of the sweep reaches it.
 
 Engine: Dask distributed. With no address a LocalCluster of one single-threaded worker
 process per core, every port on 127.0.0.1, started and stopped by the sweep; with
@@ -320,6 +321,17 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
         store.close()
         if terminated is not None:
             signal.signal(signal.SIGTERM, terminated)
+
+
+def complete(outcome: Outcome, what: str, tasks: Sequence[Task], store: Path) -> dict[str, Any]:
+    """Every task's result (key -> result) for a job that needs them all, or SweepError naming
+    each task that failed twice with its error (nothing returned as if complete)."""
+    if outcome.failed:
+        names = {t.key: t.name for t in tasks}
+        raise SweepError(f'{what}: {len(outcome.failed)} of {len(tasks)} tasks failed twice: '
+                         + '; '.join(f'{names[key]}: {err}' for key, err in outcome.failed.items())
+                         + f'; the finished ones are in {store}: the same command tries the failed ones again')
+    return outcome.results
 
 
 def _interrupt_on_sigterm() -> Any:
