@@ -378,3 +378,27 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     assert 'exited with code 1' in launcher.System.exit_problem(system, proc, 1)
     report.write_text(json.dumps({'exit_code': 1}))  # the node had failed before its teardown hung
     assert 'exited with code -14' in launcher.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG)
+
+
+def test_unacknowledged_exit_diagnostics_are_judged_by_what_the_recorder_recorded(tmp_path: Path) -> None:
+    """A node whose only fault is that no subscriber acknowledged its exit diagnostics (exit 1,
+    or its teardown hung after that): a warning if the recorder's report lists them as
+    recorded, a failure naming the node if not; any other unacknowledged topic fails at once."""
+    from tugdp_ros import launcher
+    logs = tmp_path / 'logs'
+    logs.mkdir()
+
+    def proc(name: str, report: dict[str, object]) -> launcher.Proc:
+        (logs / f'{name}.json').write_text(json.dumps(report))
+        return launcher.Proc(name=name, popen=None, log=None, report=logs / f'{name}.json')  # type: ignore[arg-type]
+
+    unacked = {'exit_code': 1, 'unacked': ['/diagnostics']}
+    system = launcher.System(tmp_path, tmp_path / 'params.yaml', {})
+    system.procs = {'allocator': proc('allocator', unacked), 'smc': proc('smc', unacked),
+                    'observer': proc('observer', {'exit_code': 1, 'unacked': ['/observer/state']}),
+                    'recorder': proc('recorder', {'exit_code': 0, 'exit_diagnostics_from': ['allocator', 'plant']})}
+    assert system.exit_problem(system.procs['allocator'], lifecycle.TEARDOWN_HUNG) is None
+    assert system.exit_problem(system.procs['smc'], 1) is None
+    assert 'observer: exited with code 1' in system.exit_problem(system.procs['observer'], 1)
+    problems = system.unconfirmed_problems()
+    assert len(problems) == 1 and problems[0].startswith('smc: exited with code 1') and 'not in the bag' in problems[0]

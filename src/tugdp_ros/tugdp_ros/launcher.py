@@ -166,6 +166,8 @@ class System:
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
     exit_walls: dict[str, float] = field(default_factory=dict)  # node -> when stop() saw it end (s since the epoch)
     gone: set[str] = field(default_factory=set)  # tugs whose process died (killed or not): no report expected
+    # node -> its fault, unless the bag holds its exit diagnostics (unconfirmed_problems)
+    unconfirmed: dict[str, str] = field(default_factory=dict)
 
     def start(self, names: tuple[str, ...], placement: Placement | None = None, again: bool = False) -> None:
         """Start each node (`again`: a tug started once more, its log appended to)."""
@@ -268,17 +270,37 @@ class System:
 
     def exit_problem(self, p: Proc, code: int) -> str | None:
         """What is wrong with a node's exit, or None: exit 0, or a teardown that hung after the
-        node's work was done (its report says exit 0), which its watchdog ended: a warning."""
+        node's work was done (its report says exit 0), which its watchdog ended: a warning. A
+        node whose only fault is that its exit diagnostics were never acknowledged is judged
+        once the recorder has ended (unconfirmed_problems)."""
         if code == 0:
             return None
         log = self.out / 'logs' / (p.name + '.log')
-        if code == TEARDOWN_HUNG:
-            report = p.read_report()
-            if report is not None and report.get('exit_code') == 0:
-                print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown hung; its watchdog '
-                      f'ended it (stacks in {log})', file=sys.stderr, flush=True)
-                return None
-        return f'{p.name}: exited with code {code} (log: {log})'
+        report = p.read_report()
+        if code == TEARDOWN_HUNG and report is not None and report.get('exit_code') == 0:
+            print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown hung; its watchdog '
+                  f'ended it (stacks in {log})', file=sys.stderr, flush=True)
+            return None
+        problem = f'{p.name}: exited with code {code} (log: {log})'
+        if code in (1, TEARDOWN_HUNG) and report is not None and report.get('unacked') == ['/' + graph.DIAGNOSTICS]:
+            self.unconfirmed[p.name] = problem
+            return None
+        return problem
+
+    def unconfirmed_problems(self) -> list[str]:
+        """The nodes whose exit diagnostics no subscriber acknowledged (their only fault), judged
+        by the recorder's report: recorded, nothing was lost (a warning: the acknowledgement
+        did not come back, seen once in the hosts layout under load); not recorded, a problem."""
+        report = self.procs[graph.RECORDER].read_report() if graph.RECORDER in self.procs else None
+        recorded = set(report.get('exit_diagnostics_from', ())) if report is not None else set()
+        problems = []
+        for name, problem in self.unconfirmed.items():
+            if name in recorded:
+                print(f'tugdp run: warning: {name}\'s exit diagnostics are in the bag but their acknowledgement '
+                      f'never reached it ({problem})', file=sys.stderr, flush=True)
+            else:
+                problems.append(f'{problem}; its exit diagnostics are not in the bag')
+        return problems
 
     def kill(self, name: str, clock_ns: int) -> dict[str, Any]:
         """A process fault: SIGKILL to a node's process group. Returns what was done."""
@@ -465,6 +487,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             raise LaunchError(f'node {problem}')
         problems += system.wait_exit(tuple(n for n in bundled if n not in system.gone), timeout_s=25.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
+        problems += system.unconfirmed_problems()
         for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
     except BaseException as exc:

@@ -90,6 +90,7 @@ class TugdpNode(Node):
         self.done = False  # set by a node that has finished its job
         self.interrupted = False  # set when a signal ends the node before it is done
         self.exit_code = 0
+        self.unacked: list[str] = []  # topics some subscriber had not acknowledged at exit (finish)
         self._pubs: dict[str, Publisher] = {}
         self._pub_names: dict[Publisher, str] = {}
         # A worker is done once it has sent its last per-step topic of the last step.
@@ -224,7 +225,7 @@ class TugdpNode(Node):
     # -- exit -----------------------------------------------------------------------------
     def report(self) -> dict[str, Any]:
         return {'node': self.graph_name, 'published': dict(self.published), 'received': dict(self.received),
-                'rejected': dict(self.rejected), 'exit_code': self.exit_code,
+                'rejected': dict(self.rejected), 'exit_code': self.exit_code, 'unacked': list(self.unacked),
                 'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
 
     def diagnostics(self) -> DiagnosticStatus:
@@ -260,6 +261,7 @@ class TugdpNode(Node):
                                               '(interrupted)')
                     continue
                 self.get_logger().error(f'{topic}: not every subscriber acknowledged within {limit:g} s')
+                self.unacked.append(topic)
                 self.exit_code = self.exit_code or 1
         if self._trace is not None:
             path = Path(self._trace_dir) / f'{self.graph_name}.trace.json'

@@ -234,7 +234,7 @@ class RecorderNode(TugdpNode):
     def report(self) -> dict[str, Any]:
         return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts),
                 'output_error': self.output_error, 'flushes': self.writer.flushes,
-                'scene_rejected': dict(self.scene_admission.rejected)}
+                'scene_rejected': dict(self.scene_admission.rejected), 'exit_diagnostics_from': sorted(self.exited)}
 
 
 def main() -> int:
