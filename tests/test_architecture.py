@@ -43,7 +43,9 @@ PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'pytho
 # tugdp_msgs types by name (tugdp_ros.convert.message_class)
 RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}
 # Optional imports, only where a tool offers something extra (each guarded by its module)
-OPTIONAL = {'rosbags'}  # bagseries: decode a bag of another ROS distribution's type store
+# bagseries: decode a bag of another ROS distribution's type store; live: the Foxglove SDK's
+# WebSocket server (pip, no rosdep key; the live view says so when it is missing)
+OPTIONAL = {'rosbags', 'foxglove'}
 
 
 def interface_packages() -> set[str]:

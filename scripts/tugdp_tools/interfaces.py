@@ -60,12 +60,17 @@ CONTENT = {
     graph.SCENE_REFERENCE: 'the reference pose eta_d in `map` (ENU), position (m), orientation (quaternion)',
     graph.SCENE_MARKERS: 'in `map`: hull at the true pose, the estimate as a ghost, the reference, berth B, each tug '
                          'with an arrow of its delivered force (2 m per N; red at >= 95 % of f_max)',
+    graph.SCENE_ERROR[0]: "the truth's position error against the reference, the norm of p - p_d (m)",
+    graph.SCENE_ERROR[1]: 'its north component N - N_d (m)',
+    graph.SCENE_ERROR[2]: 'its east component E - E_d (m)',
+    graph.SCENE_ERROR[3]: 'the heading error psi - psi_d (rad, wrapped to [-pi, pi)); plots show it with `.@rad2deg`',
 }
 STAMPS = {
     graph.DIAGNOSTICS: 't_N (outcome); the last step the node admitted (exit)',
     graph.READY: 'unstamped',
     graph.PROGRESS: 'unstamped (wall clock)',
     **dict.fromkeys(graph.AT_SCENE_RATE, 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)'),
+    **dict.fromkeys(graph.SCENE_ERROR, 'unstamped; logged (bag, live view) at t_k of the scene steps'),
 }
 
 

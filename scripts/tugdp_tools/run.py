@@ -22,7 +22,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-from tugdp_analysis import bagseries, summary
+from tugdp_analysis import bagseries, live, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_ros import launcher
@@ -61,8 +61,13 @@ def main(argv: list[str] | None = None) -> int:
                     help='feed the SMC the true low-frequency state and bias instead of the estimate: the floor a '
                          'tuning is measured against (in-process only: the node system keeps the truth from the '
                          'controller; the bag says mode in-process-oracle)')
-    ap.add_argument('--real-time-factor', type=float, default=0.0, metavar='X',
-                    help='pace the node system at X times wall time (default: lockstep, as fast as it goes)')
+    ap.add_argument('--real-time-factor', type=float, metavar='X',
+                    help='pace the node system at X times wall time (default: lockstep, as fast as it goes; 1 '
+                         'with --live)')
+    ap.add_argument('--live', nargs='?', const=str(live.DEFAULT_PORT), metavar='PORT',
+                    help='serve the run live on the Foxglove WebSocket protocol at ws://127.0.0.1:PORT (default '
+                         f'{live.DEFAULT_PORT}) for Foxglove or Lichtblick; paces the run at x1 unless '
+                         '--real-time-factor says otherwise')
     ap.add_argument('--deadline', type=float, default=2.0, metavar='S',
                     help='wall-clock wait (s) for each tug command before the plant holds the last one')
     ap.add_argument('--layout', choices=LAYOUTS, default='processes',
@@ -111,6 +116,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp run: faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
               'processes of their own (not --in-process, --oracle or --layout composed)', file=sys.stderr)
         return 2
+    if args.live is not None:
+        try:
+            args.live = live.port_of(args.live)
+        except ValueError as exc:
+            print(f'tugdp run: {exc}', file=sys.stderr)
+            return 2
+        if args.in_process or args.oracle or args.layout in PLACED:
+            print('tugdp run: --live serves the topics of nodes on this host\'s loopback (--layout processes or '
+                  'composed), not --in-process, --oracle or --layout hosts', file=sys.stderr)
+            return 2
+    if args.real_time_factor is None:
+        args.real_time_factor = 1.0 if args.live is not None else 0.0
     if args.real_time_factor < 0 or args.deadline <= 0:
         print('tugdp run: --real-time-factor must be >= 0 and --deadline > 0', file=sys.stderr)
         return 2
@@ -149,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     except launcher.LaunchError as exc:
         print(f'\ntugdp run: FAILED: {exc}{failed_summary(bag_dir, out, str(exc))}', file=sys.stderr)
         return 1
-    except hosts.HostsError as exc:
+    except (hosts.HostsError, live.LiveError) as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -238,8 +255,14 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
         stop.append(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    view = live.serving(args.live, launcher.fleet_of(params_file), out / 'logs' / 'live.log', dict(os.environ)) \
+        if args.live is not None \
+        else contextlib.nullcontext('')
     try:
-        with PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
+        with view as url, PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
+            if url:
+                print(f'tugdp run: live view on {url} (Foxglove or Lichtblick: Open connection, Foxglove '
+                      f'WebSocket); paced at x{args.real_time_factor:g}', file=sys.stderr, flush=True)
             if args.layout == 'composed':
                 reports = launcher.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
                                               _progress_printer(tty), interrupted=lambda: bool(stop))

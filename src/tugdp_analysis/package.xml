@@ -3,7 +3,7 @@
 <package format="3">
   <name>tugdp_analysis</name>
   <version>0.1.0</version>
-  <description>Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, the live topics, the DP capability analysis, and the sweep layer (many in-process runs on Dask distributed, resumable).</description>
+  <description>Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, the live topics, the live view for Foxglove (a WebSocket server), the DP capability analysis, and the sweep layer (many in-process runs on Dask distributed, resumable).</description>
   <maintainer email="maintainers@tugdp.org">tugdp maintainers</maintainer>
   <license>Apache-2.0</license>
 
@@ -23,6 +23,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
+  <!-- the live view's WebSocket server: foxglove-sdk from PyPI (no rosdep key; requirements.lock) -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -15,7 +15,8 @@ setup(
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
     description='Tools on a tugdp run: summary, time series, figures, animation and replay from a bag, recovery '
-                'of a bag that was never finished, the live topics, and the DP capability analysis.',
+                'of a bag that was never finished, the live topics, the live view for Foxglove and the DP '
+                'capability analysis.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
@@ -27,6 +28,7 @@ setup(
             'recover = tugdp_analysis.recover:main',
             'topics = tugdp_analysis.topics:main',
             'capability = tugdp_analysis.capability:main',
+            'live = tugdp_analysis.live:main',
         ],
     },
 )

@@ -28,6 +28,10 @@ SCENE_TRUTH = 'scene/odometry'  # nav_msgs/Odometry of the truth, base_link in m
 SCENE_ESTIMATE = 'scene/odometry_estimate'  # nav_msgs/Odometry of the estimate, base_link_estimate in map
 SCENE_REFERENCE = 'scene/reference'  # geometry_msgs/PoseStamped of the reference eta_d
 SCENE_MARKERS = 'scene/markers'  # visualization_msgs/MarkerArray: hull, ghost, reference, berth, tugs
+# The truth's tracking error against the reference (std_msgs/Float64 each, for plots by log time):
+# |p - p_d| (m), north and east (m), heading psi - psi_d (rad, wrapped)
+SCENE_ERROR: tuple[str, ...] = ('scene/error/position', 'scene/error/north', 'scene/error/east',
+                                'scene/error/heading')
 
 FRAME_MAP = 'map_ned'
 FRAME_BODY = 'base_link_frd'
@@ -61,10 +65,11 @@ TOPICS: dict[str, Topic] = {
     SCENE_ESTIMATE: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU),
     SCENE_REFERENCE: Topic('geometry_msgs/msg/PoseStamped', FRAME_MAP_ENU),
     SCENE_MARKERS: Topic('visualization_msgs/msg/MarkerArray', FRAME_MAP_ENU, truth=True),  # each marker's frame
+    **{t: Topic('std_msgs/msg/Float64', '', truth=True) for t in SCENE_ERROR},
 }
 TYPES: dict[str, str] = {name: t.type for name, t in TOPICS.items()}
 # Published at scene.rate_hz only, not every step (tugdp_core.scene.Scene.publishes)
-AT_SCENE_RATE: tuple[str, ...] = (SCENE_TRUTH, SCENE_ESTIMATE, SCENE_REFERENCE, SCENE_MARKERS)
+AT_SCENE_RATE: tuple[str, ...] = (SCENE_TRUTH, SCENE_ESTIMATE, SCENE_REFERENCE, SCENE_MARKERS, *SCENE_ERROR)
 RECORDED: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.recorded)
 TRUTH: tuple[str, ...] = tuple(name for name, t in TOPICS.items() if t.truth)
 

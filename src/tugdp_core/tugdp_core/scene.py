@@ -16,7 +16,7 @@ import numpy as np
 
 from tugdp_core import build as core
 from tugdp_core.frames import body_to_flu, body_to_map, pose_enu, quaternion_z, yaw_enu
-from tugdp_core.maths import Vec
+from tugdp_core.maths import Vec, ssa
 from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
 
@@ -129,6 +129,13 @@ class Scene:
             return LOST_RGBA
         return SATURATED_RGBA if max(delivered, commanded) >= SATURATED_SHARE * float(self.tugs.f_max[i]) \
             else FORCE_RGBA
+
+
+def tracking_error(eta: Vec, eta_d: Vec) -> tuple[float, float, float, float]:
+    """The truth's error against the reference (graph.SCENE_ERROR's order): |p - p_d| (m),
+    north and east (m), heading psi - psi_d (rad, ssa). eta, eta_d: [N, E, psi], map_ned."""
+    north, east = float(eta[0] - eta_d[0]), float(eta[1] - eta_d[1])
+    return math.hypot(north, east), north, east, ssa(float(eta[2] - eta_d[2]))
 
 
 def divider(v: Values) -> int:

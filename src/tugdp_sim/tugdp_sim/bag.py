@@ -139,6 +139,23 @@ def cdr_stamp_ns(data: bytes, offset: int = 4) -> int:
     return sec * 1_000_000_000 + nsec
 
 
+# A message's stamp by its first field's type: a header or a time first (at byte 4), or a
+# sequence of stamped messages first (the scene's MarkerArray: its first element's, at byte 8)
+STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
+STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
+
+
+def cdr_log_time_ns(data: bytes, first_field: str) -> int | None:
+    """The stamp (ns) a message is logged at, from its CDR payload and its first field's type
+    (`get_fields_and_field_types()` order); None for an unstamped message (or an empty
+    sequence of stamped ones)."""
+    if first_field in STAMPED_FIRST:
+        return cdr_stamp_ns(data)
+    if first_field in STAMPED_SEQUENCE_FIRST and cdr_sequence_length(data):
+        return cdr_stamp_ns(data, offset=8)
+    return None
+
+
 def cdr_sequence_length(data: bytes) -> int:
     """The length of the sequence that opens a CDR payload."""
     if len(data) < 8:

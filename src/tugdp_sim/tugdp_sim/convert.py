@@ -8,11 +8,12 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
 from tugdp_core import frames, graph
 from tugdp_core.maths import ssa
-from tugdp_core.scene import Scene, Shape
+from tugdp_core.scene import Scene, Shape, tracking_error
 from tugdp_msgs.msg import Measurement, ObserverState, Reference, ShipState, TugCommand, TugStatus
 from tugdp_ros.convert import header, time_msg
 from tugdp_sim import sensors
@@ -138,6 +139,7 @@ class SceneMessages:
                                  child_frame_id=frames.FRAME_BODY_FLU_ESTIMATE)
         self.reference = PoseStamped(header=header(0, frames.FRAME_MAP_ENU))
         self.markers: MarkerArray | None = None
+        self.errors = [Float64() for _ in graph.SCENE_ERROR]
 
     def update(self, t_ns: int, state: ShipState, est: ObserverState, ref: Reference, status: TugStatus,
                command: TugCommand) -> list[tuple[str, Any]]:
@@ -153,6 +155,9 @@ class SceneMessages:
                 set_marker(m, t_ns, sh)
         set_stamp_ns(self.reference.header, t_ns)
         set_pose(self.reference.pose, ref.eta_d)
+        for msg, value in zip(self.errors, tracking_error(state.eta, ref.eta_d), strict=True):
+            msg.data = value
         return [(graph.SCENE_TRUTH, set_odometry(self.truth, t_ns, state.eta, state.nu)),
                 (graph.SCENE_ESTIMATE, set_odometry(self.estimate, t_ns, est.eta_hat, est.nu_hat)),
-                (graph.SCENE_REFERENCE, self.reference), (graph.SCENE_MARKERS, self.markers)]
+                (graph.SCENE_REFERENCE, self.reference), (graph.SCENE_MARKERS, self.markers),
+                *zip(graph.SCENE_ERROR, self.errors, strict=True)]

@@ -37,10 +37,6 @@ from tugdp_sim import bag
 from tugdp_sim.convert import SceneMessages
 
 NAME = 'recorder'
-STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
-# Types that open with a sequence of stamped messages (the scene's MarkerArray): the first
-# element's stamp is the message's
-STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
 
 
 class RecorderNode(TugdpNode):
@@ -79,8 +75,7 @@ class RecorderNode(TugdpNode):
                 attach[Path(f).name] = Path(f).read_bytes()
             except OSError as exc:
                 raise ValueError(f'parameter attachments: cannot read {f}: {exc.strerror}') from None
-        self.stamped: dict[str, bool] = {}
-        self.stamped_sequence: dict[str, bool] = {}
+        self.first_field: dict[str, str] = {}  # topic -> the type of its messages' first field (their stamp)
         records = []
         for name, type_name in zip(names, types, strict=True):
             try:
@@ -89,9 +84,7 @@ class RecorderNode(TugdpNode):
                 raise ValueError(f'parameter types: {exc}') from None
             sub = self.record(cls, name, self._writer_for(len(records)))
             fq = sub.topic_name
-            first = next(iter(cls.get_fields_and_field_types().values()), '')
-            self.stamped[fq] = first in STAMPED_FIRST
-            self.stamped_sequence[fq] = first in STAMPED_SEQUENCE_FIRST
+            self.first_field[fq] = next(iter(cls.get_fields_and_field_types().values()), '')
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
         # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
@@ -119,11 +112,8 @@ class RecorderNode(TugdpNode):
             topic = self.topic_names[i]
             if self.writer.closed:  # only our own exit diagnostics, already written, or a failed disk
                 return
-            if self.stamped[topic]:
-                t = bag.cdr_stamp_ns(data)
-            elif self.stamped_sequence[topic] and bag.cdr_sequence_length(data):
-                t = bag.cdr_stamp_ns(data, offset=8)
-            else:
+            t = bag.cdr_log_time_ns(data, self.first_field[topic])
+            if t is None:
                 t = self.get_clock().now().nanoseconds
             if not self._write(topic, data, t):
                 return
@@ -218,9 +208,10 @@ class RecorderNode(TugdpNode):
                 seen, idle_since = now_seen, self.wall_time()
         diag = self.final_diagnostics()
         diag.header.stamp = time_msg(self.writer.t_max)  # the bag's last sim time
-        self.send(self.diag_pub, diag)
-        if self.diag_pub.topic_name in self.stamped:  # recorded directly: our own subscription would be late
-            self._write(self.diag_pub.topic_name, serialize_message(diag), self.writer.t_max)
+        data = serialize_message(diag)  # serialised once: sent and recorded as the same bytes
+        self.send(self.diag_pub, data)
+        if self.diag_pub.topic_name in self.first_field:  # recorded directly: our own subscription would be late
+            self._write(self.diag_pub.topic_name, data, self.writer.t_max)
         if not self.writer.closed:
             try:
                 self.writer.close()

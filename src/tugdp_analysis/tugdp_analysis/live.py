@@ -1,0 +1,220 @@
+"""The live view: the run's topics served on the Foxglove WebSocket protocol while it runs, for
+Foxglove or Lichtblick to connect to (`ws://127.0.0.1:8765`), as `foxglove_bridge` serves a
+ROS graph on a full install.
+
+    ros2 run tugdp_analysis live --ros-args -p port:=8765 -p tugs:=4
+    scripts/tugdp run --live [PORT]          # starts it before the nodes, paces the run at x1
+
+The server is the Foxglove SDK's (`foxglove-sdk` on PyPI), bound to 127.0.0.1 only; it speaks
+the protocol as `foxglove.sdk.v1` (the SDK's name for `foxglove.websocket.v1`, the same
+messages). Each recorded topic of the graph with a fleet of `tugs` (from the start), and any
+other topic discovery finds (every 0.5 s; /rosout, /parameter_events and the plant's
+wall-clock progress aside), is a channel with the bag's own schema (`ros2msg`, the text
+rosbag2 writes) and message encoding `cdr`: each message is passed through as the bytes DDS
+delivered (a raw subscription, never deserialised), logged at its stamp (sim time; an
+unstamped one at the last /clock, the scene's errors at the latest scene stamp served: their
+step's, unless they overtook its other scene messages), as the bag logs it. /clock is also
+the server's time (capability Time). Off the lockstep: nothing waits for it, and a viewer
+that connects late sees the run from then on.
+
+Unless `until_end` is false it ends by itself once the recorder's exit diagnostics (the
+run's last message) have been served, after `linger_s` for the viewers to take the rest.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+from tugdp_core import graph
+from tugdp_sim import bag
+
+SDK = 'foxglove-sdk==0.30.3'  # the version tested (requirements.lock)
+HOST = '127.0.0.1'  # loopback only: the network rule of every tugdp run
+DEFAULT_PORT = 8765  # Foxglove's default for a WebSocket connection
+NOT_SERVED = ('/rosout', '/parameter_events', '/' + graph.PROGRESS)
+DISCOVERY_S = 0.5  # wall time between two looks at the graph's topics
+SERVING = 'serving'  # the word of its first line once the server listens
+RECORDER_EXIT = 'tugdp/' + graph.RECORDER  # the name of the recorder's exit diagnostics status
+
+
+class LiveError(RuntimeError):
+    """The live view could not start (its port, its process)."""
+
+
+class LiveBridge:
+    """The server and one raw subscription per served topic, on `node` (an rclpy Node)."""
+
+    def __init__(self, node: Any, port: int, topics: tuple[str, ...] = ()) -> None:
+        """Serve `topics` (graph names) from the start: their channels exist before the server
+        does, so a viewer gets them all when it connects (a channel advertised while a viewer
+        subscribes can be lost to it: seen with the SDK here); discovery adds others later."""
+        try:
+            import foxglove
+            from foxglove.websocket import Capability
+        except ImportError:
+            raise OSError(f'the live view needs the Python package foxglove-sdk: pip install {SDK}') from None
+        self.node = node
+        self.foxglove = foxglove
+        self.channels: dict[str, Any] = {}
+        self.first_field: dict[str, str] = {}
+        self.subs: list[Any] = []
+        self.clock_ns = 0  # the last /clock (ns of sim time)
+        self.scene_ns = 0  # the latest scene step's stamp (its odometry, reference, markers)
+        self.served: dict[str, int] = {}  # topic -> messages logged
+        self.ended_at: float | None = None  # wall time the recorder's exit diagnostics were served
+        for name in topics:
+            self.serve(name if name.startswith('/') else '/' + name, graph.type_of(name))
+        try:
+            self.server = foxglove.start_server(name='tugdp', host=HOST, port=port, capabilities=[Capability.Time])
+        except Exception as exc:  # the SDK's error type is not public: a port in use, mostly
+            raise OSError(f'parameter port: cannot serve ws://{HOST}:{port}: {exc}') from None
+        self.port = int(self.server.port)
+
+    def discover(self) -> None:
+        """A channel and a subscription for each new topic of the graph."""
+        for name, types in self.node.get_topic_names_and_types():
+            if name not in self.channels and not name.startswith(NOT_SERVED) and len(types) == 1:
+                self.serve(name, types[0])
+
+    def serve(self, name: str, type_name: str) -> None:
+        """Topic `name` (fully qualified) of type `type_name` as a channel, from now on."""
+        from tugdp_ros import qos
+        from tugdp_ros.convert import message_class
+        try:
+            cls = message_class(type_name)
+            schema = bag.message_definition(type_name)
+        except (ValueError, OSError, bag.BagError) as exc:
+            self.node.get_logger().warning(f'{name}: not served ({exc})')
+            self.channels[name] = None
+            return
+        self.channels[name] = self.foxglove.Channel(
+            name, message_encoding='cdr',
+            schema=self.foxglove.Schema(name=type_name, encoding='ros2msg', data=schema.encode()))
+        self.first_field[name] = next(iter(cls.get_fields_and_field_types().values()), '')
+        self.served[name] = 0
+        # the graph's reader QoS (the plant starts no run beside a reader of another): a reader
+        # that joins late gets the writers' last samples first
+        profile = qos.FLEET_SUB if graph.base_topic(name) in graph.FLEET_TOPICS else qos.SUB
+        self.subs.append(self.node.create_subscription(cls, name, self._on(name), profile, raw=True))
+
+    def _on(self, name: str) -> Any:
+        channel, first = self.channels[name], self.first_field[name]
+        clock, scene = name == graph.CLOCK, name.lstrip('/') in graph.AT_SCENE_RATE
+        diagnostics, error = name == '/' + graph.DIAGNOSTICS, name.lstrip('/') in graph.SCENE_ERROR
+
+        def log(data: bytes) -> None:
+            t = bag.cdr_log_time_ns(data, first)
+            if t is None:
+                t = self.scene_ns if error else self.clock_ns
+            if clock:
+                self.clock_ns = t
+                self.server.broadcast_time(t)
+            elif scene and not error:
+                self.scene_ns = max(self.scene_ns, t)
+            channel.log(data, log_time=t)
+            self.served[name] += 1
+            if diagnostics and RECORDER_EXIT.encode() in data:
+                self.ended_at = time.monotonic()
+        return log
+
+    def close(self) -> None:
+        self.server.stop()
+
+
+def main(args: list[str] | None = None) -> int:
+    """`ros2 run tugdp_analysis live`: serve until SIGINT/SIGTERM (or the run's end)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    from tugdp_ros.lifecycle import teardown
+    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    node = rclpy.create_node('live')
+    port = int(node.declare_parameter('port', DEFAULT_PORT).value)
+    tugs = int(node.declare_parameter('tugs', 4).value)  # the fleet whose topics are served from the start
+    until_end = bool(node.declare_parameter('until_end', True).value)
+    linger_s = float(node.declare_parameter('linger_s', 1.0).value)
+    stop: list[int] = []
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, lambda signum, _frame: stop.append(signum))
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    bridge: LiveBridge | None = None
+    try:
+        if not 0 < port < 65536:
+            print(f'live: parameter port: {port} is not a TCP port (1 to 65535)', file=sys.stderr, flush=True)
+            return 2
+        try:
+            bridge = LiveBridge(node, port, graph.expand(graph.RECORDED, max(tugs, 0)))
+        except OSError as exc:
+            print(f'live: {exc}', file=sys.stderr, flush=True)
+            return 2
+        print(f'live: {SERVING} ws://{HOST}:{bridge.port} (Foxglove WebSocket protocol)', flush=True)
+        looked = 0.0
+        while not stop:
+            if time.monotonic() - looked > DISCOVERY_S:
+                bridge.discover()
+                looked = time.monotonic()
+            executor.spin_once(timeout_sec=0.05)
+            if until_end and bridge.ended_at is not None and time.monotonic() - bridge.ended_at > linger_s:
+                break
+        served = ', '.join(f'{t} {n}' for t, n in sorted(bridge.served.items()) if n)
+        print(f'live: served {sum(bridge.served.values())} messages ({served})', flush=True)
+        return 0
+    finally:
+        if bridge is not None:
+            bridge.close()
+        teardown(executor, node, 5.0)
+
+
+@contextlib.contextmanager
+def serving(port: int, tugs: int, log: Path, env: dict[str, str], timeout_s: float = 30.0) -> Iterator[str]:
+    """The live view in a process of its own while the block runs (`scripts/tugdp run --live`),
+    its output in `log`; yields its URL once it serves. LiveError naming the port (and the log)
+    if it cannot serve. At the end it ends by itself (the run's end), or is stopped."""
+    from tugdp_ros.launcher import executable
+    log.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [str(executable('tugdp_analysis', 'live')), '--ros-args', '-p', f'port:={port}', '-p', f'tugs:={tugs}']
+    with log.open('wb') as out:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=dict(env, PYTHONUNBUFFERED='1'),
+                                start_new_session=True)
+    try:
+        end = time.monotonic() + timeout_s
+        while SERVING not in log.read_text(errors='replace'):
+            if proc.poll() is not None:
+                last = log.read_text(errors='replace').strip().splitlines()[-1:] or ['no output']
+                raise LiveError(f'--live {port}: the live view exited with code {proc.returncode}: {last[0]} '
+                              f'(log: {log})')
+            if time.monotonic() > end:
+                raise LiveError(f'--live {port}: the live view did not serve within {timeout_s:g} s (log: {log})')
+            time.sleep(0.05)
+        yield f'ws://{HOST}:{port}'
+    finally:
+        try:
+            proc.wait(timeout=3.0 if proc.poll() is None else 0)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=8.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+
+def port_of(text: str) -> int:
+    """A --live PORT argument: a TCP port (ValueError naming it otherwise)."""
+    if not re.fullmatch(r'\d{1,5}', text) or not 0 < int(text) < 65536:
+        raise ValueError(f'--live {text}: not a TCP port (1 to 65535)')
+    return int(text)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

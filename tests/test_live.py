@@ -1,0 +1,167 @@
+"""The live view (`scripts/tugdp run --live`): a Foxglove WebSocket client, written here from
+the protocol (JSON advertise and subscribe, binary message frames; subprotocol
+foxglove.sdk.v1, the Foxglove SDK's name for foxglove.websocket.v1), takes the run's topics
+while it runs, and what arrives is the bag of the same run."""
+from __future__ import annotations
+
+import asyncio
+import json
+import re
+import socket
+import struct
+import subprocess
+from collections import Counter, defaultdict
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tugdp_core import graph
+
+ROOT = Path(__file__).resolve().parent.parent
+TUGDP = ROOT / 'scripts' / 'tugdp'
+SUBPROTOCOL = 'foxglove.sdk.v1'
+MESSAGE_DATA = 0x01  # binary opcode: u32 subscription id, u64 log time (ns), payload
+TIME = 0x02  # binary opcode: u64 server time (ns)
+# Written by one node each: the live view must give them in the bag's order
+MULTI_WRITER = {'/' + graph.DIAGNOSTICS, '/' + graph.READY}
+RECORDER_WORD = b'\x00\x01\x00\x00\t\x00\x00\x00recorder\x00\x00\x00\x00'  # String 'recorder', CDR LE, padded
+UNSTAMPED = {'/' + graph.READY, *('/' + t for t in graph.SCENE_ERROR)}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return int(s.getsockname()[1])
+
+
+async def watch(port: int, run: subprocess.Popen[str], connect_s: float = 60.0) -> dict[str, Any]:
+    """Connect (retrying until the server is up), subscribe to every channel as it is
+    advertised, and collect until the server closes the connection (the run's end)."""
+    import websockets
+    channels: dict[int, dict[str, Any]] = {}
+    got: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+    times: list[int] = []
+    loop = asyncio.get_running_loop()
+    end = loop.time() + connect_s
+    while True:
+        try:
+            ws = await websockets.connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL], max_size=None)
+            break
+        except OSError:
+            if loop.time() > end or run.poll() is not None:
+                raise
+            await asyncio.sleep(0.1)
+    info: dict[str, Any] = {}
+    async with ws:
+        assert ws.subprotocol == SUBPROTOCOL
+        try:
+            async for frame in ws:
+                if isinstance(frame, str):
+                    msg = json.loads(frame)
+                    if msg['op'] == 'serverInfo':
+                        info = msg
+                    elif msg['op'] == 'advertise':
+                        subs = []
+                        for ch in msg['channels']:
+                            channels[ch['id']] = ch
+                            subs.append({'id': ch['id'], 'channelId': ch['id']})
+                        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subs}))
+                elif frame[0] == MESSAGE_DATA:
+                    sub, t = struct.unpack_from('<IQ', frame, 1)
+                    got[channels[sub]['topic']].append((t, cdr(bytes(frame[13:]))))
+                elif frame[0] == TIME:
+                    times.append(struct.unpack_from('<Q', frame, 1)[0])
+        except websockets.ConnectionClosed:
+            pass
+    return {'info': info, 'channels': channels, 'got': got, 'times': times}
+
+
+def cdr(data: bytes) -> bytes:
+    """A CDR payload padded with zero bytes to a multiple of 4, as DDS delivers it to a raw
+    reader (the recorder writes the bytes it serialised, unpadded)."""
+    return data + b'\x00' * (-len(data) % 4)
+
+
+def bag_messages(bag_dir: Path) -> tuple[dict[str, list[tuple[int, bytes]]], dict[str, tuple[str, str, str]]]:
+    from mcap.reader import make_reader
+    msgs: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+    schemas: dict[str, tuple[str, str, str]] = {}
+    (path,) = bag_dir.glob('*.mcap')
+    with path.open('rb') as f:
+        for schema, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            msgs[channel.topic].append((message.log_time, cdr(message.data)))
+            schemas[channel.topic] = (schema.name, schema.encoding, schema.data.decode())
+    return msgs, schemas
+
+
+@pytest.mark.system
+def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: Path) -> None:
+    """A paced 30 s `paper` run with --live: every recorded topic is advertised with the bag's
+    ros2msg schema and cdr encoding; each topic's messages arrive byte for byte as the bag has
+    them, at the bag's log times (stamped types), in the bag's order, with none missing from
+    the first that arrived to the end of the run; the server's time follows /clock; and the
+    client got most of the run (it connected before the nodes started)."""
+    port = free_port()
+    out = tmp_path / 'run'
+    run = subprocess.Popen([str(TUGDP), 'run', '--scenario', 'paper', '--duration', '30', '--live', str(port),
+                            '--real-time-factor', '6', '--no-plots', '--out', str(out)],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        seen = asyncio.run(asyncio.wait_for(watch(port, run), timeout=400))
+        stdout, err = run.communicate(timeout=120)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.wait()
+    assert run.returncode == 0, stdout + err
+    assert f'live view on ws://127.0.0.1:{port}' in err
+    bag, schemas = bag_messages(out / 'bag')
+    advertised = {ch['topic']: ch for ch in seen['channels'].values()}
+    assert set(bag) <= set(advertised), set(bag) - set(advertised)
+    for topic, (name, encoding, text) in schemas.items():
+        ch = advertised[topic]
+        assert (ch['encoding'], ch['schemaName'], ch['schemaEncoding'], ch['schema']) == \
+            ('cdr', name, encoding, text), topic
+    got = seen['got']
+    for topic, messages in bag.items():
+        arrived = got.get(topic, [])
+        assert arrived, f'{topic}: nothing arrived'
+        if topic in MULTI_WRITER:  # every arrival is one of the bag's
+            extra = Counter(d for _, d in arrived) - Counter(d for _, d in messages)
+            extra.pop(RECORDER_WORD, None)  # the recorder's own word on system/ready is not in its bag
+            assert not extra, (topic, [re.findall(rb'tugdp/\w+', d) for d in extra])
+            continue
+        tail = messages[-len(arrived):]
+        if topic in UNSTAMPED:
+            assert [d for _, d in arrived] == [d for _, d in tail], topic
+        else:
+            assert arrived == tail, topic
+    steps = len(bag['/' + graph.SHIP_STATE])
+    assert steps == 301 and len(got['/' + graph.SHIP_STATE]) >= 0.9 * steps
+    clock = [t for t, _ in bag[graph.CLOCK]]
+    assert seen['times'] and set(seen['times']) <= set(clock) and seen['times'][-1] == clock[-1]
+    assert seen['info'].get('name') == 'tugdp'
+
+
+def test_a_bad_live_port_is_refused_before_any_node_starts(tmp_path: Path) -> None:
+    """--live with a port that is not one, or with no nodes on this host's loopback: one line, exit 2."""
+    for extra, says in ((['--live', '70000'], '--live 70000: not a TCP port'),
+                        (['--live', '--in-process'], '--live serves the topics of nodes')):
+        r = subprocess.run([str(TUGDP), 'run', '--duration', '1', '--out', str(tmp_path / 'x'), *extra],
+                           capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and says in r.stderr, r.stderr
+        assert not (tmp_path / 'x' / 'logs').exists()
+
+
+@pytest.mark.system
+def test_a_live_port_in_use_ends_the_run_with_one_line_before_the_nodes(tmp_path: Path) -> None:
+    with socket.socket() as busy:
+        busy.bind(('127.0.0.1', 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        r = subprocess.run([str(TUGDP), 'run', '--duration', '1', '--live', str(port), '--no-plots',
+                            '--out', str(tmp_path / 'x')], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert f'--live {port}: the live view exited with code 2' in r.stderr and 'cannot serve' in r.stderr, r.stderr
+    assert not (tmp_path / 'x' / 'bag').exists()
