@@ -25,7 +25,7 @@ from tugdp_sim import bundled, launching
 
 ROOT = Path(__file__).resolve().parent.parent
 SOURCE = ROOT / 'src' / 'tugdp_bringup' / 'launch' / 'berthing.launch.py'
-ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout', 'plots'}
+ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout', 'plots', 'live'}
 
 
 def installed_launch_file() -> Path:
@@ -220,6 +220,30 @@ def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch:
         handler.on_exit(types.SimpleNamespace(returncode=1), None)
     with pytest.raises(ValueError, match="launch argument layout: 'hosts'"):
         launched(monkeypatch, out=str(tmp_path / 'other'), layout='hosts')
+
+
+def test_the_live_argument_starts_the_live_view_first_and_paces_the_run(monkeypatch: pytest.MonkeyPatch,
+                                                                       tmp_path: Path) -> None:
+    """live:=PORT starts tugdp_analysis's live node before the graph's, with the port and the
+    fleet (six tugs here); the run is paced at x1 unless real_time_factor says otherwise;
+    live:=0 (the default) starts none; a bad port is named."""
+    import yaml
+    out = tmp_path / 'run'
+    _, actions = launched(monkeypatch, duration='2', out=str(out), live='8765', scenario='fleet-tolerant')
+    nodes = [a for a in actions if isinstance(a, Node)]
+    assert (nodes[0].package, nodes[0].executable, nodes[0].name) == ('tugdp_analysis', 'live', 'live')
+    assert nodes[0].parameters == [{'port': 8765, 'tugs': 6}]
+    assert [n.name for n in nodes[1:]] == [graph.ros_node(name) for name in graph.start_order(6)]
+    assert not any(isinstance(a, RegisterEventHandler) and a.event_handler.target_action is nodes[0] for a in actions)
+    pacing = yaml.safe_load((out / 'params.yaml').read_text())[graph.TIME_AUTHORITY]['ros__parameters']
+    assert pacing['real_time_factor'] == 1.0
+    _, actions = launched(monkeypatch, duration='2', out=str(tmp_path / 'unpaced'), live='8765', real_time_factor='0')
+    pacing = yaml.safe_load((tmp_path / 'unpaced' / 'params.yaml').read_text())[graph.TIME_AUTHORITY]
+    assert pacing['ros__parameters']['real_time_factor'] == 0.0
+    _, actions = launched(monkeypatch, duration='2', out=str(tmp_path / 'off'))
+    assert all(n.executable != 'live' for n in actions if isinstance(n, Node))
+    with pytest.raises(ValueError, match="launch argument live: '80x'"):
+        launched(monkeypatch, out=str(tmp_path / 'bad'), live='80x')
 
 
 @pytest.mark.slow

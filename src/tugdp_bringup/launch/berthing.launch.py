@@ -3,6 +3,7 @@ installed executable (layout:=processes) or all in one process (layout:=composed
 parameters of a scenario, then the run's summary.
 
     ros2 launch tugdp_bringup berthing.launch.py scenario:=paper seed:=7 duration:=60 out:=runs/x
+    ros2 launch tugdp_bringup berthing.launch.py live:=8765      # watch it in Foxglove, paced at x1
 
 Each tug of the scenario is a node `tug` in namespace /tug_i (4 for paper, 6 for
 fleet-tolerant); a tug that exits is counted lost by the plant and the run goes on.
@@ -30,9 +31,12 @@ ARGUMENTS = {
     'seed': ('', "noise seed (empty: the scenario's)"),
     'duration': ('', "sim time in s (empty: the scenario's)"),
     'out': ('', 'output directory for scenario.yaml, params.yaml, bag/ and summary.json (empty: runs/<UTC time>)'),
-    'real_time_factor': ('0', 'pace sim time at this multiple of wall time (0: lockstep, as fast as it goes)'),
+    'real_time_factor': ('', 'pace sim time at this multiple of wall time (0: lockstep, as fast as it goes; '
+                             'empty: 0, or 1 with live)'),
     'layout': ('processes', 'processes: one process per node; composed: every node in one process, one executor'),
     'plots': ('true', 'true: the figures and the animation beside summary.json; false: summary.json only'),
+    'live': ('0', 'serve the run live on the Foxglove WebSocket protocol at ws://127.0.0.1:PORT for Foxglove or '
+                  'Lichtblick (tugdp_analysis live; 8765 is their default; 0: off)'),
 }
 LAYOUTS = ('processes', 'composed')
 SWITCH = {'true': True, 'false': False}
@@ -69,8 +73,18 @@ def nodes(context):
     plots = args.pop('plots').lower()
     if plots not in SWITCH:
         raise ValueError(f'launch argument plots: {plots!r} is not true or false')
+    live = args.pop('live')
+    if not live.isdigit() or int(live) > 65535:
+        raise ValueError(f'launch argument live: {live!r} is not a TCP port (1 to 65535) or 0')
+    if not args['real_time_factor']:
+        args['real_time_factor'] = '1' if int(live) else '0'
     params_file = launching.from_arguments(args.pop('scenario'), **args)
     out = params_file.parent
+    names = launching.node_names(launching.load(str(yaml_scenario(out))))
+    tugs = sum(1 for name in names if graph.tug_of(name))
+    # the live view first, so that a viewer sees the run from its first step; it ends itself after the run
+    view = [Node(package='tugdp_analysis', executable='live', name='live', output='screen',
+                 parameters=[{'port': int(live), 'tugs': tugs}])] if int(live) else []
     failed = []  # nodes that exited non-zero: the run is over, its bag partial, no summary
 
     def last(name):  # the last process to end: once it has exited 0 after a clean run, the summary
@@ -82,9 +96,9 @@ def nodes(context):
     if layout == 'composed':
         node = Node(package='tugdp_sim', executable='composed', parameters=[str(params_file)], output='screen',
                     arguments=['--reports', str(out / 'logs')])
-        return [node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
-    actions = []
-    for name in launching.node_names(launching.load(str(yaml_scenario(out)))):
+        return [*view, node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
+    actions = list(view)
+    for name in names:
         spec = graph.row(name)
         node = Node(package=spec.package, executable=spec.executable, name=graph.ros_node(name),
                     namespace=graph.namespace(name), parameters=[str(params_file)], output='screen')
