@@ -1,28 +1,23 @@
-"""The live view (`scripts/tugdp run --live`): a Foxglove WebSocket client, written here from
-the protocol (JSON advertise and subscribe, binary message frames; subprotocol
-foxglove.sdk.v1, the Foxglove SDK's name for foxglove.websocket.v1), takes the run's topics
-while it runs, and what arrives is the bag of the same run."""
+"""The live view (`scripts/tugdp run --live`): a Foxglove WebSocket client (live.watch: JSON
+advertise and subscribe, binary message frames; subprotocol foxglove.sdk.v1, the Foxglove
+SDK's name for foxglove.websocket.v1) takes the run's topics while it runs, and what arrives
+is the bag of the same run."""
 from __future__ import annotations
 
 import asyncio
-import json
 import re
 import socket
-import struct
 import subprocess
 from collections import Counter, defaultdict
 from pathlib import Path
-from typing import Any
 
 import pytest
 
+from tugdp_analysis import live
 from tugdp_core import graph
 
 ROOT = Path(__file__).resolve().parent.parent
 TUGDP = ROOT / 'scripts' / 'tugdp'
-SUBPROTOCOL = 'foxglove.sdk.v1'
-MESSAGE_DATA = 0x01  # binary opcode: u32 subscription id, u64 log time (ns), payload
-TIME = 0x02  # binary opcode: u64 server time (ns)
 # Written by one node each: the live view must give them in the bag's order
 MULTI_WRITER = {'/' + graph.DIAGNOSTICS, '/' + graph.READY}
 RECORDER_WORD = b'\x00\x01\x00\x00\t\x00\x00\x00recorder\x00\x00\x00\x00'  # String 'recorder', CDR LE, padded
@@ -33,48 +28,6 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(('127.0.0.1', 0))
         return int(s.getsockname()[1])
-
-
-async def watch(port: int, run: subprocess.Popen[str], connect_s: float = 60.0) -> dict[str, Any]:
-    """Connect (retrying until the server is up), subscribe to every channel as it is
-    advertised, and collect until the server closes the connection (the run's end)."""
-    import websockets
-    channels: dict[int, dict[str, Any]] = {}
-    got: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
-    times: list[int] = []
-    loop = asyncio.get_running_loop()
-    end = loop.time() + connect_s
-    while True:
-        try:
-            ws = await websockets.connect(f'ws://127.0.0.1:{port}', subprotocols=[SUBPROTOCOL], max_size=None)
-            break
-        except OSError:
-            if loop.time() > end or run.poll() is not None:
-                raise
-            await asyncio.sleep(0.1)
-    info: dict[str, Any] = {}
-    async with ws:
-        assert ws.subprotocol == SUBPROTOCOL
-        try:
-            async for frame in ws:
-                if isinstance(frame, str):
-                    msg = json.loads(frame)
-                    if msg['op'] == 'serverInfo':
-                        info = msg
-                    elif msg['op'] == 'advertise':
-                        subs = []
-                        for ch in msg['channels']:
-                            channels[ch['id']] = ch
-                            subs.append({'id': ch['id'], 'channelId': ch['id']})
-                        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subs}))
-                elif frame[0] == MESSAGE_DATA:
-                    sub, t = struct.unpack_from('<IQ', frame, 1)
-                    got[channels[sub]['topic']].append((t, cdr(bytes(frame[13:]))))
-                elif frame[0] == TIME:
-                    times.append(struct.unpack_from('<Q', frame, 1)[0])
-        except websockets.ConnectionClosed:
-            pass
-    return {'info': info, 'channels': channels, 'got': got, 'times': times}
 
 
 def cdr(data: bytes) -> bytes:
@@ -108,7 +61,7 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
                             '--real-time-factor', '6', '--no-plots', '--out', str(out)],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        seen = asyncio.run(asyncio.wait_for(watch(port, run), timeout=400))
+        seen = asyncio.run(asyncio.wait_for(live.watch(port, lambda: run.poll() is None), timeout=400))
         stdout, err = run.communicate(timeout=120)
     finally:
         if run.poll() is None:
@@ -123,7 +76,8 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
         ch = advertised[topic]
         assert (ch['encoding'], ch['schemaName'], ch['schemaEncoding'], ch['schema']) == \
             ('cdr', name, encoding, text), topic
-    got = seen['got']
+    assert seen['subprotocol'] == live.SUBPROTOCOL
+    got = {topic: [(t, cdr(d)) for t, d in msgs] for topic, msgs in seen['got'].items()}
     for topic, messages in bag.items():
         arrived = got.get(topic, [])
         assert arrived, f'{topic}: nothing arrived'

@@ -25,6 +25,8 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 (`flush_slowdown`); --flush-only measures this alone
     node death  kill -9 of the observer mid-run to the launcher's exit, against the 2 s exit
                 target (`death_exit_max_s`); --death-only measures this alone
+    live view   --live-only (tugdp_tools.bench_live): the lockstep with the live view on and a
+                viewer taking every channel over the same run without (`live_slowdown`)
     sweep       --sweep-only (tugdp_tools.bench_sweep): the sweep layer's task alone (x real time,
                 where its step goes), tasks/s on 1 and 2 workers against a plain process pool,
                 a two-node Dask cluster in network namespaces against the same seeds run locally;
@@ -178,14 +180,14 @@ def chain_message_bytes() -> dict[str, int]:
 
 
 def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
-             layout: str = 'processes') -> dict[str, Any]:
-    """The node system through `scripts/tugdp run --layout LAYOUT` (no plots), timed by the plant."""
+             layout: str = 'processes', extra: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The node system through `scripts/tugdp run --layout LAYOUT [EXTRA]` (no plots), timed by the plant."""
     out = work / label
     scenario_file = work / f'{label}.yaml'
     scenario_file.write_text(scenario.dump(sc))
     env = _env(**{rt.TRACE_ENV: str(out / 'trace')}) if trace else _env()
     proc = subprocess.run(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
-                                  '--no-plots', '--layout', layout), env=env, capture_output=True, text=True,
+                                  '--no-plots', '--layout', layout, *extra), env=env, capture_output=True, text=True,
                           timeout=600 + 0.1 * core_build.steps(sc), check=False)
     if proc.returncode != 0:
         raise BenchError(f'lockstep run {label} failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}')
@@ -491,6 +493,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--tugs-only', action='store_true',
                     help='only the tugs as nodes: a killed tug counted lost, processes over their ring floor, '
                          'composed real time (tugdp_tools.bench_tugs; with --doc into docs/data/tugs_bench.json)')
+    ap.add_argument('--live-only', action='store_true',
+                    help='only the live view\'s cost: the lockstep with --live and a viewer taking every channel '
+                         'over the same run without (tugdp_tools.bench_live; with --doc into docs/data/'
+                         'live_bench.json and docs/visualisation.md)')
     ap.add_argument('--sweep-only', action='store_true',
                     help='only the sweep layer: the task alone and where its step goes, tasks/s on 1 and 2 workers '
                          'against a plain process pool, a two-node cluster in network namespaces '
@@ -541,6 +547,14 @@ def main(argv: list[str] | None = None) -> int:
         print(bench_tugs.line(r))
         print(f'tugdp bench: wrote {target}', file=sys.stderr)
         return 0
+    if args.live_only:
+        from tugdp_tools import bench_live
+        try:
+            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+                return bench_live.main(sc, Path(tmp), args.quick, args.doc, args.out)
+        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
                      'max_s', bench_doc.death_line)

@@ -26,10 +26,11 @@ import contextlib
 import os
 import re
 import signal
+import struct
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -132,10 +133,9 @@ class LiveBridge:
 def main(args: list[str] | None = None) -> int:
     """`ros2 run tugdp_analysis live`: serve until SIGINT/SIGTERM (or the run's end)."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from tugdp_ros.lifecycle import teardown
+    from tugdp_ros.lifecycle import cpu_s, make_executor, teardown
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('live')
     port = int(node.declare_parameter('port', DEFAULT_PORT).value)
@@ -145,7 +145,7 @@ def main(args: list[str] | None = None) -> int:
     stop: list[int] = []
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, lambda signum, _frame: stop.append(signum))
-    executor = SingleThreadedExecutor()
+    executor = make_executor()  # the nodes' (EventsExecutor by default)
     executor.add_node(node)
     bridge: LiveBridge | None = None
     try:
@@ -167,7 +167,7 @@ def main(args: list[str] | None = None) -> int:
             if until_end and bridge.ended_at is not None and time.monotonic() - bridge.ended_at > linger_s:
                 break
         served = ', '.join(f'{t} {n}' for t, n in sorted(bridge.served.items()) if n)
-        print(f'live: served {sum(bridge.served.values())} messages ({served})', flush=True)
+        print(f'live: served {sum(bridge.served.values())} messages ({served}); cpu_s {cpu_s():.3f}', flush=True)
         return 0
     finally:
         if bridge is not None:
@@ -207,6 +207,54 @@ def serving(port: int, tugs: int, log: Path, env: dict[str, str], timeout_s: flo
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 proc.wait()
+
+
+SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websocket.v1 renamed)
+MESSAGE_DATA, TIME = 0x01, 0x02  # binary opcodes: u32 subscription, u64 log time (ns), payload; u64 time (ns)
+
+
+async def watch(port: int, alive: Callable[[], bool], connect_s: float = 60.0) -> dict[str, Any]:
+    """A viewer of the live view, from the protocol: connect (retrying while `alive()`, at
+    most connect_s), subscribe to every channel as it is advertised, and collect until the
+    server closes the connection (the run's end). Returns the server's info, the channels by
+    id, per topic the (log time (ns), payload) of each message, and the server's times (ns)."""
+    import asyncio
+    import json
+
+    import websockets
+    channels: dict[int, dict[str, Any]] = {}
+    got: dict[str, list[tuple[int, bytes]]] = {}
+    times: list[int] = []
+    info: dict[str, Any] = {}
+    loop = asyncio.get_running_loop()
+    end = loop.time() + connect_s
+    while True:
+        try:
+            ws = await websockets.connect(f'ws://{HOST}:{port}', subprotocols=[SUBPROTOCOL], max_size=None)
+            break
+        except OSError:
+            if loop.time() > end or not alive():
+                raise
+            await asyncio.sleep(0.1)
+    async with ws:
+        try:
+            async for frame in ws:
+                if isinstance(frame, str):
+                    msg = json.loads(frame)
+                    if msg['op'] == 'serverInfo':
+                        info = msg
+                    elif msg['op'] == 'advertise':
+                        channels.update({ch['id']: ch for ch in msg['channels']})
+                        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                            {'id': ch['id'], 'channelId': ch['id']} for ch in msg['channels']]}))
+                elif frame[0] == MESSAGE_DATA:
+                    sub, t = struct.unpack_from('<IQ', frame, 1)
+                    got.setdefault(channels[sub]['topic'], []).append((t, bytes(frame[13:])))
+                elif frame[0] == TIME:
+                    times.append(struct.unpack_from('<Q', frame, 1)[0])
+        except websockets.ConnectionClosed:
+            pass
+    return {'info': info, 'channels': channels, 'got': got, 'times': times, 'subprotocol': ws.subprotocol}
 
 
 def port_of(text: str) -> int:
