@@ -83,7 +83,7 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
         assert arrived, f'{topic}: nothing arrived'
         if topic in MULTI_WRITER:  # every arrival is one of the bag's
             extra = Counter(d for _, d in arrived) - Counter(d for _, d in messages)
-            extra.pop(RECORDER_WORD, None)  # the recorder's own word on system/ready is not in its bag
+            extra.pop(RECORDER_WORD, None)  # the recorder's own word: once (of 5 runs) missing from its own bag
             assert not extra, (topic, [re.findall(rb'tugdp/\w+', d) for d in extra])
             continue
         tail = messages[-len(arrived):]
@@ -119,3 +119,42 @@ def test_a_live_port_in_use_ends_the_run_with_one_line_before_the_nodes(tmp_path
     assert r.returncode == 2, r.stderr
     assert f'--live {port}: the live view exited with code 2' in r.stderr and 'cannot serve' in r.stderr, r.stderr
     assert not (tmp_path / 'x' / 'bag').exists()
+
+
+@pytest.mark.system
+def test_a_viewer_offering_the_protocols_old_name_is_served_under_it(tmp_path: Path) -> None:
+    """The live node alone (`ros2 run tugdp_analysis live`): a client that offers only
+    foxglove.websocket.v1 (Foxglove Studio 1.48, older Lichtblick) gets that name back and the
+    server's info and channels; one offering foxglove.sdk.v1 gets that; SIGINT ends it with 0."""
+    import json
+    import signal
+
+    import websockets
+
+    from tugdp_ros.launcher import executable
+    port = free_port()
+    log = (tmp_path / 'live.log').open('w')
+    proc = subprocess.Popen([str(executable('tugdp_analysis', 'live')), '--ros-args', '-p', f'port:={port}'],
+                            stdout=log, stderr=subprocess.STDOUT, text=True)
+
+    async def hello(name: str) -> tuple[str | None, list[str]]:
+        for _ in range(300):
+            try:
+                ws = await websockets.connect(f'ws://127.0.0.1:{port}', subprotocols=[name])
+                break
+            except OSError:
+                await asyncio.sleep(0.1)
+        async with ws:
+            ops = [json.loads(await asyncio.wait_for(ws.recv(), 10))['op'] for _ in range(2)]
+            return ws.subprotocol, ops
+
+    try:
+        for name in ('foxglove.websocket.v1', live.SUBPROTOCOL):
+            assert asyncio.run(hello(name)) == (name, ['serverInfo', 'advertise'])
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 0, (tmp_path / 'live.log').read_text()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        log.close()

@@ -327,33 +327,27 @@ def field(msg: object, path: str) -> object:
 
 
 def test_the_foxglove_layout_uses_topics_and_fields_of_a_recorded_bag(inproc_bag: tuple[Path, dict]) -> None:
-    """Every path the layout plots resolves to a number on the bag's messages, its 3D panel
-    shows the scene topics in map, and its user script reads recorded fields."""
+    """Every path the layout plots resolves to a number on the bag's messages (a Foxglove math
+    modifier such as .@rad2deg aside), one series per tug of the bag's fleet; its 3D panel shows
+    the scene's drawable topics in map; no user script (it would run only while playing)."""
     _, got = inproc_bag
     layout = json.loads(LAYOUT.read_text())
-    (node,) = layout['userNodes'].values()
-    code = node['sourceCode']
-    inputs = re.findall(r'"(/[\w/]+)"', re.search(r'inputs = \[(.*?)\]', code)[1])
-    output = re.search(r'output = "(.*?)"', code)[1]
-    outputs = set(re.findall(r'(\w+): number', re.search(r'type Out = \{(.*?)\}', code)[1]))
-    assert set(inputs) == {'/ship/state', '/guidance/reference'} and outputs
-    assert set(re.findall(r'event\.message\.(\w+)', code)) == {'eta', 'eta_d', 'header'}
-    assert all(hasattr(got['/ship/state'][0][1], f) for f in ('eta', 'header'))
-    assert all(hasattr(got['/guidance/reference'][0][1], f) for f in ('eta_d', 'header'))
-    plotted = 0
+    assert not layout['userNodes']
+    plotted, tugs = 0, set()
     for panel, cfg in layout['configById'].items():
         if panel.startswith('3D!'):
             assert cfg['followTf'] == frames.FRAME_MAP_ENU
-            assert set(cfg['topics']) == {'/' + t for t in graph.AT_SCENE_RATE}
+            assert set(cfg['topics']) == {'/' + t for t in graph.AT_SCENE_RATE if t not in graph.SCENE_ERROR}
         elif panel.startswith('Plot!'):
             for p in cfg['paths']:
                 topic, path = p['value'].split('.', 1)
-                if topic == output:
-                    assert path in outputs, p
-                else:
-                    assert isinstance(field(got[topic][-1][1], path), float), p
+                path = re.sub(r'\.@\w+$', '', path)
+                assert isinstance(field(got[topic][-1][1], path), float), p
+                if m := re.fullmatch(r'(?:force_delivered|force)\[(\d+)\]', path):
+                    tugs.add(int(m[1]))
                 plotted += 1
-    assert plotted >= 4 + 4 + 2  # the four tugs' forces, commanded too, position and heading errors
+    assert tugs == set(range(len(got['/tugs/status'][-1][1].force_delivered)))
+    assert plotted == 2 * len(tugs) + 4  # each tug's force delivered and commanded; four errors
     panels = set(re.findall(r'"((?:3D|Plot)![\w]+)"', json.dumps(layout['layout'])))
     assert panels == set(layout['configById'])
 

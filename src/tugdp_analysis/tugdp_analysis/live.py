@@ -22,13 +22,16 @@ run's last message) have been served, after `linger_s` for the viewers to take t
 """
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import os
 import re
 import signal
+import socket
 import struct
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -44,6 +47,8 @@ NOT_SERVED = ('/rosout', '/parameter_events', '/' + graph.PROGRESS)
 DISCOVERY_S = 0.5  # wall time between two looks at the graph's topics
 SERVING = 'serving'  # the word of its first line once the server listens
 RECORDER_EXIT = 'tugdp/' + graph.RECORDER  # the name of the recorder's exit diagnostics status
+SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websocket.v1 renamed)
+OLD_SUBPROTOCOL = b'foxglove.websocket.v1'  # the same protocol's first name, which older viewers offer
 
 
 class LiveError(RuntimeError):
@@ -74,10 +79,16 @@ class LiveBridge:
         for name in topics:
             self.serve(name if name.startswith('/') else '/' + name, graph.type_of(name))
         try:
-            self.server = foxglove.start_server(name='tugdp', host=HOST, port=port, capabilities=[Capability.Time])
-        except Exception as exc:  # the SDK's error type is not public: a port in use, mostly
-            raise OSError(f'parameter port: cannot serve ws://{HOST}:{port}: {exc}') from None
-        self.port = int(self.server.port)
+            self.relay = Relay(port)  # the public port first: one in use is named before anything starts
+        except OSError as exc:
+            raise OSError(f'parameter port: cannot serve ws://{HOST}:{port}: {exc.strerror or exc}') from None
+        try:  # the SDK's server on a port of its own, behind the relay
+            self.server = foxglove.start_server(name='tugdp', host=HOST, port=0, capabilities=[Capability.Time])
+        except Exception as exc:  # the SDK's error type is not public
+            self.relay.close()
+            raise OSError(f'cannot start the Foxglove server: {exc}') from None
+        self.relay.start(int(self.server.port))
+        self.port = self.relay.port
 
     def discover(self) -> None:
         """A channel and a subscription for each new topic of the graph."""
@@ -127,7 +138,89 @@ class LiveBridge:
         return log
 
     def close(self) -> None:
+        self.relay.close()
         self.server.stop()
+
+
+class Relay:
+    """The live view's public port: 127.0.0.1:`port` relayed to the SDK's server, which speaks
+    the protocol under its new name only (`foxglove.sdk.v1`). A viewer that offers only the old
+    name (`foxglove.websocket.v1`: Foxglove Studio up to its last open release, Lichtblick
+    before December 2025) has it renamed in its handshake and back in the answer, and is served
+    too; the two names stand for the same messages. Everything after the handshake passes as is
+    (the relay never reads the protocol). Its own thread and asyncio loop."""
+
+    def __init__(self, port: int) -> None:
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            self.sock.bind((HOST, port))
+            self.sock.listen(16)
+        except OSError:
+            self.sock.close()
+            raise
+        self.port = int(self.sock.getsockname()[1])
+        self.loop = asyncio.new_event_loop()
+        self.thread: threading.Thread | None = None
+        self.inner = 0
+
+    def start(self, inner: int) -> None:
+        self.inner = inner
+        ready = threading.Event()
+
+        def run() -> None:
+            asyncio.set_event_loop(self.loop)
+            self.server = self.loop.run_until_complete(asyncio.start_server(self._client, sock=self.sock))
+            ready.set()
+            self.loop.run_forever()
+
+        self.thread = threading.Thread(target=run, name='live-relay', daemon=True)
+        self.thread.start()
+        ready.wait(10.0)
+
+    async def _client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        upstream: asyncio.StreamWriter | None = None
+        try:
+            head = await reader.readuntil(b'\r\n\r\n')
+            offered = re.search(rb'(?im)^sec-websocket-protocol:(.*)$', head)
+            names = {n.strip() for n in offered[1].split(b',')} if offered else set()
+            renamed = OLD_SUBPROTOCOL in names and SUBPROTOCOL.encode() not in names
+            if renamed:
+                head = head[:offered.start(1)] + b' ' + SUBPROTOCOL.encode() + head[offered.end(1):]  # type: ignore[union-attr]
+            up_reader, upstream = await asyncio.open_connection(HOST, self.inner)
+            upstream.write(head)
+            answer = await up_reader.readuntil(b'\r\n\r\n')
+            writer.write(answer.replace(SUBPROTOCOL.encode(), OLD_SUBPROTOCOL) if renamed else answer)
+            await asyncio.gather(_pipe(reader, upstream), _pipe(up_reader, writer))
+        except (OSError, asyncio.IncompleteReadError, asyncio.LimitOverrunError):
+            pass
+        finally:
+            for w in (writer, upstream):
+                if w is not None:
+                    w.close()
+
+    def close(self) -> None:
+        if self.thread is None:
+            self.sock.close()
+            return
+
+        def stop() -> None:
+            self.server.close()
+            self.loop.stop()
+
+        self.loop.call_soon_threadsafe(stop)
+        self.thread.join(5.0)
+
+
+async def _pipe(reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+    """Bytes from `reader` to `writer` until the end of the stream; then end the writer's side."""
+    try:
+        while data := await reader.read(1 << 16):
+            writer.write(data)
+            await writer.drain()
+    finally:
+        if writer.can_write_eof():
+            writer.write_eof()
 
 
 def main(args: list[str] | None = None) -> int:
@@ -209,7 +302,6 @@ def serving(port: int, tugs: int, log: Path, env: dict[str, str], timeout_s: flo
                 proc.wait()
 
 
-SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websocket.v1 renamed)
 MESSAGE_DATA, TIME = 0x01, 0x02  # binary opcodes: u32 subscription, u64 log time (ns), payload; u64 time (ns)
 
 
@@ -218,7 +310,6 @@ async def watch(port: int, alive: Callable[[], bool], connect_s: float = 60.0) -
     most connect_s), subscribe to every channel as it is advertised, and collect until the
     server closes the connection (the run's end). Returns the server's info, the channels by
     id, per topic the (log time (ns), payload) of each message, and the server's times (ns)."""
-    import asyncio
     import json
 
     import websockets
