@@ -158,3 +158,14 @@ def test_a_viewer_offering_the_protocols_old_name_is_served_under_it(tmp_path: P
             proc.kill()
             proc.wait()
         log.close()
+
+
+def test_the_docs_give_the_live_views_cost_as_the_bench_measured_it() -> None:
+    """docs/visualisation.md's live-view block is its rendering of docs/data/live_bench.json
+    (`scripts/tugdp bench --live-only --doc` writes both)."""
+    import json
+
+    from tugdp_tools import bench_live
+    r = json.loads(bench_live.DATA.read_text())
+    assert r['with_ms_per_step'] and r['without_ms_per_step'] and min(r['viewer_ship_states']) > 0
+    assert not bench_live.render(r, check=True), 'stale: scripts/tugdp bench --live-only --doc (or render it)'
