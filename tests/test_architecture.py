@@ -38,7 +38,7 @@ ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_ms
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
-               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed'}
+               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets'}
 # What a package needs at run time without importing it: the tools decode the bag's
 # tugdp_msgs types by name (tugdp_ros.convert.message_class)
 RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}

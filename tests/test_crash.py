@@ -204,10 +204,12 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
     with ToolNode('tugdp_test_scene') as probe:
         probe.node.create_subscription(Odometry, '/' + graph.SCENE_TRUTH, lambda m: scene_steps.append(
             (m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec) // 100_000_000), qos.SUB)
+        # paced at x5: seconds of wall time for the probe to match the recorder's writer, also under
+        # load (unpaced, 16 s of sim time passed before it heard anything once)
         proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', '--scenario',
                                  str(kill_scenario(tmp_path, 'recorder', kill_s)), '--duration', '60', '--out',
-                                 str(out)], cwd=ROOT, env=dict(os.environ), text=True, stdout=subprocess.PIPE,
-                                stderr=subprocess.PIPE)
+                                 str(out), '--real-time-factor', '5'], cwd=ROOT, env=dict(os.environ), text=True,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         while proc.poll() is None:
             probe.spin_once(0.05)
         _, stderr = proc.communicate(timeout=60)

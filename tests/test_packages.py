@@ -12,7 +12,7 @@ from conftest import ROOT
 NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 TOOL_PACKAGE = 'tugdp_analysis'
 # The installed tools: a user who started the system with `ros2 launch` reads the bag with these
-TOOLS = ('summary', 'series', 'plot', 'animate', 'replay', 'recover', 'topics', 'capability')
+TOOLS = ('summary', 'series', 'plot', 'animate', 'replay', 'recover', 'topics', 'capability', 'live')
 
 
 def declared_executables(pkg: str) -> list[str]:

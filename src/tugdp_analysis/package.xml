@@ -23,6 +23,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
+  <exec_depend>python3-websockets</exec_depend>
   <!-- the live view's WebSocket server: foxglove-sdk from PyPI (no rosdep key; requirements.lock) -->
   <test_depend>python3-pytest</test_depend>
 

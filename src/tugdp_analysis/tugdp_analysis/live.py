@@ -51,6 +51,14 @@ SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websoc
 OLD_SUBPROTOCOL = b'foxglove.websocket.v1'  # the same protocol's first name, which older viewers offer
 
 
+USAGE = f"""usage: live [--ros-args -p port:=PORT -p tugs:=N -p until_end:=true|false -p linger_s:=S]
+
+Serves a tugdp run's topics on the Foxglove WebSocket protocol at ws://{HOST}:PORT (default
+{DEFAULT_PORT}): every recorded topic of a fleet of N tugs (default 4) from the start, others as
+they appear; ends once the recorder's exit diagnostics are served (until_end, default true),
+linger_s (default 1 s) later, or at SIGINT/SIGTERM."""
+
+
 class LiveError(RuntimeError):
     """The live view could not start (its port, its process)."""
 
@@ -229,7 +237,12 @@ def main(args: list[str] | None = None) -> int:
     from rclpy.signals import SignalHandlerOptions
 
     from tugdp_ros.lifecycle import cpu_s, make_executor, teardown
-    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    argv = list(args if args is not None else sys.argv)
+    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    if own:  # its settings are ROS parameters; anything else is a question
+        print(USAGE + ('' if set(own) <= {'-h', '--help'} else f'\nlive: unknown arguments {own}'))
+        return 0 if set(own) <= {'-h', '--help'} else 2
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('live')
     port = int(node.declare_parameter('port', DEFAULT_PORT).value)
     tugs = int(node.declare_parameter('tugs', 4).value)  # the fleet whose topics are served from the start
