@@ -242,12 +242,18 @@ def plots_unmet(v: Any, data: dict[str, Any]) -> list[str]:
     return out
 
 
-def time_unmet(v: Any, t_s: float) -> list[str]:
+SEEK_ON_START_S = 0.099  # Studio's own first seek past a bag's start (its players' SEEK_ON_START_NS)
+
+
+def time_unmet(v: Any, t_s: float, start_s: float | None = None) -> list[str]:
+    """The time shown is t_s; at the bag's start (`start_s`) Studio's own first seek, 99 ms
+    later, may land after the URL's (seen once in five runs): no scene step lies between."""
     try:
         shown = float(v.time)
     except ValueError:
         return [f'playback time shows {v.time!r}']
-    return [] if abs(shown - t_s) < 1e-6 else [f'playback time {shown} s, expected {t_s} s']
+    allowed = [t_s] + ([start_s + SEEK_ON_START_S] if start_s is not None and t_s == start_s else [])
+    return [] if any(abs(shown - a) < 1e-6 for a in allowed) else [f'playback time {shown} s, expected {t_s} s']
 
 
 def pose_at(rec: Recorded, t_s: float) -> tuple[float, float, float]:
@@ -278,7 +284,8 @@ def test_the_recorded_run_in_the_bundled_layout_shows_data_in_every_panel(
 
     def unmet(v: Any) -> list[str]:
         missing = sorted(topics - set(v.topics))
-        return [*time_unmet(v, recorded.t0_ns / 1e9 + t_s), *([f'topics not listed: {missing}'] if missing else []),
+        start_s = recorded.t0_ns / 1e9
+        return [*time_unmet(v, start_s + t_s, start_s), *([f'topics not listed: {missing}'] if missing else []),
                 *scene_unmet(v, pose), *plots_unmet(v, data)]
 
     v = viewer.view(browser, viewer.bag_url(server, 'run.mcap', 'tugdp', t_s, recorded.t0_ns), unmet, LOAD_S)
@@ -303,7 +310,7 @@ def test_the_3d_panel_draws_the_hull_where_the_odometry_puts_it(
     x, y, yaw = pose_at(recorded, t_s)
 
     def unmet(v: Any) -> list[str]:
-        out = time_unmet(v, recorded.t0_ns / 1e9 + t_s)
+        out = time_unmet(v, recorded.t0_ns / 1e9 + t_s, recorded.t0_ns / 1e9)
         try:
             viewer.grid_affine(v, SCENE_PANEL, *layout.GRID_M)
         except viewer.ViewerError as e:
