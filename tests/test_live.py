@@ -24,12 +24,6 @@ RECORDER_WORD = b'\x00\x01\x00\x00\t\x00\x00\x00recorder\x00\x00\x00\x00'  # Str
 UNSTAMPED = {'/' + graph.READY, *('/' + t for t in graph.SCENE_ERROR)}
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return int(s.getsockname()[1])
-
-
 def cdr(data: bytes) -> bytes:
     """A CDR payload padded with zero bytes to a multiple of 4, as DDS delivers it to a raw
     reader (the recorder writes the bytes it serialised, unpadded)."""
@@ -55,7 +49,7 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
     them, at the bag's log times (stamped types), in the bag's order, with none missing from
     the first that arrived to the end of the run; the server's time follows /clock; and the
     client got most of the run (it connected before the nodes started)."""
-    port = free_port()
+    port = live.free_port()
     out = tmp_path / 'run'
     run = subprocess.Popen([str(TUGDP), 'run', '--scenario', 'paper', '--duration', '30', '--live', str(port),
                             '--real-time-factor', '6', '--no-plots', '--out', str(out)],
@@ -132,7 +126,7 @@ def test_a_viewer_offering_the_protocols_old_name_is_served_under_it(tmp_path: P
     import websockets
 
     from tugdp_ros.launcher import executable
-    port = free_port()
+    port = live.free_port()
     log = (tmp_path / 'live.log').open('w')
     proc = subprocess.Popen([str(executable('tugdp_analysis', 'live')), '--ros-args', '-p', f'port:={port}'],
                             stdout=log, stderr=subprocess.STDOUT, text=True)

@@ -16,7 +16,6 @@ import math
 import os
 import queue
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -29,7 +28,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from tugdp_analysis import layout
+from tugdp_analysis import layout, live
 from tugdp_core import graph, scene
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -345,19 +344,13 @@ def test_the_3d_panel_draws_the_hull_where_the_odometry_puts_it(
     assert turned < AXIS_TOL_DEG, f'hull drawn along {math.degrees(axis):.1f} deg, yaw {math.degrees(yaw):.1f} deg'
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.mark.viewer
 def test_the_live_view_shows_a_running_system(recorded: Recorded, server: Any, browser: Any, tmp_path: Path) -> None:
     """`scripts/tugdp run --live PORT` paced at x5: the viewer on ws://127.0.0.1:PORT lists the
     scene and tug topics, its 3D panel draws the berth and the tugs and its plots a series
     while the run goes on; then the run is stopped (SIGINT, as Ctrl-C)."""
     from tugdp_tools import viewer
-    port = free_port()
+    port = live.free_port()
     data = layout.layout(N_TUGS)
     run = subprocess.Popen([str(TUGDP), 'run', '--scenario', 'paper', '--duration', '600', '--live', str(port),
                             '--real-time-factor', '5', '--no-plots', '--out', str(tmp_path / 'run')],

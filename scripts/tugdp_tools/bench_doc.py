@@ -596,6 +596,16 @@ def fill(text: str, blocks: dict[str, str], where: str = 'document') -> str:
     return MARK.sub(lambda m: f'<!-- bench:{m["name"]} -->{blocks[m["name"]]}<!-- /bench:{m["name"]} -->', text)
 
 
+def rewrite(path: Path, blocks: dict[str, str], check: bool = False) -> bool:
+    """Document `path` with its generated `blocks` rendered (fill), written unless `check`;
+    whether it differed."""
+    text = path.read_text()
+    new = fill(text, blocks, str(path))
+    if new != text and not check:
+        path.write_text(new)
+    return new != text
+
+
 def write_docs(r: Bench, check: bool = False) -> list[Path]:
     """Render every document's blocks from `r`; write those that changed (none with `check`).
     The documents that differed from their rendering."""

@@ -15,7 +15,6 @@ from __future__ import annotations
 import asyncio
 import json
 import re
-import socket
 import threading
 from pathlib import Path
 from typing import Any
@@ -30,15 +29,9 @@ DOC = ROOT / 'docs' / 'visualisation.md'
 CPU = re.compile(r'cpu_s (\d+\.\d+)')
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind((live.HOST, 0))
-        return int(s.getsockname()[1])
-
-
 def watched(sc: scenario.Scenario, work: Path, label: str) -> dict[str, Any]:
     """One unpaced lockstep run with the live view on and a viewer taking every channel."""
-    port, running, seen = free_port(), [True], {}
+    port, running, seen = live.free_port(), [True], {}
 
     def viewer() -> None:
         try:
@@ -105,12 +98,8 @@ def block(r: dict[str, Any]) -> str:
 
 
 def render(r: dict[str, Any], check: bool = False) -> bool:
-    """Rewrite the block from `r`; whether the document differed."""
-    text = DOC.read_text()
-    new = bench_doc.fill(text, {'live-view': block(r)}, str(DOC))
-    if new != text and not check:
-        DOC.write_text(new)
-    return new != text
+    """Rewrite the block from `r` (unless `check`); whether the document differed."""
+    return bench_doc.rewrite(DOC, {'live-view': block(r)}, check)
 
 
 def main(sc: scenario.Scenario, work: Path, quick: bool, doc: bool, out: Path | None) -> int:

@@ -565,8 +565,4 @@ def render(r: dict[str, Any]) -> str:
 
 def write_doc(r: dict[str, Any], check: bool = False) -> bool:
     """docs/sweeps.md's block rendered from `r`; written unless `check`. Whether it differed."""
-    text = DOC.read_text()
-    new = bench_doc.fill(text, {'sweep': render(r)}, str(DOC))
-    if new != text and not check:
-        DOC.write_text(new)
-    return new != text
+    return bench_doc.rewrite(DOC, {'sweep': render(r)}, check)

@@ -46,7 +46,7 @@ DEFAULT_PORT = 8765  # Foxglove's default for a WebSocket connection
 NOT_SERVED = ('/rosout', '/parameter_events', '/' + graph.PROGRESS)
 DISCOVERY_S = 0.5  # wall time between two looks at the graph's topics
 SERVING = 'serving'  # the word of its first line once the server listens
-RECORDER_EXIT = 'tugdp/' + graph.RECORDER  # the name of the recorder's exit diagnostics status
+RECORDER_EXIT = ('tugdp/' + graph.RECORDER).encode()  # the name of the recorder's exit diagnostics status
 SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websocket.v1 renamed)
 OLD_SUBPROTOCOL = b'foxglove.websocket.v1'  # the same protocol's first name, which older viewers offer
 
@@ -141,7 +141,7 @@ class LiveBridge:
                 self.scene_ns = max(self.scene_ns, t)
             channel.log(data, log_time=t)
             self.served[name] += 1
-            if diagnostics and RECORDER_EXIT.encode() in data:
+            if diagnostics and RECORDER_EXIT in data:
                 self.ended_at = time.monotonic()
         return log
 
@@ -359,6 +359,13 @@ async def watch(port: int, alive: Callable[[], bool], connect_s: float = 60.0) -
         except websockets.ConnectionClosed:
             pass
     return {'info': info, 'channels': channels, 'got': got, 'times': times, 'subprotocol': ws.subprotocol}
+
+
+def free_port() -> int:
+    """A TCP port free on 127.0.0.1 now (for a live view of one's own: the bench, the tests)."""
+    with socket.socket() as s:
+        s.bind((HOST, 0))
+        return int(s.getsockname()[1])
 
 
 def port_of(text: str) -> int:
