@@ -210,3 +210,19 @@ def test_the_bench_measures_the_exit_after_a_node_death(tmp_path: Path) -> None:
     d = b['death']
     assert d['node'] == 'observer' and d['runs'] == len(d['runs_s']) == 1
     assert b['death_exit_max_s'] == max(d['runs_s']) > 0.0 and 'death_exit_max_s' in r.stdout
+
+
+@pytest.mark.system
+def test_the_graph_floor_without_time_sources_runs_every_step(tmp_path: Path) -> None:
+    """The skeleton with --no-sim-time (the tugs bench's measure of what the time sources on
+    /clock cost): every process runs every step, /clock matched by its two step readers alone
+    (the skeleton starts once each writer has as many readers as it expects: it counts no time
+    source, and had it counted them it would never start)."""
+    from tugdp_tools import bench, skeleton
+    assert set(topics.readers(topics.CLOCK, skeleton.TUGS)) == {'guidance', 'recorder'}
+    assert skeleton.readers(topics.CLOCK, sim_time=False) == 2
+    assert skeleton.readers(topics.CLOCK) == 2 + len(topics.sim_time_nodes(skeleton.TUGS)) == 9
+    r = bench.graph_floor(50, tmp_path, sim_time=False)
+    assert r['steps'] == 50 + 1 and r['runs_ms_per_step'] == [r['ms_per_step']]
+    assert set(r['cpu_ms_per_step']) == set(topics.start_order(skeleton.TUGS))
+    assert all(v > 0.0 for v in r['cpu_ms_per_step'].values()), r['cpu_ms_per_step']

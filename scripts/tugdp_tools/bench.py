@@ -150,28 +150,33 @@ def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str,
     return {name: 1e3 * (r['cpu_s'] - r['cpu_ready_s']) / steps for name, r in reports.items()}
 
 
-def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1) -> dict[str, Any]:
+def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1,
+                sim_time: bool = True) -> dict[str, Any]:
     """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
     processes (a tug each), endpoints, types, QoS, sim-time clocks and joins of the node system.
     With `composed` every node in one process on one executor, as --layout composed (`raw`:
-    CDR bytes, no message conversion), the best of `repeats` runs."""
-    if composed:
-        runs = []
-        for i in range(repeats):
-            report = work / f'skeleton-composed{"-raw" if raw else ""}-{i}.json'
-            cmd = _python('tugdp_tools.skeleton', '--composed', '--steps', str(steps), '--report', str(report),
-                          *(['--raw'] if raw else []))
-            run = json.loads(processes(f'graph floor (composed{", raw" if raw else ""})', cmd, [], 120 + steps * 0.05))
+    CDR bytes, no message conversion); without `sim_time` no time source on /clock (what the
+    seven cost). The best of `repeats` runs."""
+    runs = []
+    flags = [*(['--raw'] if raw else []), *([] if sim_time else ['--no-sim-time'])]
+    what = ', '.join(['composed'] * composed + ['raw'] * raw + ['no sim time'] * (not sim_time)) or 'processes'
+    for i in range(repeats):
+        tag = '-'.join([f'{"composed" if composed else "processes"}', *(f.lstrip('-') for f in flags), str(i)])
+        if composed:
+            report = work / f'skeleton-{tag}.json'
+            cmd = _python('tugdp_tools.skeleton', '--composed', '--steps', str(steps), '--report', str(report), *flags)
+            run = json.loads(processes(f'graph floor ({what})', cmd, [], 120 + steps * 0.05))
             run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
-            runs.append(run)
-        return best_of(runs, 'ms_per_step')
-    names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))
-    reports = {name: work / f'skeleton-{name}.json' for name in names}
-    cmd = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report', str(reports[name]))
-           for name in names]
-    result = json.loads(processes('graph floor', cmd[0], cmd[1:], 120 + steps * 0.05))
-    result['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()}, steps)
-    return result
+        else:
+            names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))
+            reports = {name: work / f'skeleton-{tag}-{name}.json' for name in names}
+            cmds = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report',
+                            str(reports[name]), *flags) for name in names]
+            run = json.loads(processes(f'graph floor ({what})', cmds[0], cmds[1:], 120 + steps * 0.05))
+            run['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()},
+                                                     steps)
+        runs.append(run)
+    return best_of(runs, 'ms_per_step')
 
 
 def chain_message_bytes() -> dict[str, int]:

@@ -5,7 +5,10 @@ silent one is counted lost, each against a baseline measured in the same run.
   the kill lands mid-step), the wall time until the plant counts it lost (its report's step
   deadline is report_deadline_s, 2 s; the target is that plus 0.5 s), and how it was seen;
 - processes: the 1500 s paper run across processes (a tug process each) over the ring floor
-  of as many processes as the chain has hops (tug included), measured the same minute;
+  of as many processes as the chain has hops (tug included), measured the same minute, and
+  beside both the graph floor of the same processes (tugdp_tools.skeleton: the graph's
+  traffic with nothing computed), with and without the seven time sources on /clock: what
+  the graph alone costs against the ring before any node computes;
 - composed: the same run as one process, its real-time factor and its ratio to the composed
   graph floor (the graph's traffic with nothing computed, the paper's four tugs among it), and
   the bound the floor and the cores (the in-process step) leave: the real-time factor if the
@@ -90,6 +93,9 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
     out['silence'] = silence(sc, work, silence_runs)
     print('tugdp bench: tugs: ring floor, processes ...', flush=True)
     ring = bench.floor(rounds, repeats=repeats)
+    floor_steps = min(core_build.steps(sc), rounds)
+    skeleton = bench.graph_floor(floor_steps, work, repeats=repeats)
+    no_clock = bench.graph_floor(floor_steps, work, repeats=repeats, sim_time=False)
     procs = bench.best_of([bench.lockstep(sc, work, f'tugs-processes-{i}', trace=False) for i in range(repeats)],
                           'ms_per_step')
     out['processes'] = {'ms_per_step': procs['ms_per_step'], 'real_time_factor': procs['real_time_factor'],
@@ -100,7 +106,16 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
                         # the step is at least half the total; the tug processes' share of it
                         'cpu_ms_per_step': sum(procs['cpu_ms_per_step'].values()),
                         'tugs_cpu_ms_per_step': sum(v for k, v in procs['cpu_ms_per_step'].items()
-                                                    if graph.tug_of(k))}
+                                                    if graph.tug_of(k)),
+                        # the same processes' traffic alone, on the ring's scale
+                        'graph_floor_ms_per_step': skeleton['ms_per_step'],
+                        'graph_floor_over_floor': skeleton['ms_per_step'] / ring['ms_per_round'],
+                        'graph_floor_cpu_ms_per_step': sum(skeleton['cpu_ms_per_step'].values()),
+                        'no_sim_time_graph_floor_ms_per_step': no_clock['ms_per_step'],
+                        'no_sim_time_graph_floor_over_floor': no_clock['ms_per_step'] / ring['ms_per_round'],
+                        'no_sim_time_graph_floor_cpu_ms_per_step': sum(no_clock['cpu_ms_per_step'].values()),
+                        'time_sources': len(graph.sim_time_nodes(out['tugs'])),
+                        'deliveries': deliveries(out['tugs'])}
     print('tugdp bench: tugs: composed ...', flush=True)
     floor = bench.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
     comp = bench.best_of([bench.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
@@ -121,6 +136,12 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
     return out
 
 
+def deliveries(n: int) -> int:
+    """Messages delivered a step in the graph with a fleet of n: each per-step topic to each of
+    its readers (/clock to its time sources too)."""
+    return sum(graph.reader_count(t, n) for t in graph.per_step(n))
+
+
 def line(r: dict[str, Any]) -> str:
     s, p, c = r['silence'], r['processes'], r['composed']
     return (f'  tugs ({r["tugs"]} tug processes, {r["hops"]} hops): a killed tug counted lost after at most '
@@ -128,7 +149,8 @@ def line(r: dict[str, Any]) -> str:
             f'target {s["target_s"]:g} s); processes {p["ms_per_step"]:.3f} ms a step, '
             f'{p["real_time_factor"]:.1f} x real time, {p["over_floor"]:.2f} x the {p["floor_ms_per_round"]:.3f} ms '
             f'ring (target <= {p["target"]:g}; {p["cpu_ms_per_step"]:.3f} ms of CPU a step, '
-            f'{p["tugs_cpu_ms_per_step"]:.3f} of it the tugs\'); '
+            f'{p["tugs_cpu_ms_per_step"]:.3f} of it the tugs\'; the graph alone {p["graph_floor_over_floor"]:.2f} x, '
+            f'{p["no_sim_time_graph_floor_over_floor"]:.2f} x without its time sources); '
             f'composed {c["real_time_factor"]:.1f} x real time, {c["over_graph_floor"]:.2f} x its graph floor '
             f'(target >= {c["target"]:g} x; at most {c["bound_real_time_factor"]:.1f} x with no glue, the target '
             f'needs {100 * c["glue_cut_needed"]:.0f} % of the {c["glue_ms_per_step"]:.3f} ms glue gone)')

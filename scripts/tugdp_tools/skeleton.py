@@ -11,6 +11,10 @@ step k. Its time per step is what the graph costs on this machine before any nod
     python -m tugdp_tools.skeleton --node NAME --steps N [--control-period S] [--timeout S]
     python -m tugdp_tools.skeleton --composed --steps N [--raw]   every node in this one process
 
+With --no-sim-time no node runs on sim time: /clock has guidance and the recorder as readers
+and no time source. Not the graph of docs/interfaces.md (there every worker is on sim time): a
+measure of what its seven time sources cost.
+
 With --composed the eight nodes are one process on one executor, spun in rclpy's C++ loop as
 tugdp_sim.composed spins: the graph floor of the composed layout. With --raw every per-step
 topic is taken as CDR bytes and published as bytes serialised once (only the stamp rewritten):
@@ -60,8 +64,10 @@ SIM_TIME = topics.sim_time_nodes(TUGS)  # each has a time source on /clock
 NAMES = topics.start_order(TUGS)  # one process each
 
 
-def readers(topic: str) -> int:
-    return topics.reader_count(topic, TUGS)
+def readers(topic: str, sim_time: bool = True) -> int:
+    """DDS readers of a per-step topic (without sim time: /clock's time sources left out)."""
+    n = topics.reader_count(topic, TUGS)
+    return n if sim_time or topic != topics.CLOCK else n - len(SIM_TIME)
 
 
 def shared(name: str, topic: str) -> str:
@@ -76,10 +82,11 @@ def stamp_offset(topic: str) -> int:
 
 
 class Skeleton(Node):
-    def __init__(self, name: str, steps: int, h_ns: int, raw: bool = False) -> None:
+    def __init__(self, name: str, steps: int, h_ns: int, raw: bool = False, sim_time: bool = True) -> None:
         super().__init__(topics.ros_node(name), namespace=topics.namespace(name),
-                         parameter_overrides=[Parameter('use_sim_time', value=name in SIM_TIME)])
+                         parameter_overrides=[Parameter('use_sim_time', value=sim_time and name in SIM_TIME)])
         self.graph_name = name
+        self.sim_time = sim_time
         self.steps, self.h_ns, self.raw = steps, h_ns, raw
         self.done = False
         self.started = False
@@ -119,7 +126,7 @@ class Skeleton(Node):
     # -- start-up: every endpoint of the real graph matched, then the plant starts ---------
     def _matched(self) -> bool:
         return (all(s.get_publisher_count() > 0 for s in self.subs)
-                and all(p.get_subscription_count() >= readers(t) for t, (p, _) in self.pubs.items()))
+                and all(p.get_subscription_count() >= readers(t, self.sim_time) for t, (p, _) in self.pubs.items()))
 
     def _check_ready(self) -> None:
         if self.started or not self._matched():
@@ -190,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--node', choices=NAMES, help='the node this process is (or --composed)')
     ap.add_argument('--composed', action='store_true', help='every node of the graph in this one process')
     ap.add_argument('--raw', action='store_true', help='per-step topics as CDR bytes, no message conversion')
+    ap.add_argument('--no-sim-time', action='store_true',
+                    help='no node on sim time: /clock without its time sources (what they cost)')
     ap.add_argument('--steps', type=int, required=True, help='steps after step 0 (>= 1)')
     ap.add_argument('--control-period', type=float, default=0.1, help='h (s), for the stamps')
     ap.add_argument('--timeout', type=float, default=60.0, help='to match the graph, and the longest silence after (s)')
@@ -207,7 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     h_ns = topics.period_ns(args.control_period)
-    nodes = [Skeleton(name, args.steps, h_ns, args.raw) for name in (NAMES if args.composed else (args.node,))]
+    nodes = [Skeleton(name, args.steps, h_ns, args.raw, not args.no_sim_time)
+             for name in (NAMES if args.composed else (args.node,))]
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
