@@ -183,3 +183,74 @@ def test_vertex_enumeration_is_the_one_at_a_time_enumeration_to_the_last_bit() -
         assert got[0] == want[0] and np.array_equal(got[1], want[1])
         lp = linprog(-c, A_ub=G, b_ub=h, bounds=[(None, None)] * d, method='highs')
         assert lp.status == 0 and abs(-lp.fun - got[0]) < 1e-7 * max(1.0, abs(got[0]))
+
+
+def _saturating_demands(n: int, seed: int) -> list[np.ndarray]:
+    """Demands beyond what the tugs can push (every one needs the QP, none the closed form)."""
+    rng = np.random.default_rng(seed)
+    return [rng.normal(0.0, 1.5, 3) for _ in range(n)]
+
+
+def test_an_interrupted_solve_passes_sigint_on_and_is_solved_again() -> None:
+    """OSQP's status OSQP_SIGINT (its own handler caught a Ctrl-C mid-solve): the allocator
+    raises SIGINT again for the process's handler and returns the solve of the same QP."""
+    import signal
+    a, reference = Allocator(tugs()), Allocator(tugs())
+    tau = np.array([1.0, -0.8, 0.3])
+    once = iter([(None, int(alloc_mod.osqp.SolverStatus.OSQP_SIGINT), 'interrupted', 3)])
+    real = a._solve_once
+    a._solve_once = lambda: next(once, None) or real()  # type: ignore[method-assign]
+    heard: list[int] = []
+    old = signal.signal(signal.SIGINT, lambda signum, _frame: heard.append(signum))
+    try:
+        got = a.allocate(tau)
+    finally:
+        signal.signal(signal.SIGINT, old)
+    want = reference.allocate(tau)
+    assert heard == [signal.SIGINT]
+    assert got.status == want.status == alloc_mod.Status.SOLVED and np.array_equal(got.f, want.f)
+
+
+def test_sigint_during_real_solves_reaches_the_handler_and_no_step_fails() -> None:
+    """SIGINT from another process every 0.5 ms while this one allocates: OSQP's handler
+    catches the ones that land mid-solve; each of those still reaches Python's handler, and
+    every allocation is the uninterrupted one (to the solver's tolerance)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    demands = _saturating_demands(4000, 11)
+    a, reference = Allocator(tugs()), Allocator(tugs())
+    want = [reference.allocate(t) for t in demands]
+    events: list[str] = []
+    real = a._solve_once
+
+    def solve_once():  # type: ignore[no-untyped-def]
+        out = real()
+        events.append('osqp_sigint' if out[1] == alloc_mod.osqp.SolverStatus.OSQP_SIGINT else 'solve')
+        return out
+    a._solve_once = solve_once  # type: ignore[method-assign]
+    old = signal.signal(signal.SIGINT, lambda _signum, _frame: events.append('handler'))
+    sender = subprocess.Popen([sys.executable, '-c', 'import os, sys, time\nwhile True:\n'
+                               '    os.kill(int(sys.argv[1]), 2)\n    time.sleep(0.0005)', str(os.getpid())])
+    try:
+        end = time.monotonic() + 30.0
+        while 'handler' not in events and time.monotonic() < end:  # the sender is running
+            time.sleep(0.01)
+        got = []
+        for t in demands:
+            got.append(a.allocate(t))
+            if len(got) == len(demands) and 'osqp_sigint' not in events and time.monotonic() < end:
+                demands.append(t)  # until one landed mid-solve (the last demand again)
+                want.append(want[-1])
+    finally:
+        sender.kill()
+        sender.wait()
+        signal.signal(signal.SIGINT, old)
+    caught = [i for i, e in enumerate(events) if e == 'osqp_sigint']
+    assert caught, 'no SIGINT landed inside a solve within 30 s: nothing was tested'
+    assert all(events[i + 1] == 'handler' for i in caught), 'a SIGINT OSQP caught was lost'
+    for g, w in zip(got, want, strict=True):
+        assert g.status == w.status == alloc_mod.Status.SOLVED
+        assert np.allclose(g.f, w.f, rtol=0.0, atol=1e-7)

@@ -9,10 +9,16 @@ contact and answer a change of demand by pushing less or more rather than leavin
 The result is clipped onto the box (bounds hold exactly) and never contains NaN: if the demand
 is not finite or the solver fails, the defined safe output is f = 0 (every tug stops pushing)
 with a status saying why.
+
+OSQP (its PyPI build) catches SIGINT while it solves: the solve stops with status OSQP_SIGINT
+and the signal goes no further. So that a Ctrl-C (or the launcher's SIGINT) is neither lost nor
+turned into a step's zero-thrust output, an interrupted solve raises SIGINT again for the
+process's own handler and is solved again.
 """
 from __future__ import annotations
 
 import enum
+import signal
 from dataclasses import dataclass
 
 import numpy as np
@@ -121,7 +127,8 @@ class Allocator:
         return self._result(np.clip(x, 0.0, upper), tau, upper, status, text, iters)
 
     def _solve(self, q: Vec, upper: Vec) -> tuple[Vec | None, int, str, int]:
-        """(x, status value, status text, iterations) of the QP with this q and these bounds."""
+        """(x, status value, status text, iterations) of the QP with this q and these bounds;
+        a solve OSQP's SIGINT handler stopped passes the signal on and is solved again."""
         new_upper = not np.array_equal(upper, self._upper)
         if new_upper:
             self._upper = upper.copy()
@@ -130,9 +137,18 @@ class Allocator:
                 self._solver.update(q=q, u=np.ascontiguousarray(upper))
             else:
                 self._solver.update(q=q)
+        else:
+            self._ext.update_data_vec(q=q, l=None, u=np.ascontiguousarray(upper) if new_upper else None)
+        while True:
+            out = self._solve_once()
+            if out[1] != osqp.SolverStatus.OSQP_SIGINT:
+                return out
+            signal.raise_signal(signal.SIGINT)  # to the handler OSQP kept it from (a node's stop, KeyboardInterrupt)
+
+    def _solve_once(self) -> tuple[Vec | None, int, str, int]:
+        if self._ext is None:
             res = self._solver.solve(raise_error=False)
             return res.x, res.info.status_val, str(res.info.status), int(res.info.iter)
-        self._ext.update_data_vec(q=q, l=None, u=np.ascontiguousarray(upper) if new_upper else None)
         self._ext.solve()
         info = self._ext.info
         return self._ext.solution.x, info.status_val, str(info.status), int(info.iter)
