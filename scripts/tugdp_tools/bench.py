@@ -159,16 +159,17 @@ def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = Fals
     seven cost). The best of `repeats` runs."""
     runs = []
     flags = [*(['--raw'] if raw else []), *([] if sim_time else ['--no-sim-time'])]
-    what = ', '.join(['composed'] * composed + ['raw'] * raw + ['no sim time'] * (not sim_time)) or 'processes'
+    kind = 'composed' if composed else 'processes'
+    what = ', '.join([kind, *(f.lstrip('-').replace('-', ' ') for f in flags)])
+    names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))  # the plant leads
     for i in range(repeats):
-        tag = '-'.join([f'{"composed" if composed else "processes"}', *(f.lstrip('-') for f in flags), str(i)])
+        tag = '-'.join([kind, *(f.lstrip('-') for f in flags), str(i)])
         if composed:
             report = work / f'skeleton-{tag}.json'
             cmd = _python('tugdp_tools.skeleton', '--composed', '--steps', str(steps), '--report', str(report), *flags)
             run = json.loads(processes(f'graph floor ({what})', cmd, [], 120 + steps * 0.05))
             run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
         else:
-            names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))
             reports = {name: work / f'skeleton-{tag}-{name}.json' for name in names}
             cmds = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report',
                             str(reports[name]), *flags) for name in names]
@@ -322,17 +323,23 @@ def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
             'max_force_vs_recorded_n': float(np.max(np.abs(np.array(f_osqp) - recorded)))}
 
 
+Runner = Callable[[scenario.Scenario, Path, str], dict[str, Any]]  # (scenario, work, label) -> a lockstep run
+
+
 def alternating(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int, name: str,
-                settings: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+                settings: dict[str, dict[str, Any]], runners: dict[str, Runner] | None = None
+                ) -> dict[str, list[dict[str, Any]]]:
     """Lockstep runs of sim_s with each of two settings ({'with': values, 'without': values},
     scenario keys as with_values takes them), `pairs` times, in turn ABBA so neither always
-    goes first: each setting's runs, in order."""
+    goes first: each setting's runs, in order. A setting in `runners` is run by its runner
+    instead of an untraced lockstep."""
     runs: dict[str, list[dict[str, Any]]] = {label: [] for label in settings}
     labels = list(settings)
     for i in range(pairs):
         for label in labels if i % 2 == 0 else labels[::-1]:
-            runs[label].append(lockstep(sc.with_values(run__duration_s=sim_s, **settings[label]), work,
-                                        f'{name}-{label}-{i}', trace=False))
+            run = (runners or {}).get(label) or (lambda s, w, lab: lockstep(s, w, lab, trace=False))
+            runs[label].append(run(sc.with_values(run__duration_s=sim_s, **settings[label]), work,
+                                   f'{name}-{label}-{i}'))
     return runs
 
 
@@ -573,7 +580,7 @@ def main(argv: list[str] | None = None) -> int:
         'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
         'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes,
         'graph_processes': len(skeleton.NAMES), 'graph_topics': len(skeleton.PER_STEP),
-        'graph_readers': sum(skeleton.readers(t) for t in skeleton.PER_STEP)}
+        'graph_readers': topics.deliveries(skeleton.TUGS)}
     if result['floor_message_bytes'] < max(sizes.values()):
         print('tugdp bench: the ring message is smaller than the chain\'s largest', file=sys.stderr)
         return 2

@@ -58,12 +58,7 @@ def watched(sc: scenario.Scenario, work: Path, label: str) -> dict[str, Any]:
 
 def measure(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
     """ms per step with the live view on (and watched) and off, `pairs` ABBA pairs of sim_s runs."""
-    sc = sc.with_values(run__duration_s=sim_s)
-    runs: dict[str, list[dict[str, Any]]] = {'with': [], 'without': []}
-    for i in range(pairs):
-        for label in ('with', 'without') if i % 2 == 0 else ('without', 'with'):
-            runs[label].append(watched(sc, work, f'live-{label}-{i}') if label == 'with' else
-                               bench.lockstep(sc, work, f'live-{label}-{i}', trace=False))
+    runs = bench.alternating(sc, work, sim_s, pairs, 'live', {'with': {}, 'without': {}}, runners={'with': watched})
     walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
     return {'scenario': sc.name, 'sim_s': sim_s, 'pairs': pairs, 'steps': runs['with'][0]['steps'],
             'control_period_s': float(sc['run.control_period_s']),

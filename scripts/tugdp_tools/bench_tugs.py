@@ -115,7 +115,7 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
                         'no_sim_time_graph_floor_over_floor': no_clock['ms_per_step'] / ring['ms_per_round'],
                         'no_sim_time_graph_floor_cpu_ms_per_step': sum(no_clock['cpu_ms_per_step'].values()),
                         'time_sources': len(graph.sim_time_nodes(out['tugs'])),
-                        'deliveries': deliveries(out['tugs'])}
+                        'deliveries': graph.deliveries(out['tugs'])}
     print('tugdp bench: tugs: composed ...', flush=True)
     floor = bench.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
     comp = bench.best_of([bench.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
@@ -134,12 +134,6 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
                        # the share of the glue the target needs gone (> 1: even none would not do)
                        'glue_cut_needed': (comp['ms_per_step'] - h_ms / COMPOSED_TARGET) / glue_ms}
     return out
-
-
-def deliveries(n: int) -> int:
-    """Messages delivered a step in the graph with a fleet of n: each per-step topic to each of
-    its readers (/clock to its time sources too)."""
-    return sum(graph.reader_count(t, n) for t in graph.per_step(n))
 
 
 def line(r: dict[str, Any]) -> str:

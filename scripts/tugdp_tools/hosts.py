@@ -56,6 +56,7 @@ from typing import IO, Any
 
 from tugdp_core import graph
 from tugdp_ros import launcher, transport
+from tugdp_tools.procs import alive
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
 # vessel of its own (host tug_i, `fleet_hosts`).
@@ -120,16 +121,6 @@ def host_profile(base: Path, address: str) -> str:
         return transport.udp_profile(base, address)
     except ValueError as exc:
         raise HostsError(str(exc)) from None
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 @dataclass(frozen=True)
@@ -298,7 +289,7 @@ class Hosts:
     def remove_stale(self) -> list[str]:
         """Delete the namespaces of launchers no longer alive; returns their names."""
         stale = [ns for ns in self.namespaces()
-                 if (p := parse_ns_name(ns)) is not None and p[0] != self.pid and not _alive(p[0])]
+                 if (p := parse_ns_name(ns)) is not None and p[0] != self.pid and not alive(p[0])]
         for ns in stale:
             self._delete(ns)
         if stale:

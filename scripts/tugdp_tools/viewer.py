@@ -42,6 +42,8 @@ from urllib.parse import urlencode
 import numpy as np
 from PIL import Image
 
+from tugdp_tools.procs import alive
+
 ROOT = Path(__file__).resolve().parent.parent.parent  # the repository
 DATA = Path(__file__).resolve().parent / 'viewer'  # package.json, package-lock.json, index.html
 PREFIX = ROOT / '.viewer'  # npm's install (gitignored)
@@ -303,7 +305,7 @@ class Browser:
                     os.killpg(proc.pid, sig)
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     proc.wait(timeout=10)
-                    if not _group_alive(proc.pid):
+                    if not alive(proc.pid, group=True):
                         break
         for f in (self._tx, self._rx):
             if f is not None:
@@ -408,16 +410,6 @@ class Browser:
     def screenshot(self) -> bytes:
         """The page as a PNG of the window's size."""
         return base64.b64decode(self.call('Page.captureScreenshot', {'format': 'png'})['data'])
-
-
-def _group_alive(pgid: int) -> bool:
-    try:
-        os.killpg(pgid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 # --- what the page shows ---------------------------------------------------------------------

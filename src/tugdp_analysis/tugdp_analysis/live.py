@@ -118,7 +118,7 @@ class LiveBridge:
         self.channels[name] = self.foxglove.Channel(
             name, message_encoding='cdr',
             schema=self.foxglove.Schema(name=type_name, encoding='ros2msg', data=schema.encode()))
-        self.first_field[name] = next(iter(cls.get_fields_and_field_types().values()), '')
+        self.first_field[name] = bag.first_field(cls)
         self.served[name] = 0
         # the graph's reader QoS (the plant starts no run beside a reader of another): a reader
         # that joins late gets the writers' last samples first

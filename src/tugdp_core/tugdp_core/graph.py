@@ -246,6 +246,12 @@ def reader_count(topic: str, n: int) -> int:
     return k + len(sim_time_nodes(n)) if topic == CLOCK else k
 
 
+def deliveries(n: int) -> int:
+    """Messages the running graph with a fleet of n delivers a step: each per-step topic to
+    each of its DDS readers (/clock to every time source too)."""
+    return sum(reader_count(t, n) for t in per_step(n))
+
+
 def sim_time_nodes(n: int) -> tuple[str, ...]:
     """The nodes whose clock follows /clock, with a fleet of n."""
     return _names(SIM_TIME, n)

@@ -145,6 +145,12 @@ STAMPED_FIRST = ('std_msgs/Header', 'builtin_interfaces/Time')
 STAMPED_SEQUENCE_FIRST = ('sequence<visualization_msgs/Marker>',)
 
 
+def first_field(msg_type: Any) -> str:
+    """The type of a ROS message class's first field (`get_fields_and_field_types()` order; ''
+    for none): what cdr_log_time_ns reads a stamp by."""
+    return next(iter(msg_type.get_fields_and_field_types().values()), '')
+
+
 def cdr_log_time_ns(data: bytes, first_field: str) -> int | None:
     """The stamp (ns) a message is logged at, from its CDR payload and its first field's type
     (`get_fields_and_field_types()` order); None for an unstamped message (or an empty

@@ -84,7 +84,7 @@ class RecorderNode(TugdpNode):
                 raise ValueError(f'parameter types: {exc}') from None
             sub = self.record(cls, name, self._writer_for(len(records)))
             fq = sub.topic_name
-            self.first_field[fq] = next(iter(cls.get_fields_and_field_types().values()), '')
+            self.first_field[fq] = bag.first_field(cls)
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
         # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
