@@ -6,10 +6,13 @@ on 2 cores): set by hand on tests that take over 30 s and on tests without ROS p
 take over about 1 s; and here, by pytest_collection_modifyitems, on every test that uses one
 of the session fixtures in SLOW_FIXTURES, directly or through another fixture (the first
 such test pays for simulating every shared full-length run: one to three minutes on 2
-cores), and on the tests named in SLOW_TESTS (modules whose marks are not set in the module)."""
+cores). `heavy` and `viewer` tests run only when the -m expression names their marker: a -m
+given on the command line replaces the default one of pyproject.toml, so without the hook
+below `-m "not system and not slow"` would open the real viewer."""
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -54,10 +57,20 @@ SHARED_RUNS = [('paper', None, False), *(('paper', s, False) for s in SEEDS),
 # The session fixtures that simulate the shared runs (or stand on them): a test using any of
 # them, even through another fixture (item.fixturenames is the closure), is marked slow.
 SLOW_FIXTURES = frozenset({'shared_runs', 'paper_runs', 'feasible_runs'})
+# Markers whose tests run only when asked for by name in -m.
+OPT_IN = ('heavy', 'viewer')
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
         if SLOW_FIXTURES & set(getattr(item, 'fixturenames', ())):
             item.add_marker(pytest.mark.slow)
+    named = set(re.findall(r'\w+', config.getoption('markexpr') or ''))
+    left_out = [m for m in OPT_IN if m not in named]
+    kept = [i for i in items if not any(i.get_closest_marker(m) for m in left_out)]
+    if len(kept) < len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i not in kept])
+        items[:] = kept
 
 
 @pytest.fixture(scope='session')

@@ -78,3 +78,24 @@ def test_the_environment_has_exactly_the_locked_versions() -> None:
         if system and name.lower() == 'numpy':
             continue
         assert metadata.version(name) == version, req
+
+
+def _collected(expr: str) -> set[str]:
+    out = subprocess.run([sys.executable, '-m', 'pytest', '--collect-only', '-q', '-m', expr,
+                          '-p', 'no:cacheprovider', str(ROOT / 'tests')],
+                         capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    return {line for line in out.stdout.splitlines() if '::' in line}
+
+
+@pytest.mark.slow  # collects the whole suite four times in subprocesses: about 10 s
+def test_viewer_and_heavy_tests_run_only_when_named() -> None:
+    """A -m on the command line replaces pyproject's default one: the quick selection and
+    `-m "not system"` must still leave out the real viewer and the heavy runs, and `-m viewer`
+    select the viewer's tests (tests/conftest.py)."""
+    viewer, heavy = _collected('viewer'), _collected('heavy')
+    assert viewer and all(i.startswith('tests/test_viewer.py::') for i in viewer), sorted(viewer)[:3]
+    assert heavy and not heavy & viewer
+    for expr in ('not system and not slow', 'not system'):
+        chosen = _collected(expr)
+        assert chosen and not chosen & (viewer | heavy), (expr, sorted(chosen & (viewer | heavy))[:3])

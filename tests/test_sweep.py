@@ -71,6 +71,7 @@ def short(tmp_path: Path, seconds: float) -> Path:
     return f
 
 
+@pytest.mark.slow  # a few seconds: real worker processes
 def test_sweep_results_equal_the_runs_done_alone(tmp_path: Path) -> None:
     """Four seeds on a local cluster of two worker processes: each result is bit for bit the
     metrics of the same run done alone, in this process."""
@@ -91,6 +92,7 @@ def test_sweep_results_equal_the_runs_done_alone(tmp_path: Path) -> None:
     assert out.results['1'] != out.results['2']  # the seed reaches the run
 
 
+@pytest.mark.slow  # a few seconds: real worker processes
 def test_a_killed_sweep_resumes_without_redoing_a_finished_task(tmp_path: Path) -> None:
     """The Monte Carlo command, killed with SIGKILL (itself, its scheduler and workers: its
     process group) once some seeds are in the store, then started again: the second start
@@ -147,6 +149,7 @@ def flaky(marks: str, key: str) -> dict[str, str]:
     return {'key': key, 'attempts': attempts}
 
 
+@pytest.mark.slow  # a few seconds: real worker processes
 def test_a_failing_task_is_retried_once_then_reported_and_the_sweep_goes_on(tmp_path: Path) -> None:
     marks = tmp_path / 'attempts.txt'
     tasks = [sweep.Task(k, (str(marks), k), f'task {k}') for k in ('once', 'never', 'ok')]
@@ -204,6 +207,7 @@ def test_a_run_recording_what_the_metrics_read_has_the_same_metrics(tmp_path: Pa
         closed_loop.simulate(sc, record=('eta', 'speed'))
 
 
+@pytest.mark.slow  # a few seconds: real worker processes
 def test_sigterm_stops_a_sweep_keeping_what_finished_and_leaving_no_process(tmp_path: Path) -> None:
     """SIGTERM (a scheduler or a user stopping the job): exit 130 with one line, the finished
     seeds kept in the store, and no worker process of the local cluster left behind. While it
