@@ -172,18 +172,19 @@ def tugdp_run(*args: str, timeout_s: float = 300.0) -> subprocess.CompletedProce
                           env=dict(os.environ), text=True, capture_output=True, timeout=timeout_s)
 
 
-def kill_scenario(tmp_path: Path, node: str, kill_s: float) -> Path:
+def kill_scenario(tmp_path: Path, node: str, kill_s: float, scene_hz: float | None = None) -> Path:
     f = tmp_path / f'kill-{node}.yaml'
     f.write_text(f'extends: {ROOT / "src/tugdp_sim/scenarios/paper.yaml"}\n'
                  'meta:\n  name: {value: kill, source: ours, reason: test}\n'
                  '  description: {value: a node killed, source: ours, reason: test}\n'
                  f'overrides:\n  faults.kill_node: {{value: {node}, source: ours, reason: test}}\n'
-                 f'  faults.kill_s: {{value: {kill_s}, source: ours, reason: test}}\n')
+                 f'  faults.kill_s: {{value: {kill_s}, source: ours, reason: test}}\n'
+                 + (f'  scene.rate_hz: {{value: {scene_hz}, source: ours, reason: test}}\n' if scene_hz else ''))
     return f
 
 
 @pytest.mark.system
-@pytest.mark.parametrize('seed', [11, 12])
+@pytest.mark.parametrize('seed', [11, 12, 13, 14])
 def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path, seed: int) -> None:
     """The launcher's own fault kills the recorder (SIGKILL) at a seeded sim time; the bag's
     complete part reaches the window before the kill, every reader opens it, recover makes it
@@ -199,7 +200,8 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
     kill_s = round(float(np.random.default_rng(seed).uniform(5.0, 50.0)), 1)
     out = tmp_path / 'run'
     # A witness of what the recorder had received: it publishes scene/odometry of step k only
-    # once it holds step k, so the last one heard is a step it had (it may lag /clock under load)
+    # once it holds step k, so the last one heard is a step it had (it may lag /clock under
+    # load); the scene at the control rate (10 Hz) makes that witness one of every step
     scene_steps: list[int] = []
     with ToolNode('tugdp_test_scene') as probe:
         probe.node.create_subscription(Odometry, '/' + graph.SCENE_TRUTH, lambda m: scene_steps.append(
@@ -207,9 +209,9 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
         # paced at x5: seconds of wall time for the probe to match the recorder's writer, also under
         # load (unpaced, 16 s of sim time passed before it heard anything once)
         proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', '--scenario',
-                                 str(kill_scenario(tmp_path, 'recorder', kill_s)), '--duration', '60', '--out',
-                                 str(out), '--real-time-factor', '5'], cwd=ROOT, env=dict(os.environ), text=True,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                                 str(kill_scenario(tmp_path, 'recorder', kill_s, scene_hz=10.0)), '--duration', '60',
+                                 '--out', str(out), '--real-time-factor', '5'], cwd=ROOT, env=dict(os.environ),
+                                text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         while proc.poll() is None:
             probe.spin_once(0.05)
         _, stderr = proc.communicate(timeout=60)
@@ -225,10 +227,14 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
     # lost: at most the window in progress of what the recorder had received
     assert scene_steps, 'no scene/odometry heard before the kill'
     assert max(scene_steps) - states[-1] <= window, (max(scene_steps), states[-1], kill_step)
+    assert sorted(set(scene_steps)) == list(range(max(scene_steps) + 1))[-len(set(scene_steps)):]  # a step each
     summary = json.loads((out / 'summary.json').read_text())
     # its last step: the last whose /clock is in the bag too (the plant sends /clock after the state)
     assert summary['bag_state']['partial'] and states[-1] - 1 <= summary['bag_state']['last_step'] <= states[-1]
     assert 'recorder died' in summary['failed']
+    import yaml
+    info = yaml.safe_load((out / 'bag' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert info['relative_file_paths'] == ['bag_0.mcap']  # written at the start, made true by recover
     result = recover.recover(out / 'bag')
     assert result.out == out / 'bag' and (out / 'bag' / 'bag_0.mcap.unfinished').is_file()
     with AnyReader([out / 'bag']) as r:
@@ -280,3 +286,21 @@ def test_the_readers_take_what_is_complete_and_say_what_was_lost(recorded: Path,
     assert bagseries.main([str(cut), '--out', str(tmp_path / 's.npz')]) == 0
     s = np.load(tmp_path / 's.npz')
     assert len(s['t']) == state['last_step'] + 1 and np.isfinite(s['eta']).all()
+
+
+@pytest.mark.slow  # matplotlib and ffmpeg: a few seconds
+def test_plot_and_animate_draw_the_complete_part_of_a_cut_bag(recorded: Path, tmp_path: Path,
+                                                              capsys: pytest.CaptureFixture[str]) -> None:
+    from tugdp_analysis import animate, plot
+    from tugdp_sim import bag
+    data = bag.mcap_file(recorded).read_bytes()
+    cut = tmp_path / 'bag'
+    cut.mkdir()
+    (cut / 'bag_0.mcap').write_bytes(data[:len(data) // 2])
+    assert plot.main([str(cut), '--out', str(tmp_path / 'plots')]) == 0
+    assert f'{cut / "bag_0.mcap"} was not finished' in capsys.readouterr().err
+    pngs = sorted((tmp_path / 'plots').glob('*.png'))
+    assert pngs and all(p.stat().st_size > 10_000 for p in pngs)
+    gif = tmp_path / 'cut.gif'
+    assert animate.main([str(cut), '--out', str(gif), '--fps', '2', '--speed', '5']) == 0  # warned once a process
+    assert gif.read_bytes()[:6] in (b'GIF87a', b'GIF89a')

@@ -82,6 +82,24 @@ def _one_line_error(r: subprocess.CompletedProcess[str], *needles: str) -> None:
         assert n in lines[0], lines[0]
 
 
+@pytest.mark.system
+def test_a_bag_cut_mid_run_replays_its_complete_part(recorded: Path, tmp_path: Path) -> None:
+    """No footer, no index (a recorder killed, a disk full): the replay takes the complete
+    chunks, says the file was not finished, and the node reproduces every step it was given."""
+    import re
+
+    from tugdp_sim import bag
+    cut = tmp_path / 'cut'
+    cut.mkdir()
+    data = bag.mcap_file(recorded).read_bytes()
+    (cut / 'bag_0.mcap').write_bytes(data[:len(data) * 3 // 5])
+    r = tool('tugdp_analysis.replay', str(cut), '--node', 'observer', '--out', str(tmp_path / 'observer'))
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    assert 'was not finished' in r.stderr and 'scripts/tugdp recover' in r.stderr, r.stderr[-2000:]
+    m = re.search(r'/observer/state: (\d+) messages', r.stdout)
+    assert m and 300 < int(m.group(1)) < 1201 and 'equal' in r.stdout, r.stdout
+
+
 @pytest.mark.slow
 def test_truncated_bag_gives_exit_2_naming_the_file(tmp_path: Path) -> None:
     broken = tmp_path / 'broken'

@@ -185,6 +185,7 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {
         'runs': len(rows),
         'killed': len(killed),
+        'fatal_killed': len(fatal),
         'by_node': {n: sum(1 for r in rows if r['node'] == n) for n in NAMES},
         'by_layout': {lay: sum(1 for r in rows if r['layout'] == lay) for lay in sorted({r['layout'] for r in rows})},
         'ended_naming_the_node': sum(1 for r in killed if r['outcome'].startswith('ended naming')),
@@ -200,7 +201,7 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
                                           <= COUNTED_LOST_TARGET_S),
         'exit_median_s': float(np.median(exits)) if exits else None,
         'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
-        'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in killed), default=None),
+        'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in fatal), default=None),
         'steps_lost_max': max((r['steps_lost'] for r in rows if r['steps_lost'] is not None), default=None),
         'steps_lost_others_max': max((r['steps_lost'] for r in rows if r['node'] != graph.RECORDER
                                       and r['steps_lost'] is not None), default=None),
@@ -248,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
         reliability.DOC.write_text(reliability.render(json.loads(reliability.DATA.read_text())))
         print(f'chaos: wrote {DATA} and {reliability.DOC}', file=sys.stderr)
     ok = (result['bags_lost'] == 0 and result['nothing_left'] == result['runs']
-          and result['exits_within_target'] == result['killed'] - result['tugs_killed']
+          and result['exits_within_target'] == result['fatal_killed']
           and result['counted_lost_within_target'] == result['tugs_survived'] == result['tugs_killed'])
     return 0 if ok else 1
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import json
 import os
 import shlex
 import signal
@@ -197,7 +196,7 @@ def failed_summary(bag_dir: Path, out: Path, error: str) -> str:
         with contextlib.redirect_stderr(io.StringIO()):  # the reader's own warning: said in this line
             result = summary.from_bag(bag_dir)
         result['failed'] = error
-        (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
+        summary.write(out, result)
     except (BagError, OSError, ValueError, KeyError, IndexError):
         return note + '; no summary.json (too little in the bag, or no room for it)'
     return note + f'; {out / "summary.json"} says what the bag holds'

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -222,12 +223,25 @@ def table(result: dict[str, Any], out: Path, bag_dir: Path, n_figures: int, vide
     return '\n'.join(lines)
 
 
+def write(out: Path, result: dict[str, Any]) -> Path:
+    """`out`/summary.json, whole or not at all: written beside it and renamed, so a disk that
+    fills leaves no empty or cut summary (OSError, the partial file removed)."""
+    path, part = out / 'summary.json', out / 'summary.json.tmp'
+    try:
+        part.write_text(json.dumps(result, indent=2) + '\n')
+        os.replace(part, path)
+    except OSError:
+        part.unlink(missing_ok=True)
+        raise
+    return path
+
+
 def finish(bag_dir: Path, out: Path, plots: bool = True, layout: str = '', prog: str = 'summary') -> dict[str, Any]:
     """The end of a run: summary.json, the figures and the animation (if `plots`) in `out`,
     the closing table on stdout; warnings on stderr. BagError if the bag cannot be read."""
     result = from_bag(bag_dir)
     out.mkdir(parents=True, exist_ok=True)
-    (out / 'summary.json').write_text(json.dumps(result, indent=2) + '\n')
+    write(out, result)
     if result['missed_deadlines']:
         print(f'{prog}: WARNING: {result["missed_deadlines"]} missed deadlines (the plant held the last tug '
               'command); this run is not the lockstep reference', file=sys.stderr)
