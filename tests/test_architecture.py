@@ -9,7 +9,9 @@ launch file) on top. Nothing under src/ imports the development tools of scripts
 An edge is an import statement, or a name that code resolves at run time: the node classes
 that tugdp_core.graph names as 'module:Class' strings (resolved by tugdp_sim.launching) and
 every importlib use in src/, each of which must be listed in RESOLVED with what it can
-reach. The package graph of all edges must follow the rule and have no cycle; a subprocess
+reach. Each package imports only its own LIBRARIES beyond the standard library, ROS and
+tugdp (the core: numpy, scipy, yaml). The package graph of all edges must follow the rule and
+have no cycle; a subprocess
 then imports every console entry point under an import tracer and checks the imports that
 really happen against the same rule. Every package.xml declares what its package imports.
 """
@@ -48,6 +50,21 @@ RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}
 OPTIONAL = {'rosbags', 'foxglove'}
 
 
+# The libraries (beyond the standard library, ROS and tugdp) each package may import: the
+# numerical cores stay light, so that they run anywhere NumPy does.
+LIBRARIES = {'tugdp_core': {'numpy', 'scipy', 'yaml'}, 'tugdp_ros': {'numpy', 'yaml'},
+             'tugdp_observer': {'numpy', 'scipy'}, 'tugdp_control': {'numpy', 'scipy'},
+             'tugdp_allocation': {'numpy', 'scipy', 'osqp'}, 'tugdp_tug': {'numpy', 'scipy'},
+             'tugdp_sim': {'numpy', 'scipy', 'yaml', 'mcap'}, 'tugdp_analysis': set(PROVIDED_BY) | OPTIONAL,
+             'tugdp_bringup': set()}
+STDLIB = set(sys.stdlib_module_names) | {'__future__'}
+
+
+def libraries(names: set[str]) -> set[str]:
+    """The names that are neither the standard library, nor ROS, nor tugdp."""
+    return names - STDLIB - ours(names)
+
+
 def interface_packages() -> set[str]:
     return {t.split('/')[0] for t in graph.TYPES.values()}
 
@@ -75,19 +92,21 @@ def imports(path: Path) -> set[str]:
 
 
 def dynamic_imports(path: Path, module: str) -> dict[tuple[str, str], int]:
-    """Each function of a module that calls importlib.import_module or __import__: (module,
-    function) -> the line of the call."""
+    """Each call of importlib.import_module, __import__ or spec_from_file_location in a module,
+    in a function (a lambda's: its enclosing function's) or at module level ('<module>'):
+    (module, function) -> the line of the call."""
     found: dict[tuple[str, str], int] = {}
-    tree = ast.parse(path.read_text(), str(path))
-    for fn in ast.walk(tree):
-        if not isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef):
-            continue
-        for node in ast.walk(fn):
-            if isinstance(node, ast.Call):
-                f = node.func
+
+    def visit(node: ast.AST, where: str) -> None:
+        for child in ast.iter_child_nodes(node):
+            inner = child.name if isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef) else where
+            if isinstance(child, ast.Call):
+                f = child.func
                 name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ''
                 if name in ('import_module', '__import__', 'spec_from_file_location'):
-                    found[(module, fn.name)] = node.lineno
+                    found.setdefault((module, where), child.lineno)
+            visit(child, inner)
+    visit(ast.parse(path.read_text(), str(path)), '<module>')
     return found
 
 
@@ -147,6 +166,8 @@ def graph_violations() -> list[str]:
         pkg = path.relative_to(SRC).parts[0]
         for m in sorted(found - allowed(pkg, path)):
             bad.append(f'{path.relative_to(ROOT)} imports {m}')
+        for m in sorted(libraries(imports(path)) - LIBRARIES[pkg]):
+            bad.append(f'{path.relative_to(ROOT)} imports the library {m}')
     return bad
 
 
@@ -215,14 +236,16 @@ def test_the_package_graph_has_no_cycle() -> None:
 
 
 def test_the_rule_catches_a_forbidden_edge_and_a_cycle(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """The checks are live: a sibling importing another sibling, the core importing rclpy, a
-    lower package importing a higher one and an importlib use nobody resolved all fail, and
-    a cycle is found."""
+    """The checks are live: a sibling importing another sibling, the core importing rclpy or a
+    library beyond its own, a lower package importing a higher one and an importlib use nobody
+    resolved (in a function, at module level, in a lambda) all fail, and a cycle is found."""
     fake = tmp_path / 'src'
     for pkg, text in (('tugdp_control', 'from tugdp_allocation import allocator\n'),
-                      ('tugdp_core', 'import rclpy\n'),
+                      ('tugdp_core', 'import rclpy\nimport osqp\n'),
                       ('tugdp_ros', 'import importlib\ndef f():\n    return importlib.import_module("tugdp_sim")\n'),
-                      ('tugdp_sim', 'from tugdp_analysis import summary\n')):
+                      ('tugdp_sim', 'from tugdp_analysis import summary\n'),
+                      ('tugdp_observer', 'import importlib\nM = importlib.import_module("tugdp_control")\n'
+                                         'g = lambda: __import__("tugdp_tug")\n')):
         (fake / pkg / pkg).mkdir(parents=True)
         (fake / pkg / pkg / 'bad.py').write_text(text)
     for pkg in PACKAGES:
@@ -230,7 +253,10 @@ def test_the_rule_catches_a_forbidden_edge_and_a_cycle(tmp_path: Path, monkeypat
     monkeypatch.setattr(sys.modules[__name__], 'SRC', fake)
     monkeypatch.setattr(sys.modules[__name__], 'ROOT', tmp_path)
     assert graph_violations() == ['src/tugdp_core/tugdp_core/bad.py imports rclpy',
+                                  'src/tugdp_core/tugdp_core/bad.py imports the library osqp',
                                   'src/tugdp_ros/tugdp_ros/bad.py imports <unresolved tugdp_ros.bad.f>',
+                                  'src/tugdp_observer/tugdp_observer/bad.py imports <unresolved '
+                                  'tugdp_observer.bad.<module>>',
                                   'src/tugdp_control/tugdp_control/bad.py imports tugdp_allocation',
                                   'src/tugdp_sim/tugdp_sim/bad.py imports tugdp_analysis']
     assert cycles({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': {'a'}}) == [['a', 'b', 'c', 'a']]
@@ -290,11 +316,13 @@ def test_the_runtime_import_graph_follows_the_rule() -> None:
     seen = [tuple(e) for e in json.loads(r.stdout.splitlines()[-1])]
     for importer, name in seen:
         pkg, top = importer.split('.')[0], name.split('.')[0]
-        if pkg not in PACKAGES or top not in ours({top}):
+        if pkg not in PACKAGES or top in STDLIB:
             continue
         path = SRC / pkg / pkg / (importer.split('.')[-1] + '.py')
-        if top not in allowed(pkg, path):
+        if top in ours({top}) and top not in allowed(pkg, path):
             bad.add(f'{importer} imports {name}')
+        elif top not in ours({top}) and top not in LIBRARIES[pkg]:
+            bad.add(f'{importer} imports the library {name}')
     assert sorted(bad) == []
     assert any(i == 'tugdp_sim.launching' and n.startswith('tugdp_observer.') for i, n in seen)  # the tracer sees
 

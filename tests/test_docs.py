@@ -83,17 +83,18 @@ def test_montecarlo_rows_equal_fresh_runs_and_the_table(doc: str, paper_runs) ->
 
 @pytest.mark.slow
 def test_the_monte_carlo_with_confidence_is_over_1000_seeds_of_fresh_runs(doc: str) -> None:
-    """docs/data/montecarlo_confidence.json: each scenario it holds (paper among them) over seeds
+    """docs/data/montecarlo_confidence.json: paper and dp-tuned, each over seeds
     1..N >= 1000, its rates those of its rows (reproduction.render checks it too), its first
     and last seeds equal to fresh runs, and the doc shows its tables and figure."""
     from tugdp_sim import closed_loop, metrics
     from tugdp_tools import montecarlo, reproduction
     conf = json.loads((DOCS / 'data' / 'montecarlo_confidence.json').read_text())
-    assert 'paper' in conf and set(conf) <= set(reproduction.CONFIDENCE_SCENARIOS)
+    assert set(conf) == set(reproduction.CONFIDENCE_SCENARIOS) == {'paper', 'dp-tuned'}
     for name, mc in conf.items():
         rows = montecarlo.expand(mc)
         assert mc['seeds'] >= 1000 and [r['seed'] for r in rows] == list(range(1, mc['seeds'] + 1))
-        assert mc['criteria'] == montecarlo.rates(rows) and mc['distribution'] == montecarlo.distribution(rows)
+        assert mc['criteria'] == montecarlo.rates(rows, len(mc['failed_tasks']))
+        assert mc['distribution'] == montecarlo.distribution(rows)
         assert mc['worst'] == montecarlo.worst(rows, name)
         sc = bundled.load(name)
         for seed in (1, mc['seeds']):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 GOLDEN = Path(__file__).parent / 'data' / 'golden'
@@ -67,3 +68,48 @@ def test_golden_replays_into_a_fresh_node(node: str) -> None:
                        env=dict(os.environ), capture_output=True, text=True, timeout=120,
                        cwd=Path(__file__).resolve().parent.parent)
     assert r.returncode == 0 and 'equal' in r.stdout, r.stdout + r.stderr
+
+
+# TugCommand as it was before any number of tugs was allowed: fixed arrays of 4, no `available`
+OLD_TUG_COMMAND = """std_msgs/Header header
+float64[4] force
+float64[4] push_angle
+float64[4] contact_x
+float64[4] contact_y
+"""
+HEADER = 'builtin_interfaces/Time stamp\nstring frame_id\n'
+TIME = 'int32 sec\nuint32 nanosec\n'
+
+
+def test_a_message_of_an_older_definition_is_decoded_with_the_one_its_bag_stores() -> None:
+    """A bag stores each type's definition (MCAP schema, ros2msg): a message recorded under an
+    older one is decoded with it and copied into today's class; a field added since keeps its
+    default. Today's definition is decoded directly."""
+    from rclpy.serialization import serialize_message
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from tugdp_analysis.bagseries import Decoder
+    from tugdp_msgs.msg import TugCommand
+    from tugdp_sim import bag
+    store = get_typestore(Stores.EMPTY)
+    store.register(get_types_from_msg(TIME, 'builtin_interfaces/msg/Time')
+                   | get_types_from_msg(HEADER, 'std_msgs/msg/Header')
+                   | get_types_from_msg(OLD_TUG_COMMAND, 'tugdp_msgs/msg/TugCommand'))
+    Old, Header, Time = (store.types[n] for n in ('tugdp_msgs/msg/TugCommand', 'std_msgs/msg/Header',
+                                                   'builtin_interfaces/msg/Time'))
+    force = np.array([0.1, 0.2, 0.3, 0.4])
+    old = Old(header=Header(stamp=Time(sec=12, nanosec=300_000_000), frame_id='base_link_frd'), force=force,
+              push_angle=np.array([1.5, -1.5, 1.5, -1.5]), contact_x=np.array([0.5, 0.5, -0.5, -0.5]),
+              contact_y=np.array([0.2, -0.2, 0.2, -0.2]))
+    schema = (OLD_TUG_COMMAND + f'\n{bag.SEPARATOR}\nMSG: std_msgs/Header\n' + HEADER
+              + f'\n{bag.SEPARATOR}\nMSG: builtin_interfaces/Time\n' + TIME)
+    decode = Decoder()
+    m = decode(bag.Message('/tugs/command', 'tugdp_msgs/msg/TugCommand', 12_300_000_000,
+                           bytes(store.serialize_cdr(old, 'tugdp_msgs/msg/TugCommand')), schema))
+    assert isinstance(m, TugCommand) and list(m.force) == force.tolist() and list(m.contact_y) == [0.2, -0.2, 0.2, -0.2]
+    assert (m.header.stamp.sec, m.header.stamp.nanosec, m.header.frame_id) == (12, 300_000_000, 'base_link_frd')
+    assert list(m.available) == []  # not in the recorded definition: today's default
+    now = TugCommand(force=[0.5] * 6, available=[True] * 6)
+    again = decode(bag.Message('/tugs/command', 'tugdp_msgs/msg/TugCommand', 0, serialize_message(now),
+                               bag.message_definition('tugdp_msgs/msg/TugCommand')))
+    assert list(again.force) == [0.5] * 6 and list(again.available) == [True] * 6

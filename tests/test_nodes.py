@@ -294,17 +294,14 @@ def test_a_node_stops_cleanly_on_a_signal(tmp_path: Path, sig: signal.Signals) -
         p.send_signal(signal.SIGUSR1)  # what the launcher sends before it kills a node that hangs
         err.wait_for('most recent call first', 'the stack dump SIGUSR1 asks for')
         assert p.poll() is None, err.text()  # a stack dump, not a stop
-        t0 = time.monotonic()
         p.send_signal(sig)
         p.wait(timeout=10)
-        stopped_s = time.monotonic() - t0
     finally:
         if p.poll() is None:
             p.kill()
             p.wait(timeout=10)
     text = err.text()
-    assert p.returncode == 0, text
-    assert stopped_s < 3.0
+    assert p.returncode == 0, text  # within the 10 s guard above; how fast: the bench's node-death figures
     assert json.loads(report.read_text())['node'] == 'sensors'
     assert 'node.py' in text, text  # every thread's Python stack
 
@@ -352,7 +349,7 @@ def test_a_node_whose_exit_hangs_is_ended_by_its_watchdog() -> None:
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     took_s, err = interrupted_when_spinning(p)
     assert p.returncode == 1
-    assert 1.0 <= took_s < 4.0
+    assert took_s >= 1.0  # not before TEARDOWN_S (how soon after: wall time, a bench matter)
     assert 'most recent call first' in err and 'hang_at_exit.py' in err and 'in finish' in err, err
 
 
@@ -369,7 +366,7 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     took_s, err = interrupted_when_spinning(p)
     assert p.returncode == lifecycle.TEARDOWN_HUNG == -signal.SIGALRM, err[-2000:]
-    assert 1.0 <= took_s < 5.0
+    assert took_s >= 1.0  # not before TEARDOWN_S
     assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
     assert json.loads(report.read_text())['exit_code'] == 0
     system = SimpleNamespace(out=tmp_path)

@@ -166,12 +166,54 @@ def test_a_failing_task_is_retried_once_then_reported_and_the_sweep_goes_on(tmp_
     assert marks.read_text().split().count('never') == 4 and marks.read_text().split().count('ok') == 1
 
 
+def dying(marks: str, key: str) -> dict[str, str]:
+    """A task for the worker-death test: 'dies' ends its worker process (as a segfault or the
+    OOM killer would) on its first attempt only, 'always' on every attempt."""
+    with open(marks, 'a') as fh:
+        fh.write(key + '\n')
+    attempts = Path(marks).read_text().split().count(key)
+    if key == 'always' or (key == 'dies' and attempts == 1):
+        os._exit(1)
+    return {'key': key, 'attempts': attempts}
+
+
+@pytest.mark.slow  # a few seconds: worker processes killed and started again
+def test_a_task_whose_worker_dies_is_retried_once_and_no_other_task_is_blamed(tmp_path: Path) -> None:
+    marks = tmp_path / 'attempts.txt'
+    tasks = [sweep.Task(k, (str(marks), k), f'task {k}') for k in ('dies', 'always', 'a', 'b', 'c')]
+    out = sweep.run('deaths', dying, tasks, tmp_path / 'store.sqlite', 'f', workers=1, progress=False)
+    attempts = marks.read_text().split()
+    assert attempts.count('dies') == 2 and attempts.count('always') == 2, (attempts, out.failed)
+    assert out.results == {'dies': {'key': 'dies', 'attempts': 2}, 'a': {'key': 'a', 'attempts': 1},
+                           'b': {'key': 'b', 'attempts': 1}, 'c': {'key': 'c', 'attempts': 1}}
+    assert list(out.failed) == ['always'] and out.failed['always'].startswith('KilledWorker'), out.failed
+
+
 def test_a_store_of_other_inputs_is_refused(tmp_path: Path) -> None:
     path = tmp_path / 'store.sqlite'
     sweep.Store(path, 'mc paper', 'aaaa').close()
     with pytest.raises(sweep.SweepError, match=f'results store {path}: it holds sweep .mc paper. of other inputs'):
         sweep.Store(path, 'mc paper', 'bbbb')
     sweep.Store(path, 'mc paper', 'bbbb', fresh=True).close()  # --fresh starts over
+
+
+def test_a_store_of_another_version_of_the_code_is_refused(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The store's fingerprint holds a digest of the code (the project's packages and the task's
+    own file): results of another version of the loop are never served as this one's."""
+    import importlib
+    task = tmp_path / 'task_v.py'
+    task.write_text('def f(x):\n    return x\n')
+    monkeypatch.syspath_prepend(str(tmp_path))
+    fn = importlib.import_module('task_v').f
+    before = sweep.code_version(fn)
+    assert sweep.code_version(flaky) not in (before, '')
+    task.write_text('def f(x):\n    return 2 * x\n')
+    assert sweep.code_version(fn) != before
+    path = tmp_path / 'store.sqlite'
+    sweep.Store(path, 'mc', sweep.with_code('inputs', flaky)).close()
+    monkeypatch.setattr(sweep, 'code_version', lambda _fn: 'another')
+    with pytest.raises(sweep.SweepError, match='another version of the code'):
+        sweep.run('mc', flaky, [sweep.Task('a', ('x', 'ok'))], path, 'inputs', workers=1, progress=False)
 
 
 def test_the_montecarlo_report_has_rates_intervals_and_reruns() -> None:
@@ -181,15 +223,16 @@ def test_the_montecarlo_report_has_rates_intervals_and_reruns() -> None:
              'observer_rms_heading_error_deg': 0.05} for s in range(1, 31)]  # seeds 21..30 end > 0.02 m away
     mc = montecarlo.summarise('paper', rows, [{'seed': 31, 'error': 'RuntimeError: x'}])
     position = mc['criteria'][0]
-    assert position['met'] == 20 and position['seeds'] == 30
-    assert position['wilson95'] == list(montecarlo.wilson(20, 30))
+    assert mc['seeds'] == 31  # the failed seed 31 counts as one that meets no criterion
+    assert position['met'] == 20 and position['seeds'] == 31
+    assert position['wilson95'] == list(montecarlo.wilson(20, 31))
     assert mc['criteria'][-1]['criterion'] == montecarlo.ALL and mc['criteria'][-1]['met'] == 20
     assert [w['seed'] for w in mc['worst']] == [30, 29, 28, 27, 26]
     assert mc['worst'][0]['rerun'] == 'scripts/tugdp run --scenario paper --seed 30 --out runs/paper-seed-30'
     md = montecarlo.report(mc)
-    assert '| final position error <= 0.02 m | 20 of 30 | 66.7 % |' in md
+    assert 'Success over 31 seeds' in md and '| final position error <= 0.02 m | 20 of 31 | 64.5 % |' in md
     assert '`scripts/tugdp run --scenario paper --seed 30 --out runs/paper-seed-30`' in md
-    assert 'Tasks that failed twice: seed 31: RuntimeError: x' in md
+    assert 'Tasks that failed twice (counted above as seeds that meet no criterion): seed 31: RuntimeError: x' in md
 
 
 def test_a_run_recording_what_the_metrics_read_has_the_same_metrics(tmp_path: Path) -> None:

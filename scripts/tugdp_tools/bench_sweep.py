@@ -349,7 +349,7 @@ def two_node_cluster(work: Path, port: int = PORT) -> Iterator[Cluster]:
 
         def start(where: str, cmd: list[str], log: Path) -> None:
             # the project's environment (its venv's python, PYTHONPATH), the workers' config as a local cluster's
-            env = bench._env(**dask_environ(sweep.WORKER_CONFIG))
+            env = bench._env(**dask_environ(sweep.ENGINE_CONFIG))
             with log.open('wb') as err:  # the child holds its own descriptor
                 procs.append(subprocess.Popen([*h.exec_prefix(where), *cmd], cwd=ROOT, env=env,
                                               stdin=subprocess.DEVNULL, stdout=err, stderr=subprocess.STDOUT))

@@ -79,10 +79,12 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     return (0.0 if k == 0 else min(centre - half, p)), (1.0 if k == n else max(centre + half, p))
 
 
-def rates(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per criterion and for all together: seeds that meet it, the rate and its 95 % Wilson interval."""
+def rates(rows: list[dict[str, Any]], failed: int = 0) -> list[dict[str, Any]]:
+    """Per criterion and for all together: seeds that meet it, the rate and its 95 % Wilson
+    interval, over the seeds judged and the `failed` seeds whose task failed twice: a run that
+    could not be judged counts as one that does not meet the criterion (never an optimistic rate)."""
     out = []
-    n = len(rows)
+    n = len(rows) + failed
     for name, ok in (*CRITERIA, (ALL, lambda r: all(c(r) for _, c in CRITERIA))):
         k = sum(1 for r in rows if ok(r))
         lo, hi = wilson(k, n)
@@ -162,8 +164,8 @@ def report(mc: dict[str, Any]) -> str:
     if 'criteria' in mc:
         md += '\n' + confidence_table(mc) + '\n' + WORST_INTRO + worst_table(mc)
     if mc.get('failed_tasks'):
-        md += '\nTasks that failed twice: ' + '; '.join(f'seed {f["seed"]}: {f["error"]}'
-                                                      for f in mc['failed_tasks']) + '\n'
+        md += ('\nTasks that failed twice (counted above as seeds that meet no criterion): '
+               + '; '.join(f'seed {f["seed"]}: {f["error"]}' for f in mc['failed_tasks']) + '\n')
     return md
 
 
@@ -196,7 +198,7 @@ def summarise(name: str, rows: list[dict[str, Any]], failed: list[dict[str, Any]
     """montecarlo.json: per-seed metrics, distribution, criteria with confidence, the worst seeds."""
     rows = sorted(rows, key=lambda r: r['seed'])
     mc: dict[str, Any] = {'scenario': name, 'seeds': len(rows) + len(failed), 'distribution': distribution(rows),
-                          'runs': rows, 'failures': failures(rows), 'criteria': rates(rows),
+                          'runs': rows, 'failures': failures(rows), 'criteria': rates(rows, len(failed)),
                           'worst': worst(rows, name), 'failed_tasks': failed}
     if outcome is not None:
         walls = list(outcome.task_wall_s.values())

@@ -306,7 +306,8 @@ def confidence_context(conf: dict[str, Any] | None) -> dict[str, Any] | None:
     out = {}
     for name, mc in conf.items():
         rows = montecarlo.expand(mc)
-        if mc['criteria'] != montecarlo.rates(rows) or mc['worst'] != montecarlo.worst(rows, name):
+        judged = montecarlo.rates(rows, len(mc.get('failed_tasks', [])))
+        if mc['criteria'] != judged or mc['worst'] != montecarlo.worst(rows, name):
             raise StaleData(f'montecarlo_confidence.json: the rates or worst seeds of {name} are not those of its rows')
         out[name] = {**mc, 'markdown': montecarlo.markdown(mc)}
     return out

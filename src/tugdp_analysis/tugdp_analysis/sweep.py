@@ -18,9 +18,14 @@ Store: every finished task is written, as it finishes, to a SQLite file (a trans
 task), keyed by the sweep's name and the task's key. A sweep started again with the same
 store skips what is there, so a sweep killed half-way redoes no finished task; a store that
 holds a sweep of the same name made with other inputs (its fingerprint: the scenario values
-and options that decide the results) is refused, naming the file. A failing task is retried
-once (Dask's retries, also when its worker dies), then reported with its label and error in
-the store's failures, and the sweep goes on; a later start tries it again.
+and options that decide the results, and a digest of the code, code_version) is refused,
+naming the file: no result of another version of the loop is served as this one's. A failing task is retried
+once, then reported with its label and error in the store's failures, and the sweep goes on;
+a later start tries it again. A task that raises is retried by Dask's `retries`; one whose
+worker process dies (a segfault, the OOM killer) by the scheduler's `allowed-failures`, set
+to the same one retry (SCHEDULER_CONFIG). The sweep hands the engine no more tasks than it
+has worker threads, the next as one finishes, so the only task on a dying worker is the one
+that ran there: none queued behind it is blamed.
 
 Progress: one line on stderr with the tasks done, the rate and the time left.
 """
@@ -52,6 +57,10 @@ RETRIES = 1  # a failing task is run once more before it is reported
 # take the same as DASK_* environment variables.
 WORKER_CONFIG: dict[str, Any] = {'distributed.worker.profile.enabled': False, 'distributed.admin.tick.interval': '1s',
                                  'distributed.worker.memory.monitor-interval': '1s'}
+# The scheduler's: a task whose worker dies is retried once, as one that raises is (Dask's
+# default, 3, ran it on four workers; every task then on that worker counts as a suspect).
+SCHEDULER_CONFIG: dict[str, Any] = {'distributed.scheduler.allowed-failures': RETRIES}
+ENGINE_CONFIG = WORKER_CONFIG | SCHEDULER_CONFIG  # a local cluster's, or DASK_* variables of a cluster's processes
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS sweeps (name TEXT PRIMARY KEY, fingerprint TEXT NOT NULL, created REAL NOT NULL);
@@ -126,7 +135,8 @@ class Store:
                 self.db.execute('INSERT INTO sweeps VALUES (?, ?, ?)', (name, fingerprint, time.time()))
         elif row[0] != fingerprint:
             raise SweepError(f'results store {path}: it holds sweep {name!r} of other inputs (another scenario, '
-                             'seed set or options); give another output folder, or start over with --fresh')
+                             'seed set or options, or another version of the code); give another output folder, '
+                             'or start over with --fresh')
 
     def clear(self) -> None:
         with self.db:
@@ -234,6 +244,12 @@ def engine(address: str | None = None, workers: int | None = None) -> Iterator[t
             raise SweepError(f'--address {address}: no Dask scheduler answers ({exc})') from None
         try:
             n = len(client.scheduler_info().get('workers', {}))
+            have = client.run_on_scheduler(_scheduler_settings)
+            want = _scheduler_settings_of(SCHEDULER_CONFIG)
+            if have != want:
+                print(f'sweep: warning: the scheduler at {address} has {have}, not {want}: a task whose worker '
+                      'dies is not retried exactly once (start it with the DASK_* variables of docs/sweeps.md)',
+                      file=sys.stderr, flush=True)
             yield client, f'cluster {address} ({n} workers)'
         finally:
             client.close()
@@ -242,7 +258,7 @@ def engine(address: str | None = None, workers: int | None = None) -> Iterator[t
     n = max(1, workers or os.cpu_count() or 1)
     # the scheduler's HTTP routes (health, metrics; no Bokeh dashboard is installed) on a free port;
     # each worker's nanny takes the config as it is made
-    with dask.config.set(WORKER_CONFIG):
+    with dask.config.set(ENGINE_CONFIG):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
                                dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
     client = Client(cluster)
@@ -251,6 +267,15 @@ def engine(address: str | None = None, workers: int | None = None) -> Iterator[t
     finally:
         client.close()
         cluster.close()
+
+
+def _scheduler_settings(dask_scheduler: Any) -> dict[str, float]:
+    """What SCHEDULER_CONFIG sets, as a running scheduler has it (run on the scheduler)."""
+    return {'allowed-failures': float(dask_scheduler.allowed_failures)}
+
+
+def _scheduler_settings_of(config: dict[str, Any]) -> dict[str, float]:
+    return {k.rsplit('.', 1)[1]: float(v) for k, v in config.items()}
 
 
 @contextmanager
@@ -281,7 +306,7 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
     keys = [t.key for t in tasks]
     if len(set(keys)) != len(keys):
         raise SweepError(f'sweep {name}: two tasks share a key')
-    store = Store(store_path, name, fingerprint, fresh)
+    store = Store(store_path, name, with_code(fingerprint, fn), fresh)
     t0 = time.monotonic()
     terminated = _interrupt_on_sigterm()
     try:
@@ -297,10 +322,21 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
             with _session(session, address, workers) as (client, what):
                 store.start(run_id, what, len(todo), len(results))
                 bar.show(force=True)
-                futures = {client.submit(_timed, fn, *t.args, key=f'{name}-{t.key}-{run_id}', retries=RETRIES,
-                                         pure=False): t for t in todo}
-                for fut in as_completed(futures):
-                    task = futures[fut]
+                waiting = list(reversed(todo))  # popped from the end: in order
+                futures: dict[Any, Task] = {}
+                flow = as_completed()
+
+                def hand_out() -> None:  # no more in flight than the engine's threads now
+                    threads = max(1, sum(client.nthreads().values()))
+                    while waiting and len(futures) < threads:
+                        t = waiting.pop()
+                        fut = client.submit(_timed, fn, *t.args, key=f'{name}-{t.key}-{run_id}', retries=RETRIES,
+                                            pure=False)
+                        futures[fut] = t
+                        flow.add(fut)
+                hand_out()
+                for fut in flow:
+                    task = futures.pop(fut)
                     if fut.status == 'error':
                         exc = fut.exception()
                         failed[task.key] = error_text(exc) if exc is not None else 'unknown error'
@@ -313,6 +349,7 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
                         results[task.key] = result
                         bar.update(True)
                     fut.release()
+                    hand_out()
         walls = store.wall()
         return Outcome(results={k: results[k] for k in keys if k in results}, failed=failed,
                        ran=len(todo) - len(failed), resumed=bar.resumed, wall_s=time.monotonic() - t0, engine=what,
@@ -345,7 +382,37 @@ def _interrupt_on_sigterm() -> Any:
     return signal.signal(signal.SIGTERM, stop)
 
 
+# The packages whose code decides a task's result (the in-process loop and what judges it)
+CODE_PACKAGES = ('tugdp_core', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug', 'tugdp_sim',
+                 'tugdp_analysis')
+
+
+def code_version(fn: Callable[..., Any]) -> str:
+    """A digest of the code behind a task: every module of CODE_PACKAGES where this process
+    finds them, and the file of the task function itself."""
+    import hashlib
+    import importlib.util
+    import inspect
+    files: list[Path] = []
+    for pkg in CODE_PACKAGES:
+        spec = importlib.util.find_spec(pkg)
+        for folder in (spec.submodule_search_locations or []) if spec is not None else []:
+            files += sorted(Path(folder).glob('*.py'))
+    source = inspect.getsourcefile(fn)
+    if source is not None:
+        files.append(Path(source))
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.name.encode() + b'\0' + f.read_bytes() + b'\0')
+    return digest.hexdigest()[:16]
+
+
 def fingerprint(*parts: Any) -> str:
     """A stable digest of what decides a sweep's results (JSON-able parts)."""
     import hashlib
     return hashlib.sha256(json.dumps(to_json(list(parts)), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def with_code(inputs: str, fn: Callable[..., Any]) -> str:
+    """The store's fingerprint: the caller's of the inputs, and the code's (code_version)."""
+    return fingerprint(inputs, code_version(fn))
