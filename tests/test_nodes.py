@@ -377,6 +377,29 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     assert 'exited with code -14' in launcher.System.exit_problem(system, proc, lifecycle.TEARDOWN_HUNG)
 
 
+def test_a_node_whose_rclpy_teardown_crashes_after_its_work_is_a_warning(tmp_path: Path,
+                                                                       capsys: pytest.CaptureFixture[str]) -> None:
+    """finish() done (report written, exit code 0), then a SIGSEGV in destroy_node: the stack is
+    in the log and the launcher warns, naming the signal; a node that had failed stays a failure."""
+    from types import SimpleNamespace
+
+    from tugdp_ros import launcher
+    report = tmp_path / 'hanging.json'
+    p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'crash',
+                          '--ros-args', '-p', f'report_file:={report}'], env=dict(os.environ),
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _, err = interrupted_when_spinning(p)
+    assert p.returncode == -signal.SIGSEGV and p.returncode in lifecycle.TEARDOWN_CRASHED, err[-2000:]
+    assert 'Segmentation fault' in err and 'in destroy_node' in err and 'in teardown' in err, err
+    assert json.loads(report.read_text())['exit_code'] == 0
+    system = SimpleNamespace(out=tmp_path)
+    proc = launcher.Proc(name='hanging', popen=None, log=None, report=report)  # type: ignore[arg-type]
+    assert launcher.System.exit_problem(system, proc, -signal.SIGSEGV) is None
+    assert "hanging had done its work when rclpy's teardown crashed (SIGSEGV" in capsys.readouterr().err
+    report.write_text(json.dumps({'exit_code': 1}))
+    assert 'exited with code -11' in launcher.System.exit_problem(system, proc, -signal.SIGSEGV)
+
+
 def test_unacknowledged_exit_diagnostics_are_judged_by_what_the_recorder_recorded(tmp_path: Path) -> None:
     """A node whose only fault is that no subscriber acknowledged its exit diagnostics (exit 1,
     or its teardown hung after that): a warning if the recorder's report lists them as

@@ -111,6 +111,8 @@ def test_a_killed_sweep_resumes_without_redoing_a_finished_task(tmp_path: Path) 
                 return int(db.execute('SELECT COUNT(*) FROM results').fetchone()[0])
             except sqlite3.OperationalError:  # the tables are being made
                 return 0
+    shm = Path('/dev/shm')
+    named = set(shm.glob('sem.mp-*'))
     first = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                              start_new_session=True)
     try:
@@ -118,6 +120,10 @@ def test_a_killed_sweep_resumes_without_redoing_a_finished_task(tmp_path: Path) 
     finally:
         os.killpg(first.pid, signal.SIGKILL)
         first.wait()
+        # the workers' named semaphores: their resource tracker, which unlinks them, died with
+        # the group (as in a power cut, which empties /dev/shm too); left here they pile up
+        for leaked in set(shm.glob('sem.mp-*')) - named:
+            leaked.unlink(missing_ok=True)
     kept = finished()
     assert 3 <= kept < 12
     second = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)

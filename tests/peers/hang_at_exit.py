@@ -1,12 +1,15 @@
 """A tugdp node whose exit hangs, in finish() (argument `finish`, the default) or in rclpy's
 teardown after its work is done (`teardown`: destroy_node spins holding the GIL, as rclpy's
-did). tests/test_nodes.py checks that the watchdogs of tugdp_ros.lifecycle dump the stacks and
-end the process anyway, with exit code 1 and TEARDOWN_HUNG.
+did), or crashes there (`crash`: SIGSEGV in destroy_node, as rcl's node destruction did).
+tests/test_nodes.py checks that the watchdogs of tugdp_ros.lifecycle dump the stacks and end
+the process anyway, with exit code 1 and TEARDOWN_HUNG, and how the launcher takes each.
 
-    python hang_at_exit.py [finish|teardown] [--ros-args ...]
+    python hang_at_exit.py [finish|teardown|crash] [--ros-args ...]
 """
 from __future__ import annotations
 
+import os
+import signal
 import sys
 import time
 from typing import Any
@@ -14,7 +17,7 @@ from typing import Any
 from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 
-WHERE = sys.argv.pop(1) if len(sys.argv) > 1 and sys.argv[1] in ('finish', 'teardown') else 'finish'
+WHERE = sys.argv.pop(1) if len(sys.argv) > 1 and sys.argv[1] in ('finish', 'teardown', 'crash') else 'finish'
 
 
 class HangingNode(rt.TugdpNode):
@@ -26,13 +29,15 @@ class HangingNode(rt.TugdpNode):
         print('SPINNING', flush=True)
 
     def finish(self, executor: Any, diagnostics_sent: bool = False) -> None:
-        if WHERE == 'teardown':
+        if WHERE in ('teardown', 'crash'):
             super().finish(executor, diagnostics_sent)
             return
         while True:  # the hang under test: only the finish watchdog ends it
             time.sleep(0.1)
 
     def destroy_node(self) -> None:
+        if WHERE == 'crash':
+            os.kill(os.getpid(), signal.SIGSEGV)  # faulthandler dumps the stack and re-raises it
         if WHERE == 'teardown':
             while True:  # holds the GIL between switch intervals: no Python timer could end this
                 pass

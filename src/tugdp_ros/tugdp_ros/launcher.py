@@ -44,7 +44,7 @@ from std_msgs.msg import String
 from tugdp_core import graph, handshake
 from tugdp_core.build import step_at
 from tugdp_ros import qos, transport
-from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_HUNG
+from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_CRASHED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
 POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is seen within this
@@ -269,8 +269,9 @@ class System:
         return problems
 
     def exit_problem(self, p: Proc, code: int) -> str | None:
-        """What is wrong with a node's exit, or None: exit 0, or a teardown that hung after the
-        node's work was done (its report says exit 0), which its watchdog ended: a warning. A
+        """What is wrong with a node's exit, or None: exit 0, or a teardown that hung (its
+        watchdog ended it) or crashed after the node's work was done (its report says exit 0):
+        a warning. A
         node whose only fault is that its exit diagnostics were never acknowledged is judged
         once the recorder has ended (unconfirmed_problems)."""
         if code == 0:
@@ -280,6 +281,10 @@ class System:
         if code == TEARDOWN_HUNG and report is not None and report.get('exit_code') == 0:
             print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown hung; its watchdog '
                   f'ended it (stacks in {log})', file=sys.stderr, flush=True)
+            return None
+        if code in TEARDOWN_CRASHED and report is not None and report.get('exit_code') == 0:
+            print(f'tugdp run: warning: {p.name} had done its work when rclpy\'s teardown crashed '
+                  f'({signal.Signals(-code).name}; its stack in {log})', file=sys.stderr, flush=True)
             return None
         problem = f'{p.name}: exited with code {code} (log: {log})'
         if code in (1, TEARDOWN_HUNG) and report is not None and report.get('unacked') == ['/' + graph.DIAGNOSTICS]:

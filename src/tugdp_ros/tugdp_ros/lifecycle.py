@@ -25,6 +25,11 @@ OUTPUT_FAILED = 74
 # Exit status of a process whose rclpy teardown hung after its work was done (report written,
 # everything acknowledged): killed by its own SIGALRM after the stacks went to stderr.
 TEARDOWN_HUNG = -signal.SIGALRM
+# Exit statuses of a process that crashed in rclpy's teardown (faulthandler dumps its stack to
+# stderr): seen here 3 times in about 80 runs whose plant was killed early, SIGSEGV inside
+# rcl's node destruction (Node.destroy_node, destroy_when_not_in_use) after the node's work
+# and report were done. Like a hung teardown, a warning when the report says its work ended well.
+TEARDOWN_CRASHED = (-signal.SIGSEGV, -signal.SIGABRT, -signal.SIGBUS)
 
 
 def cpu_s() -> float:
