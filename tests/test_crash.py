@@ -304,3 +304,22 @@ def test_plot_and_animate_draw_the_complete_part_of_a_cut_bag(recorded: Path, tm
     gif = tmp_path / 'cut.gif'
     assert animate.main([str(cut), '--out', str(gif), '--fps', '2', '--speed', '5']) == 0  # warned once a process
     assert gif.read_bytes()[:6] in (b'GIF87a', b'GIF89a')
+
+
+def test_summary_failed_writes_what_a_cut_bag_holds_marked_failed(recorded: Path, tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """`summary BAG --failed CAUSE` (what the launch file runs after a failed run, and `scripts/
+    tugdp run` does itself): summary.json of the complete part, marked failed and partial; one line."""
+    from tugdp_analysis import summary
+    from tugdp_sim import bag
+    data = bag.mcap_file(recorded).read_bytes()
+    cut = tmp_path / 'bag'
+    cut.mkdir()
+    (cut / 'bag_0.mcap').write_bytes(data[:len(data) // 3])
+    assert summary.main([str(cut), '--out', str(tmp_path), '--failed', 'node smc exited with code -9']) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith('summary: FAILED: node smc exited with code -9; the bag was not '
+                                               'finished'), err
+    written = json.loads((tmp_path / 'summary.json').read_text())
+    assert written['failed'] == 'node smc exited with code -9' and written['bag_state']['partial']
+    assert not (tmp_path / 'plots').exists() and not (tmp_path / 'summary.json.tmp').exists()

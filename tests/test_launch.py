@@ -197,11 +197,36 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
         if graph.tug_of(name):  # a tug that dies is the plant's to survive: the launch goes on
             assert h.on_exit(types.SimpleNamespace(returncode=-9), None) is None
             continue
+        if n.name == graph.RECORDER:
+            continue
+        # each node's death ends the launch naming it; after the first, the others' exits while
+        # the launch stops them are its consequence: nothing more is raised
+        _, fresh = launched(monkeypatch, seed='3', duration='12.5', out=str(out), real_time_factor='2')
+        one = next(a.event_handler for a in fresh if isinstance(a, RegisterEventHandler)
+                   and a.event_handler.target_action.name == n.name)
         with pytest.raises(RuntimeError, match=f'node {n.name} exited with code -9'):
-            h.on_exit(types.SimpleNamespace(returncode=-9), None)
-    # after a node failed, the recorder's clean exit (it finalises the bag on SIGINT) starts no summary
+            one.on_exit(types.SimpleNamespace(returncode=-9), None)
+        assert one.on_exit(types.SimpleNamespace(returncode=-14), None) is None
+    first = next(h for h, n in zip(handlers, nodes, strict=True) if n.name == graph.TIME_AUTHORITY)
+    with pytest.raises(RuntimeError, match=f'node {graph.TIME_AUTHORITY} exited with code -9'):
+        first.on_exit(types.SimpleNamespace(returncode=-9), None)
+    # after a node failed, the recorder's clean exit (it finalises the bag on SIGINT) starts no
+    # process (the launch is shutting down): summary --failed runs there and then, naming the cause
     recorder = next(h for h, n in zip(handlers, nodes, strict=True) if n.name == graph.RECORDER)
+    ran: list[list[str]] = []
+    monkeypatch.setattr(subprocess, 'run', lambda cmd, **_kw: ran.append(cmd))
     assert recorder.on_exit(types.SimpleNamespace(returncode=0), None) is None
+    (cmd,) = ran
+    assert cmd[0].endswith('/lib/tugdp_analysis/summary') and cmd[1:5] == [str(out / 'bag'), '--out', str(out),
+                                                                           '--failed']
+    assert cmd[5:] == [f'node {graph.TIME_AUTHORITY} exited with code -9']  # the first failure: the cause
+    # the recorder itself failing first: its summary too, then the launch ends naming it
+    _, fresh = launched(monkeypatch, seed='3', duration='12.5', out=str(out), real_time_factor='2')
+    recorder = next(a.event_handler for a in fresh if isinstance(a, RegisterEventHandler)
+                    and a.event_handler.target_action.name == graph.RECORDER)
+    with pytest.raises(RuntimeError, match=f'node {graph.RECORDER} exited with code -9'):
+        recorder.on_exit(types.SimpleNamespace(returncode=-9), None)
+    assert len(ran) == 2 and ran[1][5:] == [f'node {graph.RECORDER} exited with code -9']
 
 
 def test_the_composed_layout_starts_one_process_for_the_whole_graph(monkeypatch: pytest.MonkeyPatch,

@@ -39,6 +39,9 @@ SAVE = os.environ.get('TUGDP_VIEWER_SAVE') == '1'
 N_TUGS = 4  # the paper's fleet
 DURATION_S = 900.0  # of the `paper` run: transit to about 400 s, station keeping from 600 s
 TIMES = {'start': 0.0, 'transit': 250.0, 'station-keeping': 800.0}  # on the 2 Hz scene grid (s)
+FLEET_TUGS = 6  # fleet-tolerant's
+FLEET_DURATION_S = 300.0
+FLEET_TIME_S = 250.0  # in transit
 SCENE_PANEL = '3D!scene'
 HULL_TOL_M = 0.04  # the hull pixels' middle against the odometry position (m; 1.8 px; 0.01 m seen)
 AXIS_TOL_DEG = 2.0  # their principal axis against the odometry's yaw (deg)
@@ -111,12 +114,24 @@ class Recorded:
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
     """viewer.install() (a no-op once installed), then a DURATION_S in-process `paper` run's
     bag (its scene topics equal a node run's) and its truth odometry."""
+    from tugdp_tools import viewer
+    viewer.install()
+    return record(tmp_path_factory, 'paper', DURATION_S)
+
+
+@pytest.fixture(scope='session')
+def fleet_recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
+    """The six-tug fleet's bag (`fleet-tolerant`, FLEET_DURATION_S in-process)."""
+    return record(tmp_path_factory, 'fleet-tolerant', FLEET_DURATION_S)
+
+
+def record(tmp_path_factory: pytest.TempPathFactory, scenario: str, duration_s: float) -> Recorded:
+    """An in-process run's bag and the truth odometry of its scene."""
     from rosbags.highlevel import AnyReader
 
-    from tugdp_tools import run, viewer
-    viewer.install()
+    from tugdp_tools import run
     out = tmp_path_factory.mktemp('viewer') / 'run'
-    assert run.main(['--in-process', '--scenario', 'paper', '--duration', f'{DURATION_S:g}', '--out', str(out),
+    assert run.main(['--in-process', '--scenario', scenario, '--duration', f'{duration_s:g}', '--out', str(out),
                      '--no-plots']) == 0
     (mcap,) = (out / 'bag').glob('*.mcap')
     poses = {}
@@ -152,10 +167,11 @@ def browser(recorded: Recorded) -> Iterator[Any]:
 
 
 @pytest.fixture(scope='session')
-def server(recorded: Recorded) -> Iterator[Any]:
+def server(recorded: Recorded, fleet_recorded: Recorded) -> Iterator[Any]:
     from tugdp_tools import viewer
     bundled = layout.layout(N_TUGS)
-    with viewer.Server({'tugdp': bundled, 'hull': hull_only(bundled)}, {'run.mcap': recorded.bag}) as s:
+    with viewer.Server({'tugdp': bundled, 'hull': hull_only(bundled), 'tugdp6': layout.layout(FLEET_TUGS)},
+                       {'run.mcap': recorded.bag, 'fleet.mcap': fleet_recorded.bag}) as s:
         yield s
 
 
@@ -202,7 +218,7 @@ def berth_unmet(v: Any, affine: Any) -> list[str]:
     return [] if at_b >= 50 else [f'{SCENE_PANEL}: {at_b} berth pixels around B {B_M} m, {len(px)} in all']
 
 
-def scene_unmet(v: Any, pose: tuple[float, float, float]) -> list[str]:
+def scene_unmet(v: Any, pose: tuple[float, float, float], n_tugs: int = N_TUGS) -> list[str]:
     """The 3D panel: the grid calibrates map -> screen; the tugs' boxes are drawn around the
     ship's odometry pose and, while the ship is away from B, berth B's green around B (in
     station keeping the hull, the estimate and the reference cover it)."""
@@ -216,15 +232,15 @@ def scene_unmet(v: Any, pose: tuple[float, float, float]) -> list[str]:
     px = viewer.pixels(v, SCENE_PANEL, tug_mask)
     tx, ty = affine.to_map(px[:, 0], px[:, 1])
     near_ship = int((np.hypot(tx - pose[0], ty - pose[1]) < 1.6).sum())
-    if near_ship < 30 * N_TUGS:
+    if near_ship < 30 * n_tugs:
         out.append(f'{SCENE_PANEL}: {near_ship} tug-box pixels within 1.6 m of the ship at '
                    f'({pose[0]:.2f}, {pose[1]:.2f}) m')
     return out
 
 
 def plots_unmet(v: Any, data: dict[str, Any]) -> list[str]:
-    """Each plot: its legend lists its series and at least one series is drawn to the end of
-    the run (its chart's right edge)."""
+    """Each plot: its legend lists its series, every series is drawn (one per tug of the fleet,
+    each in its colour) and at least one to the end of the run (its chart's right edge)."""
     from tugdp_tools import viewer
     out = []
     for pid, cfg in data['configById'].items():
@@ -235,12 +251,16 @@ def plots_unmet(v: Any, data: dict[str, Any]) -> list[str]:
             out.append(f'{pid}: legend {v.panels[pid].legend if pid in v.panels else None}, expected {labels}')
             continue
         drawn = viewer.series_pixels(v, pid, [p['color'] for p in cfg['paths']])
-        if not any(n >= 50 and right >= 0.9 for n, right in drawn.values()):
+        faint = [p['label'] for p in cfg['paths'] if drawn.get(p['color'], (0, 0.0))[0] < SERIES_PX]
+        if faint:
+            out.append(f'{pid}: series not drawn: {faint} (pixels, rightmost share by colour: {drawn})')
+        elif not any(n >= 50 and right >= 0.9 for n, right in drawn.values()):
             out.append(f'{pid}: no series drawn to the end of the run (pixels, rightmost share of the chart '
                        f'by colour: {drawn})')
     return out
 
 
+SERIES_PX = 20  # pixels of its colour that show a series is drawn (a line, not a stray dot)
 SEEK_ON_START_S = 0.099  # Studio's own first seek past a bag's start (its players' SEEK_ON_START_NS)
 
 
@@ -295,6 +315,29 @@ def test_the_recorded_run_in_the_bundled_layout_shows_data_in_every_panel(
     assert {p.title for p in v.panels.values()} == {c['foxglovePanelTitle'] for c in data['configById'].values()}
     assert not page_faults(v), page_faults(v)
     publish(v, name)
+
+
+@pytest.mark.viewer
+def test_the_six_tug_fleet_in_its_layout_shows_every_tug(fleet_recorded: Recorded, server: Any, browser: Any,
+                                                        tmp_path: Path) -> None:
+    """fleet-tolerant's bag in the six-tug layout: the tugs' six boxes around the ship, every
+    plot with one series per tug, all drawn; no problems."""
+    from tugdp_tools import viewer
+    data = layout.layout(FLEET_TUGS)
+    pose = pose_at(fleet_recorded, FLEET_TIME_S)
+
+    def unmet(v: Any) -> list[str]:
+        start_s = fleet_recorded.t0_ns / 1e9
+        return [*time_unmet(v, start_s + FLEET_TIME_S), *scene_unmet(v, pose, FLEET_TUGS), *plots_unmet(v, data)]
+
+    v = viewer.view(browser, viewer.bag_url(server, 'fleet.mcap', 'tugdp6', FLEET_TIME_S, fleet_recorded.t0_ns),
+                    unmet, LOAD_S)
+    shot = v.save(tmp_path / 'viewer-fleet.png')
+    assert not v.unmet, f'after {v.elapsed_s:.0f} s ({shot}): {v.unmet}'
+    assert v.problems == [], f'Problems tab: {v.problems} ({shot})'
+    legends = [p.legend for pid, p in v.panels.items() if pid.startswith('Plot!') and 'tug' in ' '.join(p.legend)]
+    assert legends and all(len(legend) == FLEET_TUGS for legend in legends), legends
+    assert not page_faults(v), page_faults(v)
 
 
 @pytest.mark.viewer

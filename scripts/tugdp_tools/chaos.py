@@ -40,6 +40,9 @@ DATA = ROOT / 'docs' / 'data' / 'chaos.json'
 EXIT_TARGET_S = 2.0  # every run ends within this of the kill (but a tug's, which the run survives)
 COUNTED_LOST_TARGET_S = 2.5  # a killed tug is counted lost within the step deadline (2 s) + 0.5 s
 H_NS = 100_000_000  # paper's control period (0.1 s)
+# Where the time from a kill to the launcher's exit goes (wall, s): the launcher seeing the death
+# and interrupting the others; from then, the last of them (not the recorder) stopped; the recorder
+SPLIT = ('kill_to_interrupt_s', 'interrupt_to_nodes_stopped_s', 'interrupt_to_recorder_stopped_s')
 
 
 def netns() -> set[str]:
@@ -123,6 +126,15 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
         row['kill_to_command_exit_s'] = ended - float(kill['sent_wall'])
         if events.get('death'):
             row['kill_to_death_seen_s'] = float(events['death']['seen_wall']) - float(kill['sent_wall'])
+        if events.get('interrupted_wall'):  # SIGINT to every node left
+            row['kill_to_interrupt_s'] = float(events['interrupted_wall']) - float(kill['sent_wall'])
+        walls = events.get('stop_walls') or {}
+        if walls and events.get('interrupted_wall'):  # the last node other than the recorder, then the recorder
+            others = [t for n, t in walls.items() if n not in (graph.RECORDER, node)]
+            if others:
+                row['interrupt_to_nodes_stopped_s'] = max(others) - float(events['interrupted_wall'])
+            if graph.RECORDER in walls and node != graph.RECORDER:
+                row['interrupt_to_recorder_stopped_s'] = walls[graph.RECORDER] - float(events['interrupted_wall'])
         plant_report = launcher.read_report(out / 'logs' / 'plant.json') or {}
         lost = [e for e in plant_report.get('fleet_events', []) if e['event'] == 'lost' and f'tug_{e["tug"]}' == node]
         if lost:  # the fleet reallocates from the next step: the time to count the tug lost
@@ -201,6 +213,9 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
                                           <= COUNTED_LOST_TARGET_S),
         'exit_median_s': float(np.median(exits)) if exits else None,
         'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
+        'exit_split_median_s': {part: float(np.median(v)) for part in SPLIT
+                                if (v := [r[part] for r in fatal if part in r])},
+        'exit_split_max_s': {part: float(max(v)) for part in SPLIT if (v := [r[part] for r in fatal if part in r])},
         'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in fatal), default=None),
         'steps_lost_max': max((r['steps_lost'] for r in rows if r['steps_lost'] is not None), default=None),
         'steps_lost_others_max': max((r['steps_lost'] for r in rows if r['node'] != graph.RECORDER

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import io
 import os
 import shlex
 import signal
@@ -25,7 +24,7 @@ from tugdp_analysis import bagseries, live, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_ros import launcher
-from tugdp_sim import bag, closed_loop, fleet_status, launching
+from tugdp_sim import closed_loop, fleet_status, launching
 from tugdp_sim.bag import BagError
 from tugdp_tools import hosts
 from tugdp_tug import build as tug_build
@@ -163,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)
     except launcher.LaunchError as exc:
-        print(f'\ntugdp run: FAILED: {exc}{failed_summary(bag_dir, out, str(exc))}', file=sys.stderr)
+        print(f'\ntugdp run: FAILED: {exc}{summary.write_failed(bag_dir, out, str(exc))}', file=sys.stderr)
         return 1
     except (hosts.HostsError, live.LiveError) as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
@@ -180,26 +179,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
     return 0
-
-
-def failed_summary(bag_dir: Path, out: Path, error: str) -> str:
-    """After a failed run: summary.json of what the bag holds (marked failed, and partial if
-    the recorder could not finish it), and the end of the FAILED line that says so."""
-    try:
-        cond = bag.condition(bag_dir)
-    except BagError:
-        return ''  # no bag at all: nothing recorded
-    end = f't = {cond.t_end_ns * 1e-9:.1f} s' if cond.t_end_ns is not None else 'its start'
-    note = '' if cond.finished else (f'; the bag was not finished: its complete part ends at {end} '
-                                     f'(`scripts/tugdp recover {bag_dir}` makes it whole)')
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):  # the reader's own warning: said in this line
-            result = summary.from_bag(bag_dir)
-        result['failed'] = error
-        summary.write(out, result)
-    except (BagError, OSError, ValueError, KeyError, IndexError):
-        return note + '; no summary.json (too little in the bag, or no room for it)'
-    return note + f'; {out / "summary.json"} says what the bag holds'
 
 
 def replaceable(sc: scenario.Scenario) -> tuple[str, ...]:

@@ -28,6 +28,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -718,3 +719,33 @@ def centroid_and_axis(points: np.ndarray) -> tuple[np.ndarray, float]:
     elif a > math.pi / 2:
         a -= math.pi
     return c, a
+
+
+def versions() -> dict[str, str]:
+    """What install() put in place: Foxglove Studio's pinned web build and the Chromium found."""
+    lock = json.loads((DATA / 'package-lock.json').read_text())
+    studio = lock.get('packages', {}).get('node_modules/@foxglove/studio-base', {}).get('version', '?')
+    p = subprocess.run([str(CHROMIUM), '--version'], capture_output=True, text=True, timeout=30) \
+        if CHROMIUM.exists() else None
+    return {'@foxglove/studio-base': studio,
+            'chromium': p.stdout.strip() if p is not None and p.returncode == 0 else 'missing'}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`scripts/tugdp setup --viewer`: install the real viewer of `scripts/tugdp test -m viewer`
+    now (the viewer tests install it themselves on their first run otherwise)."""
+    import argparse
+    ap = argparse.ArgumentParser(prog='scripts/tugdp setup --viewer', description=main.__doc__)
+    ap.parse_args(argv)
+    try:
+        install()
+    except ViewerError as exc:
+        print(f'tugdp setup: {exc}', file=sys.stderr)
+        return 2
+    print('tugdp setup: the viewer is installed: ' + ', '.join(f'{k} {v}' for k, v in versions().items())
+          + f' ({PREFIX}, {CHROMIUM})')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -11,6 +11,8 @@ and the animation (DIR/berthing.mp4) unless --no-plots, and prints the closing t
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import sys
@@ -236,6 +238,27 @@ def write(out: Path, result: dict[str, Any]) -> Path:
     return path
 
 
+def write_failed(bag_dir: Path, out: Path, error: str) -> str:
+    """After a failed run: summary.json of what the bag holds (marked failed, and partial if
+    the recorder could not finish it), and the end of the FAILED line that says so (for
+    `scripts/tugdp run` and the launch file alike)."""
+    try:
+        cond = bag.condition(bag_dir)
+    except BagError:
+        return ''  # no bag at all: nothing recorded
+    end = f't = {cond.t_end_ns * 1e-9:.1f} s' if cond.t_end_ns is not None else 'its start'
+    note = '' if cond.finished else (f'; the bag was not finished: its complete part ends at {end} '
+                                     f'(`scripts/tugdp recover {bag_dir}` makes it whole)')
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):  # the reader's own warning: said in this line
+            result = from_bag(bag_dir)
+        result['failed'] = error
+        write(out, result)
+    except (BagError, OSError, ValueError, KeyError, IndexError):
+        return note + '; no summary.json (too little in the bag, or no room for it)'
+    return note + f'; {out / "summary.json"} says what the bag holds'
+
+
 def finish(bag_dir: Path, out: Path, plots: bool = True, layout: str = '', prog: str = 'summary') -> dict[str, Any]:
     """The end of a run: summary.json, the figures and the animation (if `plots`) in `out`,
     the closing table on stdout; warnings on stderr. BagError if the bag cannot be read."""
@@ -265,8 +288,15 @@ def main(argv: list[str] | None = None) -> int:
                                              'holding the bag)')
     ap.add_argument('--no-plots', action='store_true', help='summary.json and the table only')
     ap.add_argument('--layout', default='', help='the layout to name in the table (processes, composed)')
+    ap.add_argument('--failed', metavar='CAUSE', help='the run failed (CAUSE): summary.json of what the bag holds, '
+                                                     'marked failed (and partial if the bag was not finished), '
+                                                     'no figures, one line; exit 1')
     args = ap.parse_args(argv)
     bag_dir = args.bag if args.bag.is_dir() or args.bag.suffix != '.mcap' else args.bag.parent
+    if args.failed is not None:
+        note = write_failed(bag_dir, args.out or bag_dir.resolve().parent, args.failed)
+        print(f'summary: FAILED: {args.failed}{note}', file=sys.stderr, flush=True)
+        return 1
     try:
         finish(bag_dir, args.out or bag_dir.resolve().parent, plots=not args.no_plots, layout=args.layout)
     except BagError as exc:

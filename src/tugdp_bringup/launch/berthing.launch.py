@@ -13,9 +13,13 @@ itself; when the recorder (composed: the one process) has exited 0, `summary` of
 tugdp_analysis writes out/summary.json, the figures and the animation (plots:=false: the
 summary only) and prints the closing table, as `scripts/tugdp run` does, and the launch ends
 (exit 0). A node exiting with a non-zero code ends the launch with code 1, naming the node
-(the others are interrupted; the recorder finalises the bag); composed, the node whose
-callback raised is named in out/logs/composed.json and the log.
+(the others are interrupted; the recorder finalises the bag; once it has ended, `summary
+--failed` writes out/summary.json of what the bag holds, marked failed and partial, as
+`scripts/tugdp run` does); composed, the node whose callback raised is named in
+out/logs/composed.json and the log.
 """
+import subprocess
+
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, RegisterEventHandler
 from launch.event_handlers import OnProcessExit
@@ -47,10 +51,24 @@ class NodeFailed(RuntimeError):
 
 
 def check_exit(name, event, _context, failed=None):
+    """A non-zero exit ends the launch naming the node; once one has, the others' exits while
+    the launch stops them (a teardown ended by its watchdog, -14) are its consequence, not
+    another cause."""
     if event.returncode != 0:
+        if failed:
+            return
+        cause = f'node {name} exited with code {event.returncode}'
         if failed is not None:
-            failed.append(name)
-        raise NodeFailed(f'node {name} exited with code {event.returncode}')
+            failed.append(cause)
+        raise NodeFailed(cause)
+
+
+def failed_summary(out, context, failed):
+    """After a failed run, once the recorder has ended: summary.json of what the bag holds,
+    marked failed (and partial), as `scripts/tugdp run` writes it. Run here, to its end: the
+    launch is shutting down and starts no new process."""
+    exe = ExecutableInPackage(executable='summary', package='tugdp_analysis').perform(context)
+    subprocess.run([exe, str(out / 'bag'), '--out', str(out), '--failed', failed[0]], timeout=300, check=False)
 
 
 def summary(out, layout, plots):
@@ -85,12 +103,19 @@ def nodes(context):
     # the live view first, so that a viewer sees the run from its first step; it ends itself after the run
     view = [Node(package='tugdp_analysis', executable='live', name='live', output='screen',
                  parameters=[{'port': int(live), 'tugs': tugs}])] if int(live) else []
-    failed = []  # nodes that exited non-zero: the run is over, its bag partial, no summary
+    failed = []  # why nodes exited non-zero: the run is over, its summary.json says so
 
     def last(name):  # the last process to end: once it has exited 0 after a clean run, the summary
         def on_exit(event, ctx):
-            check_exit(name, event, ctx, failed)
-            return None if failed else [summary(out, layout, SWITCH[plots])]
+            if event.returncode != 0 or failed:
+                first = not failed
+                if first:
+                    failed.append(f'node {name} exited with code {event.returncode}')
+                failed_summary(out, ctx, failed)
+                if first:
+                    raise NodeFailed(failed[0])
+                return None
+            return [summary(out, layout, SWITCH[plots])]
         return on_exit
 
     if layout == 'composed':
@@ -104,8 +129,8 @@ def nodes(context):
                     namespace=graph.namespace(name), parameters=[str(params_file)], output='screen')
         if graph.tug_of(name):  # a tug that dies is counted lost by the plant: the run goes on
             on_exit = lambda event, ctx, name=name: print(  # noqa: E731
-                f'tugdp: {name} exited with code {event.returncode}; the plant counts it lost') if event.returncode \
-                else None
+                f'tugdp: {name} exited with code {event.returncode}; the plant counts it lost') \
+                if event.returncode and not failed else None
         else:
             on_exit = last(name) if name == graph.RECORDER else (
                 lambda event, ctx, name=name: check_exit(name, event, ctx, failed))

@@ -497,6 +497,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
             print(f'tugdp run: note: replacement {note}', file=sys.stderr, flush=True)
     except BaseException as exc:
         events['failed'] = str(exc) or type(exc).__name__
+        events['interrupted_wall'] = time.time()
         system.interrupt()  # all at once: the recorder drains while the others finish
         system.stop(tuple(n for n in names if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
