@@ -323,3 +323,33 @@ def test_summary_failed_writes_what_a_cut_bag_holds_marked_failed(recorded: Path
     written = json.loads((tmp_path / 'summary.json').read_text())
     assert written['failed'] == 'node smc exited with code -9' and written['bag_state']['partial']
     assert not (tmp_path / 'plots').exists() and not (tmp_path / 'summary.json.tmp').exists()
+
+
+def test_the_recover_report_gives_each_topic_its_own_period() -> None:
+    """Kept steps as ranges of the topic's own period; the steps missing after them only for a
+    periodic topic (not one published at the start or the end of a run)."""
+    from tugdp_analysis.recover import TopicKept
+    every_step = TopicKept('/ship/state', 121, list(range(100)) + list(range(110, 131)))
+    assert every_step.stride() == 1 and every_step.ranges() == '0-99, 110-130'
+    assert every_step.missing_after(400) == '131-400' and every_step.missing_after(130) == ''
+    scene = TopicKept('/scene/odometry', 27, list(range(0, 131, 5)))
+    assert scene.ranges() == '0-130 (every 5)' and scene.missing_after(400) == '135-400 (every 5)'
+    ready = TopicKept('/system/ready', 2, [0, 1])
+    assert ready.stride() is None and ready.ranges() == '0-1' and ready.missing_after(400) == ''
+    assert TopicKept('/x').ranges() == 'none'
+
+
+def test_recover_reports_a_cut_bag_by_topic(recorded: Path, tmp_path: Path) -> None:
+    from tugdp_analysis import recover
+    from tugdp_sim import bag
+    data = bag.mcap_file(recorded).read_bytes()
+    cut = tmp_path / 'bag'
+    cut.mkdir()
+    (cut / 'bag_0.mcap').write_bytes(data[:len(data) // 2])
+    lines = recover.recover(cut, tmp_path / 'whole').lines()
+    state = next(line for line in lines if line.split()[:1] == ['/ship/state'])
+    scene = next(line for line in lines if line.split()[:1] == ['/scene/odometry'])
+    last = round(DURATION_S * 10)
+    assert state.split()[2].startswith('0-') and ' / ' in state and state.endswith(f'-{last}'), state
+    assert '(every 5) / ' in scene and scene.endswith(f'-{last} (every 5)'), scene
+    assert all(' / ' not in line for line in lines if line.split()[:1] == ['/system/ready']), lines

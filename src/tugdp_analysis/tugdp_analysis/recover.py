@@ -32,15 +32,34 @@ class TopicKept:
     messages: int = 0
     steps: list[int] = field(default_factory=list)  # grid steps of its messages, sorted, unique
 
+    def stride(self) -> int | None:
+        """Steps between two messages of a periodic topic (1: every step; 5: the 2 Hz scene),
+        or None for one that is not (a few messages at the start or the end)."""
+        gaps = [b - a for a, b in zip(self.steps, self.steps[1:], strict=False)]
+        if len(gaps) < 2:
+            return None
+        common = max(set(gaps), key=gaps.count)
+        return common if gaps.count(common) >= 0.9 * len(gaps) else None
+
     def ranges(self) -> str:
-        """The kept steps as ranges, e.g. '0-2377' or '0-99, 120-130'."""
-        runs: list[list[int]] = []  # [first, last] of each run of consecutive steps
+        """The kept steps as ranges of the topic's own period, e.g. '0-2377', '0-99, 120-130'
+        or '0-2375 (every 5)'."""
+        every = self.stride() or 1
+        runs: list[list[int]] = []  # [first, last] of each unbroken run
         for k in self.steps:
-            if runs and runs[-1][1] == k - 1:
+            if runs and runs[-1][1] == k - every:
                 runs[-1][1] = k
             else:
                 runs.append([k, k])
-        return ', '.join(str(a) if a == b else f'{a}-{b}' for a, b in runs) or 'none'
+        text = ', '.join(str(a) if a == b else f'{a}-{b}' for a, b in runs) or 'none'
+        return text + (f' (every {every})' if every > 1 else '')
+
+    def missing_after(self, last_step: int) -> str:
+        """The steps of a periodic topic the run had after its last kept one ('' if none)."""
+        every = self.stride()
+        if every is None or not self.steps or self.steps[-1] + every > last_step:
+            return ''
+        return f'{self.steps[-1] + every}-{last_step}' + (f' (every {every})' if every > 1 else '')
 
 
 @dataclass
@@ -69,9 +88,8 @@ class Recovery:
         last = f'steps to {self.expected_steps}' if self.expected_steps is not None else 'steps'
         rows = [f'  {"topic":32s} {"messages":>9s}  steps kept / missing after them (the run had {last})']
         for t in sorted(self.topics.values(), key=lambda t: t.topic):
-            after = ''
-            if self.expected_steps is not None and t.steps and t.steps[-1] < self.expected_steps:
-                after = f' / {t.steps[-1] + 1}-{self.expected_steps}'
+            missing = t.missing_after(self.expected_steps) if self.expected_steps is not None else ''
+            after = f' / {missing}' if missing else ''
             rows.append(f'  {t.topic:32s} {t.messages:9d}  {t.ranges()}{after}')
         return [*head, *rows, f'recover: wrote {self.out}'
                 + (f' (the unfinished file kept as {c.path.name}.unfinished)' if self.out == c.path.parent else '')]
