@@ -238,7 +238,7 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
                 trial.set_constraint(name, value)
             st.tell(trial, values)
     rows: list[dict[str, Any]] = []
-    held = sweep.Store(store, 'tuning study', fp)
+    held = sweep.Store(store, 'tuning study', sweep.with_code(fp, task()))
     try:
         done = held.done()
     finally:

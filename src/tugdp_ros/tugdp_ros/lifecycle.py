@@ -2,6 +2,7 @@
 (its messages acknowledged, its report written), and a teardown that never hangs."""
 from __future__ import annotations
 
+import contextlib
 import faulthandler
 import os
 import resource
@@ -82,6 +83,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     node: Any = None
     executor: Any = None
+    finished: int | None = None  # the exit code, once the node's work and report are done
     try:
         try:
             node = factory()
@@ -95,13 +97,23 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.interrupted = bool(stop) and not node.done
         node.finish(executor)
-        return int(node.exit_code)
+        finished = int(node.exit_code)
+        return finished
     finally:
         faulthandler.cancel_dump_traceback_later()  # finish is over: teardown() guards the rest
         limit = 10.0 if node is None else node.TEARDOWN_S
         if node is not None and node.interrupted:  # the run is being stopped: its report is written, end soon
             limit = min(limit, INTERRUPTED_TEARDOWN_S)
         teardown(executor, node, limit)
+        if finished is not None and node.interrupted:
+            # A run being stopped (a node died, Ctrl-C) ends without the interpreter's own exit:
+            # everything is written, acknowledged and torn down, and that exit (the garbage
+            # collector over every object, then Fast DDS's, 0.15 s idle, over 1.5 s seen with
+            # twelve processes ending at once on 2 cores) only delays the launcher's.
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(OSError, ValueError):  # a full disk, a closed pipe: nothing to keep
+                    stream.flush()
+            os._exit(finished)
 
 
 def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) -> None:
