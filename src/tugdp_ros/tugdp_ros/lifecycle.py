@@ -18,8 +18,11 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 # Longest teardown (s) of a node stopped by a signal before it was done (its report is written):
-# the launcher is stopping a failed run, and a teardown that hangs must not hold it up.
-INTERRUPTED_TEARDOWN_S = 1.5
+# the launcher is stopping a failed run, and a teardown that hangs must not hold it up. It
+# covers rclpy's teardown only (such a node ends with os._exit, not the interpreter's exit):
+# 0.05 s at most measured with twelve processes ending at once; rclpy's rare deadlock in
+# destroy_publisher is cut here (seen in a chaos run: it had held the exit 1.5 s).
+INTERRUPTED_TEARDOWN_S = 0.75
 # Exit status of a node that could not write its output (a full disk, an I/O error): EX_IOERR
 # of sysexits.h. What it had written stays readable (the recorder's bag: every complete chunk).
 OUTPUT_FAILED = 74
