@@ -337,7 +337,6 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
                 hand_out()
                 for fut in flow:
                     task = futures.pop(fut)
-                    hand_out()  # the next task first: its worker is not kept waiting by the store
                     if fut.status == 'error':
                         exc = fut.exception()
                         failed[task.key] = error_text(exc) if exc is not None else 'unknown error'
@@ -350,6 +349,9 @@ def run(name: str, fn: Callable[..., Any], tasks: Sequence[Task], store_path: Pa
                         results[task.key] = result
                         bar.update(True)
                     fut.release()
+                    # only now the next task: handed out before the result was fetched, it could
+                    # kill the worker still holding that result, and the finished task be blamed
+                    hand_out()
         walls = store.wall()
         return Outcome(results={k: results[k] for k in keys if k in results}, failed=failed,
                        ran=len(todo) - len(failed), resumed=bar.resumed, wall_s=time.monotonic() - t0, engine=what,
