@@ -194,6 +194,7 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
     fatal = [r for r in killed if not graph.tug_of(r['node'])]  # the run ends on it
     tugs = [r for r in killed if graph.tug_of(r['node'])]  # survived: counted lost, the run goes on
     exits = [r['kill_to_launcher_exit_s'] for r in fatal]
+    split = {part: v for part in SPLIT if (v := [r[part] for r in fatal if part in r])}
     return {
         'runs': len(rows),
         'killed': len(killed),
@@ -213,9 +214,8 @@ def report(rows: list[dict[str, Any]]) -> dict[str, Any]:
                                           <= COUNTED_LOST_TARGET_S),
         'exit_median_s': float(np.median(exits)) if exits else None,
         'exits_within_target': sum(1 for e in exits if e <= EXIT_TARGET_S),
-        'exit_split_median_s': {part: float(np.median(v)) for part in SPLIT
-                                if (v := [r[part] for r in fatal if part in r])},
-        'exit_split_max_s': {part: float(max(v)) for part in SPLIT if (v := [r[part] for r in fatal if part in r])},
+        'exit_split_median_s': {part: float(np.median(v)) for part, v in split.items()},
+        'exit_split_max_s': {part: float(max(v)) for part, v in split.items()},
         'command_exit_max_s': max((r['kill_to_command_exit_s'] for r in fatal), default=None),
         'steps_lost_max': max((r['steps_lost'] for r in rows if r['steps_lost'] is not None), default=None),
         'steps_lost_others_max': max((r['steps_lost'] for r in rows if r['node'] != graph.RECORDER
