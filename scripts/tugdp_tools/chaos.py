@@ -11,7 +11,7 @@ the launcher's exit (logs/launcher.json) and to the command's, whether the bag w
 (readable by every tool without `recover`) or else recovered by `recover` and read back by
 rosbags, how many steps the bag lost against what the plant had sent, and whatever was left
 behind: a process of the run, a network namespace, a held domain lock, a temporary file, a
-dead Fast DDS shared-memory segment in /dev/shm.
+dead Fast DDS shared-memory segment or a port nobody holds in /dev/shm.
 With --doc the figures go to docs/data/chaos.json and docs/reliability.md.
 """
 from __future__ import annotations
@@ -81,6 +81,14 @@ def victims(rng: np.random.Generator, runs: int) -> list[str]:
     return out[:runs]
 
 
+def dds_leftovers() -> set[str]:
+    """Dead Fast DDS segments, and ports of tugdp's domains and the unique-flow pool that no process holds."""
+    used = launcher.shm_in_use()
+    ports = {n for d in bootstrap.DOMAIN_RANGE for n in launcher.unheld_ports(launcher.domain_ports(d), used=used)}
+    ports |= set(launcher.unheld_ports(launcher.UNIQUE_FLOW_PORTS, used=used))
+    return set(launcher.dead_segments()) | ports
+
+
 def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,
             layouts: list[str]) -> dict[str, Any]:
     steps = round(duration_s / 0.1)
@@ -89,7 +97,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
     folder = work / f'run-{i:03d}'
     folder.mkdir(parents=True)
     out = folder / 'out'
-    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': set(launcher.dead_segments())}
+    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': dds_leftovers()}
     cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
            str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
            '--out', str(out)]
@@ -182,7 +190,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
         'netns': sorted(netns() - before['netns']),
         'domain_locks': sorted(held_locks() - before['locks']),
         'tmp_files': sorted(tmp_entries() - before['tmp']),
-        'dds_segments': sorted(set(launcher.dead_segments()) - before['shm']),
+        'dds_segments': sorted(dds_leftovers() - before['shm']),
         'partial_files': sorted(str(q.relative_to(out)) for q in out.rglob('*') if q.suffix in ('.tmp', '.recovering')),
     }
     row['nothing_left'] = not any(row['left'].values())

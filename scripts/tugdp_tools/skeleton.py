@@ -31,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import signal
 import statistics
 import struct
@@ -210,9 +211,17 @@ def main(argv: list[str] | None = None) -> int:
         ap.error('give either --node NAME or --composed')
     if args.node and topics.tug_of(args.node):  # a vessel: UDPv4 on loopback, as the launcher runs a tug
         base = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE')
-        profile = Path(tempfile.mkdtemp(prefix='tugdp-vessel-')) / 'vessel.xml'
-        profile.write_text(transport.udp_profile(Path(base) if base else None, transport.LOOPBACK))
-        os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
+        folder = Path(tempfile.mkdtemp(prefix='tugdp-vessel-'))
+        try:
+            (folder / 'vessel.xml').write_text(transport.udp_profile(Path(base) if base else None, transport.LOOPBACK))
+            os.environ['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(folder / 'vessel.xml')
+            return run(args)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+    return run(args)
+
+
+def run(args: argparse.Namespace) -> int:
     rclpy.init(args=['--ros-args'], signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     h_ns = topics.period_ns(args.control_period)

@@ -446,6 +446,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
     def death(name: str, code: int) -> None:
         events['death'] = {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
 
+    events['stale_dds_removed_before'] = clean_domain(env)
     try:
         system.start(names, placement=placement)
         plant = system.procs[graph.TIME_AUTHORITY]
@@ -507,8 +508,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         listener.close()
         events['stopped_wall'] = time.time()
         events['stop_walls'] = system.exit_walls
-        if events['kills'] or events['death']:  # a killed node leaves its DDS segments behind
-            events['stale_dds_segments_removed'] = len(remove_stale_segments())
+        events['stale_dds_removed_after'] = clean_domain(env)  # what killed or cut processes left
         write_events(out / 'logs' / 'launcher.json', events)
     if problems:
         raise LaunchError('; '.join(problems))
@@ -517,6 +517,7 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
 
 SHM = Path('/dev/shm')
 SEGMENT = re.compile(r'fastrtps_([0-9a-f]{16}|port\d+)')
+PORT = re.compile(r'fastrtps_port(\d+)')
 
 
 def dead_segments(min_age_s: float = 0.0) -> list[str]:
@@ -547,6 +548,79 @@ def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
         for f in (name, f'sem.{name}_mutex', f'{name}_el'):
             (SHM / f).unlink(missing_ok=True)
     return removed
+
+
+def domain_ports(domain: int) -> range:
+    """The port numbers of ROS domain `domain`: Fast DDS numbers its shared-memory ports as its
+    UDP ports, 250 from 7400 + 250 domain (RTPS's PB + DG domain)."""
+    return range(7400 + 250 * domain, 7400 + 250 * (domain + 1))
+
+
+# The ports Fast DDS takes one from for an endpoint that asks for a network flow of its own
+# (rmw_fastrtps asks for some): portBase - 400 up to portBase, whatever the domain.
+UNIQUE_FLOW_PORTS = range(7000, 7400)
+
+
+def shm_in_use() -> set[str]:
+    """Names of the /dev/shm files that a live process has mapped or open (any process: /proc)."""
+    used: set[str] = set()
+    for proc in Path('/proc').iterdir():
+        if not proc.name.isdigit():
+            continue
+        with contextlib.suppress(OSError):  # gone meanwhile, or not ours to read
+            with (proc / 'maps').open() as maps:
+                used.update(line.rsplit('/', 1)[-1].rstrip('\n') for line in maps if ' /dev/shm/' in line)
+            for fd in (proc / 'fd').iterdir():
+                with contextlib.suppress(OSError):
+                    target = os.readlink(fd)
+                    if target.startswith('/dev/shm/'):
+                        used.add(target[len('/dev/shm/'):])
+    return used
+
+
+def unheld_ports(numbers: range, min_age_s: float = 0.0, used: set[str] | None = None) -> list[str]:
+    """Fast DDS shared-memory ports numbered in `numbers` (domain_ports, UNIQUE_FLOW_PORTS)
+    that no live process maps or holds open, nor locks (`<name>_el`), older than `min_age_s`.
+    A port is removed by the last process that closes it, counted in the port itself; a
+    writer to it killed with SIGKILL is never uncounted, so the port outlives its listener
+    with whatever that writer left in it (Fast DDS: "when a process crashes with a port
+    opened the port can be left inoperative"), and the next listener of that number, the same
+    node of the next run, opens it as it is. `used`: shm_in_use(), if already known."""
+    used = shm_in_use() if used is None else used
+    names = os.listdir(SHM) if SHM.is_dir() else []
+    unheld = []
+    for number in sorted(int(m[1]) for n in names if (m := PORT.fullmatch(n)) and int(m[1]) in numbers):
+        name = f'fastrtps_port{number}'
+        port, el = SHM / name, SHM / f'{name}_el'
+        try:
+            if name in used or time.time() - port.stat().st_mtime < min_age_s:
+                continue
+        except OSError:  # no such port
+            continue
+        try:
+            with el.open('rb') as fh:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # OSError: held, alive
+        except FileNotFoundError:
+            pass
+        except OSError:
+            continue
+        unheld.append(name)
+    return unheld
+
+
+def clean_domain(env: dict[str, str], min_age_s: float = 0.5) -> list[str]:
+    """Before and after a run on the domain it holds: remove the dead segments (dead_segments)
+    and the unheld ports (unheld_ports) of its domain and of the unique-flow pool, so that
+    every run starts from fresh shared memory. The segments and ports it removed."""
+    domain = env.get('ROS_DOMAIN_ID', '')
+    used = shm_in_use()
+    ports = unheld_ports(UNIQUE_FLOW_PORTS, min_age_s, used)
+    if domain.isdigit():
+        ports += unheld_ports(domain_ports(int(domain)), min_age_s, used)
+    for name in ports:
+        for f in (name, f'sem.{name}_mutex', f'{name}_el'):
+            (SHM / f).unlink(missing_ok=True)
+    return remove_stale_segments(min_age_s) + ports
 
 
 def write_events(path: Path, events: dict[str, Any]) -> None:
@@ -603,6 +677,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
     cmd = [str(executable('tugdp_sim', COMPOSED)), '--reports', str(logs), '--ros-args', '--params-file',
            str(params_file)]
     log_file = logs / f'{COMPOSED}.log'
+    clean_domain(env)
     listener = ProgressListener(progress)
     with log_file.open('wb') as log:
         popen = subprocess.Popen(cmd, stdout=log, stderr=log, env=env, start_new_session=True)
@@ -621,6 +696,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
             raise
         finally:
             listener.close()
+            clean_domain(env)
     if popen.returncode != 0:
         report = read_report(logs / f'{COMPOSED}.json') or {}
         if report.get('failed_node'):
