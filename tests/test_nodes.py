@@ -366,7 +366,7 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     took_s, err = interrupted_when_spinning(p)
     assert p.returncode == lifecycle.TEARDOWN_HUNG == -signal.SIGALRM, err[-2000:]
-    assert took_s >= 1.0  # not before TEARDOWN_S
+    assert took_s >= lifecycle.INTERRUPTED_TEARDOWN_S  # not before its bound (interrupted: the shorter one)
     assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
     assert json.loads(report.read_text())['exit_code'] == 0
     system = SimpleNamespace(out=tmp_path)

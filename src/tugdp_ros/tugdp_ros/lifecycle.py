@@ -2,6 +2,7 @@
 (its messages acknowledged, its report written), and a teardown that never hangs."""
 from __future__ import annotations
 
+import contextlib
 import faulthandler
 import os
 import resource
@@ -17,8 +18,11 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 # Longest teardown (s) of a node stopped by a signal before it was done (its report is written):
-# the launcher is stopping a failed run, and a teardown that hangs must not hold it up.
-INTERRUPTED_TEARDOWN_S = 1.5
+# the launcher is stopping a failed run, and a teardown that hangs must not hold it up. It
+# covers rclpy's teardown only (such a node ends with os._exit, not the interpreter's exit):
+# 0.05 s at most measured with twelve processes ending at once; rclpy's rare deadlock in
+# destroy_publisher is cut here (seen in a chaos run: it had held the exit 1.5 s).
+INTERRUPTED_TEARDOWN_S = 0.75
 # Exit status of a node that could not write its output (a full disk, an I/O error): EX_IOERR
 # of sysexits.h. What it had written stays readable (the recorder's bag: every complete chunk).
 OUTPUT_FAILED = 74
@@ -82,6 +86,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     node: Any = None
     executor: Any = None
+    finished: int | None = None  # the exit code, once the node's work and report are done
     try:
         try:
             node = factory()
@@ -95,13 +100,23 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)
         node.interrupted = bool(stop) and not node.done
         node.finish(executor)
-        return int(node.exit_code)
+        finished = int(node.exit_code)
+        return finished
     finally:
         faulthandler.cancel_dump_traceback_later()  # finish is over: teardown() guards the rest
         limit = 10.0 if node is None else node.TEARDOWN_S
         if node is not None and node.interrupted:  # the run is being stopped: its report is written, end soon
             limit = min(limit, INTERRUPTED_TEARDOWN_S)
         teardown(executor, node, limit)
+        if finished is not None and node.interrupted:
+            # A run being stopped (a node died, Ctrl-C) ends without the interpreter's own exit:
+            # everything is written, acknowledged and torn down, and that exit (the garbage
+            # collector over every object, then Fast DDS's, 0.15 s idle, over 1.5 s seen with
+            # twelve processes ending at once on 2 cores) only delays the launcher's.
+            for stream in (sys.stdout, sys.stderr):
+                with contextlib.suppress(OSError, ValueError):  # a full disk, a closed pipe: nothing to keep
+                    stream.flush()
+            os._exit(finished)
 
 
 def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) -> None:
