@@ -353,6 +353,33 @@ def test_a_node_whose_exit_hangs_is_ended_by_its_watchdog() -> None:
     assert 'most recent call first' in err and 'hang_at_exit.py' in err and 'in finish' in err, err
 
 
+def test_an_interrupted_node_skips_the_interpreters_exit_and_leaves_nothing(tmp_path: Path) -> None:
+    """A node stopped before it was done (the run is failing) ends with os._exit once its
+    report is written and rclpy torn down: its exit code, its output flushed, no atexit hook
+    run (the interpreter's exit is what it skips), and no shared memory of its left behind."""
+    from tugdp_ros import launcher
+    report = tmp_path / 'hanging.json'
+    before = set(launcher.dead_segments())
+    env = {k: v for k, v in os.environ.items() if k != 'PYTHONUNBUFFERED'}  # a pipe: block-buffered
+    p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'clean',
+                          '--ros-args', '-p', f'report_file:={report}'], env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stderr is not None
+    out, err = waits.Lines(p.stdout), waits.Lines(p.stderr)
+    try:
+        out.wait_for('SPINNING', 'the peer to spin')
+        p.send_signal(signal.SIGINT)
+        p.wait(timeout=10)
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait(timeout=10)
+    text = out.text()
+    assert p.returncode == json.loads(report.read_text())['exit_code'] == 0, err.text()[-2000:]
+    assert 'FINISHED' in text and 'INTERPRETER EXIT' not in text, text
+    assert set(launcher.dead_segments()) <= before
+
+
 def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(tmp_path: Path) -> None:
     """finish() done (report written, exit code 0), then destroy_node spins holding the GIL: the
     SIGALRM watchdog dumps the stacks and ends the process with TEARDOWN_HUNG, which the launcher
