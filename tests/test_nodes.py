@@ -326,9 +326,9 @@ def up_and_spinning(p: subprocess.Popen[str], name: str = 'sensors') -> None:
         waits.spin_until(tool, lambda: name in ready, f'{name} on {graph.READY}', timeout_s=30.0, proc=p)
 
 
-def interrupted_when_spinning(p: subprocess.Popen[str]) -> tuple[float, str]:
+def interrupted_when_spinning(p: subprocess.Popen[str]) -> tuple[float, str, str]:
     """SIGINT to the peer tests/peers/hang_at_exit.py once it says SPINNING; (wall seconds
-    until it exited, its stderr)."""
+    until it exited, its stderr, its stdout)."""
     assert p.stdout is not None and p.stderr is not None
     out, err = waits.Lines(p.stdout), waits.Lines(p.stderr)
     try:
@@ -336,7 +336,7 @@ def interrupted_when_spinning(p: subprocess.Popen[str]) -> tuple[float, str]:
         t0 = time.monotonic()
         p.send_signal(signal.SIGINT)
         p.wait(timeout=10)
-        return time.monotonic() - t0, err.text()
+        return time.monotonic() - t0, err.text(), out.text()
     finally:
         if p.poll() is None:
             p.kill()
@@ -347,7 +347,7 @@ def test_a_node_whose_exit_hangs_is_ended_by_its_watchdog() -> None:
     """A teardown longer than TEARDOWN_S (1 s here): the stacks go to stderr, exit code 1."""
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py')], env=dict(os.environ),
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    took_s, err = interrupted_when_spinning(p)
+    took_s, err, _ = interrupted_when_spinning(p)
     assert p.returncode == 1
     assert took_s >= 1.0  # not before TEARDOWN_S (how soon after: wall time, a bench matter)
     assert 'most recent call first' in err and 'hang_at_exit.py' in err and 'in finish' in err, err
@@ -364,18 +364,8 @@ def test_an_interrupted_node_skips_the_interpreters_exit_and_leaves_nothing(tmp_
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'clean',
                           '--ros-args', '-p', f'report_file:={report}'], env=env,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert p.stdout is not None and p.stderr is not None
-    out, err = waits.Lines(p.stdout), waits.Lines(p.stderr)
-    try:
-        out.wait_for('SPINNING', 'the peer to spin')
-        p.send_signal(signal.SIGINT)
-        p.wait(timeout=10)
-    finally:
-        if p.poll() is None:
-            p.kill()
-            p.wait(timeout=10)
-    text = out.text()
-    assert p.returncode == json.loads(report.read_text())['exit_code'] == 0, err.text()[-2000:]
+    _, err, text = interrupted_when_spinning(p)
+    assert p.returncode == json.loads(report.read_text())['exit_code'] == 0, err[-2000:]
     assert 'FINISHED' in text and 'INTERPRETER EXIT' not in text, text
     assert set(launcher.dead_segments()) <= before
 
@@ -391,7 +381,7 @@ def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'teardown',
                           '--ros-args', '-p', f'report_file:={report}'], env=dict(os.environ),
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    took_s, err = interrupted_when_spinning(p)
+    took_s, err, _ = interrupted_when_spinning(p)
     assert p.returncode == lifecycle.TEARDOWN_HUNG == -signal.SIGALRM, err[-2000:]
     assert took_s >= lifecycle.INTERRUPTED_TEARDOWN_S  # not before its bound (interrupted: the shorter one)
     assert 'most recent call first' in err and 'in destroy_node' in err and 'in teardown' in err, err
@@ -415,7 +405,7 @@ def test_a_node_whose_rclpy_teardown_crashes_after_its_work_is_a_warning(tmp_pat
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'crash',
                           '--ros-args', '-p', f'report_file:={report}'], env=dict(os.environ),
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _, err = interrupted_when_spinning(p)
+    _, err, _ = interrupted_when_spinning(p)
     assert p.returncode == -signal.SIGSEGV and p.returncode in lifecycle.TEARDOWN_CRASHED, err[-2000:]
     assert 'Segmentation fault' in err and 'in destroy_node' in err and 'in teardown' in err, err
     assert json.loads(report.read_text())['exit_code'] == 0
