@@ -175,6 +175,44 @@ def test_bench_doc_renders_a_json_without_measuring(tmp_path: Path) -> None:
         bench_doc.found('<!-- bench:x -->b<!-- /bench:x -->')
 
 
+def test_one_part_with_doc_replaces_only_that_part_of_the_bench_data(tmp_path: Path,
+                                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """--death-only --doc (and --scene-only, --flush-only): the part and its figure replace
+    theirs in the documents' bench data, every other figure stays, the blocks are rendered
+    from it; without a full bench there it fails before measuring."""
+    from tugdp_tools import bench, bench_doc
+    rendered: list[list[str]] = []
+    monkeypatch.setattr(bench_doc, 'main', lambda argv: rendered.append(argv) or 0)
+    data = json.loads(bench_doc.DOC_JSON.read_text())
+    doc = tmp_path / 'bench.json'
+    doc.write_text(json.dumps(data))
+    part = {'node': 'observer', 'runs': 2, 'runs_s': [0.5, 0.7], 'max_s': 0.7, 'median_s': 0.6}
+    measured: list[Path] = []
+
+    def measure(work: Path) -> dict[str, object]:
+        measured.append(work)
+        return part
+
+    assert bench.alone('paper', doc, 'death', measure, {'death_exit_max_s': 'max_s'}, bench_doc.death_line,
+                       doc=True) == 0
+    got = json.loads(doc.read_text())
+    when = got['death'].pop('measured_alone')  # the doc says it was measured after the rest
+    assert got == {**data, 'death_exit_max_s': 0.7, 'death': part} and re.fullmatch(r'\d{4}-\d\d-\d\d', when)
+    assert rendered == [['--json', str(doc)]]
+    assert f'measured by itself on {when} with `bench --death-only --doc`' in bench_doc.death(
+        {**got, 'death': {**part, 'measured_alone': when}})
+    for bad in ('{}', 'not json'):  # not a full bench's data: nothing measured, nothing written
+        doc.write_text(bad)
+        assert bench.alone('paper', doc, 'death', measure, {'death_exit_max_s': 'max_s'}, bench_doc.death_line,
+                           doc=True) == 2
+        assert doc.read_text() == bad
+    assert len(measured) == 1 and len(rendered) == 1
+    assert bench.alone('paper', tmp_path / 'alone.json', 'death', measure, {'death_exit_max_s': 'max_s'},
+                       bench_doc.death_line) == 0  # without --doc: the part by itself
+    assert json.loads((tmp_path / 'alone.json').read_text()) == {'scenario': 'paper', 'death_exit_max_s': 0.7,
+                                                                 'death': part}
+
+
 @pytest.mark.slow
 @pytest.mark.heavy
 @pytest.mark.system

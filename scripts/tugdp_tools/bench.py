@@ -416,10 +416,25 @@ def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> d
     return out
 
 
-def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]], key: str,
-          field: str, line: Callable[[dict[str, Any]], str]) -> int:
-    """One part of the bench by itself (--scene-only, --death-only): measured in a scratch
-    folder, written to `out` as {scenario, key: its figure, part: everything}, its line printed."""
+def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]],
+          figures: dict[str, str], line: Callable[[dict[str, Any]], str], doc: bool = False) -> int:
+    """One part of the bench by itself (--scene-only, --flush-only, --death-only): measured in a
+    scratch folder, written to `out` as {scenario, each key of `figures`: its field of the
+    part's result, part: everything}, its line printed. With `doc`, `out` is the documents'
+    bench data: the part and its figures replace theirs there, the rest stays as measured, and
+    the generated blocks are rendered again."""
+    result: dict[str, Any] = {'scenario': scenario_name}
+    if doc:  # read before measuring: a missing or foreign file fails at once
+        try:
+            result = json.loads(out.read_text())
+        except (OSError, ValueError) as exc:
+            print(f'tugdp bench: --doc --{part}-only updates the full bench data of {out}: {exc}; '
+                  f'run scripts/tugdp bench --doc first', file=sys.stderr)
+            return 2
+        if result.get('scenario') != scenario_name or part not in result:
+            print(f'tugdp bench: {out} holds no {part!r} part of scenario {scenario_name!r}; '
+                  f'run scripts/tugdp bench --doc first', file=sys.stderr)
+            return 2
     try:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             print(f'tugdp bench: {part} ...', file=sys.stderr, flush=True)
@@ -427,12 +442,14 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
     except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
-    result = {'scenario': scenario_name, key: r[field], part: r}
+    result.update({key: r[field] for key, field in figures.items()})
+    # in the documents' data, measured after the rest: the doc says when
+    result[part] = {**r, 'measured_alone': datetime.now(UTC).strftime('%Y-%m-%d')} if doc else r
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + '\n')
     print(line(result))
     print(f'tugdp bench: wrote {out}', file=sys.stderr)
-    return 0
+    return bench_doc.main(['--json', str(out)]) if doc else 0
 
 
 def sweep_only(args: argparse.Namespace) -> int:
@@ -497,11 +514,13 @@ def main(argv: list[str] | None = None) -> int:
                     help='--scaling plus both executors; write docs/data/bench.json, then the generated blocks '
                          'of docs/performance.md and README.md from it')
     ap.add_argument('--scene-only', action='store_true',
-                    help="only the scene's slowdown of the lockstep (scene_slowdown)")
+                    help="only the scene's slowdown of the lockstep (scene_slowdown; with --doc it replaces "
+                         "that part of docs/data/bench.json, and the blocks are rendered again)")
     ap.add_argument('--flush-only', action='store_true',
-                    help="only the recorder's crash-bound flushes' slowdown of the lockstep (flush_slowdown)")
+                    help="only the recorder's crash-bound flushes' slowdown of the lockstep (flush_slowdown; "
+                         "with --doc as --scene-only)")
     ap.add_argument('--death-only', action='store_true',
-                    help='only the exit after a node death (death_exit_max_s)')
+                    help='only the exit after a node death (death_exit_max_s; with --doc as --scene-only)')
     ap.add_argument('--tugs-only', action='store_true',
                     help='only the tugs as nodes: a killed tug counted lost, processes over their ring floor, '
                          'composed real time (tugdp_tools.bench_tugs; with --doc into docs/data/tugs_bench.json)')
@@ -539,10 +558,11 @@ def main(argv: list[str] | None = None) -> int:
     death_runs = 1 if args.quick else 5
     if args.scene_only:
         return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
-                     'scene_slowdown', 'slowdown', bench_doc.scene_line)
+                     {'scene_slowdown': 'slowdown'}, bench_doc.scene_line, args.doc)
     if args.flush_only:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
-                     'flush_slowdown', 'slowdown', bench_doc.flush_line)
+                     {'flush_slowdown': 'slowdown', 'flush_recorder_cpu_ratio': 'recorder_cpu_ratio'},
+                     bench_doc.flush_line, args.doc)
     if args.tugs_only:
         from tugdp_tools import bench_tugs
         stamp = time.strftime('%Y%m%dT%H%M%S')
@@ -568,8 +588,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1
     if args.death_only:
-        return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), 'death_exit_max_s',
-                     'max_s', bench_doc.death_line)
+        return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs),
+                     {'death_exit_max_s': 'max_s'}, bench_doc.death_line, args.doc)
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
     sizes = chain_message_bytes()

@@ -355,6 +355,12 @@ def processes(r: Bench) -> str:
     return text
 
 
+def alone(part: dict[str, Any], option: str) -> str:
+    """' (measured by itself ...)' for a part that `bench --OPTION --doc` re-measured after the rest."""
+    when = part.get('measured_alone')
+    return f' (measured by itself on {when} with `bench {option} --doc`, after the rest of this bench)' if when else ''
+
+
 def scene(r: Bench) -> str:
     s, key = r['scene'], 'scene_slowdown'
     margin = 100.0 * (TARGETS[key][1] - 1.0)
@@ -369,7 +375,8 @@ def scene(r: Bench) -> str:
              f'{margin:.0f} %.' if same > margin else
              f'; runs of the same kind spread by at most {same:.0f} %, within the {margin:.0f} %.')
     every = 1.0 / (s['rate_hz'] * r['control_period_s'])
-    return text + f' The scene is drawn once every {every:g} steps ({s["rate_hz"]:g} Hz of sim time).'
+    return text + f' The scene is drawn once every {every:g} steps ({s["rate_hz"]:g} Hz of sim time)' \
+        + alone(s, '--scene-only') + '.'
 
 
 def death(r: Bench) -> str:
@@ -381,8 +388,8 @@ def death(r: Bench) -> str:
                        'launcher does not hang: the target is a benchmark figure.')
     d = r['death']
     return head + (f'{verdict(met(key, r[key]))}, {r[key]:.3f} s, the longest of {d["runs"]} runs '
-                   f'({listing(d["runs_s"])} s). The suite\'s fault test checks only that the launcher does not '
-                   'hang: the target is a benchmark figure.')
+                   f'({listing(d["runs_s"])} s){alone(d, "--death-only")}. The suite\'s fault test checks only '
+                   'that the launcher does not hang: the target is a benchmark figure.')
 
 
 def hosts(r: Bench) -> str:
@@ -557,7 +564,8 @@ def flush_cost(r: Bench) -> str:
     cpu = f'the recorder\'s own CPU per step {ratio:.2f} x' if ratio is not None else ''
     return (f'in the bench {cpu + ", " if cpu else ""}the lockstep\'s wall time per step {r["flush_slowdown"]:.2f} x '
             f'(best of {f["pairs"]} alternating {f["sim_s"]:g} s runs each way; run to run it varies more than '
-            f'that here), the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as large, against flushing once')
+            f'that here), the bag {f["with_bytes"] / f["without_bytes"]:.2f} x as large, against flushing once'
+            + alone(f, '--flush-only'))
 
 
 def readme_blocks(r: Bench) -> dict[str, str]:
