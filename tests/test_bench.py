@@ -193,8 +193,7 @@ def test_one_part_with_doc_replaces_only_that_part_of_the_bench_data(tmp_path: P
         measured.append(work)
         return part
 
-    assert bench.alone('paper', doc, 'death', measure, {'death_exit_max_s': 'max_s'}, bench_doc.death_line,
-                       doc=True) == 0
+    assert bench.alone('paper', doc, 'death', measure, bench_doc.death_line, doc=True) == 0
     got = json.loads(doc.read_text())
     when = got['death'].pop('measured_alone')  # the doc says it was measured after the rest
     assert got == {**data, 'death_exit_max_s': 0.7, 'death': part} and re.fullmatch(r'\d{4}-\d\d-\d\d', when)
@@ -203,11 +202,10 @@ def test_one_part_with_doc_replaces_only_that_part_of_the_bench_data(tmp_path: P
         {**got, 'death': {**part, 'measured_alone': when}})
     for bad in ('{}', 'not json'):  # not a full bench's data: nothing measured, nothing written
         doc.write_text(bad)
-        assert bench.alone('paper', doc, 'death', measure, {'death_exit_max_s': 'max_s'}, bench_doc.death_line,
-                           doc=True) == 2
+        assert bench.alone('paper', doc, 'death', measure, bench_doc.death_line, doc=True) == 2
         assert doc.read_text() == bad
     assert len(measured) == 1 and len(rendered) == 1
-    assert bench.alone('paper', tmp_path / 'alone.json', 'death', measure, {'death_exit_max_s': 'max_s'},
+    assert bench.alone('paper', tmp_path / 'alone.json', 'death', measure,
                        bench_doc.death_line) == 0  # without --doc: the part by itself
     assert json.loads((tmp_path / 'alone.json').read_text()) == {'scenario': 'paper', 'death_exit_max_s': 0.7,
                                                                  'death': part}

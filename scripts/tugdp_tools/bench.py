@@ -416,13 +416,24 @@ def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> d
     return out
 
 
+# The parts of the bench that also run by themselves (--scene-only, --flush-only, --death-only):
+# each one's top-level figures, as {key in the bench JSON: field of the part's result}
+PART_FIGURES = {'scene': {'scene_slowdown': 'slowdown'},
+                'flush': {'flush_slowdown': 'slowdown', 'flush_recorder_cpu_ratio': 'recorder_cpu_ratio'},
+                'death': {'death_exit_max_s': 'max_s'}}
+
+
+def part_entries(part: str, r: dict[str, Any]) -> dict[str, Any]:
+    """What part `part` (of PART_FIGURES) with result `r` puts in the bench JSON."""
+    return {**{key: r[field] for key, field in PART_FIGURES[part].items()}, part: r}
+
+
 def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], dict[str, Any]],
-          figures: dict[str, str], line: Callable[[dict[str, Any]], str], doc: bool = False) -> int:
-    """One part of the bench by itself (--scene-only, --flush-only, --death-only): measured in a
-    scratch folder, written to `out` as {scenario, each key of `figures`: its field of the
-    part's result, part: everything}, its line printed. With `doc`, `out` is the documents'
-    bench data: the part and its figures replace theirs there, the rest stays as measured, and
-    the generated blocks are rendered again."""
+          line: Callable[[dict[str, Any]], str], doc: bool = False) -> int:
+    """One part of the bench by itself (PART_FIGURES): measured in a scratch folder, written to
+    `out` as {scenario, its part_entries}, its line printed. With `doc`, `out` is the
+    documents' bench data: the part and its figures replace theirs there, the rest stays as
+    measured, and the generated blocks are rendered again."""
     result: dict[str, Any] = {'scenario': scenario_name}
     if doc:  # read before measuring: a missing or foreign file fails at once
         try:
@@ -442,9 +453,8 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
     except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
-    result.update({key: r[field] for key, field in figures.items()})
     # in the documents' data, measured after the rest: the doc says when
-    result[part] = {**r, 'measured_alone': datetime.now(UTC).strftime('%Y-%m-%d')} if doc else r
+    result.update(part_entries(part, {**r, 'measured_alone': datetime.now(UTC).strftime('%Y-%m-%d')} if doc else r))
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + '\n')
     print(line(result))
@@ -558,10 +568,9 @@ def main(argv: list[str] | None = None) -> int:
     death_runs = 1 if args.quick else 5
     if args.scene_only:
         return alone(sc.name, out, 'scene', lambda work: scene_slowdown(sc, work, 30.0 if args.quick else 120.0, 3),
-                     {'scene_slowdown': 'slowdown'}, bench_doc.scene_line, args.doc)
+                     bench_doc.scene_line, args.doc)
     if args.flush_only:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
-                     {'flush_slowdown': 'slowdown', 'flush_recorder_cpu_ratio': 'recorder_cpu_ratio'},
                      bench_doc.flush_line, args.doc)
     if args.tugs_only:
         from tugdp_tools import bench_tugs
@@ -588,8 +597,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1
     if args.death_only:
-        return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs),
-                     {'death_exit_max_s': 'max_s'}, bench_doc.death_line, args.doc)
+        return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), bench_doc.death_line,
+                     args.doc)
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
     sizes = chain_message_bytes()
@@ -667,15 +676,12 @@ def main(argv: list[str] | None = None) -> int:
                 'floor': {'typed': typed, 'raw': raw, 'with_sink': sink},
                 'lockstep': {k: v for k, v in node.items() if k != 'bag'}, 'inprocess': ip, 'allocation': al})
             print('tugdp bench: scene ...', file=sys.stderr, flush=True)
-            sc_r = scene_slowdown(sc, work, scene_sim_s, scene_pairs)
-            result.update({'scene_slowdown': sc_r['slowdown'], 'scene': sc_r})
+            result.update(part_entries('scene', scene_slowdown(sc, work, scene_sim_s, scene_pairs)))
             print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
-            fl = flush_slowdown(sc, work, 30.0 if args.quick else scene_sim_s, 1 if args.quick else scene_pairs)
-            result.update({'flush_slowdown': fl['slowdown'], 'flush_recorder_cpu_ratio': fl['recorder_cpu_ratio'],
-                           'flush': fl})
+            result.update(part_entries('flush', flush_slowdown(sc, work, 30.0 if args.quick else scene_sim_s,
+                                                               1 if args.quick else scene_pairs)))
             print('tugdp bench: node death ...', file=sys.stderr, flush=True)
-            death = node_death(sc, work, death_runs)
-            result.update({'death_exit_max_s': death['max_s'], 'death': death})
+            result.update(part_entries('death', node_death(sc, work, death_runs)))
             if args.scaling:
                 print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
                 result['scaling'] = scaling(sc, work, args.quick)
