@@ -84,9 +84,10 @@ def victims(rng: np.random.Generator, runs: int) -> list[str]:
 def dds_leftovers() -> set[str]:
     """Dead Fast DDS segments, and ports of tugdp's domains and the unique-flow pool that no process holds."""
     used = launcher.shm_in_use()
-    ports = {n for d in bootstrap.DOMAIN_RANGE for n in launcher.unheld_ports(launcher.domain_ports(d), used=used)}
-    ports |= set(launcher.unheld_ports(launcher.UNIQUE_FLOW_PORTS, used=used))
-    return set(launcher.dead_segments()) | ports
+    domains = range(launcher.domain_ports(bootstrap.DOMAIN_RANGE[0]).start,
+                    launcher.domain_ports(bootstrap.DOMAIN_RANGE[-1]).stop)  # theirs are contiguous
+    ports = launcher.unheld_ports(domains, used=used) + launcher.unheld_ports(launcher.UNIQUE_FLOW_PORTS, used=used)
+    return set(launcher.dead_segments()) | set(ports)
 
 
 def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,

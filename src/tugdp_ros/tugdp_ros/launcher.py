@@ -541,13 +541,17 @@ def dead_segments(min_age_s: float = 0.0) -> list[str]:
     return dead
 
 
-def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
-    """Remove the dead segments and ports of dead_segments (older than `min_age_s`); their names."""
-    removed = dead_segments(min_age_s)
-    for name in removed:
+def remove_segments(names: list[str]) -> list[str]:
+    """Remove Fast DDS segments or ports `names` with their lock and mutex files; `names`."""
+    for name in names:
         for f in (name, f'sem.{name}_mutex', f'{name}_el'):
             (SHM / f).unlink(missing_ok=True)
-    return removed
+    return names
+
+
+def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
+    """Remove the dead segments and ports of dead_segments (older than `min_age_s`); their names."""
+    return remove_segments(dead_segments(min_age_s))
 
 
 def domain_ports(domain: int) -> range:
@@ -617,10 +621,7 @@ def clean_domain(env: dict[str, str], min_age_s: float = 0.5) -> list[str]:
     ports = unheld_ports(UNIQUE_FLOW_PORTS, min_age_s, used)
     if domain.isdigit():
         ports += unheld_ports(domain_ports(int(domain)), min_age_s, used)
-    for name in ports:
-        for f in (name, f'sem.{name}_mutex', f'{name}_el'):
-            (SHM / f).unlink(missing_ok=True)
-    return remove_stale_segments(min_age_s) + ports
+    return remove_segments(ports) + remove_stale_segments(min_age_s)
 
 
 def write_events(path: Path, events: dict[str, Any]) -> None:
