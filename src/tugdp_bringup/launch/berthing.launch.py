@@ -50,6 +50,10 @@ class NodeFailed(RuntimeError):
     """Raised in the launch's event loop, which then shuts down and returns 1."""
 
 
+def exit_cause(name, code):
+    return f'node {name} exited with code {code}'
+
+
 def check_exit(name, event, _context, failed=None):
     """A non-zero exit ends the launch naming the node; once one has, the others' exits while
     the launch stops them (a teardown ended by its watchdog, -14) are its consequence, not
@@ -57,7 +61,7 @@ def check_exit(name, event, _context, failed=None):
     if event.returncode != 0:
         if failed:
             return
-        cause = f'node {name} exited with code {event.returncode}'
+        cause = exit_cause(name, event.returncode)
         if failed is not None:
             failed.append(cause)
         raise NodeFailed(cause)
@@ -110,7 +114,7 @@ def nodes(context):
             if event.returncode != 0 or failed:
                 first = not failed
                 if first:
-                    failed.append(f'node {name} exited with code {event.returncode}')
+                    failed.append(exit_cause(name, event.returncode))
                 failed_summary(out, ctx, failed)
                 if first:
                     raise NodeFailed(failed[0])
