@@ -34,20 +34,18 @@ def short(tmp_path: Path, seconds: float) -> Path:
 
 def test_the_stage_timers_change_nothing_and_account_for_the_whole_task(tmp_path: Path) -> None:
     from tugdp_core import scenario
-    from tugdp_sim import build, bundled, closed_loop, metrics
-    from tugdp_sim.fleet_status import FleetStatus
+    from tugdp_sim import bundled, metrics, scheduler
+    from tugdp_sim.system import STAGES
     sc = bundled.load(str(short(tmp_path, 60.0)))
     text = scenario.dump(sc)
-    before = (build.plant, build.sensors, closed_loop.reference, closed_loop.local_fleet, metrics.compute,
-              FleetStatus.__dict__['tau'])
+    before = (*(cls.__dict__['step'] for cls in STAGES.values()), scheduler.build, metrics.compute)
     alone = montecarlo.one(text, sc.name, 3)
     r = bench_sweep.staged(text, sc.name, 3)
     assert json.dumps(r['result']) == json.dumps(alone)  # bit for bit
     assert set(r['s']) == set(bench_sweep.STAGES)
     assert all(v > 0.0 for v in r['s'].values()), r['s']  # every stage was reached and timed
     assert sum(r['s'].values()) == pytest.approx(r['wall_s'])  # the loop's share is the rest: >= 0
-    assert (build.plant, build.sensors, closed_loop.reference, closed_loop.local_fleet, metrics.compute,
-            FleetStatus.__dict__['tau']) == before  # restored
+    assert (*(cls.__dict__['step'] for cls in STAGES.values()), scheduler.build, metrics.compute) == before  # restored
     assert montecarlo.one(text, sc.name, 3) == alone
 
 

@@ -181,22 +181,19 @@ def test_facets_are_computed_once_per_availability_pattern(monkeypatch: pytest.M
 
 def test_message_round_trip() -> None:
     """dp/consequence carries the level, the text naming the critical tugs and every margin exactly."""
-    from tugdp_allocation import convert
+    from tugdp_ros import codecs
     tugs = paper_tugs()
     r = Consequence(tugs).check(np.array([0.1, 0.05, 0.01]), 0.3, np.ones(4, dtype=bool), tugs.f_max)
-    msg = convert.consequence_msg(1_500_000_000, r)
+    msg = codecs.consequence_msg(1_500_000_000, r)
     st = msg.status[0]
     assert st.level == bytes([r.level]) and msg.header.frame_id == 'base_link_frd'
     if r.level == WARN:
         assert all(str(i) in st.message for i in r.critical)
-    back = convert.consequence_of(msg)
-    assert back['consequence_level'] == r.level and back['consequence_margin'] == r.margin
-    assert back['consequence_loss_margin'] == r.loss_margin.tolist()
-    assert back['consequence_load'] == r.load.tolist()
-    again = convert.consequence_msg(1_500_000_000, convert.consequence_result(
-        back['consequence_level'], back['consequence_margin'], back['consequence_intact_margin'],
-        np.array(back['consequence_loss_margin']), np.array(back['consequence_load'])))
-    assert again == msg
+    back = codecs.consequence_of(msg)
+    assert back.level == r.level and back.margin == r.margin and back.intact_margin == r.intact_margin
+    assert back.loss_margin.tolist() == r.loss_margin.tolist()
+    assert back.load.tolist() == r.load.tolist()
+    assert codecs.consequence_msg(1_500_000_000, back) == msg
 
 
 def test_in_process_loop_records_the_check() -> None:

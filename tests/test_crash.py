@@ -30,7 +30,7 @@ def recorded(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp('recorded')
     sc = launching.load('paper', 3, DURATION_S)
     launching.write_scenario(out / 'scenario.yaml', sc, 3)
-    run = closed_loop.simulate(sc, seed=3)
+    run = closed_loop.simulate(sc, seed=3, keep=True)
     bagseries.write_inprocess(run, out / 'bag', out / 'scenario.yaml', 0.0)
     assert bundled.resolve('paper').is_file()
     return out / 'bag'

@@ -1,7 +1,6 @@
 """One readable function per equation, and every fast float path equal to it."""
 from __future__ import annotations
 
-import inspect
 import math
 from typing import Any
 
@@ -10,9 +9,7 @@ import pytest
 
 from tugdp_control.guidance import ReferenceLimits, ReferenceModel, reference_accel
 from tugdp_control.smc import SlidingModeController, smc_law
-from tugdp_core import build as core_build
 from tugdp_core import graph, scenario, vessel
-from tugdp_core.keys import keys_of
 from tugdp_core.maths import R, rk4
 from tugdp_core.spec import SPEC
 from tugdp_core.tugs import configuration_matrix
@@ -101,10 +98,10 @@ def test_reference_float_path_equals_rk4_of_eq_29() -> None:
 
 
 class Tracking(dict[str, Any]):
-    """A scenario that records every key a builder reads."""
+    """Scenario values restricted to some keys, recording every key read (KeyError for any other)."""
 
-    def __init__(self, sc: scenario.Scenario) -> None:
-        super().__init__({k: sc[k] for k in SPEC})
+    def __init__(self, sc: scenario.Scenario, keys: tuple[str, ...]) -> None:
+        super().__init__({k: sc[k] for k in keys})
         self.read: set[str] = set()
 
     def __getitem__(self, key: str) -> Any:
@@ -114,22 +111,26 @@ class Tracking(dict[str, Any]):
 
 @pytest.mark.parametrize('name', list(graph.NODES))
 @pytest.mark.parametrize('scenario_name', ['paper', 'paper-feasible', 'tug-loss'])
-def test_derived_keys_are_what_the_builders_read(name: str, scenario_name: str) -> None:
+def test_a_node_builds_from_the_keys_it_declares_and_reads_them_all(name: str, scenario_name: str) -> None:
+    """A node's parameters are what its stage and configs declare (tugdp_core.stage): built
+    from those values alone, they read every one (no parameter is dead) and need no other
+    (a key read but not declared is a KeyError here, a missing parameter on a node)."""
+    from tugdp_ros.params import BASE_KEYS
     from tugdp_sim.launching import node_class
-    fns = list(node_class(name).BUILDERS)
-    assert fns, f'{name} builds no core'
-    derived = set(keys_of(*fns))
-    assert derived <= set(SPEC)
-    v = Tracking(bundled.load(scenario_name))
-    for fn in fns:  # a tug's builders also take its number i (tugdp_tug.build): tug 1's
-        required = [p for p in inspect.signature(fn).parameters.values() if p.default is inspect.Parameter.empty]
-        fn(v, *([1] * (len(required) - 1)))
-    assert v.read <= derived, v.read - derived  # nothing read that the node would not declare
+    cls = node_class(name)
+    keys = cls.scenario_keys()
+    assert cls.CONFIGS and set(keys) <= set(SPEC)
+    v = Tracking(bundled.load(scenario_name), keys)
+    for c in cls.CONFIGS:
+        c.from_values(v, **({'tug': 1} if c.NAME == graph.TUG else {})) if hasattr(c, 'NAME') else c.from_values(v)
+    base = set(BASE_KEYS) | ({'run.duration_s'} if name in graph.WORKERS else set())
+    assert set(keys) - base <= v.read, set(keys) - base - v.read
 
 
-def test_keys_of_follows_calls_on_v() -> None:
-    assert keys_of(core_build.start) == ('ship.start_xy_m', 'ship.start_psi_deg')
-
-    def outer(v: Any) -> Any:
-        return core_build.target(v), v['run.seed']
-    assert keys_of(outer) == ('ship.target_xy_m', 'ship.target_psi_deg', 'run.seed')
+def test_a_missing_key_is_named_with_the_stage() -> None:
+    from tugdp_core.stage import ConfigError
+    from tugdp_observer.stages import ObserverStage
+    sc = bundled.load('paper')
+    values = {k: sc[k] for k in ObserverStage.scenario_keys() if k != 'observer.K4'}
+    with pytest.raises(ConfigError, match=r"ObserverStage: scenario key 'observer.K4' is missing"):
+        ObserverStage.from_values(values)

@@ -35,7 +35,7 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     assert (custom['tugdp.seed'], sc['run.duration_s']) == (str(SPEC['seed']), SPEC['duration_s'])
     f = tmp_path / 'scenario.yaml'
     f.write_bytes(bag.attachment(GOLDEN / 'bag', bagseries.SCENARIO_ATTACHMENT))
-    run = closed_loop.simulate(sc, seed=SPEC['seed'])
+    run = closed_loop.simulate(sc, seed=SPEC['seed'], keep=True)
     bagseries.write_inprocess(run, tmp_path / 'now', f, 1.0)
     old: dict[str, dict[int, object]] = {}
     new: dict[str, dict[int, object]] = {}

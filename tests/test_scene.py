@@ -102,24 +102,22 @@ SIX_TUGS = TugConfig(contact_x=np.array([-0.7, -0.7, 0.7, 0.7, 0.0, 0.0]),
 def step_messages(tugs: TugConfig, f_delivered: np.ndarray, f_command: np.ndarray, available: np.ndarray,
                   t_ns: int = 12_500_000_000) -> dict:
     """One step's input messages, built by the nodes' own converters."""
-    from tugdp_allocation import convert as allocation_convert
-    from tugdp_control import convert as control_convert
-    from tugdp_observer import convert as observer_convert
-    from tugdp_observer.passive_observer import Estimate
-    from tugdp_sim import convert as sim_convert
-    x = np.zeros(15)
-    x[0:3] = [4.0, 2.5, math.radians(200.0)]  # unwrapped heading beyond pi
-    x[3:6] = [0.1, -0.02, 0.003]
-    est = Estimate(np.array([4.01, 2.49, math.radians(-161.0)]), np.array([0.09, -0.01, 0.002]), np.zeros(3),
-                   np.zeros(6))
+    from tugdp_core import values as v
+    from tugdp_ros import codecs
+    eta = np.array([4.0, 2.5, math.radians(200.0)])  # unwrapped heading beyond pi
+    state = v.ShipState(eta, np.array([0.1, -0.02, 0.003]), np.zeros(3), np.zeros(6), np.zeros(3))
+    est = v.ObserverState(np.array([4.01, 2.49, math.radians(-161.0)]), np.array([0.09, -0.01, 0.002]), np.zeros(3),
+                          np.zeros(6), np.zeros(3), True, False, 0, 0.0)
+    ref = v.Reference(np.array([4.2, 2.6, math.radians(-150.0)]), np.zeros(3), np.zeros(3))
+    status = v.TugStatus(available, np.where(available, tugs.f_max, 0.0), f_delivered, tugs.B @ f_delivered,
+                         np.zeros(tugs.n, dtype=np.uint8), available, ~available)
+    command = v.TugCommand(f_command, available, tugs.push_angle, tugs.contact_x, tugs.contact_y)
     return {
-        'state': sim_convert.state_msg(t_ns, x),
-        'est': observer_convert.state_msg(t_ns, est, np.zeros(3), True, False, 0, 0.0),
-        'ref': control_convert.reference_msg(t_ns, np.array([4.2, 2.6, math.radians(-150.0)]), np.zeros(3),
-                                             np.zeros(3)),
-        'status': sim_convert.tug_status_msg(t_ns, available, np.where(available, tugs.f_max, 0.0), f_delivered,
-                                             tugs.B, np.zeros(tugs.n), available, ~available),
-        'command': allocation_convert.command_msg(t_ns, tugs, f_command, available),
+        'state': codecs.ship_state_msg(t_ns, state),
+        'est': codecs.observer_state_msg(t_ns, est),
+        'ref': codecs.reference_msg(t_ns, ref),
+        'status': codecs.tug_status_msg(t_ns, status),
+        'command': codecs.command_msg(t_ns, command),
     }
 
 
@@ -292,7 +290,7 @@ def inproc_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str
     sc = bundled.load('paper').with_values(run__duration_s=12.3)
     f = tmp / 'scenario.yaml'
     f.write_text(scenario.dump(sc))
-    bagseries.write_inprocess(closed_loop.simulate(sc), tmp / 'bag', f, 0.0)
+    bagseries.write_inprocess(closed_loop.simulate(sc, keep=True), tmp / 'bag', f, 0.0)
     got: dict[str, list] = {}
     with AnyReader([tmp / 'bag']) as reader:
         for conn, t, raw in reader.messages():

@@ -72,16 +72,35 @@ def test_tug_response_equals_its_closed_form_and_a_fine_integration(f0: float, u
 
 
 def test_ideal_tugs_deliver_the_command_and_a_lost_tug_nothing() -> None:
-    from tugdp_sim.fleet_status import local_fleet
+    from tugdp_core import graph
+    from tugdp_core.stage import Stamped, Tick
+    from tugdp_core.values import TugCommand
+    from tugdp_sim.stages import PlantStage
+    from tugdp_tug.stages import TugStage
+
+    def fleet(v: Any) -> Any:
+        """The tugs and the plant's view of them, stepped as the lockstep steps them."""
+        tugs = [TugStage.from_values(v, tug=i) for i in (1, 2, 3, 4)]
+        plant = PlantStage.from_values(v)
+        h_ns = graph.period_ns(0.1)
+        status = plant.step(Tick(0, 0, 0.0), {})[1]
+
+        def step(k: int, u: np.ndarray) -> Any:
+            none = np.zeros(4)  # the geometry the command carries (a tug reads only its slot)
+            command = {graph.TUG_COMMAND: Stamped(TugCommand(u, status.available, none, none, none), k * h_ns)}
+            reports = {t.i: t.step(Tick(k, k * h_ns, 0.1), command)[0] for t in tugs}
+            return plant.step(Tick(k + 1, (k + 1) * h_ns, 0.1), {graph.TUG_REPORT: Stamped(reports, k * h_ns)})[1]
+        return status, step
+
     sc = bundled.load('paper')
     u = np.array([0.1, 0.2, 0.3, 0.4])
-    assert np.array_equal(local_fleet(sc).step(0, u), u)
+    assert np.array_equal(fleet(sc)[1](0, u).force_delivered, u)
     lost = sc.with_values(faults__tug_lost=4, faults__tug_lost_s=0.0, faults__tug_back_s=100.0,
                           tugs__lag_s=[1.0] * 4, tugs__rate_limit_n_per_s=[0.1] * 4)
-    fleet = local_fleet(lost)
-    assert not fleet.status.available[3]
+    status, step = fleet(lost)
+    assert not status.available[3]
     for k in range(5):
-        mean = fleet.step(k, u)
+        mean = step(k, u).force_delivered
     assert mean[3] == 0.0 and 0.0 < mean[0] < u[0]
 
 

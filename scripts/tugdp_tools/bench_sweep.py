@@ -3,9 +3,9 @@ tasks, each figure beside a baseline measured in the same run.
 
 - task: the sweep's task alone (tugdp_tools.montecarlo.one: the metrics-only 1500 s paper run,
   then its metrics), the best of a few in one process, in x real time; and where its step
-  goes: one run with perf_counter around every call the loop makes to its stages (the
-  objects closed_loop.simulate builds, wrapped as they are built; nothing else changes, the
-  result is the same), in ms a step and share of that run;
+  goes: one run with perf_counter around every step of each stage (the stage classes'
+  `step`, wrapped for the run; nothing else changes, the result is the same), in ms a step
+  and share of that run;
 - workers: the same seeds on the sweep layer with 1 and with 2 local workers (a fresh store
   each time) and on a plain ProcessPoolExecutor (spawn, as Dask's workers) of as many
   processes: tasks per second, the parallel efficiency on 2 workers (rate(2) / (2 rate(1)))
@@ -57,20 +57,20 @@ CLUSTER_SEEDS = 40
 
 # ---- 1. the task, and where its step goes ------------------------------------------------------
 
-# Each stage: the calls closed_loop.simulate makes to it (the module function or the methods of
-# the object it builds); the rest of a run is the loop's own Python ('loop'): the recorded
-# signals' tuples and lists, the copies of the fleet's arrays, the final arrays.
+# Each stage: its step (tugdp_sim.system.STAGES, as the in-process lockstep runs it); the
+# rest of a run is the scheduler's own Python ('loop': the board, the inputs, the recorded
+# rows, the final arrays).
 STAGES = {
-    'sensors': 'GNSS and gyro samples (Sensors.sample)',
-    'observer': 'the passive observer (reset, step, estimate)',
-    'guidance': "the reference's rows (closed_loop.reference: computed once a process, then looked up)",
-    'smc': 'the sliding-mode controller (control)',
-    'allocator': 'the allocation QP (Allocator.allocate)',
-    'tugs': "the tugs on their radio links and the fleet's status (LocalFleet.step, FleetStatus.tau)",
-    'plant': 'the ship, its waves and bias (Plant.step, Plant.output)',
-    'construction': "building the run's objects from the scenario",
+    'sensors': 'GNSS and gyro samples (SensorsStage.step)',
+    'observer': 'the passive observer (ObserverStage.step)',
+    'guidance': "the reference's rows (GuidanceStage.step: computed once a process, then looked up)",
+    'smc': 'the sliding-mode controller (SmcStage.step)',
+    'allocator': 'the allocation QP (AllocatorStage.step)',
+    'tugs': 'the tugs on their radio links (TugStage.step)',
+    'plant': "the ship, its waves and bias, and the fleet's status (PlantStage.step)",
+    'construction': "building the run's stages from the scenario (scheduler.build)",
     'metrics': 'metrics.compute on the recorded signals',
-    'loop': "the loop's own Python: recording, tuples, array copies, the final arrays",
+    'loop': "the scheduler's own Python: the board, the inputs, the recorded rows, the final arrays",
 }
 
 
@@ -118,40 +118,23 @@ def timer_cost(n: int = 200_000) -> tuple[float, float]:
 
 @contextlib.contextmanager
 def stage_timers() -> Iterator[Timers]:
-    """The seconds and calls of each stage (STAGES, but 'loop') while the context is open: the
-    constructors closed_loop.simulate calls are wrapped so that the methods of what they build
-    are timed. Everything is restored on leaving."""
-    from tugdp_allocation import build as allocation
-    from tugdp_control import build as control
-    from tugdp_observer import build as observation
-    from tugdp_sim import build as sim_build
-    from tugdp_sim import closed_loop, metrics
-    from tugdp_sim.fleet_status import FleetStatus
+    """The seconds and calls of each stage (STAGES, but 'loop') while the context is open: each
+    stage class's `step`, the scheduler's build and the metrics are wrapped. Everything is
+    restored on leaving."""
+    from tugdp_allocation.stages import AllocatorStage
+    from tugdp_control.stages import GuidanceStage, SmcStage
+    from tugdp_observer.stages import ObserverStage
+    from tugdp_sim import metrics, scheduler
+    from tugdp_sim.stages import PlantStage, SensorsStage
+    from tugdp_tug.stages import TugStage
     timers = Timers(tuple(s for s in STAGES if s != 'loop'))
     timed = timers.wrap
-
-    def built(make: Callable[..., Any], stage: str, methods: tuple[str, ...]) -> Callable[..., Any]:
-        def construct(*args: Any, **kwargs: Any) -> Any:
-            obj = timed(make, 'construction')(*args, **kwargs)
-            for name in methods:  # the instance's attribute shadows its class's method
-                setattr(obj, name, timed(getattr(obj, name), stage))
-            return obj
-        return construct
-
-    tau = FleetStatus.tau
-    assert isinstance(tau, property) and tau.fget is not None
     patches: list[tuple[Any, str, Any]] = [
-        (sim_build, 'plant', built(sim_build.plant, 'plant', ('step', 'output'))),
-        (sim_build, 'sensors', built(sim_build.sensors, 'sensors', ('sample',))),
-        (observation, 'observer', built(observation.observer, 'observer', ('reset', 'step', 'estimate'))),
-        (control, 'smc', built(control.smc, 'smc', ('control',))),
-        (allocation, 'allocator', built(allocation.allocator, 'allocator', ('allocate',))),
-        (allocation, 'Reach', built(allocation.Reach, 'allocator', ())),
-        (closed_loop, 'local_fleet', built(closed_loop.local_fleet, 'tugs', ('step',))),
-        (closed_loop, 'reference', timed(closed_loop.reference, 'guidance')),
-        (FleetStatus, 'tau', property(timed(tau.fget, 'tugs'))),
-        (metrics, 'compute', timed(metrics.compute, 'metrics')),
-    ]
+        (cls, 'step', timed(cls.step, stage)) for cls, stage in (
+            (SensorsStage, 'sensors'), (ObserverStage, 'observer'), (GuidanceStage, 'guidance'), (SmcStage, 'smc'),
+            (AllocatorStage, 'allocator'), (TugStage, 'tugs'), (PlantStage, 'plant'))]
+    patches += [(scheduler, 'build', timed(scheduler.build, 'construction')),
+                (metrics, 'compute', timed(metrics.compute, 'metrics'))]
     saved = [(owner, name, owner.__dict__[name]) for owner, name, _ in patches]
     try:
         for owner, name, value in patches:
@@ -186,11 +169,11 @@ def task(text: str, name: str, seed: int, repeats: int, staged_runs: int) -> dic
     """The task's wall time, best of `repeats` (after a first, cold one: the guidance reference
     is computed once a process), and where the step of the quickest of `staged_runs` timed
     runs goes."""
-    from tugdp_sim import closed_loop
+    from tugdp_control import stages
     sc = montecarlo._scenario(text, name)
     steps, duration = core_build.steps(sc), float(sc['run.duration_s'])
     cost = timer_cost()
-    closed_loop._REFERENCES.clear()  # cold: as a fresh worker's first task
+    stages._ROWS.clear()  # cold: as a fresh worker's first task
     cold = staged(text, name, seed, cost)
     walls, result = [], None
     for _ in range(repeats):

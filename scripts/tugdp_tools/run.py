@@ -157,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
                     h = float(sc['run.control_period_s'])
                     show(k * h, total * h, now - t0, 0)
 
-            run = closed_loop.simulate(sc, seed=seed, progress=progress, oracle=args.oracle)
+            run = closed_loop.simulate(sc, seed=seed, progress=progress, oracle=args.oracle, keep=True)
             bagseries.write_inprocess(run, bag_dir, scenario_file, time.perf_counter() - t0)
         else:
             run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)

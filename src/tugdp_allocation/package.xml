@@ -9,8 +9,6 @@
 
   <exec_depend>tugdp_core</exec_depend>
   <exec_depend>tugdp_ros</exec_depend>
-  <exec_depend>tugdp_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-osqp-pip</exec_depend>

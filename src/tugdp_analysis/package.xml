@@ -12,9 +12,6 @@
   <exec_depend>tugdp_msgs</exec_depend>
   <exec_depend>tugdp_sim</exec_depend>
   <exec_depend>tugdp_tug</exec_depend>
-  <exec_depend>tugdp_observer</exec_depend>
-  <exec_depend>tugdp_control</exec_depend>
-  <exec_depend>tugdp_allocation</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -8,7 +8,6 @@
   <license>Apache-2.0</license>
 
   <exec_depend>tugdp_core</exec_depend>
-  <exec_depend>tugdp_msgs</exec_depend>
   <exec_depend>tugdp_ros</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -34,22 +34,9 @@ from tugdp_core.capability import TOL, ZERO_N, facet_normals, support
 from tugdp_core.maths import Mat, R, Vec
 from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
+from tugdp_core.values import ConsequenceResult
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
-
-
-@dataclass(frozen=True)
-class Result:
-    level: int  # OK, WARN or ERROR
-    margin: float  # smallest margin over the cases (s - 1; +inf for a zero load)
-    intact_margin: float  # margin of the fleet as it is
-    loss_margin: Vec  # per tug: margin with it lost as well (NaN for a tug already lost)
-    load: Vec  # tau_env (N, N, N m), body FRD
-
-    @property
-    def critical(self) -> tuple[int, ...]:
-        """Tugs (numbers 1..n) whose loss would lose position (a tug already lost, NaN, is not)."""
-        return tuple(i + 1 for i, m in enumerate(self.loss_margin.tolist()) if m < 0.0)  # NaN < 0 is False
 
 
 @dataclass(frozen=True)
@@ -104,7 +91,7 @@ class Consequence:
         s = np.minimum.reduceat(ratio, cases.starts) / scale
         return np.asarray(np.where(s < ZERO_N, 0.0, s), dtype=np.float64)
 
-    def check_body(self, tau_env: Vec, upper: Vec) -> Result:
+    def check_body(self, tau_env: Vec, upper: Vec) -> ConsequenceResult:
         """The check of a load tau_env (N, N, N m), body FRD, with the limits `upper` (N)."""
         tau_env = np.asarray(tau_env, dtype=float)
         upper = np.asarray(upper, dtype=float)
@@ -113,10 +100,10 @@ class Consequence:
         loss[list(self._cases(upper).lost)] = margins[1:]
         intact = float(margins[0])
         level = ERROR if intact < 0.0 else WARN if np.any(margins[1:] < 0.0) else OK
-        return Result(level=level, margin=float(margins.min()), intact_margin=intact, loss_margin=loss,
+        return ConsequenceResult(level=level, margin=float(margins.min()), intact_margin=intact, loss_margin=loss,
                       load=tau_env)
 
-    def check(self, b_hat: Vec, psi_hat: float, available: np.ndarray, f_max: Vec) -> Result:
+    def check(self, b_hat: Vec, psi_hat: float, available: np.ndarray, f_max: Vec) -> ConsequenceResult:
         """Step k's check: the bias estimate b_hat (N, N, N m, NED) at heading psi_hat (rad),
         with the tugs' availability and limits f_max (N) of tugs/status."""
         upper = np.where(np.asarray(available, dtype=bool), np.asarray(f_max, dtype=float), 0.0)
@@ -126,13 +113,3 @@ class Consequence:
 def from_values(v: Values) -> Consequence:
     """The check from scenario values (keys of tugdp_core.spec)."""
     return Consequence(core.tugs(v))
-
-
-def message_text(r: Result) -> str:
-    """The DiagnosticStatus message of a result."""
-    if r.level == ERROR:
-        return f'the intact fleet cannot hold the load (margin {r.intact_margin:.3f})'
-    if r.level == WARN:
-        tugs = ' or '.join(str(i) for i in r.critical)
-        return f'losing tug {tugs} would lose position (margin {r.margin:.3f})'
-    return f'holds intact and after any single tug loss (margin {r.margin:.3f})'

@@ -14,22 +14,15 @@ import numpy as np
 import yaml
 from rclpy.serialization import deserialize_message, serialize_message
 
-from tugdp_allocation import convert as allocation_convert
-from tugdp_allocation.allocator import Allocation
-from tugdp_control import convert as control_convert
 from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_core import scene as scene_core
-from tugdp_observer import convert as observer_convert
-from tugdp_observer.passive_observer import Estimate
-from tugdp_ros import convert
-from tugdp_sim import bag, sensors
+from tugdp_ros import codecs, convert
+from tugdp_sim import bag
 from tugdp_sim import convert as sim_convert
-from tugdp_sim.closed_loop import Run
+from tugdp_sim.closed_loop import SOURCES, Run
 from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
-from tugdp_tug import convert as tug_convert
-from tugdp_tug.tug import Report
 
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 DATA_TOPICS = [t for t in topics.RECORDED if t != topics.READY]  # the in-process bag: no readiness
@@ -49,62 +42,39 @@ def bag_topics(names: list[str]) -> list[bag.Topic]:
 
 
 def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) -> None:
-    """The in-process run as the bag the node system records (no readiness topic)."""
-    sc, s = run.scenario, run.series
+    """The in-process run as the bag the node system records (no readiness topic): each step's
+    stage outputs (Run.values) through the nodes' own codecs (tugdp_ros.codecs), the scene
+    drawn from those very messages as the recorder draws it."""
+    sc, values = run.scenario, run.values
+    if values is None:
+        raise ValueError('bagseries.write_inprocess: the run kept no stage outputs (closed_loop.simulate(keep=True))')
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
-    tugs = core_build.tugs(sc)
+    n_tugs = core_build.Fleet.from_values(sc).tugs().n
     scene = scene_core.from_values(sc)
     scene_msgs = sim_convert.SceneMessages(scene)
     mode = 'in-process-oracle' if run.oracle else 'in-process'
-    w = bag.BagWriter(folder, bag_topics(data_topics(tugs.n)), custom_data=custom_data(sc, run.seed, mode),
+    w = bag.BagWriter(folder, bag_topics(data_topics(n_tugs)), custom_data=custom_data(sc, run.seed, mode),
                       attachments={SCENARIO_ATTACHMENT: scenario_file.read_bytes()},
-                      flush_every_ns=core_build.flush_steps(sc) * h_ns, clock_topic=fq(topics.CLOCK))
-    n = s['t'].size - 1
+                      flush_every_ns=core_build.Recording.from_values(sc).flush_steps() * h_ns,
+                      clock_topic=fq(topics.CLOCK))
+    order = [topics.SHIP_STATE, topics.REFERENCE, topics.MEASUREMENT, topics.OBSERVER_STATE,
+             topics.WRENCH, topics.TUG_STATUS, topics.ALLOCATION_STATUS, topics.TUG_COMMAND, topics.CONSEQUENCE]
+    reports = [topics.fleet_topic(topics.TUG_REPORT, i) for i in range(1, n_tugs + 1)]
+    n = len(values[topics.SHIP_STATE]) - 1
     try:
         for k in range(n + 1):
             t = topics.stamp_ns(k, h_ns)
-            x = np.concatenate([s['eta'][k], s['nu'][k], s['b'][k], s['xi'][k]])
-            meas = sensors.Measurement(s['y'][k], bool(s['position_valid'][k]), bool(s['heading_valid'][k]))
-            est = Estimate(s['eta_hat'][k], s['nu_hat'][k], s['b_hat'][k], s['xi_hat'][k])
-            alloc = Allocation(f=s['f'][k], tau_achieved=s['tau_achieved'][k], residual=s['residual'][k],
-                                           saturated_low=s['saturated_low'][k], saturated_high=s['saturated_high'][k],
-                                           status=int(s['status'][k]), status_text=str(s['status_text'][k]),
-                                           iterations=int(s['iterations'][k]))
-            msgs: list[tuple[str, Any]] = [
-                (topics.CLOCK, sim_convert.clock_msg(t)),
-                (topics.SHIP_STATE, sim_convert.state_msg(t, x)),
-                (topics.REFERENCE, control_convert.reference_msg(t, s['eta_d'][k], s['eta_d_dot'][k],
-                                                               s['eta_d_ddot'][k])),
-                (topics.MEASUREMENT, sim_convert.measurement_msg(t, meas)),
-                (topics.OBSERVER_STATE, observer_convert.state_msg(t, est, s['innovation'][k],
-                                                                bool(s['measurement_used'][k]),
-                                                                bool(s['position_rejected'][k]),
-                                                                int(s['rejected_total'][k]),
-                                                                float(s['since_fix_s'][k]))),
-                (topics.WRENCH, convert.wrench_msg(t, s['tau_c'][k])),
-                (topics.TUG_STATUS, sim_convert.tug_status_msg(
-                    t, s['available'][k], np.where(s['available'][k], tugs.f_max, 0.0), s['force_delivered'][k],
-                    tugs.B, s['tug_state'][k], s['command_received'][k], s['lost'][k])),
-                (topics.ALLOCATION_STATUS, allocation_convert.status_msg(t, s['tau_c'][k], alloc, s['available'][k],
-                                                                     s['unreachable'][k])),
-                (topics.TUG_COMMAND, allocation_convert.command_msg(t, tugs, s['f'][k], s['available'][k])),
-                (topics.CONSEQUENCE, allocation_convert.consequence_msg(t, allocation_convert.consequence_result(
-                    s['consequence_level'][k], s['consequence_margin'][k], s['consequence_intact_margin'][k],
-                    s['consequence_loss_margin'][k], s['consequence_load'][k]))),
-            ]
+            msgs: list[tuple[str, Any]] = [(topics.CLOCK, codecs.clock_msg(t))]
+            msgs += [(topic, codecs.codec(topic).encode(t, values[topic][k])) for topic in order]
             if scene.publishes(k):  # from the very messages the recorder draws it from
                 by_topic = dict(msgs)
                 msgs += scene_msgs.update(t, by_topic[topics.SHIP_STATE], by_topic[topics.OBSERVER_STATE],
                                           by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
                                           by_topic[topics.TUG_COMMAND])
-            if k < n:  # each tug counted over [t_k, t_k+1] reported what tugs/status k+1 holds
-                msgs += [(topics.fleet_topic(topics.TUG_REPORT, i + 1), tug_convert.report_msg(t, i + 1, Report(
-                    k=k, state=int(s['tug_state'][k + 1][i]), force=float(s['force_delivered'][k + 1][i]),
-                    received=bool(s['command_received'][k + 1][i]), available=bool(s['available'][k + 1][i]),
-                    f_max=float(tugs.f_max[i]) if s['available'][k + 1][i] else 0.0)))
-                    for i in range(tugs.n) if not s['lost'][k + 1][i]]
+            msgs += [(topic, codecs.report_msg(t, r)) for topic in reports if (r := values[topic][k]) is not None]
             if k == n:
-                lost = tuple(f'tug_{i + 1}' for i in range(tugs.n) if s['lost'][k][i])
+                status = values[topics.TUG_STATUS][k]
+                lost = tuple(f'tug_{i + 1}' for i in range(n_tugs) if status.lost[i])
                 msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s, lost)))
             for topic, msg in msgs:
                 w.write(fq(topic), serialize_message(msg), t)
@@ -249,13 +219,13 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
     n = max(states) + 1
     ks = list(range(0, n, stride)) + ([n - 1] if (n - 1) % stride else [])  # the series' steps
 
-    consequences: dict[int, dict[str, Any]] = {}  # by message id: its signals, parsed once
+    consequences: dict[int, Any] = {}  # by message id: its result, parsed once
 
     def value(name: str, sig: Signal, m: Any) -> Any:
         if sig.topic == topics.CONSEQUENCE:
             if id(m) not in consequences:
-                consequences[id(m)] = allocation_convert.consequence_of(m)
-            return consequences[id(m)][name]
+                consequences[id(m)] = codecs.consequence_of(m)
+            return getattr(consequences[id(m)], SOURCES[name][1])
         if name == 'eta':  # the unwrapped heading, as the plant integrates it
             return [m.eta[0], m.eta[1], m.psi_unwrapped]
         if name == 'tau_c':

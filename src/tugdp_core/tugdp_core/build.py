@@ -1,17 +1,20 @@
 """Builders every package shares, from scenario values (a Scenario or any key -> value
-mapping, first argument `v`): the poses A and B, the tug set, the number of steps.
+mapping, first argument `v`): the poses A and B, the tug set, the number of steps; and the
+typed configurations (tugdp_core.stage) the stages' own configurations are made of.
 
-Each package builds its own cores the same way (tugdp_<pkg>.build). A node's scenario keys
-are what its builders read (tugdp_core.keys), so they are never listed by hand.
+Each package builds its own cores the same way (tugdp_<pkg>.build), from its stages'
+configurations: a node's scenario keys are what those declare, never listed by hand.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from tugdp_core.maths import Vec
+from tugdp_core.maths import Mat, Vec
 from tugdp_core.spec import Values
+from tugdp_core.stage import StageConfig, key
 from tugdp_core.tugs import TugConfig
 
 
@@ -45,16 +48,6 @@ def step_at(t: float, h: float) -> int:
     return math.ceil(t / h - 1e-9)
 
 
-def flush_steps(v: Values) -> int:
-    """Control steps between two flushes of the recorder (its crash loses at most these)."""
-    period, h = float(v['recording.flush_period_s']), float(v['run.control_period_s'])
-    n = period / h
-    if not (math.isfinite(n) and n >= 1.0 - 1e-9 and abs(n - round(n)) <= 1e-9):
-        raise ValueError(f'recording.flush_period_s = {period:g} s must be a whole number of control periods '
-                         f'(run.control_period_s = {h:g} s)')
-    return round(n)
-
-
 def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:
     """Control steps between two samples of a sensor at rate_hz; ValueError unless the rate
     divides the control rate."""
@@ -65,3 +58,73 @@ def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:
         raise ValueError(f'{name}: rate {rate_hz} Hz must be the control rate '
                          f'{1.0 / control_period_s:g} Hz divided by an integer')
     return round(div)
+
+
+# -- typed configurations every package shares (tugdp_core.stage) ------------------------
+@dataclass(frozen=True)
+class Timing(StageConfig):
+    """The run's time grid."""
+
+    h: float = key('run.control_period_s')  # control period (s)
+    duration_s: float = key('run.duration_s')  # t_N (s)
+
+    @property
+    def steps(self) -> int:
+        """N, the number of control periods."""
+        return round(self.duration_s / self.h)
+
+
+@dataclass(frozen=True)
+class Poses(StageConfig):
+    """A and B, NED."""
+
+    start_xy_m: Vec = key('ship.start_xy_m')
+    start_psi_deg: float = key('ship.start_psi_deg')
+    target_xy_m: Vec = key('ship.target_xy_m')
+    target_psi_deg: float = key('ship.target_psi_deg')
+
+    def start(self) -> Vec:
+        return np.array([float(self.start_xy_m[0]), float(self.start_xy_m[1]), math.radians(self.start_psi_deg)])
+
+    def target(self) -> Vec:
+        return np.array([float(self.target_xy_m[0]), float(self.target_xy_m[1]), math.radians(self.target_psi_deg)])
+
+
+@dataclass(frozen=True)
+class Fleet(StageConfig):
+    """The tug set as the DP computer knows it: contact points (m, body FRD), push angles, limits."""
+
+    contact_x_m: Vec = key('tugs.contact_x_m')
+    contact_y_m: Vec = key('tugs.contact_y_m')
+    push_angle_deg: Vec = key('tugs.push_angle_deg')
+    f_max_n: Vec = key('tugs.f_max_n')
+
+    def tugs(self) -> TugConfig:
+        return TugConfig(contact_x=np.array(self.contact_x_m, dtype=float),
+                         contact_y=np.array(self.contact_y_m, dtype=float),
+                         push_angle=np.radians(np.array(self.push_angle_deg, dtype=float)),
+                         f_max=np.array(self.f_max_n, dtype=float))
+
+
+@dataclass(frozen=True)
+class Ship(StageConfig):
+    """The ship's model, eq. (28): inertia with added mass and linear damping."""
+
+    M: Mat = key('ship.M')  # (kg, kg, kg m^2)
+    D: Mat = key('ship.D')  # (kg/s, kg m^2/s)
+
+
+@dataclass(frozen=True)
+class Recording(StageConfig):
+    """How the recorder keeps a bag safe."""
+
+    h: float = key('run.control_period_s')  # (s)
+    flush_period_s: float = key('recording.flush_period_s')  # (s)
+
+    def flush_steps(self) -> int:
+        """Control steps between two flushes of the recorder (its crash loses at most these)."""
+        n = self.flush_period_s / self.h
+        if not (math.isfinite(n) and n >= 1.0 - 1e-9 and abs(n - round(n)) <= 1e-9):
+            raise ValueError(f'recording.flush_period_s = {self.flush_period_s:g} s must be a whole number of '
+                             f'control periods (run.control_period_s = {self.h:g} s)')
+        return round(n)

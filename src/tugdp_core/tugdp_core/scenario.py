@@ -229,7 +229,7 @@ def check_values(v: Values) -> None:
     build.rate_divider(float(v['sensors.gyro_rate_hz']), h, 'sensors.gyro_rate_hz')
     if float(v['scene.rate_hz']) > 0.0:
         build.rate_divider(float(v['scene.rate_hz']), h, 'scene.rate_hz')
-    build.flush_steps(v)
+    build.Recording.from_values(v).flush_steps()
     kill = str(v['faults.kill_node'])
     if kill != 'none' and kill not in graph.NODES and not 1 <= graph.tug_of(kill) <= n_tugs:
         raise ValueError(f"faults.kill_node = {kill!r}: not a node of the graph ({', '.join(graph.NODES)}), a tug "

@@ -18,6 +18,7 @@ from tugdp_core import build as core
 from tugdp_core.frames import body_to_flu, body_to_map, pose_enu, quaternion_z, yaw_enu
 from tugdp_core.maths import Vec, ssa
 from tugdp_core.spec import Values
+from tugdp_core.stage import StageConfig, key
 from tugdp_core.tugs import TugConfig
 
 HULL_LENGTH_M = 2.05  # model ship length over all (m), Kim & Jang 2012
@@ -138,15 +139,23 @@ def tracking_error(eta: Vec, eta_d: Vec) -> tuple[float, float, float, float]:
     return math.hypot(north, east), north, east, ssa(float(eta[2] - eta_d[2]))
 
 
-def divider(v: Values) -> int:
-    """Control steps between two scenes at scene.rate_hz (0 Hz: no scene, 0); ValueError
-    unless the rate divides the control rate."""
-    rate = float(v['scene.rate_hz'])
-    if rate == 0.0:
-        return 0
-    return core.rate_divider(rate, float(v['run.control_period_s']), 'scene.rate_hz')
+@dataclass(frozen=True)
+class SceneConfig(StageConfig):
+    """What the scene draws: the tugs, berth B, at scene.rate_hz over the run."""
+
+    fleet: core.Fleet
+    timing: core.Timing
+    target_xy_m: Vec = key('ship.target_xy_m')
+    target_psi_deg: float = key('ship.target_psi_deg')
+    rate_hz: float = key('scene.rate_hz')  # 0: no scene
+
+
+def from_config(c: SceneConfig) -> Scene:
+    target = np.array([float(c.target_xy_m[0]), float(c.target_xy_m[1]), math.radians(c.target_psi_deg)])
+    every = 0 if c.rate_hz == 0.0 else core.rate_divider(c.rate_hz, c.timing.h, 'scene.rate_hz')
+    return Scene(tugs=c.fleet.tugs(), target=target, divider=every, last_step=c.timing.steps)
 
 
 def from_values(v: Values) -> Scene:
     """The scene from scenario values (keys of tugdp_core.spec)."""
-    return Scene(tugs=core.tugs(v), target=core.target(v), divider=divider(v), last_step=core.steps(v))
+    return from_config(SceneConfig.from_values(v))

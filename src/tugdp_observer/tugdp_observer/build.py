@@ -1,21 +1,44 @@
-"""The passive observer from scenario values (keys of tugdp_core.spec)."""
+"""The passive observer from its typed configuration (tugdp_core.stage), read from scenario
+values (keys of tugdp_core.spec)."""
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
+from tugdp_core import build as core
+from tugdp_core.maths import Vec
 from tugdp_core.spec import Values
+from tugdp_core.stage import StageConfig, key
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 
 
+@dataclass(frozen=True)
+class ObserverConfig(StageConfig):
+    """Fossen & Strand's passive observer (eq. 10): its wave model, gains and GNSS gate."""
+
+    ship: core.Ship
+    omega_0: Vec = key('observer.omega_0')  # wave model peak frequency (rad/s)
+    zeta: Vec = key('observer.zeta')  # wave model damping (-)
+    zeta_n: Vec = key('observer.zeta_n')  # notch damping (-)
+    omega_c: Vec = key('observer.omega_c')  # cut-off (rad/s)
+    T_s: Vec = key('observer.T_s')  # bias time constants (s)
+    K3: Vec = key('observer.K3')
+    K4: Vec = key('observer.K4')
+    gamma: float = key('observer.gamma')
+    substeps: int = key('run.observer_substeps')
+    gate_m: float = key('observer.gate_m')  # innovation gate (m)
+    gate_reacquire: int = key('observer.gate_reacquire')
+
+
+def observer_of(c: ObserverConfig) -> PassiveObserver:
+    gains = ObserverGains(omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
+                          zeta_n=np.array(c.zeta_n, dtype=float), omega_c=np.array(c.omega_c, dtype=float),
+                          T=np.array(c.T_s, dtype=float), K3=np.array(c.K3, dtype=float),
+                          K4=np.array(c.K4, dtype=float), gamma=c.gamma)
+    return PassiveObserver(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float), gains=gains,
+                           substeps=c.substeps, gate_m=c.gate_m, gate_reacquire=c.gate_reacquire)
+
+
 def observer(v: Values) -> PassiveObserver:
-    gains = ObserverGains(omega_0=np.array(v['observer.omega_0'], dtype=float),
-                          zeta=np.array(v['observer.zeta'], dtype=float),
-                          zeta_n=np.array(v['observer.zeta_n'], dtype=float),
-                          omega_c=np.array(v['observer.omega_c'], dtype=float),
-                          T=np.array(v['observer.T_s'], dtype=float),
-                          K3=np.array(v['observer.K3'], dtype=float),
-                          K4=np.array(v['observer.K4'], dtype=float),
-                          gamma=float(v['observer.gamma']))
-    return PassiveObserver(M=np.array(v['ship.M'], dtype=float), D=np.array(v['ship.D'], dtype=float),
-                           gains=gains, substeps=int(v['run.observer_substeps']), gate_m=float(v['observer.gate_m']),
-                           gate_reacquire=int(v['observer.gate_reacquire']))
+    return observer_of(ObserverConfig.from_values(v))

@@ -31,7 +31,6 @@ from std_msgs.msg import String
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.join import StepJoin
-from tugdp_core.keys import keys_of
 from tugdp_core.tugs import TugConfig
 from tugdp_ros import qos, rules
 from tugdp_ros.admission import Admission
@@ -51,24 +50,26 @@ INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader
 class TugdpNode(Node):
     """Base of every tugdp node.
 
-    A subclass names its row of tugdp_core.graph.NODES (`NAME`) and the cores it builds
-    (`BUILDERS`, builder functions taking the scenario values): its scenario keys are what
-    they read. Its endpoints are its row's, and only those: the base creates a publisher for
-    every topic the row publishes or announces (`self.pubs`), `join` subscribes to the row's
-    reads, joined by step, and `listen` to its listens. Each read topic is admitted with the
+    A subclass names its row of tugdp_core.graph.NODES (`NAME`) and what it builds from the
+    scenario (`CONFIGS`: stage classes and stage configs, tugdp_core.stage): its scenario keys
+    are what they declare (their scenario_keys()). Its endpoints are its row's, and only
+    those: the base creates a publisher for every topic the row publishes or announces
+    (`self.pubs`), `join` subscribes to the row's reads, joined by step, and `listen` to its
+    listens. Each read topic is admitted with the
     rule of its message type (tugdp_ros.rules)."""
 
     NAME: ClassVar[str] = ''  # its row of tugdp_core.graph.NODES ('': a node outside the graph, e.g. a test's)
-    BUILDERS: ClassVar[tuple[Callable[..., Any], ...]] = ()  # the cores it builds from the scenario values
+    CONFIGS: ClassVar[tuple[Any, ...]] = ()  # stage classes and configs whose keys it reads (their .keys())
     TEARDOWN_S = 15.0  # longest finish + destroy + shutdown (s): acks take at most ACK_S
 
     @classmethod
     def scenario_keys(cls) -> tuple[str, ...]:
-        """The scenario keys it declares as parameters: the period and what its BUILDERS read
-        (tugdp_core.keys), and for a worker the run's length, to end after step N."""
-        if not cls.BUILDERS:
+        """The scenario keys it declares as parameters: the period, what its CONFIGS declare,
+        and for a worker the run's length, to end after step N."""
+        if not cls.CONFIGS:
             return ()
-        keys = BASE_KEYS + keys_of(*cls.BUILDERS) + (END_KEYS if cls.NAME in graph.WORKERS else ())
+        keys = BASE_KEYS + tuple(k for c in cls.CONFIGS for k in c.scenario_keys()) + (
+            END_KEYS if cls.NAME in graph.WORKERS else ())
         return tuple(dict.fromkeys(keys))
 
     def __init__(self, name: str | None = None, keys: Sequence[str] | None = None, namespace: str | None = None,

@@ -1,15 +1,18 @@
-"""The plant, the tug status and the sensors from scenario values (a Scenario or any key ->
-value mapping). The in-process loop and the nodes build from the same values with the same
-functions, so both run bit-identical maths.
+"""The plant and the sensors from their typed configurations (tugdp_core.stage), read from
+scenario values (a Scenario or any key -> value mapping). The in-process loop and the nodes
+build from the same values with the same functions, so both run bit-identical maths.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from tugdp_core import build as core
+from tugdp_core.maths import Vec
 from tugdp_core.spec import Values
+from tugdp_core.stage import StageConfig, key
 from tugdp_sim.plant import Plant
 from tugdp_sim.sensors import Sensors
 
@@ -22,31 +25,65 @@ def rng(seed: int, stream: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=(STREAMS[stream],)))
 
 
+@dataclass(frozen=True)
+class PlantConfig(StageConfig):
+    """The ship, its bias and its waves (eq. 1-9), started at A at rest."""
+
+    ship: core.Ship
+    poses: core.Poses
+    T_b: Vec = key('bias.T_s')  # bias time constants (s)
+    Psi: Vec = key('bias.Psi')  # bias noise intensity
+    b0: Vec = key('bias.b0')  # initial bias (N, N, N m), NED
+    omega_0: Vec = key('waves.omega_0')  # wave peak frequency (rad/s)
+    zeta_w: Vec = key('waves.zeta')  # wave damping (-)
+    sigma_w: Vec = key('waves.sigma')  # wave intensity
+    substeps: int = key('run.plant_substeps')
+
+
+@dataclass(frozen=True)
+class SensorsConfig(StageConfig):
+    """GNSS and gyro: rates, noise and faults."""
+
+    h: float = key('run.control_period_s')  # (s)
+    gnss_rate_hz: float = key('sensors.gnss_rate_hz')
+    gnss_sigma_m: float = key('sensors.gnss_sigma_m')
+    gyro_rate_hz: float = key('sensors.gyro_rate_hz')
+    gyro_sigma_deg: float = key('sensors.gyro_sigma_deg')
+    gnss_outage_s: tuple[float, float] = key('faults.gnss_outage_s')  # [start, end) (s); empty: none
+    outlier_probability: float = key('faults.gnss_outlier_probability')
+    outlier_size_m: float = key('faults.gnss_outlier_size_m')
+
+
+def plant_of(c: PlantConfig, seed: int) -> Plant:
+    """The ship at A at rest with the initial bias; noise from `seed`."""
+    p = Plant(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float), T_b=np.array(c.T_b, dtype=float),
+              Psi=np.array(c.Psi, dtype=float), omega_0=np.array(c.omega_0, dtype=float),
+              zeta_w=np.array(c.zeta_w, dtype=float), sigma_w=np.array(c.sigma_w, dtype=float),
+              substeps=c.substeps, rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'))
+    p.reset(c.poses.start(), np.zeros(3), np.array(c.b0, dtype=float))
+    return p
+
+
+def sensors_of(c: SensorsConfig, seed: int) -> Sensors:
+    """GNSS and gyro with their rates, noise and faults; noise from `seed`."""
+    start, end = c.gnss_outage_s
+    first, stop = (core.step_at(start, c.h), core.step_at(end, c.h)) if end > start else (0, 0)
+    return Sensors(gnss_sigma=c.gnss_sigma_m, gyro_sigma=math.radians(c.gyro_sigma_deg),
+                   gnss_divider=core.rate_divider(c.gnss_rate_hz, c.h, 'sensors.gnss_rate_hz'),
+                   gyro_divider=core.rate_divider(c.gyro_rate_hz, c.h, 'sensors.gyro_rate_hz'),
+                   rng_gnss=rng(seed, 'gnss'), rng_gyro=rng(seed, 'gyro'), outage_k=(first, stop),
+                   outlier_probability=c.outlier_probability, outlier_size=c.outlier_size_m,
+                   rng_outlier=rng(seed, 'outlier'))
+
+
 def plant(v: Values, seed: int | None = None) -> Plant:
     """The ship at A at rest with the initial bias; noise from `seed` (default: run.seed)."""
-    seed = int(v['run.seed']) if seed is None else int(seed)
-    p = Plant(M=np.array(v['ship.M'], dtype=float), D=np.array(v['ship.D'], dtype=float),
-              T_b=np.array(v['bias.T_s'], dtype=float), Psi=np.array(v['bias.Psi'], dtype=float),
-              omega_0=np.array(v['waves.omega_0'], dtype=float), zeta_w=np.array(v['waves.zeta'], dtype=float),
-              sigma_w=np.array(v['waves.sigma'], dtype=float), substeps=int(v['run.plant_substeps']),
-              rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'))
-    p.reset(core.start(v), np.zeros(3), np.array(v['bias.b0'], dtype=float))
-    return p
+    return plant_of(PlantConfig.from_values(v), int(v['run.seed']) if seed is None else int(seed))
 
 
 def sensors(v: Values, seed: int | None = None) -> Sensors:
     """GNSS and gyro with their rates, noise and faults; noise from `seed` (default: run.seed)."""
-    seed = int(v['run.seed']) if seed is None else int(seed)
-    h = float(v['run.control_period_s'])
-    start, end = (float(x) for x in v['faults.gnss_outage_s'])
-    first, stop = (core.step_at(start, h), core.step_at(end, h)) if end > start else (0, 0)
-    return Sensors(gnss_sigma=float(v['sensors.gnss_sigma_m']),
-                   gyro_sigma=math.radians(v['sensors.gyro_sigma_deg']),
-                   gnss_divider=core.rate_divider(float(v['sensors.gnss_rate_hz']), h, 'sensors.gnss_rate_hz'),
-                   gyro_divider=core.rate_divider(float(v['sensors.gyro_rate_hz']), h, 'sensors.gyro_rate_hz'),
-                   rng_gnss=rng(seed, 'gnss'), rng_gyro=rng(seed, 'gyro'), outage_k=(first, stop),
-                   outlier_probability=float(v['faults.gnss_outlier_probability']),
-                   outlier_size=float(v['faults.gnss_outlier_size_m']), rng_outlier=rng(seed, 'outlier'))
+    return sensors_of(SensorsConfig.from_values(v), int(v['run.seed']) if seed is None else int(seed))
 
 
 steps = core.steps

@@ -1,4 +1,4 @@
-"""Messages of the plant and the sensors, from and to the cores' arrays (tools import these)."""
+"""The plant's own diagnostics and the scene's messages (the data topics' are tugdp_ros.codecs')."""
 from __future__ import annotations
 
 from typing import Any
@@ -7,26 +7,15 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseStamped
 from nav_msgs.msg import Odometry
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 from visualization_msgs.msg import Marker, MarkerArray
 
 from tugdp_core import frames, graph
-from tugdp_core.maths import ssa
 from tugdp_core.scene import Scene, Shape, tracking_error
-from tugdp_msgs.msg import Measurement, ObserverState, Reference, ShipState, TugCommand, TugStatus
-from tugdp_ros.convert import header, time_msg
-from tugdp_sim import sensors
+from tugdp_msgs.msg import ObserverState, Reference, ShipState, TugCommand, TugStatus
+from tugdp_ros.convert import header
 
 MARKER_TYPES = {'line_strip': Marker.LINE_STRIP, 'arrow': Marker.ARROW, 'cube': Marker.CUBE}
-
-
-def state_msg(t_ns: int, x: np.ndarray) -> ShipState:
-    """Plant state x = [eta (heading unwrapped), nu, b, xi] as ShipState (heading wrapped)."""
-    eta = x[0:3].copy()
-    eta[2] = ssa(float(x[2]))
-    return ShipState(header=header(t_ns, graph.FRAME_MAP), eta=eta, nu=x[3:6], b=x[6:9], eta_w=x[12:15],
-                     xi=x[9:15], psi_unwrapped=float(x[2]))
 
 
 def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: int, wall_s: float,
@@ -54,26 +43,6 @@ def fleet_event_msg(t_ns: int, tug: int, event: str, detected_by: str, text: str
                           values=[KeyValue(key='tug', value=f'tug_{tug}'), KeyValue(key='event', value=event),
                                   KeyValue(key='detected_by', value=detected_by)])
     return DiagnosticArray(header=header(t_ns, graph.FRAME_MAP), status=[st])
-
-
-def tug_status_msg(t_ns: int, available: np.ndarray, f_max: np.ndarray, f_delivered: np.ndarray,
-                   B: np.ndarray, state: np.ndarray, received: np.ndarray, lost: np.ndarray) -> TugStatus:
-    """The fleet at t_k: which tugs push and each one's limit now (N, 0 for a tug that does not
-    push), what each delivered over the last period (N) with its wrench B f (N, N, N m; body
-    FRD), what each did (tugdp_tug.tug states), whether its command came, and who is lost."""
-    return TugStatus(header=header(t_ns, graph.FRAME_BODY), available=available.tolist(), f_max=f_max,
-                     force_delivered=f_delivered, tau_delivered=B @ f_delivered,
-                     state=[int(x) for x in state], command_received=[bool(x) for x in received],
-                     lost=[bool(x) for x in lost])
-
-
-def clock_msg(t_ns: int) -> Clock:
-    return Clock(clock=time_msg(t_ns))
-
-
-def measurement_msg(t_ns: int, m: sensors.Measurement) -> Measurement:
-    return Measurement(header=header(t_ns, graph.FRAME_MAP), y=m.y, position_valid=bool(m.position_valid),
-                       heading_valid=bool(m.heading_valid))
 
 
 def set_pose(pose: Pose, eta: Any) -> Pose:

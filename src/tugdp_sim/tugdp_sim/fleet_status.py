@@ -1,6 +1,6 @@
 """The fleet as the ship knows it: assembled each step from the tugs' own reports (tugdp_tug),
-what tugs/status says and the plant sums. No rclpy: the plant node and the in-process loop
-both keep one.
+what tugs/status says and the plant sums. No rclpy: the plant's stage (tugdp_sim.stages)
+keeps one, in process and in the plant node alike.
 
 Step k: every tug counted in the fleet reports what it did over [t_k, t_k+1]; the plant takes
 those reports (`take`) and integrates with their mean forces, and the fleet's status of step
@@ -12,17 +12,15 @@ from the step it rejoins at (`rejoin`).
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
 
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
+from tugdp_core.values import TugReport
 from tugdp_tug import build as tug_build
-from tugdp_tug.link import Link
-from tugdp_tug.tug import OFF, PUSHING, Report, Tug, TugParams
+from tugdp_tug.tug import OFF, PUSHING, TugParams
 
 
 class FleetStatus:
@@ -48,7 +46,7 @@ class FleetStatus:
         """Tug `tug` is back: its report of this step is awaited and counted."""
         self.lost[tug - 1] = False
 
-    def take(self, k: int, reports: dict[int, Report]) -> np.ndarray:
+    def take(self, k: int, reports: dict[int, TugReport]) -> np.ndarray:
         """The reports of step k of every counted tug (by number); the mean force each tug
         delivered over [t_k, t_k+1] (N). The status becomes that of step k+1. KeyError naming
         a counted tug without a report (`lose` it first)."""
@@ -64,6 +62,16 @@ class FleetStatus:
             self.state[i], self.received[i] = r.state, r.received
         return self.force.copy()
 
+    def update(self, k: int, reports: dict[int, TugReport]) -> np.ndarray:
+        """`take` of the reports of step k that came (by tug number): a counted tug without one
+        is lost from step k, a lost tug with one is counted again. The forces (N)."""
+        for i in range(1, self.n + 1):
+            if i in reports:
+                self.rejoin(i)
+            elif not self.lost[i - 1]:
+                self.lose(i)
+        return self.take(k, reports)
+
     def hold(self, k: int, zero: bool) -> np.ndarray:
         """Step k without the tugs' reports (the DP computer sent no command within its
         deadline, so no tug could report): the forces of the last reports held, or none
@@ -76,47 +84,6 @@ class FleetStatus:
     def tau(self) -> np.ndarray:
         """The wrench the delivered forces give, B f (N, N, N m), body FRD."""
         return self.tugs.B @ self.force
-
-
-class LocalFleet:
-    """Every tug of a scenario stepped here (tugdp_tug's cores, one per tug, each on its radio
-    link), and the fleet's status assembled from their reports: the in-process loop's tugs,
-    and the plant's while the tugs run inside it (`local_fleet` builds it). A tug whose
-    process faults.kill_node kills reports nothing from the kill's step (and is counted lost);
-    with faults.restart_s it rejoins at that step as a fresh tug on the link where it was."""
-
-    def __init__(self, tugs: dict[int, Tug], links: dict[int, Link], status: FleetStatus,
-                 killed: tuple[int, int, int], fresh: Callable[[int], tuple[Tug, Link]]) -> None:
-        self.tugs, self.links, self.status = tugs, links, status
-        self.killed, self.dead_from, self.back_at = killed
-        self.fresh = fresh  # tug i as its process starts again
-
-    def step(self, k: int, command: np.ndarray) -> np.ndarray:
-        """Step k with the allocator's command f_k (N): each tug's mean force over [t_k, t_k+1] (N)."""
-        fleet, i = self.status, self.killed
-        if i and k == self.back_at:
-            self.tugs[i], self.links[i] = self.fresh(i)
-            fleet.rejoin(i)
-        if i and self.dead_from <= k < self.back_at:
-            fleet.lose(i)
-        reports = {}
-        for j in fleet.counted():
-            self.links[j].send(k, float(command[j - 1]))
-            reports[j] = self.tugs[j].step(k, self.links[j].receive(k))
-        return fleet.take(k, reports)
-
-
-def local_fleet(v: Values, seed: int | None = None) -> LocalFleet:
-    """The scenario's tugs and links (noise from `seed`, default run.seed) and their status."""
-    seed = int(v['run.seed']) if seed is None else int(seed)
-    n = tug_build.count(v)
-    tugs = {i: tug_build.tug(v, i) for i in range(1, n + 1)}
-    links = {i: tug_build.link(v, i, seed) for i in range(1, n + 1)}
-    status = FleetStatus(core_build.tugs(v), [t.p for t in tugs.values()])
-
-    def fresh(i: int) -> tuple[Tug, Link]:
-        return tug_build.tug(v, i), tug_build.link(v, i, seed)
-    return LocalFleet(tugs, links, status, killed_tug(v), fresh)
 
 
 def fleet_status(v: Values) -> FleetStatus:

@@ -44,21 +44,21 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from std_msgs.msg import String
 
+from tugdp_core import build as core_build
 from tugdp_core import graph, handshake
-from tugdp_ros import qos
+from tugdp_core.values import ShipState, TugStatus
+from tugdp_ros import codecs, qos
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
-from tugdp_sim import build
-from tugdp_sim.convert import clock_msg, diagnostics_msg, fleet_event_msg, state_msg, tug_status_msg
-from tugdp_sim.fleet_status import fleet_status, gates
-from tugdp_tug.convert import report_of
+from tugdp_sim.convert import diagnostics_msg, fleet_event_msg
+from tugdp_sim.stages import PlantStage
 
 NAME = 'plant'
 
 
 class PlantNode(TugdpNode):
     NAME = NAME
-    BUILDERS = (build.plant, fleet_status, gates, build.steps)
+    CONFIGS = (PlantStage, core_build.Timing)
 
     def __init__(self) -> None:
         super().__init__()
@@ -78,7 +78,8 @@ class PlantNode(TugdpNode):
                                                                 'many wall seconds (0 = never)', 0.0))
         self.graph_report_s = float(param('graph_report_s', 5.0, 'wall seconds of waiting for the graph after which '
                                           'what is missing is logged (then as often)', 0.1))
-        self.fleet = fleet_status(v)
+        self.stage = PlantStage.from_values(v)  # its plant and its fleet status; this node steps them itself
+        self.fleet = self.stage.fleet
         n = self.fleet.n
         self.ready_nodes = set(param('ready_nodes', [x for x in graph.start_order(n) if x != NAME],
                                      f'nodes whose announcement on {graph.READY} (every one of their '
@@ -91,8 +92,8 @@ class PlantNode(TugdpNode):
         self.heard: set[str] = set()
         self.requests: dict[int, str] = {}  # tug -> the nonce of its latest request to join
         self.h = float(v['run.control_period_s'])
-        self.n = build.steps(v)
-        self.plant = build.plant(v)
+        self.n = core_build.Timing.from_values(v).steps
+        self.plant = self.stage.plant
         self.k = -1  # -1: waiting for the graph
         self.missed = 0
         self.missed_in_a_row = 0
@@ -300,7 +301,7 @@ class PlantNode(TugdpNode):
                                             throttle_duration_sec=2.0)
                     self.fleet.lose(i)
                     continue
-                reports[i] = report_of(k, msg)
+                reports[i] = codecs.report_of(msg, k)
             self.fleet.take(k, reports)
         self.advance()
 
@@ -330,11 +331,11 @@ class PlantNode(TugdpNode):
         # The lockstep's critical path first: ship/state starts the chain (sensors), /clock
         # (guidance) and tugs/status (allocator) are needed hops later. A write takes 0.25 ms
         # of wall time here, /clock with its readers 0.8 ms (docs/performance.md).
-        self.send(self.pub_state, state_msg(t_ns, self.plant.state))
-        self.send(self.pub_clock, clock_msg(t_ns))
-        f = self.fleet
-        self.send(self.pub_tugs, tug_status_msg(t_ns, f.available, f.f_max, f.force, f.tugs.B, f.state, f.received,
-                                                f.lost))
+        p, f = self.plant, self.fleet
+        self.send(self.pub_state, codecs.ship_state_msg(t_ns, ShipState(p.eta, p.nu, p.b, p.xi, p.eta_w)))
+        self.send(self.pub_clock, codecs.clock_msg(t_ns))
+        self.send(self.pub_tugs, codecs.tug_status_msg(t_ns, TugStatus(f.available, f.f_max, f.force, f.tau, f.state,
+                                                                       f.received, f.lost)))
         self.t_published = self.wall_time()
         # (and the step's join) after the status: a tug back from step k is unavailable in k's, as in-process
         self.grant(self.k)

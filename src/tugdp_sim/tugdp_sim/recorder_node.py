@@ -41,7 +41,7 @@ NAME = 'recorder'
 
 class RecorderNode(TugdpNode):
     NAME = NAME
-    BUILDERS = (scene.from_values, core_build.flush_steps)
+    CONFIGS = (scene.SceneConfig, core_build.Recording)
     TEARDOWN_S = 45.0  # the drain takes up to 30 s (finish), the launcher waits 60 s
 
     def __init__(self) -> None:
@@ -101,8 +101,8 @@ class RecorderNode(TugdpNode):
         self.scene_msgs = SceneMessages(self.scene)
         self.create_timer(0.2, self._check_end, clock=self._wall)
         try:
-            self.writer = bag.BagWriter(Path(out), records, custom, attach,
-                                        flush_every_ns=core_build.flush_steps(self.values) * self.h_ns,
+            flush_steps = core_build.Recording.from_values(self.values).flush_steps()
+            self.writer = bag.BagWriter(Path(out), records, custom, attach, flush_every_ns=flush_steps * self.h_ns,
                                         clock_topic=self.resolve_topic_name(graph.CLOCK))
         except (bag.BagError, OSError) as exc:
             raise ValueError(f'parameter output: {exc}') from None

@@ -14,13 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tugdp_core.maths import Vec, ssa
+from tugdp_core.values import Measurement
 
-
-@dataclass(frozen=True)
-class Measurement:
-    y: Vec  # [x (m), y (m), psi (rad)] NED, psi wrapped by ssa
-    position_valid: bool
-    heading_valid: bool
+__all__ = ['Measurement', 'Sensors']
 
 
 @dataclass

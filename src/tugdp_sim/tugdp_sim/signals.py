@@ -67,7 +67,7 @@ SIGNALS: dict[str, Signal] = {
     'unreachable': Signal(graph.ALLOCATION_STATUS, 'unreachable', 6, False),
     'f': Signal(graph.TUG_COMMAND, 'force', PER_TUG, NAN),
     # consequence analysis (dp/consequence, a DiagnosticArray: its level and values,
-    # tugdp_allocation.convert.consequence_of)
+    # tugdp_ros.codecs.consequence_of)
     'consequence_level': Signal(graph.CONSEQUENCE, 'level', 0, -1),
     'consequence_margin': Signal(graph.CONSEQUENCE, 'margin', 0, NAN),
     'consequence_intact_margin': Signal(graph.CONSEQUENCE, 'intact_margin', 0, NAN),

@@ -27,6 +27,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tugdp_core.values import TugReport
+
 PUSHING, HOLDING, RAMPING, OFF = 0, 1, 2, 3  # TugStatus.STATE_*
 
 
@@ -91,18 +93,6 @@ class TugParams:
         return not (start <= t < end)
 
 
-@dataclass(frozen=True)
-class Report:
-    """What a tug did over [t_k, t_k+1] and what it offers for step k+1 (its entries of tugs/status k+1)."""
-
-    k: int
-    state: int  # PUSHING .. OFF over the period
-    force: float  # mean delivered force over the period (N)
-    received: bool  # its command of step k came through its link
-    available: bool  # at t_k+1 it follows commands: the allocator may count on it
-    f_max: float  # its limit at t_k+1 (N): f_max if available, else 0
-
-
 class Tug:
     """One tug, stepped once per control period with what its radio link delivered."""
 
@@ -115,7 +105,7 @@ class Tug:
         self.state = PUSHING
         self.missing_s = 0.0  # time since its last command (s)
 
-    def step(self, k: int, command: float | None) -> Report:
+    def step(self, k: int, command: float | None) -> TugReport:
         """Period [t_k, t_k+1] with the command the link delivered at step k (None: none)."""
         p, h = self.p, self.h
         t = k * h
@@ -143,8 +133,8 @@ class Tug:
                     self.state = OFF if mean == 0.0 else RAMPING  # reached zero within the period
         # back in contact, it offers itself at once; cut off by its link, once a command comes
         available = p.in_contact((k + 1) * h) and (self.state in (PUSHING, HOLDING) or not contact)
-        return Report(k=k, state=self.state, force=mean, received=command is not None, available=available,
-                      f_max=p.f_max if available else 0.0)
+        return TugReport(tug=p.tug, k=k, state=self.state, force=mean, received=command is not None,
+                         available=available, f_max=p.f_max if available else 0.0)
 
     def _follow(self) -> float:
         """The period's response to u (ideal: f = u at once); the mean force (N)."""

@@ -27,10 +27,12 @@ from std_msgs.msg import String
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.handshake import join_request, parse
+from tugdp_core.stage import Stamped, Tick
+from tugdp_core.values import TugCommand
+from tugdp_ros import codecs
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
-from tugdp_tug import build
-from tugdp_tug.convert import report_msg
+from tugdp_tug.stages import TugStage
 
 NAME = graph.TUG
 
@@ -42,14 +44,14 @@ def tug_number(namespace: str) -> int:
 
 class TugNode(TugdpNode):
     NAME = NAME
-    BUILDERS = (build.tug, build.link, core_build.tugs, core_build.steps)
+    CONFIGS = (TugStage,)
 
     def __init__(self, namespace: str | None = None) -> None:
         super().__init__(namespace=namespace)
         default = tug_number(self.get_namespace())
         self.i = int(self.declare_option('tug', default, 'its number 1..N in the fleet (default: the i of its '
                                          'namespace /tug_i)'))
-        fleet = core_build.tugs(self.values)
+        fleet = core_build.Fleet.from_values(self.values).tugs()
         if not 1 <= self.i <= fleet.n:
             raise ValueError(f'parameter tug: {self.i} is not a tug of the scenario\'s fleet (1..{fleet.n}); start '
                              'it in namespace /tug_i or set tug:=i')
@@ -57,21 +59,22 @@ class TugNode(TugdpNode):
         self.nonce = secrets.token_hex(8)  # this process's: a grant in the history is not for it
         self.first: int | None = None  # the step it joins at (granted)
         self.next_k = 0
-        self.pending: dict[int, float] = {}  # commands heard before the grant (step -> its slot, N)
-        self.tug, self.link = self.fresh()
+        self.pending: dict[int, TugCommand] = {}  # commands heard before the grant, by step
+        self.stage = self.fresh()
         # It reports steps 0..N-1: the command of step N would act past the run's end (the plant
         # ends at step N). It is done once that command has come, so that what it admitted, and
         # the stamp of its exit diagnostics, are the same in every layout.
-        self.n = core_build.steps(self.values)
+        self.n = core_build.Timing.from_values(self.values).steps
+        self.h = float(self.values['run.control_period_s'])
         self.pub = self.pubs[graph.TUG_REPORT]
         self.ready_pub = self.pubs[graph.READY]
         self.join(self.on_command, tugs=fleet)
         self.listen(graph.READY, self.on_word)
         self.asked = False
 
-    def fresh(self) -> tuple[Any, Any]:
-        """Its dynamics as a tug starts, and its link over the run (from the run's seed)."""
-        return build.tug(self.values, self.i), build.link(self.values, self.i)
+    def fresh(self) -> TugStage:
+        """The tug as it starts, on its link over the run (from the run's seed)."""
+        return TugStage.from_values(self.values, tug=self.i)
 
     def _check_ready(self) -> None:
         super()._check_ready()
@@ -96,7 +99,7 @@ class TugNode(TugdpNode):
             return
         self.get_logger().info(f'{self.graph_name}: joined the ship from step {k}')
         self.first = self.next_k = k
-        self.tug, self.link = self.fresh()
+        self.stage = self.fresh()
         for j in sorted(self.pending):
             if j >= k:
                 self.step(j, self.pending[j])
@@ -108,28 +111,27 @@ class TugNode(TugdpNode):
                 self.get_logger().info(f'step {self.n}, the end of the run: finishing')
             self.done = True
             return
-        u = float(msgs[graph.TUG_COMMAND].force[self.i - 1])
+        u = codecs.command_of(msgs[graph.TUG_COMMAND], k)
         if self.first is None:
             self.pending[k] = u
             return
         if k >= self.next_k:
             self.step(k, u)
 
-    def step(self, k: int, u: float) -> None:
-        """Step k with its slot u (N) of the allocator's command; a gap in the steps (the DP
-        computer missed some) is missing commands, as a lost one is."""
+    def step(self, k: int, u: TugCommand) -> None:
+        """Step k with the allocator's command (its slot is this tug's); a gap in the steps
+        (the DP computer missed some) is missing commands, as a lost one is."""
         while self.next_k < k:
             self.publish(self.next_k, None)
         self.publish(k, u)
 
-    def publish(self, k: int, u: float | None) -> None:
+    def publish(self, k: int, u: TugCommand | None) -> None:
         if k >= self.n:
             return
-        if u is not None:
-            self.link.send(k, u)
-        r = self.tug.step(k, self.link.receive(k))
+        t_ns = graph.stamp_ns(k, self.h_ns)
+        r = self.stage.step(Tick(k, t_ns, self.h), {} if u is None else {graph.TUG_COMMAND: Stamped(u, t_ns)})[0]
         self.next_k = k + 1
-        self.send(self.pub, report_msg(graph.stamp_ns(k, self.h_ns), self.i, r))
+        self.send(self.pub, codecs.report_msg(t_ns, r))
 
 
 def main() -> int:

@@ -1,0 +1,63 @@
+"""The one node adapter: any stage (tugdp_core.stage) as a tugdp node of the lockstep.
+
+Its scenario keys are the stage's (its Config's, as read-only parameters); it joins the
+stage's inputs by step (the node's row of tugdp_core.graph names the same topics), decodes
+each message into its typed value (tugdp_ros.codecs), steps the stage with the tick of step
+k (the time since its last step from the step grid), encodes the outputs and publishes them
+in the stage's order, stamped t_k. A stage that integrates over the time since it last ran
+(`SEQUENTIAL`) is given its steps in sequence. Everything else (readiness, admission,
+reports, the end of the run) is the node base's (tugdp_ros.node).
+
+A user's stage runs as a node with `main_of(MyStage)` as its entry point, and in process by
+closed_loop.simulate(stages={'observer': MyStage}): the same class, unchanged.
+"""
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from tugdp_core import build as core
+from tugdp_core import graph
+from tugdp_core.stage import Stage, Stamped, Tick
+from tugdp_ros import codecs
+from tugdp_ros.lifecycle import main as run_node
+from tugdp_ros.node import TugdpNode
+
+
+class StageNode(TugdpNode):
+    """Base of a stage's node: a subclass sets STAGE (and NAME, its graph row: the stage's)."""
+
+    STAGE: ClassVar[type[Stage[Any]]]
+
+    def __init__(self, namespace: str | None = None) -> None:
+        super().__init__(namespace=namespace)
+        self.stage = self.STAGE.from_values(self.values)
+        self.h = float(self.values['run.control_period_s'])
+        self.last_k: int | None = None
+        row = set(self.row.reads) | set(self.row.publishes)
+        unknown = [t for t in (*self.STAGE.INPUTS, *self.STAGE.OUTPUTS) if t not in row]
+        if unknown:
+            raise ValueError(f'{self.NAME}: the stage {self.STAGE.__name__} reads or publishes {unknown}, which '
+                             f'its row of the graph does not')
+        self.decode = {t: codecs.codec(t).decode for t in self.STAGE.INPUTS}
+        self.outputs = [(self.pubs[t], codecs.codec(t).encode) for t in self.STAGE.OUTPUTS]
+        fleet = core.Fleet.from_values(self.values).tugs() if 'tugs.contact_x_m' in self.values else None
+        self.join(self.run, in_order=self.STAGE.SEQUENTIAL, tugs=fleet)
+
+    def run(self, k: int, msgs: dict[str, Any]) -> None:
+        t_ns = graph.stamp_ns(k, self.h_ns)
+        tick = Tick(k, t_ns, 0.0 if self.last_k is None else (k - self.last_k) * self.h)
+        self.last_k = k
+        inputs = {t: Stamped(decode(msgs[t], k), t_ns) for t, decode in self.decode.items()}
+        for (pub, encode), value in zip(self.outputs, self.stage.step(tick, inputs), strict=True):
+            self.send(pub, encode(t_ns, value))
+
+
+def node_of(stage: type[Stage[Any]]) -> type[StageNode]:
+    """The node class of a stage (its graph row: the stage's NAME)."""
+    return type(f'{stage.__name__}Node', (StageNode,), {'NAME': stage.NAME, 'STAGE': stage, 'CONFIGS': (stage,),
+                                                       '__doc__': f'{stage.NAME}: {stage.__doc__ or ""}'})
+
+
+def main_of(stage: type[Stage[Any]]) -> int:
+    """Run a stage as a node until the run ends (an entry point's body)."""
+    return run_node(node_of(stage))

@@ -1,0 +1,163 @@
+"""The lockstep in one process: the graph's stages run in the graph's order, every step.
+No rclpy, no DDS.
+
+Each step k (t_k = k h) every stage runs once with the inputs of step k (those it takes
+from the step before, `Stage.PREVIOUS`, of step k-1; those it takes the latest of,
+`Stage.LATEST`, as they stand), and its outputs, stamped t_k, are what the later stages of
+the step read. The plant runs first: it integrates [t_k-1, t_k] with the tugs' reports of
+step k-1, the tugs run last. A stage of a fleet row (the tug) runs once per tug, tug i
+publishing its fleet topics as tug_i/<topic>; a stage reading a fleet topic gets {i: value}
+of the tugs that published it at the step it reads.
+
+Faults of the run plan that the node system plays on processes are played here on stages:
+a tug whose process faults.kill_node kills runs no step from the kill's (the plant counts it
+lost), and with faults.restart_s a fresh stage of it runs from that step (the plant counts
+it again). A stage whose outputs nothing reads and nothing records is not run (the
+consequence check in a sweep's task).
+"""
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from tugdp_core import graph
+from tugdp_core.spec import Values
+from tugdp_core.stage import Stage, Stamped, Tick
+from tugdp_core.values import Clock
+from tugdp_sim.fleet_status import killed_tug
+
+
+@dataclass
+class Slot:
+    """One stage instance of the run: its graph name and the board keys it reads and writes."""
+
+    name: str  # graph name (tug_i for a tug)
+    stage: Stage[Any]
+    now: tuple[tuple[str, str], ...]  # (topic, board key) read as it stands (checked once: see `build`)
+    previous: tuple[tuple[str, str], ...]  # the same, of the step before: none at step 0
+    latest: tuple[tuple[str, str], ...]  # the same, as it stands if any has come
+    fleet: tuple[tuple[str, bool, tuple[tuple[int, str], ...]], ...]  # (topic, of the step before, (tug, key))
+    outputs: tuple[str, ...]  # board keys, in OUTPUTS order
+    stops_before_last: bool
+    runs: bool = True  # False while its process is dead (a fault of the run plan)
+
+
+@dataclass
+class Lockstep:
+    """The stages of a run, stepped in order on one board of the latest stamped values."""
+
+    slots: list[Slot]
+    h: float  # control period (s)
+    h_ns: int
+    n: int  # the last step N
+    board: dict[str, Stamped[Any]] = field(default_factory=dict)
+
+    def step(self, k: int) -> None:
+        """Run every stage once for step k."""
+        t_ns = k * self.h_ns
+        tick = Tick(k, t_ns, self.h if k else 0.0)
+        board = self.board
+        board[graph.CLOCK] = Stamped(Clock(t_ns), t_ns)
+        last = k >= self.n
+        for slot in self.slots:
+            if not slot.runs or (last and slot.stops_before_last):
+                continue
+            inputs = {topic: board[at] for topic, at in slot.now}
+            if k:
+                for topic, at in slot.previous:
+                    inputs[topic] = board[at]
+            for topic, at in slot.latest:
+                if at in board:
+                    inputs[topic] = board[at]
+            for topic, previous, keys in slot.fleet:  # {tug i: value} of the tugs that published at the step
+                if previous and not k:
+                    continue
+                stamp = t_ns - self.h_ns if previous else t_ns
+                got = {}
+                for i, at in keys:
+                    s = board.get(at)
+                    if s is not None and s.stamp_ns == stamp:
+                        got[i] = s.value
+                inputs[topic] = Stamped(got, stamp)
+            outs = slot.stage.step(tick, inputs)
+            for at, value in zip(slot.outputs, outs, strict=True):
+                board[at] = Stamped(value, t_ns)
+
+
+def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: Collection[str],
+          remap: Mapping[tuple[str, str], str] | None = None,
+          extra: Sequence[tuple[int, Stage[Any]]] = ()) -> Lockstep:
+    """The lockstep of `stages` (graph name -> stage class, in the graph's order; the fleet
+    row `tug` stands for every tug) on scenario values `v` and `seed`, keeping the stages
+    whose outputs another reads or `wanted` names. `remap`: (stage name, input topic) -> the
+    board key it reads instead; `extra`: (position, stage) added to the order (the oracle)."""
+    from tugdp_core import build as core
+    h = float(v['run.control_period_s'])
+    n_tugs = len(v['tugs.contact_x_m'])
+    kinds: list[tuple[str, Stage[Any]]] = []
+    for name, cls in stages.items():
+        if name == graph.TUG:
+            kinds += [(t, cls.from_values(v, seed, tug=graph.tug_of(t))) for t in graph.fleet_names(n_tugs)]
+        else:
+            kinds.append((name, cls.from_values(v, seed)))
+    for position, stage in extra:
+        kinds.insert(position, (stage.NAME, stage))
+    remap = dict(remap or {})
+
+    def outputs(name: str, stage: Stage[Any]) -> tuple[str, ...]:
+        i = graph.tug_of(name)
+        return tuple(graph.fleet_topic(t, i) if i and t in graph.FLEET_TOPICS else t for t in stage.OUTPUTS)
+
+    slots: list[Slot] = []
+    made: dict[str, int] = {graph.CLOCK: -1}  # board key -> position of the stage that writes it (the clock: first)
+    every: set[str] = {graph.CLOCK}  # keys written at every step
+    for pos, (name, stage) in enumerate(kinds):
+        for t in outputs(name, stage):
+            made[t] = pos
+            if not stage.STOPS_BEFORE_LAST:
+                every.add(t)
+    read = {remap.get((s.NAME, t), t) for _, s in kinds for t in s.INPUTS}
+    read |= {graph.fleet_topic(t, i) for t in graph.FLEET_TOPICS if t in read for i in range(1, n_tugs + 1)}
+    for pos, (name, stage) in enumerate(kinds):
+        outs = outputs(name, stage)
+        if not (set(outs) & (read | set(wanted))):
+            continue
+        now: list[tuple[str, str]] = []
+        previous: list[tuple[str, str]] = []
+        latest: list[tuple[str, str]] = []
+        fleet: list[tuple[str, bool, tuple[tuple[int, str], ...]]] = []
+        for t in stage.INPUTS:
+            at, before = remap.get((stage.NAME, t), t), t in stage.PREVIOUS
+            if t in graph.FLEET_TOPICS:
+                fleet.append((t, before, tuple((i, graph.fleet_topic(t, i)) for i in range(1, n_tugs + 1))))
+                continue
+            # Read without a stamp check each step, so checked here: written at every step,
+            # by a stage before it (after it, for an input of the step before), or kept latest.
+            if t in stage.LATEST:
+                latest.append((t, at))
+                continue
+            if at not in made or at not in every:
+                raise ValueError(f'lockstep: {name} reads {at}, which no stage of the run writes at every step')
+            if (made[at] < pos) == before:
+                raise ValueError(f'lockstep: {name} reads {at} of {"the step before" if before else "its step"}, '
+                                 f'but the stage that writes it runs {"before" if before else "after"} it')
+            (previous if before else now).append((t, at))
+        slots.append(Slot(name, stage, tuple(now), tuple(previous), tuple(latest), tuple(fleet), outs,
+                          stage.STOPS_BEFORE_LAST))
+    return Lockstep(slots, h, graph.period_ns(h), core.steps(v))
+
+
+def play_faults(v: Values, lockstep: Lockstep, stages: Mapping[str, type[Stage[Any]]], seed: int,
+                k: int) -> None:
+    """Before step k: the tug process the run plan kills stops (faults.kill_node = tug_i at
+    faults.kill_s) and, restarted (faults.restart_s), runs again as a fresh tug."""
+    i, dead_from, back_at = killed_tug(v)
+    if not i or k not in (dead_from, back_at):
+        return
+    name = f'tug_{i}'
+    for slot in lockstep.slots:
+        if slot.name == name:
+            if k == back_at:
+                slot.stage = stages[graph.TUG].from_values(v, seed, tug=i)
+            slot.runs = k == back_at
