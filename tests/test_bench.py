@@ -127,7 +127,7 @@ def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.
     assert min(ex, key=lambda name: ex[name]['lockstep_ms_per_step']) == data['executor']
 
 
-@pytest.mark.parametrize('doc', ['performance.md', 'README.md'])
+@pytest.mark.parametrize('doc', ['performance.md', 'usage.md'])
 def test_every_generated_block_is_rendered_from_the_bench_json(doc: str) -> None:
     """Every block between bench markers, in both documents, equals its rendering from
     docs/data/bench.json: a hand-edited figure, a stale block or a lost marker fails."""
@@ -146,12 +146,12 @@ FIGURE = re.compile(r'\d(?:[\d.,]*\d)?\s*(?:ms|us|s|x|%|B|Hz|min|minutes|seconds
 
 
 def test_no_figure_outside_the_generated_blocks() -> None:
-    """docs/performance.md and README.md's "How fast is it?" hold no figure the bench JSON does
+    """docs/performance.md and docs/usage.md's "How fast is it?" hold no figure the bench JSON does
     not render: outside the blocks, no number with a unit."""
     from tugdp_tools import bench_doc
     perf = bench_doc.MARK.sub('', bench_doc.DOC.read_text())
-    fast = bench_doc.MARK.sub('', bench_doc.README.read_text()).split('## How fast is it?', 1)[1].split('\n## ', 1)[0]
-    for doc, text in (('performance.md', perf), ('README.md "How fast is it?"', fast)):
+    fast = bench_doc.MARK.sub('', bench_doc.USAGE.read_text()).split('## How fast is it?', 1)[1].split('\n## ', 1)[0]
+    for doc, text in (('performance.md', perf), ('usage.md "How fast is it?"', fast)):
         found = [(line, m.group()) for line in text.splitlines() for m in FIGURE.finditer(line)]
         assert not found, f'{doc}: figures outside the bench blocks: {found}'
 

@@ -35,7 +35,7 @@ same run on the same machine; the in-process loop; the allocator against scipy's
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
 adds the cost per step at other control rates and run lengths; --doc adds both executors,
 writes docs/data/bench.json and then, from it, every generated block of docs/performance.md
-and README.md (tugdp_tools.bench_doc, which turns the JSON into text and measures nothing;
+and docs/usage.md (tugdp_tools.bench_doc, which turns the JSON into text and measures nothing;
 `--doc --render-only` runs only that). --quick shortens everything (for the test suite; its
 numbers are not the benchmark).
 """
@@ -522,7 +522,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--quick', action='store_true', help='short runs (a check of the tool, not the benchmark)')
     ap.add_argument('--doc', action='store_true',
                     help='--scaling plus both executors; write docs/data/bench.json, then the generated blocks '
-                         'of docs/performance.md and README.md from it')
+                         'of docs/performance.md and docs/usage.md from it')
     ap.add_argument('--scene-only', action='store_true',
                     help="only the scene's slowdown of the lockstep (scene_slowdown; with --doc it replaces "
                          "that part of docs/data/bench.json, and the blocks are rendered again)")

@@ -1,4 +1,4 @@
-"""The bench's JSON as text: the generated blocks of docs/performance.md and README.md, and the
+"""The bench's JSON as text: the generated blocks of docs/performance.md and docs/usage.md, and the
 table `scripts/tugdp bench` prints. Nothing here measures.
 
 Every figure of those documents' performance claims sits between `<!-- bench:NAME -->` and
@@ -29,7 +29,7 @@ from tugdp_tools import steptrace
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / 'docs' / 'performance.md'
-README = ROOT / 'README.md'
+USAGE = ROOT / 'docs' / 'usage.md'
 DOC_JSON = ROOT / 'docs' / 'data' / 'bench.json'
 
 Bench = dict[str, Any]
@@ -503,7 +503,7 @@ def performance_blocks(r: Bench) -> dict[str, str]:
             'growth': growth(r), 'rates': rates(r)}
 
 
-# ---- README.md --------------------------------------------------------------------------------
+# ---- docs/usage.md ----------------------------------------------------------------------------
 
 def run_time(r: Bench) -> str:
     node, comp = r['lockstep'], r['composed']
@@ -568,11 +568,11 @@ def flush_cost(r: Bench) -> str:
             + alone(f, '--flush-only'))
 
 
-def readme_blocks(r: Bench) -> dict[str, str]:
+def usage_blocks(r: Bench) -> dict[str, str]:
     return {'run-time': run_time(r), 'death-exit': death_exit(r), 'speed': speed(r), 'flush-cost': flush_cost(r)}
 
 
-DOCUMENTS: dict[Path, Callable[[Bench], dict[str, str]]] = {DOC: performance_blocks, README: readme_blocks}
+DOCUMENTS: dict[Path, Callable[[Bench], dict[str, str]]] = {DOC: performance_blocks, USAGE: usage_blocks}
 
 
 # ---- the markers --------------------------------------------------------------------------------
