@@ -2,18 +2,18 @@
 
 Layers, each on those below it only: tugdp_core at the root (no rclpy, no other tugdp
 package); tugdp_ros on the core; observer, control and allocation siblings on the core (their
-node and convert modules also on tugdp_ros and the messages), never on each other; tugdp_sim
+node modules also on tugdp_ros), never on each other; tugdp_sim
 on all of them; tugdp_analysis (the installed tools) on everything below; tugdp_bringup (the
 launch file) on top. Nothing under src/ imports the development tools of scripts/.
 
-An edge is an import statement, or a name that code resolves at run time: the node classes
-that tugdp_core.graph names as 'module:Class' strings (resolved by tugdp_sim.launching) and
-every importlib use in src/, each of which must be listed in RESOLVED with what it can
-reach. Each package imports only its own LIBRARIES beyond the standard library, ROS and
-tugdp (the core: numpy, scipy, yaml). The package graph of all edges must follow the rule and
-have no cycle; a subprocess
-then imports every console entry point under an import tracer and checks the imports that
-really happen against the same rule. Every package.xml declares what its package imports.
+An edge is an import statement, or a name that code resolves at run time: every importlib
+use in src/, each of which must be listed in RESOLVED with what it can reach (the graph's
+node classes and stages are objects, tugdp_sim.launching.NODE_CLASSES and
+tugdp_sim.system.STAGES: no string names code). Each package imports only its own
+LIBRARIES beyond the standard library, ROS and tugdp (the core: numpy, scipy, yaml). The
+package graph of all edges must follow the rule and have no cycle; a subprocess then imports
+every console entry point under an import tracer and checks the imports that really happen
+against the same rule. Every package.xml declares what its package imports.
 """
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp
             'tugdp_analysis', 'tugdp_bringup')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
-       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python'}
+       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python', 'rosidl_parser'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
@@ -75,8 +75,6 @@ RESOLVED: dict[tuple[str, str], set[str]] = {
     # 'pkg/msg/Type' -> pkg.msg: message packages only (the interface packages of the graph's
     # types and those a recorded bag names)
     ('tugdp_ros.convert', 'message_class'): interface_packages(),
-    # graph.Node.node_class 'module:Class': the node packages
-    ('tugdp_sim.launching', 'node_class'): {spec.node_class.split('.')[0] for spec in graph.NODES.values()},
 }
 
 
@@ -219,15 +217,32 @@ def test_every_importlib_use_is_resolved_into_edges() -> None:
     assert set(uses) == set(RESOLVED), f'unresolved: {set(uses) - set(RESOLVED)}, gone: {set(RESOLVED) - set(uses)}'
 
 
-def test_the_node_classes_the_graph_names_are_edges_of_their_resolver() -> None:
-    """graph.NODES names each node's class; launching resolves them, so its package must be
-    above every node package, and each class lives in `<package>.<executable>_node`, whose
-    main is the executable (setup.py) that `ros2 run <package> <executable>` starts."""
+def test_every_row_has_its_node_class_and_every_algorithm_its_stage_as_objects() -> None:
+    """Each row of graph.NODES has its node class (launching.NODE_CLASSES, an object: no
+    string is resolved to code), defined in `<package>.<executable>_node`, whose main is the
+    executable (setup.py) that `ros2 run <package> <executable>` starts. Each row but the
+    recorder's has its stage (system.STAGES, in the graph's order), a pure class whose inputs
+    and outputs are its row's topics: what the row reads or publishes beyond them is the
+    lockstep's own (the plant's /clock out and the command it waits for)."""
+    import importlib
+
+    from tugdp_core.stage import Stage
+    from tugdp_sim import launching, system
+    assert list(launching.NODE_CLASSES) == list(graph.NODES)
+    assert list(system.STAGES) == [n for n in graph.NODES if n != graph.RECORDER]
     for name, spec in graph.NODES.items():
-        module, _, cls = spec.node_class.partition(':')
-        assert module == f'{spec.package}.{spec.executable}_node' and cls, name
-        assert spec.package in allowed('tugdp_sim', SRC / 'tugdp_sim' / 'tugdp_sim' / 'launching.py'), name
-        assert f"'{spec.executable} = {module}:main'" in (SRC / spec.package / 'setup.py').read_text(), name
+        cls = launching.NODE_CLASSES[name]
+        module = importlib.import_module(f'{spec.package}.{spec.executable}_node')
+        assert getattr(module, cls.__name__) is cls and name == cls.NAME, name
+        assert f"'{spec.executable} = {module.__name__}:main'" in (SRC / spec.package / 'setup.py').read_text(), name
+        if name == graph.RECORDER:
+            continue
+        stage = system.STAGES[name]
+        assert issubclass(stage, Stage) and name == stage.NAME
+        assert set(stage.INPUTS) <= set(spec.reads) and set(stage.OUTPUTS) <= set(spec.publishes), name
+        assert set(spec.reads) - set(stage.INPUTS) <= ({graph.TUG_COMMAND} if name == graph.TIME_AUTHORITY else set())
+        assert set(spec.publishes) - set(stage.OUTPUTS) <= ({graph.CLOCK} if name == graph.TIME_AUTHORITY else set())
+        assert 'rclpy' not in {m.split('.')[0] for m in imports(Path(sys.modules[stage.__module__].__file__))}
 
 
 @pytest.mark.slow

@@ -119,7 +119,8 @@ def topics_table() -> str:
 
 
 def nodes_table() -> str:
-    rows = ['| node | package/executable | class | step k waits for (stamped t_k) | '
+    from tugdp_sim import launching, system
+    rows = ['| node | package/executable | stage (the algorithm) | step k waits for (stamped t_k) | '
             'publishes stamped t_k, in order | also | sim time | replaceable |',
             '| --- | --- | --- | --- | --- | --- | --- | --- |']
     for name, spec in graph.NODES.items():
@@ -134,7 +135,10 @@ def nodes_table() -> str:
         if spec.fleet:
             replaceable = 'yes (`tug_i`)'
             also.insert(0, 'one per tug: `tug_i`, node `tug` in namespace `/tug_i`')
-        rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | `{spec.node_class}` | {waits} | '
+        stage = system.STAGES.get(name)
+        node = launching.NODE_CLASSES[name]
+        cls = f'`{stage.__module__}:{stage.__qualname__}`' if stage else f'none (infrastructure: `{node.__module__}`)'
+        rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | {cls} | {waits} | '
                     f'{", ".join(map(_topic, spec.publishes)) or "-"} | {"; ".join(also) or "-"} | '
                     f'{"yes" if spec.sim_time else "no"} | {replaceable} |')
     return '\n'.join(rows)

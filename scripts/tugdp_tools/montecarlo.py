@@ -1,11 +1,15 @@
-"""`scripts/tugdp montecarlo [--scenario NAME] [--seeds N] [--out DIR]`: N seeds of the in-process loop.
+"""`scripts/tugdp montecarlo [--scenario NAME] [--seeds N] [--out DIR] [--stage NODE=MODULE:CLASS]`:
+N seeds of the in-process loop.
 
 Seeds 1..N of the scenario (every noise stream changes with the seed), as a sweep
 (tugdp_analysis.sweep: every core, or a Dask cluster with --address; resumable from
 DIR/sweep.sqlite). Writes DIR/montecarlo.json (per-seed metrics, the distribution, per
 criterion and for all together the success rate with its 95 % Wilson interval, the worst
 seeds with the command that reruns each to a bag), DIR/montecarlo.md (the tables) and
-DIR/montecarlo_hist.png (the distributions, the criteria drawn on them).
+DIR/montecarlo_hist.png (the distributions, the criteria drawn on them). `--stage` runs a
+stage class of one's own (tugdp_core.stage) in place of a graph node's, as
+`scripts/tugdp run --replace NODE=...` runs it as a node: the module must be importable by
+the sweep's workers (on PYTHONPATH).
 """
 from __future__ import annotations
 
@@ -54,12 +58,13 @@ def _scenario(text: str, name: str) -> Any:
     return scenario.load_text(text, Path(f'{name}.yaml'))
 
 
-def one(text: str, name: str, seed: int) -> dict[str, Any]:
+def one(text: str, name: str, seed: int, stages: dict[str, Any] | None = None) -> dict[str, Any]:
     """The sweep's task: the in-process loop of the scenario dumped as `text` on `seed`, and its
-    metrics (what the same run done alone gives)."""
+    metrics (what the same run done alone gives); `stages`: graph node -> a stage class of
+    one's own in place of the bundled one."""
     from tugdp_sim import closed_loop, metrics
     sc = _scenario(text, name)
-    run = closed_loop.simulate(sc, seed=seed, record=metrics.READS)
+    run = closed_loop.simulate(sc, seed=seed, record=metrics.READS, stages=stages)
     return {'seed': seed, **metrics.compute(run.series, sc)}
 
 
@@ -231,6 +236,26 @@ def markdown(mc: dict[str, Any]) -> str:
             WORST_INTRO + worst_table(mc))
 
 
+def user_stages(values: list[str]) -> dict[str, Any]:
+    """{graph node: stage class} of --stage NODE=MODULE:CLASS values; ValueError naming a bad one."""
+    from tugdp_core.stage import Stage
+    from tugdp_sim.system import STAGES
+    out: dict[str, Any] = {}
+    for value in values:
+        node, _, target = value.partition('=')
+        module, _, name = target.partition(':')
+        if node not in STAGES or not module or not name:
+            raise ValueError(f'{value!r}: expected NODE=MODULE:CLASS, NODE one of {", ".join(STAGES)}')
+        try:
+            cls = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError) as exc:
+            raise ValueError(f'{value!r}: {exc}') from None
+        if not (isinstance(cls, type) and issubclass(cls, Stage)) or cls.NAME != STAGES[node].NAME:
+            raise ValueError(f'{value!r}: not a stage class (tugdp_core.stage.Stage) with NAME {STAGES[node].NAME!r}')
+        out[node] = cls
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='scripts/tugdp montecarlo', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -241,6 +266,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--workers', type=int, help='local worker processes (default: one per core)')
     ap.add_argument('--store', type=Path, help=f'the results store (default: OUT/{sweep.STORE_NAME})')
     ap.add_argument('--fresh', action='store_true', help='forget what the store holds of this sweep, start over')
+    ap.add_argument('--stage', action='append', default=[], metavar='NODE=MODULE:CLASS',
+                    help="a stage class of one's own in place of graph node NODE's (repeatable)")
     a = ap.parse_args(argv)
     if a.seeds < 1:
         print('tugdp montecarlo: --seeds must be >= 1', file=sys.stderr)
@@ -258,15 +285,22 @@ def main(argv: list[str] | None = None) -> int:
               f'within run.transient_s ({sc["run.transient_s"]:g} s): the observer criterion cannot be judged',
               file=sys.stderr)
         return 2
+    try:
+        stages = user_stages(a.stage)
+    except ValueError as exc:
+        print(f'tugdp montecarlo: --stage {exc}', file=sys.stderr)
+        return 2
     text = scenario.dump(sc)
     store = a.store or a.out / sweep.STORE_NAME
-    tasks = [sweep.Task(key=str(s), args=(text, sc.name, s), label=f'seed {s}') for s in range(1, a.seeds + 1)]
+    tasks = [sweep.Task(key=str(s), args=(text, sc.name, s, *((stages,) if stages else ())), label=f'seed {s}')
+             for s in range(1, a.seeds + 1)]
+    fingerprint = sweep.fingerprint(text, *(f'{n}={c.__module__}:{c.__qualname__}' for n, c in stages.items()))
     try:
         a.out.mkdir(parents=True, exist_ok=True)
         # the task by its module's name, also when this file runs as __main__ (python -m): a cluster's
         # scheduler and workers unpickle it, and their __main__ is another
         task = importlib.import_module('tugdp_tools.montecarlo').one
-        outcome = sweep.run(f'montecarlo {sc.name}', task, tasks, store, sweep.fingerprint(text),
+        outcome = sweep.run(f'montecarlo {sc.name}', task, tasks, store, fingerprint,
                             address=a.address, workers=a.workers, fresh=a.fresh)
     except sweep.SweepError as exc:
         print(f'tugdp montecarlo: {exc}', file=sys.stderr)

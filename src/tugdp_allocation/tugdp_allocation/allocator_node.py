@@ -12,7 +12,7 @@ from __future__ import annotations
 from tugdp_allocation.stages import AllocatorStage
 from tugdp_ros.stage_node import main_of, node_of
 
-AllocatorNode = node_of(AllocatorStage)
+AllocatorNode = node_of(AllocatorStage, __name__)
 
 
 def main() -> int:

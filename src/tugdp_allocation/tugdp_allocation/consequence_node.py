@@ -12,7 +12,7 @@ from __future__ import annotations
 from tugdp_allocation.stages import ConsequenceStage
 from tugdp_ros.stage_node import main_of, node_of
 
-ConsequenceNode = node_of(ConsequenceStage)
+ConsequenceNode = node_of(ConsequenceStage, __name__)
 
 
 def main() -> int:

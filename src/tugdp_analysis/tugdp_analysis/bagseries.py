@@ -12,13 +12,13 @@ from typing import Any
 
 import numpy as np
 import yaml
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 
 from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_core import scene as scene_core
-from tugdp_ros import codecs, convert
+from tugdp_ros import cdr, codecs, convert
 from tugdp_sim import bag
 from tugdp_sim import convert as sim_convert
 from tugdp_sim.closed_loop import SOURCES, Run
@@ -77,7 +77,7 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                 lost = tuple(f'tug_{i + 1}' for i in range(n_tugs) if status.lost[i])
                 msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s, lost)))
             for topic, msg in msgs:
-                w.write(fq(topic), serialize_message(msg), t)
+                w.write(fq(topic), cdr.serialize(msg), t)
     finally:
         w.close()
 
@@ -110,7 +110,7 @@ class Decoder:
 
     def current_bytes(self, m: bag.Message) -> bytes:
         """The message serialised as today's type (the recorded bytes when it already is)."""
-        return m.data if self.is_current(m) else bytes(serialize_message(self(m)))
+        return m.data if self.is_current(m) else cdr.serialize(self(m))
 
     def _store(self, m: bag.Message) -> Any:
         if m.schema not in self._stores:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from tugdp_control.stages import GuidanceStage
 from tugdp_ros.stage_node import main_of, node_of
 
-GuidanceNode = node_of(GuidanceStage)
+GuidanceNode = node_of(GuidanceStage, __name__)
 
 
 def main() -> int:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from tugdp_control.stages import SmcStage
 from tugdp_ros.stage_node import main_of, node_of
 
-SmcNode = node_of(SmcStage)
+SmcNode = node_of(SmcStage, __name__)
 
 
 def main() -> int:

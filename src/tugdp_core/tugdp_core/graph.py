@@ -81,7 +81,6 @@ class Node:
 
     package: str
     executable: str
-    node_class: str  # 'module:Class' of its TugdpNode; its scenario keys are what Class.BUILDERS read
     reads: tuple[str, ...] = ()  # topics whose step-k messages step k waits for (joined by step)
     publishes: tuple[str, ...] = ()  # per step, in the node's publish order
     listens: tuple[str, ...] = ()  # topics it takes as they come, not by step (no stamp, no join)
@@ -95,32 +94,31 @@ class Node:
 # (NODE_BASE_PUBLISHES), aside. The plant publishes step k+1 once it has step k's command;
 # the recorder reads every recorded topic.
 NODES: dict[str, Node] = {
-    'plant': Node('tugdp_sim', 'plant', 'tugdp_sim.plant_node:PlantNode', reads=(TUG_COMMAND, TUG_REPORT),
+    'plant': Node('tugdp_sim', 'plant', reads=(TUG_COMMAND, TUG_REPORT),
                   publishes=(SHIP_STATE, CLOCK, TUG_STATUS), listens=(READY,), announces=(PROGRESS,), sim_time=False),
-    'sensors': Node('tugdp_sim', 'sensors', 'tugdp_sim.sensors_node:SensorsNode', reads=(SHIP_STATE,),
+    'sensors': Node('tugdp_sim', 'sensors', reads=(SHIP_STATE,),
                     publishes=(MEASUREMENT,)),
-    'observer': Node('tugdp_observer', 'observer', 'tugdp_observer.observer_node:ObserverNode',
-                     reads=(MEASUREMENT, TUG_STATUS), publishes=(OBSERVER_STATE,)),
-    'guidance': Node('tugdp_control', 'guidance', 'tugdp_control.guidance_node:GuidanceNode', reads=(CLOCK,),
+    'observer': Node('tugdp_observer', 'observer', reads=(MEASUREMENT, TUG_STATUS), publishes=(OBSERVER_STATE,)),
+    'guidance': Node('tugdp_control', 'guidance', reads=(CLOCK,),
                      publishes=(REFERENCE,)),
-    'smc': Node('tugdp_control', 'smc', 'tugdp_control.smc_node:SmcNode', reads=(OBSERVER_STATE, REFERENCE),
+    'smc': Node('tugdp_control', 'smc', reads=(OBSERVER_STATE, REFERENCE),
                 publishes=(WRENCH,)),
-    'allocator': Node('tugdp_allocation', 'allocator', 'tugdp_allocation.allocator_node:AllocatorNode',
-                      reads=(WRENCH, TUG_STATUS), publishes=(TUG_COMMAND, ALLOCATION_STATUS)),
+    'allocator': Node('tugdp_allocation', 'allocator', reads=(WRENCH, TUG_STATUS),
+                      publishes=(TUG_COMMAND, ALLOCATION_STATUS)),
     # One per tug (fleet): its slot of tugs/command through its radio link, its report of
     # what it delivered; it answers the plant's join grant (listens to system/ready).
-    'tug': Node('tugdp_tug', 'tug', 'tugdp_tug.tug_node:TugNode', reads=(TUG_COMMAND,), publishes=(TUG_REPORT,),
+    'tug': Node('tugdp_tug', 'tug', reads=(TUG_COMMAND,), publishes=(TUG_REPORT,),
                 listens=(READY,), sim_time=False, fleet=True),
     # off the chain: nothing waits for it; stopped with the workers once the plant ends
-    'consequence': Node('tugdp_allocation', 'consequence', 'tugdp_allocation.consequence_node:ConsequenceNode',
-                        reads=(OBSERVER_STATE, TUG_STATUS), publishes=(CONSEQUENCE,)),
+    'consequence': Node('tugdp_allocation', 'consequence', reads=(OBSERVER_STATE, TUG_STATUS),
+                        publishes=(CONSEQUENCE,)),
     # The recorder also draws the scene (visualisation, off the chain: nothing waits for it)
     # from the inputs it records anyway, at scene.rate_hz only: a separate scene process
     # would add five deliveries a step for messages it mostly drops (docs/visualisation.md).
     # What it draws from the truth is truth itself; no node reads it. It records what it
     # reads as raw CDR (its `topics` parameter may add others) and joins SCENE_FROM by step.
-    'recorder': Node('tugdp_sim', 'recorder', 'tugdp_sim.recorder_node:RecorderNode',
-                     reads=tuple(t for t in RECORDED if t not in AT_SCENE_RATE), publishes=AT_SCENE_RATE),
+    'recorder': Node('tugdp_sim', 'recorder', reads=tuple(t for t in RECORDED if t not in AT_SCENE_RATE),
+                     publishes=AT_SCENE_RATE),
 }
 # Every tugdp node publishes its word on system/ready and its exit diagnostics.
 NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, DIAGNOSTICS)

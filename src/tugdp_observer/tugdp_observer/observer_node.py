@@ -10,7 +10,7 @@ from __future__ import annotations
 from tugdp_observer.stages import ObserverStage
 from tugdp_ros.stage_node import main_of, node_of
 
-ObserverNode = node_of(ObserverStage)
+ObserverNode = node_of(ObserverStage, __name__)
 
 
 def main() -> int:

@@ -80,7 +80,7 @@ class TugdpNode(Node):
         node's is tug_i), which its word on system/ready, its diagnostics and its report carry."""
         super().__init__(name or self.NAME, namespace=namespace)
         self.graph_name = graph_name or self.get_name()
-        self.row = graph.NODES.get(self.NAME, graph.Node('', '', ''))  # no endpoints outside the graph
+        self.row = graph.NODES.get(self.NAME, graph.Node('', ''))  # no endpoints outside the graph
         self.values = declare_values(self, self.scenario_keys() if keys is None else keys)
         self.report_file = str(self.declare_option('report_file', '', 'JSON report written at exit ("" = none)'))
         self.published: Counter[str] = Counter()

@@ -52,10 +52,12 @@ class StageNode(TugdpNode):
             self.send(pub, encode(t_ns, value))
 
 
-def node_of(stage: type[Stage[Any]]) -> type[StageNode]:
-    """The node class of a stage (its graph row: the stage's NAME)."""
-    return type(f'{stage.__name__}Node', (StageNode,), {'NAME': stage.NAME, 'STAGE': stage, 'CONFIGS': (stage,),
-                                                       '__doc__': f'{stage.NAME}: {stage.__doc__ or ""}'})
+def node_of(stage: type[Stage[Any]], module: str = __name__) -> type[StageNode]:
+    """The node class of a stage (its graph row: the stage's NAME), named <Name>Node and
+    defined in `module` (the node module that holds it)."""
+    return type(f'{stage.NAME.capitalize()}Node', (StageNode,), {
+        'NAME': stage.NAME, 'STAGE': stage, 'CONFIGS': (stage,), '__module__': module,
+        '__doc__': f'{stage.NAME}: {stage.__doc__ or ""}'})
 
 
 def main_of(stage: type[Stage[Any]]) -> int:

@@ -2,42 +2,54 @@
 scenario.yaml (every value, stored in the bag) and the recorder's settings. One code path
 for `scripts/tugdp run`, replay and the installed launch file (tugdp_bringup).
 
-It is the one place that resolves the graph's node classes (tugdp_core.graph.Node.node_class,
-'module:Class'): a node's parameters are the scenario keys its class's builders read, and
-the composed layout hosts those classes. tugdp_sim sits above every node package, so this
-edge to each of them is allowed (tests/test_architecture.py resolves these strings too).
+It holds the graph's node classes (NODE_CLASSES, by row of tugdp_core.graph.NODES, as
+objects: nothing is resolved from a string): a node's parameters are the scenario keys its
+stage and configs declare, and the composed layout hosts those classes. tugdp_sim sits
+above every node package, so these imports are allowed.
 
 Files of a run in its output directory: scenario.yaml, params.yaml, bag/ (the recorder's).
 """
 from __future__ import annotations
 
-import importlib
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from tugdp_allocation.allocator_node import AllocatorNode
+from tugdp_allocation.consequence_node import ConsequenceNode
+from tugdp_control.guidance_node import GuidanceNode
+from tugdp_control.smc_node import SmcNode
 from tugdp_core import graph, scenario
 from tugdp_core.scenario import Scenario
 from tugdp_core.spec import SPEC
+from tugdp_observer.observer_node import ObserverNode
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import bundled
+from tugdp_sim.plant_node import PlantNode
+from tugdp_sim.recorder_node import RecorderNode
+from tugdp_sim.sensors_node import SensorsNode
 from tugdp_tug import build as tug_build
+from tugdp_tug.tug_node import TugNode
 
 MODE = 'nodes'  # the bag's tugdp.mode for a run of the node system
 
 
+# Each row of the graph by its node class, in the graph's order.
+NODE_CLASSES: dict[str, type[TugdpNode]] = {
+    'plant': PlantNode, 'sensors': SensorsNode, 'observer': ObserverNode, 'guidance': GuidanceNode, 'smc': SmcNode,
+    'allocator': AllocatorNode, 'tug': TugNode, 'consequence': ConsequenceNode, 'recorder': RecorderNode,
+}
+
+
 def node_class(name: str) -> type[TugdpNode]:
-    """The TugdpNode class of graph node `name` (its row's node_class, 'module:Class'; tug_i:
-    the fleet row's); LookupError naming the row if it is not one."""
-    spec = graph.row(name)
-    row = graph.TUG if spec.fleet else name
-    module_name, _, class_name = spec.node_class.partition(':')
-    cls = getattr(importlib.import_module(module_name), class_name, None)
-    if not (isinstance(cls, type) and issubclass(cls, TugdpNode) and row == cls.NAME):
-        raise LookupError(f'graph node {name!r}: {spec.node_class} is not a TugdpNode class with NAME = {row!r}')
-    return cls
+    """The TugdpNode class of graph node `name` (tug_i: the fleet row's); KeyError naming it
+    if it is none of the graph's."""
+    try:
+        return NODE_CLASSES[graph.TUG if graph.tug_of(name) else name]
+    except KeyError:
+        raise KeyError(f'graph node {name!r}: not a node of the graph ({", ".join(NODE_CLASSES)})') from None
 
 
 def node_names(sc: Scenario) -> tuple[str, ...]:

@@ -22,12 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 
 from tugdp_core import build as core_build
 from tugdp_core import graph, scene
 from tugdp_core.join import StepJoin
-from tugdp_ros import rules
+from tugdp_ros import cdr, rules
 from tugdp_ros.admission import Admission
 from tugdp_ros.convert import message_class, time_msg, topic_class
 from tugdp_ros.lifecycle import OUTPUT_FAILED
@@ -163,7 +163,7 @@ class RecorderNode(TugdpNode):
         for out, scene_msg in self.scene_msgs.update(t, got[graph.SHIP_STATE], got[graph.OBSERVER_STATE],
                                                      got[graph.REFERENCE], got[graph.TUG_STATUS],
                                                      got[graph.TUG_COMMAND]):
-            pub, data = self.scene_pubs[out], serialize_message(scene_msg)  # serialised once: sent and recorded
+            pub, data = self.scene_pubs[out], cdr.serialize(scene_msg)  # serialised once: sent and recorded
             self.send(pub, data)
             self._write(pub.topic_name, data, t)
 
@@ -208,7 +208,7 @@ class RecorderNode(TugdpNode):
                 seen, idle_since = now_seen, self.wall_time()
         diag = self.final_diagnostics()
         diag.header.stamp = time_msg(self.writer.t_max)  # the bag's last sim time
-        data = serialize_message(diag)  # serialised once: sent and recorded as the same bytes
+        data = cdr.serialize(diag)  # serialised once: sent and recorded as the same bytes
         self.send(self.diag_pub, data)
         if self.diag_pub.topic_name in self.first_field:  # recorded directly: our own subscription would be late
             self._write(self.diag_pub.topic_name, data, self.writer.t_max)

@@ -9,7 +9,7 @@ from __future__ import annotations
 from tugdp_ros.stage_node import main_of, node_of
 from tugdp_sim.stages import SensorsStage
 
-SensorsNode = node_of(SensorsStage)
+SensorsNode = node_of(SensorsStage, __name__)
 
 
 def main() -> int:
