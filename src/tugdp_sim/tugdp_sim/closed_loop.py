@@ -90,18 +90,22 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     extra = [(1, OracleStage.from_values(sc))] if oracle else []
     loop = scheduler.build(sc, classes, seed, topics, remap={('smc', graph.OBSERVER_STATE): ORACLE} if oracle else None,
                            extra=extra)
-    n, board = loop.n, loop.board
+    n, board, h_ns = loop.n, loop.board, loop.h_ns
     rows: dict[str, list[Any]] = {t: [] for t in topics}
     reports = graph.expand(graph.FLEET_TOPICS, len(sc['tugs.contact_x_m'])) if keep else ()
     rows.update({t: [] for t in reports})
+    kept = [(rows[t].append, t) for t in topics]
+    faults = scheduler.fault_plan(sc, classes, seed)
     for k in range(n + 1):
-        scheduler.play_faults(sc, loop, classes, seed, k)
+        if k in faults:
+            name, make = faults[k]
+            loop.replace(name, make())
         loop.step(k)
-        for t in topics:
-            rows[t].append(board[t].value)
+        for append, t in kept:
+            append(board[t][0])
         for t in reports:  # a tug's report of step k, if it made one
             s = board.get(t)
-            rows[t].append(s.value if s is not None and s.stamp_ns == k * loop.h_ns else None)
+            rows[t].append(s.value if s is not None and s.stamp_ns == k * h_ns else None)
         if progress is not None:
             progress(k, n)
     out: Series = {}

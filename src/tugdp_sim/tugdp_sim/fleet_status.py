@@ -65,10 +65,12 @@ class FleetStatus:
     def update(self, k: int, reports: dict[int, TugReport]) -> np.ndarray:
         """`take` of the reports of step k that came (by tug number): a counted tug without one
         is lost from step k, a lost tug with one is counted again. The forces (N)."""
+        lost = self.lost
         for i in range(1, self.n + 1):
             if i in reports:
-                self.rejoin(i)
-            elif not self.lost[i - 1]:
+                if lost[i - 1]:
+                    self.rejoin(i)
+            elif not lost[i - 1]:
                 self.lose(i)
         return self.take(k, reports)
 

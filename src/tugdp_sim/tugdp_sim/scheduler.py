@@ -1,7 +1,8 @@
 """The lockstep in one process: the graph's stages run in the graph's order, every step.
 No rclpy, no DDS.
 
-Each step k (t_k = k h) every stage runs once with the inputs of step k (those it takes
+Each step k (t_k = k h) every stage runs once with the inputs of step k (a Mapping holding at
+least its declared inputs: a stage reads nothing else, as a node gets nothing else; those it takes
 from the step before, `Stage.PREVIOUS`, of step k-1; those it takes the latest of,
 `Stage.LATEST`, as they stand), and its outputs, stamped t_k, are what the later stages of
 the step read. The plant runs first: it integrates [t_k-1, t_k] with the tugs' reports of
@@ -17,7 +18,7 @@ consequence check in a sweep's task).
 """
 from __future__ import annotations
 
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -43,6 +44,9 @@ class Slot:
     runs: bool = True  # False while its process is dead (a fault of the run plan)
 
 
+_new = tuple.__new__  # a Stamped without NamedTuple's Python-level __new__ (every output of every step)
+
+
 @dataclass
 class Lockstep:
     """The stages of a run, stepped in order on one board of the latest stamped values."""
@@ -53,36 +57,68 @@ class Lockstep:
     n: int  # the last step N
     board: dict[str, Stamped[Any]] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        self.plan()
+
+    def plan(self) -> None:
+        """Each slot as the step loop reads it (kept flat: the loop runs ~10 slots a step)."""
+        # A slot that reads only inputs of its step under their own names is handed the board
+        # itself (a Mapping holding them, stamped t_k, as the build checked): no dict a step.
+        self._plan = [(s.stage.step, None if self._direct(s) else s.now, s.previous, s.latest, s.fleet, s.outputs,
+                       len(s.outputs), s.stops_before_last, s) for s in self.slots]
+
+    @staticmethod
+    def _direct(s: Slot) -> bool:
+        return not (s.previous or s.latest or s.fleet) and all(t == at for t, at in s.now)
+
+    def replace(self, name: str, stage: Stage[Any] | None) -> None:
+        """Slot `name` runs `stage` from now on (None: it runs no more, as a dead process)."""
+        for slot in self.slots:
+            if slot.name == name:
+                slot.runs = stage is not None
+                slot.stage = stage if stage is not None else slot.stage
+        self.plan()
+
     def step(self, k: int) -> None:
         """Run every stage once for step k."""
         t_ns = k * self.h_ns
         tick = Tick(k, t_ns, self.h if k else 0.0)
         board = self.board
-        board[graph.CLOCK] = Stamped(Clock(t_ns), t_ns)
+        board[graph.CLOCK] = _new(Stamped, (Clock(t_ns), t_ns))
         last = k >= self.n
-        for slot in self.slots:
-            if not slot.runs or (last and slot.stops_before_last):
+        for run, now, previous, latest, fleet, outputs, n_out, stops, slot in self._plan:
+            if (stops and last) or not slot.runs:
                 continue
-            inputs = {topic: board[at] for topic, at in slot.now}
-            if k:
-                for topic, at in slot.previous:
+            inputs = board if now is None else {topic: board[at] for topic, at in now}
+            if previous and k:
+                for topic, at in previous:
                     inputs[topic] = board[at]
-            for topic, at in slot.latest:
-                if at in board:
-                    inputs[topic] = board[at]
-            for topic, previous, keys in slot.fleet:  # {tug i: value} of the tugs that published at the step
-                if previous and not k:
-                    continue
-                stamp = t_ns - self.h_ns if previous else t_ns
-                got = {}
-                for i, at in keys:
-                    s = board.get(at)
-                    if s is not None and s.stamp_ns == stamp:
-                        got[i] = s.value
-                inputs[topic] = Stamped(got, stamp)
-            outs = slot.stage.step(tick, inputs)
-            for at, value in zip(slot.outputs, outs, strict=True):
-                board[at] = Stamped(value, t_ns)
+            if latest:
+                for topic, at in latest:
+                    if at in board:
+                        inputs[topic] = board[at]
+            if fleet:
+                self._gather(k, t_ns, fleet, inputs)
+            outs = run(tick, inputs)
+            if len(outs) != n_out:
+                raise ValueError(f'lockstep: {slot.name} returned {len(outs)} outputs, its stage declares {n_out}')
+            for at, value in zip(outputs, outs):  # noqa: B905 (lengths checked above)
+                board[at] = _new(Stamped, (value, t_ns))
+
+    def _gather(self, k: int, t_ns: int, fleet: tuple[tuple[str, bool, tuple[tuple[int, str], ...]], ...],
+                inputs: dict[str, Stamped[Any]]) -> None:
+        """{tug i: value} of each fleet input, of the tugs that published it at the step it reads."""
+        board = self.board
+        for topic, previous, keys in fleet:
+            if previous and not k:
+                continue
+            stamp = t_ns - self.h_ns if previous else t_ns
+            got = {}
+            for i, at in keys:
+                s = board.get(at)
+                if s is not None and s.stamp_ns == stamp:
+                    got[i] = s.value
+            inputs[topic] = _new(Stamped, (got, stamp))
 
 
 def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: Collection[str],
@@ -148,16 +184,14 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
     return Lockstep(slots, h, graph.period_ns(h), core.steps(v))
 
 
-def play_faults(v: Values, lockstep: Lockstep, stages: Mapping[str, type[Stage[Any]]], seed: int,
-                k: int) -> None:
-    """Before step k: the tug process the run plan kills stops (faults.kill_node = tug_i at
-    faults.kill_s) and, restarted (faults.restart_s), runs again as a fresh tug."""
+def fault_plan(v: Values, stages: Mapping[str, type[Stage[Any]]],
+               seed: int) -> dict[int, tuple[str, Callable[[], Stage[Any] | None]]]:
+    """What the run plan does to stages before a step (step -> (slot, the stage it runs from
+    then, or None)): the tug process faults.kill_node kills stops at faults.kill_s and,
+    restarted (faults.restart_s), runs again as a fresh tug."""
     i, dead_from, back_at = killed_tug(v)
-    if not i or k not in (dead_from, back_at):
-        return
+    if not i:
+        return {}
     name = f'tug_{i}'
-    for slot in lockstep.slots:
-        if slot.name == name:
-            if k == back_at:
-                slot.stage = stages[graph.TUG].from_values(v, seed, tug=i)
-            slot.runs = k == back_at
+    return {dead_from: (name, lambda: None),
+            back_at: (name, lambda: stages[graph.TUG].from_values(v, seed, tug=i))}
