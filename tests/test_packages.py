@@ -78,3 +78,31 @@ def test_the_analysis_tools_are_installed_and_answer_help() -> None:
     for tool, p in procs.items():  # all at once: each start costs seconds of imports
         out, err = p.communicate(timeout=120)
         assert p.returncode == 0 and out.startswith('usage: '), (tool, out[-500:], err[-2000:])
+
+
+@pytest.mark.slow
+def test_colcon_test_runs_every_package_unit_test(tmp_path: Path) -> None:
+    """`colcon test` runs each package's src/<pkg>/test (a package with tests declares pytest
+    in setup.py's tests_require, which colcon's pytest step requires) and `colcon test-result`
+    reports every one of them: as many as pytest collects there, none failed."""
+    import re
+    import subprocess
+    import sys
+    tested = sorted(p.parent.name for p in (ROOT / 'src').glob('*/test'))
+    assert {'tugdp_core', 'tugdp_sim', 'tugdp_allocation', 'tugdp_ros'} <= set(tested)
+    for pkg in tested:
+        assert "tests_require=['pytest']" in (ROOT / 'src' / pkg / 'setup.py').read_text(), pkg
+    collected = subprocess.run([sys.executable, '-m', 'pytest', '--collect-only', '-q',
+                                *(str(ROOT / 'src' / p / 'test') for p in tested)], cwd=ROOT, capture_output=True,
+                               text=True, timeout=120)
+    n = int(re.search(r'(\d+)(?: tests?)? (?:collected|selected)', collected.stdout.splitlines()[-1]).group(1))
+    env = dict(os.environ)
+    run = subprocess.run(['colcon', 'test', '--base-paths', 'src', '--test-result-base', str(tmp_path),
+                          '--packages-select', *tested, '--return-code-on-test-failure'], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-2000:]
+    result = subprocess.run(['colcon', 'test-result', '--test-result-base', str(tmp_path), '--verbose'], cwd=ROOT,
+                            env=env, capture_output=True, text=True, timeout=60)
+    summary = re.search(r'Summary: (\d+) tests, (\d+) errors, (\d+) failures', result.stdout)
+    assert summary and summary.groups() == (str(n), '0', '0'), result.stdout[-2000:]
+    assert {p.parent.name for p in tmp_path.glob('*/pytest.xml')} == set(tested)

@@ -13,6 +13,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
     description='Tug geometry and constrained thrust allocation (OSQP) for four pushing-only tugs.',

@@ -12,6 +12,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
     description='The pure numerical core of tugdp (no rclpy).',

@@ -15,6 +15,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
     description='Ship-plus-disturbance plant, GNSS/gyro sensors, scenarios and the in-process closed loop of tugdp.',
