@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -18,16 +19,20 @@ from tugdp_core.stage import StageConfig, key
 from tugdp_core.tugs import TugConfig
 
 
+def pose(xy_m: Any, psi_deg: float) -> Vec:
+    """A pose [x (m), y (m), psi (rad)], NED, from its position (m) and heading (deg)."""
+    x, y = xy_m
+    return np.array([float(x), float(y), math.radians(psi_deg)])
+
+
 def start(v: Values) -> Vec:
     """Start pose A [x (m), y (m), psi (rad)], NED."""
-    x, y = v['ship.start_xy_m']
-    return np.array([float(x), float(y), math.radians(v['ship.start_psi_deg'])])
+    return pose(v['ship.start_xy_m'], v['ship.start_psi_deg'])
 
 
 def target(v: Values) -> Vec:
     """Target pose B [x (m), y (m), psi (rad)], NED."""
-    x, y = v['ship.target_xy_m']
-    return np.array([float(x), float(y), math.radians(v['ship.target_psi_deg'])])
+    return pose(v['ship.target_xy_m'], v['ship.target_psi_deg'])
 
 
 def tugs(v: Values) -> TugConfig:
@@ -84,10 +89,10 @@ class Poses(StageConfig):
     target_psi_deg: float = key('ship.target_psi_deg')
 
     def start(self) -> Vec:
-        return np.array([float(self.start_xy_m[0]), float(self.start_xy_m[1]), math.radians(self.start_psi_deg)])
+        return pose(self.start_xy_m, self.start_psi_deg)
 
     def target(self) -> Vec:
-        return np.array([float(self.target_xy_m[0]), float(self.target_xy_m[1]), math.radians(self.target_psi_deg)])
+        return pose(self.target_xy_m, self.target_psi_deg)
 
 
 @dataclass(frozen=True)

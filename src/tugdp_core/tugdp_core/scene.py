@@ -151,7 +151,7 @@ class SceneConfig(StageConfig):
 
 
 def from_config(c: SceneConfig) -> Scene:
-    target = np.array([float(c.target_xy_m[0]), float(c.target_xy_m[1]), math.radians(c.target_psi_deg)])
+    target = core.pose(c.target_xy_m, c.target_psi_deg)
     every = 0 if c.rate_hz == 0.0 else core.rate_divider(c.rate_hz, c.timing.h, 'scene.rate_hz')
     return Scene(tugs=c.fleet.tugs(), target=target, divider=every, last_step=c.timing.steps)
 
