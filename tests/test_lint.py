@@ -1,13 +1,10 @@
 """Hygiene inside the suite: ruff over the whole tree, mypy --strict over every module of src/
-that imports no rclpy, directly or through another tugdp module (the rule sets and that list
-are in pyproject.toml; a test keeps the list equal to what the sources import)."""
+(the rule sets and that list are in pyproject.toml; a test keeps the list equal to the tree)."""
 from __future__ import annotations
 
-import ast
 import subprocess
 import sys
 import tomllib
-from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -22,33 +19,17 @@ def test_ruff_is_clean() -> None:
     assert p.returncode == 0, p.stdout + p.stderr
 
 
-ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
-       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python', 'launch', 'launch_ros'}
+def modules() -> list[str]:
+    """Every module of src/'s packages (no __init__), the node and tool modules included."""
+    return sorted(str(p.relative_to(ROOT)) for p in (ROOT / 'src').glob('tugdp_*/tugdp_*/*.py')
+                  if p.name != '__init__.py')
 
 
-def without_rclpy() -> list[str]:
-    """Every module of src/ (no __init__) that imports nothing of ROS, nor a tugdp module that does."""
-    deps: dict[str, tuple[Path, set[str]]] = {}
-    for path in sorted((ROOT / 'src').glob('tugdp_*/tugdp_*/*.py')):
-        found: set[str] = set()
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Import):
-                found |= {a.name for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                found |= {node.module} | {f'{node.module}.{a.name}' for a in node.names}
-        deps[f'{path.parent.name}.{path.stem}'] = (path, found)
-
-    def uses_ros(name: str, seen: tuple[str, ...] = ()) -> bool:
-        return any(d.split('.')[0] in ROS or (d in deps and d not in seen and uses_ros(d, (*seen, name)))
-                   for d in deps[name][1])
-    return sorted(str(p.relative_to(ROOT)) for name, (p, _) in deps.items()
-                  if not name.endswith('__init__') and not uses_ros(name))
-
-
-def test_mypy_covers_every_module_without_rclpy() -> None:
+def test_mypy_covers_every_module_of_src() -> None:
     config = tomllib.loads((ROOT / 'pyproject.toml').read_text())['tool']['mypy']
-    assert sorted(config['files']) == without_rclpy()
-    assert 'src/tugdp_sim/tugdp_sim/closed_loop.py' in config['files']  # the check is live
+    assert config['strict'] is True
+    assert sorted(config['files']) == modules()
+    assert 'src/tugdp_sim/tugdp_sim/plant_node.py' in config['files']  # the rclpy modules too
 
 
 @pytest.mark.slow

@@ -252,7 +252,7 @@ def write_series(series: dict[str, np.ndarray], out: Path) -> Path:
     """The series as NumPy's .npz (one array per signal, first axis step k) or as .csv (one
     row per step; a signal of width n is n columns, `name[i]`). ValueError for another suffix."""
     if out.suffix == '.npz':
-        np.savez_compressed(out, **series)
+        np.savez_compressed(out, **series)  # type: ignore[arg-type]  # (numpy's stub: ** may be allow_pickle)
         return out
     if out.suffix != '.csv':
         raise ValueError(f'{out}: write .npz or .csv')

@@ -35,7 +35,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from tugdp_core import graph
 from tugdp_sim import bag
@@ -334,7 +334,7 @@ async def watch(port: int, alive: Callable[[], bool], connect_s: float = 60.0) -
     end = loop.time() + connect_s
     while True:
         try:
-            ws = await websockets.connect(f'ws://{HOST}:{port}', subprotocols=[SUBPROTOCOL], max_size=None)
+            ws = await websockets.connect(f'ws://{HOST}:{port}', subprotocols=[cast(Any, SUBPROTOCOL)], max_size=None)
             break
         except OSError:
             if loop.time() > end or not alive():

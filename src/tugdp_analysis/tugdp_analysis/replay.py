@@ -89,7 +89,10 @@ class Replayer:
             self.node.create_subscription(message_class(types[t]), t, self._on(t), qos.SUB, raw=True)
         self.ready: set[str] = set()
         from std_msgs.msg import String
-        self.node.create_subscription(String, topics.READY, lambda m: self.ready.add(m.data), qos.SUB)
+        self.node.create_subscription(String, topics.READY, self._on_ready, qos.SUB)
+
+    def _on_ready(self, msg: Any) -> None:
+        self.ready.add(msg.data)
 
     def _on(self, topic: str) -> Any:
         def cb(data: bytes) -> None:
@@ -194,7 +197,7 @@ def compare_bags(a: Path, b: Path, tolerance: float = 1e-9, skip: tuple[str, ...
 
 def _diff(a: Any, b: Any, path: str) -> tuple[float, list[str]]:
     if hasattr(a, 'get_fields_and_field_types'):
-        worst, bad = 0.0, []
+        worst, bad = 0.0, list[str]()
         for f in a.get_fields_and_field_types():
             d, p = _diff(getattr(a, f), getattr(b, f), f'{path}.{f}' if path else f)
             worst, bad = max(worst, d), bad + p
@@ -266,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
     rep = Replayer(types, pub, await_)
     try:
         if a.node:
+            assert sc is not None  # read above for a node to start
             params = out / 'params.yaml'
             launching.write_parameters(params, launching.parameters(sc, int(sc['run.seed']), {}))
             system = launcher.System(out, params, dict(os.environ))

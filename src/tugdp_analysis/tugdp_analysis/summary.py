@@ -102,9 +102,9 @@ def fault_effects(s: dict[str, np.ndarray], sc: Any, fleet_events: list[dict[str
             'tug': int(sc['faults.tug_lost']), 'lost_s': t0, 'back_s': t1,
             'steps_without_it': int(lost.sum()),
             'thrust_of_lost_tug_while_lost_n': _max(s['f'][lost, int(sc['faults.tug_lost']) - 1]),
-            'unreachable_directions_while_lost': [d for d, u in zip(DIRECTIONS, s['unreachable'][lost].any(axis=0),
-                                                                    strict=True)
-                                                  if u],
+            'unreachable_directions_while_lost': [
+                d for d, u in zip(DIRECTIONS, np.any(np.asarray(s['unreachable'][lost], dtype=bool), axis=0).tolist(),
+                                  strict=True) if u],
             'max_distance_to_b_100s_before_m': _max(to_b[(t >= t0 - 100.0) & (t < t0)]),
             'max_distance_to_b_during_m': _max(to_b[during]),
             'max_distance_to_b_after_m': _max(to_b[after]),

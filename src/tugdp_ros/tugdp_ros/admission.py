@@ -92,20 +92,23 @@ class Admission:
             k = graph.step_of(stamp.sec, stamp.nanosec, self.h_ns)
         except ValueError as exc:
             return self.reject(topic, f'{exc}')
+        why = None
         if k < self.next_step[topic]:
-            return self.reject(topic, f'stamp {k * self.h_ns * 1e-9:.3f} s goes backwards (expected >= '
-                                      f'{self.next_step[topic] * self.h_ns * 1e-9:.3f} s)')
-        bad = non_finite(msg)
+            why = (f'stamp {k * self.h_ns * 1e-9:.3f} s goes backwards (expected >= '
+                   f'{self.next_step[topic] * self.h_ns * 1e-9:.3f} s)')
+        bad = non_finite(msg) if why is None else None
         if bad:
-            return self.reject(topic, f'{bad} is not finite')
-        check = self._checks.get(topic)
-        problem = check(msg) if check is not None else None
-        if problem:
-            return self.reject(topic, problem)
+            why = f'{bad} is not finite'
+        if why is None:
+            check = self._checks.get(topic)
+            why = check(msg) if check is not None else None
+        if why:
+            return self.reject(topic, why)
         self.next_step[topic] = k + 1
         return k
 
-    def reject(self, topic: str, why: str) -> None:
+    def reject(self, topic: str, why: str) -> int | None:
+        """Count and warn about a message that fails admission; None (what admit returns then)."""
         self.rejected[topic] += 1
         self._warn(f'{topic}: rejected a message: {why} ({self.rejected[topic]} so far)')
         return None

@@ -66,6 +66,7 @@ class Listener(Protocol):
 
     started: bool
     clock_ns: int  # the latest /clock heard (sim time, ns); -1 before the first
+    waiting: list[str]  # what the plant last said the graph lacks
 
     def spin(self, timeout_s: float) -> None: ...
 
@@ -152,7 +153,8 @@ class Proc:
 def read_report(path: Path) -> dict[str, Any] | None:
     """A node's exit report, or None if it wrote none (or an unreadable one)."""
     try:
-        return json.loads(path.read_text())
+        report: dict[str, Any] = json.loads(path.read_text())
+        return report
     except (OSError, ValueError):
         return None
 
@@ -357,7 +359,10 @@ class ProgressListener:
         self.ready_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
         self.say_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
         if clock:
-            self.tool.node.create_subscription(String, graph.READY, lambda m: self.words.append(m.data), qos.SUB)
+            self.tool.node.create_subscription(String, graph.READY, self._on_word, qos.SUB)
+
+    def _on_word(self, msg: Any) -> None:
+        self.words.append(msg.data)
 
     def _on_clock(self, msg: Clock) -> None:
         self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)

@@ -114,6 +114,10 @@ class TugdpNode(Node):
         self.is_ready = False
         self.cpu_ready_s = 0.0  # CPU time (s) used until every subscription matched
 
+    def get_logger(self) -> Any:
+        """rclpy's logger of this node (rclpy's own method carries no annotations)."""
+        return super().get_logger()  # type: ignore[no-untyped-call]
+
     # -- endpoints ---------------------------------------------------------------------
     def topic_name(self, topic: str) -> str:
         """The name it uses for a graph topic: as is, but for a fleet node (in namespace

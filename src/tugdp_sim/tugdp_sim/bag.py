@@ -136,7 +136,7 @@ def cdr_stamp_ns(data: bytes, offset: int = 4) -> int:
         raise BagError(f'CDR payload of {len(data)} bytes is too short for a stamp at byte {offset}')
     order = '<' if data[1] & 1 else '>'
     sec, nsec = struct.unpack_from(f'{order}iI', data, offset)
-    return sec * 1_000_000_000 + nsec
+    return int(sec) * 1_000_000_000 + int(nsec)
 
 
 # A message's stamp by its first field's type: a header or a time first (at byte 4), or a

@@ -116,8 +116,8 @@ class PlantNode(TugdpNode):
         self.t_reported = self.wall_time()  # ... of the last report of what is missing
         self.pub_progress = self.pubs[graph.PROGRESS] if self.progress_s else None
         self.report_topic = {i: graph.fleet_topic(graph.TUG_REPORT, i) for i in range(1, n + 1)}
-        profiles = {t: (qos.FLEET_SUB, SubscriptionEventCallbacks(
-            liveliness=lambda info, i=i: self.on_liveliness(i, info))) for i, t in self.report_topic.items()}
+        profiles = {t: (qos.FLEET_SUB, SubscriptionEventCallbacks(liveliness=self.liveliness_of(i)))
+                    for i, t in self.report_topic.items()}
         self.joined = self.join(self.on_step, tugs=self.fleet.tugs, profiles=profiles)
         self.listen(graph.READY, self.on_word)
         self.create_timer(min(0.01, deadlines.command_s / 4, deadlines.report_s / 4), self.on_tick, clock=self._wall)
@@ -135,6 +135,10 @@ class PlantNode(TugdpNode):
             self.lockstep.word_join(graph.tug_of(f[1]), f[2])
         elif f and f[0] == 'release':
             self.lockstep.word_release(int(f[1]), graph.tug_of(f[2]))
+
+    def liveliness_of(self, i: int) -> Any:
+        """The liveliness event callback of tug i's report reader."""
+        return lambda info: self.on_liveliness(i, info)
 
     def on_liveliness(self, i: int, info: Any) -> None:
         """Tug i's report writer: liveliness lost (not_alive_count up) marks it dead until it joins again."""

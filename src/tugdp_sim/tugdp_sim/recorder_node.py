@@ -76,7 +76,7 @@ class RecorderNode(TugdpNode):
             except OSError as exc:
                 raise ValueError(f'parameter attachments: cannot read {f}: {exc.strerror}') from None
         self.first_field: dict[str, str] = {}  # topic -> the type of its messages' first field (their stamp)
-        records = []
+        records: list[bag.Topic] = []
         for name, type_name in zip(names, types, strict=True):
             try:
                 cls = message_class(type_name)
@@ -195,7 +195,7 @@ class RecorderNode(TugdpNode):
             self.exit_code = 1
             self.done = True
 
-    def finish(self, executor: Any) -> None:
+    def finish(self, executor: Any, diagnostics_sent: bool = True) -> None:
         """Drain: spin until nothing has arrived for 0.3 s (at most 30 s), then close the bag;
         at once when the bag could not be written (nothing more would reach it)."""
         idle_since = self.wall_time()

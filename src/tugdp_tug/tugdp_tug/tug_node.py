@@ -74,7 +74,8 @@ class TugNode(TugdpNode):
 
     def fresh(self) -> TugStage:
         """The tug as it starts, on its link over the run (from the run's seed)."""
-        return TugStage.from_values(self.values, tug=self.i)
+        stage: TugStage = TugStage.from_values(self.values, tug=self.i)
+        return stage
 
     def _check_ready(self) -> None:
         super()._check_ready()
