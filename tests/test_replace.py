@@ -443,12 +443,11 @@ def test_replace_values_become_commands() -> None:
 def test_the_launcher_keeps_what_the_plant_says_is_missing() -> None:
     from types import SimpleNamespace
 
-    from std_msgs.msg import String
-
+    from tugdp_msgs.msg import Progress
     from tugdp_ros import launcher
     shown: list[tuple] = []
-    listener = SimpleNamespace(started=False, waiting=[], progress=lambda *a: shown.append(a))
-    launcher.ProgressListener._on(listener, String(data=json.dumps({'waiting': ['control/wrench: no writer']})))
+    listener = SimpleNamespace(started=False, waiting=[], gate=-1, progress=lambda *a: shown.append(a))
+    launcher.ProgressListener._on(listener, Progress(started=False, gate=-1, waiting=['control/wrench: no writer']))
     assert not listener.started and listener.waiting == ['control/wrench: no writer'] and not shown
-    launcher.ProgressListener._on(listener, String(data=json.dumps({'t': 1.0, 'total': 9.0, 'wall': 0.5, 'missed': 0})))
+    launcher.ProgressListener._on(listener, Progress(started=True, t_s=1.0, total_s=9.0, wall_s=0.5, missed=0, gate=-1))
     assert listener.started and shown == [(1.0, 9.0, 0.5, 0)]

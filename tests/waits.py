@@ -6,7 +6,6 @@ with the end of its stderr."""
 from __future__ import annotations
 
 import contextlib
-import json
 import subprocess
 import threading
 import time
@@ -133,18 +132,16 @@ class Progress:
     probe's reader changes nothing the plant waits for."""
 
     def __init__(self, tool: Any) -> None:
-        from std_msgs.msg import String
-
         from tugdp_core import graph
+        from tugdp_msgs.msg import Progress
         from tugdp_ros import qos
         self.tool = tool
         self.t = -1.0
-        tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
+        tool.node.create_subscription(Progress, graph.PROGRESS, self._on, qos.SUB)
 
     def _on(self, msg: Any) -> None:
-        p = json.loads(msg.data)
-        if 't' in p:  # not the plant's report of what the graph lacks, before the start
-            self.t = max(self.t, float(p['t']))
+        if msg.started:  # not the plant's report of what the graph lacks, before the start
+            self.t = max(self.t, float(msg.t_s))
 
     def reached(self, t_s: float, proc: subprocess.Popen[str] | None = None, timeout_s: float = 60.0) -> None:
         """Spin the probe until the plant has announced sim time t_s (s): so many steps are done."""

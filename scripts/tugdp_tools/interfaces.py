@@ -53,7 +53,8 @@ CONTENT = {
     graph.READY: "a tugdp node's name once all its subscriptions matched (the plant also waits for the word of "
                  'every node of `ready_nodes`: the bundled ones); the tugs\' handshake: `tug_i join <nonce>`, '
                  '`plant grants tug_i <nonce> from <k>`, `plant lost tug_i`; the launcher\'s `tugdp_launcher@<k>`',
-    graph.PROGRESS: 'JSON: `t`, `total`, `wall` (s), `missed`; before the start `waiting` (what the graph lacks)',
+    graph.PROGRESS: ('`started`; sim time `t_s` and its end `total_s`, wall time `wall_s` (s), `missed` deadlines, '
+                     'the `gate` it waits at (-1 none); before the start `waiting` (what the graph lacks)'),
     graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
                        'position (m), orientation (quaternion), twist (m/s, rad/s) in `base_link`',
     graph.SCENE_ESTIMATE: 'the same for the estimate, `map` to `base_link_estimate` (FLU)',

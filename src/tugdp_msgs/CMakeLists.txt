@@ -8,6 +8,7 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/AllocationStatus.msg"
   "msg/Measurement.msg"
+  "msg/Progress.msg"
   "msg/ObserverState.msg"
   "msg/Reference.msg"
   "msg/ShipState.msg"

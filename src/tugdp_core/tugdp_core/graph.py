@@ -60,7 +60,7 @@ TOPICS: dict[str, Topic] = {
     CONSEQUENCE: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_BODY),
     DIAGNOSTICS: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_MAP),
     READY: Topic('std_msgs/msg/String', ''),
-    PROGRESS: Topic('std_msgs/msg/String', '', recorded=False),
+    PROGRESS: Topic('tugdp_msgs/msg/Progress', '', recorded=False),
     SCENE_TRUTH: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU, truth=True),
     SCENE_ESTIMATE: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU),
     SCENE_REFERENCE: Topic('geometry_msgs/msg/PoseStamped', FRAME_MAP_ENU),

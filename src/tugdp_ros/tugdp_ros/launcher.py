@@ -43,6 +43,7 @@ from std_msgs.msg import String
 
 from tugdp_core import graph, handshake
 from tugdp_core.build import step_at
+from tugdp_msgs.msg import Progress as ProgressMsg
 from tugdp_ros import qos, transport
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_CRASHED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
@@ -351,7 +352,7 @@ class ProgressListener:
         self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
-        self.tool.node.create_subscription(String, graph.PROGRESS, self._on, qos.SUB)
+        self.tool.node.create_subscription(ProgressMsg, graph.PROGRESS, self._on, qos.SUB)
         self.clock_sub: Any = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
             if clock else None
         # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
@@ -367,16 +368,16 @@ class ProgressListener:
     def _on_clock(self, msg: Clock) -> None:
         self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
 
-    def _on(self, msg: String) -> None:
-        p = json.loads(msg.data)
-        if 'waiting' in p:  # before the start
-            self.waiting = [str(w) for w in p['waiting']]
+    def _on(self, msg: Any) -> None:
+        """The plant's tugdp_msgs/Progress."""
+        if not msg.started:  # what the graph lacks
+            self.waiting = list(msg.waiting)
             return
         self.started = True
-        if 'gate' in p:
-            self.gate = int(p['gate'])
+        if msg.gate >= 0:
+            self.gate = int(msg.gate)
         if self.progress is not None:
-            self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
+            self.progress(float(msg.t_s), float(msg.total_s), float(msg.wall_s), int(msg.missed))
 
     def spin(self, timeout_s: float) -> None:
         self.tool.spin_once(timeout_s)

@@ -41,7 +41,6 @@ step in every run and the run equals the in-process one.
 """
 from __future__ import annotations
 
-import json
 import time
 from typing import Any
 
@@ -66,6 +65,7 @@ from tugdp_core.lockstep import (
     Wait,
 )
 from tugdp_core.values import ShipState, TugStatus
+from tugdp_msgs.msg import Progress
 from tugdp_ros import codecs, qos
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
@@ -296,19 +296,18 @@ class PlantNode(TugdpNode):
                                                  self.lockstep.stale, self.wall_s, lost))
 
     def tell_progress(self, now: float, gate: int = -1) -> None:
-        """Sim time, its end, wall time since the start (s) and missed deadlines, as JSON on
-        system/progress (wall-clock data: never recorded); at a gate, its step."""
+        """Sim time, its end, wall time since the start (s) and missed deadlines on
+        system/progress (wall-clock data: never recorded); at a gate, its step; before the
+        start, what the graph lacks."""
         if self.pub_progress is None:
             return
         self.t_progress = now
-        if self.lockstep.k < 0:  # before the start: what the graph lacks
-            self.pub_progress.publish(String(data=json.dumps({'waiting': self.waiting})))
-            return
-        p = {'t': self.lockstep.k * self.h, 'total': self.n * self.h, 'wall': now - self.t_start,
-             'missed': self.lockstep.missed}
-        if gate >= 0:
-            p['gate'] = gate
-        self.pub_progress.publish(String(data=json.dumps(p)))
+        ls = self.lockstep
+        started = ls.k >= 0
+        self.pub_progress.publish(Progress(
+            started=started, t_s=max(ls.k, 0) * self.h, total_s=self.n * self.h,
+            wall_s=now - self.t_start if started else 0.0, missed=ls.missed, gate=gate,
+            waiting=[] if started else list(self.waiting)))
 
     def report(self) -> dict[str, Any]:
         ls = self.lockstep
