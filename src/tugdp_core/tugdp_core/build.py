@@ -37,15 +37,14 @@ def target(v: Values) -> Vec:
 
 def tugs(v: Values) -> TugConfig:
     """The tug set: contact points (m, body FRD), push angles (rad), limits f_max (N)."""
-    return TugConfig(contact_x=np.array(v['tugs.contact_x_m'], dtype=float),
-                     contact_y=np.array(v['tugs.contact_y_m'], dtype=float),
-                     push_angle=np.radians(np.array(v['tugs.push_angle_deg'], dtype=float)),
-                     f_max=np.array(v['tugs.f_max_n'], dtype=float))
+    fleet: Fleet = Fleet.from_values(v)
+    return fleet.tugs()
 
 
 def steps(v: Values) -> int:
     """Number of control periods in the run."""
-    return round(float(v['run.duration_s']) / float(v['run.control_period_s']))
+    timing: Timing = Timing.from_values(v)
+    return timing.steps
 
 
 def step_at(t: float, h: float) -> int:

@@ -3,13 +3,14 @@
 The time authority (the plant node) feeds it what it sees and carries out what it returns:
 
 events                                        actions
-  graph(now, waiting)  the graph as it looks    Publish(k)        publish step k (truth, /clock, status)
-  word_join(tug, nonce), word_release(k, tug)   Grant(tug, nonce, k)  say tug is counted from step k
-  liveliness_lost(tug)                          Lose(tug, k, how) / Rejoin(tug, k)  count it out / in
-  step_in(k, reported)  command and reports in  Await(k, tugs)    the join awaits the command (and these)
-  tick(now, got)       what step k has so far   Integrate(k, tugs)  take their reports, step the plant
-                                                Hold(k, zero)     no command in time: hold (or zero) forces
-                                                Wait(k) / Waiting(texts)  at a gate / what the graph lacks
+  graph(now, ready)    the graph is matched     Publish(k)        publish step k (truth, /clock, status)
+  published(now)       step k went out          Grant(tug, nonce, k)  say tug is counted from step k
+  word_join(tug, nonce), word_release(k, tug)   Lose(tug, k, how) / Rejoin(tug, k)  count it out / in
+  liveliness_lost(tug)                          Await(k, tugs)    the join awaits the command (and these)
+  step_in(k, reported, now)  command and reports in   Integrate(k)  take step k's reports, step the plant
+  tick(now, command_in, reported)  what step k has    Hold(k, zero, limit_s)  no command in time: hold
+                                                      (or zero) the forces
+                                                Wait(k)           at a gate, until the launcher releases it
                                                 Finish(k)         the run is over (its outcome follows)
 
 Step k starts once step k-1 integrated (Publish(k)); it ends when the allocator's command of
@@ -131,7 +132,6 @@ class Lockstep:
         asked to join: step 0 starts."""
         if self.k >= 0 or not ready or self.missing():
             return []
-        self.k = -1
         return self._publish(0, now)
 
     def published(self, now: float) -> None:

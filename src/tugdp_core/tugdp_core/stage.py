@@ -78,6 +78,18 @@ def _convert(hint: Any, value: Any) -> Any:
     return value
 
 
+_FIELDS: dict[type, tuple[tuple[str, str | None, Any], ...]] = {}
+
+
+def _fields(cls: type) -> tuple[tuple[str, str | None, Any], ...]:
+    """A config's fields, resolved once a process: (name, its scenario key or None for a
+    config of its own, its type)."""
+    if cls not in _FIELDS:
+        hints = typing.get_type_hints(cls)
+        _FIELDS[cls] = tuple((f.name, f.metadata.get('key'), hints[f.name]) for f in dataclasses.fields(cls))
+    return _FIELDS[cls]
+
+
 @dataclasses.dataclass(frozen=True)
 class StageConfig:
     """Base of a stage's configuration: every field a scenario key (`key`) or a config of its own."""
@@ -85,10 +97,9 @@ class StageConfig:
     @classmethod
     def scenario_keys(cls) -> tuple[str, ...]:
         """The scenario keys it reads, in declaration order."""
-        hints = typing.get_type_hints(cls)
         keys: list[str] = []
-        for f in dataclasses.fields(cls):
-            keys.extend(hints[f.name].scenario_keys() if 'key' not in f.metadata else (f.metadata['key'],))
+        for _, name, hint in _fields(cls):
+            keys.extend(hint.scenario_keys() if name is None else (name,))
         return tuple(dict.fromkeys(keys))
 
     @classmethod
@@ -96,19 +107,17 @@ class StageConfig:
         """Its values read from a scenario or a node's parameters (both already checked
         against tugdp_core.spec, once, where they were read); ConfigError naming the stage and
         the key of a missing one."""
-        hints = typing.get_type_hints(cls)
         kwargs = {}
         who = stage or cls.__qualname__
-        for f in dataclasses.fields(cls):
-            if 'key' not in f.metadata:  # a part of it that is a config of its own
-                kwargs[f.name] = hints[f.name].from_values(v, who)
+        for field, name, hint in _fields(cls):
+            if name is None:  # a part of it that is a config of its own
+                kwargs[field] = hint.from_values(v, who)
                 continue
-            name = f.metadata['key']
             try:
                 raw = v[name]
             except KeyError:
                 raise ConfigError(f'{who}: scenario key {name!r} is missing') from None
-            kwargs[f.name] = _convert(hints[f.name], raw)
+            kwargs[field] = _convert(hint, raw)
         return cls(**kwargs)
 
 

@@ -59,7 +59,7 @@ class TugdpNode(Node):
     rule of its message type (tugdp_ros.rules)."""
 
     NAME: ClassVar[str] = ''  # its row of tugdp_core.graph.NODES ('': a node outside the graph, e.g. a test's)
-    CONFIGS: ClassVar[tuple[Any, ...]] = ()  # stage classes and configs whose keys it reads (their .keys())
+    CONFIGS: ClassVar[tuple[Any, ...]] = ()  # stage classes and configs whose keys it reads (scenario_keys())
     TEARDOWN_S = 15.0  # longest finish + destroy + shutdown (s): acks take at most ACK_S
 
     @classmethod

@@ -46,11 +46,7 @@ H = 100_000_000
 def run(values: dict[str, Any], stages: dict[str, type[Stage[Any]]] = STAGES) -> list[tuple[str, int, dict]]:
     LOG.clear()
     loop = scheduler.build(values, stages, 1, set())
-    faults = scheduler.fault_plan(values, stages, 1)
     for k in range(loop.n + 1):
-        if k in faults:
-            name, make = faults[k]
-            loop.replace(name, make())
         loop.step(k)
     return list(LOG)
 

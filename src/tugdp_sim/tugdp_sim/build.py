@@ -11,7 +11,6 @@ import numpy as np
 
 from tugdp_core import build as core
 from tugdp_core.maths import Vec
-from tugdp_core.spec import Values
 from tugdp_core.stage import StageConfig, key
 from tugdp_sim.plant import Plant
 from tugdp_sim.sensors import Sensors
@@ -75,15 +74,3 @@ def sensors_of(c: SensorsConfig, seed: int) -> Sensors:
                    outlier_probability=c.outlier_probability, outlier_size=c.outlier_size_m,
                    rng_outlier=rng(seed, 'outlier'))
 
-
-def plant(v: Values, seed: int | None = None) -> Plant:
-    """The ship at A at rest with the initial bias; noise from `seed` (default: run.seed)."""
-    return plant_of(PlantConfig.from_values(v), int(v['run.seed']) if seed is None else int(seed))
-
-
-def sensors(v: Values, seed: int | None = None) -> Sensors:
-    """GNSS and gyro with their rates, noise and faults; noise from `seed` (default: run.seed)."""
-    return sensors_of(SensorsConfig.from_values(v), int(v['run.seed']) if seed is None else int(seed))
-
-
-steps = core.steps

@@ -95,11 +95,7 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     reports = graph.expand(graph.FLEET_TOPICS, len(sc['tugs.contact_x_m'])) if keep else ()
     rows.update({t: [] for t in reports})
     kept = [(rows[t].append, t) for t in topics]
-    faults = scheduler.fault_plan(sc, classes, seed)
     for k in range(n + 1):
-        if k in faults:
-            name, make = faults[k]
-            loop.replace(name, make())
         loop.step(k)
         for append, t in kept:
             append(board[t][0])

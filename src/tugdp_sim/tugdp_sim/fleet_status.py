@@ -19,7 +19,6 @@ from tugdp_core import graph
 from tugdp_core.spec import Values
 from tugdp_core.tugs import TugConfig
 from tugdp_core.values import TugReport
-from tugdp_tug import build as tug_build
 from tugdp_tug.tug import OFF, PUSHING, TugParams
 
 
@@ -86,11 +85,6 @@ class FleetStatus:
     def tau(self) -> np.ndarray:
         """The wrench the delivered forces give, B f (N, N, N m), body FRD."""
         return self.tugs.B @ self.force
-
-
-def fleet_status(v: Values) -> FleetStatus:
-    """The fleet's status at t_0 as the plant keeps it from the tug nodes' reports."""
-    return FleetStatus(core_build.tugs(v), [tug_build.tug(v, i).p for i in range(1, tug_build.count(v) + 1)])
 
 
 def gates(v: Values) -> tuple[int, ...]:

@@ -110,6 +110,7 @@ class PlantNode(TugdpNode):
         # the coordination (step out, reports in, deadlines, join, grant, lost, gates): a pure core
         self.lockstep = Lockstep(self.n, n, deadlines, frozenset(int(k) for k in gates if k >= 0))
         self.heard: set[str] = set()  # every word heard on system/ready
+        self.reports: dict[int, Any] = {}  # the reports of the step that came in last, by tug
         self.losses: list[dict[str, Any]] = []  # each tug lost or back: step, how
         self.waiting: list[str] = []  # what the graph still lacks, topic by topic
         self.t_graph = self.t_start = self.t_progress = 0.0  # wall times (s): the last look at the graph, ...
@@ -149,7 +150,7 @@ class PlantNode(TugdpNode):
 
     def on_step(self, k: int, msgs: dict[str, Any]) -> None:
         """Step k's command and every counted tug's report are in."""
-        self.reports: dict[int, Any] = {}
+        self.reports = {}
         for i in (self.lockstep.counted() if k < self.n else ()):
             msg = msgs.get(self.report_topic[i])  # (a stale step, completed after a missed deadline, may lack it)
             if msg is None:

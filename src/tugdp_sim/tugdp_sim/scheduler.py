@@ -22,6 +22,7 @@ from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.spec import Values
 from tugdp_core.stage import Stage, Stamped, Tick
@@ -55,6 +56,8 @@ class Lockstep:
     h: float  # control period (s)
     h_ns: int
     n: int  # the last step N
+    # step -> (slot, the stage it runs from then, or None: it runs no more), before the step
+    faults: Mapping[int, tuple[str, Callable[[], Stage[Any] | None]]] = field(default_factory=dict)
     board: dict[str, Stamped[Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -80,7 +83,10 @@ class Lockstep:
         self.plan()
 
     def step(self, k: int) -> None:
-        """Run every stage once for step k."""
+        """Run every stage once for step k (after the run plan's fault of step k, if any)."""
+        if k in self.faults:
+            name, make = self.faults[k]
+            self.replace(name, make())
         t_ns = k * self.h_ns
         tick = Tick(k, t_ns, self.h if k else 0.0)
         board = self.board
@@ -128,7 +134,6 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
     row `tug` stands for every tug) on scenario values `v` and `seed`, keeping the stages
     whose outputs another reads or `wanted` names. `remap`: (stage name, input topic) -> the
     board key it reads instead; `extra`: (position, stage) added to the order (the oracle)."""
-    from tugdp_core import build as core
     h = float(v['run.control_period_s'])
     n_tugs = len(v['tugs.contact_x_m'])
     kinds: list[tuple[str, Stage[Any]]] = []
@@ -181,7 +186,7 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
             (previous if before else now).append((t, at))
         slots.append(Slot(name, stage, tuple(now), tuple(previous), tuple(latest), tuple(fleet), outs,
                           stage.STOPS_BEFORE_LAST))
-    return Lockstep(slots, h, graph.period_ns(h), core.steps(v))
+    return Lockstep(slots, h, graph.period_ns(h), core_build.steps(v), fault_plan(v, stages, seed))
 
 
 def fault_plan(v: Values, stages: Mapping[str, type[Stage[Any]]],

@@ -110,11 +110,6 @@ def link_of(c: LinksConfig, i: int, seed: int) -> Link:
     return Link(link_params_of(c, i), c.timing.h, c.timing.steps, rng)
 
 
-def tug(v: Values, i: int) -> Tug:
-    """Tug i (1..N) from scenario values."""
-    return tug_of(TugsConfig.from_values(v), i)
-
-
 def link_params(v: Values, i: int) -> LinkParams:
     """Tug i's link settings (links.*) from scenario values."""
     return link_params_of(LinksConfig.from_values(v), i)
