@@ -42,8 +42,9 @@ PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'pytho
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
                'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets'}
 # What a package needs at run time without importing it: the tools decode the bag's
-# tugdp_msgs types by name (tugdp_ros.convert.message_class)
-RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}
+# tugdp_msgs types by name (tugdp_ros.convert.message_class), and an old bag's std_msgs/String
+# handshake (tugdp_ros.legacy)
+RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs', 'std_msgs'}}
 # Optional imports, only where a tool offers something extra (each guarded by its module)
 # bagseries: decode a bag of another ROS distribution's type store; live: the Foxglove SDK's
 # WebSocket server (pip, no rosdep key; the live view says so when it is missing)
@@ -365,3 +366,31 @@ def test_executables_install_where_ros2_run_looks(pkg: str) -> None:
     cfg = configparser.ConfigParser()
     cfg.read(SRC / pkg / 'setup.cfg')
     assert cfg['install']['install_scripts'] == f'$base/lib/{pkg}'
+
+
+def test_the_control_plane_is_typed_and_no_words_travel_in_strings() -> None:
+    """Readiness, the tugs' handshake, the gates, the exits, the outcome, the fleet events and
+    the progress are tugdp_msgs types; no graph topic is a std_msgs/String, the one
+    DiagnosticArray is dp/consequence (data: its values are numbers and tug numbers); and no
+    module of src/ or scripts/ uses std_msgs' String, or builds KeyValue pairs but the
+    consequence's codec. By type, read from the sources: whatever a topic is named."""
+    control = (graph.READY, graph.EXIT, graph.OUTCOME, graph.FLEET, graph.PROGRESS)
+    assert all(graph.TYPES[t].startswith('tugdp_msgs/msg/') for t in control)
+    assert [t for t, x in graph.TOPICS.items() if x.type == 'std_msgs/msg/String'] == []
+    diagnostics = [t for t, x in graph.TOPICS.items() if x.type == 'diagnostic_msgs/msg/DiagnosticArray']
+    assert diagnostics == [graph.CONSEQUENCE]
+    key_values = {SRC / 'tugdp_ros' / 'tugdp_ros' / 'codecs.py'}
+    found: dict[str, set[str]] = {}
+    for path in [*SRC.glob('*/*/*.py'), *(ROOT / 'scripts').rglob('*.py')]:
+        if '/test/' in str(path):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names: set[str] = set()
+            if isinstance(node, ast.ImportFrom) and node.module in ('std_msgs.msg', 'diagnostic_msgs.msg'):
+                names = {f'{node.module}.{a.name}' for a in node.names}
+            elif isinstance(node, ast.Attribute) and node.attr in ('String', 'KeyValue'):
+                names = {f'?.{node.attr}'}
+            bad = {n for n in names if n.endswith('.String') or (n.endswith('.KeyValue') and path not in key_values)}
+            if bad:
+                found.setdefault(str(path.relative_to(ROOT)), set()).update(bad)
+    assert found == {}

@@ -9,6 +9,9 @@ import numpy as np
 import pytest
 
 GOLDEN = Path(__file__).parent / 'data' / 'golden'
+# The control plane, not data: the golden bag's (from before its types: String words, DiagnosticArray
+# statuses) and today's
+CONTROL_PLANE = ('/system/ready', '/diagnostics', '/system/exit', '/system/outcome', '/system/fleet')
 
 
 def test_golden_summary_is_reproduced_from_its_bag() -> None:
@@ -42,7 +45,7 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     decode = bagseries.Decoder()  # the golden bag may predate today's message definitions
     for src, dst in ((GOLDEN / 'bag', old), (tmp_path / 'now', new)):
         for m in bag.read(src):
-            if m.topic not in ('/system/ready', '/diagnostics'):
+            if m.topic not in CONTROL_PLANE:
                 dst.setdefault(m.topic, {})[m.log_time_ns] = decode(m)
     # the recorded data topics (dp/consequence the 10th), and the scene's if the stored scenario has one
     # and each tug's report (a bag from before the tugs were nodes has none)

@@ -64,7 +64,7 @@ def test_the_fleet_is_one_row_expanded_per_tug(n: int) -> None:
 @pytest.mark.system
 def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
     """Each node, its row's class built in this process from a run's parameters file, publishes
-    and reads exactly the graph topics its row lists (and system/ready, its exit diagnostics,
+    and reads exactly the graph topics its row lists (and system/ready, system/exit,
     /clock of sim time), no other graph topic; a node asking for one its row lacks is refused."""
     import rclpy
 

@@ -243,7 +243,7 @@ def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subne
 
     # every recorded message the ship and the bridge published crossed the shore's link
     payload = sum(len(m.data) for m in bag.read(tmp_path / 'hosts' / 'bag')
-                  if m.topic not in ('/diagnostics', '/system/ready'))
+                  if not m.topic.startswith('/system/'))
     traffic = json.loads((tmp_path / 'hosts' / 'hosts' / 'traffic.json').read_text())
     assert traffic['shore']['rx_bytes'] >= payload > 0, (traffic, payload)
 

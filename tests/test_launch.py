@@ -427,11 +427,11 @@ def test_every_node_started_alone_ends_by_itself_and_the_bag_is_complete(tmp_pat
         exits = set()
         for conn, _, raw in reader.messages():
             counts[conn.topic] = counts.get(conn.topic, 0) + 1
-            if conn.topic == '/diagnostics':
-                exits |= {s.name for s in reader.deserialize(raw, conn.msgtype).status if s.hardware_id == 'tugdp'}
+            if conn.topic == '/system/exit':
+                exits.add(reader.deserialize(raw, conn.msgtype).node)
     assert counts['/ship/state'] == counts['/clock'] == counts['/tugs/command'] == steps, counts
-    assert exits == {f'tugdp/{n}' for n in procs}
-    assert counts['/diagnostics'] == len(procs) + 1  # and the plant's outcome
+    assert exits == set(procs) and counts['/system/exit'] == len(procs)
+    assert counts['/system/outcome'] == 1
     assert all(counts[f'/tug_{i}/report'] == steps - 1 for i in range(1, 5)), counts  # steps 0..N-1
 
 
@@ -444,7 +444,7 @@ def test_the_recorder_ends_within_its_timeout_naming_a_node_that_never_exited(tm
     # sending it (its own acknowledgements, its teardown): the recorder ends after the plant
     assert ended[graph.RECORDER][0] == 1 and 0.0 < ended[graph.RECORDER][1] < 10.0, ended
     assert all(c == 0 for n, (c, _) in ended.items() if n != graph.RECORDER), ended
-    assert 'no exit diagnostics from ghost within 1 s' in (out / 'logs' / 'recorder.log').read_text()
+    assert 'no exit counts from ghost within 1 s' in (out / 'logs' / 'recorder.log').read_text()
     from rosbags.highlevel import AnyReader
     with AnyReader([out / 'bag']) as reader:  # finalised all the same
         assert sum(1 for _ in reader.messages()) > 0

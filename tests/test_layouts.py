@@ -19,6 +19,7 @@ pytestmark = pytest.mark.system
 ROOT = Path(__file__).resolve().parent.parent
 SEED = 11
 DURATION_S = 30.0
+NODES_ONLY = ('/system/exit', '/system/fleet')  # what an in-process bag lacks: it has no nodes
 
 
 def tugdp_run(*args: str) -> subprocess.Popen[str]:
@@ -49,21 +50,22 @@ def test_composed_bag_equals_the_processes_bag_message_for_message(bags: dict[st
     got = bag_messages(bags['composed'])
     steps = round(DURATION_S / 0.1) + 1
     assert all(len(got[t]) == steps for t in ('/ship/state', '/tugs/command', '/dp/consequence'))
-    # every node's exit diagnostics and the plant's outcome, as from separate processes
-    assert {name for _, name in got['/diagnostics']} >= {'tugdp/plant', 'tugdp/observer', 'tugdp/smc'}
+    # every node's exit counts and the plant's outcome, as from separate processes
+    assert {name for _, name in got['/system/exit']} >= {'plant', 'observer', 'smc'}
+    assert len(got['/system/outcome']) == 1
 
 
 def test_composed_bag_equals_the_in_process_loop(bags: dict[str, Path]) -> None:
     from tugdp_analysis.replay import compare_bags
-    # the loop has no nodes, so no exit diagnostics: every data topic must agree
-    assert compare_bags(bags['composed'], bags['in-process'], skip=('/diagnostics',)) == []
+    # the loop has no nodes, so no exits and no fleet events: every data topic and the outcome must agree
+    assert compare_bags(bags['composed'], bags['in-process'], skip=NODES_ONLY) == []
 
 
 def test_compare_bags_sees_a_different_seed(bags: dict[str, Path], tmp_path: Path) -> None:
     from tugdp_analysis.replay import compare_bags
     other = tmp_path / 'other'
     finished(tugdp_run('--seed', str(SEED + 1), '--duration', str(DURATION_S), '--in-process', '--out', str(other)))
-    problems = compare_bags(bags['in-process'], other / 'bag', skip=('/diagnostics',))
+    problems = compare_bags(bags['in-process'], other / 'bag', skip=NODES_ONLY)
     assert any(p.startswith('/sensors/measurement') for p in problems), problems
 
 

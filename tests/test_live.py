@@ -5,7 +5,6 @@ is the bag of the same run."""
 from __future__ import annotations
 
 import asyncio
-import re
 import socket
 import subprocess
 from collections import Counter, defaultdict
@@ -19,9 +18,16 @@ from tugdp_core import graph
 ROOT = Path(__file__).resolve().parent.parent
 TUGDP = ROOT / 'scripts' / 'tugdp'
 # Written by one node each: the live view must give them in the bag's order
-MULTI_WRITER = {'/' + graph.DIAGNOSTICS, '/' + graph.READY}
-RECORDER_WORD = b'\x00\x01\x00\x00\t\x00\x00\x00recorder\x00\x00\x00\x00'  # String 'recorder', CDR LE, padded
+MULTI_WRITER = {'/' + graph.EXIT, '/' + graph.READY}
 UNSTAMPED = {'/' + graph.READY, *('/' + t for t in graph.SCENE_ERROR)}
+
+
+def recorder_ready() -> bytes:
+    """The recorder's readiness on system/ready as a raw reader gets it (CDR, padded)."""
+    from rclpy.serialization import serialize_message
+
+    from tugdp_msgs.msg import Handshake
+    return cdr(serialize_message(Handshake(kind=Handshake.READY, node=graph.RECORDER)))
 
 
 def cdr(data: bytes) -> bytes:
@@ -77,8 +83,8 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
         assert arrived, f'{topic}: nothing arrived'
         if topic in MULTI_WRITER:  # every arrival is one of the bag's
             extra = Counter(d for _, d in arrived) - Counter(d for _, d in messages)
-            extra.pop(RECORDER_WORD, None)  # the recorder's own word: once (of 5 runs) missing from its own bag
-            assert not extra, (topic, [re.findall(rb'tugdp/\w+', d) for d in extra])
+            extra.pop(recorder_ready(), None)  # the recorder's own readiness: once (of 5 runs) missing from its own bag
+            assert not extra, (topic, list(extra))
             continue
         tail = messages[-len(arrived):]
         if topic in UNSTAMPED:

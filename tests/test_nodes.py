@@ -86,14 +86,17 @@ def test_bag_is_read_by_rosbags_and_counts_match(runs: dict[str, Path]) -> None:
     counts = summary(d)['message_counts']
     assert {t: len(v) for t, v in msgs.items()} == counts
     assert {'/clock', '/ship/state', '/sensors/measurement', '/observer/state', '/guidance/reference',
-            '/control/wrench', '/tugs/command', '/tugs/status', '/allocation/status', '/diagnostics'} <= set(counts)
+            '/control/wrench', '/tugs/command', '/tugs/status', '/allocation/status', '/system/exit',
+            '/system/outcome'} <= set(counts)
     n = round(DURATION_S / 0.1) + 1
     assert counts['/clock'] == counts['/ship/state'] == counts['/tugs/command'] == n
     # log times are sim time: the k-th state is logged at k h
     assert [t for t, _ in msgs['/ship/state']] == [k * 100_000_000 for k in range(n)]
     meta = yaml.safe_load((d / 'bag' / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     assert meta['version'] == 9 and meta['storage_identifier'] == 'mcap'
-    assert {e['topic_metadata']['name']: e['message_count'] for e in meta['topics_with_message_count']} == counts
+    declared = {e['topic_metadata']['name']: e['message_count'] for e in meta['topics_with_message_count']}
+    assert {t: n for t, n in declared.items() if n} == counts  # and a topic nothing was sent on (system/fleet here)
+    assert declared.get('/system/fleet') == 0
 
 
 def test_mcap_is_a_ros2_profile_file_with_schemas_qos_and_statistics(runs: dict[str, Path]) -> None:
@@ -310,9 +313,8 @@ def up_and_spinning(p: subprocess.Popen[str], name: str = 'sensors') -> None:
     """Wait until node `name` spins: a probe offers a writer on each topic the node reads,
     and the node, once its subscriptions matched, says so on system/ready (a timer of its
     executor: it only fires while the node spins)."""
-    from std_msgs.msg import String
-
     from tugdp_core import graph
+    from tugdp_msgs.msg import Handshake
     from tugdp_ros import qos
     from tugdp_ros.convert import message_class
     from tugdp_ros.tool import ToolNode
@@ -322,7 +324,7 @@ def up_and_spinning(p: subprocess.Popen[str], name: str = 'sensors') -> None:
     with ToolNode('tugdp_test_writers') as tool:
         for t in sorted(reads):
             tool.node.create_publisher(message_class(graph.TYPES[t]), t, qos.PUB)
-        tool.node.create_subscription(String, graph.READY, lambda m: ready.append(m.data), qos.SUB)
+        tool.node.create_subscription(Handshake, graph.READY, lambda m: ready.append(m.node), qos.SUB)
         waits.spin_until(tool, lambda: name in ready, f'{name} on {graph.READY}', timeout_s=30.0, proc=p)
 
 
@@ -418,7 +420,7 @@ def test_a_node_whose_rclpy_teardown_crashes_after_its_work_is_a_warning(tmp_pat
 
 
 def test_unacknowledged_exit_diagnostics_are_judged_by_what_the_recorder_recorded(tmp_path: Path) -> None:
-    """A node whose only fault is that no subscriber acknowledged its exit diagnostics (exit 1,
+    """A node whose only fault is that no subscriber acknowledged its exit counts (exit 1,
     or its teardown hung after that): a warning if the recorder's report lists them as
     recorded, a failure naming the node if not; any other unacknowledged topic fails at once."""
     from tugdp_ros import launcher
@@ -429,11 +431,11 @@ def test_unacknowledged_exit_diagnostics_are_judged_by_what_the_recorder_recorde
         (logs / f'{name}.json').write_text(json.dumps(report))
         return launcher.Proc(name=name, popen=None, log=None, report=logs / f'{name}.json')  # type: ignore[arg-type]
 
-    unacked = {'exit_code': 1, 'unacked': ['/diagnostics']}
+    unacked = {'exit_code': 1, 'unacked': ['/system/exit']}
     system = launcher.System(tmp_path, tmp_path / 'params.yaml', {})
     system.procs = {'allocator': proc('allocator', unacked), 'smc': proc('smc', unacked),
                     'observer': proc('observer', {'exit_code': 1, 'unacked': ['/observer/state']}),
-                    'recorder': proc('recorder', {'exit_code': 0, 'exit_diagnostics_from': ['allocator', 'plant']})}
+                    'recorder': proc('recorder', {'exit_code': 0, 'exits_recorded': ['allocator', 'plant']})}
     assert system.exit_problem(system.procs['allocator'], lifecycle.TEARDOWN_HUNG) is None
     assert system.exit_problem(system.procs['smc'], 1) is None
     assert 'observer: exited with code 1' in system.exit_problem(system.procs['observer'], 1)

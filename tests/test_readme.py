@@ -56,8 +56,9 @@ def test_the_by_hand_block_runs_as_written(tmp_path: Path) -> None:
     messages = list(bag.read(tmp_path / 'runs' / 'demo' / 'bag'))
     clock = [m for m in messages if m.topic == '/clock']
     assert len(clock) == round(10.0 / 0.1) + 1  # duration='10' in the block: every step recorded
-    from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.serialization import deserialize_message
-    names = {st.name for m in messages if m.topic == '/diagnostics'
-             for st in deserialize_message(m.data, DiagnosticArray).status}
-    assert names == {f'tugdp/{n}' for n in graph.start_order(4)}  # each node's exit diagnostics, the plant's outcome
+
+    from tugdp_msgs.msg import NodeExit
+    names = {deserialize_message(m.data, NodeExit).node for m in messages if m.topic == '/system/exit'}
+    assert names == set(graph.start_order(4))  # each node's exit counts
+    assert sum(m.topic == '/system/outcome' for m in messages) == 1  # the plant's outcome

@@ -157,8 +157,7 @@ import secrets
 
 from rclpy.duration import Duration
 from rclpy.qos import LivelinessPolicy
-from std_msgs.msg import String
-from tugdp_msgs.msg import TugCommand, TugReport
+from tugdp_msgs.msg import Handshake, TugCommand, TugReport
 
 I, F_MAX, N = int(sys.argv[1]), float(sys.argv[2]), int(sys.argv[3])
 NAME = f'tug_{I}'
@@ -176,21 +175,20 @@ class MyTug:
         self.pending = {}  # step -> command heard before the grant
         self.asked = False
         self.report = self.node.create_publisher(TugReport, f'/{NAME}/report', REPORT)
-        self.ready = self.node.create_publisher(String, '/system/ready', PUB)
+        self.ready = self.node.create_publisher(Handshake, '/system/ready', PUB)
         self.commands = self.node.create_subscription(TugCommand, '/tugs/command', self.on_command, SUB)
-        self.node.create_subscription(String, '/system/ready', self.on_word, SUB)
+        self.node.create_subscription(Handshake, '/system/ready', self.on_word, SUB)
         self.node.create_timer(0.05, self.ask)
 
     def ask(self):
         if not self.asked and self.commands.get_publisher_count() and self.report.get_subscription_count() >= 2:
             self.asked = True
-            self.ready.publish(String(data=NAME))
-            self.ready.publish(String(data=f'{NAME} join {self.nonce}'))
+            self.ready.publish(Handshake(kind=Handshake.READY, node=NAME))
+            self.ready.publish(Handshake(kind=Handshake.JOIN, node=NAME, nonce=self.nonce))
 
     def on_word(self, msg):
-        f = msg.data.split()
-        if f[:4] == ['plant', 'grants', NAME, self.nonce] and self.first is None:
-            self.first = int(f[5])
+        if msg.kind == Handshake.GRANT and msg.node == NAME and msg.nonce == self.nonce and self.first is None:
+            self.first = msg.k
             for k in sorted(self.pending):
                 self.step(k, self.pending[k])
 
@@ -312,8 +310,8 @@ def test_a_tug_of_the_users_replaces_tug_2_and_the_ship_moves_as_with_the_bundle
     assert len(states) == len(want) == STEPS + 1
     for a, b in zip(states, want, strict=True):
         assert list(a.eta) == list(b.eta) and list(a.nu) == list(b.nu), stamp_ns(a)
-    words = [m.data for _, m in messages(out / 'bag', '/system/ready')]
-    assert any(w.startswith('plant grants tug_2 ') and w.endswith(' from 0') for w in words), words
+    said = [m for _, m in messages(out / 'bag', '/system/ready')]
+    assert any((m.kind, m.node, m.k) == (m.GRANT, 'tug_2', 0) for m in said), said
 
 
 @pytest.mark.system
@@ -385,7 +383,7 @@ def test_the_plant_names_what_the_graph_lacks(tmp_path: Path) -> None:
     assert 'tugs/status: 3 of 4 readers (seen: allocator, consequence, recorder;' in line, line
     assert "observer/state: no writer; not the graph's QoS (reliable, transient-local): bad_observer" in line, line
     # the readers of the estimate have no writer to match, so they have not said so on system/ready
-    assert 'system/ready: no word yet from consequence, recorder, smc' in line, line
+    assert 'system/ready: not ready yet: consequence, recorder, smc' in line, line
     assert line.count(' | ') == 2, line  # nothing else lacks
 
 

@@ -222,7 +222,7 @@ def test_a_killed_tug_process_is_counted_lost_at_its_step_and_a_restarted_one_re
 def test_a_silent_tug_is_survived_and_the_radio_link_is_the_same_across_nodes(tmp_path: Path) -> None:
     """tug-silent on the paper's four tugs, shortened, with tug 2's link losing commands in
     bursts meanwhile: tug_1's process killed at 10 s is never back, the recorder ends without
-    its exit diagnostics, the run exits 0, and every signal equals the in-process run's."""
+    its exit counts, the run exits 0, and every signal equals the in-process run's."""
     f = short(tmp_path, 'tug-silent', 25.0, faults__kill_s=10.0, links__p_good_bad='[0.0, 0.2, 0.0, 0.0]',
               links__p_bad_good='[1.0, 0.3, 1.0, 1.0]', links__loss_from_s='[5.0]', links__loss_until_s='[20.0]')
     nodes, inproc = run_both(tmp_path, f)

@@ -439,7 +439,7 @@ class RelayedProgress:
         self.started = False
         self.clock_ns = -1
         self.gate = -1  # the plant's gate for a tug's process fault (-1: none)
-        self.words: list[str] = []  # what the relay heard on system/ready
+        self.heard: list[Any] = []  # the Handshake messages the relay heard on system/ready
         self.progress = progress
         self.host = host
         self.log = log
@@ -466,8 +466,9 @@ class RelayedProgress:
             if 'clock_ns' in p:
                 self.clock_ns = max(self.clock_ns, int(p['clock_ns']))
                 continue
-            if 'word' in p:
-                self.words.append(str(p['word']))
+            if 'handshake' in p:
+                from tugdp_msgs.msg import Handshake
+                self.heard.append(Handshake(**p['handshake']))
                 continue
             self.started = True
             if 'gate' in p:
@@ -476,10 +477,10 @@ class RelayedProgress:
             if self.progress is not None:
                 self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
 
-    def say(self, word: str) -> None:
-        """A word on system/ready, said by the relay on its host (a gate released)."""
+    def say(self, msg: Any) -> None:
+        """A Handshake on system/ready, said by the relay on its host (a gate released)."""
         assert self.proc.stdin is not None
-        self.proc.stdin.write(word.encode() + b'\n')
+        self.proc.stdin.write(json.dumps(fields(msg)).encode() + b'\n')
         self.proc.stdin.flush()
 
     def close(self) -> None:
@@ -497,6 +498,11 @@ class RelayedProgress:
         self._log.close()
 
 
+def fields(msg: Any) -> dict[str, Any]:
+    """A Handshake's fields, for the pipe between the launcher and its relay."""
+    return {'kind': msg.kind, 'node': msg.node, 'nonce': msg.nonce, 'k': msg.k}
+
+
 @contextlib.contextmanager
 def layout(out: Path) -> Iterator[dict[str, Any]]:
     """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
@@ -510,8 +516,9 @@ def layout(out: Path) -> Iterator[dict[str, Any]]:
 
 def relay(clock: bool = False) -> int:
     """Print the plant's progress messages heard on this host as JSON lines (and, with
-    `clock`, /clock, the plant's fault gates and the words on system/ready), until stopped;
-    each line on stdin is said on system/ready (the launcher releasing a gate)."""
+    `clock`, /clock, the plant's fault gates and the handshake on system/ready), until stopped;
+    each line on stdin (a Handshake's fields) is said on system/ready (the launcher releasing a gate)."""
+    from tugdp_msgs.msg import Handshake
     from tugdp_ros.launcher import ProgressListener
 
     def show(t: float, total: float, wall: float, missed: int) -> None:
@@ -531,15 +538,15 @@ def relay(clock: bool = False) -> int:
                 gate = listener.gate
                 if gate >= 0:
                     print(json.dumps({'gate': gate}), flush=True)
-            for word in listener.words[heard:]:
-                print(json.dumps({'word': word}), flush=True)
-            heard = len(listener.words)
+            for msg in listener.heard[heard:]:
+                print(json.dumps({'handshake': fields(msg)}), flush=True)
+            heard = len(listener.heard)
             with contextlib.suppress(BlockingIOError):
                 pending += os.read(sys.stdin.fileno(), 1 << 12)
             *lines, pending = pending.split(b'\n')
             for line in lines:
                 if line.strip():
-                    listener.say(line.decode().strip())
+                    listener.say(Handshake(**json.loads(line)))
     except (KeyboardInterrupt, BrokenPipeError):
         return 0
     finally:

@@ -46,13 +46,14 @@ CONTENT = {
                              '`available`[N], `unreachable`[6] (+X, -X, +Y, -Y, +N, -N)',
     graph.CONSEQUENCE: 'one status: level OK / WARN (tugs whose loss would lose position) / ERROR; `margin` '
                        '(capability along the load / its magnitude - 1), the load [N, N, N m] body',
-    graph.DIAGNOSTICS: "the plant's outcome (`tugdp/plant`: steps, missed deadlines, wall time (s), `lost_tugs`), "
-                       'each tug lost or back (`tugdp/fleet`, hardware_id `fleet`: `tug`, `event` lost / rejoined, '
-                       "`detected_by` deadline / liveliness / handshake) and each tugdp node's exit counts "
-                       '(`tugdp/<node>`, hardware_id `tugdp`: received, rejected per topic)',
-    graph.READY: "a tugdp node's name once all its subscriptions matched (the plant also waits for the word of "
-                 'every node of `ready_nodes`: the bundled ones); the tugs\' handshake: `tug_i join <nonce>`, '
-                 '`plant grants tug_i <nonce> from <k>`, `plant lost tug_i`; the launcher\'s `tugdp_launcher@<k>`',
+    graph.READY: "`kind`, `node`, `nonce`, `k`: READY (a tugdp node's name in the graph once every subscription "
+                 'matched; the plant also waits for every node of `ready_nodes`: the bundled ones), the tugs\' '
+                 'handshake JOIN (tug_i, its nonce), GRANT (tug_i, its nonce, from step `k`), LOST (tug_i), the '
+                 "launcher's RELEASE of gate `k` (tug_i it awaited, or empty)",
+    graph.EXIT: "a node's name, and per topic it read (`topics`, sorted) the messages `received` and `rejected`",
+    graph.OUTCOME: '`steps`, `steps_expected`, `missed_deadlines`, `stale_commands`, `wall_time_s` (s, wall), '
+                   '`lost_tugs` (tug_i at the end)',
+    graph.FLEET: '`tug` (i), `event` (LOST, REJOINED), `detected_by` (DEADLINE, LIVELINESS, HANDSHAKE), `text`',
     graph.PROGRESS: ('`started`; sim time `t_s` and its end `total_s`, wall time `wall_s` (s), `missed` deadlines, '
                      'the `gate` it waits at (-1 none); before the start `waiting` (what the graph lacks)'),
     graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
@@ -67,7 +68,9 @@ CONTENT = {
     graph.SCENE_ERROR[3]: 'the heading error psi - psi_d (rad, wrapped to [-pi, pi)); plots show it with `.@rad2deg`',
 }
 STAMPS = {
-    graph.DIAGNOSTICS: 't_N (outcome); the last step the node admitted (exit)',
+    graph.EXIT: 'the last step the node admitted',
+    graph.OUTCOME: 't_N',
+    graph.FLEET: 't_k of the step it happened at',
     graph.READY: 'unstamped',
     graph.PROGRESS: 'unstamped (wall clock)',
     **dict.fromkeys(graph.AT_SCENE_RATE, 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)'),
@@ -101,11 +104,11 @@ def topics_table() -> str:
         if name not in CONTENT:
             raise KeyError(f'tugdp_tools.interfaces.CONTENT: no description of topic {name}')
         writers = _names([n for n, spec in graph.NODES.items() if name in spec.publishes])
-        if name == graph.DIAGNOSTICS:
-            writers = '`plant` (outcome), every tugdp node (at exit)'
+        if name == graph.EXIT:
+            writers = 'every tugdp node (at exit)'
         elif name == graph.READY:
-            writers = 'every tugdp node (once matched)'
-        elif name == graph.PROGRESS:
+            writers = 'every tugdp node (once matched), `plant` (grant, lost), the launcher (release)'
+        elif name in (graph.PROGRESS, graph.OUTCOME, graph.FLEET):
             writers = _names([graph.TIME_AUTHORITY])
         readers = _readers(name)
         if name == graph.CLOCK:

@@ -48,10 +48,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
-from std_msgs.msg import String
 
 from tugdp_core import graph as topics
 from tugdp_core.join import StepJoin
+from tugdp_msgs.msg import Handshake
 from tugdp_ros import convert, qos, transport
 from tugdp_ros.convert import message_class
 from tugdp_ros.lifecycle import cpu_s, make_executor, spin_for, teardown
@@ -94,9 +94,9 @@ class Skeleton(Node):
         self.cpu_ready_s = 0.0
         self.last_heard = time.monotonic()
         self.heard: set[str] = set()
-        self.ready_pub = self.create_publisher(String, shared(name, topics.READY), qos.PUB)
+        self.ready_pub = self.create_publisher(Handshake, shared(name, topics.READY), qos.PUB)
         if name == 'plant':
-            self.create_subscription(String, topics.READY, lambda m: self.heard.add(m.data), qos.PUB)
+            self.create_subscription(Handshake, topics.READY, lambda m: self.heard.add(m.node), qos.PUB)
         self.pubs: dict[str, tuple[Any, Any]] = {}
         self.raw_pubs: dict[str, tuple[bytearray, int]] = {}  # with raw: topic -> (CDR, stamp offset)
         self.counts: dict[str, int] = {}
@@ -135,7 +135,7 @@ class Skeleton(Node):
         self.cpu_ready_s = cpu_s()
         if self.graph_name != 'plant':
             self.started = True
-            self.ready_pub.publish(String(data=self.graph_name))
+            self.ready_pub.publish(Handshake(kind=Handshake.READY, node=self.graph_name))
         elif self.heard >= set(NAMES) - {'plant'}:
             self.started = True
             self.t_last = time.perf_counter_ns()

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 START = ('plant', 'publish', '/ship/state')
-IGNORED = ('/system/ready', '/diagnostics')
+IGNORED = ('/system/ready', '/system/exit', '/system/outcome', '/system/fleet')  # the control plane: not per step
 
 
 def timeline(trace_dir: Path) -> dict[str, Any]:

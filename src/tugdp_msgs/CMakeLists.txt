@@ -7,10 +7,14 @@ find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/AllocationStatus.msg"
+  "msg/FleetEvent.msg"
+  "msg/Handshake.msg"
   "msg/Measurement.msg"
+  "msg/NodeExit.msg"
   "msg/Progress.msg"
   "msg/ObserverState.msg"
   "msg/Reference.msg"
+  "msg/RunOutcome.msg"
   "msg/ShipState.msg"
   "msg/TugCommand.msg"
   "msg/TugReport.msg"

@@ -9,7 +9,7 @@
 
   <exec_depend>tugdp_core</exec_depend>
   <exec_depend>tugdp_ros</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>tugdp_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
 

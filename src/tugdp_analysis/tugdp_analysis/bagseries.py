@@ -18,14 +18,16 @@ from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_core import scene as scene_core
-from tugdp_ros import cdr, codecs, convert
+from tugdp_msgs.msg import FleetEvent, NodeExit, RunOutcome
+from tugdp_ros import cdr, codecs, control, convert, legacy
 from tugdp_sim import bag
 from tugdp_sim import convert as sim_convert
 from tugdp_sim.closed_loop import SOURCES, Run
 from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
 
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
-DATA_TOPICS = [t for t in topics.RECORDED if t != topics.READY]  # the in-process bag: no readiness
+# The in-process bag: no handshake, no node exits, no fleet events (no nodes); the outcome
+DATA_TOPICS = [t for t in topics.RECORDED if t not in (topics.READY, topics.EXIT, topics.FLEET)]
 
 
 def data_topics(n: int) -> list[str]:
@@ -75,11 +77,40 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
             if k == n:
                 status = values[topics.TUG_STATUS][k]
                 lost = tuple(f'tug_{i + 1}' for i in range(n_tugs) if status.lost[i])
-                msgs.append((topics.DIAGNOSTICS, sim_convert.diagnostics_msg(t, n, n, 0, 0, wall_s, lost)))
+                msgs.append((topics.OUTCOME, control.outcome(t, n, n, 0, 0, wall_s, lost)))
             for topic, msg in msgs:
                 w.write(fq(topic), cdr.serialize(msg), t)
     finally:
         w.close()
+
+
+CONTROL = (topics.READY, topics.EXIT, topics.OUTCOME, topics.FLEET)  # not series: read by ControlPlane
+CONTROL_FQ = frozenset(fq(t) for t in CONTROL)
+
+
+class ControlPlane:
+    """The control plane a bag holds: the plant's outcome, each node's exit counts by node,
+    the fleet events in order (each {t_s, tug, event, detected_by, message})."""
+
+    def __init__(self) -> None:
+        self.outcome: RunOutcome | None = None
+        self.exits: dict[str, NodeExit] = {}
+        self.fleet: list[dict[str, Any]] = []
+
+    def add(self, topic: str, msg: Any) -> None:
+        if topic == legacy.DIAGNOSTICS:  # a bag from before the typed control plane
+            for m in legacy.diagnostics(msg):
+                self.add(fq(topics.FLEET if isinstance(m, FleetEvent) else
+                            topics.OUTCOME if isinstance(m, RunOutcome) else topics.EXIT), m)
+        elif topic == fq(topics.OUTCOME) and self.outcome is None:
+            self.outcome = msg
+        elif topic == fq(topics.EXIT):
+            self.exits[msg.node] = msg
+        elif topic == fq(topics.FLEET):
+            event, detected_by = control.event_name(msg)
+            self.fleet.append({'t_s': msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9,
+                               'tug': f'tug_{msg.tug}', 'event': event, 'detected_by': detected_by,
+                               'message': msg.text})
 
 
 class Decoder:
@@ -170,10 +201,11 @@ def read_scenario(bag_dir: Path) -> tuple[scenario.Scenario, dict[str, str]]:
 
 def read_series(bag_dir: Path, only: Collection[str] | None = None,
                 stride: int = 1) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Series indexed by step k (from each message's stamp), and per-topic counts, diagnostics
-    by status name, the stored scenario and the custom_data, from one pass over the bag.
+    """Series indexed by step k (from each message's stamp), and per-topic counts, the control
+    plane (the plant's outcome, each node's exit, the fleet events: a bag from before their
+    types through tugdp_ros.legacy), the stored scenario and the custom_data, from one pass.
 
-    `only` (graph topic names): decode only these, /clock, /diagnostics and ship/state; the series
+    `only` (graph topic names): decode only these, /clock, the control plane and ship/state; the series
     and counts then hold only theirs (a reader that needs a few topics of a long run).
     `stride`: decode only every stride-th step (k % stride == 0) and the last one; the series'
     rows are then those steps, at their times in `t`.
@@ -186,32 +218,25 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
     rows: dict[str, dict[int, Any]] = {fq(t): {} for t in topics.TYPES if t not in topics.AT_SCENE_RATE}  # no signal
     counts: dict[str, int] = {}
-    wanted = None if only is None else {fq(t) for t in (*only, topics.CLOCK, topics.DIAGNOSTICS, topics.SHIP_STATE)}
+    wanted = None if only is None else {fq(t) for t in (*only, topics.CLOCK, *CONTROL, topics.SHIP_STATE)} | {
+        legacy.DIAGNOSTICS}
     messages = list(bag.read(bag_dir, None if wanted is None else sorted(wanted)))
     decode = Decoder()
-    clock, diagnostics = fq(topics.CLOCK), fq(topics.DIAGNOSTICS)
+    clock = fq(topics.CLOCK)
     steps = {m.log_time_ns // h_ns for m in messages if m.topic == clock and m.log_time_ns % h_ns == 0}
     if stride < 1:
         raise ValueError(f'read_series: stride must be >= 1, got {stride}')
     if stride > 1 and steps:
         last = max(steps)
         steps = {k for k in steps if k % stride == 0 or k == last}
-    diag: dict[str, dict[str, str]] = {}  # status name (tugdp/<node>) -> its values
-    fleet: list[dict[str, Any]] = []  # each tug lost or back, as the plant said (tugdp/fleet), in order
+    plane = ControlPlane()
     for m in messages:
         counts[m.topic] = counts.get(m.topic, 0) + 1
-        if m.topic == diagnostics:
-            for st in decode(m).status:
-                values = {kv.key: kv.value for kv in st.values}
-                if st.name == sim_convert.FLEET_STATUS:
-                    fleet.append({'t_s': m.log_time_ns * 1e-9, 'tug': values.get('tug', ''),
-                                  'event': values.get('event', ''), 'detected_by': values.get('detected_by', ''),
-                                  'message': st.message})
-                    continue
-                diag.setdefault(st.name, {}).update(values)
+        if m.topic in CONTROL_FQ or m.topic == legacy.DIAGNOSTICS:
+            plane.add(m.topic, decode(m))
+            continue
         k, off = divmod(m.log_time_ns, h_ns)
-        if (m.topic in rows and m.topic not in (fq(topics.READY), diagnostics) and not off
-                and k in steps and k not in rows[m.topic]):
+        if m.topic in rows and not off and k in steps and k not in rows[m.topic]:
             rows[m.topic][k] = decode(m)
     states = rows[fq(topics.SHIP_STATE)]
     if not states:
@@ -245,7 +270,8 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
             missing = [sig.missing] * width if width else sig.missing
             s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in ks],
                                dtype=DTYPES.get(name))
-    return s, {'counts': counts, 'diagnostics': diag, 'fleet_events': fleet, 'scenario': sc, 'custom_data': custom}
+    return s, {'counts': counts, 'outcome': plane.outcome, 'exits': plane.exits, 'fleet_events': plane.fleet,
+               'scenario': sc, 'custom_data': custom}
 
 
 def write_series(series: dict[str, np.ndarray], out: Path) -> Path:

@@ -17,7 +17,7 @@ step's, unless they overtook its other scene messages), as the bag logs it. /clo
 the server's time (capability Time). Off the lockstep: nothing waits for it, and a viewer
 that connects late sees the run from then on.
 
-Unless `until_end` is false it ends by itself once the recorder's exit diagnostics (the
+Unless `until_end` is false it ends by itself once the recorder's exit (on system/exit, the
 run's last message) have been served, after `linger_s` for the viewers to take the rest.
 """
 from __future__ import annotations
@@ -46,7 +46,6 @@ DEFAULT_PORT = 8765  # Foxglove's default for a WebSocket connection
 NOT_SERVED = ('/rosout', '/parameter_events', '/' + graph.PROGRESS)
 DISCOVERY_S = 0.5  # wall time between two looks at the graph's topics
 SERVING = 'serving'  # the word of its first line once the server listens
-RECORDER_EXIT = ('tugdp/' + graph.RECORDER).encode()  # the name of the recorder's exit diagnostics status
 SUBPROTOCOL = 'foxglove.sdk.v1'  # what the SDK's server speaks (foxglove.websocket.v1 renamed)
 OLD_SUBPROTOCOL = b'foxglove.websocket.v1'  # the same protocol's first name, which older viewers offer
 
@@ -55,7 +54,7 @@ USAGE = f"""usage: live [--ros-args -p port:=PORT -p tugs:=N -p until_end:=true|
 
 Serves a tugdp run's topics on the Foxglove WebSocket protocol at ws://{HOST}:PORT (default
 {DEFAULT_PORT}): every recorded topic of a fleet of N tugs (default 4) from the start, others as
-they appear; ends once the recorder's exit diagnostics are served (until_end, default true),
+they appear; ends once the recorder's exit (system/exit) is served (until_end, default true),
 linger_s (default 1 s) later, or at SIGINT/SIGTERM."""
 
 
@@ -83,7 +82,7 @@ class LiveBridge:
         self.clock_ns = 0  # the last /clock (ns of sim time)
         self.scene_ns = 0  # the latest scene step's stamp (its odometry, reference, markers)
         self.served: dict[str, int] = {}  # topic -> messages logged
-        self.ended_at: float | None = None  # wall time the recorder's exit diagnostics were served
+        self.ended_at: float | None = None  # wall time the recorder's exit was served
         for name in topics:
             self.serve(name if name.startswith('/') else '/' + name, graph.type_of(name))
         try:
@@ -126,9 +125,12 @@ class LiveBridge:
         self.subs.append(self.node.create_subscription(cls, name, self._on(name), profile, raw=True))
 
     def _on(self, name: str) -> Any:
+        from rclpy.serialization import deserialize_message
+
+        from tugdp_msgs.msg import NodeExit
         channel, first = self.channels[name], self.first_field[name]
         clock, scene = name == graph.CLOCK, name.lstrip('/') in graph.AT_SCENE_RATE
-        diagnostics, error = name == '/' + graph.DIAGNOSTICS, name.lstrip('/') in graph.SCENE_ERROR
+        exits, error = name == '/' + graph.EXIT, name.lstrip('/') in graph.SCENE_ERROR
 
         def log(data: bytes) -> None:
             t = bag.cdr_log_time_ns(data, first)
@@ -141,7 +143,7 @@ class LiveBridge:
                 self.scene_ns = max(self.scene_ns, t)
             channel.log(data, log_time=t)
             self.served[name] += 1
-            if diagnostics and RECORDER_EXIT in data:
+            if exits and deserialize_message(data, NodeExit).node == graph.RECORDER:
                 self.ended_at = time.monotonic()
         return log
 

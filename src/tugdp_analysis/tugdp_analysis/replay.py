@@ -88,11 +88,12 @@ class Replayer:
         for t in await_:
             self.node.create_subscription(message_class(types[t]), t, self._on(t), qos.SUB, raw=True)
         self.ready: set[str] = set()
-        from std_msgs.msg import String
-        self.node.create_subscription(String, topics.READY, self._on_ready, qos.SUB)
+        from tugdp_msgs.msg import Handshake
+        self.node.create_subscription(Handshake, topics.READY, self._on_ready, qos.SUB)
 
     def _on_ready(self, msg: Any) -> None:
-        self.ready.add(msg.data)
+        if msg.kind == msg.READY:
+            self.ready.add(msg.node)
 
     def _on(self, topic: str) -> Any:
         def cb(data: bytes) -> None:
@@ -151,13 +152,13 @@ def compare(recorded: dict[int, Any], captured: dict[int, Any]) -> tuple[int, fl
 
 # What may differ between two runs of the same scenario and seed: the start-up handshake's
 # order, and the wall time in the plant's outcome.
-UNCOMPARED = ('/system/ready',)
-WALL_VALUES = ('wall_time_s',)
+UNCOMPARED = ('/' + topics.READY,)
+WALL_VALUES = ('wall_time_s',)  # of the plant's RunOutcome
 
 
 def bag_messages(bag_dir: Path) -> dict[str, dict[Any, Any]]:
-    """Every message of a bag, decoded, by topic: {stamp (ns): msg}, or for /diagnostics (many
-    nodes, one stamp) {(stamp, status name): msg} with the wall-clock values blanked."""
+    """Every message of a bag, decoded, by topic: {stamp (ns): msg}, or for system/exit (many
+    nodes, one stamp) {(stamp, node): msg}; the outcome's wall-clock values zeroed."""
     from rclpy.serialization import deserialize_message
 
     from tugdp_ros.convert import message_class
@@ -167,12 +168,11 @@ def bag_messages(bag_dir: Path) -> dict[str, dict[Any, Any]]:
             continue
         msg = deserialize_message(m.data, message_class(m.type))
         key: Any = m.log_time_ns
-        if m.topic == '/' + topics.DIAGNOSTICS:
-            key = (m.log_time_ns, ','.join(s.name for s in msg.status))
-            for st in msg.status:
-                for kv in st.values:
-                    if kv.key in WALL_VALUES:
-                        kv.value = ''
+        if m.topic == '/' + topics.EXIT:
+            key = (m.log_time_ns, msg.node)
+        elif m.topic == '/' + topics.OUTCOME:
+            for f in WALL_VALUES:
+                setattr(msg, f, 0.0)
         out.setdefault(m.topic, {})[key] = msg
     return out
 

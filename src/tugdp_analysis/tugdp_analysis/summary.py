@@ -1,6 +1,6 @@
 """summary.json from a bag alone: scenario, seed and mode from its metadata, the metrics from
-its messages, wall time and missed deadlines from the plant's final diagnostics, rejected
-messages from every node's exit diagnostics, and the measured effect of the scenario's faults.
+its messages, wall time and missed deadlines from the plant's outcome, rejected messages
+from every node's exit counts, and the measured effect of the scenario's faults.
 
     ros2 run tugdp_analysis summary BAG [--out DIR] [--no-plots]
 
@@ -33,12 +33,11 @@ DIRECTIONS = ('+X', '-X', '+Y', '-Y', '+N', '-N')
 def from_bag(bag_dir: Path) -> dict[str, Any]:
     series, info = bagseries.read_series(bag_dir)
     sc, custom = info['scenario'], info['custom_data']
-    plant = info['diagnostics'].get('tugdp/plant', {})
+    outcome = info['outcome']
     m = metrics.compute(series, sc)
-    wall = float(plant['wall_time_s']) if 'wall_time_s' in plant else None
-    rejected = {name.split('/', 1)[1]: {k.split(' ', 1)[1]: int(v) for k, v in values.items()
-                                        if k.startswith('rejected ')}
-                for name, values in info['diagnostics'].items()}
+    wall = float(outcome.wall_time_s) if outcome is not None else None
+    rejected = {node: {t: int(r) for t, r in zip(e.topics, e.rejected, strict=True) if r}
+                for node, e in info['exits'].items()}
     return {
         'scenario': custom.get('tugdp.scenario', sc.name),
         'seed': int(custom.get('tugdp.seed', sc['run.seed'])),
@@ -47,7 +46,7 @@ def from_bag(bag_dir: Path) -> dict[str, Any]:
         'wall_time_s': wall,
         'real_time_factor': None if not wall else float(series['t'][-1]) / wall,
         'steps': m.pop('steps'),
-        'missed_deadlines': int(plant.get('missed_deadlines', 0)),
+        'missed_deadlines': int(outcome.missed_deadlines) if outcome is not None else 0,
         **m,
         'rejected_messages': {n: r for n, r in sorted(rejected.items()) if r},
         'faults': fault_effects(series, sc, info['fleet_events']),
@@ -88,7 +87,7 @@ def consequence(s: dict[str, np.ndarray]) -> dict[str, Any]:
 def fault_effects(s: dict[str, np.ndarray], sc: Any, fleet_events: list[dict[str, Any]] | None = None
                   ) -> dict[str, Any]:
     """What each fault of the scenario did, measured against the truth; `fleet_events`: each
-    tug the plant counted lost or back, and how it saw it (the bag's tugdp/fleet diagnostics)."""
+    tug the plant counted lost or back, and how it saw it (the bag's system/fleet)."""
     t, eta = s['t'], s['eta']
     target = core_build.target(sc)
     to_b = np.hypot(eta[:, 0] - target[0], eta[:, 1] - target[1])

@@ -20,8 +20,11 @@ TUG_STATUS = 'tugs/status'  # the fleet as its tugs report it: who pushes, limit
 TUG_REPORT = 'report'  # a tug's own report, in its namespace: tug_i/report (FLEET_TOPICS)
 ALLOCATION_STATUS = 'allocation/status'
 CONSEQUENCE = 'dp/consequence'  # OK / WARN / ERROR: the load held intact and after each single tug loss
-DIAGNOSTICS = 'diagnostics'  # the plant's run outcome and each node's exit counts
-READY = 'system/ready'  # a tugdp node's name once its subscriptions matched: information, not a gate
+# The control plane (tugdp_msgs types, docs/interfaces.md): no words in strings
+READY = 'system/ready'  # Handshake: readiness (information, not a gate), a tug's join, grant and loss, gates
+EXIT = 'system/exit'  # NodeExit: what each node received and rejected, once as it exits
+OUTCOME = 'system/outcome'  # RunOutcome: the plant's, once after its last step
+FLEET = 'system/fleet'  # FleetEvent: a tug counted lost or back
 PROGRESS = 'system/progress'  # the plant's wall-clock progress for the launcher; never recorded
 # The scene for RViz and Foxglove (REP-103/105 frames, standard types), at scene.rate_hz only
 SCENE_TRUTH = 'scene/odometry'  # nav_msgs/Odometry of the truth, base_link in map
@@ -58,8 +61,10 @@ TOPICS: dict[str, Topic] = {
     TUG_REPORT: Topic('tugdp_msgs/msg/TugReport', FRAME_BODY),
     ALLOCATION_STATUS: Topic('tugdp_msgs/msg/AllocationStatus', FRAME_BODY),
     CONSEQUENCE: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_BODY),
-    DIAGNOSTICS: Topic('diagnostic_msgs/msg/DiagnosticArray', FRAME_MAP),
-    READY: Topic('std_msgs/msg/String', ''),
+    READY: Topic('tugdp_msgs/msg/Handshake', ''),
+    EXIT: Topic('tugdp_msgs/msg/NodeExit', ''),
+    OUTCOME: Topic('tugdp_msgs/msg/RunOutcome', ''),
+    FLEET: Topic('tugdp_msgs/msg/FleetEvent', ''),
     PROGRESS: Topic('tugdp_msgs/msg/Progress', '', recorded=False),
     SCENE_TRUTH: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU, truth=True),
     SCENE_ESTIMATE: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU),
@@ -90,12 +95,13 @@ class Node:
 
 
 # Every node of the system by its default name. /clock (the time source of every sim-time
-# node), system/ready and each node's exit diagnostics, which every tugdp node has
+# node), system/ready and system/exit, which every tugdp node has
 # (NODE_BASE_PUBLISHES), aside. The plant publishes step k+1 once it has step k's command;
 # the recorder reads every recorded topic.
 NODES: dict[str, Node] = {
     'plant': Node('tugdp_sim', 'plant', reads=(TUG_COMMAND, TUG_REPORT),
-                  publishes=(SHIP_STATE, CLOCK, TUG_STATUS), listens=(READY,), announces=(PROGRESS,), sim_time=False),
+                  publishes=(SHIP_STATE, CLOCK, TUG_STATUS), listens=(READY,), announces=(PROGRESS, FLEET, OUTCOME),
+                  sim_time=False),
     'sensors': Node('tugdp_sim', 'sensors', reads=(SHIP_STATE,),
                     publishes=(MEASUREMENT,)),
     'observer': Node('tugdp_observer', 'observer', reads=(MEASUREMENT, TUG_STATUS), publishes=(OBSERVER_STATE,)),
@@ -120,14 +126,15 @@ NODES: dict[str, Node] = {
     'recorder': Node('tugdp_sim', 'recorder', reads=tuple(t for t in RECORDED if t not in AT_SCENE_RATE),
                      publishes=AT_SCENE_RATE),
 }
-# Every tugdp node publishes its word on system/ready and its exit diagnostics.
-NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, DIAGNOSTICS)
+# Every tugdp node says it is ready on system/ready and publishes its exit on system/exit.
+NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, EXIT)
 # Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
 # to it) and the recorder (which records it and draws the scene from it).
 TRUTH_READERS = ('sensors', 'recorder')
 SCENE_FROM = (SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND)  # what the scene of step k draws
 RECORDER = 'recorder'
 TIME_AUTHORITY = 'plant'
+LAUNCHER = 'tugdp_launcher'  # the launcher's listener: its name on system/ready (it releases gates)
 TUG = 'tug'  # the fleet's row: one node per tug of the scenario (fleet_names)
 # Topics of a fleet node, in its own namespace: tug i's is tug_i/<topic> from the root
 # (fleet_topic); a row that reads one reads every tug's (expand).

@@ -13,7 +13,7 @@ node's process group with SIGKILL once /clock reaches the fault's sim time, as a
 A tug's (faults.kill_node = tug_i) falls on an exact step: the plant pauses before the step
 (its fault_gates, {"gate": k} on system/progress), the launcher kills the tug's process and
 sees it gone, or at faults.restart_s starts it again and hears it ask to join, and releases
-the gate (tugdp_core.handshake). A tug whose process dies does not end the run: the plant
+the gate (a Handshake RELEASE on system/ready). A tug whose process dies does not end the run: the plant
 counts it lost and the others carry on; only the plant, the recorder or a node of the
 control chain ending badly does.
 What it did and saw (kills, the death it stopped on, the end) goes to logs/launcher.json with
@@ -39,12 +39,12 @@ from typing import IO, Any, Protocol
 import yaml  # rclpy's own dependency
 from ament_index_python.packages import get_package_prefix
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import String
 
-from tugdp_core import graph, handshake
+from tugdp_core import graph
 from tugdp_core.build import step_at
+from tugdp_msgs.msg import Handshake
 from tugdp_msgs.msg import Progress as ProgressMsg
-from tugdp_ros import qos, transport
+from tugdp_ros import control, qos, transport
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_CRASHED, TEARDOWN_HUNG
 from tugdp_ros.tool import ToolNode
 
@@ -169,7 +169,7 @@ class System:
     replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
     exit_walls: dict[str, float] = field(default_factory=dict)  # node -> when stop() saw it end (s since the epoch)
     gone: set[str] = field(default_factory=set)  # tugs whose process died (killed or not): no report expected
-    # node -> its fault, unless the bag holds its exit diagnostics (unconfirmed_problems)
+    # node -> its fault, unless the bag holds its exit counts (unconfirmed_problems)
     unconfirmed: dict[str, str] = field(default_factory=dict)
 
     def start(self, names: tuple[str, ...], placement: Placement | None = None, again: bool = False) -> None:
@@ -225,7 +225,7 @@ class System:
         return out
 
     def interrupt(self) -> None:
-        """SIGINT to every node still running: each finishes (its exit diagnostics, a short
+        """SIGINT to every node still running: each finishes (its exit counts, a short
         wait for acknowledgements) and exits; the recorder finalises the bag."""
         for p in self.procs.values():
             if not p.stopped and p.popen.poll() is None:
@@ -275,7 +275,7 @@ class System:
         """What is wrong with a node's exit, or None: exit 0, or a teardown that hung (its
         watchdog ended it) or crashed after the node's work was done (its report says exit 0):
         a warning. A
-        node whose only fault is that its exit diagnostics were never acknowledged is judged
+        node whose only fault is that its exit counts were never acknowledged is judged
         once the recorder has ended (unconfirmed_problems)."""
         if code == 0:
             return None
@@ -290,24 +290,24 @@ class System:
                   f'({signal.Signals(-code).name}; its stack in {log})', file=sys.stderr, flush=True)
             return None
         problem = f'{p.name}: exited with code {code} (log: {log})'
-        if code in (1, TEARDOWN_HUNG) and report is not None and report.get('unacked') == ['/' + graph.DIAGNOSTICS]:
+        if code in (1, TEARDOWN_HUNG) and report is not None and report.get('unacked') == ['/' + graph.EXIT]:
             self.unconfirmed[p.name] = problem
             return None
         return problem
 
     def unconfirmed_problems(self) -> list[str]:
-        """The nodes whose exit diagnostics no subscriber acknowledged (their only fault), judged
+        """The nodes whose exit counts no subscriber acknowledged (their only fault), judged
         by the recorder's report: recorded, nothing was lost (a warning: the acknowledgement
         did not come back, seen once in the hosts layout under load); not recorded, a problem."""
         report = self.procs[graph.RECORDER].read_report() if graph.RECORDER in self.procs else None
-        recorded = set(report.get('exit_diagnostics_from', ())) if report is not None else set()
+        recorded = set(report.get('exits_recorded', ())) if report is not None else set()
         problems = []
         for name, problem in self.unconfirmed.items():
             if name in recorded:
-                print(f'tugdp run: warning: {name}\'s exit diagnostics are in the bag but their acknowledgement '
+                print(f'tugdp run: warning: {name}\'s exit counts are in the bag but their acknowledgement '
                       f'never reached it ({problem})', file=sys.stderr, flush=True)
             else:
-                problems.append(f'{problem}; its exit diagnostics are not in the bag')
+                problems.append(f'{problem}; its exit counts are not in the bag')
         return problems
 
     def kill(self, name: str, clock_ns: int) -> dict[str, Any]:
@@ -337,7 +337,7 @@ class System:
         return {n: r for n, p in self.procs.items() if (r := p.read_report()) is not None}
 
 
-LISTENER = handshake.LAUNCHER  # the progress listener's node name (and its word on system/ready)
+LISTENER = graph.LAUNCHER  # the progress listener's node name (and its name on system/ready)
 
 
 class ProgressListener:
@@ -348,7 +348,7 @@ class ProgressListener:
         self.tool = ToolNode(LISTENER)
         self.started = False
         self.gate = -1  # the plant's gate it waits at for a fault to be played (-1: none)
-        self.words: list[str] = []  # what was said on system/ready (with a fault due)
+        self.heard: list[Handshake] = []  # what was said on system/ready (with a fault due)
         self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
         self.waiting: list[str] = []  # what the plant last said the graph lacks
         self.progress = progress
@@ -356,14 +356,11 @@ class ProgressListener:
         self.clock_sub: Any = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
             if clock else None
         # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
-        # waits for its word, sent once the plant's /clock has matched, so no fault comes too late
-        self.ready_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
-        self.say_pub = self.tool.node.create_publisher(String, graph.READY, qos.PUB) if clock else None
+        # waits for its readiness, sent once the plant's /clock has matched, so no fault comes too late
+        self.ready_pub = self.tool.node.create_publisher(Handshake, graph.READY, qos.PUB) if clock else None
+        self.say_pub = self.tool.node.create_publisher(Handshake, graph.READY, qos.PUB) if clock else None
         if clock:
-            self.tool.node.create_subscription(String, graph.READY, self._on_word, qos.SUB)
-
-    def _on_word(self, msg: Any) -> None:
-        self.words.append(msg.data)
+            self.tool.node.create_subscription(Handshake, graph.READY, self.heard.append, qos.SUB)
 
     def _on_clock(self, msg: Clock) -> None:
         self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
@@ -382,13 +379,13 @@ class ProgressListener:
     def spin(self, timeout_s: float) -> None:
         self.tool.spin_once(timeout_s)
         if self.ready_pub is not None and self.clock_sub.get_publisher_count():  # both exist or neither
-            self.ready_pub.publish(String(data=LISTENER))
+            self.ready_pub.publish(control.ready(LISTENER))
             self.ready_pub = None
 
-    def say(self, word: str) -> None:
-        """A word on system/ready (a gate released)."""
+    def say(self, msg: Handshake) -> None:
+        """A message on system/ready (a gate released)."""
         if self.say_pub is not None:
-            self.say_pub.publish(String(data=word))
+            self.say_pub.publish(msg)
 
     def close(self) -> None:
         self.tool.close()
@@ -403,15 +400,15 @@ def play_gate(system: System, listener: Any, fault: ProcessFault, h_s: float, pl
     if k == step_at(fault.kill_s, h_s) and tug not in system.gone:
         events['kills'].append(system.kill(tug, k * round(h_s * 1e9)))
         listener.gate = -1
-        listener.say(handshake.release(k))
+        listener.say(control.release(k))
         return True
     if fault.restart_s and k == step_at(fault.restart_s, h_s) and tug in system.gone:
-        listener.words.clear()
+        listener.heard.clear()
         system.start((tug,), placement, again=True)
         system.gone.discard(tug)
         started = time.monotonic()
         print(f'tugdp run: fault: {tug} started again at sim time {k * h_s:.1f} s', file=sys.stderr, flush=True)
-        while not any(handshake.parse(w)[:2] == ('join', tug) for w in listener.words):
+        while not any(m.kind == Handshake.JOIN and m.node == tug for m in listener.heard):
             if time.monotonic() - started > timeout_s:
                 raise LaunchError(f'{tug}, started again, did not ask to join within {timeout_s:g} s; see '
                                   f'{system.out / "logs" / (tug + ".log")}')
@@ -421,7 +418,7 @@ def play_gate(system: System, listener: Any, fault: ProcessFault, h_s: float, pl
             listener.spin(POLL_S / 10)
         events['restarts'].append({'node': tug, 'clock_ns': k * round(h_s * 1e9), 'started_wall': time.time()})
         listener.gate = -1
-        listener.say(handshake.release(k, tug))
+        listener.say(control.release(k, tug))
         return True
     return False
 

@@ -1,12 +1,13 @@
 """The base of every tugdp node: scenario keys as parameters (tugdp_ros.params), counted
-publishers, admitted subscriptions (tugdp_ros.admission), readiness on system/ready (information), the end
-of the run, a JSON report and exit diagnostics. Its process life is tugdp_ros.lifecycle.
+publishers, admitted subscriptions (tugdp_ros.admission), readiness on system/ready
+(information), the end of the run, a JSON report and its exit counts on system/exit
+(tugdp_ros.control). Its process life is tugdp_ros.lifecycle.
 
 The end of the run: a worker of the graph (tugdp_core.graph.WORKERS) also takes run.duration_s
 (`TugdpNode.scenario_keys`) and is done once it has sent the last of its per-step topics for the last
-step N; it then publishes its exit diagnostics, waits for their acknowledgement and exits by
-itself. The plant publishes its outcome on diagnostics (status 'tugdp/plant') after step N;
-the recorder ends on it and every node's exit diagnostics.
+step N; it then publishes its exit counts, waits for their acknowledgement and exits by
+itself. The plant publishes its outcome on system/outcome after step N; the recorder ends on
+it and every node's exit.
 
 A node is thin glue: it names itself, builds its cores from its parameters, converts
 messages (its package's convert module) and calls the cores.
@@ -21,25 +22,23 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from std_msgs.msg import String
 
 from tugdp_core import build as core_build
 from tugdp_core import graph
 from tugdp_core.join import StepJoin
 from tugdp_core.tugs import TugConfig
-from tugdp_ros import qos, rules
+from tugdp_msgs.msg import NodeExit
+from tugdp_ros import control, qos, rules
 from tugdp_ros.admission import Admission
-from tugdp_ros.convert import header, stamp_of, topic_class
+from tugdp_ros.convert import stamp_of, topic_class
 from tugdp_ros.lifecycle import cpu_s
 from tugdp_ros.params import BASE_KEYS, declare_option, declare_values
 
 TRACE_ENV = 'TUGDP_TRACE_DIR'
-PLANT_STATUS = f'tugdp/{graph.TIME_AUTHORITY}'  # the plant's diagnostics: the run outcome, then its exit
 END_KEYS = ('run.duration_s',)  # what a worker needs to know its last step
 ACK_S = 10.0  # longest wait (s, wall) at exit for every subscriber to acknowledge everything sent: past the
 # 3 s discovery lease (scripts/tugdp_env/fastdds_profile.xml) in which a killed tug's readers are removed, and
@@ -77,7 +76,7 @@ class TugdpNode(Node):
         """`name`: the ROS node name (default NAME); `keys`: the scenario keys to declare
         (default: scenario_keys()); `namespace`: its ROS namespace (default: the one it is
         started in); `graph_name`: its name in the graph (default the node name; a fleet
-        node's is tug_i), which its word on system/ready, its diagnostics and its report carry."""
+        node's is tug_i), which its readiness, its exit and its report carry."""
         super().__init__(name or self.NAME, namespace=namespace)
         self.graph_name = graph_name or self.get_name()
         self.row = graph.NODES.get(self.NAME, graph.Node('', ''))  # no endpoints outside the graph
@@ -108,7 +107,7 @@ class TugdpNode(Node):
             t: self._publisher(topic_class(t), t)
             for t in dict.fromkeys((*graph.NODE_BASE_PUBLISHES, *self.row.publishes, *self.row.announces))}
         self._ready_pub = self.pubs[graph.READY]
-        self.diag_pub = self.pubs[graph.DIAGNOSTICS]
+        self.exit_pub = self.pubs[graph.EXIT]
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
         self.is_ready = False
@@ -224,7 +223,7 @@ class TugdpNode(Node):
             self.is_ready = True
             self.cpu_ready_s = cpu_s()
             self._ready_timer.cancel()
-            self.send(self._ready_pub, String(data=self.graph_name))
+            self.send(self._ready_pub, control.ready(self.graph_name))
             self.get_logger().debug('ready: every subscription matched')
 
     # -- exit -----------------------------------------------------------------------------
@@ -233,31 +232,22 @@ class TugdpNode(Node):
                 'rejected': dict(self.rejected), 'exit_code': self.exit_code, 'unacked': list(self.unacked),
                 'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
 
-    def diagnostics(self) -> DiagnosticStatus:
-        """What this node received and rejected, published once at exit (and so recorded)."""
-        values = [KeyValue(key=f'received {t}', value=str(n)) for t, n in sorted(self.received.items())]
-        values += [KeyValue(key=f'rejected {t}', value=str(n)) for t, n in sorted(self.rejected.items())]
-        total = sum(self.rejected.values())
-        return DiagnosticStatus(level=DiagnosticStatus.WARN if total else DiagnosticStatus.OK,
-                                name=f'tugdp/{self.graph_name}', hardware_id='tugdp',
-                                message=f'{total} messages rejected' if total else 'no message rejected',
-                                values=values)
+    def final_exit(self) -> NodeExit:
+        """What this node received and rejected, published once at exit (and so recorded),
+        stamped with the last step it admitted."""
+        return control.node_exit(self.admission.last_step() * self.h_ns, self.graph_name, self.received,
+                                 self.rejected)
 
-    def final_diagnostics(self) -> DiagnosticArray:
-        """The exit diagnostics, stamped with the last step this node admitted."""
-        return DiagnosticArray(header=header(self.admission.last_step() * self.h_ns, graph.FRAME_MAP),
-                               status=[self.diagnostics()])
-
-    def finish(self, executor: Any, diagnostics_sent: bool = False) -> None:
-        """Publish the final diagnostics, wait (at most ACK_S in all) until every subscriber
+    def finish(self, executor: Any, exit_sent: bool = False) -> None:
+        """Publish the exit counts, wait (at most ACK_S in all) until every subscriber
         has acknowledged everything published, then write the report. Interrupted (SIGINT,
         SIGTERM: the run is being stopped, perhaps because a reader died, which never acks),
         the wait is INTERRUPTED_ACK_S and a missing acknowledgement is only logged."""
         limit = INTERRUPTED_ACK_S if self.interrupted else ACK_S
         end = self.wall_time() + limit
-        if not diagnostics_sent:
+        if not exit_sent:
             self._await_recorder(end)
-            self.send(self.diag_pub, self.final_diagnostics())
+            self.send(self.exit_pub, self.final_exit())
         for topic, pub in self._pubs.items():
             if self.published[topic] and not pub.wait_for_all_acked(
                     Duration(seconds=max(end - self.wall_time(), 0.01))):
@@ -275,18 +265,18 @@ class TugdpNode(Node):
         self.write_report()
 
     def _await_recorder(self, end: float) -> None:
-        """Wait (until wall time `end`) for the recorder's diagnostics reader to match this
+        """Wait (until wall time `end`) for the recorder's system/exit reader to match this
         node's writer, when the recorder is in the graph. Sent before it matched, the exit
-        diagnostics would be acknowledged by nobody and leave with this process (its
+        counts would be acknowledged by nobody and leave with this process (its
         transient-local history goes with it): seen in the hosts layout under load, where
         discovery of this one endpoint came after the run's last step."""
         if graph.RECORDER not in self.get_node_names() or self.graph_name == graph.RECORDER:
             return
-        while self.diag_pub.get_subscription_count() == 0 and self.wall_time() < end:
+        while self.exit_pub.get_subscription_count() == 0 and self.wall_time() < end:
             time.sleep(0.01)
-        if self.diag_pub.get_subscription_count() == 0:
-            self.get_logger().warning(f'{graph.DIAGNOSTICS}: the recorder\'s reader had not matched by the exit '
-                                      'deadline; the exit diagnostics may not be recorded')
+        if self.exit_pub.get_subscription_count() == 0:
+            self.get_logger().warning(f'{graph.EXIT}: the recorder\'s reader had not matched by the exit '
+                                      'deadline; the exit counts may not be recorded')
 
     def write_report(self) -> None:
         """The JSON report to `report_file` (if set), whole or not at all (a temporary, renamed)."""

@@ -1,10 +1,9 @@
-"""The plant's own diagnostics and the scene's messages (the data topics' are tugdp_ros.codecs')."""
+"""The scene's messages (the data topics' are tugdp_ros.codecs', the control plane's tugdp_ros.control's)."""
 from __future__ import annotations
 
 from typing import Any
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, Pose, PoseStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Float64
@@ -16,33 +15,6 @@ from tugdp_msgs.msg import ObserverState, Reference, ShipState, TugCommand, TugS
 from tugdp_ros.convert import header
 
 MARKER_TYPES = {'line_strip': Marker.LINE_STRIP, 'arrow': Marker.ARROW, 'cube': Marker.CUBE}
-
-
-def diagnostics_msg(t_ns: int, steps: int, expected: int, missed: int, stale: int, wall_s: float,
-                    lost_tugs: tuple[str, ...] = ()) -> DiagnosticArray:
-    """The run's outcome, published once at the end: recorded, so a bag tells its own story.
-    `lost_tugs`: the tugs counted lost at the end (no exit diagnostics to wait for from them)."""
-    ok = steps == expected and missed == 0
-    values = {'steps': steps, 'steps_expected': expected, 'missed_deadlines': missed, 'stale_commands': stale,
-              'wall_time_s': repr(wall_s), 'lost_tugs': ','.join(lost_tugs)}
-    st = DiagnosticStatus(level=DiagnosticStatus.OK if ok else DiagnosticStatus.WARN, name='tugdp/plant',
-                          message='run complete' if ok else f'{missed} missed deadlines, {steps}/{expected} steps',
-                          hardware_id='simulation', values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-    return DiagnosticArray(header=header(t_ns, graph.FRAME_MAP), status=[st])
-
-
-FLEET_STATUS = 'tugdp/fleet'  # the plant's diagnostics of a tug lost or back (hardware_id 'fleet')
-
-
-def fleet_event_msg(t_ns: int, tug: int, event: str, detected_by: str, text: str) -> DiagnosticArray:
-    """A tug counted lost from step k (WARN) or back from it (OK), stamped t_k: which tug,
-    what happened, how it was seen (`deadline`: no report within the step deadline;
-    `liveliness`: its writer's liveliness lost; `handshake`: it asked to join and was granted)."""
-    st = DiagnosticStatus(level=DiagnosticStatus.WARN if event == 'lost' else DiagnosticStatus.OK, name=FLEET_STATUS,
-                          message=text, hardware_id='fleet',
-                          values=[KeyValue(key='tug', value=f'tug_{tug}'), KeyValue(key='event', value=event),
-                                  KeyValue(key='detected_by', value=detected_by)])
-    return DiagnosticArray(header=header(t_ns, graph.FRAME_MAP), status=[st])
 
 
 def set_pose(pose: Pose, eta: Any) -> Pose:

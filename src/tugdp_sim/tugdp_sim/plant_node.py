@@ -11,7 +11,7 @@ API: every per-step topic of tugdp_core.graph (/clock too, each tug's report) ha
 as many readers as the graph has, with the graph's QoS (graph.unmatched). Any node that keeps
 the contract of docs/interfaces.md can so take a bundled node's place. Seeing every endpoint
 does not mean every writer has matched every reader, and a writer that ends before a late
-reader matched takes its history with it: so sim time also waits for the word on
+reader matched takes its history with it: so sim time also waits for the readiness on
 system/ready of each node in `ready_nodes`, and for every tug's request to join (the
 handshake of tugdp_tug.tug_node), granted from step 0. After `graph_report_s` of waiting the
 plant logs what is missing (and sends it on system/progress), then as often again.
@@ -24,19 +24,19 @@ within `report_deadline_s` of the step's start, the command being in, is counted
 step k (zero force, unavailable; the allocator reallocates from step k+1); so is one whose
 report writer's liveliness is lost (a QoS event: its DDS participant stopped asserting it
 within graph.FLEET_LEASE_S, a dead process or a cut link, seen even while the plant is not
-waiting for it). Each loss and rejoin is published on diagnostics (tugdp/fleet, recorded)
-and said on system/ready (`plant lost tug_i`, which a live tug answers by asking to join
+waiting for it). Each loss and rejoin is published on system/fleet (FleetEvent, recorded)
+and a loss said on system/ready (Handshake LOST, which a live tug answers by asking to join
 again). A lost tug that asks to join is granted from the next step the plant publishes.
 
 The coordination itself (step k out, reports in, deadlines, join, grant, lost, gates) is
 tugdp_core.lockstep's, a pure core with events in and actions out: this node feeds it what
-it sees (the graph, words on system/ready, the step join, liveliness, wall time) and carries
+it sees (the graph, the handshake on system/ready, the step join, liveliness, wall time) and carries
 out its actions (publish a step, integrate, hold, count a tug lost or back, grant, finish).
 
 `fault_gates`: steps before which the plant pauses for the launcher to play a tug's process
 fault (the scenario's faults.kill_node = tug_i, kill_s, restart_s): it says {"gate": k} on
-system/progress and goes on once the launcher says `tugdp_launcher@k` on system/ready (with
-`tugdp_launcher@k tug_i`: once tug_i has also asked to join), so the fault falls on the same
+system/progress and goes on once the launcher releases gate k on system/ready (Handshake
+RELEASE; naming tug_i: once tug_i has also asked to join), so the fault falls on the same
 step in every run and the run equals the in-process one.
 """
 from __future__ import annotations
@@ -46,10 +46,9 @@ from typing import Any
 
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
-from std_msgs.msg import String
 
 from tugdp_core import build as core_build
-from tugdp_core import graph, handshake
+from tugdp_core import graph
 from tugdp_core.lockstep import (
     Action,
     Await,
@@ -65,11 +64,10 @@ from tugdp_core.lockstep import (
     Wait,
 )
 from tugdp_core.values import ShipState, TugStatus
-from tugdp_msgs.msg import Progress
-from tugdp_ros import codecs, qos
+from tugdp_msgs.msg import Handshake, Progress
+from tugdp_ros import codecs, control, qos
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
-from tugdp_sim.convert import diagnostics_msg, fleet_event_msg
 from tugdp_sim.stages import PlantStage
 
 NAME = 'plant'
@@ -109,7 +107,7 @@ class PlantNode(TugdpNode):
         self.n = core_build.Timing.from_values(v).steps
         # the coordination (step out, reports in, deadlines, join, grant, lost, gates): a pure core
         self.lockstep = Lockstep(self.n, n, deadlines, frozenset(int(k) for k in gates if k >= 0))
-        self.heard: set[str] = set()  # every word heard on system/ready
+        self.heard: set[str] = set()  # every node heard ready on system/ready
         self.reports: dict[int, Any] = {}  # the reports of the step that came in last, by tug
         self.losses: list[dict[str, Any]] = []  # each tug lost or back: step, how
         self.waiting: list[str] = []  # what the graph still lacks, topic by topic
@@ -128,14 +126,13 @@ class PlantNode(TugdpNode):
         return self.lockstep.k
 
     # -- events in --------------------------------------------------------------------------
-    def on_word(self, msg: Any) -> None:
-        word = msg.data
-        self.heard.add(word)
-        f = handshake.parse(word)
-        if f and f[0] == 'join':
-            self.lockstep.word_join(graph.tug_of(f[1]), f[2])
-        elif f and f[0] == 'release':
-            self.lockstep.word_release(int(f[1]), graph.tug_of(f[2]))
+    def on_word(self, msg: Handshake) -> None:
+        if msg.kind == Handshake.READY:
+            self.heard.add(msg.node)
+        elif msg.kind == Handshake.JOIN and graph.tug_of(msg.node):
+            self.lockstep.word_join(graph.tug_of(msg.node), msg.nonce)
+        elif msg.kind == Handshake.RELEASE and msg.k >= 0:
+            self.lockstep.word_release(msg.k, graph.tug_of(msg.node))
 
     def liveliness_of(self, i: int) -> Any:
         """The liveliness event callback of tug i's report reader."""
@@ -184,7 +181,7 @@ class PlantNode(TugdpNode):
             self.waiting.append(f'{graph.TUG_COMMAND}: the plant\'s own readers have not all matched a writer')
         if not self.ready_nodes <= self.heard:  # seeing endpoints is not every pair matched
             silent = ', '.join(sorted(self.ready_nodes - self.heard))
-            self.waiting.append(f'{graph.READY}: no word yet from {silent}')
+            self.waiting.append(f'{graph.READY}: not ready yet: {silent}')
         if self.lockstep.missing():
             silent = ', '.join(f'tug_{i}' for i in self.lockstep.missing())
             self.waiting.append(f'{graph.READY}: no request to join from {silent}')
@@ -275,8 +272,9 @@ class PlantNode(TugdpNode):
         # wall times for the bench only (how soon a dead tug is counted lost), never for the maths
         self.losses.append({'tug': a.tug, 'event': 'lost', 'step': a.k, 'detected_by': a.how,
                             'after_step_start_s': self.wall_time() - self.lockstep.t_step, 'epoch_s': time.time()})
-        self.send(self.diag_pub, fleet_event_msg(graph.stamp_ns(a.k, self.h_ns), a.tug, 'lost', a.how, text))
-        self.send(self.pubs[graph.READY], String(data=handshake.lost(f'tug_{a.tug}')))
+        self.send(self.pubs[graph.FLEET], control.fleet_event(graph.stamp_ns(a.k, self.h_ns), a.tug, 'lost', a.how,
+                                                              text))
+        self.send(self.pubs[graph.READY], control.lost(f'tug_{a.tug}'))
 
     def grant(self, a: Rejoin | Grant) -> None:
         if isinstance(a, Rejoin):
@@ -284,17 +282,18 @@ class PlantNode(TugdpNode):
             text = f'tug_{a.tug} back from step {a.k} (t = {a.k * self.h:.1f} s): asked to join, granted'
             self.get_logger().info(text)
             self.losses.append({'tug': a.tug, 'event': 'rejoined', 'step': a.k, 'detected_by': 'handshake'})
-            self.send(self.diag_pub, fleet_event_msg(graph.stamp_ns(a.k, self.h_ns), a.tug, 'rejoined', 'handshake',
-                                                     text))
+            self.send(self.pubs[graph.FLEET], control.fleet_event(graph.stamp_ns(a.k, self.h_ns), a.tug, 'rejoined',
+                                                                  'handshake', text))
             return
-        self.send(self.pubs[graph.READY], String(data=handshake.grant(f'tug_{a.tug}', a.nonce, a.k)))
+        self.send(self.pubs[graph.READY], control.grant(f'tug_{a.tug}', a.nonce, a.k))
 
     def finish_run(self, k: int) -> None:
         self.done = True
         self.wall_s = self.wall_time() - self.t_start
         lost = tuple(f'tug_{i + 1}' for i in range(self.fleet.n) if self.fleet.lost[i])
-        self.send(self.diag_pub, diagnostics_msg(graph.stamp_ns(k, self.h_ns), k, self.n, self.lockstep.missed,
-                                                 self.lockstep.stale, self.wall_s, lost))
+        ls = self.lockstep
+        self.send(self.pubs[graph.OUTCOME],
+                  control.outcome(graph.stamp_ns(k, self.h_ns), k, self.n, ls.missed, ls.stale, self.wall_s, lost))
 
     def tell_progress(self, now: float, gate: int = -1) -> None:
         """Sim time, its end, wall time since the start (s) and missed deadlines on

@@ -11,28 +11,28 @@ count, as it records garbage too), and publishes and records scene/odometry,
 scene/odometry_estimate, scene/reference and scene/markers stamped t_k. Every other step costs
 reading five stamps. Nothing waits for the scene and no node reads it.
 
-It ends by itself once it holds the plant's run outcome and the exit diagnostics of every node
-of `expected_nodes` but the tugs the outcome says are lost (at most `exit_timeout_s` after the
-outcome, then naming who is missing, exit 1), or on SIGINT/SIGTERM; either way it first drains
-what has arrived, then finalises the bag.
+It ends by itself once it holds the plant's run outcome (system/outcome) and the exit counts
+(system/exit) of every node of `expected_nodes` but the tugs the outcome says are lost (at
+most `exit_timeout_s` after the outcome, then naming who is missing, exit 1), or on
+SIGINT/SIGTERM; either way it first drains what has arrived, then finalises the bag.
 """
 from __future__ import annotations
 
 from pathlib import Path
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.serialization import deserialize_message
 
 from tugdp_core import build as core_build
 from tugdp_core import graph, scene
 from tugdp_core.join import StepJoin
+from tugdp_msgs.msg import NodeExit, RunOutcome
 from tugdp_ros import cdr, rules
 from tugdp_ros.admission import Admission
 from tugdp_ros.convert import message_class, time_msg, topic_class
 from tugdp_ros.lifecycle import OUTPUT_FAILED
 from tugdp_ros.lifecycle import main as run_node
-from tugdp_ros.node import PLANT_STATUS, TugdpNode
+from tugdp_ros.node import TugdpNode
 from tugdp_sim import bag
 from tugdp_sim.convert import SceneMessages
 
@@ -56,13 +56,13 @@ class RecorderNode(TugdpNode):
         extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
         files = list(param('attachments', [''], 'files stored in the MCAP as attachments'))
         self.expected = set(param('expected_nodes', list(graph.start_order(self.scene.tugs.n)),
-                                  "nodes whose exit diagnostics end the recording once the plant's outcome is in "
+                                  "nodes whose exit counts end the recording once the plant's outcome is in "
                                   '(but the tugs it counts lost at the end)'))
         self.expected.discard(self.graph_name)
         self.exit_timeout_s = float(param('exit_timeout_s', 20.0, "longest wait (s, wall) after the plant's "
-                                          'outcome for the exit diagnostics of the expected nodes', 0.1))
-        self.run_over_at: float | None = None  # wall time of the plant's first diagnostics
-        self.exited: set[str] = set()  # nodes whose exit diagnostics are recorded
+                                          'outcome for the exit counts of the expected nodes', 0.1))
+        self.run_over_at: float | None = None  # wall time of the plant's outcome
+        self.exited: set[str] = set()  # nodes whose exit counts are recorded
         self.output_error = ''  # why the bag could not be written ('' if it could)
         if not out:
             raise ValueError("parameter 'output': the bag folder is required")
@@ -87,6 +87,8 @@ class RecorderNode(TugdpNode):
             self.first_field[fq] = bag.first_field(cls)
             records.append(bag.Topic(fq, type_name, bag.qos_profiles(graph.DEPTH)))
         self.topic_names = [r.name for r in records]
+        # What ends the recording: the plant's outcome and every node's exit
+        self.ends = {self.resolve_topic_name(graph.OUTCOME): RunOutcome, self.resolve_topic_name(graph.EXIT): NodeExit}
         # The scene: its writers (for live viewers) and its topics in the bag, whatever its rate
         self.scene_pubs = {t: self.pubs[t] for t in spec.publishes}
         records += [bag.Topic(p.topic_name, graph.TYPES[t], bag.qos_profiles(graph.DEPTH))
@@ -110,15 +112,15 @@ class RecorderNode(TugdpNode):
     def _writer_for(self, i: int) -> Any:
         def write(data: bytes) -> None:
             topic = self.topic_names[i]
-            if self.writer.closed:  # only our own exit diagnostics, already written, or a failed disk
+            if self.writer.closed:  # only our own exit counts, already written, or a failed disk
                 return
             t = bag.cdr_log_time_ns(data, self.first_field[topic])
             if t is None:
                 t = self.get_clock().now().nanoseconds
             if not self._write(topic, data, t):
                 return
-            if topic == self.diag_pub.topic_name:
-                self._on_diagnostics_raw(data)
+            if topic in self.ends:
+                self._on_end_raw(topic, data)
             elif topic in self.scene_inputs:
                 self._scene_input(topic, data)
         return write
@@ -167,19 +169,17 @@ class RecorderNode(TugdpNode):
             self.send(pub, data)
             self._write(pub.topic_name, data, t)
 
-    def _on_diagnostics_raw(self, data: bytes) -> None:
-        """Note the plant's outcome and each node's exit diagnostics (hardware_id 'tugdp')."""
+    def _on_end_raw(self, topic: str, data: bytes) -> None:
+        """Note the plant's outcome (its lost tugs send nothing more) and each node's exit."""
         try:
-            statuses = deserialize_message(data, DiagnosticArray).status
-        except Exception:  # not a DiagnosticArray (garbage from outside the system): recorded, no end
+            msg = deserialize_message(data, self.ends[topic])
+        except Exception:  # not of its type (garbage from outside the system): recorded, no end
             return
-        for st in statuses:
-            if st.name == PLANT_STATUS and self.run_over_at is None:
-                self.run_over_at = self.wall_time()
-                lost = next((kv.value for kv in st.values if kv.key == 'lost_tugs'), '')
-                self.expected -= set(lost.split(','))  # a lost tug sends nothing more
-            if st.hardware_id == 'tugdp' and st.name.startswith('tugdp/'):
-                self.exited.add(st.name.removeprefix('tugdp/'))
+        if isinstance(msg, RunOutcome) and self.run_over_at is None:
+            self.run_over_at = self.wall_time()
+            self.expected -= set(msg.lost_tugs)
+        elif isinstance(msg, NodeExit):
+            self.exited.add(msg.node)
         self._check_end()
 
     def _check_end(self) -> None:
@@ -187,15 +187,15 @@ class RecorderNode(TugdpNode):
             return
         missing = sorted(self.expected - self.exited)
         if not missing:
-            self.get_logger().info("the plant's outcome and every node's exit diagnostics are in: finishing")
+            self.get_logger().info("the plant's outcome and every node's exit counts are in: finishing")
             self.done = True
         elif self.wall_time() - self.run_over_at > self.exit_timeout_s:
-            self.get_logger().error(f'no exit diagnostics from {", ".join(missing)} within {self.exit_timeout_s:g} s '
+            self.get_logger().error(f'no exit counts from {", ".join(missing)} within {self.exit_timeout_s:g} s '
                                     "of the plant's outcome: finishing without them")
             self.exit_code = 1
             self.done = True
 
-    def finish(self, executor: Any, diagnostics_sent: bool = True) -> None:
+    def finish(self, executor: Any, exit_sent: bool = True) -> None:
         """Drain: spin until nothing has arrived for 0.3 s (at most 30 s), then close the bag;
         at once when the bag could not be written (nothing more would reach it)."""
         idle_since = self.wall_time()
@@ -206,12 +206,12 @@ class RecorderNode(TugdpNode):
             now_seen = sum(self.received.values())
             if now_seen != seen:
                 seen, idle_since = now_seen, self.wall_time()
-        diag = self.final_diagnostics()
-        diag.header.stamp = time_msg(self.writer.t_max)  # the bag's last sim time
-        data = cdr.serialize(diag)  # serialised once: sent and recorded as the same bytes
-        self.send(self.diag_pub, data)
-        if self.diag_pub.topic_name in self.first_field:  # recorded directly: our own subscription would be late
-            self._write(self.diag_pub.topic_name, data, self.writer.t_max)
+        own = self.final_exit()
+        own.header.stamp = time_msg(self.writer.t_max)  # the bag's last sim time
+        data = cdr.serialize(own)  # serialised once: sent and recorded as the same bytes
+        self.send(self.exit_pub, data)
+        if self.exit_pub.topic_name in self.first_field:  # recorded directly: our own subscription would be late
+            self._write(self.exit_pub.topic_name, data, self.writer.t_max)
         if not self.writer.closed:
             try:
                 self.writer.close()
@@ -220,12 +220,12 @@ class RecorderNode(TugdpNode):
                                         'complete chunks are readable')
                 self.output_error = exc.strerror or str(exc)
                 self.exit_code = OUTPUT_FAILED
-        super().finish(executor, diagnostics_sent=True)
+        super().finish(executor, exit_sent=True)
 
     def report(self) -> dict[str, Any]:
         return {**super().report(), 'bag': str(self.writer.folder), 'recorded': dict(self.writer.counts),
                 'output_error': self.output_error, 'flushes': self.writer.flushes,
-                'scene_rejected': dict(self.scene_admission.rejected), 'exit_diagnostics_from': sorted(self.exited)}
+                'scene_rejected': dict(self.scene_admission.rejected), 'exits_recorded': sorted(self.exited)}
 
 
 def main() -> int:

@@ -9,27 +9,25 @@ and loss policy (tugdp_tug.tug: lag, rate limit, pushing / holding / ramping / o
 step k < N it publishes tug_i/report stamped t_k: the mean force it delivered over [t_k, t_k+1],
 its state, whether its command came, and what it offers for step k+1.
 
-Joining the ship (docs/interfaces.md, the handshake). Once its subscriptions have matched it
-says `tug_i` on system/ready, then asks to join: `tug_i join <nonce>` (a nonce of its
-process's own). The plant answers `plant grants tug_i <nonce> from <R>`: from step R the
-plant awaits and sums its reports. The tug steps from the command of step R on (what it
+Joining the ship (docs/interfaces.md, the handshake: tugdp_msgs/Handshake on system/ready).
+Once its subscriptions have matched it says READY (node tug_i), then asks to join: JOIN with
+a nonce of its process's own. The plant answers GRANT (node tug_i, its nonce, k = R): from
+step R the plant awaits and sums its reports. The tug steps from the command of step R on (what it
 hears before, from the writers' history, is the past) as a fresh tug: PUSHING a held 0 N,
-its link where the seed puts it at step R. A tug the plant has counted lost (`plant lost
-tug_i`: its report did not come within the step deadline) asks to join again.
+its link where the seed puts it at step R. A tug the plant has counted lost (LOST, node
+tug_i: its report did not come within the step deadline) asks to join again.
 """
 from __future__ import annotations
 
 import secrets
 from typing import Any
 
-from std_msgs.msg import String
-
 from tugdp_core import build as core_build
 from tugdp_core import graph
-from tugdp_core.handshake import join_request, parse
 from tugdp_core.stage import Stamped, Tick
 from tugdp_core.values import TugCommand
-from tugdp_ros import codecs
+from tugdp_msgs.msg import Handshake
+from tugdp_ros import codecs, control
 from tugdp_ros.lifecycle import main as run_node
 from tugdp_ros.node import TugdpNode
 from tugdp_tug.stages import TugStage
@@ -81,18 +79,19 @@ class TugNode(TugdpNode):
         super()._check_ready()
         if self.is_ready and not self.asked:
             self.asked = True
-            self.send(self.ready_pub, String(data=join_request(self.graph_name, self.nonce)))
+            self.send(self.ready_pub, control.join(self.graph_name, self.nonce))
 
-    def on_word(self, msg: Any) -> None:
-        word = parse(msg.data)
-        if word[:3] == ('grants', self.graph_name, self.nonce):
-            self.start_at(int(word[3]))
-        elif word == ('lost', self.graph_name) and self.first is not None:
+    def on_word(self, msg: Handshake) -> None:
+        if msg.node != self.graph_name:
+            return
+        if msg.kind == Handshake.GRANT and msg.nonce == self.nonce:
+            self.start_at(msg.k)
+        elif msg.kind == Handshake.LOST and self.first is not None:
             # counted lost while alive (its reports were late, its link was cut): it asks again
             self.get_logger().warning(f'the plant counts {self.graph_name} lost; asking to join again')
             self.first = None
             self.nonce = secrets.token_hex(8)
-            self.send(self.ready_pub, String(data=join_request(self.graph_name, self.nonce)))
+            self.send(self.ready_pub, control.join(self.graph_name, self.nonce))
 
     def start_at(self, k: int) -> None:
         """Granted from step k: a fresh tug on its link; the commands of steps >= k heard so far run."""
