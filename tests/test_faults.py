@@ -127,10 +127,10 @@ def test_killing_the_observer_stops_the_run_and_leaves_a_readable_bag(tmp_path: 
     assert left.stdout.strip() == ''
     # the killed observer, a writer to the others' shared-memory ports, kept them counted as
     # used after their listeners closed them: the launcher removed them for the next run
-    from tugdp_ros import launcher
+    from tugdp_ros import shm
     events = json.loads((out / 'logs' / 'launcher.json').read_text())
     assert any(n.startswith('fastrtps_port') for n in events['stale_dds_removed_after']), events
-    assert launcher.unheld_ports(launcher.domain_ports(int(os.environ['ROS_DOMAIN_ID']))) == []
+    assert shm.unheld_ports(shm.domain_ports(int(os.environ['ROS_DOMAIN_ID']))) == []
     with AnyReader([out / 'bag']) as r:
         n = sum(1 for c, t, raw in r.messages() if r.deserialize(raw, c.msgtype) is not None)
     assert n > 100

@@ -174,8 +174,7 @@ def test_the_launch_file_starts_every_node_of_the_graph_with_the_runs_parameters
         for name in names]
     assert all(n.parameters == [str(out / 'params.yaml')] for n in nodes)
     sc = bundled.load('paper').with_values(run__seed=3, run__duration_s=12.5)
-    expected = launching.parameters(sc, 3, launching.run_options(sc, 3, out / 'bag', out / 'scenario.yaml',
-                                                                 real_time_factor=2.0))
+    expected = launching.RunPlan(sc, out, real_time_factor=2.0).parameters()
     import yaml
     assert yaml.safe_load((out / 'params.yaml').read_text()) == expected
     stored = scenario.load_text((out / 'scenario.yaml').read_text(), out / 'scenario.yaml')
@@ -315,6 +314,7 @@ def test_the_launch_files_defaults_are_the_scenarios(monkeypatch: pytest.MonkeyP
 @pytest.mark.parametrize('values,match', [({'seed': 'x'}, 'launch argument seed'),
                                           ({'duration': 'long'}, 'launch argument duration'),
                                           ({'real_time_factor': '-1'}, 'launch argument real_time_factor'),
+                                          ({'layout': 'hosts'}, 'launch argument layout'),
                                           ({'scenario': 'no_such_scenario'}, 'no_such_scenario')])
 def test_a_bad_launch_argument_is_named(tmp_path: Path, values: dict[str, str], match: str) -> None:
     args = {'scenario_name': 'paper', 'out': str(tmp_path / 'run'), **values}
@@ -381,7 +381,7 @@ def run_alone(out: Path, duration_s: float, recorder: tuple[str, ...] = ()) -> d
     """Every node by its installed executable with the run's params file; each one's exit code
     and wall time (s) from the plant's exit to its own."""
     from ament_index_python.packages import get_package_prefix
-    params = launching.from_arguments('paper', seed='7', duration=str(duration_s), out=str(out))
+    params = launching.from_arguments('paper', seed='7', duration=str(duration_s), out=str(out)).params_file
     logs = out / 'logs'
     logs.mkdir()
     procs: dict[str, subprocess.Popen[bytes]] = {}

@@ -91,7 +91,7 @@ sys.exit(composed.main(sys.argv))
 def test_a_composed_node_raising_ends_the_run_naming_it_with_the_bag_finalised(tmp_path: Path) -> None:
     from tugdp_sim import launching
     out = tmp_path / 'run'
-    params = launching.from_arguments('paper', seed=str(SEED), duration='60', out=str(out))
+    params = launching.from_arguments('paper', seed=str(SEED), duration='60', out=str(out)).params_file
     script = tmp_path / 'raising.py'
     script.write_text(RAISING)
     r = subprocess.run([sys.executable, str(script), '--reports', str(out / 'logs'), '--ros-args', '--params-file',

@@ -359,9 +359,9 @@ def test_an_interrupted_node_skips_the_interpreters_exit_and_leaves_nothing(tmp_
     """A node stopped before it was done (the run is failing) ends with os._exit once its
     report is written and rclpy torn down: its exit code, its output flushed, no atexit hook
     run (the interpreter's exit is what it skips), and no shared memory of its left behind."""
-    from tugdp_ros import launcher
+    from tugdp_ros import shm
     report = tmp_path / 'hanging.json'
-    before = set(launcher.dead_segments())
+    before = set(shm.dead_segments())
     env = {k: v for k, v in os.environ.items() if k != 'PYTHONUNBUFFERED'}  # a pipe: block-buffered
     p = subprocess.Popen([sys.executable, str(ROOT / 'tests' / 'peers' / 'hang_at_exit.py'), 'clean',
                           '--ros-args', '-p', f'report_file:={report}'], env=env,
@@ -369,7 +369,7 @@ def test_an_interrupted_node_skips_the_interpreters_exit_and_leaves_nothing(tmp_
     _, err, text = interrupted_when_spinning(p)
     assert p.returncode == json.loads(report.read_text())['exit_code'] == 0, err[-2000:]
     assert 'FINISHED' in text and 'INTERPRETER EXIT' not in text, text
-    assert set(launcher.dead_segments()) <= before
+    assert set(shm.dead_segments()) <= before
 
 
 def test_a_node_whose_rclpy_teardown_hangs_after_its_work_ends_as_teardown_hung(tmp_path: Path) -> None:

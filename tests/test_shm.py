@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from tugdp_ros import launcher
+from tugdp_ros import shm
 
 DOMAIN = 230  # outside tugdp's domains (1..100): no run of the suite owns these port numbers
-PORTS = launcher.domain_ports(DOMAIN)
+PORTS = shm.domain_ports(DOMAIN)
 HOLD = """
 import fcntl, mmap, os, sys, time
 mapped = open(sys.argv[1], 'r+b'); m = mmap.mmap(mapped.fileno(), 0)
@@ -24,7 +24,7 @@ print('holding', flush=True); time.sleep(60)
 
 
 def make(*names: str) -> list[Path]:
-    paths = [launcher.SHM / n for n in names]
+    paths = [shm.SHM / n for n in names]
     for p in paths:
         p.write_bytes(b'\0' * 4096)
     return paths
@@ -54,18 +54,18 @@ def test_unheld_ports_of_the_domain_go_and_held_ones_stay(shm_files: list[Path])
                  f'{port[21]}_el', other_domain, dead_segment, f'{dead_segment}_el')
     shm_files += files
     age(*files)
-    young = launcher.SHM / port[17]
+    young = shm.SHM / port[17]
     os.utime(young)  # just made: its owner may be about to map it
-    holder = subprocess.Popen([sys.executable, '-c', HOLD, str(launcher.SHM / port[13]),
-                               str(launcher.SHM / port[15]), str(launcher.SHM / f'{port[19]}_el')],
+    holder = subprocess.Popen([sys.executable, '-c', HOLD, str(shm.SHM / port[13]),
+                               str(shm.SHM / port[15]), str(shm.SHM / f'{port[19]}_el')],
                               stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout is not None and holder.stdout.readline().strip() == 'holding'
         # 11: left by its listener, still counted by a killed writer; 21: its lock file free
-        assert launcher.unheld_ports(PORTS, min_age_s=1.0) == [port[11], port[21]]
-        removed = launcher.clean_domain({'ROS_DOMAIN_ID': str(DOMAIN)}, min_age_s=1.0)
+        assert shm.unheld_ports(PORTS, min_age_s=1.0) == [port[11], port[21]]
+        removed = shm.clean_domain({'ROS_DOMAIN_ID': str(DOMAIN)}, min_age_s=1.0)
         assert {port[11], port[21], dead_segment} <= set(removed)
-        ours = {n for n in removed if (m := launcher.PORT.fullmatch(n)) and int(m[1]) in PORTS}
+        ours = {n for n in removed if (m := shm.PORT.fullmatch(n)) and int(m[1]) in PORTS}
         assert ours == {port[11], port[21]}
         gone = {port[11], f'sem.{port[11]}_mutex', port[21], f'sem.{port[21]}_mutex', f'{port[21]}_el',
                 dead_segment, f'{dead_segment}_el'}
@@ -74,8 +74,8 @@ def test_unheld_ports_of_the_domain_go_and_held_ones_stay(shm_files: list[Path])
         # once nothing holds them, the mapped, opened and locked ones go too (the young one waits)
         holder.kill()
         holder.wait()
-        assert launcher.unheld_ports(PORTS, min_age_s=1.0) == [port[13], port[15], port[19]]
-        assert launcher.unheld_ports(PORTS) == [port[13], port[15], port[17], port[19]]
+        assert shm.unheld_ports(PORTS, min_age_s=1.0) == [port[13], port[15], port[19]]
+        assert shm.unheld_ports(PORTS) == [port[13], port[15], port[17], port[19]]
     finally:
         holder.kill()
         holder.wait()
@@ -85,6 +85,6 @@ def test_without_a_domain_in_the_environment_no_domain_loses_a_port(shm_files: l
     port = f'fastrtps_port{PORTS.start + 11}'
     shm_files += make(port)
     age(*shm_files)
-    assert launcher.unheld_ports(PORTS, min_age_s=1.0) == [port]
-    removed = launcher.clean_domain({}, min_age_s=1.0)  # no ROS_DOMAIN_ID: no port of any domain
-    assert (launcher.SHM / port).exists() and port not in removed
+    assert shm.unheld_ports(PORTS, min_age_s=1.0) == [port]
+    removed = shm.clean_domain({}, min_age_s=1.0)  # no ROS_DOMAIN_ID: no port of any domain
+    assert (shm.SHM / port).exists() and port not in removed

@@ -32,7 +32,7 @@ import numpy as np
 
 from tugdp_core import graph
 from tugdp_env import bootstrap
-from tugdp_ros import launcher
+from tugdp_ros import launcher, shm
 from tugdp_sim import bag, bagscan
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -83,11 +83,11 @@ def victims(rng: np.random.Generator, runs: int) -> list[str]:
 
 def dds_leftovers() -> set[str]:
     """Dead Fast DDS segments, and ports of tugdp's domains and the unique-flow pool that no process holds."""
-    used = launcher.shm_in_use()
-    domains = range(launcher.domain_ports(bootstrap.DOMAIN_RANGE[0]).start,
-                    launcher.domain_ports(bootstrap.DOMAIN_RANGE[-1]).stop)  # theirs are contiguous
-    ports = launcher.unheld_ports(domains, used=used) + launcher.unheld_ports(launcher.UNIQUE_FLOW_PORTS, used=used)
-    return set(launcher.dead_segments()) | set(ports)
+    used = shm.shm_in_use()
+    domains = range(shm.domain_ports(bootstrap.DOMAIN_RANGE[0]).start,
+                    shm.domain_ports(bootstrap.DOMAIN_RANGE[-1]).stop)  # theirs are contiguous
+    ports = shm.unheld_ports(domains, used=used) + shm.unheld_ports(shm.UNIQUE_FLOW_PORTS, used=used)
+    return set(shm.dead_segments()) | set(ports)
 
 
 def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,

@@ -56,6 +56,7 @@ from typing import IO, Any
 
 from tugdp_core import graph
 from tugdp_ros import launcher, transport
+from tugdp_ros.faults import ClockAction
 from tugdp_tools.procs import alive
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
@@ -382,14 +383,14 @@ class Hosts:
             self._run('-n', ns, 'route', 'replace', MULTICAST, 'dev', LINK)
         print(f'tugdp run: hosts: {host}\'s link {"up again" if up else "cut (down)"}', file=sys.stderr, flush=True)
 
-    def actions(self) -> list[launcher.ClockAction]:
+    def actions(self) -> list[ClockAction]:
         """The cuts of the run: each tug's link down, then up, at their sim times."""
         out = []
         for host, link in sorted(self.links.items()):
             if link.cut:
-                out += [launcher.ClockAction(link.cut_from_s, f'{host} link down',
+                out += [ClockAction(link.cut_from_s, f'{host} link down',
                                              lambda h=host: self.set_link(h, False)),
-                        launcher.ClockAction(link.cut_until_s, f'{host} link up',
+                        ClockAction(link.cut_until_s, f'{host} link up',
                                              lambda h=host: self.set_link(h, True))]
         return out
 

@@ -16,20 +16,19 @@ import sys
 import time
 from collections.abc import Callable
 from contextlib import AbstractContextManager
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
 from tugdp_analysis import bagseries, live, summary
-from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_ros import launcher
-from tugdp_sim import closed_loop, fleet_status, launching
+from tugdp_ros.faults import faults_of
+from tugdp_sim import closed_loop, launching
 from tugdp_sim.bag import BagError
 from tugdp_tools import hosts
 from tugdp_tug import build as tug_build
 
-LAYOUTS = ('processes', 'composed', 'hosts')
+LAYOUTS = launching.LAYOUTS
 # The layouts that place the nodes elsewhere: given the run's directory, a context manager
 # yielding launcher.run_nodes' extra keyword arguments (placement, listener) while it lasts.
 PLACED: dict[str, Callable[[Path], AbstractContextManager[dict[str, Any]]]] = {
@@ -47,7 +46,7 @@ def _progress_printer(enabled: bool) -> Any:
     return show
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog='scripts/tugdp run', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--scenario', default='paper', help='bundled name or YAML file (default: paper)')
@@ -79,106 +78,103 @@ def main(argv: list[str] | None = None) -> int:
                     help='start COMMAND (shlex-split) instead of the bundled node NODE ('
                          + ', '.join(w for w in graph.WORKERS if w != graph.TUG)
                          + ' or a tug: tug_1 .. tug_N); it must keep docs/interfaces.md; repeatable')
-    args = ap.parse_args(argv)
-    try:  # the tugs are known once the scenario is (below); the form of each is checked now
-        replacements(args.replace, tuple(v.partition('=')[0].strip() for v in args.replace if graph.tug_of(
-            v.partition('=')[0].strip())) + graph.WORKERS)
-    except ValueError as exc:
-        print(f'tugdp run: {exc}', file=sys.stderr)
-        return 2
-    if args.replace and (args.in_process or args.oracle or args.layout == 'composed'):
-        print('tugdp run: --replace needs nodes in processes of their own (not --in-process, --oracle or '
-              '--layout composed)', file=sys.stderr)
-        return 2
-    try:
-        sc = launching.load(args.scenario, args.seed, args.duration)
-    except scenario.ScenarioError as exc:
-        print(f'tugdp run: {exc}', file=sys.stderr)
-        return 2
-    try:
-        args.replace = replacements(args.replace, replaceable(sc))
-    except ValueError as exc:
-        print(f'tugdp run: {exc}', file=sys.stderr)
-        return 2
-    if (args.in_process or args.oracle) and args.layout in PLACED:
-        print(f'tugdp run: --layout {args.layout} places nodes; --in-process and --oracle run none', file=sys.stderr)
-        return 2
+    return ap
+
+
+def checked(args: argparse.Namespace) -> scenario.Scenario:
+    """The run's scenario, once the arguments agree with each other and with it; ValueError
+    (a ScenarioError too) says which do not."""
+    in_process = args.in_process or args.oracle
+    # the tugs are known once the scenario is (below); the form of each is checked first
+    replacements(args.replace, tuple(v.partition('=')[0].strip() for v in args.replace if graph.tug_of(
+        v.partition('=')[0].strip())) + graph.WORKERS)
+    if args.replace and (in_process or args.layout == 'composed'):
+        raise ValueError('--replace needs nodes in processes of their own (not --in-process, --oracle or '
+                         '--layout composed)')
+    sc = launching.load(args.scenario, args.seed, args.duration)
+    args.replace = replacements(args.replace, replaceable(sc))
+    if in_process and args.layout in PLACED:
+        raise ValueError(f'--layout {args.layout} places nodes; --in-process and --oracle run none')
     if args.replace and args.layout in PLACED:
-        print(f'tugdp run: --replace is not supported with --layout {args.layout}', file=sys.stderr)
-        return 2
+        raise ValueError(f'--replace is not supported with --layout {args.layout}')
     if hosts.net_links(sc) and args.layout != 'hosts':
         print(f'tugdp run: note: links.netem_* and links.cut_* act on the network of --layout hosts only; '
               f'--layout {args.layout if not args.in_process else "(in-process)"} runs without them', file=sys.stderr)
     tug_fault = bool(graph.tug_of(str(sc['faults.kill_node'])))  # in-process, the tugs' cores play it
-    if launcher.faults_of(sc) and (args.layout == 'composed' or (not tug_fault and (args.in_process or args.oracle))):
-        print(f'tugdp run: faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
-              'processes of their own (not --in-process, --oracle or --layout composed)', file=sys.stderr)
-        return 2
+    if faults_of(sc) and (args.layout == 'composed' or (not tug_fault and in_process)):
+        raise ValueError(f'faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
+                         'processes of their own (not --in-process, --oracle or --layout composed)')
     if args.live is not None:
-        try:
-            args.live = live.port_of(args.live)
-        except ValueError as exc:
-            print(f'tugdp run: {exc}', file=sys.stderr)
-            return 2
-        if args.in_process or args.oracle or args.layout in PLACED:
-            print('tugdp run: --live serves the topics of nodes on this host\'s loopback (--layout processes or '
-                  'composed), not --in-process, --oracle or --layout hosts', file=sys.stderr)
-            return 2
+        args.live = live.port_of(args.live)
+        if in_process or args.layout in PLACED:
+            raise ValueError('--live serves the topics of nodes on this host\'s loopback (--layout processes or '
+                             'composed), not --in-process, --oracle or --layout hosts')
     if args.real_time_factor is None:
         args.real_time_factor = 1.0 if args.live is not None else 0.0
     if args.real_time_factor < 0 or args.deadline <= 0:
-        print('tugdp run: --real-time-factor must be >= 0 and --deadline > 0', file=sys.stderr)
-        return 2
-    seed = int(sc['run.seed'])
-    out = args.out or Path('runs') / datetime.now(UTC).strftime('%Y%m%dT%H%M%SZ')
-    bag_dir = out / 'bag'
-    if bag_dir.exists():
-        print(f'tugdp run: {bag_dir} exists; choose a new --out', file=sys.stderr)
-        return 2
-    scenario_file = out / 'scenario.yaml'
+        raise ValueError('--real-time-factor must be >= 0 and --deadline > 0')
+    return sc
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        (out / 'summary.json').unlink(missing_ok=True)
-        launching.write_scenario(scenario_file, sc, seed)
+        sc = checked(args)
+    except ValueError as exc:
+        print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
+    cuts = args.layout == 'hosts' and any(link.cut for link in hosts.net_links(sc).values())
+    plan = launching.RunPlan(sc, args.out or launching.default_out(), args.layout,
+                             {n: tuple(c) for n, c in args.replace.items()}, args.deadline, args.real_time_factor,
+                             clock_actions=cuts)
+    try:
+        plan.out.mkdir(parents=True, exist_ok=True)
+        (plan.out / 'summary.json').unlink(missing_ok=True)
+        plan.write()
+    except ValueError as exc:
+        print(f'tugdp run: {exc}', file=sys.stderr)
+        return 2
     except OSError as exc:
-        print(f'tugdp run: --out {out}: cannot write there ({exc.strerror or exc})', file=sys.stderr)
+        print(f'tugdp run: --out {plan.out}: cannot write there ({exc.strerror or exc})', file=sys.stderr)
         return 2
     tty = sys.stderr.isatty()
-    t0 = time.perf_counter()
     try:
         if args.in_process or args.oracle:
-            show = _progress_printer(tty)
-            last = [0.0]
-
-            def progress(k: int, total: int) -> None:
-                now = time.perf_counter()
-                if now - last[0] > 0.5 or k == total:
-                    last[0] = now
-                    h = float(sc['run.control_period_s'])
-                    show(k * h, total * h, now - t0, 0)
-
-            run = closed_loop.simulate(sc, seed=seed, progress=progress, oracle=args.oracle, keep=True)
-            bagseries.write_inprocess(run, bag_dir, scenario_file, time.perf_counter() - t0)
+            run_in_process(plan, args.oracle, tty)
         else:
-            run_nodes(sc, seed, out, bag_dir, scenario_file, args, tty)
+            run_nodes(plan, args.live, tty)
     except launcher.LaunchError as exc:
-        print(f'\ntugdp run: FAILED: {exc}{summary.write_failed(bag_dir, out, str(exc))}', file=sys.stderr)
+        print(f'\ntugdp run: FAILED: {exc}{summary.write_failed(plan.bag_dir, plan.out, str(exc))}', file=sys.stderr)
         return 1
     except (hosts.HostsError, live.LiveError) as exc:
         print(f'tugdp run: {exc}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f'\ntugdp run: interrupted; every node stopped, bag finalised in {bag_dir}', file=sys.stderr)
+        print(f'\ntugdp run: interrupted; every node stopped, bag finalised in {plan.bag_dir}', file=sys.stderr)
         return 130
     if tty:
         print(file=sys.stderr)
     try:
-        summary.finish(bag_dir, out, plots=not args.no_plots,
+        summary.finish(plan.bag_dir, plan.out, plots=not args.no_plots,
                        layout='' if args.in_process or args.oracle else args.layout, prog='tugdp run')
     except BagError as exc:
         print(f'tugdp run: FAILED: {exc}', file=sys.stderr)
         return 1
     return 0
+
+
+def run_in_process(plan: launching.RunPlan, oracle: bool, tty: bool) -> None:
+    """The plan's scenario in process (no nodes), its bag written from the stages' outputs."""
+    show, last, t0 = _progress_printer(tty), [0.0], time.perf_counter()
+
+    def progress(k: int, total: int) -> None:
+        now = time.perf_counter()
+        if now - last[0] > 0.5 or k == total:
+            last[0] = now
+            show(k * plan.period_s, total * plan.period_s, now - t0, 0)
+
+    run = closed_loop.simulate(plan.scenario, seed=plan.seed, progress=progress, oracle=oracle, keep=True)
+    bagseries.write_inprocess(run, plan.bag_dir, plan.scenario_file, time.perf_counter() - t0)
 
 
 def replaceable(sc: scenario.Scenario) -> tuple[str, ...]:
@@ -209,45 +205,31 @@ def replacements(values: list[str], names: tuple[str, ...]) -> dict[str, list[st
     return out
 
 
-def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenario_file: Path,
-              args: argparse.Namespace, tty: bool) -> None:
-    extra = launching.run_options(sc, seed, bag_dir, scenario_file, args.deadline, args.real_time_factor)
-    names = launching.node_names(sc)
-    if args.replace:  # the recorder waits for no exit diagnostics a replacement never sends, the plant for no word
-        extra[graph.RECORDER]['expected_nodes'] = [n for n in names if n not in args.replace]
-        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [n for n in names
-                                                      if n not in args.replace and n != graph.TIME_AUTHORITY]
-    cuts = args.layout == 'hosts' and any(link.cut for link in hosts.net_links(sc).values())
-    if launcher.faults_of(sc) or cuts:  # sim time waits until the launcher hears /clock, to play the fault in time
-        ready = extra[graph.TIME_AUTHORITY].get('ready_nodes', [n for n in names if n != graph.TIME_AUTHORITY])
-        extra[graph.TIME_AUTHORITY]['ready_nodes'] = [*ready, launcher.LISTENER]
-        extra[graph.TIME_AUTHORITY]['fault_gates'] = list(fleet_status.gates(sc)) or [-1]  # a tug's: on its step
-    params_file = out / 'params.yaml'
-    if args.layout not in PLACED:
-        print(f'tugdp run: nodes as {args.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
+def run_nodes(plan: launching.RunPlan, live_port: int | None, tty: bool) -> None:
+    """Carry out the plan's node system in its layout, with the live view if asked."""
+    if plan.layout not in PLACED:
+        print(f'tugdp run: nodes as {plan.layout} on ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID")} (loopback); '
               '`scripts/tugdp topics list` joins it', file=sys.stderr)
-    launching.write_parameters(params_file, launching.parameters(sc, seed, extra))
     stop: list[int] = []
 
     def on_signal(signum: int, _frame: Any) -> None:
         stop.append(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-    view = live.serving(args.live, launcher.fleet_of(params_file), out / 'logs' / 'live.log', dict(os.environ)) \
-        if args.live is not None \
-        else contextlib.nullcontext('')
+    view = live.serving(live_port, tug_build.count(plan.scenario), plan.out / 'logs' / 'live.log',
+                        dict(os.environ)) if live_port is not None else contextlib.nullcontext('')
+    placed_by = PLACED.get(plan.layout, lambda _out: contextlib.nullcontext({}))
     try:
-        with view as url, PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
+        with view as url, placed_by(plan.out) as placed:
             if url:
                 print(f'tugdp run: live view on {url} (Foxglove or Lichtblick: Open connection, Foxglove '
-                      f'WebSocket); paced at x{args.real_time_factor:g}', file=sys.stderr, flush=True)
-            if args.layout == 'composed':
-                reports = launcher.run_composed(out, params_file, dict(os.environ), core_build.steps(sc),
-                                              _progress_printer(tty), interrupted=lambda: bool(stop))
+                      f'WebSocket); paced at x{plan.real_time_factor:g}', file=sys.stderr, flush=True)
+            if plan.layout == 'composed':
+                reports = launcher.run_composed(plan, dict(os.environ), _progress_printer(tty),
+                                                interrupted=lambda: bool(stop))
             else:
-                reports = launcher.run_nodes(out, params_file, dict(os.environ), core_build.steps(sc),
-                                           _progress_printer(tty), interrupted=lambda: bool(stop),
-                                           replace=args.replace, faults=launcher.faults_of(sc), **placed)
+                reports = launcher.run_nodes(plan, dict(os.environ), _progress_printer(tty),
+                                             interrupted=lambda: bool(stop), **placed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

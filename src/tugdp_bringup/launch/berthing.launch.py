@@ -7,8 +7,9 @@ parameters of a scenario, then the run's summary.
 
 Each tug of the scenario is a node `tug` in namespace /tug_i (4 for paper, 6 for
 fleet-tolerant); a tug that exits is counted lost by the plant and the run goes on.
-tugdp_sim.launching writes out/scenario.yaml and out/params.yaml, as `scripts/tugdp run`
-does; the recorder writes out/bag. Once the plant has run its last step every node ends by
+tugdp_sim.launching builds the run plan (the nodes, their parameters, the layout) and writes
+out/scenario.yaml and out/params.yaml from it, as `scripts/tugdp run` does; this file carries
+the plan out as launch actions; the recorder writes out/bag. Once the plant has run its last step every node ends by
 itself; when the recorder (composed: the one process) has exited 0, `summary` of
 tugdp_analysis writes out/summary.json, the figures and the animation (plots:=false: the
 summary only) and prints the closing table, as `scripts/tugdp run` does, and the launch ends
@@ -42,7 +43,6 @@ ARGUMENTS = {
     'live': ('0', 'serve the run live on the Foxglove WebSocket protocol at ws://127.0.0.1:PORT for Foxglove or '
                   'Lichtblick (tugdp_analysis live; 8765 is their default; 0: off)'),
 }
-LAYOUTS = ('processes', 'composed')
 SWITCH = {'true': True, 'false': False}
 
 
@@ -82,16 +82,8 @@ def summary(out, layout, plots):
     return ExecuteProcess(cmd=cmd, name='summary', output='screen')
 
 
-def yaml_scenario(out):
-    """The run's scenario.yaml (every value, the tug count among them)."""
-    return out / 'scenario.yaml'
-
-
 def nodes(context):
     args = {name: LaunchConfiguration(name).perform(context) for name in ARGUMENTS}
-    layout = args.pop('layout')
-    if layout not in LAYOUTS:
-        raise ValueError(f'launch argument layout: {layout!r} is not one of {", ".join(LAYOUTS)}')
     plots = args.pop('plots').lower()
     if plots not in SWITCH:
         raise ValueError(f'launch argument plots: {plots!r} is not true or false')
@@ -100,10 +92,9 @@ def nodes(context):
         raise ValueError(f'launch argument live: {live!r} is not a TCP port (1 to 65535) or 0')
     if not args['real_time_factor']:
         args['real_time_factor'] = '1' if int(live) else '0'
-    params_file = launching.from_arguments(args.pop('scenario'), **args)
-    out = params_file.parent
-    names = launching.node_names(launching.load(str(yaml_scenario(out))))
-    tugs = sum(1 for name in names if graph.tug_of(name))
+    plan = launching.from_arguments(args.pop('scenario'), **args)
+    out, params_file, layout = plan.out, plan.params_file, plan.layout
+    tugs = sum(1 for name in plan.nodes if graph.tug_of(name))
     # the live view first, so that a viewer sees the run from its first step; it ends itself after the run
     view = [Node(package='tugdp_analysis', executable='live', name='live', output='screen',
                  parameters=[{'port': int(live), 'tugs': tugs}])] if int(live) else []
@@ -127,7 +118,7 @@ def nodes(context):
                     arguments=['--reports', str(out / 'logs')])
         return [*view, node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
     actions = list(view)
-    for name in names:
+    for name in plan.nodes:
         spec = graph.row(name)
         node = Node(package=spec.package, executable=spec.executable, name=graph.ros_node(name),
                     namespace=graph.namespace(name), parameters=[str(params_file)], output='screen')

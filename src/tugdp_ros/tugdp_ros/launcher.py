@@ -1,37 +1,32 @@
 """Start the tugdp nodes as separate processes, watch them, see them end.
 
 No launch_ros here: each node is its installed executable (<prefix>/lib/<pkg>/<exe>, the
-one `ros2 run` starts), given a parameters file written from the scenario
-(tugdp_sim.launching, which the installed launch file uses too). Once the plant has run its
+one `ros2 run` starts), as the run plan says (tugdp_sim.launching.RunPlan, which the
+installed launch file carries out too: the nodes, their parameters file, the replacements,
+the faults, what is expected back). Once the plant has run its
 last step every node ends by itself; one that does not, or a node that dies, is reported.
 A worker can be replaced by a command of the user's (`replace`, docs/interfaces.md): it is
 started in the same environment, stopped (SIGINT, then SIGKILL) once the recorder is done,
 and writes no report; such a run is judged by the plant and the recorder.
 
-Faults of its own (`ProcessFault`, from the scenario's faults.kill_node and kill_s): it kills a
-node's process group with SIGKILL once /clock reaches the fault's sim time, as a crash would.
-A tug's (faults.kill_node = tug_i) falls on an exact step: the plant pauses before the step
-(its fault_gates, {"gate": k} on system/progress), the launcher kills the tug's process and
-sees it gone, or at faults.restart_s starts it again and hears it ask to join, and releases
-the gate (a Handshake RELEASE on system/ready). A tug whose process dies does not end the run: the plant
-counts it lost and the others carry on; only the plant, the recorder or a node of the
-control chain ending badly does.
+The plan's process faults are played by tugdp_ros.faults; the shared memory dead processes
+leave is removed before and after by tugdp_ros.shm. A tug whose process dies does not end
+the run: the plant counts it lost and the others carry on; only the plant, the recorder or a
+node of the control chain ending badly does.
 What it did and saw (kills, the death it stopped on, the end) goes to logs/launcher.json with
 wall times (s since the epoch), which scripts/tugdp chaos reads.
 """
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any, Protocol
@@ -41,11 +36,12 @@ from ament_index_python.packages import get_package_prefix
 from rosgraph_msgs.msg import Clock
 
 from tugdp_core import graph
-from tugdp_core.build import step_at
 from tugdp_msgs.msg import Handshake
 from tugdp_msgs.msg import Progress as ProgressMsg
 from tugdp_ros import control, qos, transport
+from tugdp_ros.faults import ClockAction, FaultError, FaultPlayer, ProcessFault
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_CRASHED, TEARDOWN_HUNG
+from tugdp_ros.shm import clean_domain
 from tugdp_ros.tool import ToolNode
 
 POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is seen within this
@@ -81,39 +77,25 @@ def executable(pkg: str, exe: str) -> Path:
     return path
 
 
-@dataclass(frozen=True)
-class ProcessFault:
-    """Kill `node`'s process group with SIGKILL once /clock reaches `kill_s` of sim time; a
-    tug's at the plant's gate of that step, and started again at `restart_s` (0: never)."""
+class Plan(Protocol):
+    """What the launcher carries out of a run plan (tugdp_sim.launching.RunPlan)."""
 
-    node: str
-    kill_s: float
-    restart_s: float = 0.0
-
-
-@dataclass(frozen=True)
-class ClockAction:
-    """Something a layout does once /clock reaches `t_s` of sim time (a tug's link cut, then up)."""
-
-    t_s: float
-    what: str
-    run: Callable[[], None]
-
-
-def faults_of(values: Any) -> list[ProcessFault]:
-    """The process faults a scenario asks for (faults.kill_node, kill_s, restart_s)."""
-    node = str(values['faults.kill_node'])
-    if node in graph.NODES:
-        return [ProcessFault(node, float(values['faults.kill_s']))]
-    if graph.tug_of(node):
-        return [ProcessFault(node, float(values['faults.kill_s']), float(values['faults.restart_s']))]
-    return []
-
-
-def period_of(params_file: Path) -> float:
-    """run.control_period_s of a run (s), from its parameters file (the plant's)."""
-    params = yaml.safe_load(params_file.read_text())[graph.TIME_AUTHORITY]['ros__parameters']
-    return float(params['run']['control_period_s'])
+    @property
+    def out(self) -> Path: ...
+    @property
+    def params_file(self) -> Path: ...
+    @property
+    def nodes(self) -> tuple[str, ...]: ...  # start order
+    @property
+    def bundled(self) -> tuple[str, ...]: ...  # started from their executables: reports expected
+    @property
+    def replace(self) -> Mapping[str, tuple[str, ...]]: ...
+    @property
+    def faults(self) -> tuple[ProcessFault, ...]: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def period_s(self) -> float: ...
 
 
 def fleet_of(params_file: Path) -> int:
@@ -166,7 +148,7 @@ class System:
     params_file: Path
     env: dict[str, str]
     procs: dict[str, Proc] = field(default_factory=dict)
-    replace: dict[str, list[str]] = field(default_factory=dict)  # node -> the command started instead
+    replace: dict[str, tuple[str, ...]] = field(default_factory=dict)  # node -> the command started instead
     exit_walls: dict[str, float] = field(default_factory=dict)  # node -> when stop() saw it end (s since the epoch)
     gone: set[str] = field(default_factory=set)  # tugs whose process died (killed or not): no report expected
     # node -> its fault, unless the bag holds its exit counts (unconfirmed_problems)
@@ -182,9 +164,9 @@ class System:
             report = logs / f'{name}.json'
             report.unlink(missing_ok=True)
             ns = ['-r', f'__ns:={graph.namespace(name)}'] if graph.tug_of(name) else []
-            cmd = self.replace.get(name) or [str(executable(spec.package, spec.executable)), '--ros-args', '-r',
-                                             f'__node:={graph.ros_node(name)}', *ns, '--params-file',
-                                             str(self.params_file), '-p', f'report_file:={report}']
+            cmd = list(self.replace.get(name, ())) or [
+                str(executable(spec.package, spec.executable)), '--ros-args', '-r', f'__node:={graph.ros_node(name)}',
+                *ns, '--params-file', str(self.params_file), '-p', f'report_file:={report}']
             log = (logs / f'{name}.log').open('ab' if again else 'wb')
             node_env = dict(env, TUGDP_NODE=name, TUGDP_PARAMS_FILE=str(self.params_file)) if name in self.replace \
                 else env
@@ -391,110 +373,27 @@ class ProgressListener:
         self.tool.close()
 
 
-def play_gate(system: System, listener: Any, fault: ProcessFault, h_s: float, placement: Placement | None,
-              events: dict[str, Any], timeout_s: float = 30.0) -> bool:
-    """The plant waits at gate k for `fault` (a tug's): kill the tug at its kill step, start it
-    again at its restart step (and hear it ask to join). True once the gate is released."""
-    k = listener.gate
-    tug = fault.node
-    if k == step_at(fault.kill_s, h_s) and tug not in system.gone:
-        events['kills'].append(system.kill(tug, k * round(h_s * 1e9)))
-        listener.gate = -1
-        listener.say(control.release(k))
-        return True
-    if fault.restart_s and k == step_at(fault.restart_s, h_s) and tug in system.gone:
-        listener.heard.clear()
-        system.start((tug,), placement, again=True)
-        system.gone.discard(tug)
-        started = time.monotonic()
-        print(f'tugdp run: fault: {tug} started again at sim time {k * h_s:.1f} s', file=sys.stderr, flush=True)
-        while not any(m.kind == Handshake.JOIN and m.node == tug for m in listener.heard):
-            if time.monotonic() - started > timeout_s:
-                raise LaunchError(f'{tug}, started again, did not ask to join within {timeout_s:g} s; see '
-                                  f'{system.out / "logs" / (tug + ".log")}')
-            if system.procs[tug].popen.poll() is not None:
-                raise LaunchError(f'{tug}, started again, exited with code {system.procs[tug].popen.returncode}; '
-                                  f'see {system.out / "logs" / (tug + ".log")}')
-            listener.spin(POLL_S / 10)
-        events['restarts'].append({'node': tug, 'clock_ns': k * round(h_s * 1e9), 'started_wall': time.time()})
-        listener.gate = -1
-        listener.say(control.release(k, tug))
-        return True
-    return False
-
-
-def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
-              progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
-              interrupted: Callable[[], bool] = lambda: False,
-              replace: dict[str, list[str]] | None = None, placement: Placement | None = None,
-              make_listener: MakeListener | None = None,
-              faults: list[ProcessFault] | None = None, actions: list[ClockAction] | None = None) -> dict[str, Any]:
-    """Run the system to the end, with `replace`'s commands instead of those workers, and the
-    process `faults` played. Returns the nodes' reports (none from a replacement); LaunchError
-    on any failure. `placement` and `make_listener` (the progress listener's factory) come
-    from a layout, as do `actions` (played at their sim times)."""
-    system = System(out, params_file, env, replace=dict(replace or {}))
-    fleet = fleet_of(params_file)
-    names = graph.start_order(fleet)
-    bundled = tuple(n for n in graph.workers(fleet) if n not in system.replace)
-    problems: list[str] = []
-    gated = [f for f in faults or [] if graph.tug_of(f.node)]  # played at the plant's gates
-    pending = sorted((f for f in faults or [] if not graph.tug_of(f.node)), key=lambda f: f.kill_s)
-    h_s = period_of(params_file) if gated else 0.0
+def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_timeout_s: float = 60.0,
+              interrupted: Callable[[], bool] = lambda: False, placement: Placement | None = None,
+              make_listener: MakeListener | None = None, actions: list[ClockAction] | None = None
+              ) -> dict[str, Any]:
+    """Carry out `plan` to the end: its nodes started (its replacements instead of those
+    workers), its process faults played, every bundled node seen to end well. Returns the
+    nodes' reports (none from a replacement); LaunchError on any failure. `placement` and
+    `make_listener` (the progress listener's factory) come from a layout, as do `actions`
+    (played at their sim times)."""
+    system = System(plan.out, plan.params_file, env, replace=dict(plan.replace))
+    player = FaultPlayer(plan.faults, list(actions or []), plan.period_s, POLL_S)
     events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'restarts': [], 'tugs_gone': [],
                               'actions': [], 'death': None}
-    due = sorted(actions or [], key=lambda a: a.t_s)
-    listener: Listener = (make_listener or ProgressListener)(progress, bool(pending or gated or due))
-
-    def death(name: str, code: int) -> None:
-        events['death'] = {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': listener.clock_ns}
-
+    listener: Listener = (make_listener or ProgressListener)(progress, player.listens)
     events['stale_dds_removed_before'] = clean_domain(env)
+    problems: list[str] = []
     try:
-        system.start(names, placement=placement)
-        plant = system.procs[graph.TIME_AUTHORITY]
-        t0 = time.monotonic()
-        while True:
-            if interrupted():
-                raise KeyboardInterrupt
-            listener.spin(POLL_S if not (pending or gated) else POLL_S / 10)  # a fault due: look often
-            while pending and listener.clock_ns >= round(pending[0].kill_s * 1e9):
-                events['kills'].append(system.kill(pending.pop(0).node, listener.clock_ns))
-            while due and listener.clock_ns >= round(due[0].t_s * 1e9):
-                action = due.pop(0)
-                action.run()
-                events['actions'].append({'what': action.what, 'clock_ns': listener.clock_ns, 'wall': time.time()})
-            if gated and getattr(listener, 'gate', -1) >= 0:
-                for fault in gated:
-                    if play_gate(system, listener, fault, h_s, placement, events):
-                        break
-            for name, code in system.tugs_gone():  # survived: the plant counts it lost
-                events['tugs_gone'].append({'node': name, 'code': code, 'seen_wall': time.time()})
-                print(f'tugdp run: {name} exited with code {code}; the plant counts it lost and the run goes on',
-                      file=sys.stderr, flush=True)
-            dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
-            if dead:
-                n, code = dead[0]
-                death(n, code)
-                cause = f'exit code {code}'
-                if code == OUTPUT_FAILED:
-                    cause = f'could not write its output: {output_problem(out, n)}'
-                if system.procs[n].replaced:
-                    n = f'{n} (replaced by {" ".join(system.replace[n])!r})'
-                print(f'\ntugdp run: node {n} died ({cause}); stopping the others', file=sys.stderr, flush=True)
-                raise LaunchError(f'node {n} died ({cause}); see {out / "logs" / (dead[0][0] + ".log")}')
-            if plant.popen.poll() is not None:
-                break
-            if not listener.started and time.monotonic() - t0 > ready_timeout_s:
-                lacks = f' ({" | ".join(listener.waiting)})' if listener.waiting else ''
-                raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s{lacks}; see {out / "logs"}')
-        plant.stopped = True
-        plant.log.close()
-        problem = system.exit_problem(plant, plant.popen.returncode)
-        if problem:
-            death(plant.name, plant.popen.returncode)
-            raise LaunchError(f'node {problem}')
-        problems += system.wait_exit(tuple(n for n in bundled if n not in system.gone), timeout_s=25.0)
+        system.start(plan.nodes, placement=placement)
+        supervise(system, listener, player, placement, events, interrupted, ready_timeout_s)
+        workers = tuple(n for n in plan.bundled if n not in (graph.TIME_AUTHORITY, graph.RECORDER, *system.gone))
+        problems += system.wait_exit(workers, timeout_s=25.0)
         problems += system.wait_exit((graph.RECORDER,), timeout_s=60.0)
         problems += system.unconfirmed_problems()
         for note in system.stop(tuple(system.replace), timeout_s=10.0):  # not judged: the plant and bag are
@@ -503,8 +402,10 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         events['failed'] = str(exc) or type(exc).__name__
         events['interrupted_wall'] = time.time()
         system.interrupt()  # all at once: the recorder drains while the others finish
-        system.stop(tuple(n for n in names if n != graph.RECORDER), timeout_s=10.0)
+        system.stop(tuple(n for n in plan.nodes if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
+        if isinstance(exc, FaultError):
+            raise LaunchError(str(exc)) from None
         raise
     finally:
         system.kill_all()
@@ -512,119 +413,57 @@ def run_nodes(out: Path, params_file: Path, env: dict[str, str], expected_steps:
         events['stopped_wall'] = time.time()
         events['stop_walls'] = system.exit_walls
         events['stale_dds_removed_after'] = clean_domain(env)  # what killed or cut processes left
-        write_events(out / 'logs' / 'launcher.json', events)
+        write_events(plan.out / 'logs' / 'launcher.json', events)
     if problems:
         raise LaunchError('; '.join(problems))
-    return checked_reports(system.reports(), out, expected_steps, (*system.replace, *system.gone), names)
+    return checked_reports(system.reports(), plan.out, plan.steps, (*system.replace, *system.gone), plan.nodes)
 
 
-SHM = Path('/dev/shm')
-SEGMENT = re.compile(r'fastrtps_([0-9a-f]{16}|port\d+)')
-PORT = re.compile(r'fastrtps_port(\d+)')
+def supervise(system: System, listener: Listener, player: FaultPlayer, placement: Placement | None,
+              events: dict[str, Any], interrupted: Callable[[], bool], ready_timeout_s: float) -> None:
+    """Watch the running system until the plant has ended well: faults played as they fall
+    due, a tug's death survived, any other death or a graph that never matches a LaunchError."""
+    plant = system.procs[graph.TIME_AUTHORITY]
+    t0 = time.monotonic()
+    while True:
+        if interrupted():
+            raise KeyboardInterrupt
+        listener.spin(POLL_S if not player.urgent else POLL_S / 10)  # a fault due: look often
+        player.play(system, listener, placement, events)
+        for name, code in system.tugs_gone():  # survived: the plant counts it lost
+            events['tugs_gone'].append({'node': name, 'code': code, 'seen_wall': time.time()})
+            print(f'tugdp run: {name} exited with code {code}; the plant counts it lost and the run goes on',
+                  file=sys.stderr, flush=True)
+        dead = [(n, c) for n, c in system.dead() if n != plant.name and c != 0]  # exit 0: its run is over
+        if dead:
+            raise died(system, *dead[0], listener.clock_ns, events)
+        if plant.popen.poll() is not None:
+            break
+        if not listener.started and time.monotonic() - t0 > ready_timeout_s:
+            lacks = f' ({" | ".join(listener.waiting)})' if listener.waiting else ''
+            raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s{lacks}; see '
+                              f'{system.out / "logs"}')
+    plant.stopped = True
+    plant.log.close()
+    problem = system.exit_problem(plant, plant.popen.returncode)
+    if problem:
+        events['death'] = death(plant.name, plant.popen.returncode, listener.clock_ns)
+        raise LaunchError(f'node {problem}')
 
 
-def dead_segments(min_age_s: float = 0.0) -> list[str]:
-    """Fast DDS shared-memory segments and ports in /dev/shm that no process holds: a
-    participant keeps an exclusive flock on the `<name>_el` file of its segment and of the
-    port it listens on for their life, and a process killed with SIGKILL leaves them behind
-    (a port with its `sem.<name>_mutex`). One whose lock file we can lock is dead (Fast DDS's
-    own zombie test); one younger than `min_age_s` is not counted (its owner may be between
-    creating the file and locking it)."""
-    dead = []
-    for el in sorted(SHM.glob('fastrtps_*_el')) if SHM.is_dir() else []:
-        name = el.name.removesuffix('_el')
-        try:
-            if not SEGMENT.fullmatch(name) or time.time() - el.stat().st_mtime < min_age_s:
-                continue
-            with el.open('rb') as fh:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # OSError: held, alive
-            dead.append(name)
-        except OSError:
-            continue
-    return dead
+def death(name: str, code: int, clock_ns: int) -> dict[str, Any]:
+    return {'node': name, 'code': code, 'seen_wall': time.time(), 'clock_ns': clock_ns}
 
 
-def remove_segments(names: list[str]) -> list[str]:
-    """Remove Fast DDS segments or ports `names` with their lock and mutex files; `names`."""
-    for name in names:
-        for f in (name, f'sem.{name}_mutex', f'{name}_el'):
-            (SHM / f).unlink(missing_ok=True)
-    return names
-
-
-def remove_stale_segments(min_age_s: float = 0.5) -> list[str]:
-    """Remove the dead segments and ports of dead_segments (older than `min_age_s`); their names."""
-    return remove_segments(dead_segments(min_age_s))
-
-
-def domain_ports(domain: int) -> range:
-    """The port numbers of ROS domain `domain`: Fast DDS numbers its shared-memory ports as its
-    UDP ports, 250 from 7400 + 250 domain (RTPS's PB + DG domain)."""
-    return range(7400 + 250 * domain, 7400 + 250 * (domain + 1))
-
-
-# The ports Fast DDS takes one from for an endpoint that asks for a network flow of its own
-# (rmw_fastrtps asks for some): portBase - 400 up to portBase, whatever the domain.
-UNIQUE_FLOW_PORTS = range(7000, 7400)
-
-
-def shm_in_use() -> set[str]:
-    """Names of the /dev/shm files that a live process has mapped or open (any process: /proc)."""
-    used: set[str] = set()
-    for proc in Path('/proc').iterdir():
-        if not proc.name.isdigit():
-            continue
-        with contextlib.suppress(OSError):  # gone meanwhile, or not ours to read
-            with (proc / 'maps').open() as maps:
-                used.update(line.rsplit('/', 1)[-1].rstrip('\n') for line in maps if ' /dev/shm/' in line)
-            for fd in (proc / 'fd').iterdir():
-                with contextlib.suppress(OSError):
-                    target = os.readlink(fd)
-                    if target.startswith('/dev/shm/'):
-                        used.add(target[len('/dev/shm/'):])
-    return used
-
-
-def unheld_ports(numbers: range, min_age_s: float = 0.0, used: set[str] | None = None) -> list[str]:
-    """Fast DDS shared-memory ports numbered in `numbers` (domain_ports, UNIQUE_FLOW_PORTS)
-    that no live process maps or holds open, nor locks (`<name>_el`), older than `min_age_s`.
-    A port is removed by the last process that closes it, counted in the port itself; a
-    writer to it killed with SIGKILL is never uncounted, so the port outlives its listener
-    with whatever that writer left in it (Fast DDS: "when a process crashes with a port
-    opened the port can be left inoperative"), and the next listener of that number, the same
-    node of the next run, opens it as it is. `used`: shm_in_use(), if already known."""
-    used = shm_in_use() if used is None else used
-    names = os.listdir(SHM) if SHM.is_dir() else []
-    unheld = []
-    for number in sorted(int(m[1]) for n in names if (m := PORT.fullmatch(n)) and int(m[1]) in numbers):
-        name = f'fastrtps_port{number}'
-        port, el = SHM / name, SHM / f'{name}_el'
-        try:
-            if name in used or time.time() - port.stat().st_mtime < min_age_s:
-                continue
-        except OSError:  # no such port
-            continue
-        try:
-            with el.open('rb') as fh:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)  # OSError: held, alive
-        except FileNotFoundError:
-            pass
-        except OSError:
-            continue
-        unheld.append(name)
-    return unheld
-
-
-def clean_domain(env: dict[str, str], min_age_s: float = 0.5) -> list[str]:
-    """Before and after a run on the domain it holds: remove the dead segments (dead_segments)
-    and the unheld ports (unheld_ports) of its domain and of the unique-flow pool, so that
-    every run starts from fresh shared memory. The segments and ports it removed."""
-    domain = env.get('ROS_DOMAIN_ID', '')
-    used = shm_in_use()
-    ports = unheld_ports(UNIQUE_FLOW_PORTS, min_age_s, used)
-    if domain.isdigit():
-        ports += unheld_ports(domain_ports(int(domain)), min_age_s, used)
-    return remove_segments(ports) + remove_stale_segments(min_age_s)
+def died(system: System, name: str, code: int, clock_ns: int, events: dict[str, Any]) -> LaunchError:
+    """A node of the ship died: said, recorded in events, and the error that ends the run."""
+    events['death'] = death(name, code, clock_ns)
+    cause = f'exit code {code}'
+    if code == OUTPUT_FAILED:
+        cause = f'could not write its output: {output_problem(system.out, name)}'
+    shown = f'{name} (replaced by {" ".join(system.replace[name])!r})' if system.procs[name].replaced else name
+    print(f'\ntugdp run: node {shown} died ({cause}); stopping the others', file=sys.stderr, flush=True)
+    return LaunchError(f'node {shown} died ({cause}); see {system.out / "logs" / (name + ".log")}')
 
 
 def write_events(path: Path, events: dict[str, Any]) -> None:
@@ -667,19 +506,20 @@ def wait_or_kill(popen: subprocess.Popen[Any], timeout_s: float) -> int | None:
         return None
 
 
-def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_steps: int,
-                 progress: Callable[[float, float, float, int], None] | None, ready_timeout_s: float = 60.0,
+def run_composed(plan: Plan, env: dict[str, str], progress: Progress | None, ready_timeout_s: float = 60.0,
                  interrupted: Callable[[], bool] = lambda: False) -> dict[str, Any]:
-    """Run the system as one process (every node on one executor) to the end. Returns the
+    """Carry out `plan` as one process (every node on one executor) to the end. Returns the
     nodes' reports; LaunchError naming the node on any failure."""
-    logs = out / 'logs'
+    if plan.replace or plan.faults:
+        raise LaunchError('the composed layout has no process to replace or kill: use the processes layout')
+    logs = plan.out / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     env = dict(env, ROS_LOG_DIR=str(logs / 'ros'), PYTHONUNBUFFERED='1')
-    names = graph.start_order(fleet_of(params_file))
+    names = plan.nodes
     for name in (*names, COMPOSED):
         (logs / f'{name}.json').unlink(missing_ok=True)
     cmd = [str(executable('tugdp_sim', COMPOSED)), '--reports', str(logs), '--ros-args', '--params-file',
-           str(params_file)]
+           str(plan.params_file)]
     log_file = logs / f'{COMPOSED}.log'
     clean_domain(env)
     listener = ProgressListener(progress)
@@ -707,7 +547,7 @@ def run_composed(out: Path, params_file: Path, env: dict[str, str], expected_ste
             raise LaunchError(f'node {report["failed_node"]}: {report.get("error")} (log: {log_file})')
         raise LaunchError(f'{COMPOSED}: exited with code {popen.returncode} (log: {log_file})')
     reports = {n: r for n in names if (r := read_report(logs / f'{n}.json')) is not None}
-    return checked_reports(reports, out, expected_steps, names=names)
+    return checked_reports(reports, plan.out, plan.steps, names=names)
 
 
 def check_counts(reports: dict[str, dict[str, Any]]) -> dict[str, int]:

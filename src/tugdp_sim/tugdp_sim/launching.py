@@ -11,6 +11,8 @@ Files of a run in its output directory: scenario.yaml, params.yaml, bag/ (the re
 """
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -21,12 +23,14 @@ from tugdp_allocation.allocator_node import AllocatorNode
 from tugdp_allocation.consequence_node import ConsequenceNode
 from tugdp_control.guidance_node import GuidanceNode
 from tugdp_control.smc_node import SmcNode
+from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_core.scenario import Scenario
 from tugdp_core.spec import SPEC
 from tugdp_observer.observer_node import ObserverNode
+from tugdp_ros.faults import ProcessFault, faults_of
 from tugdp_ros.node import TugdpNode
-from tugdp_sim import bundled
+from tugdp_sim import bundled, fleet_status
 from tugdp_sim.plant_node import PlantNode
 from tugdp_sim.recorder_node import RecorderNode
 from tugdp_sim.sensors_node import SensorsNode
@@ -108,21 +112,6 @@ def custom_data(sc: Scenario, seed: int, mode: str = MODE) -> dict[str, str]:
     return {'tugdp.scenario': sc.name, 'tugdp.seed': str(seed), 'tugdp.mode': mode}
 
 
-def run_options(sc: Scenario, seed: int, bag_dir: Path, scenario_file: Path, deadline_s: float = 2.0,
-                real_time_factor: float = 0.0, progress_period_s: float = 0.5) -> dict[str, dict[str, Any]]:
-    """The nodes' own options of a run: the plant's pacing and deadline, the recorder's bag."""
-    recorded = graph.reads(graph.RECORDER, tug_build.count(sc))
-    return {
-        graph.TIME_AUTHORITY: {'command_deadline_s': float(deadline_s), 'real_time_factor': float(real_time_factor),
-                               'progress_period_s': float(progress_period_s)},
-        graph.RECORDER: {'output': str(bag_dir), 'topics': list(recorded),
-                         'types': [graph.type_of(t) for t in recorded],
-                         'expected_nodes': list(node_names(sc)),
-                         'custom_data': [f'{k}={v}' for k, v in custom_data(sc, seed).items()],
-                         'attachments': [str(scenario_file)]},
-    }
-
-
 def write_scenario(path: Path, sc: Scenario, seed: int) -> None:
     path.write_text(f'# Every value of this run (scenario {sc.name}, seed {seed})\n' + scenario.dump(sc))
 
@@ -132,20 +121,110 @@ def write_parameters(path: Path, params: dict[str, Any]) -> None:
                     f'{path.name}\n' + yaml.safe_dump(params, sort_keys=False, width=120))
 
 
-def prepare(out: Path, sc: Scenario, deadline_s: float = 2.0, real_time_factor: float = 0.0,
-            progress_period_s: float = 0.5) -> Path:
-    """Write out/scenario.yaml and out/params.yaml of a run recording to out/bag; the params
-    file's path. ValueError if out/bag exists (a bag is never overwritten)."""
-    out = Path(out)
-    if (out / 'bag').exists():
-        raise ValueError(f'{out / "bag"} exists; choose a new output directory')
-    out.mkdir(parents=True, exist_ok=True)
-    seed = int(sc['run.seed'])
-    write_scenario(out / 'scenario.yaml', sc, seed)
-    params_file = out / 'params.yaml'
-    write_parameters(params_file, parameters(sc, seed, run_options(
-        sc, seed, out / 'bag', out / 'scenario.yaml', deadline_s, real_time_factor, progress_period_s)))
-    return params_file
+LAYOUTS = ('processes', 'composed', 'hosts')  # hosts: scripts/tugdp run's network namespaces (tugdp_dev.hosts)
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """One run of the node system, built once and carried out alike by the launcher
+    (tugdp_ros.launcher.run_nodes, run_composed) and by the launch file (tugdp_bringup): the
+    scenario (its seed and duration in it), where the run writes, the layout, the nodes in
+    start order, the commands that replace some, the process faults, every node's parameters
+    and what each node is expected to send back (a report, exit counts)."""
+
+    scenario: Scenario
+    out: Path
+    layout: str = 'processes'
+    replace: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # node -> the command started instead
+    deadline_s: float = 2.0  # the plant's wall-clock wait for each tug command (s)
+    real_time_factor: float = 0.0  # the plant's pacing (0: lockstep, as fast as it goes)
+    progress_period_s: float = 0.5  # the plant's progress on system/progress every so many wall seconds
+    clock_actions: bool = False  # the layout acts at sim times (hosts: link cuts), so the launcher hears /clock
+
+    def __post_init__(self) -> None:
+        if self.layout not in LAYOUTS:
+            raise ValueError(f'layout {self.layout!r}: not one of {", ".join(LAYOUTS)}')
+        unknown = sorted(set(self.replace) - set(graph.workers(tug_build.count(self.scenario))))
+        if unknown:
+            raise ValueError(f'replace: {", ".join(unknown)} not a replaceable node of this run')
+        if not (self.deadline_s > 0 and self.real_time_factor >= 0):
+            raise ValueError('deadline_s must be > 0 and real_time_factor >= 0')
+
+    @property
+    def seed(self) -> int:
+        return int(self.scenario['run.seed'])
+
+    @property
+    def period_s(self) -> float:
+        """h: the control period (s)."""
+        return float(self.scenario['run.control_period_s'])
+
+    @property
+    def steps(self) -> int:
+        """N: the plant's last step."""
+        return core_build.steps(self.scenario)
+
+    @property
+    def nodes(self) -> tuple[str, ...]:
+        """Every node of the run by graph name, in start order."""
+        return node_names(self.scenario)
+
+    @property
+    def bundled(self) -> tuple[str, ...]:
+        """The nodes the run starts from its own executables (a report and exit counts expected)."""
+        return tuple(n for n in self.nodes if n not in self.replace)
+
+    @property
+    def faults(self) -> tuple[ProcessFault, ...]:
+        return faults_of(self.scenario)
+
+    @property
+    def gated(self) -> bool:
+        """The launcher takes part: sim time waits until it hears /clock, to play its faults in time."""
+        return bool(self.faults) or self.clock_actions
+
+    @property
+    def bag_dir(self) -> Path:
+        return self.out / 'bag'
+
+    @property
+    def scenario_file(self) -> Path:
+        return self.out / 'scenario.yaml'
+
+    @property
+    def params_file(self) -> Path:
+        return self.out / 'params.yaml'
+
+    def options(self) -> dict[str, dict[str, Any]]:
+        """The nodes' own options: the plant's deadline, pacing, the nodes it waits for and its
+        fault gates; the recorder's bag, topics and the nodes whose exit ends the recording."""
+        recorded = graph.reads(graph.RECORDER, tug_build.count(self.scenario))
+        ready = [n for n in self.bundled if n != graph.TIME_AUTHORITY] + ([graph.LAUNCHER] if self.gated else [])
+        plant: dict[str, Any] = {'command_deadline_s': float(self.deadline_s),
+                                 'real_time_factor': float(self.real_time_factor),
+                                 'progress_period_s': float(self.progress_period_s), 'ready_nodes': ready}
+        if self.gated:
+            plant['fault_gates'] = list(fleet_status.gates(self.scenario)) or [-1]  # a tug's: on its step
+        return {
+            graph.TIME_AUTHORITY: plant,
+            graph.RECORDER: {'output': str(self.bag_dir), 'topics': list(recorded),
+                             'types': [graph.type_of(t) for t in recorded], 'expected_nodes': list(self.bundled),
+                             'custom_data': [f'{k}={v}' for k, v in custom_data(self.scenario, self.seed).items()],
+                             'attachments': [str(self.scenario_file)]},
+        }
+
+    def parameters(self) -> dict[str, Any]:
+        return parameters(self.scenario, self.seed, self.options())
+
+    def write(self) -> Path:
+        """Write out/scenario.yaml and out/params.yaml; the params file. ValueError if out/bag
+        exists (a bag is never overwritten), OSError if out cannot be written."""
+        if self.bag_dir.exists():
+            raise ValueError(f'{self.bag_dir} exists; choose a new output directory')
+        self.out.mkdir(parents=True, exist_ok=True)
+        write_scenario(self.scenario_file, self.scenario, self.seed)
+        write_parameters(self.params_file, self.parameters())
+        return self.params_file
 
 
 def default_out() -> Path:
@@ -154,10 +233,10 @@ def default_out() -> Path:
 
 
 def from_arguments(scenario_name: str, seed: str = '', duration: str = '', out: str = '',
-                   real_time_factor: str = '0') -> Path:
+                   real_time_factor: str = '0', layout: str = 'processes') -> RunPlan:
     """The launch file's arguments (strings; '' = the scenario's seed and duration, out
-    runs/<UTC time>) to a prepared run; its params file. ValueError (a ScenarioError too)
-    names the argument that is wrong."""
+    runs/<UTC time>) to a run plan, written. ValueError (a ScenarioError too) names the
+    argument that is wrong."""
     def number(name: str, text: str, kind: type[float] | type[int]) -> Any:
         try:
             return kind(text)
@@ -169,7 +248,11 @@ def from_arguments(scenario_name: str, seed: str = '', duration: str = '', out: 
         raise ValueError(f'launch argument real_time_factor: {real_time_factor} must be >= 0')
     sc = load(scenario_name, number('seed', seed, int) if seed else None,
               number('duration', duration, float) if duration else None)
-    if str(sc['faults.kill_node']) in node_names(sc):  # played by scripts/tugdp run's launcher, not by ros2 launch
+    if layout not in LAYOUTS[:2]:
+        raise ValueError(f'launch argument layout: {layout!r} is not one of {", ".join(LAYOUTS[:2])}')
+    plan = RunPlan(sc, Path(out) if out else default_out(), layout, real_time_factor=rtf)
+    if plan.faults:  # played by scripts/tugdp run's launcher, not by ros2 launch
         raise ValueError(f'launch argument scenario: faults.kill_node = {sc["faults.kill_node"]} kills a node '
                          'process, which only `scripts/tugdp run` does; this launch file would run without the fault')
-    return prepare(Path(out) if out else default_out(), sc, real_time_factor=rtf)
+    plan.write()
+    return plan
