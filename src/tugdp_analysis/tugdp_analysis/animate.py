@@ -142,6 +142,12 @@ class Glyphs:
             frame[top:top + self.height, end - self.width:end] = self.cells[c]
 
 
+def _moving(artist: Any) -> Any:
+    """An artist redrawn every frame (blitted), not part of the background."""
+    artist.set_animated(True)
+    return artist
+
+
 class Scene:
     """The figure of one run, drawn once; each frame redraws only what moves (blitting)."""
 
@@ -159,12 +165,20 @@ class Scene:
 
         self.fig = Figure(figsize=(WIDTH_PX / DPI, HEIGHT_PX / DPI), dpi=DPI)
         self.canvas = FigureCanvasAgg(self.fig)
+        static = self._map(sc, start)
+        self._readout(static)
+        self._bars()
+        size = self._watch(sc)
+        self._history(size)
+        self.canvas.draw()
+        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
+        width, height = self.canvas.get_width_height()
+        if (width, height) != (WIDTH_PX, HEIGHT_PX):
+            raise AnimateError(f'the figure drew {width}x{height} px, not {WIDTH_PX}x{HEIGHT_PX}')
 
-        def moving(artist: Any) -> Any:
-            artist.set_animated(True)
-            return artist
-
-        # The map: map_ned, east to the right, north up, one scale for both (m per px).
+    def _map(self, sc: Any, start: np.ndarray) -> list[Any]:
+        """The map: map_ned, east to the right, north up, one scale for both (m per px)."""
+        s = self.s
         ax = self.ax = self.fig.add_axes((0.05, 0.08, 0.47, 0.86))
         poses = np.vstack([p[np.all(np.isfinite(p), axis=1)] for p in (s['eta'], s['eta_d'], s['eta_hat'])]
                           + [start, self.target])
@@ -186,24 +200,26 @@ class Scene:
                            label='berth B'),
                   *ax.plot(start[1], start[0], 'o', color='tab:green', ms=5, mfc='none', label='A (start)')]
         ax.plot(self.target[1], self.target[0], '*', color='tab:green', ms=10)
-        self.track = moving(ax.add_line(Line2D([], [], color='navy', lw=1.0, label='track')))
-        self.reference = moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor='none',
+        self.track = _moving(ax.add_line(Line2D([], [], color='navy', lw=1.0, label='track')))
+        self.reference = _moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor='none',
                                                      edgecolor='0.35', ls='--', lw=1.0, label='reference pose')))
-        self.ship = moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor=HULL_COLOUR,
+        self.ship = _moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor=HULL_COLOUR,
                                                 alpha=HULL_ALPHA, edgecolor='none', label='ship (true)')))
-        self.estimate = moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor='none',
+        self.estimate = _moving(ax.add_patch(Polygon(np.zeros((1, 2)), closed=True, facecolor='none',
                                                     edgecolor='tab:purple', ls='--', lw=1.2,
                                                     label='estimate')))
-        self.arrows = [moving(ax.add_patch(FancyArrow(0, 0, 0, 0, width=0.05, head_width=0.2, head_length=0.18,
+        self.arrows = [_moving(ax.add_patch(FancyArrow(0, 0, 0, 0, width=0.05, head_width=0.2, head_length=0.18,
                                                       length_includes_head=True, color=TUG_COLOUR)))
                        for _ in range(self.n_tugs)]
-        self.tug_dots = moving(ax.add_line(Line2D([], [], ls='none', marker='o', ms=5, color=TUG_COLOUR)))
-        self.labels = [moving(ax.add_line(Line2D([], [], ls='none', marker=f'${i + 1}$', ms=7, color=TUG_COLOUR)))
+        self.tug_dots = _moving(ax.add_line(Line2D([], [], ls='none', marker='o', ms=5, color=TUG_COLOUR)))
+        self.labels = [_moving(ax.add_line(Line2D([], [], ls='none', marker=f'${i + 1}$', ms=7, color=TUG_COLOUR)))
                        for i in range(self.n_tugs)]  # mathtext markers: a cached path, cheaper than text
         self.map_artists = [self.track, self.reference, self.ship, self.estimate, *self.arrows, self.tug_dots,
                             *self.labels]
+        return static
 
-        # Beside it: the read-out (labels drawn once, the numbers every frame) and the legend.
+    def _readout(self, static: list[Any]) -> None:
+        """Beside the map: the read-out (labels drawn once, the numbers every frame) and the legend."""
         self.glyphs = Glyphs(READOUT_PT, DPI)
         pitch = self.glyphs.height + 4  # between read-out lines (px)
         self.readout_at = [(READOUT_RIGHT_PX, READOUT_TOP_PX + i * pitch) for i in range(len(READOUT_LABELS))]
@@ -215,10 +231,11 @@ class Scene:
                                  Line2D([], [], color=LIMIT_COLOUR, lw=2, label=f'tug >= {NEAR_LIMIT:.0%} of f_max'),
                                  *static], loc='upper left', bbox_to_anchor=(0.555, 0.70), fontsize=8)
 
-        # Each tug's delivered force against its limit.
+    def _bars(self) -> None:
+        """Each tug's delivered force against its limit."""
         bars = self.bars_ax = self.fig.add_axes((0.60, 0.08, 0.16, 0.28))
         x = np.arange(self.n_tugs)
-        self.bars = [moving(b) for b in bars.bar(x, np.zeros(self.n_tugs), color=TUG_COLOUR, width=0.6)]
+        self.bars = [_moving(b) for b in bars.bar(x, np.zeros(self.n_tugs), color=TUG_COLOUR, width=0.6)]
         bars.hlines(self.f_max, x - 0.4, x + 0.4, colors=LIMIT_COLOUR, lw=1.5, label='f_max')
         bars.set_xticks(x, [str(i + 1) for i in x])
         bars.set_xlabel('tug')
@@ -228,9 +245,12 @@ class Scene:
         bars.grid(alpha=0.3, axis='y')
         bars.legend(loc='upper right', fontsize=8)
 
-        # The watch circle: p - p_d in mm, north up, scaled to station keeping (or the whole run).
+    def _watch(self, sc: Any) -> np.ndarray:
+        """The watch circle: p - p_d in mm, north up, scaled to station keeping (or the whole
+        run); |p - p_d| (mm) of every row."""
+        s = self.s
         err = 1000.0 * (s['eta'][:, :2] - s['eta_d'][:, :2])  # north, east (mm)
-        size = np.hypot(err[:, 0], err[:, 1])
+        size: np.ndarray = np.hypot(err[:, 0], err[:, 1])
         keeping = np.isfinite(size) & (s['t'] >= float(sc['analysis.station_keeping_from_s']))
         radius = max(5.0, 1.25 * float(np.nanmax(size[keeping] if keeping.any() else size, initial=0.0)))  # (mm)
         self.err, self.radius = err, radius
@@ -246,11 +266,14 @@ class Scene:
         watch.set_xlabel('east (mm)', fontsize=8)
         watch.set_ylabel('north (mm)', fontsize=8)
         watch.tick_params(labelsize=7)
-        self.trail = moving(watch.add_line(Line2D([], [], color='navy', lw=0.8, alpha=0.6)))
+        self.trail = _moving(watch.add_line(Line2D([], [], color='navy', lw=0.8, alpha=0.6)))
         # The error now; hollow at the edge when beyond the scale.
-        self.spot = moving(watch.add_line(Line2D([], [], ls='none', marker='o', ms=6, color=HULL_COLOUR)))
+        self.spot = _moving(watch.add_line(Line2D([], [], ls='none', marker='o', ms=6, color=HULL_COLOUR)))
+        return size
 
-        # Distance to B and tracking error so far, against time (log scale).
+    def _history(self, size: np.ndarray) -> None:
+        """Distance to B and tracking error so far, against time (log scale)."""
+        s = self.s
         self.to_b = np.hypot(s['eta'][:, 0] - self.target[0], s['eta'][:, 1] - self.target[1])  # (m)
         self.tracking = size / 1000.0  # (m)
         hist = self.hist_ax = self.fig.add_axes((0.83, 0.08, 0.15, 0.28))
@@ -263,15 +286,9 @@ class Scene:
         hist.set_ylabel('error (m)', fontsize=8)
         hist.tick_params(labelsize=7)
         hist.grid(alpha=0.3)
-        self.to_b_line = moving(hist.add_line(Line2D([], [], color=HULL_COLOUR, lw=1.0, label='to B')))
-        self.tracking_line = moving(hist.add_line(Line2D([], [], color='0.4', lw=0.8, label='tracking')))
+        self.to_b_line = _moving(hist.add_line(Line2D([], [], color=HULL_COLOUR, lw=1.0, label='to B')))
+        self.tracking_line = _moving(hist.add_line(Line2D([], [], color='0.4', lw=0.8, label='tracking')))
         hist.legend(handles=[self.to_b_line, self.tracking_line], fontsize=7, loc='upper right')
-
-        self.canvas.draw()
-        self.background = self.canvas.copy_from_bbox(self.fig.bbox)
-        width, height = self.canvas.get_width_height()
-        if (width, height) != (WIDTH_PX, HEIGHT_PX):
-            raise AnimateError(f'the figure drew {width}x{height} px, not {WIDTH_PX}x{HEIGHT_PX}')
 
     def pixel(self, east: float, north: float) -> tuple[float, float]:
         """Where a map_ned point is drawn: (column, row) in the frame, row 0 at the top (px)."""
