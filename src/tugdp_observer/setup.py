@@ -13,6 +13,7 @@ setup(
     ],
     install_requires=['setuptools'],
     zip_safe=True,
+    tests_require=['pytest'],
     maintainer='tugdp maintainers',
     maintainer_email='maintainers@tugdp.org',
     description='Fossen and Strand passive nonlinear observer (wave filter, bias and velocity estimation) for tugdp.',

@@ -250,6 +250,13 @@ def check_values(v: Values) -> None:
     p = float(v['faults.gnss_outlier_probability'])
     if p > 1.0:
         raise ValueError(f'faults.gnss_outlier_probability = {p}: must be <= 1')
+    if str(v['observer.kind']) not in OBSERVER_KINDS:
+        raise ValueError(f"observer.kind = {v['observer.kind']!r}: not one of {', '.join(OBSERVER_KINDS)}")
+    if not float(v['observer.gate_confidence']) < 1.0:
+        raise ValueError(f"observer.gate_confidence = {v['observer.gate_confidence']}: must be < 1")
+
+
+OBSERVER_KINDS = ('passive', 'kalman')  # observer.kind: tugdp_observer.build.observer_of
 
 
 def validate_cross(sc: Scenario) -> None:

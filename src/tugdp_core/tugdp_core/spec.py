@@ -177,6 +177,15 @@ SPEC: dict[str, Key] = {
     'observer.gamma': Key('float', 'scale 1/gamma of K3 and K4 in eq. (10)', **POS),
     'observer.gate_m': Key('float', 'innovation gate: a GNSS fix farther than this from y_hat is rejected (m)', **POS),
     'observer.gate_reacquire': Key('int', 'after this many rejected fixes in a row the next one is accepted', lo=1),
+    'observer.kind': Key('str', "the observer: 'passive' (Fossen & Strand's, eq. 10) or 'kalman' (an EKF with the "
+                         'same wave model, beyond the paper)', legacy='passive'),
+    'observer.q_scale': Key('float', "kalman: scale of its process noise (the plant's stated bias.Psi and waves.sigma)",
+                            lo=0.0, lo_open=True, legacy=1.0),
+    'observer.r_scale': Key('float', "kalman: scale of its measurement noise (the sensors' stated noise)", lo=0.0,
+                            lo_open=True, legacy=1.0),
+    'observer.gate_confidence': Key('float', 'kalman: chi-square confidence of the GNSS gate on the normalised '
+                                    'position innovation (2 degrees of freedom), < 1', lo=0.0, lo_open=True,
+                                    legacy=0.9999),
     'guidance.omega_n': _vec('reference model natural frequency per DOF (rad/s)', **POS),
     'guidance.zeta': _vec('reference model damping ratio per DOF', **POS),
     'guidance.thrust_aware': Key('bool', "limit the reference's speed and acceleration to the tugs' capacity (ours)"),

@@ -34,6 +34,10 @@ class Measurement(NamedTuple):
     heading_valid: bool  # a fresh gyro sample this step
 
 
+NO_COVARIANCE: Vec = np.zeros(0)  # an observer without a covariance (the passive one)
+NO_COVARIANCE.setflags(write=False)
+
+
 class ObserverState(NamedTuple):
     """observer/state at t_k: the estimate (map_ned; nu_hat body FRD) and how it was made."""
 
@@ -46,6 +50,7 @@ class ObserverState(NamedTuple):
     position_rejected: bool  # this step's fix was gated out
     rejected_total: int  # fixes gated out so far
     since_fix_s: float  # time since the last position fix used (s)
+    covariance: Vec = NO_COVARIANCE  # diagonal of the estimate's covariance over [xi, eta, b, nu]; empty: none
 
 
 class Reference(NamedTuple):

@@ -1,4 +1,5 @@
-# State of the passive nonlinear observer (Fossen & Strand 1999; Kim & Jang 2012 eq. 10).
+# State of the observer: the passive nonlinear one (Fossen & Strand 1999; Kim & Jang 2012 eq. 10)
+# or the Kalman filter beside it (observer.kind).
 # World frame: local NED "map_ned"; body frame: FRD "base_link_frd".
 std_msgs/Header header
 
@@ -23,3 +24,7 @@ bool position_rejected
 uint32 rejected_total
 # Time since the last GNSS position fix the observer used [s] (grows during an outage).
 float64 since_position_fix_s
+# Diagonal of the estimate's covariance over [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)],
+# in those states' units squared (observer.kind kalman); empty for an observer that has none
+# (the passive one). Beyond the paper.
+float64[] covariance

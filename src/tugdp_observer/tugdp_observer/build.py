@@ -1,7 +1,8 @@
-"""The passive observer from its typed configuration (tugdp_core.stage), read from scenario
-values (keys of tugdp_core.spec)."""
+"""The observer (the passive one, or the Kalman filter: observer.kind) from its typed
+configuration (tugdp_core.stage), read from scenario values (keys of tugdp_core.spec)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -10,12 +11,15 @@ from tugdp_core import build as core
 from tugdp_core.maths import Vec
 from tugdp_core.spec import Values
 from tugdp_core.stage import StageConfig, key
+from tugdp_observer.kalman import KalmanNoise, KalmanObserver
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 
 
 @dataclass(frozen=True)
 class ObserverConfig(StageConfig):
-    """Fossen & Strand's passive observer (eq. 10): its wave model, gains and GNSS gate."""
+    """The observer: Fossen & Strand's passive one (eq. 10: its wave model, gains and GNSS
+    gate) or the Kalman filter (the same wave and bias models; its noise from what the
+    scenario states of the plant's disturbances and of the sensors)."""
 
     ship: core.Ship
     omega_0: Vec = key('observer.omega_0')  # wave model peak frequency (rad/s)
@@ -29,9 +33,26 @@ class ObserverConfig(StageConfig):
     substeps: int = key('run.observer_substeps')
     gate_m: float = key('observer.gate_m')  # innovation gate (m)
     gate_reacquire: int = key('observer.gate_reacquire')
+    kind: str = key('observer.kind')  # passive | kalman
+    q_scale: float = key('observer.q_scale')  # kalman
+    r_scale: float = key('observer.r_scale')  # kalman
+    gate_confidence: float = key('observer.gate_confidence')  # kalman (-)
+    sigma_w: Vec = key('waves.sigma')  # kalman: the stated wave intensity (m/s, m/s, rad/s)
+    Psi: Vec = key('bias.Psi')  # kalman: the stated bias intensity (N/sqrt(s), N/sqrt(s), N m/sqrt(s))
+    gnss_sigma_m: float = key('sensors.gnss_sigma_m')  # kalman (m)
+    gyro_sigma_deg: float = key('sensors.gyro_sigma_deg')  # kalman (deg)
 
 
-def observer_of(c: ObserverConfig) -> PassiveObserver:
+def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:
+    if c.kind == 'kalman':
+        noise = KalmanNoise(np.array(c.sigma_w, dtype=float), np.array(c.Psi, dtype=float), c.gnss_sigma_m,
+                            math.radians(c.gyro_sigma_deg), c.q_scale, c.r_scale)
+        return KalmanObserver(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float),
+                              omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
+                              T=np.array(c.T_s, dtype=float), noise=noise, substeps=c.substeps,
+                              gate_confidence=c.gate_confidence, gate_reacquire=c.gate_reacquire)
+    if c.kind != 'passive':
+        raise ValueError(f'observer.kind = {c.kind!r}: not passive or kalman')
     gains = ObserverGains(omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
                           zeta_n=np.array(c.zeta_n, dtype=float), omega_c=np.array(c.omega_c, dtype=float),
                           T=np.array(c.T_s, dtype=float), K3=np.array(c.K3, dtype=float),
@@ -40,5 +61,5 @@ def observer_of(c: ObserverConfig) -> PassiveObserver:
                            substeps=c.substeps, gate_m=c.gate_m, gate_reacquire=c.gate_reacquire)
 
 
-def observer(v: Values) -> PassiveObserver:
+def observer(v: Values) -> PassiveObserver | KalmanObserver:
     return observer_of(ObserverConfig.from_values(v))

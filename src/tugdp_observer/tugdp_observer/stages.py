@@ -1,4 +1,4 @@
-"""The passive observer as a stage (tugdp_core.stage). No rclpy."""
+"""The observer as a stage (tugdp_core.stage): the passive one or the Kalman filter. No rclpy."""
 from __future__ import annotations
 
 from collections.abc import Mapping
@@ -6,8 +6,9 @@ from typing import Any, ClassVar
 
 from tugdp_core import graph
 from tugdp_core.stage import Stage, Stamped, Tick
-from tugdp_core.values import Measurement, ObserverState, TugStatus
+from tugdp_core.values import NO_COVARIANCE, Measurement, ObserverState, TugStatus
 from tugdp_observer.build import ObserverConfig, observer_of
+from tugdp_observer.kalman import KalmanObserver
 
 
 class ObserverStage(Stage[ObserverConfig]):
@@ -37,5 +38,6 @@ class ObserverStage(Stage[ObserverConfig]):
         else:  # the wrench the tugs delivered over the period (N, N, N m), body FRD
             obs.step(m.y, m.position_valid, m.heading_valid, inputs[graph.TUG_STATUS].value.tau_delivered, tick.dt_s)
         e = obs.estimate()
+        cov = obs.covariance() if isinstance(obs, KalmanObserver) else NO_COVARIANCE
         return (ObserverState(e.eta_hat, e.nu_hat, e.b_hat, e.xi_hat, obs.innovation, bool(used),
-                              obs.position_rejected, obs.rejected, obs.since_fix_s),)
+                              obs.position_rejected, obs.rejected, obs.since_fix_s, cov),)

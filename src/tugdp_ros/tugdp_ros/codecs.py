@@ -71,13 +71,14 @@ def observer_state_msg(t_ns: int, e: v.ObserverState) -> ObserverState:
     return ObserverState(header=header(t_ns, graph.FRAME_MAP), eta_hat=e.eta_hat, nu_hat=e.nu_hat, b_hat=e.b_hat,
                          eta_w_hat=e.xi_hat[3:6], xi_hat=e.xi_hat, innovation=e.innovation,
                          measurement_used=bool(e.measurement_used), position_rejected=bool(e.position_rejected),
-                         rejected_total=int(e.rejected_total), since_position_fix_s=float(e.since_fix_s))
+                         rejected_total=int(e.rejected_total), since_position_fix_s=float(e.since_fix_s),
+                         covariance=e.covariance)
 
 
 def observer_state_of(msg: Any, _k: int = 0) -> v.ObserverState:
     return v.ObserverState(_a(msg.eta_hat), _a(msg.nu_hat), _a(msg.b_hat), _a(msg.xi_hat), _a(msg.innovation),
                            bool(msg.measurement_used), bool(msg.position_rejected), int(msg.rejected_total),
-                           float(msg.since_position_fix_s))
+                           float(msg.since_position_fix_s), _a(msg.covariance))
 
 
 def reference_msg(t_ns: int, r: v.Reference) -> Reference:

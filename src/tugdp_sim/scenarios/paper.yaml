@@ -78,6 +78,10 @@ observer:
   gamma: {value: 1.0, source: ours, reason: "eq. (10)'s 1/gamma scales K3, K4; 1 keeps Fossen & Strand's form"}
   gate_m: {value: 0.3, source: ours, reason: "beyond the paper: a GNSS fix 0.3 m from y_hat is rejected; normal innovations (wave leakage plus noise) stay under 0.05 m"}
   gate_reacquire: {value: 5, source: ours, reason: "after 5 rejected fixes in a row (1 s) the next is accepted, so a long outage cannot lock the gate shut"}
+  kind: {value: passive, source: paper, reason: "Fossen & Strand's passive observer of eq. (10), the paper's; kalman runs the EKF beside it (beyond the paper: docs/observers.md)"}
+  q_scale: {value: 1.0, source: ours, reason: "kalman only: its process noise is the plant's stated bias.Psi and waves.sigma as they are, nothing tuned by hand"}
+  r_scale: {value: 1.0, source: ours, reason: "kalman only: its measurement noise is the sensors' stated gnss_sigma_m and gyro_sigma_deg as they are"}
+  gate_confidence: {value: 0.9999, source: ours, reason: "kalman only: a GNSS fix whose normalised position innovation exceeds the chi-square(2) quantile 18.4 is rejected: one good fix in 10^4 (every 33 min at 5 Hz) is lost, an outlier 0.3 m off is rejected (its innovation std is about 7 mm)"}
 
 guidance:
   omega_n: {value: [0.01, 0.015, 0.01], source: paper, reason: "eq. (29) natural frequencies (rad/s)"}
