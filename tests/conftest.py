@@ -45,7 +45,7 @@ def _simulate(job: tuple[str, int | None, bool]) -> Any:  # a Run, built in a wo
 
 
 # The full 1500 s in-process runs several tests share, simulated once, on both cores.
-from tugdp_tools.tune import VALIDATION_SEEDS  # noqa: E402  (scripts/ is on the path from here)
+from tugdp_dev.tune import VALIDATION_SEEDS  # noqa: E402  (scripts/ is on the path from here)
 
 # Key: (scenario, seed or None for the scenario's own, oracle).
 SHARED_RUNS = [('paper', None, False), *(('paper', s, False) for s in SEEDS),

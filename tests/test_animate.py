@@ -218,7 +218,7 @@ def test_one_line_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str], mon
 def test_run_makes_the_animation_unless_no_plots(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
     from tugdp_analysis import plot
-    from tugdp_tools import run
+    from tugdp_dev import run
     monkeypatch.setattr(plot, 'plot', lambda bag_dir, out: [])  # the figures have their own tests
     assert run.main(['--in-process', '--duration', '5', '--out', str(tmp_path / 'a')]) == 0
     video = tmp_path / 'a' / 'berthing.mp4'

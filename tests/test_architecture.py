@@ -4,7 +4,9 @@ Layers, each on those below it only: tugdp_core at the root (no rclpy, no other 
 package); tugdp_ros on the core; observer, control and allocation siblings on the core (their
 node modules also on tugdp_ros), never on each other; tugdp_sim
 on all of them; tugdp_analysis (the installed tools) on everything below; tugdp_bringup (the
-launch file) on top. Nothing under src/ imports the development tools of scripts/.
+launch file) on top; tugdp_dev (the development tools of a checkout) on anything, and nothing
+imports it. Beyond src/, only the development tools may import the checkout's own bootstrap
+(scripts/tugdp_env, standard library only: chaos reads its domain locks).
 
 An edge is an import statement, or a name that code resolves at run time: every importlib
 use in src/, each of which must be listed in RESOLVED with what it can reach (the graph's
@@ -33,14 +35,18 @@ from tugdp_core import graph
 
 SRC = ROOT / 'src'
 PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug', 'tugdp_sim',
-            'tugdp_analysis', 'tugdp_bringup')
+            'tugdp_analysis', 'tugdp_bringup', 'tugdp_dev')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
        'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python', 'rosidl_parser'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
-               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets'}
+               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets',
+               'optuna': 'python3-optuna-pip'}
+# The checkout's stdlib-only bootstrap (scripts/tugdp_env): no ROS package, there wherever
+# scripts/tugdp runs a development tool
+CHECKOUT = {'tugdp_env'}
 # What a package needs at run time without importing it: the tools decode the bag's
 # tugdp_msgs types by name (tugdp_ros.convert.message_class)
 RUNTIME_NEEDS = {'tugdp_analysis': {'tugdp_msgs'}}
@@ -56,7 +62,7 @@ LIBRARIES = {'tugdp_core': {'numpy', 'scipy', 'yaml'}, 'tugdp_ros': {'numpy', 'y
              'tugdp_observer': {'numpy', 'scipy'}, 'tugdp_control': {'numpy', 'scipy'},
              'tugdp_allocation': {'numpy', 'scipy', 'osqp'}, 'tugdp_tug': {'numpy', 'scipy'},
              'tugdp_sim': {'numpy', 'scipy', 'yaml', 'mcap'}, 'tugdp_analysis': set(PROVIDED_BY) | OPTIONAL,
-             'tugdp_bringup': set()}
+             'tugdp_bringup': set(), 'tugdp_dev': set(PROVIDED_BY) | OPTIONAL}
 STDLIB = set(sys.stdlib_module_names) | {'__future__'}
 
 
@@ -75,6 +81,12 @@ RESOLVED: dict[tuple[str, str], set[str]] = {
     # 'pkg/msg/Type' -> pkg.msg: message packages only (the interface packages of the graph's
     # types and those a recorded bag names)
     ('tugdp_ros.convert', 'message_class'): interface_packages(),
+    # a cluster's workers unpickle the sweep's task by its module's name (the module itself)
+    ('tugdp_dev.montecarlo', 'main'): {'tugdp_dev'},
+    ('tugdp_dev.tune', 'task'): {'tugdp_dev'},
+    # --stage NODE=MODULE:CLASS: a stage class named on the command line (the tree's stages are
+    # in the siblings and tugdp_sim; a user's own module is outside the tree)
+    ('tugdp_dev.montecarlo', 'user_stages'): {*SIBLINGS, 'tugdp_sim'},
 }
 
 
@@ -139,6 +151,8 @@ def allowed(pkg: str, path: Path) -> set[str]:
         return {'tugdp_core', 'tugdp_ros', *SIBLINGS, 'tugdp_sim', 'tugdp_analysis'} | ROS
     if pkg == 'tugdp_bringup':
         return {'tugdp_core', 'tugdp_sim', 'tugdp_bringup'} | ROS | {'launch', 'launch_ros'}
+    if pkg == 'tugdp_dev':
+        return set(PACKAGES) | ROS | CHECKOUT
     raise AssertionError(pkg)
 
 
@@ -349,7 +363,7 @@ def test_package_xml_declares_every_import(pkg: str) -> None:
     needed: set[str] = set(RUNTIME_NEEDS.get(pkg, ()))
     for path in modules(pkg):
         for m in imports(path):
-            if m in sys.stdlib_module_names or m == pkg or m == '__future__' or m in OPTIONAL:
+            if m in sys.stdlib_module_names or m == pkg or m == '__future__' or m in OPTIONAL | CHECKOUT:
                 continue
             needed.add(PROVIDED_BY.get(m, m))
     for path in launch_files(pkg):  # run by `ros2 launch` (ros2launch), starting the graph's nodes and the summary

@@ -25,7 +25,7 @@ def write_trace(folder: Path, node: str, events: list[tuple[int, str, str]]) -> 
 
 
 def test_steptrace_places_events_against_the_step_start(tmp_path: Path) -> None:
-    from tugdp_tools import steptrace
+    from tugdp_dev import steptrace
     step, n = 5_000_000, 50  # 5 ms steps (ns)
     plant = [(k * step, 'publish', '/ship/state') for k in range(n)]
     plant += [(k * step + 4_000_000 + (k % 3) * 1000, 'received', '/tugs/command') for k in range(n)]
@@ -46,7 +46,7 @@ def test_steptrace_places_events_against_the_step_start(tmp_path: Path) -> None:
 @pytest.mark.system
 def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
     out = tmp_path / 'bench.json'
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--quick', '--out', str(out)], cwd=ROOT,
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.bench', '--quick', '--out', str(out)], cwd=ROOT,
                        env=dict(os.environ), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
@@ -112,8 +112,8 @@ def test_bench_quick_measures_every_key(tmp_path: Path) -> None:
 def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.MonkeyPatch) -> None:
     """docs/performance.md shows exactly the numbers of docs/data/bench.json (a full --doc run),
     which measured the executor the nodes spin by default, and found it the faster one."""
+    from tugdp_dev import bench_doc
     from tugdp_ros import lifecycle
-    from tugdp_tools import bench_doc
     data = json.loads(bench_doc.DOC_JSON.read_text())
     assert not data['quick'] and 'scaling' in data and set(data['executors']) == {'events', 'single'}
     blocks = bench_doc.found(bench_doc.DOC.read_text())
@@ -131,13 +131,13 @@ def test_performance_doc_tables_are_those_of_its_bench_json(monkeypatch: pytest.
 def test_every_generated_block_is_rendered_from_the_bench_json(doc: str) -> None:
     """Every block between bench markers, in both documents, equals its rendering from
     docs/data/bench.json: a hand-edited figure, a stale block or a lost marker fails."""
-    from tugdp_tools import bench_doc
+    from tugdp_dev import bench_doc
     path = next(p for p in bench_doc.DOCUMENTS if p.name == doc)
     data = json.loads(bench_doc.DOC_JSON.read_text())
     blocks, rendered = bench_doc.found(path.read_text(), doc), bench_doc.DOCUMENTS[path](data)
     assert sorted(blocks) == sorted(rendered)
     for name, text in rendered.items():
-        assert blocks[name] == text, f'{doc}: block {name} is not its rendering (python -m tugdp_tools.bench_doc)'
+        assert blocks[name] == text, f'{doc}: block {name} is not its rendering (python -m tugdp_dev.bench_doc)'
 
 
 # a figure: a number with a unit, a ratio or a factor of real time
@@ -148,7 +148,7 @@ FIGURE = re.compile(r'\d(?:[\d.,]*\d)?\s*(?:ms|us|s|x|%|B|Hz|min|minutes|seconds
 def test_no_figure_outside_the_generated_blocks() -> None:
     """docs/performance.md and docs/usage.md's "How fast is it?" hold no figure the bench JSON does
     not render: outside the blocks, no number with a unit."""
-    from tugdp_tools import bench_doc
+    from tugdp_dev import bench_doc
     perf = bench_doc.MARK.sub('', bench_doc.DOC.read_text())
     fast = bench_doc.MARK.sub('', bench_doc.USAGE.read_text()).split('## How fast is it?', 1)[1].split('\n## ', 1)[0]
     for doc, text in (('performance.md', perf), ('usage.md "How fast is it?"', fast)):
@@ -157,10 +157,10 @@ def test_no_figure_outside_the_generated_blocks() -> None:
 
 
 def test_bench_doc_renders_a_json_without_measuring(tmp_path: Path) -> None:
-    """python -m tugdp_tools.bench_doc --json FILE --check: the committed JSON renders the
+    """python -m tugdp_dev.bench_doc --json FILE --check: the committed JSON renders the
     committed documents (exit 0); another JSON's figures differ (exit 1) and nothing is
     written; unpaired markers are refused."""
-    from tugdp_tools import bench_doc
+    from tugdp_dev import bench_doc
     before = {p: p.read_text() for p in bench_doc.DOCUMENTS}
     assert bench_doc.main(['--check']) == 0
     data = json.loads(bench_doc.DOC_JSON.read_text())
@@ -180,7 +180,7 @@ def test_one_part_with_doc_replaces_only_that_part_of_the_bench_data(tmp_path: P
     """--death-only --doc (and --scene-only, --flush-only): the part and its figure replace
     theirs in the documents' bench data, every other figure stays, the blocks are rendered
     from it; without a full bench there it fails before measuring."""
-    from tugdp_tools import bench, bench_doc
+    from tugdp_dev import bench, bench_doc
     rendered: list[list[str]] = []
     monkeypatch.setattr(bench_doc, 'main', lambda argv: rendered.append(argv) or 0)
     data = json.loads(bench_doc.DOC_JSON.read_text())
@@ -219,7 +219,7 @@ def test_the_bench_measures_the_scenes_slowdown(tmp_path: Path) -> None:
     alternating pairs of node runs, best of each; the scene runs drew their scenes."""
     from tugdp_core import scene as scene_core
     out = tmp_path / 'scene.json'
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--scene-only', '--quick', '--out', str(out)],
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.bench', '--scene-only', '--quick', '--out', str(out)],
                        cwd=ROOT,
                        env=dict(os.environ), capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -239,7 +239,7 @@ def test_the_bench_measures_the_exit_after_a_node_death(tmp_path: Path) -> None:
     """kill -9 of the observer mid-run to the launcher's exit, timed by the bench (the 2 s exit
     target is a benchmark figure, docs/performance.md); each run failed naming the node."""
     out = tmp_path / 'death.json'
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--death-only', '--quick', '--out', str(out)],
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.bench', '--death-only', '--quick', '--out', str(out)],
                        cwd=ROOT, env=dict(os.environ), capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     b = json.loads(out.read_text())
@@ -254,7 +254,7 @@ def test_the_graph_floor_without_time_sources_runs_every_step(tmp_path: Path) ->
     /clock cost): every process runs every step, /clock matched by its two step readers alone
     (the skeleton starts once each writer has as many readers as it expects: it counts no time
     source, and had it counted them it would never start)."""
-    from tugdp_tools import bench, skeleton
+    from tugdp_dev import bench, skeleton
     assert set(topics.readers(topics.CLOCK, skeleton.TUGS)) == {'guidance', 'recorder'}
     assert skeleton.readers(topics.CLOCK, sim_time=False) == 2
     assert skeleton.readers(topics.CLOCK) == 2 + len(topics.sim_time_nodes(skeleton.TUGS)) == 9

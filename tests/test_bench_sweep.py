@@ -1,4 +1,4 @@
-"""The sweep layer's bench (tugdp_tools.bench_sweep, `scripts/tugdp bench --sweep-only`): the
+"""The sweep layer's bench (tugdp_dev.bench_sweep, `scripts/tugdp bench --sweep-only`): the
 stage timers change no result and account for the task's whole wall time; docs/sweeps.md's
 block is the rendering of docs/data/sweep_bench.json; the bench measures every figure with
 results bit for bit equal across engines; the two-node Dask cluster in network namespaces
@@ -17,7 +17,7 @@ import psutil
 import pytest
 from conftest import ROOT
 
-from tugdp_tools import bench_doc, bench_sweep, hosts, montecarlo
+from tugdp_dev import bench_doc, bench_sweep, hosts, montecarlo
 
 needs_root = pytest.mark.skipif(os.geteuid() != 0 or shutil.which('ip') is None,
                                 reason='the two-node cluster makes network namespaces: it needs root and iproute2')
@@ -65,7 +65,7 @@ def test_the_sweep_bench_quick_measures_every_figure(tmp_path: Path) -> None:
     """`scripts/tugdp bench --sweep-only --quick` on a shortened paper: every figure, its
     ratios computed as the doc says, every engine's results identical, rendered."""
     out = tmp_path / 'sweep.json'
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.bench', '--sweep-only', '--quick', '--scenario',
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.bench', '--sweep-only', '--quick', '--scenario',
                         str(short(tmp_path, 250.0)), '--out', str(out)], cwd=ROOT, env=dict(os.environ),
                        capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]

@@ -143,7 +143,7 @@ def test_capability_command_on_every_bundled_scenario(tmp_path: Path) -> None:
     from tugdp_analysis import capability as tool
     tugdp = (ROOT / 'scripts' / 'tugdp').read_text()
     assert "'capability': 'tugdp_analysis.capability'" in tugdp
-    assert "'capability-doc': 'tugdp_tools.capability_doc'" in tugdp
+    assert "'capability-doc': 'tugdp_dev.capability_doc'" in tugdp
     for name in BUNDLED:
         out = tmp_path / name
         assert tool.main(['--scenario', name, '--out', str(out)]) == 0
@@ -286,7 +286,7 @@ def test_a_validation_job_failing_twice_fails_the_command_naming_it(
 
 
 def test_doc_is_rendered_from_its_data_and_meets_the_target() -> None:
-    from tugdp_tools import capability_doc as tool
+    from tugdp_dev import capability_doc as tool
     lp = json.loads(tool.LP_DATA.read_text())
     v = json.loads(tool.VALIDATION_DATA.read_text())
     assert tool.DOC.read_text() == tool.render(lp, v)  # render also checks the LP against the scenario now

@@ -168,7 +168,7 @@ def tmpfs(size: str, read_only: bool = False) -> Iterator[Path]:
 
 
 def tugdp_run(*args: str, timeout_s: float = 300.0) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', *args], cwd=ROOT,
+    return subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--no-plots', *args], cwd=ROOT,
                           env=dict(os.environ), text=True, capture_output=True, timeout=timeout_s)
 
 
@@ -208,7 +208,7 @@ def test_a_recorder_killed_mid_run_loses_at_most_its_flush_window(tmp_path: Path
             (m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec) // 100_000_000), qos.SUB)
         # paced at x5: seconds of wall time for the probe to match the recorder's writer, also under
         # load (unpaced, 16 s of sim time passed before it heard anything once)
-        proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', '--scenario',
+        proc = subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', '--no-plots', '--scenario',
                                  str(kill_scenario(tmp_path, 'recorder', kill_s, scene_hz=10.0)), '--duration', '60',
                                  '--out', str(out), '--real-time-factor', '5'], cwd=ROOT, env=dict(os.environ),
                                 text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)

@@ -36,7 +36,7 @@ def doc() -> str:
 
 @pytest.fixture
 def data() -> dict:
-    from tugdp_tools import reproduction
+    from tugdp_dev import reproduction
     return reproduction.load_data()
 
 
@@ -46,8 +46,8 @@ def faults() -> dict:
 
 
 def test_default_run_numbers_equal_a_fresh_run(doc: str, shared_runs: dict) -> None:
+    from tugdp_dev.reproduction import SUMMARY_ROWS, fmt, num
     from tugdp_sim import metrics
-    from tugdp_tools.reproduction import SUMMARY_ROWS, fmt, num
     stored = json.loads((DOCS / 'data' / 'default_run_summary.json').read_text())
     sc = bundled.load('paper')
     assert stored['seed'] == sc['run.seed'] and stored['mode'] == 'nodes' and stored['steps'] == 15000
@@ -60,8 +60,8 @@ def test_default_run_numbers_equal_a_fresh_run(doc: str, shared_runs: dict) -> N
 
 
 def test_montecarlo_rows_equal_fresh_runs_and_the_table(doc: str, paper_runs) -> None:
+    from tugdp_dev import montecarlo
     from tugdp_sim import metrics
-    from tugdp_tools import montecarlo
     mc = json.loads((DOCS / 'data' / 'montecarlo.json').read_text())
     assert mc['seeds'] == 20 and [r['seed'] for r in mc['runs']] == list(range(1, 21))
     rows = {r['seed']: r for r in mc['runs']}
@@ -86,8 +86,8 @@ def test_the_monte_carlo_with_confidence_is_over_1000_seeds_of_fresh_runs(doc: s
     """docs/data/montecarlo_confidence.json: paper and dp-tuned, each over seeds
     1..N >= 1000, its rates those of its rows (reproduction.render checks it too), its first
     and last seeds equal to fresh runs, and the doc shows its tables and figure."""
+    from tugdp_dev import montecarlo, reproduction
     from tugdp_sim import closed_loop, metrics
-    from tugdp_tools import montecarlo, reproduction
     conf = json.loads((DOCS / 'data' / 'montecarlo_confidence.json').read_text())
     assert set(conf) == set(reproduction.CONFIDENCE_SCENARIOS) == {'paper', 'dp-tuned'}
     for name, mc in conf.items():
@@ -109,8 +109,8 @@ def test_option_study_rows_are_fresh_runs_and_its_figures_exist(doc: str, shared
     """The option study's rows against fresh runs (both options off is the default run; both
     on is paper-feasible at the default seed, simulated here), and every figure the doc shows
     is there."""
+    from tugdp_dev.reproduction import VARIANT_KEYS, fmt
     from tugdp_sim import closed_loop, metrics
-    from tugdp_tools.reproduction import VARIANT_KEYS, fmt
     options = {(o['thrust_aware'], o['bias_feedforward']): o
                for o in json.loads((DOCS / 'data' / 'options.json').read_text())}
     assert set(options) == {(False, False), (True, False), (False, True), (True, True)}
@@ -129,7 +129,7 @@ def test_option_study_rows_are_fresh_runs_and_its_figures_exist(doc: str, shared
 
 @pytest.mark.slow
 def test_feasibility_numbers_are_those_of_a_fresh_analysis(doc: str) -> None:
-    from tugdp_tools import reproduction
+    from tugdp_dev import reproduction
     stored = json.loads((DOCS / 'data' / 'feasibility.json').read_text())
     fresh = reproduction.feasibility()
     for key in stored:
@@ -140,14 +140,14 @@ def test_feasibility_numbers_are_those_of_a_fresh_analysis(doc: str) -> None:
 def test_the_docs_are_their_templates_rendered_from_docs_data(data: dict, faults: dict) -> None:
     """What `scripts/tugdp docs --render-only` and `scripts/tugdp reliability --render-only`
     would write is what is committed: no hand edit, no doc older than its data or templates."""
-    from tugdp_tools import reliability, reproduction
+    from tugdp_dev import reliability, reproduction
     assert (DOCS / 'reproduction.md').read_text() == reproduction.render(data)
     assert (DOCS / 'reliability.md').read_text() == reliability.render(faults)
     assert set(faults) == set(reliability.SCENARIOS)
 
 
 def test_reproduction_claims_follow_the_data(data: dict) -> None:
-    from tugdp_tools import reproduction
+    from tugdp_dev import reproduction
     doc = reproduction.render(data)
     assert 'The ship ends at B within' in doc and 'it still ends at B' in doc
     assert 'removes the saturation' in doc and 'The surge demand exceeds' in doc
@@ -171,7 +171,7 @@ def test_reproduction_claims_follow_the_data(data: dict) -> None:
 def test_a_seed_outside_the_criteria_is_explained_from_its_run(data: dict) -> None:
     """The explanation of a seed is a condition on explain()'s measurements; 'nothing diverges'
     only where they show it."""
-    from tugdp_tools import montecarlo, reproduction
+    from tugdp_dev import montecarlo, reproduction
     d = copy.deepcopy(data)
     run = d['montecarlo']['runs'][0]
     run['final_heading_error_deg'] = 1.0  # as if seed 1 had ended outside the heading criterion
@@ -193,7 +193,7 @@ def test_a_seed_outside_the_criteria_is_explained_from_its_run(data: dict) -> No
 
 
 def test_reliability_claims_follow_the_data(faults: dict) -> None:
-    from tugdp_tools import reliability
+    from tugdp_dev import reliability
     doc = reliability.render(faults)
     assert 'rejects them and counts them' in doc and 'takes the fixes again after' in doc
     f = copy.deepcopy(faults)

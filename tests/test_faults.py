@@ -18,7 +18,7 @@ SEED = 5
 
 
 def tugdp_run(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', *args], cwd=ROOT,
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', '--no-plots', *args], cwd=ROOT,
                             env=dict(os.environ), text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
@@ -199,7 +199,7 @@ def test_bad_scenario_file_gives_one_line_naming_the_key(tmp_path: Path, overrid
         _, err = p.communicate(timeout=120)
         code = p.returncode
     else:
-        from tugdp_tools import run
+        from tugdp_dev import run
         code = run.main(['--scenario', str(f), '--out', str(out)])
         err = capsys.readouterr().err
     lines = err.strip().splitlines()
@@ -211,7 +211,7 @@ def test_bad_scenario_file_gives_one_line_naming_the_key(tmp_path: Path, overrid
 @pytest.mark.parametrize('out', ['/proc/tugdp-no-such-dir', '/dev/null/run'])
 def test_an_output_folder_that_cannot_be_made_is_one_line_naming_it(out: str,
                                                                    capsys: pytest.CaptureFixture[str]) -> None:
-    from tugdp_tools import run
+    from tugdp_dev import run
     assert run.main(['--duration', '1', '--out', out]) == 2
     err = capsys.readouterr().err
     assert err.count('\n') == 1 and 'Traceback' not in err and f'--out {out}: cannot write there' in err, err

@@ -192,7 +192,7 @@ def test_node_run_of_six_tugs_losing_one_equals_the_in_process_loop(tmp_path: Pa
                  '  faults.tug_lost_s: {value: 10.0, source: ours, reason: "test: lost early"}\n'
                  '  run.duration_s: {value: 30.0, source: ours, reason: "test: short"}\n')
     out = tmp_path / 'run'
-    p = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', str(f), '--out', str(out),
+    p = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', str(f), '--out', str(out),
                         '--no-plots'], cwd=ROOT, text=True, capture_output=True, timeout=400)
     assert p.returncode == 0, p.stderr[-3000:]
     s, _ = bagseries.read_series(out / 'bag')

@@ -29,8 +29,8 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     from tugdp_analysis.replay import compare
     from tugdp_core import graph
     from tugdp_core import scene as scene_core
+    from tugdp_dev.golden import GOLDEN as SPEC
     from tugdp_sim import bag, closed_loop
-    from tugdp_tools.golden import GOLDEN as SPEC
     sc, custom = bagseries.read_scenario(GOLDEN / 'bag')
     assert (custom['tugdp.seed'], sc['run.duration_s']) == (str(SPEC['seed']), SPEC['duration_s'])
     f = tmp_path / 'scenario.yaml'

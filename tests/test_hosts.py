@@ -1,5 +1,5 @@
 """`scripts/tugdp run --layout hosts`: the node graph on three network namespaces as hosts
-(tugdp_tools.hosts). The run's bag equals the processes layout's; the nodes announce only
+(tugdp_dev.hosts). The run's bag equals the processes layout's; the nodes announce only
 addresses of the hosts' private subnet; every namespace is gone after the run, after SIGINT,
 after a node is killed and after SIGTERM; stale ones of a dead launcher are removed."""
 from __future__ import annotations
@@ -22,7 +22,7 @@ from conftest import ROOT
 from waits import Lines, until
 
 from tugdp_core import graph
-from tugdp_tools import hosts
+from tugdp_dev import hosts
 
 TUGDP = ROOT / 'scripts' / 'tugdp'
 SNIFFER = Path(__file__).parent / 'peers' / 'rtps_sniffer.py'
@@ -86,7 +86,7 @@ def test_not_root_or_no_ip_is_one_line_and_exit_2(tmp_path: Path, monkeypatch: p
         hosts.check_usable(euid=1000)
     with pytest.raises(hosts.HostsError, match='no `ip` executable'):
         hosts.check_usable(euid=0, path=str(tmp_path))
-    from tugdp_tools import run
+    from tugdp_dev import run
     monkeypatch.setattr(hosts.os, 'geteuid', lambda: 1000)
     assert run.main(['--layout', 'hosts', '--duration', '1', '--no-plots', '--out', str(tmp_path / 'r')]) == 2
     err = capsys.readouterr().err.strip()
@@ -170,7 +170,7 @@ def test_namespaces_of_a_dead_launcher_are_removed_at_the_next_start(tmp_path: P
 @pytest.mark.slow
 @needs_root
 def test_sigterm_to_a_launcher_holding_hosts_deletes_them(tmp_path: Path) -> None:
-    code = ('import signal; from pathlib import Path; from tugdp_tools import hosts\n'
+    code = ('import signal; from pathlib import Path; from tugdp_dev import hosts\n'
             f'with hosts.Hosts(Path({str(tmp_path)!r})):\n'
             '    print("up", flush=True)\n'
             '    signal.pause()\n')  # until the SIGTERM
@@ -251,7 +251,7 @@ def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subne
 @contextlib.contextmanager
 def progress_heard(out: Path, launcher_pid: int, domain: str, log: Path) -> Iterator[Lines]:
     """The plant's progress as JSON lines ({"t": sim time, ...}), heard by a relay of the test's
-    own on the launcher's listener host (`python -m tugdp_tools.hosts relay`, as the launcher
+    own on the launcher's listener host (`python -m tugdp_dev.hosts relay`, as the launcher
     starts one; its stderr to `log`): the root namespace hears no node. The run `out` of the
     launcher `launcher_pid` on ROS domain `domain` must have its hosts up."""
     h = hosts.Hosts(out, env={'ROS_DOMAIN_ID': domain}, pid=launcher_pid)
@@ -259,7 +259,7 @@ def progress_heard(out: Path, launcher_pid: int, domain: str, log: Path) -> Iter
     env = dict(os.environ, **h.host_env(hosts.LISTENER_HOST))
     with log.open('w') as stderr:
         relay = subprocess.Popen(['ip', 'netns', 'exec', h.ns(hosts.LISTENER_HOST), sys.executable, '-m',
-                                  'tugdp_tools.hosts', 'relay'], env=env, stdout=subprocess.PIPE, stderr=stderr,
+                                  'tugdp_dev.hosts', 'relay'], env=env, stdout=subprocess.PIPE, stderr=stderr,
                                  text=True)
     try:
         assert relay.stdout is not None

@@ -328,8 +328,8 @@ def test_the_launch_file_and_tugdp_run_write_the_same_files(monkeypatch: pytest.
                                                             tmp_path: Path) -> None:
     """scripts/tugdp run's files (its launcher stopped before any node starts), then the
     launch file's for the same run: byte for byte the same."""
+    from tugdp_dev import run
     from tugdp_ros import launcher
-    from tugdp_tools import run
 
     def no_nodes(*_args: Any, **_kwargs: Any) -> dict[str, Any]:
         raise launcher.LaunchError('stopped by the test')

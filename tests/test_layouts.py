@@ -22,7 +22,7 @@ DURATION_S = 30.0
 
 
 def tugdp_run(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--no-plots', *args], cwd=ROOT,
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', '--no-plots', *args], cwd=ROOT,
                             env=dict(os.environ), text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 

@@ -159,7 +159,7 @@ def test_the_docs_give_the_live_views_cost_as_the_bench_measured_it() -> None:
     (`scripts/tugdp bench --live-only --doc` writes both)."""
     import json
 
-    from tugdp_tools import bench_live
+    from tugdp_dev import bench_live
     r = json.loads(bench_live.DATA.read_text())
     assert r['with_ms_per_step'] and r['without_ms_per_step'] and min(r['viewer_ship_states']) > 0
     assert not bench_live.render(r, check=True), 'stale: scripts/tugdp bench --live-only --doc (or render it)'

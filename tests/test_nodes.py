@@ -34,7 +34,7 @@ SUMMARY_KEYS = {'scenario', 'seed', 'mode', 'sim_duration_s', 'wall_time_s', 're
 
 
 def tugdp_run(env: dict[str, str], *args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', *args], cwd=ROOT, env=env, text=True,
+    return subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', *args], cwd=ROOT, env=env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
@@ -177,8 +177,8 @@ def test_summary_is_a_function_of_the_bag(runs: dict[str, Path]) -> None:
 
 
 def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) -> None:
+    from tugdp_dev import skeleton
     from tugdp_ros.tool import ToolNode
-    from tugdp_tools import skeleton
     env = dict(os.environ)
     out = tmp_path / 'paced'
     proc = tugdp_run(env, '--seed', str(SEED), '--duration', '600', '--real-time-factor', '20', '--out', str(out))
@@ -208,7 +208,7 @@ def test_graph_truth_isolation_and_sigint_leaves_a_readable_bag(tmp_path: Path) 
             assert subs['observer'] >= {'/sensors/measurement', '/tugs/status'}  # the delivered wrench
             assert subs['smc'] >= {'/observer/state', '/guidance/reference'}
             assert subs['allocator'] >= {'/control/wrench'} and subs['plant'] >= {'/tugs/command'}
-            # the bench's graph floor (tugdp_tools.skeleton) carries each per-step topic to as many readers
+            # the bench's graph floor (tugdp_dev.skeleton) carries each per-step topic to as many readers
             for name, n in per_step.items():
                 assert probe.count_subscribers(name) == n, name
             # steps for the bag, however fast the checks were: 20 s of sim time, 200 steps done

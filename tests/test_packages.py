@@ -11,6 +11,7 @@ from conftest import ROOT
 
 NODE_PACKAGES = ('tugdp_sim', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 TOOL_PACKAGE = 'tugdp_analysis'
+DEV_PACKAGE = 'tugdp_dev'  # the development tools of a checkout (scripts/tugdp's subcommands)
 # The installed tools: a user who started the system with `ros2 launch` reads the bag with these
 TOOLS = ('summary', 'series', 'plot', 'animate', 'replay', 'recover', 'topics', 'capability', 'live')
 
@@ -28,17 +29,32 @@ def declared_executables(pkg: str) -> list[str]:
 
 def test_packages_are_registered_in_the_workspace() -> None:
     found = get_packages_with_prefixes()
-    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE, 'tugdp_bringup', 'tugdp_core', 'tugdp_ros', 'tugdp_msgs'):
+    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE, DEV_PACKAGE, 'tugdp_bringup', 'tugdp_core', 'tugdp_ros', 'tugdp_msgs'):
         assert pkg in found, f'{pkg} missing from the ament index'
         assert Path(found[pkg]).resolve().is_relative_to((ROOT / 'install').resolve())
 
 
 def test_declared_executables_are_where_ros2_run_looks() -> None:
-    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE):
+    for pkg in (*NODE_PACKAGES, TOOL_PACKAGE, DEV_PACKAGE):
         prefix = Path(get_package_prefix(pkg))
         for exe in declared_executables(pkg):
             path = prefix / 'lib' / pkg / exe
             assert path.is_file() and os.access(path, os.X_OK), f'{pkg}: {exe} not at {path}'
+
+
+def test_the_dev_tools_read_their_data_beside_their_installed_modules() -> None:
+    """The document templates and the viewer's page and npm manifest ship as tugdp_dev's package
+    data: the installed modules read them beside themselves, each equal to its source."""
+    import tugdp_dev
+    from tugdp_dev import capability_doc, reproduction, viewer
+    here = Path(tugdp_dev.__file__).resolve().parent
+    assert here.is_relative_to((ROOT / 'install').resolve())
+    assert {reproduction.TEMPLATES, capability_doc.TEMPLATES, viewer.DATA} == {here / 'templates', here / 'viewer'}
+    source = ROOT / 'src' / DEV_PACKAGE / DEV_PACKAGE
+    shipped = sorted([*source.glob('templates/*.j2'), *source.glob('viewer/*')])
+    assert len(shipped) >= 5, shipped
+    for f in shipped:
+        assert (here / f.relative_to(source)).read_bytes() == f.read_bytes(), f
 
 
 def test_every_node_of_the_graph_is_declared_by_its_package() -> None:

@@ -220,7 +220,7 @@ spin(MyTug().node)
 
 
 def tugdp_run(out: Path, *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--seed', '7', '--duration', str(DURATION_S),
+    return subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--seed', '7', '--duration', str(DURATION_S),
                            '--no-plots', '--out', str(out), *args], cwd=ROOT, env=dict(os.environ), text=True,
                           capture_output=True, timeout=240)
 
@@ -369,7 +369,7 @@ def test_the_plant_names_what_the_graph_lacks(tmp_path: Path) -> None:
 
     import waits
     out = tmp_path / 'bad'
-    proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--duration', '10', '--no-plots', '--out',
+    proc = subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', '--duration', '10', '--no-plots', '--out',
                              str(out), '--replace', f'observer={script(tmp_path, "bad.py", BAD_SCRIPT)}'],
                             cwd=ROOT, env=dict(os.environ), text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     log = out / 'logs' / 'plant.log'
@@ -391,10 +391,10 @@ def test_the_plant_names_what_the_graph_lacks(tmp_path: Path) -> None:
 
 def test_the_contract_doc_holds_todays_tables() -> None:
     from tugdp_core import graph
-    from tugdp_tools import interfaces
+    from tugdp_dev import interfaces
     assert set(interfaces.CONTENT) == set(graph.TOPICS)  # no topic without a description, none stale
     text = interfaces.DOC.read_text()
-    assert interfaces.render(text) == text, 'docs/interfaces.md is stale: python -m tugdp_tools.interfaces'
+    assert interfaces.render(text) == text, 'docs/interfaces.md is stale: python -m tugdp_dev.interfaces'
     for name in (*(t for t in graph.TOPICS if t not in graph.FLEET_TOPICS), *graph.NODES,
                  *(graph.fleet_topic(t, 1).replace('1', 'i') for t in graph.FLEET_TOPICS)):
         assert f'| `{name}` |' in text, name
@@ -412,22 +412,22 @@ def test_the_contract_doc_holds_todays_tables() -> None:
     ('smc=python3 "x.py', 'No closing quotation'),
 ])
 def test_a_bad_replace_is_exit_2_naming_it(value: str, message: str, capsys: pytest.CaptureFixture[str]) -> None:
-    from tugdp_tools import run
+    from tugdp_dev import run
     assert run.main(['--replace', value]) == 2
     err = capsys.readouterr().err
     assert message in err and value in err and err.count('\n') == 1, err
 
 
 def test_replace_needs_processes_of_their_own(capsys: pytest.CaptureFixture[str]) -> None:
-    from tugdp_tools import run
+    from tugdp_dev import run
     for extra in (['--layout', 'composed'], ['--in-process']):
         assert run.main(['--replace', 'smc=python3 x.py', *extra]) == 2
         assert 'needs nodes in processes of their own' in capsys.readouterr().err
 
 
 def test_replace_values_become_commands() -> None:
+    from tugdp_dev import run
     from tugdp_sim import bundled
-    from tugdp_tools import run
     names = run.replaceable(bundled.load('paper'))
     got = run.replacements(['smc=python3 "my pd.py" --gain 2', 'observer = ./obs', 'tug_2=./tug.py'], names)
     assert got == {'smc': ['python3', 'my pd.py', '--gain', '2'], 'observer': ['./obs'], 'tug_2': ['./tug.py']}

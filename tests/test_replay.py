@@ -24,7 +24,7 @@ def tool(module: str, *args: str, timeout: float = 240.0) -> subprocess.Complete
 @pytest.fixture(scope='module')
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp('replay') / 'run'
-    r = tool('tugdp_tools.run', '--seed', '11', '--duration', '120', '--layout', 'composed', '--no-plots',
+    r = tool('tugdp_dev.run', '--seed', '11', '--duration', '120', '--layout', 'composed', '--no-plots',
              '--out', str(out))
     assert r.returncode == 0, r.stderr[-3000:]
     return out / 'bag'

@@ -25,7 +25,7 @@ USER = {'observer': LowPassObserverStage}
 
 
 def test_a_users_stage_runs_in_process_and_as_the_sweeps_task() -> None:
-    from tugdp_tools import montecarlo
+    from tugdp_dev import montecarlo
     sc = bundled.load('dp-tuned').with_values(run__duration_s=300.0)
     run = closed_loop.simulate(sc, seed=7, stages=USER)
     s = run.series
@@ -67,7 +67,7 @@ def test_a_users_stage_runs_as_a_node_and_equals_its_in_process_run(tmp_path: Pa
     peer = ROOT / 'tests' / 'peers' / 'lowpass_observer.py'
     command = (f'exec {shlex.quote(sys.executable)} {shlex.quote(str(peer))} --ros-args -r __node:=$TUGDP_NODE '
                '--params-file $TUGDP_PARAMS_FILE')
-    r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', 'dp-tuned', '--seed', '7',
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', 'dp-tuned', '--seed', '7',
                         '--duration', '20', '--no-plots', '--out', str(out), '--replace',
                         f'observer=sh -c {shlex.quote(command)}'], cwd=ROOT, env=dict(os.environ), text=True,
                        capture_output=True, timeout=240)

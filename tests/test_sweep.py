@@ -19,7 +19,7 @@ import waits
 from conftest import ROOT
 
 from tugdp_analysis import sweep
-from tugdp_tools import montecarlo
+from tugdp_dev import montecarlo
 
 
 def score_bounds(k: int, n: int, z: float) -> tuple[float, float]:
@@ -100,7 +100,7 @@ def test_a_killed_sweep_resumes_without_redoing_a_finished_task(tmp_path: Path) 
     f = short(tmp_path, 250.0)  # past run.transient_s (200 s): every criterion is judged
     out = tmp_path / 'mc'
     store = out / sweep.STORE_NAME
-    cmd = [sys.executable, '-m', 'tugdp_tools.montecarlo', '--scenario', str(f), '--seeds', '12', '--workers', '2',
+    cmd = [sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', str(f), '--seeds', '12', '--workers', '2',
            '--out', str(out)]
 
     def finished() -> int:
@@ -265,7 +265,7 @@ def test_sigterm_stops_a_sweep_keeping_what_finished_and_leaving_no_process(tmp_
     f = short(tmp_path, 250.0)
     out = tmp_path / 'mc'
     store = out / sweep.STORE_NAME
-    proc = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.montecarlo', '--scenario', str(f), '--seeds', '40',
+    proc = subprocess.Popen([sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', str(f), '--seeds', '40',
                              '--workers', '2', '--out', str(out)], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
 

@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+from tugdp_dev.tune import VALIDATION_SEEDS
 from tugdp_sim import bundled, closed_loop, metrics
-from tugdp_tools.tune import VALIDATION_SEEDS
 from tugdp_tug.tug import respond_one
 
 H = 0.1

@@ -24,7 +24,7 @@ def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
     from tugdp_core import graph as topics
     out = tmp_path / 'run'
     # paced at 2x real time: /clock ticks at 20 Hz of wall time
-    run = subprocess.Popen([sys.executable, '-m', 'tugdp_tools.run', '--duration', '600', '--real-time-factor',
+    run = subprocess.Popen([sys.executable, '-m', 'tugdp_dev.run', '--duration', '600', '--real-time-factor',
                             '2', '--no-plots', '--out', str(out)], cwd=ROOT, env=dict(os.environ), text=True,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:

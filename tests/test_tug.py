@@ -174,7 +174,7 @@ def run_both(tmp_path: Path, scenario_file: Path) -> tuple[Path, Path]:
     """The scenario across nodes (processes) and in-process; both run folders."""
     nodes, inproc = tmp_path / 'nodes', tmp_path / 'inproc'
     for out, extra in ((nodes, []), (inproc, ['--in-process'])):
-        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', str(scenario_file), '--no-plots',
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', str(scenario_file), '--no-plots',
                             '--out', str(out), *extra], cwd=ROOT, env=dict(os.environ), text=True, capture_output=True,
                            timeout=300)
         assert r.returncode == 0, r.stderr[-3000:]

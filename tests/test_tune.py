@@ -1,4 +1,4 @@
-"""The multi-objective tuning (tugdp_tools.tune) on the sweep layer: each trial's constraints as
+"""The multi-objective tuning (tugdp_dev.tune) on the sweep layer: each trial's constraints as
 Optuna stores them equal to metric - bound of the same run done alone, the front the feasible
 non-dominated trials (and Optuna's own best trials), and a study interrupted mid-batch on two
 workers resumed to the same trials as one never interrupted on one, without redoing a finished run.
@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 
 from tugdp_analysis import sweep
-from tugdp_tools import tune
+from tugdp_dev import tune
 
 pytestmark = pytest.mark.slow
 

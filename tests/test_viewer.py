@@ -1,5 +1,5 @@
 """A real viewer on a recorded run and on a live one: Foxglove Studio's web build (1.48) in
-headless Chromium (scripts/tugdp_tools/viewer.py, installed on demand), with the bundled
+headless Chromium (src/tugdp_dev/tugdp_dev/viewer.py, installed on demand), with the bundled
 layout (tugdp_analysis.layout, docs/foxglove-layout.json).
 
 The `viewer` tests are out of the default suite: `scripts/tugdp test -m viewer tests/test_viewer.py`.
@@ -73,7 +73,7 @@ def test_the_viewer_server_answers_range_requests(tmp_path: Path) -> None:
     import urllib.error
     import urllib.request
 
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     body = bytes(range(256)) * 4
     (tmp_path / 'f.mcap').write_bytes(body)
 
@@ -114,7 +114,7 @@ class Recorded:
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> Recorded:
     """viewer.install() (a no-op once installed), then a DURATION_S in-process `paper` run's
     bag (its scene topics equal a node run's) and its truth odometry."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     viewer.install()
     return record(tmp_path_factory, 'paper', DURATION_S)
 
@@ -129,7 +129,7 @@ def record(tmp_path_factory: pytest.TempPathFactory, scenario: str, duration_s: 
     """An in-process run's bag and the truth odometry of its scene."""
     from rosbags.highlevel import AnyReader
 
-    from tugdp_tools import run
+    from tugdp_dev import run
     out = tmp_path_factory.mktemp('viewer') / 'run'
     assert run.main(['--in-process', '--scenario', scenario, '--duration', f'{duration_s:g}', '--out', str(out),
                      '--no-plots']) == 0
@@ -161,14 +161,14 @@ def hull_only(data: dict[str, Any]) -> dict[str, Any]:
 @pytest.fixture(scope='session')
 def browser(recorded: Recorded) -> Iterator[Any]:
     """One headless Chromium for the session (closed, its profile removed, at the end)."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     with viewer.Browser() as b:
         yield b
 
 
 @pytest.fixture(scope='session')
 def server(recorded: Recorded, fleet_recorded: Recorded) -> Iterator[Any]:
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     bundled = layout.layout(N_TUGS)
     with viewer.Server({'tugdp': bundled, 'hull': hull_only(bundled), 'tugdp6': layout.layout(FLEET_TUGS)},
                        {'run.mcap': recorded.bag, 'fleet.mcap': fleet_recorded.bag}) as s:
@@ -189,7 +189,7 @@ def rgb(rgba: tuple[float, ...]) -> tuple[int, int, int]:
 
 
 def berth_mask(image: np.ndarray) -> np.ndarray:
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     chroma = image.max(axis=-1).astype(int) - image.min(axis=-1) >= 60
     return viewer.near(image, rgb(scene.BERTH_RGBA), 40) & chroma
 
@@ -211,7 +211,7 @@ B_M = (10.0, 10.0)  # berth B in map (ENU), m; its outline along north
 
 def berth_unmet(v: Any, affine: Any) -> list[str]:
     """Berth B's green outline is drawn around B."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     px = viewer.pixels(v, SCENE_PANEL, berth_mask)
     bx, by = affine.to_map(px[:, 0], px[:, 1])
     at_b = int(((np.abs(bx - B_M[0]) < scene.HULL_BEAM_M) & (np.abs(by - B_M[1]) < 0.6 * scene.HULL_LENGTH_M)).sum())
@@ -222,7 +222,7 @@ def scene_unmet(v: Any, pose: tuple[float, float, float], n_tugs: int = N_TUGS) 
     """The 3D panel: the grid calibrates map -> screen; the tugs' boxes are drawn around the
     ship's odometry pose and, while the ship is away from B, berth B's green around B (in
     station keeping the hull, the estimate and the reference cover it)."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     try:
         affine = viewer.grid_affine(v, SCENE_PANEL, *layout.GRID_M)
     except viewer.ViewerError as e:
@@ -241,7 +241,7 @@ def scene_unmet(v: Any, pose: tuple[float, float, float], n_tugs: int = N_TUGS) 
 def plots_unmet(v: Any, data: dict[str, Any]) -> list[str]:
     """Each plot: its legend lists its series, every series is drawn (one per tug of the fleet,
     each in its colour) and at least one to the end of the run (its chart's right edge)."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     out = []
     for pid, cfg in data['configById'].items():
         if not pid.startswith('Plot!'):
@@ -295,7 +295,7 @@ def test_the_recorded_run_in_the_bundled_layout_shows_data_in_every_panel(
     """The bag at `name`: the page is at that time, lists the layout's topics, has no problems;
     the 3D panel draws the berth at B and the tugs around the ship where its odometry is; each
     plot draws a series over the whole run."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     t_s = TIMES[name]
     data = layout.layout(N_TUGS)
     pose = pose_at(recorded, t_s)
@@ -322,7 +322,7 @@ def test_the_six_tug_fleet_in_its_layout_shows_every_tug(fleet_recorded: Recorde
                                                         tmp_path: Path) -> None:
     """fleet-tolerant's bag in the six-tug layout: the tugs' six boxes around the ship, every
     plot with one series per tug, all drawn; no problems."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     data = layout.layout(FLEET_TUGS)
     pose = pose_at(fleet_recorded, FLEET_TIME_S)
 
@@ -347,7 +347,7 @@ def test_the_3d_panel_draws_the_hull_where_the_odometry_puts_it(
     """The layout's 3D panel with only the hull marker drawn: its blue pixels, mapped to map
     by the grid, are a hull-sized box about the bag's scene/odometry position of that time,
     along its heading. Fails when the hull is missing, elsewhere, turned or of another size."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     t_s = TIMES[name]
     x, y, yaw = pose_at(recorded, t_s)
 
@@ -392,7 +392,7 @@ def test_the_live_view_shows_a_running_system(recorded: Recorded, server: Any, b
     """`scripts/tugdp run --live PORT` paced at x5: the viewer on ws://127.0.0.1:PORT lists the
     scene and tug topics, its 3D panel draws the berth and the tugs and its plots a series
     while the run goes on; then the run is stopped (SIGINT, as Ctrl-C)."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     port = live.free_port()
     data = layout.layout(N_TUGS)
     run = subprocess.Popen([str(TUGDP), 'run', '--scenario', 'paper', '--duration', '600', '--live', str(port),
@@ -452,7 +452,7 @@ def wait_for_line(proc: subprocess.Popen[str], text: str, timeout_s: float) -> s
 def live_scene_unmet(v: Any) -> list[str]:
     """Live, the ship is wherever the run is (in transit: the first 600 s of sim time): the
     berth at B and the tug boxes drawn."""
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     try:
         affine = viewer.grid_affine(v, SCENE_PANEL, *layout.GRID_M)
     except viewer.ViewerError as e:
@@ -462,7 +462,7 @@ def live_scene_unmet(v: Any) -> list[str]:
 
 
 def live_plots_unmet(v: Any, data: dict[str, Any]) -> list[str]:
-    from tugdp_tools import viewer
+    from tugdp_dev import viewer
     out = []
     for pid, cfg in data['configById'].items():
         if pid.startswith('Plot!'):

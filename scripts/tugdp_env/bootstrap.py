@@ -246,7 +246,7 @@ def runtime_env(system: bool) -> dict[str, str]:
     if out.returncode != 0:
         raise SetupError(f'sourcing {setup} failed: {out.stderr.decode(errors="replace").strip()}')
     env = dict(item.split('=', 1) for item in out.stdout.decode().split('\0') if '=' in item)
-    # The project's own tools (scripts/tugdp_tools, scripts/tugdp_env) import as packages.
+    # The bootstrap itself (scripts/tugdp_env) imports as a package; the tools are installed (tugdp_dev).
     env['PYTHONPATH'] = os.pathsep.join(p for p in (str(ROOT / 'scripts'), env.get('PYTHONPATH', '')) if p)
     return loopback_env(env)
 

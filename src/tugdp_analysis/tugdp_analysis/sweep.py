@@ -53,7 +53,7 @@ RETRIES = 1  # a failing task is run once more before it is reported
 # A local cluster's workers without what costs a task holding the GIL: the statistical
 # profiler's samples every 10 ms (nothing reads them: no dashboard), the event loop's tick every
 # 20 ms and the memory monitor's every 100 ms, each a GIL hand-over from the task's thread
-# (measured by tugdp_tools.bench_sweep: 5-10 % of a 1500 s paper task). A cluster's workers
+# (measured by `scripts/tugdp bench --sweep-only`: 5-10 % of a 1500 s paper task). A cluster's workers
 # take the same as DASK_* environment variables.
 WORKER_CONFIG: dict[str, Any] = {'distributed.worker.profile.enabled': False, 'distributed.admin.tick.interval': '1s',
                                  'distributed.worker.memory.monitor-interval': '1s'}

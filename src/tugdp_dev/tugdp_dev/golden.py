@@ -14,7 +14,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from tugdp_dev import checkout
+
+ROOT = checkout.ROOT
 DEST = ROOT / 'tests' / 'data' / 'golden'
 GOLDEN = {'scenario': 'paper', 'seed': 20120927, 'duration_s': 30.0}
 
@@ -26,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix='tugdp-golden-') as tmp:
         out = Path(tmp) / 'run'
-        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', GOLDEN['scenario'],
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', GOLDEN['scenario'],
                             '--seed', str(GOLDEN['seed']), '--duration', str(GOLDEN['duration_s']),
                             '--out', str(out)], stdout=subprocess.DEVNULL)
         if r.returncode != 0:

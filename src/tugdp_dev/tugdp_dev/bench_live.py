@@ -21,9 +21,9 @@ from typing import Any
 
 from tugdp_analysis import live
 from tugdp_core import graph, scenario
-from tugdp_tools import bench, bench_doc
+from tugdp_dev import bench, bench_doc, checkout
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'live_bench.json'
 DOC = ROOT / 'docs' / 'visualisation.md'
 CPU = re.compile(r'cpu_s (\d+\.\d+)')

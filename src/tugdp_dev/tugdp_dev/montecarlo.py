@@ -299,7 +299,7 @@ def main(argv: list[str] | None = None) -> int:
         a.out.mkdir(parents=True, exist_ok=True)
         # the task by its module's name, also when this file runs as __main__ (python -m): a cluster's
         # scheduler and workers unpickle it, and their __main__ is another
-        task = importlib.import_module('tugdp_tools.montecarlo').one
+        task = importlib.import_module('tugdp_dev.montecarlo').one
         outcome = sweep.run(f'montecarlo {sc.name}', task, tasks, store, fingerprint,
                             address=a.address, workers=a.workers, fresh=a.fresh)
     except sweep.SweepError as exc:

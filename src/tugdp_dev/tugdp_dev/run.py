@@ -23,17 +23,17 @@ from typing import Any
 from tugdp_analysis import bagseries, live, summary
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
+from tugdp_dev import hosts
 from tugdp_ros import launcher
 from tugdp_sim import closed_loop, fleet_status, launching
 from tugdp_sim.bag import BagError
-from tugdp_tools import hosts
 from tugdp_tug import build as tug_build
 
 LAYOUTS = ('processes', 'composed', 'hosts')
 # The layouts that place the nodes elsewhere: given the run's directory, a context manager
 # yielding launcher.run_nodes' extra keyword arguments (placement, listener) while it lasts.
 PLACED: dict[str, Callable[[Path], AbstractContextManager[dict[str, Any]]]] = {
-    'hosts': hosts.layout,  # three network namespaces as hosts (tugdp_tools.hosts)
+    'hosts': hosts.layout,  # three network namespaces as hosts (tugdp_dev.hosts)
 }
 
 

@@ -1,6 +1,6 @@
 """One process of the graph floor: the tugdp graph's per-step traffic with nothing computed.
 
-The ring of tugdp_tools.ring is the floor of the lockstep's chain alone. The node system
+The ring of tugdp_dev.ring is the floor of the lockstep's chain alone. The node system
 carries more every step: its topics (a report per tug), /clock to guidance and to the time source of every
 sim-time node, every topic to the recorder. This stand-in has the processes (the paper's four tugs), the
 endpoints (tugdp_core.graph.NODES), the message types, the QoS, the sim-time clocks, the publish order
@@ -8,8 +8,8 @@ and the step joins of the real nodes, and no maths, no validation and no bag wri
 node publishes default messages of step k as soon as it has what the real node needs for
 step k. Its time per step is what the graph costs on this machine before any node computes.
 
-    python -m tugdp_tools.skeleton --node NAME --steps N [--control-period S] [--timeout S]
-    python -m tugdp_tools.skeleton --composed --steps N [--raw]   every node in this one process
+    python -m tugdp_dev.skeleton --node NAME --steps N [--control-period S] [--timeout S]
+    python -m tugdp_dev.skeleton --composed --steps N [--raw]   every node in this one process
 
 With --no-sim-time no node runs on sim time: /clock has guidance and the recorder as readers
 and no time source. Not the graph of docs/interfaces.md (there every worker is on sim time): a

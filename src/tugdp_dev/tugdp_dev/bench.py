@@ -5,10 +5,10 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 each forwarding the chain's largest message (typed, as a node takes it) on the
                 nodes' executor and QoS; also raw bytes, and with a sink on every ring topic
                 (what the recorder adds)
-    graph floor the node system's graph with nothing computed (tugdp_tools.skeleton): its seven
+    graph floor the node system's graph with nothing computed (tugdp_dev.skeleton): its seven
                 processes, endpoints, types, QoS, sim-time clocks and joins
     lockstep    the node system on the scenario (default paper, its full duration, 10 Hz),
-                traced: where a step's wall time goes (tugdp_tools.steptrace); with the
+                traced: where a step's wall time goes (tugdp_dev.steptrace); with the
                 graph floor, every process's CPU time per step
     composed    the same node system as ONE process, every node on one executor (--layout
                 composed), against its own floor: the ring's nodes in one process; traced
@@ -25,9 +25,9 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 (`flush_slowdown`); --flush-only measures this alone
     node death  kill -9 of the observer mid-run to the launcher's exit, against the 2 s exit
                 target (`death_exit_max_s`); --death-only measures this alone
-    live view   --live-only (tugdp_tools.bench_live): the lockstep with the live view on and a
+    live view   --live-only (tugdp_dev.bench_live): the lockstep with the live view on and a
                 viewer taking every channel over the same run without (`live_slowdown`)
-    sweep       --sweep-only (tugdp_tools.bench_sweep): the sweep layer's task alone (x real time,
+    sweep       --sweep-only (tugdp_dev.bench_sweep): the sweep layer's task alone (x real time,
                 where its step goes), tasks/s on 1 and 2 workers against a plain process pool,
                 a two-node Dask cluster in network namespaces against the same seeds run locally;
                 with --doc into docs/data/sweep_bench.json and docs/sweeps.md
@@ -35,7 +35,7 @@ same run on the same machine; the in-process loop; the allocator against scipy's
 Writes JSON (--out FILE, default runs/bench-<timestamp>.json) and prints a table. --scaling
 adds the cost per step at other control rates and run lengths; --doc adds both executors,
 writes docs/data/bench.json and then, from it, every generated block of docs/performance.md
-and docs/usage.md (tugdp_tools.bench_doc, which turns the JSON into text and measures nothing;
+and docs/usage.md (tugdp_dev.bench_doc, which turns the JSON into text and measures nothing;
 `--doc --render-only` runs only that). --quick shortens everything (for the test suite; its
 numbers are not the benchmark).
 """
@@ -65,15 +65,12 @@ from tugdp_analysis import bagseries, replay
 from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
+from tugdp_dev import bench_doc, hosts, ring, skeleton, steptrace
 from tugdp_ros import lifecycle
 from tugdp_ros import node as rt
 from tugdp_ros.convert import message_class
 from tugdp_sim import bag, bundled, closed_loop
-from tugdp_tools import bench_doc, hosts, ring, skeleton, steptrace
 from tugdp_tug import build as tug_build
-
-SCRIPTS = Path(__file__).resolve().parent.parent
-
 
 TEARDOWN_WAIT_S = 15.0  # a helper's teardown watchdog (ring/skeleton TEARDOWN_S) ends it before this
 
@@ -87,8 +84,8 @@ def _python(module: str, *args: str) -> list[str]:
 
 
 def _env(**extra: str) -> dict[str, str]:
-    """This process's environment (loopback, our domain) with scripts/ importable."""
-    return dict(os.environ, PYTHONPATH=os.pathsep.join([str(SCRIPTS), os.environ.get('PYTHONPATH', '')]), **extra)
+    """This process's environment (loopback, our domain; the tools installed) with `extra`."""
+    return dict(os.environ, **extra)
 
 
 def processes(what: str, lead: list[str], others: list[list[str]], timeout_s: float) -> str:
@@ -134,10 +131,10 @@ def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool =
     runs = []
     for _ in range(repeats):
         if composed:
-            out = processes('ring (composed)', _python('tugdp_tools.ring', '--composed', *common,
+            out = processes('ring (composed)', _python('tugdp_dev.ring', '--composed', *common,
                                                        *(['--sink'] if sink else [])), [], 120 + rounds * 0.05)
         else:
-            ring_of = [_python('tugdp_tools.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
+            ring_of = [_python('tugdp_dev.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
             out = processes(f'ring ({mode}{", sink" if sink else ""})', ring_of[0], ring_of[1:], 120 + rounds * 0.05)
         times = json.loads(out)['ms_per_round']
         runs.append({'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)),
@@ -152,7 +149,7 @@ def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str,
 
 def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1,
                 sim_time: bool = True) -> dict[str, Any]:
-    """ms per step of the graph's traffic with nothing computed (tugdp_tools.skeleton): the
+    """ms per step of the graph's traffic with nothing computed (tugdp_dev.skeleton): the
     processes (a tug each), endpoints, types, QoS, sim-time clocks and joins of the node system.
     With `composed` every node in one process on one executor, as --layout composed (`raw`:
     CDR bytes, no message conversion); without `sim_time` no time source on /clock (what the
@@ -166,12 +163,12 @@ def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = Fals
         tag = '-'.join([kind, *(f.lstrip('-') for f in flags), str(i)])
         if composed:
             report = work / f'skeleton-{tag}.json'
-            cmd = _python('tugdp_tools.skeleton', '--composed', '--steps', str(steps), '--report', str(report), *flags)
+            cmd = _python('tugdp_dev.skeleton', '--composed', '--steps', str(steps), '--report', str(report), *flags)
             run = json.loads(processes(f'graph floor ({what})', cmd, [], 120 + steps * 0.05))
             run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
         else:
             reports = {name: work / f'skeleton-{tag}-{name}.json' for name in names}
-            cmds = [_python('tugdp_tools.skeleton', '--node', name, '--steps', str(steps), '--report',
+            cmds = [_python('tugdp_dev.skeleton', '--node', name, '--steps', str(steps), '--report',
                             str(reports[name]), *flags) for name in names]
             run = json.loads(processes(f'graph floor ({what})', cmds[0], cmds[1:], 120 + steps * 0.05))
             run['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()},
@@ -192,7 +189,7 @@ def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
     scenario_file = work / f'{label}.yaml'
     scenario_file.write_text(scenario.dump(sc))
     env = _env(**{rt.TRACE_ENV: str(out / 'trace')}) if trace else _env()
-    proc = subprocess.run(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
+    proc = subprocess.run(_python('tugdp_dev.run', '--scenario', str(scenario_file), '--out', str(out),
                                   '--no-plots', '--layout', layout, *extra), env=env, capture_output=True, text=True,
                           timeout=600 + 0.1 * core_build.steps(sc), check=False)
     if proc.returncode != 0:
@@ -246,7 +243,7 @@ def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observ
         scenario_file.write_text(scenario.dump(sc.with_values(run__duration_s=600.0)))
         err_file = work / f'death-{i}.stderr'  # a file, not a pipe: nobody reads it until the run ends
         with err_file.open('w') as err_out:
-            proc = subprocess.Popen(_python('tugdp_tools.run', '--scenario', str(scenario_file), '--out', str(out),
+            proc = subprocess.Popen(_python('tugdp_dev.run', '--scenario', str(scenario_file), '--out', str(out),
                                             '--no-plots', '--real-time-factor', '10'), env=_env(),
                                     stdout=subprocess.DEVNULL, stderr=err_out)
         try:
@@ -463,8 +460,8 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
 
 
 def sweep_only(args: argparse.Namespace) -> int:
-    """--sweep-only (tugdp_tools.bench_sweep): measured, written, and with --doc rendered into docs/sweeps.md."""
-    from tugdp_tools import bench_sweep
+    """--sweep-only (tugdp_dev.bench_sweep): measured, written, and with --doc rendered into docs/sweeps.md."""
+    from tugdp_dev import bench_sweep
     if args.render_only:
         if not args.doc:
             print('tugdp bench: --render-only goes with --doc', file=sys.stderr)
@@ -533,18 +530,18 @@ def main(argv: list[str] | None = None) -> int:
                     help='only the exit after a node death (death_exit_max_s; with --doc as --scene-only)')
     ap.add_argument('--tugs-only', action='store_true',
                     help='only the tugs as nodes: a killed tug counted lost, processes over their ring floor, '
-                         'composed real time (tugdp_tools.bench_tugs; with --doc into docs/data/tugs_bench.json)')
+                         'composed real time (tugdp_dev.bench_tugs; with --doc into docs/data/tugs_bench.json)')
     ap.add_argument('--live-only', action='store_true',
                     help='only the live view\'s cost: the lockstep with --live and a viewer taking every channel '
-                         'over the same run without (tugdp_tools.bench_live; with --doc into docs/data/'
+                         'over the same run without (tugdp_dev.bench_live; with --doc into docs/data/'
                          'live_bench.json and docs/visualisation.md)')
     ap.add_argument('--sweep-only', action='store_true',
                     help='only the sweep layer: the task alone and where its step goes, tasks/s on 1 and 2 workers '
                          'against a plain process pool, a two-node cluster in network namespaces '
-                         '(tugdp_tools.bench_sweep; with --doc into docs/data/sweep_bench.json and docs/sweeps.md)')
+                         '(tugdp_dev.bench_sweep; with --doc into docs/data/sweep_bench.json and docs/sweeps.md)')
     ap.add_argument('--render-only', action='store_true',
                     help='with --doc: only rewrite the generated blocks from docs/data/bench.json, no run '
-                         '(python -m tugdp_tools.bench_doc); with --sweep-only, docs/sweeps.md\'s from '
+                         '(python -m tugdp_dev.bench_doc); with --sweep-only, docs/sweeps.md\'s from '
                          'docs/data/sweep_bench.json')
     args = ap.parse_args(argv)
     if args.sweep_only:
@@ -573,7 +570,7 @@ def main(argv: list[str] | None = None) -> int:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
                      bench_doc.flush_line, args.doc)
     if args.tugs_only:
-        from tugdp_tools import bench_tugs
+        from tugdp_dev import bench_tugs
         stamp = time.strftime('%Y%m%dT%H%M%S')
         target = bench_tugs.DATA if args.doc else (args.out or Path('runs') / f'bench-tugs-{stamp}.json')
         try:
@@ -589,7 +586,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp bench: wrote {target}', file=sys.stderr)
         return 0
     if args.live_only:
-        from tugdp_tools import bench_live
+        from tugdp_dev import bench_live
         try:
             with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
                 return bench_live.main(sc, Path(tmp), args.quick, args.doc, args.out)

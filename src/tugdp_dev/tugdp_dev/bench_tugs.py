@@ -6,7 +6,7 @@ silent one is counted lost, each against a baseline measured in the same run.
   deadline is report_deadline_s, 2 s; the target is that plus 0.5 s), and how it was seen;
 - processes: the 1500 s paper run across processes (a tug process each) over the ring floor
   of as many processes as the chain has hops (tug included), measured the same minute, and
-  beside both the graph floor of the same processes (tugdp_tools.skeleton: the graph's
+  beside both the graph floor of the same processes (tugdp_dev.skeleton: the graph's
   traffic with nothing computed), with and without the seven time sources on /clock: what
   the graph alone costs against the ring before any node computes;
 - composed: the same run as one process, its real-time factor and its ratio to the composed
@@ -29,9 +29,9 @@ from typing import Any
 
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
-from tugdp_tools import bench
+from tugdp_dev import bench, checkout
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'tugs_bench.json'
 REPORT_DEADLINE_S = 2.0  # the plant's report_deadline_s (its default)
 SILENCE_TARGET_S = REPORT_DEADLINE_S + 0.5
@@ -49,7 +49,7 @@ def silence(sc: scenario.Scenario, work: Path, runs: int) -> dict[str, Any]:
         f = work / f'silence-{i}.yaml'
         f.write_text(scenario.dump(sc.with_values(run__duration_s=120.0)))
         with (work / f'silence-{i}.stderr').open('w') as err:
-            proc = subprocess.Popen(bench._python('tugdp_tools.run', '--scenario', str(f), '--out', str(out),
+            proc = subprocess.Popen(bench._python('tugdp_dev.run', '--scenario', str(f), '--out', str(out),
                                                   '--no-plots', '--real-time-factor', '10'), env=bench._env(),
                                     stdout=subprocess.DEVNULL, stderr=err)
         try:

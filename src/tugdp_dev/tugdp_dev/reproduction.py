@@ -3,7 +3,7 @@
 Runs, on this machine: the default `paper` run across the real nodes (its summary and
 figures), the four combinations of the two options (thrust-aware reference, bias
 feedforward) in-process, the Monte Carlo over seeds 1..20, and the gain study of `dp-tuned`
-(tugdp_tools.tune); writes docs/data/*.json and
+(tugdp_dev.tune); writes docs/data/*.json and
 renders the document from them with templates/reproduction.md.j2. Every number in it is read
 from that data or from the scenario (with its key and source), and every claim on the results
 is a condition on the data; tests/test_docs.py recomputes some numbers and re-renders the doc.
@@ -33,10 +33,10 @@ from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_core.maths import R, ssa_array
 from tugdp_core.tugs import attainable_extremes
+from tugdp_dev import checkout, montecarlo, tune
 from tugdp_sim import bundled, closed_loop, metrics
-from tugdp_tools import montecarlo, tune
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DOCS = ROOT / 'docs'
 DATA = DOCS / 'data'
 TEMPLATES = Path(__file__).resolve().parent / 'templates'
@@ -247,7 +247,7 @@ def confidence(seeds: int, work: Path) -> dict[str, Any]:
     for name in CONFIDENCE_SCENARIOS:
         print(f'tugdp docs: Monte Carlo with confidence, {name}, {seeds} seeds ...', file=sys.stderr)
         d = work / f'confidence-{name}'
-        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.montecarlo', '--scenario', name, '--seeds', str(seeds),
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', name, '--seeds', str(seeds),
                             '--out', str(d)], stdout=subprocess.DEVNULL)
         if r.returncode != 0:
             raise StaleData(f'the Monte Carlo of {name} failed (exit {r.returncode}); see {d}')
@@ -444,7 +444,7 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix='tugdp-docs-') as tmp:
         run_dir = Path(tmp) / 'paper'
         print('tugdp docs: the default paper run across the nodes ...', file=sys.stderr)
-        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--out', str(run_dir)], stdout=subprocess.DEVNULL)
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--out', str(run_dir)], stdout=subprocess.DEVNULL)
         if r.returncode != 0:
             print('tugdp docs: the default run failed; docs left as they were', file=sys.stderr)
             return 1
@@ -454,7 +454,7 @@ def main(argv: list[str] | None = None) -> int:
             shutil.copy(f, DOCS / 'figures' / f.name)
         print(f'tugdp docs: Monte Carlo over {a.seeds} seeds ...', file=sys.stderr)
         mc_dir = Path(tmp) / 'mc'
-        r = subprocess.run([sys.executable, '-m', 'tugdp_tools.montecarlo', '--seeds', str(a.seeds),
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.montecarlo', '--seeds', str(a.seeds),
                             '--out', str(mc_dir)], stdout=subprocess.DEVNULL)
         if r.returncode != 0:
             print('tugdp docs: the Monte Carlo failed; docs left as they were', file=sys.stderr)

@@ -35,9 +35,10 @@ from tugdp_analysis.capability_lp import arcs, held_value, lp_result, plot, repo
 from tugdp_analysis.capability_validation import OBSERVER_VARIANTS
 from tugdp_core import fleet, scenario
 from tugdp_core.tugs import configuration_matrix
+from tugdp_dev import checkout
 from tugdp_sim import bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 TEMPLATES = Path(__file__).resolve().parent / 'templates'
 DOC = ROOT / 'docs' / 'capability.md'
 LP_DATA = ROOT / 'docs' / 'data' / 'capability.json'

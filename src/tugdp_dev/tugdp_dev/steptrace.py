@@ -6,7 +6,7 @@ DIR/<node>.trace.json at exit. Step k starts when the plant publishes ship/state
 other event of step k is placed against that start, and the medians over the steps are the
 timeline (first 10 % of the steps skipped as warm-up).
 
-    python -m tugdp_tools.steptrace DIR
+    python -m tugdp_dev.steptrace DIR
 """
 from __future__ import annotations
 

@@ -37,9 +37,10 @@ from typing import Any
 from tugdp_analysis import sweep
 from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
 from tugdp_core import scenario
+from tugdp_dev import checkout
 from tugdp_sim import bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 TUNED = 'dp-tuned'
 TUNING_SEED = 41
 VALIDATION_SEEDS = (7, 8)
@@ -109,7 +110,7 @@ def run_one(name: str, changes: dict[str, Any], seed: int, oracle: bool) -> dict
 def task() -> Any:
     """run_one by its module's name, also when this file runs as __main__ (python -m): a
     cluster's scheduler and workers unpickle it, and their __main__ is another."""
-    return importlib.import_module('tugdp_tools.tune').run_one
+    return importlib.import_module('tugdp_dev.tune').run_one
 
 
 def objectives(r: dict[str, Any]) -> list[float | None]:

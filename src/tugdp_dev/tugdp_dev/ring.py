@@ -9,7 +9,7 @@ exit when they see the stop token (sequence number -1). With --index N (one past
 process is a sink instead: it subscribes raw to every ring topic, as the recorder does to
 every topic of the system, and counts.
 
-    python -m tugdp_tools.ring --index I --count N [--rounds R] [--mode typed|raw] [--qos system|default]
+    python -m tugdp_dev.ring --index I --count N [--rounds R] [--mode typed|raw] [--qos system|default]
 
 With --composed every node of the ring (and the sink, with --sink) is in ONE process, on one
 executor: the floor of the composed layout (tugdp_sim.composed). It prints as process 0 does.

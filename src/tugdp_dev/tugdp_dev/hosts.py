@@ -55,8 +55,9 @@ from pathlib import Path
 from typing import IO, Any
 
 from tugdp_core import graph
+from tugdp_dev import checkout
+from tugdp_dev.procs import alive
 from tugdp_ros import launcher, transport
-from tugdp_tools.procs import alive
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
 # vessel of its own (host tug_i, `fleet_hosts`).
@@ -165,7 +166,7 @@ class Hosts:
     on its host, `progress_listener` makes the launcher's listener (a relay on a host).
 
     With `ros` False the hosts are for processes other than the graph's nodes (a Dask
-    scheduler and worker: tugdp_tools.bench_sweep): no node is placed, no Fast DDS profile
+    scheduler and worker: tugdp_dev.bench_sweep): no node is placed, no Fast DDS profile
     or multicast route is made, no host must be the listener's; `exec_prefix` starts a
     process on one. With `switch` False exactly two hosts are joined by one veth pair, with
     no switch namespace between them."""
@@ -232,7 +233,7 @@ class Hosts:
         prefix, extra = [self.ip, 'netns', 'exec', self.ns(LISTENER_HOST)], self.host_env(LISTENER_HOST)
         log = self.out / 'logs' / 'progress-relay.log'
         log.parent.mkdir(parents=True, exist_ok=True)
-        cmd = [*prefix, sys.executable, '-m', 'tugdp_tools.hosts', 'relay', *(['--clock'] if clock else [])]
+        cmd = [*prefix, sys.executable, '-m', 'tugdp_dev.hosts', 'relay', *(['--clock'] if clock else [])]
         return RelayedProgress(cmd, dict(self.env, **extra), log, progress, LISTENER_HOST)
 
     def describe(self) -> str:
@@ -334,7 +335,7 @@ class Hosts:
                       'netns', self.ns(hosts[1]))
         self.profiles_dir().mkdir(parents=True, exist_ok=True)
         base = Path(self.env.get('FASTRTPS_DEFAULT_PROFILES_FILE')
-                    or Path(__file__).resolve().parents[1] / 'tugdp_env' / 'fastdds_profile.xml')
+                    or checkout.ROOT / 'scripts' / 'tugdp_env' / 'fastdds_profile.xml')
         for i, host in enumerate(hosts, start=1):
             ns = self.ns(host)
             address = str(self.subnet.network_address + i)
@@ -432,7 +433,7 @@ def _raise_interrupt(_signum: int, _frame: Any) -> None:
 
 class RelayedProgress:
     """The launcher's progress listener for the hosts layout: the root namespace hears no
-    node, so a relay on a host (`python -m tugdp_tools.hosts relay`) listens and prints each
+    node, so a relay on a host (`python -m tugdp_dev.hosts relay`) listens and prints each
     progress message as a JSON line; this reads them. Same interface as ProgressListener."""
 
     def __init__(self, cmd: list[str], env: dict[str, str], log: Path, progress: Progress | None, host: str) -> None:
@@ -548,6 +549,6 @@ def relay(clock: bool = False) -> int:
 
 if __name__ == '__main__':
     if sys.argv[1:] not in (['relay'], ['relay', '--clock']):
-        print('usage: python -m tugdp_tools.hosts relay [--clock]', file=sys.stderr)
+        print('usage: python -m tugdp_dev.hosts relay [--clock]', file=sys.stderr)
         sys.exit(2)
     sys.exit(relay(clock=sys.argv[2:] == ['--clock']))

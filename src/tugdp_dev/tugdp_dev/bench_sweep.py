@@ -1,7 +1,7 @@
 """`scripts/tugdp bench --sweep-only`: how fast the sweep layer (tugdp_analysis.sweep) runs its
 tasks, each figure beside a baseline measured in the same run.
 
-- task: the sweep's task alone (tugdp_tools.montecarlo.one: the metrics-only 1500 s paper run,
+- task: the sweep's task alone (tugdp_dev.montecarlo.one: the metrics-only 1500 s paper run,
   then its metrics), the best of a few in one process, in x real time; and where its step
   goes: one run with perf_counter around every step of each stage (the stage classes'
   `step`, wrapped for the run; nothing else changes, the result is the same), in ms a step
@@ -13,8 +13,8 @@ tasks, each figure beside a baseline measured in the same run.
   up of the local cluster (and of the pool) timed apart, a fixed cost, counted in and out;
   every result bit for bit equal between the three;
 - cluster: a two-node Dask cluster formed on this machine: a head (the scheduler, and the
-  Monte Carlo's client, `tugdp_tools.montecarlo --address`) and a worker (`dask worker
-  --nworkers 1 --nthreads 1`), each in a network namespace of its own (tugdp_tools.hosts,
+  Monte Carlo's client, `tugdp_dev.montecarlo --address`) and a worker (`dask worker
+  --nworkers 1 --nthreads 1`), each in a network namespace of its own (tugdp_dev.hosts,
   ros=False, switch=False: one veth pair on a private /24 that only the two see); the Monte
   Carlo of paper over 40 seeds on it, its per-seed results (from the stores) bit for bit
   those of the same seeds run locally, and the wall times and rates of both.
@@ -44,9 +44,9 @@ from typing import Any
 from tugdp_analysis import sweep
 from tugdp_core import build as core_build
 from tugdp_core import scenario
-from tugdp_tools import bench, bench_doc, hosts, montecarlo
+from tugdp_dev import bench, bench_doc, checkout, hosts, montecarlo
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'sweep_bench.json'
 DOC = ROOT / 'docs' / 'sweeps.md'
 TASK_TARGET = 600.0  # x real time, the 1500 s paper metrics task
@@ -319,7 +319,7 @@ def listening(h: hosts.Hosts, host: str) -> list[str]:
 def two_node_cluster(work: Path, port: int = PORT) -> Iterator[Cluster]:
     """A Dask scheduler on host `head` and a worker (one process, one thread) on host
     `worker`, each a network namespace, one veth pair between them; the context ends them and
-    deletes the namespaces (also on an exception, SIGINT or SIGTERM: tugdp_tools.hosts)."""
+    deletes the namespaces (also on an exception, SIGINT or SIGTERM: tugdp_dev.hosts)."""
     logs = work / 'logs'
     logs.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -367,8 +367,8 @@ def store_results(path: Path) -> dict[str, str]:
 
 
 def montecarlo_run(prefix: list[str], scenario_arg: str, seeds: int, out: Path, *extra: str) -> dict[str, Any]:
-    """`python -m tugdp_tools.montecarlo` (after `prefix`: in a namespace) to `out`: its figures."""
-    cmd = [*prefix, sys.executable, '-m', 'tugdp_tools.montecarlo', '--scenario', scenario_arg, '--seeds',
+    """`python -m tugdp_dev.montecarlo` (after `prefix`: in a namespace) to `out`: its figures."""
+    cmd = [*prefix, sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', scenario_arg, '--seeds',
            str(seeds), '--out', str(out), *extra]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, cwd=ROOT, env=bench._env(), capture_output=True, text=True, timeout=600 + 60 * seeds)
@@ -525,9 +525,9 @@ def render(r: dict[str, Any]) -> str:
     cl, lo = c['cluster'], c['local']
     tx = c['traffic'].get('worker', {})
     lines += ['', f'**A two-node cluster** on this machine: the head (the scheduler at `{c["address"]}` and the '
-              'Monte Carlo\'s client, `tugdp_tools.montecarlo --address`) and the worker (`dask worker --nworkers 1 '
+              'Monte Carlo\'s client, `tugdp_dev.montecarlo --address`) and the worker (`dask worker --nworkers 1 '
               f'--nthreads 1`, registered as `{c["worker"]}`), each in a network namespace of its own joined by one '
-              f'veth pair on `{c["subnet"]}`, which exists only inside the two (`tugdp_tools.hosts`); every socket '
+              f'veth pair on `{c["subnet"]}`, which exists only inside the two (`tugdp_dev.hosts`); every socket '
               'listening on a namespace\'s own address (' +
               '; '.join(f'{h}: {", ".join(s)}' for h, s in c['listening'].items()) + '). The namespaces took '
               f'{c["namespaces_s"]:.2f} s to make, the scheduler and the worker {c["up_s"]:.2f} s more to be up '

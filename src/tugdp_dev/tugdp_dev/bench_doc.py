@@ -7,7 +7,7 @@ Every figure of those documents' performance claims sits between `<!-- bench:NAM
 so a hand-edited figure fails. A claim that depends on a figure (met, within the spread, the
 faster one) is a condition on the JSON here, not a word in the document.
 
-    python -m tugdp_tools.bench_doc [--json FILE] [--check]
+    python -m tugdp_dev.bench_doc [--json FILE] [--check]
 
 rewrites the blocks of both documents from FILE (default docs/data/bench.json) without
 measuring anything (`scripts/tugdp bench --doc --render-only` does the same); --check writes
@@ -25,9 +25,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from tugdp_tools import steptrace
+from tugdp_dev import checkout, steptrace
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DOC = ROOT / 'docs' / 'performance.md'
 USAGE = ROOT / 'docs' / 'usage.md'
 DOC_JSON = ROOT / 'docs' / 'data' / 'bench.json'
@@ -675,7 +675,7 @@ def death_line(r: Bench) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog='python -m tugdp_tools.bench_doc', description=__doc__,
+    ap = argparse.ArgumentParser(prog='python -m tugdp_dev.bench_doc', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--json', type=Path, default=DOC_JSON, help=f'the bench JSON (default: {DOC_JSON})')
     ap.add_argument('--check', action='store_true', help='write nothing; exit 1 if a document differs')

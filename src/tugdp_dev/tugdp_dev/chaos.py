@@ -31,11 +31,12 @@ from typing import Any
 import numpy as np
 
 from tugdp_core import graph
+from tugdp_dev import checkout
 from tugdp_env import bootstrap
 from tugdp_ros import launcher
 from tugdp_sim import bag, bagscan
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'chaos.json'
 EXIT_TARGET_S = 2.0  # every run ends within this of the kill (but a tug's, which the run survives)
 COUNTED_LOST_TARGET_S = 2.5  # a killed tug is counted lost within the step deadline (2 s) + 0.5 s
@@ -269,7 +270,7 @@ def main(argv: list[str] | None = None) -> int:
         (args.out / 'chaos.json').write_text(json.dumps(result, indent=2) + '\n')
     if args.doc:
         DATA.write_text(json.dumps(result, indent=2) + '\n')
-        from tugdp_tools import reliability
+        from tugdp_dev import reliability
         reliability.DOC.write_text(reliability.render(json.loads(reliability.DATA.read_text())))
         print(f'chaos: wrote {DATA} and {reliability.DOC}', file=sys.stderr)
     ok = (result['bags_lost'] == 0 and result['nothing_left'] == result['runs']

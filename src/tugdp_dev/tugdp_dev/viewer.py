@@ -43,9 +43,10 @@ from urllib.parse import urlencode
 import numpy as np
 from PIL import Image
 
-from tugdp_tools.procs import alive
+from tugdp_dev import checkout
+from tugdp_dev.procs import alive
 
-ROOT = Path(__file__).resolve().parent.parent.parent  # the repository
+ROOT = checkout.ROOT  # the repository
 DATA = Path(__file__).resolve().parent / 'viewer'  # package.json, package-lock.json, index.html
 PREFIX = ROOT / '.viewer'  # npm's install (gitignored)
 MODULES = PREFIX / 'node_modules'

@@ -21,10 +21,11 @@ from typing import Any
 
 from tugdp_core import build as core_build
 from tugdp_core import scenario
+from tugdp_dev import checkout
+from tugdp_dev.reproduction import Quote, StaleData, environment, expect
 from tugdp_sim import bundled
-from tugdp_tools.reproduction import Quote, StaleData, environment, expect
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = checkout.ROOT
 DOC = ROOT / 'docs' / 'reliability.md'
 DATA = ROOT / 'docs' / 'data' / 'faults.json'
 # The tugs' faults beyond a contact loss: their radio link, their process killed, restarted;
@@ -110,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
             for name in a.only or SCENARIOS:
                 d = Path(tmp) / name
                 print(f'tugdp reliability: running {name} across the nodes ...', file=sys.stderr)
-                r = subprocess.run([sys.executable, '-m', 'tugdp_tools.run', '--scenario', name, '--out', str(d)],
+                r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', name, '--out', str(d)],
                                    stdout=subprocess.DEVNULL)
                 if r.returncode != 0:
                     kept = ROOT / 'runs' / f'reliability-failed-{name}-{time.strftime("%Y%m%dT%H%M%S")}'

@@ -1,1 +1,0 @@
-"""Subcommands of scripts/tugdp that run inside the project environment."""
