@@ -13,9 +13,11 @@ use in src/, each of which must be listed in RESOLVED with what it can reach (th
 node classes and stages are objects, tugdp_sim.launching.NODE_CLASSES and
 tugdp_sim.system.STAGES: no string names code). Each package imports only its own
 LIBRARIES beyond the standard library, ROS and tugdp (the core: numpy, scipy, yaml). The
-package graph of all edges must follow the rule and have no cycle; a subprocess then imports
-every console entry point under an import tracer and checks the imports that really happen
-against the same rule. Every package.xml declares what its package imports.
+package graph of all edges must follow the rule and have no cycle, and so must the graph of
+every module of src/ (each import read wherever it is, a function's own too: a lazy import
+does not hide a cycle); a subprocess then imports every console entry point under an import
+tracer and checks the imports that really happen against the same rule. Every package.xml
+declares what its package imports.
 """
 from __future__ import annotations
 
@@ -262,6 +264,59 @@ def test_every_row_has_its_node_class_and_every_algorithm_its_stage_as_objects()
 @pytest.mark.slow
 def test_the_package_graph_has_no_cycle() -> None:
     assert cycles(package_graph()) == []
+
+
+def module_names() -> dict[str, Path]:
+    """Every module of src/'s packages by its dotted name (a package's __init__ by the package's)."""
+    return {pkg if path.stem == '__init__' else f'{pkg}.{path.stem}': path for pkg in PACKAGES for path in modules(pkg)}
+
+
+def module_imports(path: Path, name: str, known: set[str]) -> set[str]:
+    """The modules of `known` that module `name` imports, anywhere in it (in a function too):
+    `import a.b` reaches a.b; `from a import b` reaches a.b if that is a module, else a (and
+    relative imports from the module's own package)."""
+    package = name if path.stem == '__init__' else name.rpartition('.')[0]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ''
+            if node.level:
+                parts = package.split('.')
+                base = '.'.join([*parts[:len(parts) - node.level + 1], *([base] if base else [])])
+            out.update(f'{base}.{a.name}' if f'{base}.{a.name}' in known else base for a in node.names)
+    return out & known
+
+
+def module_graph() -> dict[str, set[str]]:
+    names = module_names()
+    return {name: module_imports(path, name, set(names)) for name, path in names.items()}
+
+
+def test_the_module_graph_has_no_cycle() -> None:
+    """No module of src/, the development tools' included, imports one that imports it back,
+    directly or through others, wherever the imports are (at the top or in a function)."""
+    deps = module_graph()
+    assert {'tugdp_dev.bench', 'tugdp_dev.benchrun', 'tugdp_sim.closed_loop'} <= set(deps)
+    assert 'tugdp_dev.benchrun' in deps['tugdp_dev.bench_tugs'] and 'tugdp_dev.bench_tugs' in deps['tugdp_dev.bench']
+    assert cycles(deps) == []
+
+
+def test_the_module_graph_sees_a_cycle_through_a_function(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The module graph is live: an import in a function is an edge, as are a dotted and a
+    relative import, and a cycle through one is found."""
+    fake = tmp_path / 'src'
+    for pkg in PACKAGES:
+        (fake / pkg / pkg).mkdir(parents=True)
+    dev = fake / 'tugdp_dev' / 'tugdp_dev'
+    (dev / 'whole.py').write_text('from tugdp_dev import part\n')
+    (dev / 'part.py').write_text('def f():\n    from tugdp_dev import whole\n    return whole\n')
+    (dev / 'other.py').write_text('from . import part\nimport tugdp_dev.whole\nfrom tugdp_core import nothing\n')
+    monkeypatch.setattr(sys.modules[__name__], 'SRC', fake)
+    deps = module_graph()
+    assert deps['tugdp_dev.other'] == {'tugdp_dev.part', 'tugdp_dev.whole'}
+    assert cycles(deps) == [['tugdp_dev.part', 'tugdp_dev.whole', 'tugdp_dev.part']]
 
 
 def test_the_rule_catches_a_forbidden_edge_and_a_cycle(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -254,11 +254,11 @@ def test_the_graph_floor_without_time_sources_runs_every_step(tmp_path: Path) ->
     /clock cost): every process runs every step, /clock matched by its two step readers alone
     (the skeleton starts once each writer has as many readers as it expects: it counts no time
     source, and had it counted them it would never start)."""
-    from tugdp_dev import bench, skeleton
+    from tugdp_dev import benchrun, skeleton
     assert set(topics.readers(topics.CLOCK, skeleton.TUGS)) == {'guidance', 'recorder'}
     assert skeleton.readers(topics.CLOCK, sim_time=False) == 2
     assert skeleton.readers(topics.CLOCK) == 2 + len(topics.sim_time_nodes(skeleton.TUGS)) == 9
-    r = bench.graph_floor(50, tmp_path, sim_time=False)
+    r = benchrun.graph_floor(50, tmp_path, sim_time=False)
     assert r['steps'] == 50 + 1 and r['runs_ms_per_step'] == [r['ms_per_step']]
     assert set(r['cpu_ms_per_step']) == set(topics.start_order(skeleton.TUGS))
     assert all(v > 0.0 for v in r['cpu_ms_per_step'].values()), r['cpu_ms_per_step']

@@ -62,119 +62,11 @@ from scipy.optimize import lsq_linear
 
 from tugdp_allocation import build as allocation_build
 from tugdp_analysis import bagseries, replay
-from tugdp_core import build as core_build
 from tugdp_core import graph as topics
 from tugdp_core import scenario
-from tugdp_dev import bench_doc, hosts, ring, skeleton, steptrace
-from tugdp_ros import lifecycle
-from tugdp_ros import node as rt
+from tugdp_dev import bench_doc, bench_live, bench_sweep, bench_tugs, benchrun, hosts, ring, skeleton
 from tugdp_ros.convert import message_class
-from tugdp_sim import bag, bundled, closed_loop
-from tugdp_tug import build as tug_build
-
-TEARDOWN_WAIT_S = 15.0  # a helper's teardown watchdog (ring/skeleton TEARDOWN_S) ends it before this
-
-
-class BenchError(RuntimeError):
-    pass
-
-
-def _python(module: str, *args: str) -> list[str]:
-    return [sys.executable, '-m', module, *args]
-
-
-def _env(**extra: str) -> dict[str, str]:
-    """This process's environment (loopback, our domain; the tools installed) with `extra`."""
-    return dict(os.environ, **extra)
-
-
-def processes(what: str, lead: list[str], others: list[list[str]], timeout_s: float) -> str:
-    """Run `others` in the background and `lead` to its end; the lead's last stdout line.
-
-    Every process must exit 0, or with TEARDOWN_HUNG once its work is done (rclpy's teardown
-    hung and its watchdog ended it: a warning, the measurement stands); BenchError otherwise.
-    """
-    env = _env()
-    bg = [subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL) for cmd in others]
-    try:
-        done = subprocess.run(lead, env=env, capture_output=True, text=True, timeout=timeout_s, check=False)
-    finally:
-        for p in bg:
-            try:
-                p.wait(timeout=TEARDOWN_WAIT_S)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-    codes = [done.returncode] + [p.returncode for p in bg]
-    lines = done.stdout.strip().splitlines()
-    if not lines or any(c not in (0, lifecycle.TEARDOWN_HUNG) for c in codes):
-        raise BenchError(f'{what} failed (exit codes {codes}): {done.stderr.strip()[-500:]}')
-    if lifecycle.TEARDOWN_HUNG in codes:
-        hung = codes.count(lifecycle.TEARDOWN_HUNG)
-        print(f'tugdp bench: warning: {what}: {hung} process(es) hung in rclpy\'s teardown '
-              'after their work and were ended by their watchdog', file=sys.stderr, flush=True)
-    return lines[-1]
-
-
-def best_of(runs: list[dict[str, Any]], key: str) -> dict[str, Any]:
-    """The run with the least `key`, with every run's `key` beside it as runs_<key> (on a
-    shared machine load from elsewhere only adds time, so the best run is the system's own cost)."""
-    return {**min(runs, key=lambda r: r[key]), f'runs_{key}': [r[key] for r in runs]}
-
-
-def floor(rounds: int, mode: str = 'typed', sink: bool = False, composed: bool = False,
-          repeats: int = 1) -> dict[str, Any]:
-    """Median ms per round of the ring (one process per hop of topics.CHAIN; with `composed`
-    every hop a node of one process), the best of `repeats` rings."""
-    n = len(topics.CHAIN)
-    common = ['--count', str(n), '--rounds', str(rounds), '--mode', mode]
-    runs = []
-    for _ in range(repeats):
-        if composed:
-            out = processes('ring (composed)', _python('tugdp_dev.ring', '--composed', *common,
-                                                       *(['--sink'] if sink else [])), [], 120 + rounds * 0.05)
-        else:
-            ring_of = [_python('tugdp_dev.ring', '--index', str(i), *common) for i in range(n + (1 if sink else 0))]
-            out = processes(f'ring ({mode}{", sink" if sink else ""})', ring_of[0], ring_of[1:], 120 + rounds * 0.05)
-        times = json.loads(out)['ms_per_round']
-        runs.append({'ms_per_round': statistics.median(times), 'p90_ms': float(np.percentile(times, 90)),
-                     'mean_ms': statistics.fmean(times), 'rounds': rounds})
-    return best_of(runs, 'ms_per_round')
-
-
-def cpu_ms_per_step(reports: dict[str, dict[str, Any]], steps: int) -> dict[str, float]:
-    """Each process's CPU time (ms, every thread) per step, from readiness to exit."""
-    return {name: 1e3 * (r['cpu_s'] - r['cpu_ready_s']) / steps for name, r in reports.items()}
-
-
-def graph_floor(steps: int, work: Path, composed: bool = False, raw: bool = False, repeats: int = 1,
-                sim_time: bool = True) -> dict[str, Any]:
-    """ms per step of the graph's traffic with nothing computed (tugdp_dev.skeleton): the
-    processes (a tug each), endpoints, types, QoS, sim-time clocks and joins of the node system.
-    With `composed` every node in one process on one executor, as --layout composed (`raw`:
-    CDR bytes, no message conversion); without `sim_time` no time source on /clock (what the
-    seven cost). The best of `repeats` runs."""
-    runs = []
-    flags = [*(['--raw'] if raw else []), *([] if sim_time else ['--no-sim-time'])]
-    kind = 'composed' if composed else 'processes'
-    what = ', '.join([kind, *(f.lstrip('-').replace('-', ' ') for f in flags)])
-    names = ('plant', *(n for n in skeleton.NAMES if n != 'plant'))  # the plant leads
-    for i in range(repeats):
-        tag = '-'.join([kind, *(f.lstrip('-') for f in flags), str(i)])
-        if composed:
-            report = work / f'skeleton-{tag}.json'
-            cmd = _python('tugdp_dev.skeleton', '--composed', '--steps', str(steps), '--report', str(report), *flags)
-            run = json.loads(processes(f'graph floor ({what})', cmd, [], 120 + steps * 0.05))
-            run['cpu_ms_per_step'] = cpu_ms_per_step({'composed': json.loads(report.read_text())}, steps)
-        else:
-            reports = {name: work / f'skeleton-{tag}-{name}.json' for name in names}
-            cmds = [_python('tugdp_dev.skeleton', '--node', name, '--steps', str(steps), '--report',
-                            str(reports[name]), *flags) for name in names]
-            run = json.loads(processes(f'graph floor ({what})', cmds[0], cmds[1:], 120 + steps * 0.05))
-            run['cpu_ms_per_step'] = cpu_ms_per_step({n: json.loads(f.read_text()) for n, f in reports.items()},
-                                                     steps)
-        runs.append(run)
-    return best_of(runs, 'ms_per_step')
+from tugdp_sim import bag, bundled
 
 
 def chain_message_bytes() -> dict[str, int]:
@@ -182,38 +74,12 @@ def chain_message_bytes() -> dict[str, int]:
     return {topic: len(serialize_message(message_class(topics.TYPES[topic])())) for topic in topics.CHAIN_TOPICS}
 
 
-def lockstep(sc: scenario.Scenario, work: Path, label: str, trace: bool = True,
-             layout: str = 'processes', extra: tuple[str, ...] = ()) -> dict[str, Any]:
-    """The node system through `scripts/tugdp run --layout LAYOUT [EXTRA]` (no plots), timed by the plant."""
-    out = work / label
-    scenario_file = work / f'{label}.yaml'
-    scenario_file.write_text(scenario.dump(sc))
-    env = _env(**{rt.TRACE_ENV: str(out / 'trace')}) if trace else _env()
-    proc = subprocess.run(_python('tugdp_dev.run', '--scenario', str(scenario_file), '--out', str(out),
-                                  '--no-plots', '--layout', layout, *extra), env=env, capture_output=True, text=True,
-                          timeout=600 + 0.1 * core_build.steps(sc), check=False)
-    if proc.returncode != 0:
-        raise BenchError(f'lockstep run {label} failed (exit {proc.returncode}): {proc.stderr.strip()[-800:]}')
-    summary = json.loads((out / 'summary.json').read_text())
-    if summary['missed_deadlines']:
-        raise BenchError(f'lockstep run {label}: {summary["missed_deadlines"]} missed deadlines; not a lockstep time')
-    result = {'steps': summary['steps'], 'sim_s': summary['sim_duration_s'], 'wall_s': summary['wall_time_s'],
-              'ms_per_step': 1e3 * summary['wall_time_s'] / summary['steps'],
-              'real_time_factor': summary['real_time_factor'], 'bag': str(out / 'bag')}
-    result['cpu_ms_per_step'] = cpu_ms_per_step(
-        {name: json.loads((out / 'logs' / f'{name}.json').read_text())
-         for name in topics.start_order(tug_build.count(sc))}, summary['steps'])
-    if trace:
-        result['timeline'] = steptrace.timeline(out / 'trace')
-    return result
-
-
 def best_lockstep(sc: scenario.Scenario, work: Path, label: str, repeats: int,
                   layout: str = 'processes') -> dict[str, Any]:
     """The best of `repeats` untraced runs (best_of), with the timeline of one more, traced run."""
-    best = best_of([lockstep(sc, work, f'{label}-{i}', trace=False, layout=layout) for i in range(repeats)],
-                   'ms_per_step')
-    traced = lockstep(sc, work, f'{label}-traced', layout=layout)
+    best = benchrun.best_of([benchrun.lockstep(sc, work, f'{label}-{i}', trace=False, layout=layout)
+                             for i in range(repeats)], 'ms_per_step')
+    traced = benchrun.lockstep(sc, work, f'{label}-traced', layout=layout)
     return {**best, 'timeline': traced['timeline'], 'traced_ms_per_step': traced['ms_per_step']}
 
 
@@ -226,7 +92,7 @@ def layout_run(sc: scenario.Scenario, work: Path, layout: str, reference_bag: Pa
             hosts.check_usable()
         except hosts.HostsError as exc:
             return {'skipped': str(exc)}
-    run = lockstep(sc, work, f'layout-{layout}', trace=False, layout=layout)
+    run = benchrun.lockstep(sc, work, f'layout-{layout}', trace=False, layout=layout)
     problems = replay.compare_bags(reference_bag, Path(run['bag']))
     return {**{k: v for k, v in run.items() if k != 'bag'}, 'bag_problems': problems}
 
@@ -243,20 +109,20 @@ def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observ
         scenario_file.write_text(scenario.dump(sc.with_values(run__duration_s=600.0)))
         err_file = work / f'death-{i}.stderr'  # a file, not a pipe: nobody reads it until the run ends
         with err_file.open('w') as err_out:
-            proc = subprocess.Popen(_python('tugdp_dev.run', '--scenario', str(scenario_file), '--out', str(out),
-                                            '--no-plots', '--real-time-factor', '10'), env=_env(),
-                                    stdout=subprocess.DEVNULL, stderr=err_out)
+            proc = subprocess.Popen(benchrun.python('tugdp_dev.run', '--scenario', str(scenario_file), '--out',
+                                                    str(out), '--no-plots', '--real-time-factor', '10'),
+                                    env=benchrun.child_env(), stdout=subprocess.DEVNULL, stderr=err_out)
         try:
             log, end = out / 'logs' / f'{topics.TIME_AUTHORITY}.log', time.monotonic() + 120.0
             while not (log.exists() and 'sim time starts' in log.read_text(errors='replace')):
                 if proc.poll() is not None or time.monotonic() > end:
-                    raise BenchError(f'node death run {i}: sim time did not start (see {out / "logs"})')
+                    raise benchrun.BenchError(f'node death run {i}: sim time did not start (see {out / "logs"})')
                 time.sleep(0.05)
             time.sleep(2.0)  # some 20 s of sim time recorded
             found = subprocess.run(['pgrep', '-f', f'lib/.*/{node} --ros-args.*{out}'], capture_output=True,
                                    text=True).stdout.split()
             if len(found) != 1:
-                raise BenchError(f'node death run {i}: expected one {node} process, found {found}')
+                raise benchrun.BenchError(f'node death run {i}: expected one {node} process, found {found}')
             os.kill(int(found[0]), signal.SIGKILL)
             t0 = time.perf_counter()
             proc.wait(timeout=120)
@@ -267,26 +133,11 @@ def node_death(sc: scenario.Scenario, work: Path, runs: int, node: str = 'observ
                 proc.wait()
         err = err_file.read_text(errors='replace')
         if proc.returncode != 1 or f'node {node} died' not in err:
-            raise BenchError(f'node death run {i}: exit {proc.returncode}, expected 1 naming {node}: {err[-500:]}')
+            raise benchrun.BenchError(f'node death run {i}: exit {proc.returncode}, expected 1 naming {node}: '
+                                      f'{err[-500:]}')
         if not sum(1 for _ in bag.read(out / 'bag')):  # finalised: readable to the end (BagError if not)
-            raise BenchError(f'node death run {i}: the bag {out / "bag"} holds no message')
+            raise benchrun.BenchError(f'node death run {i}: the bag {out / "bag"} holds no message')
     return {'node': node, 'runs': runs, 'runs_s': times, 'max_s': max(times), 'median_s': statistics.median(times)}
-
-
-def inprocess(sc: scenario.Scenario, repeats: int = 5) -> dict[str, Any]:
-    """The whole closed loop (construction included), best of `repeats` runs: on a shared
-    machine other load only ever adds time, so the best run is the loop's own cost; the
-    median is kept beside it."""
-    walls = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        run = closed_loop.simulate(sc)
-        walls.append(time.perf_counter() - t0)
-    steps = len(run.series['t']) - 1
-    wall = min(walls)
-    return {'steps': steps, 'wall_s': wall, 'us_per_step': 1e6 * wall / steps,
-            'real_time_factor': float(sc['run.duration_s']) / wall, 'runs_s': walls, 'runs': repeats,
-            'median_us_per_step': 1e6 * statistics.median(walls) / steps}
 
 
 def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
@@ -320,26 +171,6 @@ def allocation(sc: scenario.Scenario, bag_dir: Path) -> dict[str, Any]:
             'max_force_vs_recorded_n': float(np.max(np.abs(np.array(f_osqp) - recorded)))}
 
 
-Runner = Callable[[scenario.Scenario, Path, str], dict[str, Any]]  # (scenario, work, label) -> a lockstep run
-
-
-def alternating(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int, name: str,
-                settings: dict[str, dict[str, Any]], runners: dict[str, Runner] | None = None
-                ) -> dict[str, list[dict[str, Any]]]:
-    """Lockstep runs of sim_s with each of two settings ({'with': values, 'without': values},
-    scenario keys as with_values takes them), `pairs` times, in turn ABBA so neither always
-    goes first: each setting's runs, in order. A setting in `runners` is run by its runner
-    instead of an untraced lockstep."""
-    runs: dict[str, list[dict[str, Any]]] = {label: [] for label in settings}
-    labels = list(settings)
-    for i in range(pairs):
-        for label in labels if i % 2 == 0 else labels[::-1]:
-            run = (runners or {}).get(label) or (lambda s, w, lab: lockstep(s, w, lab, trace=False))
-            runs[label].append(run(sc.with_values(run__duration_s=sim_s, **settings[label]), work,
-                                   f'{name}-{label}-{i}'))
-    return runs
-
-
 def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
     """ms per step of the node system with the scene (the scenario's scene.rate_hz) and without
     (0 Hz), in `pairs` alternating pairs of runs of sim_s; the slowdown is the best with over
@@ -347,8 +178,8 @@ def scene_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
     system's own cost)."""
     rate = float(sc['scene.rate_hz'])
     if rate <= 0.0:
-        raise BenchError(f'scene.rate_hz of {sc.name} is {rate}: no scene to measure')
-    runs = alternating(sc, work, sim_s, pairs, 'scene', {'with': {'scene__rate_hz': rate},
+        raise benchrun.BenchError(f'scene.rate_hz of {sc.name} is {rate}: no scene to measure')
+    runs = benchrun.alternating(sc, work, sim_s, pairs, 'scene', {'with': {'scene__rate_hz': rate},
                                                           'without': {'scene__rate_hz': 0.0}})
     walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
     drawn = {label: [int(json.loads((Path(r['bag']).parent / 'summary.json').read_text())['message_counts']
@@ -365,7 +196,7 @@ def flush_slowdown(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) 
     1 MiB), alternating pairs of sim_s runs, best of each; also the recorder's own CPU per step
     and the bag's size with and without."""
     period = float(sc['recording.flush_period_s'])
-    runs = alternating(sc, work, sim_s, pairs, 'flush', {'with': {'recording__flush_period_s': period},
+    runs = benchrun.alternating(sc, work, sim_s, pairs, 'flush', {'with': {'recording__flush_period_s': period},
                                                           'without': {'recording__flush_period_s': sim_s}})
     walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
     cpus = {label: [r['cpu_ms_per_step'][topics.RECORDER] for r in rs] for label, rs in runs.items()}
@@ -386,8 +217,8 @@ def scaling(base: scenario.Scenario, work: Path, quick: bool) -> dict[str, Any]:
     runs += [(f'len{length:g}', base.with_values(run__duration_s=length)) for length in lengths]
     rows = []
     for label, sc in runs:
-        node = lockstep(sc, work, label, trace=False)
-        ip = inprocess(sc, repeats=1 if quick else 3)
+        node = benchrun.lockstep(sc, work, label, trace=False)
+        ip = benchrun.inprocess(sc, repeats=1 if quick else 3)
         rows.append({'control_hz': 1.0 / float(sc['run.control_period_s']), 'sim_s': float(sc['run.duration_s']),
                      'steps': node['steps'], 'lockstep_ms_per_step': node['ms_per_step'],
                      'lockstep_real_time_factor': node['real_time_factor'], 'inprocess_us_per_step': ip['us_per_step']})
@@ -401,8 +232,8 @@ def executors(sc: scenario.Scenario, work: Path, rounds: int, sim_s: float) -> d
     try:
         for name in ('events', 'single'):
             os.environ['TUGDP_EXECUTOR'] = name
-            f = floor(rounds, 'typed')
-            node = lockstep(sc.with_values(run__duration_s=sim_s), work, f'executor-{name}', trace=False)
+            f = benchrun.floor(rounds, 'typed')
+            node = benchrun.lockstep(sc.with_values(run__duration_s=sim_s), work, f'executor-{name}', trace=False)
             out[name] = {'floor_ms_per_round': f['ms_per_round'], 'lockstep_ms_per_step': node['ms_per_step'],
                          'lockstep_real_time_factor': node['real_time_factor']}
     finally:
@@ -447,7 +278,7 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             print(f'tugdp bench: {part} ...', file=sys.stderr, flush=True)
             r = measure(Path(tmp))
-    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
     # in the documents' data, measured after the rest: the doc says when
@@ -461,7 +292,6 @@ def alone(scenario_name: str, out: Path, part: str, measure: Callable[[Path], di
 
 def sweep_only(args: argparse.Namespace) -> int:
     """--sweep-only (tugdp_dev.bench_sweep): measured, written, and with --doc rendered into docs/sweeps.md."""
-    from tugdp_dev import bench_sweep
     if args.render_only:
         if not args.doc:
             print('tugdp bench: --render-only goes with --doc', file=sys.stderr)
@@ -488,7 +318,7 @@ def sweep_only(args: argparse.Namespace) -> int:
     try:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             r = bench_sweep.measure(sc, args.scenario, Path(tmp), quick=args.quick)
-    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired, bench_sweep.sweep.SweepError) as exc:
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired, bench_sweep.sweep.SweepError) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:
@@ -570,14 +400,13 @@ def main(argv: list[str] | None = None) -> int:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
                      bench_doc.flush_line, args.doc)
     if args.tugs_only:
-        from tugdp_dev import bench_tugs
         stamp = time.strftime('%Y%m%dT%H%M%S')
         target = bench_tugs.DATA if args.doc else (args.out or Path('runs') / f'bench-tugs-{stamp}.json')
         try:
             with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
                 r = bench_tugs.measure(sc, Path(tmp), silence_runs=2 if args.quick else 5,
                                        repeats=1 if args.quick else 2)
-        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -586,11 +415,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp bench: wrote {target}', file=sys.stderr)
         return 0
     if args.live_only:
-        from tugdp_dev import bench_live
         try:
             with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
                 return bench_live.main(sc, Path(tmp), args.quick, args.doc, args.out)
-        except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
             print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
             return 1
     if args.death_only:
@@ -614,23 +442,23 @@ def main(argv: list[str] | None = None) -> int:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             work = Path(tmp)
             print('tugdp bench: floor ...', file=sys.stderr, flush=True)
-            typed = floor(rounds, 'typed', repeats=repeats)
-            raw, sink = floor(rounds, 'raw'), floor(rounds, 'typed', sink=True)
+            typed = benchrun.floor(rounds, 'typed', repeats=repeats)
+            raw, sink = benchrun.floor(rounds, 'raw'), benchrun.floor(rounds, 'typed', sink=True)
             print('tugdp bench: graph floor ...', file=sys.stderr, flush=True)
-            graph = graph_floor(rounds, work)
+            graph = benchrun.graph_floor(rounds, work)
             print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
             node = best_lockstep(sc, work, 'lockstep', repeats)
             print('tugdp bench: composed ...', file=sys.stderr, flush=True)
-            cfloor = floor(rounds, 'typed', composed=True, repeats=repeats)
-            cgraph = graph_floor(rounds, work, composed=True, repeats=repeats)
-            cgraph_raw = graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
+            cfloor = benchrun.floor(rounds, 'typed', composed=True, repeats=repeats)
+            cgraph = benchrun.graph_floor(rounds, work, composed=True, repeats=repeats)
+            cgraph_raw = benchrun.graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
             comp = best_lockstep(sc, work, 'composed', repeats, layout='composed')
             comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
             comp['bag_problems'] = replay.compare_bags(Path(node['bag']), Path(comp['bag']))
             print('tugdp bench: hosts ...', file=sys.stderr, flush=True)
             on_hosts = layout_run(sc, work, 'hosts', Path(node['bag']))
             print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
-            ip = inprocess(sc, repeats=1 if args.quick else 5)
+            ip = benchrun.inprocess(sc, repeats=1 if args.quick else 5)
             al = allocation(sc, Path(node['bag']))
             h_ms = 1e3 * float(sc['run.control_period_s'])
             bound_ms = cgraph['ms_per_step'] + 1e-3 * ip['us_per_step']  # the graph and the cores, no glue
@@ -686,7 +514,7 @@ def main(argv: list[str] | None = None) -> int:
                 print('tugdp bench: executors ...', file=sys.stderr, flush=True)
                 result['executors_sim_s'] = 30.0 if args.quick else 300.0
                 result['executors'] = executors(sc, work, rounds, result['executors_sim_s'])
-    except (BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
     out.parent.mkdir(parents=True, exist_ok=True)

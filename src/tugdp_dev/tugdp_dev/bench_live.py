@@ -21,7 +21,7 @@ from typing import Any
 
 from tugdp_analysis import live
 from tugdp_core import graph, scenario
-from tugdp_dev import bench, bench_doc, checkout
+from tugdp_dev import bench_doc, benchrun, checkout
 
 ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'live_bench.json'
@@ -42,15 +42,15 @@ def watched(sc: scenario.Scenario, work: Path, label: str) -> dict[str, Any]:
     thread = threading.Thread(target=viewer, daemon=True)
     thread.start()
     try:
-        run = bench.lockstep(sc, work, label, trace=False, extra=('--live', str(port), '--real-time-factor', '0'))
+        run = benchrun.lockstep(sc, work, label, trace=False, extra=('--live', str(port), '--real-time-factor', '0'))
     finally:
         running[0] = False
         thread.join(timeout=30.0)
     if 'error' in seen or not seen.get('got'):
-        raise bench.BenchError(f'live run {label}: the viewer got nothing ({seen.get("error", "no messages")})')
+        raise benchrun.BenchError(f'live run {label}: the viewer got nothing ({seen.get("error", "no messages")})')
     cpu = CPU.findall((work / label / 'logs' / 'live.log').read_text())
     if not cpu:
-        raise bench.BenchError(f'live run {label}: the live view wrote no CPU time (see {work / label / "logs"})')
+        raise benchrun.BenchError(f'live run {label}: the live view wrote no CPU time (see {work / label / "logs"})')
     return {**run, 'live_cpu_ms_per_step': 1e3 * float(cpu[-1]) / run['steps'],
             'viewer_messages': sum(len(m) for m in seen['got'].values()),
             'viewer_ship_states': len(seen['got'].get('/' + graph.SHIP_STATE, []))}
@@ -58,7 +58,7 @@ def watched(sc: scenario.Scenario, work: Path, label: str) -> dict[str, Any]:
 
 def measure(sc: scenario.Scenario, work: Path, sim_s: float, pairs: int) -> dict[str, Any]:
     """ms per step with the live view on (and watched) and off, `pairs` ABBA pairs of sim_s runs."""
-    runs = bench.alternating(sc, work, sim_s, pairs, 'live', {'with': {}, 'without': {}}, runners={'with': watched})
+    runs = benchrun.alternating(sc, work, sim_s, pairs, 'live', {'with': {}, 'without': {}}, runners={'with': watched})
     walls = {label: [r['ms_per_step'] for r in rs] for label, rs in runs.items()}
     return {'scenario': sc.name, 'sim_s': sim_s, 'pairs': pairs, 'steps': runs['with'][0]['steps'],
             'control_period_s': float(sc['run.control_period_s']),

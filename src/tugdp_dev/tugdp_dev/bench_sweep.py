@@ -44,7 +44,7 @@ from typing import Any
 from tugdp_analysis import sweep
 from tugdp_core import build as core_build
 from tugdp_core import scenario
-from tugdp_dev import bench, bench_doc, checkout, hosts, montecarlo
+from tugdp_dev import bench_doc, benchrun, checkout, hosts, montecarlo
 
 ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'sweep_bench.json'
@@ -182,7 +182,7 @@ def task(text: str, name: str, seed: int, repeats: int, staged_runs: int) -> dic
         walls.append(time.perf_counter() - t0)
     warm = min((staged(text, name, seed, cost) for _ in range(staged_runs)), key=lambda r: float(r['wall_s']))
     if not _text(result) == _text(cold['result']) == _text(warm['result']):
-        raise bench.BenchError('the task timed stage by stage gave another result than untimed')
+        raise benchrun.BenchError('the task timed stage by stage gave another result than untimed')
     wall = min(walls)
     net = sum(warm['s'].values())  # the staged run's wall without its timers
     stages = {s: {'s': v, 'calls': warm['calls'].get(s), 'ms_per_step': 1e3 * v / steps, 'share': v / net}
@@ -211,7 +211,7 @@ def on_sweep(tasks: list[sweep.Task], workers: int, store: Path) -> dict[str, An
                         session=session, fresh=True, progress=False)
         done = time.perf_counter()
     if out.failed or out.ran != len(tasks):
-        raise bench.BenchError(f'sweep on {workers} workers: {len(out.failed)} tasks failed: {out.failed}')
+        raise benchrun.BenchError(f'sweep on {workers} workers: {len(out.failed)} tasks failed: {out.failed}')
     return {'startup_s': up - t0, 'wall_s': done - up, 'stop_s': time.perf_counter() - done,
             'task_wall_s': [out.task_wall_s[t.key] for t in tasks], 'results': {k: _text(v) for k, v in
                                                                                  out.results.items()}}
@@ -247,7 +247,7 @@ def workers_bench(text: str, name: str, seeds: int, rounds: int, work: Path,
     reference = runs['sweep', counts[0]][0]['results']
     identical = all(r['results'] == reference for rs in runs.values() for r in rs)
     if not identical:
-        raise bench.BenchError('the sweep layer and the pool gave different results for the same tasks')
+        raise benchrun.BenchError('the sweep layer and the pool gave different results for the same tasks')
     rows = []
     for (engine, n), rs in runs.items():
         best = min(rs, key=lambda r: float(r['wall_s']))
@@ -299,9 +299,9 @@ def _wait_for(log: Path, text: str, procs: list[subprocess.Popen[bytes]], timeou
             if text in line:
                 return line
         if any(p.poll() is not None for p in procs):
-            raise bench.BenchError(f'cluster: a process ended before {text!r} (see {log.parent})')
+            raise benchrun.BenchError(f'cluster: a process ended before {text!r} (see {log.parent})')
         time.sleep(0.05)
-    raise bench.BenchError(f'cluster: no {text!r} in {log} within {timeout_s:g} s')
+    raise benchrun.BenchError(f'cluster: no {text!r} in {log} within {timeout_s:g} s')
 
 
 def dask_environ(config: dict[str, Any]) -> dict[str, str]:
@@ -332,7 +332,7 @@ def two_node_cluster(work: Path, port: int = PORT) -> Iterator[Cluster]:
 
         def start(where: str, cmd: list[str], log: Path) -> None:
             # the project's environment (its venv's python, PYTHONPATH), the workers' config as a local cluster's
-            env = bench._env(**dask_environ(sweep.ENGINE_CONFIG))
+            env = benchrun.child_env(**dask_environ(sweep.ENGINE_CONFIG))
             with log.open('wb') as err:  # the child holds its own descriptor
                 procs.append(subprocess.Popen([*h.exec_prefix(where), *cmd], cwd=ROOT, env=env,
                                               stdin=subprocess.DEVNULL, stdout=err, stderr=subprocess.STDOUT))
@@ -371,10 +371,11 @@ def montecarlo_run(prefix: list[str], scenario_arg: str, seeds: int, out: Path, 
     cmd = [*prefix, sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', scenario_arg, '--seeds',
            str(seeds), '--out', str(out), *extra]
     t0 = time.perf_counter()
-    p = subprocess.run(cmd, cwd=ROOT, env=bench._env(), capture_output=True, text=True, timeout=600 + 60 * seeds)
+    p = subprocess.run(cmd, cwd=ROOT, env=benchrun.child_env(), capture_output=True, text=True,
+                       timeout=600 + 60 * seeds)
     wall = time.perf_counter() - t0
     if p.returncode != 0:
-        raise bench.BenchError(f'montecarlo {" ".join(extra)}: exit {p.returncode}: {p.stderr.strip()[-800:]}')
+        raise benchrun.BenchError(f'montecarlo {" ".join(extra)}: exit {p.returncode}: {p.stderr.strip()[-800:]}')
     mc = json.loads((out / 'montecarlo.json').read_text())
     s = mc['sweep']
     return {'engine': s['engine'], 'seeds': seeds, 'sweep_wall_s': s['wall_s'], 'process_wall_s': wall,
@@ -404,10 +405,10 @@ def cluster_bench(scenario_arg: str, seeds: int, work: Path) -> dict[str, Any]:
             if (p := hosts.parse_ns_name(ns)) is not None and p[0] == pid]
     alive = [p for p in formed['pids'] if _alive(p)]
     if left or alive:
-        raise bench.BenchError(f'cluster: left behind: namespaces {left}, processes {alive}')
+        raise benchrun.BenchError(f'cluster: left behind: namespaces {left}, processes {alive}')
     for host, socks in formed['listening'].items():
         if not socks or any(s.rsplit(':', 1)[0] != addresses[host] for s in socks):
-            raise bench.BenchError(f'cluster: {host} listens on {socks}, not only on its address {addresses[host]}')
+            raise benchrun.BenchError(f'cluster: {host} listens on {socks}, not only on its address {addresses[host]}')
     traffic = json.loads((work / 'cluster' / 'hosts' / 'traffic.json').read_text())
     print(f'tugdp bench: sweep: the same {seeds} seeds locally on one worker ...', file=sys.stderr, flush=True)
     local = montecarlo_run([], scenario_arg, seeds, work / 'mc-local', '--workers', '1')
@@ -415,7 +416,7 @@ def cluster_bench(scenario_arg: str, seeds: int, work: Path) -> dict[str, Any]:
     if not identical:
         differ = sorted(k for k in set(on['results']) | set(local['results'])
                         if on['results'].get(k) != local['results'].get(k))
-        raise bench.BenchError(f'cluster: seeds {differ} differ from the same seeds run locally')
+        raise benchrun.BenchError(f'cluster: seeds {differ} differ from the same seeds run locally')
     return {'seeds': seeds, 'scenario': scenario_arg, 'subnet': subnet, 'address': address, 'worker': worker,
             'addresses': addresses, **{k: v for k, v in formed.items() if k != 'pids'},
             'cluster': {k: v for k, v in on.items() if k not in ('results', 'runs')},

@@ -29,7 +29,7 @@ from typing import Any
 
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
-from tugdp_dev import bench, checkout
+from tugdp_dev import benchrun, checkout
 
 ROOT = checkout.ROOT
 DATA = ROOT / 'docs' / 'data' / 'tugs_bench.json'
@@ -49,20 +49,20 @@ def silence(sc: scenario.Scenario, work: Path, runs: int) -> dict[str, Any]:
         f = work / f'silence-{i}.yaml'
         f.write_text(scenario.dump(sc.with_values(run__duration_s=120.0)))
         with (work / f'silence-{i}.stderr').open('w') as err:
-            proc = subprocess.Popen(bench._python('tugdp_dev.run', '--scenario', str(f), '--out', str(out),
-                                                  '--no-plots', '--real-time-factor', '10'), env=bench._env(),
-                                    stdout=subprocess.DEVNULL, stderr=err)
+            proc = subprocess.Popen(benchrun.python('tugdp_dev.run', '--scenario', str(f), '--out', str(out),
+                                                    '--no-plots', '--real-time-factor', '10'),
+                                    env=benchrun.child_env(), stdout=subprocess.DEVNULL, stderr=err)
         try:
             log, end = out / 'logs' / 'plant.log', time.monotonic() + 120.0
             while not (log.exists() and 'sim time starts' in log.read_text(errors='replace')):
                 if proc.poll() is not None or time.monotonic() > end:
-                    raise bench.BenchError(f'tug silence run {i}: sim time did not start (see {out / "logs"})')
+                    raise benchrun.BenchError(f'tug silence run {i}: sim time did not start (see {out / "logs"})')
                 time.sleep(0.05)
             time.sleep(3.0 + 0.37 * i)  # some 30 s of sim time, a different moment within a step each run
             found = subprocess.run(['pgrep', '-f', f'lib/tugdp_tug/tug --ros-args .*__ns:=/{tug} .*{out}'],
                                    capture_output=True, text=True).stdout.split()
             if len(found) != 1:
-                raise bench.BenchError(f'tug silence run {i}: expected one {tug} process, found {found}')
+                raise benchrun.BenchError(f'tug silence run {i}: expected one {tug} process, found {found}')
             os.kill(int(found[0]), signal.SIGKILL)
             killed = time.time()
             proc.wait(timeout=300)
@@ -71,11 +71,11 @@ def silence(sc: scenario.Scenario, work: Path, runs: int) -> dict[str, Any]:
                 proc.kill()
                 proc.wait()
         if proc.returncode != 0:
-            raise bench.BenchError(f'tug silence run {i}: exit {proc.returncode}, expected 0 (the run survives)')
+            raise benchrun.BenchError(f'tug silence run {i}: exit {proc.returncode}, expected 0 (the run survives)')
         events = json.loads((out / 'logs' / 'plant.json').read_text())['fleet_events']
         lost = [e for e in events if e['event'] == 'lost' and f'tug_{e["tug"]}' == tug]
         if not lost:
-            raise bench.BenchError(f'tug silence run {i}: the plant never counted {tug} lost')
+            raise benchrun.BenchError(f'tug silence run {i}: the plant never counted {tug} lost')
         rows.append({'tug': tug, 'to_lost_s': float(lost[0]['epoch_s']) - killed, 'step': lost[0]['step'],
                      'detected_by': lost[0]['detected_by']})
     times = [r['to_lost_s'] for r in rows]
@@ -92,11 +92,11 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
     print('tugdp bench: tugs: a killed tug counted lost ...', flush=True)
     out['silence'] = silence(sc, work, silence_runs)
     print('tugdp bench: tugs: ring floor, processes ...', flush=True)
-    ring = bench.floor(rounds, repeats=repeats)
+    ring = benchrun.floor(rounds, repeats=repeats)
     floor_steps = min(core_build.steps(sc), rounds)
-    skeleton = bench.graph_floor(floor_steps, work, repeats=repeats)
-    no_clock = bench.graph_floor(floor_steps, work, repeats=repeats, sim_time=False)
-    procs = bench.best_of([bench.lockstep(sc, work, f'tugs-processes-{i}', trace=False) for i in range(repeats)],
+    skeleton = benchrun.graph_floor(floor_steps, work, repeats=repeats)
+    no_clock = benchrun.graph_floor(floor_steps, work, repeats=repeats, sim_time=False)
+    procs = benchrun.best_of([benchrun.lockstep(sc, work, f'tugs-processes-{i}', trace=False) for i in range(repeats)],
                           'ms_per_step')
     out['processes'] = {'ms_per_step': procs['ms_per_step'], 'real_time_factor': procs['real_time_factor'],
                         'runs_ms_per_step': procs['runs_ms_per_step'], 'floor_ms_per_round': ring['ms_per_round'],
@@ -117,12 +117,12 @@ def measure(sc: scenario.Scenario, work: Path, repeats: int = 2, silence_runs: i
                         'time_sources': len(graph.sim_time_nodes(out['tugs'])),
                         'deliveries': graph.deliveries(out['tugs'])}
     print('tugdp bench: tugs: composed ...', flush=True)
-    floor = bench.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
-    comp = bench.best_of([bench.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
+    floor = benchrun.graph_floor(min(core_build.steps(sc), 3000), work, composed=True, repeats=repeats)
+    comp = benchrun.best_of([benchrun.lockstep(sc, work, f'tugs-composed-{i}', trace=False, layout='composed')
                           for i in range(repeats)], 'ms_per_step')
     # What the floors leave: the graph's traffic (the floor) plus the cores (the in-process
     # step) is a composed step with the nodes' Python glue costing nothing.
-    cores = bench.inprocess(sc, repeats=2)
+    cores = benchrun.inprocess(sc, repeats=2)
     h_ms = 1e3 * float(sc['run.control_period_s'])
     bound_ms = floor['ms_per_step'] + 1e-3 * cores['us_per_step']
     glue_ms = comp['ms_per_step'] - bound_ms

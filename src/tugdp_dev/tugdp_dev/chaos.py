@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from tugdp_core import graph
-from tugdp_dev import checkout
+from tugdp_dev import checkout, reliability
 from tugdp_env import bootstrap
 from tugdp_ros import launcher
 from tugdp_sim import bag, bagscan
@@ -270,7 +270,6 @@ def main(argv: list[str] | None = None) -> int:
         (args.out / 'chaos.json').write_text(json.dumps(result, indent=2) + '\n')
     if args.doc:
         DATA.write_text(json.dumps(result, indent=2) + '\n')
-        from tugdp_dev import reliability
         reliability.DOC.write_text(reliability.render(json.loads(reliability.DATA.read_text())))
         print(f'chaos: wrote {DATA} and {reliability.DOC}', file=sys.stderr)
     ok = (result['bags_lost'] == 0 and result['nothing_left'] == result['runs']
