@@ -54,6 +54,7 @@ import time
 from collections.abc import Callable
 from datetime import UTC, datetime
 from pathlib import Path
+from types import FrameType
 from typing import Any
 
 import numpy as np
@@ -61,7 +62,7 @@ from rclpy.serialization import serialize_message
 from scipy.optimize import lsq_linear
 
 from tugdp_allocation import build as allocation_build
-from tugdp_analysis import bagseries, replay
+from tugdp_analysis import bagseries, replay, sweep
 from tugdp_core import graph as topics
 from tugdp_core import scenario
 from tugdp_dev import bench_doc, bench_live, bench_sweep, bench_tugs, benchrun, hosts, ring, skeleton
@@ -312,13 +313,14 @@ def sweep_only(args: argparse.Namespace) -> int:
     stamp = time.strftime('%Y%m%dT%H%M%S')
     target = bench_sweep.DATA if args.doc else (args.out or Path('runs') / f'bench-sweep-{stamp}.json')
 
-    def stop(_signum: int, _frame: Any) -> None:  # SIGTERM as Ctrl-C: every cluster and namespace cleaned up
+    # SIGTERM as Ctrl-C: every cluster and namespace cleaned up
+    def stop(_signum: int, _frame: FrameType | None) -> None:
         raise KeyboardInterrupt('SIGTERM')
     old = signal.signal(signal.SIGTERM, stop)
     try:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             r = bench_sweep.measure(sc, args.scenario, Path(tmp), quick=args.quick)
-    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired, bench_sweep.sweep.SweepError) as exc:
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired, sweep.SweepError) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
     except KeyboardInterrupt:

@@ -244,7 +244,7 @@ def cpu_table(r: Bench) -> list[str]:
 
 
 def graph_cores(r: Bench) -> float:
-    return sum(r['graph_floor']['cpu_ms_per_step'].values()) / r['graph_floor_ms_per_step']
+    return float(sum(r['graph_floor']['cpu_ms_per_step'].values()) / r['graph_floor_ms_per_step'])
 
 
 def spread(r: Bench) -> str:
@@ -455,7 +455,8 @@ def chain_line(r: Bench) -> str:
 def scaling_rows(r: Bench) -> tuple[list[Bench], list[Bench]]:
     """The scaling table's rows by the control rate (leading, fixed sim time) and by the run
     length (the rest, at the scenario's rate), as bench.scaling lists them."""
-    rows, by_rate = r['scaling']['rows'], []
+    rows: list[Bench] = r['scaling']['rows']
+    by_rate: list[Bench] = []
     for row in rows:
         if any(row['control_hz'] == seen['control_hz'] for seen in by_rate):
             break

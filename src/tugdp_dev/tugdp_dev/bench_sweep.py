@@ -39,7 +39,7 @@ from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ParamSpec, TypeVar
 
 from tugdp_analysis import sweep
 from tugdp_core import build as core_build
@@ -74,6 +74,10 @@ STAGES = {
 }
 
 
+P = ParamSpec('P')
+R = TypeVar('R')
+
+
 class Timers:
     """Seconds and calls of each stage: `wrap(fn, stage)` is fn with perf_counter around each
     call (a call inside another timed one counts once, in the outer)."""
@@ -83,8 +87,8 @@ class Timers:
         self.calls = dict.fromkeys(self.s, 0)
         self.busy = False
 
-    def wrap(self, fn: Callable[..., Any], stage: str) -> Callable[..., Any]:
-        def call(*args: Any, **kwargs: Any) -> Any:
+    def wrap(self, fn: Callable[P, R], stage: str) -> Callable[P, R]:
+        def call(*args: P.args, **kwargs: P.kwargs) -> R:
             if self.busy:
                 return fn(*args, **kwargs)
             self.busy = True
@@ -129,7 +133,7 @@ def stage_timers() -> Iterator[Timers]:
     from tugdp_tug.stages import TugStage
     timers = Timers(tuple(s for s in STAGES if s != 'loop'))
     timed = timers.wrap
-    patches: list[tuple[Any, str, Any]] = [
+    patches: list[tuple[object, str, object]] = [  # (class or module, attribute, its timed value)
         (cls, 'step', timed(cls.step, stage)) for cls, stage in (
             (SensorsStage, 'sensors'), (ObserverStage, 'observer'), (GuidanceStage, 'guidance'), (SmcStage, 'smc'),
             (AllocatorStage, 'allocator'), (TugStage, 'tugs'), (PlantStage, 'plant'))]
@@ -160,7 +164,7 @@ def staged(text: str, name: str, seed: int, cost: tuple[float, float] = (0.0, 0.
     return {'result': result, 'wall_s': wall, 's': s, 'calls': dict(timers.calls), 'timers_s': total * calls}
 
 
-def _text(result: Any) -> str:
+def _text(result: dict[str, Any] | None) -> str:
     """A result as the store writes it: equal texts are bit-for-bit equal results."""
     return json.dumps(sweep.to_json(result), sort_keys=True)
 
@@ -185,15 +189,15 @@ def task(text: str, name: str, seed: int, repeats: int, staged_runs: int) -> dic
         raise benchrun.BenchError('the task timed stage by stage gave another result than untimed')
     wall = min(walls)
     net = sum(warm['s'].values())  # the staged run's wall without its timers
-    stages = {s: {'s': v, 'calls': warm['calls'].get(s), 'ms_per_step': 1e3 * v / steps, 'share': v / net}
-              for s, v in warm['s'].items()}
+    by_stage = {s: {'s': v, 'calls': warm['calls'].get(s), 'ms_per_step': 1e3 * v / steps, 'share': v / net}
+                for s, v in warm['s'].items()}
     return {'seed': seed, 'steps': steps, 'duration_s': duration, 'runs_s': walls, 'wall_s': wall,
             'median_s': statistics.median(walls), 'us_per_step': 1e6 * wall / steps,
             'real_time_factor': duration / wall, 'target': TASK_TARGET,
             'cold_wall_s': cold['wall_s'], 'cold_guidance_s': cold['s']['guidance'],
             'staged_wall_s': warm['wall_s'], 'staged_over_untimed': warm['wall_s'] / wall,
             'timer_us': {'inside': 1e6 * cost[0], 'total': 1e6 * cost[1]}, 'timers_s': warm['timers_s'],
-            'staged_net_s': net, 'stages': stages}
+            'staged_net_s': net, 'stages': by_stage}
 
 
 # ---- 2. tasks per second on the sweep layer and on a plain pool ---------------------------------

@@ -24,6 +24,7 @@ import json
 import math
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +56,7 @@ REL_TOL, ABS_TOL_N = 1e-9, 1e-12
 
 # --- the data against the scenarios now --------------------------------------------------------
 
-def same(a: Any, b: Any) -> bool:
+def same(a: object, b: object) -> bool:
     """Equal data, numbers to within REL_TOL (or ABS_TOL_N)."""
     if isinstance(a, dict) and isinstance(b, dict):
         return a.keys() == b.keys() and all(same(a[k], b[k]) for k in a)
@@ -92,7 +93,7 @@ def pct(x: float) -> str:
     return f'{100 * x:.1f} %'
 
 
-def span(xs: list[float], fmt: Any = pct) -> str:
+def span(xs: list[float], fmt: Callable[[float], str] = pct) -> str:
     """'a' if every value prints the same, else 'a to b'."""
     lo, hi = fmt(min(xs)), fmt(max(xs))
     return lo if lo == hi else f'{lo} to {hi}'

@@ -25,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -70,6 +71,20 @@ def scenario_file(folder: Path, node: str, kill_s: float) -> Path:
     return f
 
 
+@dataclass(frozen=True)
+class Traces:
+    """What a run can leave behind, as found at one moment: network namespaces, held domain
+    locks, entries of the temporary directory, dead Fast DDS segments and unheld ports."""
+    netns: set[str]
+    locks: set[int]
+    tmp: set[str]
+    shm: set[str]
+
+    @staticmethod
+    def now() -> Traces:
+        return Traces(netns(), held_locks(), tmp_entries(), dds_leftovers())
+
+
 NAMES = graph.start_order(4)  # paper's nodes, each of its four tugs among them
 
 
@@ -99,7 +114,7 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
     folder = work / f'run-{i:03d}'
     folder.mkdir(parents=True)
     out = folder / 'out'
-    before = {'netns': netns(), 'locks': held_locks(), 'tmp': tmp_entries(), 'shm': dds_leftovers()}
+    before = Traces.now()
     cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
            str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
            '--out', str(out)]
@@ -189,10 +204,10 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
     procs = subprocess.run(['pgrep', '-f', str(out)], capture_output=True, text=True).stdout.split()
     row['left'] = {
         'processes': len(procs),
-        'netns': sorted(netns() - before['netns']),
-        'domain_locks': sorted(held_locks() - before['locks']),
-        'tmp_files': sorted(tmp_entries() - before['tmp']),
-        'dds_segments': sorted(dds_leftovers() - before['shm']),
+        'netns': sorted(netns() - before.netns),
+        'domain_locks': sorted(held_locks() - before.locks),
+        'tmp_files': sorted(tmp_entries() - before.tmp),
+        'dds_segments': sorted(dds_leftovers() - before.shm),
         'partial_files': sorted(str(q.relative_to(out)) for q in out.rglob('*') if q.suffix in ('.tmp', '.recovering')),
     }
     row['nothing_left'] = not any(row['left'].values())

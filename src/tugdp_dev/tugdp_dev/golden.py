@@ -13,12 +13,21 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import TypedDict
 
 from tugdp_dev import checkout
 
 ROOT = checkout.ROOT
 DEST = ROOT / 'tests' / 'data' / 'golden'
-GOLDEN = {'scenario': 'paper', 'seed': 20120927, 'duration_s': 30.0}
+
+
+class Golden(TypedDict):
+    scenario: str  # a bundled scenario's name
+    seed: int
+    duration_s: float  # s of sim time
+
+
+GOLDEN: Golden = {'scenario': 'paper', 'seed': 20120927, 'duration_s': 30.0}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,6 +38,7 @@ the sweep bench's two-node Dask cluster, a head and a worker joined by one veth 
 from __future__ import annotations
 
 import contextlib
+import functools
 import ipaddress
 import json
 import os
@@ -49,12 +50,13 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, Any
+from types import FrameType
+from typing import IO, Any, TypedDict
 
-from tugdp_core import graph
+from tugdp_core import graph, scenario
 from tugdp_dev import checkout
 from tugdp_dev.procs import alive
 from tugdp_ros import launcher, transport
@@ -143,9 +145,9 @@ class NetLink:
         return self.cut_until_s > self.cut_from_s
 
 
-def net_links(v: Any) -> dict[str, NetLink]:
+def net_links(v: scenario.Scenario) -> dict[str, NetLink]:
     """Each tug's NetLink from scenario values (links.netem_*, links.cut_*), by host name, if any is set."""
-    def entry(values: Any, i: int) -> float:
+    def entry(values: Sequence[float], i: int) -> float:
         return float(values[0] if len(values) == 1 else values[i - 1])
     out = {}
     for i in range(1, len(v['tugs.contact_x_m']) + 1):
@@ -206,7 +208,7 @@ class Hosts:
         self.addresses: dict[str, str] = {}
         self.profiles: dict[str, Path] = {}
         self.created: list[str] = []
-        self._old_sigterm: Any = None
+        self._old_sigterm: Callable[[int, FrameType | None], Any] | int | None = None  # signal.signal's
 
     # -- names and placement --------------------------------------------------------------
 
@@ -260,7 +262,7 @@ class Hosts:
             raise
         return self
 
-    def __exit__(self, *_exc: Any) -> None:
+    def __exit__(self, *_exc: object) -> None:
         self._leave()
 
     def _leave(self) -> None:
@@ -389,9 +391,9 @@ class Hosts:
         for host, link in sorted(self.links.items()):
             if link.cut:
                 out += [launcher.ClockAction(link.cut_from_s, f'{host} link down',
-                                             lambda h=host: self.set_link(h, False)),
+                                             functools.partial(self.set_link, host, False)),
                         launcher.ClockAction(link.cut_until_s, f'{host} link up',
-                                             lambda h=host: self.set_link(h, True))]
+                                             functools.partial(self.set_link, host, True))]
         return out
 
     def profiles_dir(self) -> Path:
@@ -427,7 +429,7 @@ class Hosts:
             (self.profiles_dir() / 'traffic.json').write_text(json.dumps(traffic, indent=2) + '\n')
 
 
-def _raise_interrupt(_signum: int, _frame: Any) -> None:
+def _raise_interrupt(_signum: int, _frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
@@ -441,6 +443,7 @@ class RelayedProgress:
         self.clock_ns = -1
         self.gate = -1  # the plant's gate for a tug's process fault (-1: none)
         self.words: list[str] = []  # what the relay heard on system/ready
+        self.waiting: list[str] = []  # what the graph lacks: the relay does not pass it on
         self.progress = progress
         self.host = host
         self.log = log
@@ -453,13 +456,13 @@ class RelayedProgress:
         self.buffer = b''
 
     def spin(self, timeout_s: float) -> None:
-        from tugdp_ros.launcher import LaunchError
         if not select.select([self.fd], [], [], timeout_s)[0]:
             return
         data = os.read(self.fd, 1 << 16)
         if not data:
             code = self.proc.wait()
-            raise LaunchError(f'the progress relay on host {self.host} exited with code {code} (log: {self.log})')
+            raise launcher.LaunchError(f'the progress relay on host {self.host} exited with code {code} '
+                                       f'(log: {self.log})')
         self.buffer += data
         *lines, self.buffer = self.buffer.split(b'\n')
         for line in lines:
@@ -498,8 +501,15 @@ class RelayedProgress:
         self._log.close()
 
 
+class Placed(TypedDict, total=False):
+    """What a layout that places the nodes elsewhere adds to launcher.run_nodes' arguments."""
+    placement: launcher.Placement
+    make_listener: launcher.MakeListener
+    actions: list[launcher.ClockAction]
+
+
 @contextlib.contextmanager
-def layout(out: Path) -> Iterator[dict[str, Any]]:
+def layout(out: Path) -> Iterator[Placed]:
     """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
     from tugdp_sim import launching
     sc = launching.load(str(out / 'scenario.yaml'))
@@ -513,12 +523,11 @@ def relay(clock: bool = False) -> int:
     """Print the plant's progress messages heard on this host as JSON lines (and, with
     `clock`, /clock, the plant's fault gates and the words on system/ready), until stopped;
     each line on stdin is said on system/ready (the launcher releasing a gate)."""
-    from tugdp_ros.launcher import ProgressListener
 
     def show(t: float, total: float, wall: float, missed: int) -> None:
         print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)
 
-    listener = ProgressListener(show, clock)
+    listener = launcher.ProgressListener(show, clock)
     clock_ns, gate, heard = -1, -1, 0
     os.set_blocking(sys.stdin.fileno(), False)
     pending = b''

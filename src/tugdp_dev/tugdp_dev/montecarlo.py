@@ -19,6 +19,7 @@ import importlib
 import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from statistics import NormalDist
 from typing import Any
@@ -28,6 +29,7 @@ import numpy as np
 from tugdp_analysis import sweep
 from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
 from tugdp_core import scenario
+from tugdp_core.stage import Stage
 from tugdp_sim import bundled
 
 # metric key -> (label, unit); the distribution table has one row each
@@ -39,8 +41,10 @@ METRICS = {
     'observer_rms_position_error_m': ('observer RMS position error', 'm'),
     'observer_rms_heading_error_deg': ('observer RMS heading error', 'deg'),
 }
+# A seed's metrics (metrics.compute's JSON) -> whether they meet a criterion
+Check = Callable[[dict[str, Any]], bool]
 # the closed-loop criteria of the cores issue (tests/test_closed_loop.py, tests/test_observer.py)
-CRITERIA = (
+CRITERIA: tuple[tuple[str, Check], ...] = (
     (f'final position error <= {POSITION_CRITERION_M} m',
      lambda r: r['final_position_error_m'] <= POSITION_CRITERION_M),
     (f'final heading error <= {HEADING_CRITERION_DEG} deg',
@@ -52,13 +56,17 @@ CRITERIA = (
 ALL = 'all four together'
 
 
+def meets_all(r: dict[str, Any]) -> bool:
+    return all(ok(r) for _, ok in CRITERIA)
+
+
 @functools.lru_cache(maxsize=4)
-def _scenario(text: str, name: str) -> Any:
+def _scenario(text: str, name: str) -> scenario.Scenario:
     """A worker's scenario from the sweep's dump (parsed once per worker)."""
     return scenario.load_text(text, Path(f'{name}.yaml'))
 
 
-def one(text: str, name: str, seed: int, stages: dict[str, Any] | None = None) -> dict[str, Any]:
+def one(text: str, name: str, seed: int, stages: dict[str, type[Stage[Any]]] | None = None) -> dict[str, Any]:
     """The sweep's task: the in-process loop of the scenario dumped as `text` on `seed`, and its
     metrics (what the same run done alone gives); `stages`: graph node -> a stage class of
     one's own in place of the bundled one."""
@@ -90,7 +98,7 @@ def rates(rows: list[dict[str, Any]], failed: int = 0) -> list[dict[str, Any]]:
     could not be judged counts as one that does not meet the criterion (never an optimistic rate)."""
     out = []
     n = len(rows) + failed
-    for name, ok in (*CRITERIA, (ALL, lambda r: all(c(r) for _, c in CRITERIA))):
+    for name, ok in (*CRITERIA, (ALL, meets_all)):
         k = sum(1 for r in rows if ok(r))
         lo, hi = wilson(k, n)
         out.append({'criterion': name, 'met': k, 'seeds': n, 'rate': k / n, 'wilson95': [lo, hi]})
@@ -236,11 +244,10 @@ def markdown(mc: dict[str, Any]) -> str:
             WORST_INTRO + worst_table(mc))
 
 
-def user_stages(values: list[str]) -> dict[str, Any]:
+def user_stages(values: list[str]) -> dict[str, type[Stage[Any]]]:
     """{graph node: stage class} of --stage NODE=MODULE:CLASS values; ValueError naming a bad one."""
-    from tugdp_core.stage import Stage
     from tugdp_sim.system import STAGES
-    out: dict[str, Any] = {}
+    out: dict[str, type[Stage[Any]]] = {}
     for value in values:
         node, _, target = value.partition('=')
         module, _, name = target.partition(':')

@@ -23,7 +23,7 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 import jinja2
 import numpy as np
@@ -61,12 +61,14 @@ VARIANTS = ((False, False), (True, False), (False, True), (True, True))
 VARIANT_KEYS = ('max_tracking_error_m', 'rms_tracking_error_m', 'tug_saturation_fraction',
                 'final_position_error_m', 'final_heading_error_deg')
 DOF = ('surge', 'sway', 'yaw')
+# A DOF's SMC gains: error poles lambda and g (rad/s), kp (N/m) and kd (N s/m); see loop_gains
+LoopGain = TypedDict('LoopGain', {'dof': str, 'lambda': float, 'g': float, 'kp': float, 'kd': float})
 WORDS = ('zero', 'one', 'two', 'three', 'four', 'five', 'six', 'seven', 'eight', 'nine', 'ten')
 
 
 # --- formatting, shared with reliability.py ---------------------------------------------
 
-def fmt(v: Any) -> str:
+def fmt(v: float | None) -> str:
     return 'n/a' if v is None else f'{v:.4g}'
 
 
@@ -82,7 +84,7 @@ def words(n: int) -> str:
     return WORDS[n] if 0 <= n < len(WORDS) else str(n)
 
 
-def num(x: Any) -> str:
+def num(x: float | str) -> str:
     """A scenario number as written: 0.1, 45, 0.015, 1e-05 (a name, as it is: tug_1)."""
     if isinstance(x, bool):
         return json.dumps(x)
@@ -91,7 +93,7 @@ def num(x: Any) -> str:
     return str(x) if isinstance(x, int) else f'{x:g}'
 
 
-def show(v: Any, collapse: bool = False) -> str:
+def show(v: Any, collapse: bool = False) -> str:  # v: a scenario value (untyped YAML)
     """A scenario value: a number, a tuple (a, b, c) (one number if `collapse` and all equal), a matrix."""
     if isinstance(v, (list, tuple)):
         if v and isinstance(v[0], (list, tuple)):
@@ -168,7 +170,7 @@ class StaleData(ValueError):
     """docs/data no longer matches the scenario it was run with: run the tool again."""
 
 
-def expect(what: str, data: Any, scenario_value: Any) -> None:
+def expect(what: str, data: object, scenario_value: object) -> None:
     if np.any(np.asarray(data, dtype=float) != np.asarray(scenario_value, dtype=float)):
         raise StaleData(f'{what}: the data says {data!r}, the scenario now {scenario_value!r}; '
                         'run the tool again (not --render-only)')
@@ -313,7 +315,7 @@ def confidence_context(conf: dict[str, Any] | None) -> dict[str, Any] | None:
     return out
 
 
-def loop_gains(sc: scenario.Scenario) -> list[dict[str, float]]:
+def loop_gains(sc: scenario.Scenario) -> list[LoopGain]:
     """Per DOF of the SMC with an exact model: the error poles Lambda and G (rad/s) of
     s = eta_tilde_dot + Lambda eta_tilde, s_dot = -G s, and the small-signal gains of tau_c on
     a position error, K_p = M_ii Lambda_i G_i + D_ii Lambda_i (N/m), and on a velocity error,

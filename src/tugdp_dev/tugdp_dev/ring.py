@@ -21,7 +21,8 @@ import json
 import signal
 import sys
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, Protocol
 
 import rclpy
 from rclpy.duration import Duration
@@ -40,6 +41,15 @@ STOP = -1
 TEARDOWN_S = 10.0  # longest teardown after the job is done (s); see tugdp_ros.lifecycle.teardown
 
 
+class Spinner(Protocol):
+    """What the ring needs of an executor (make_executor's: rclpy's EventsExecutor or its
+    SingleThreadedExecutor, which share no base class)."""
+
+    def spin_once(self, timeout_sec: float | None = None) -> None: ...
+
+    def spin_until_future_complete(self, future: Future, timeout_sec: float | None = None) -> None: ...
+
+
 def topic(i: int) -> str:
     return f'bench/ring_{i}'
 
@@ -51,7 +61,7 @@ def token(seq: int) -> ObserverState:
     return msg
 
 
-def seq_of(msg: Any) -> int:
+def seq_of(msg: Any) -> int:  # CDR bytes or an ObserverState (untyped ROS class)
     if isinstance(msg, bytes):  # CDR: 4-byte encapsulation header, then header.stamp.sec (int32 LE)
         return int.from_bytes(msg[4:8], 'little', signed=True)
     return int(msg.header.stamp.sec)
@@ -96,7 +106,7 @@ class Ring(Node):
         self.back: Future | None = None
         self.stopped = False
 
-    def on_message(self, msg: Any) -> None:
+    def on_message(self, msg: Any) -> None:  # CDR bytes with raw, else an ObserverState
         seq = seq_of(msg)
         if self.index == 0:
             self.returned.append(seq)
@@ -112,7 +122,7 @@ class Ring(Node):
         self.pub.publish(serialize_message(msg) if self.raw else msg)
 
 
-def spin_until(executor: Any, done: Any, timeout_s: float) -> bool:
+def spin_until(executor: Spinner, done: Callable[[], bool], timeout_s: float) -> bool:
     end = time.monotonic() + timeout_s
     while not done():
         if time.monotonic() > end:
@@ -121,7 +131,7 @@ def spin_until(executor: Any, done: Any, timeout_s: float) -> bool:
     return True
 
 
-def lead(node: Ring, executor: Any, rounds: int, timeout_s: float) -> list[float]:
+def lead(node: Ring, executor: Spinner, rounds: int, timeout_s: float) -> list[float]:
     """Process 0: prove the ring closed, then time `rounds` single-token rounds (ms)."""
     seq = 1_000_000  # probes count up from here until one comes back
     end = time.monotonic() + timeout_s
@@ -165,20 +175,22 @@ def main(argv: list[str] | None = None) -> int:
         return composed(args)
     if args.index is None or not 0 <= args.index <= args.count:
         ap.error(f'--index {args.index}: must be in 0 .. {args.count} (= the sink)')
-    node: Any = (Sink(args.count, args.qos) if args.index == args.count
-                 else Ring(args.index, args.count, args.mode == 'raw', args.qos))
+    node: Sink | Ring = (Sink(args.count, args.qos) if args.index == args.count
+                         else Ring(args.index, args.count, args.mode == 'raw', args.qos))
     executor = make_executor()
     executor.add_node(node)
     try:
-        if args.index == 0:
+        if isinstance(node, Ring) and args.index == 0:
             times = lead(node, executor, args.rounds, args.timeout)
             print(json.dumps({'ms_per_round': times}), flush=True)
-        elif args.index == args.count:
-            spin_until(executor, lambda: node.stopped or node.orphaned(), args.timeout + 600.0)
+        elif isinstance(node, Sink):
+            sink = node
+            spin_until(executor, lambda: sink.stopped or sink.orphaned(), args.timeout + 600.0)
         else:
-            spin_until(executor, lambda: node.stopped, args.timeout + 600.0)
+            ring = node
+            spin_until(executor, lambda: ring.stopped, args.timeout + 600.0)
             # stay until the stop token is acknowledged downstream
-            node.pub.wait_for_all_acked(Duration(seconds=2.0))
+            ring.pub.wait_for_all_acked(Duration(seconds=2.0))
         return 0
     finally:
         teardown(executor, node, TEARDOWN_S)
@@ -186,14 +198,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def composed(args: argparse.Namespace) -> int:
     """The whole ring (and the sink) as nodes of this one process, on one executor."""
-    nodes: list[Any] = [Ring(i, args.count, args.mode == 'raw', args.qos) for i in range(args.count)]
-    if args.sink:
-        nodes.append(Sink(args.count, args.qos))
+    ring = [Ring(i, args.count, args.mode == 'raw', args.qos) for i in range(args.count)]
+    nodes: list[Node] = [*ring, *([Sink(args.count, args.qos)] if args.sink else [])]
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
     try:
-        times = lead(nodes[0], executor, args.rounds, args.timeout)
+        times = lead(ring[0], executor, args.rounds, args.timeout)
         print(json.dumps({'ms_per_round': times}), flush=True)
         return 0
     finally:

@@ -18,7 +18,7 @@ from collections.abc import Callable
 from contextlib import AbstractContextManager
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from types import FrameType
 
 from tugdp_analysis import bagseries, live, summary
 from tugdp_core import build as core_build
@@ -32,12 +32,18 @@ from tugdp_tug import build as tug_build
 LAYOUTS = ('processes', 'composed', 'hosts')
 # The layouts that place the nodes elsewhere: given the run's directory, a context manager
 # yielding launcher.run_nodes' extra keyword arguments (placement, listener) while it lasts.
-PLACED: dict[str, Callable[[Path], AbstractContextManager[dict[str, Any]]]] = {
+PLACED: dict[str, Callable[[Path], AbstractContextManager[hosts.Placed]]] = {
     'hosts': hosts.layout,  # three network namespaces as hosts (tugdp_dev.hosts)
 }
 
 
-def _progress_printer(enabled: bool) -> Any:
+def _in_place(_out: Path) -> AbstractContextManager[hosts.Placed]:
+    """A layout that places nothing (processes, composed): no extra arguments."""
+    return contextlib.nullcontext(hosts.Placed())
+
+
+def _progress_printer(enabled: bool) -> Callable[[float, float, float, int], None]:
+    """The launcher's progress callback: (sim s, total sim s, wall s, missed deadlines) on one line."""
     def show(t: float, total: float, wall: float, missed: int) -> None:
         if enabled:
             rtf = t / wall if wall > 0 else 0.0
@@ -229,7 +235,7 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
     launching.write_parameters(params_file, launching.parameters(sc, seed, extra))
     stop: list[int] = []
 
-    def on_signal(signum: int, _frame: Any) -> None:
+    def on_signal(signum: int, _frame: FrameType | None) -> None:
         stop.append(signum)
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
@@ -237,7 +243,7 @@ def run_nodes(sc: scenario.Scenario, seed: int, out: Path, bag_dir: Path, scenar
         if args.live is not None \
         else contextlib.nullcontext('')
     try:
-        with view as url, PLACED.get(args.layout, lambda _out: contextlib.nullcontext({}))(out) as placed:
+        with view as url, PLACED.get(args.layout, _in_place)(out) as placed:
             if url:
                 print(f'tugdp run: live view on {url} (Foxglove or Lichtblick: Open connection, Foxglove '
                       f'WebSocket); paced at x{args.real_time_factor:g}', file=sys.stderr, flush=True)

@@ -38,6 +38,7 @@ import struct
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
@@ -96,8 +98,8 @@ class Skeleton(Node):
         self.heard: set[str] = set()
         self.ready_pub = self.create_publisher(String, shared(name, topics.READY), qos.PUB)
         if name == 'plant':
-            self.create_subscription(String, topics.READY, lambda m: self.heard.add(m.data), qos.PUB)
-        self.pubs: dict[str, tuple[Any, Any]] = {}
+            self.create_subscription(String, topics.READY, self._on_ready, qos.PUB)
+        self.pubs: dict[str, tuple[Publisher, Any]] = {}  # topic -> (publisher, its message: untyped ROS class)
         self.raw_pubs: dict[str, tuple[bytearray, int]] = {}  # with raw: topic -> (CDR, stamp offset)
         self.counts: dict[str, int] = {}
         self.role = topics.row(name)
@@ -125,6 +127,9 @@ class Skeleton(Node):
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
 
     # -- start-up: every endpoint of the real graph matched, then the plant starts ---------
+    def _on_ready(self, msg: String) -> None:
+        self.heard.add(msg.data)
+
     def _matched(self) -> bool:
         return (all(s.get_publisher_count() > 0 for s in self.subs)
                 and all(p.get_subscription_count() >= readers(t, self.sim_time) for t, (p, _) in self.pubs.items()))
@@ -157,7 +162,7 @@ class Skeleton(Node):
         for pub, msg in self.pubs.values():
             pub.publish(convert.set_stamp(msg, t_ns))
 
-    def _counter(self, topic: str) -> Any:
+    def _counter(self, topic: str) -> Callable[[bytes], None]:
         self.counts[topic] = 0
 
         def count(_data: bytes) -> None:
@@ -166,10 +171,10 @@ class Skeleton(Node):
             self.done = all(n > self.steps for n in self.counts.values())
         return count
 
-    def _joiner(self, topic: str) -> Any:
+    def _joiner(self, topic: str) -> Callable[[Any], None]:
         at = stamp_offset(topic)
 
-        def join(msg: Any) -> None:
+        def join(msg: Any) -> None:  # CDR bytes with raw, else a message (untyped ROS class)
             self.last_heard = time.monotonic()
             if self.raw:
                 k = cdr_stamp_ns(msg, at) // self.h_ns

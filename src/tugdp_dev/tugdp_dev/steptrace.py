@@ -16,10 +16,18 @@ import statistics
 import sys
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import Any, TypedDict
 
 START = ('plant', 'publish', '/ship/state')
 IGNORED = ('/system/ready', '/diagnostics')
+
+
+class Event(TypedDict):
+    """One event of the median step: when (us after the step's start), which node, what, on which topic."""
+    t_us: float
+    node: str
+    event: str
+    topic: str
 
 
 def timeline(trace_dir: Path) -> dict[str, Any]:
@@ -38,7 +46,7 @@ def timeline(trace_dir: Path) -> dict[str, Any]:
         raise ValueError(f'{trace_dir}: too few steps traced ({len(starts or [])}) to place a timeline')
     first = len(starts) // 10
     last = len(starts) - 1  # the last step may be cut short at the end
-    rows = []
+    rows: list[Event] = []
     for (node, event, topic), ts in events.items():
         if len(ts) < last:
             continue  # not once per step (a receive of a topic not every step sends)

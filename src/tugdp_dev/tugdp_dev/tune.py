@@ -30,15 +30,18 @@ import json
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tugdp_analysis import sweep
 from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
 from tugdp_core import scenario
 from tugdp_dev import checkout
 from tugdp_sim import bundled
+
+if TYPE_CHECKING:  # for annotations only: Optuna is imported where it is used (it takes seconds)
+    import optuna
 
 ROOT = checkout.ROOT
 TUNED = 'dp-tuned'
@@ -107,10 +110,11 @@ def run_one(name: str, changes: dict[str, Any], seed: int, oracle: bool) -> dict
     return {'scenario': name, 'changes': changes, 'seed': seed, 'oracle': oracle, **{k: m[k] for k in KEYS}}
 
 
-def task() -> Any:
+def task() -> Callable[[str, dict[str, Any], int, bool], dict[str, Any]]:
     """run_one by its module's name, also when this file runs as __main__ (python -m): a
     cluster's scheduler and workers unpickle it, and their __main__ is another."""
-    return importlib.import_module('tugdp_dev.tune').run_one
+    fn: Callable[[str, dict[str, Any], int, bool], dict[str, Any]] = importlib.import_module('tugdp_dev.tune').run_one
+    return fn
 
 
 def objectives(r: dict[str, Any]) -> list[float | None]:
@@ -143,7 +147,7 @@ def choose(trials: list[dict[str, Any]], numbers: list[int]) -> int | None:
     return min(quiet, key=lambda n: by[n]['values'][0]) if quiet else None
 
 
-def distributions() -> dict[str, Any]:
+def distributions() -> dict[str, optuna.distributions.BaseDistribution]:
     import optuna
     return {k: optuna.distributions.FloatDistribution(lo, hi, log=log) for k, (lo, hi, log) in SPACE.items()}
 
@@ -156,7 +160,7 @@ def study_fingerprint(config: dict[str, int], extra: dict[str, Any], seeded: Seq
 
 
 def open_study(storage: str, config: dict[str, int], fresh: bool, extra: dict[str, Any],
-               seeded: Sequence[dict[str, float]] = ()) -> Any:
+               seeded: Sequence[dict[str, float]] = ()) -> optuna.Study:
     """The study `dp-tuned` in `storage`, created (its first trials the `seeded` points, queued)
     or loaded; one of other inputs is refused."""
     import optuna
@@ -229,7 +233,8 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
                 st.tell(t.number, state=TrialState.FAIL)
                 continue
             values = objectives(r)
-            if not all(v is not None and math.isfinite(v) for v in values):  # e.g. no station-keeping window
+            finite = [v for v in values if v is not None and math.isfinite(v)]
+            if len(finite) < len(values):  # e.g. no station-keeping window
                 print(f'tugdp tune: trial {t.number}: objectives {values} are not numbers; told as failed',
                       file=sys.stderr, flush=True)
                 st.tell(t.number, state=TrialState.FAIL)
@@ -237,7 +242,7 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
             trial = optuna.trial.Trial(st, t._trial_id)  # the asked trial, from the storage
             for name, value in constraints(r).items():
                 trial.set_constraint(name, value)
-            st.tell(trial, values)
+            st.tell(trial, finite)
     rows: list[dict[str, Any]] = []
     held = sweep.Store(store, 'tuning study', sweep.with_code(fp, task()))
     try:

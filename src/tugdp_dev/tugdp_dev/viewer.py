@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 from urllib.parse import urlencode
 
 import numpy as np
@@ -238,11 +238,11 @@ class Browser:
         self.start_timeout_s = start_timeout_s
         self.proc: subprocess.Popen[bytes] | None = None
         self.profile: str | None = None
-        self.log: Any = None
+        self.log: IO[bytes] | None = None  # chromium's stderr
         self.session = ''
         self.console: list[str] = []  # console errors and warnings, uncaught exceptions, failed loads
-        self._tx: Any = None  # the pipe to chromium (its fd 3) and from it (its fd 4)
-        self._rx: Any = None
+        self._tx: io.FileIO | None = None  # the pipe to chromium (its fd 3) and from it (its fd 4)
+        self._rx: io.FileIO | None = None
         self._next = 0
         self._results: dict[int, dict[str, Any]] = {}
         self._cond = threading.Condition()
@@ -325,11 +325,11 @@ class Browser:
         if self.log is None:
             return ''
         self.log.seek(0)
-        text: str = self.log.read().decode(errors='replace')
+        text = self.log.read().decode(errors='replace')
         return text[-n:].strip()
 
     # the protocol
-    def _read(self, rx: Any) -> None:
+    def _read(self, rx: io.FileIO) -> None:
         """Chromium's messages (JSON, each ended by a NUL): answers to `call`, events to _event."""
         buf = b''
         while True:
