@@ -52,6 +52,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
 from types import FrameType
@@ -342,7 +343,7 @@ def sweep_only(args: argparse.Namespace) -> int:
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog='scripts/tugdp bench', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--out', type=Path, help='JSON file (default: runs/bench-<timestamp>.json)')
@@ -375,6 +376,175 @@ def main(argv: list[str] | None = None) -> int:
                     help='with --doc: only rewrite the generated blocks from docs/data/bench.json, no run '
                          '(python -m tugdp_dev.bench_doc); with --sweep-only, docs/sweeps.md\'s from '
                          'docs/data/sweep_bench.json')
+    return ap
+
+
+def tugs_only(sc: scenario.Scenario, args: argparse.Namespace) -> int:
+    """--tugs-only (tugdp_dev.bench_tugs): measured and written (with --doc to its data file)."""
+    stamp = time.strftime('%Y%m%dT%H%M%S')
+    target = bench_tugs.DATA if args.doc else (args.out or Path('runs') / f'bench-tugs-{stamp}.json')
+    try:
+        with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+            r = bench_tugs.measure(sc, Path(tmp), silence_runs=2 if args.quick else 5,
+                                   repeats=1 if args.quick else 2)
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+        return 1
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps(r, indent=2) + '\n')
+    print(bench_tugs.line(r))
+    print(f'tugdp bench: wrote {target}', file=sys.stderr)
+    return 0
+
+
+def live_only(sc: scenario.Scenario, args: argparse.Namespace) -> int:
+    """--live-only (tugdp_dev.bench_live), in a scratch folder."""
+    try:
+        with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
+            return bench_live.main(sc, Path(tmp), args.quick, args.doc, args.out)
+    except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
+        print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+        return 1
+
+
+def header(sc: scenario.Scenario, quick: bool, repeats: int) -> dict[str, Any]:
+    """The full bench's JSON before any measurement: the run, the machine, the ring's message
+    and the graph's size."""
+    return {
+        'scenario': sc.name, 'control_period_s': float(sc['run.control_period_s']),
+        'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': quick, 'repeats': repeats,
+        'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
+        'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
+        'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': chain_message_bytes(),
+        'graph_processes': len(skeleton.NAMES), 'graph_topics': len(skeleton.PER_STEP),
+        'graph_readers': topics.deliveries(skeleton.TUGS)}
+
+
+@dataclass(frozen=True)
+class Layouts:
+    """What the full bench measures first, each the result of its measuring function: the ring
+    floor (typed, raw bytes, with a sink), the graph floor, the node system across processes,
+    the composed floors (ring, graph, graph with raw CDR) and run, the hosts run, the in-process
+    loop and the allocator."""
+    typed: dict[str, Any]
+    raw: dict[str, Any]
+    sink: dict[str, Any]
+    graph: dict[str, Any]
+    node: dict[str, Any]
+    cfloor: dict[str, Any]
+    cgraph: dict[str, Any]
+    cgraph_raw: dict[str, Any]
+    comp: dict[str, Any]
+    on_hosts: dict[str, Any]
+    ip: dict[str, Any]
+    al: dict[str, Any]
+
+
+def measure_layouts(sc: scenario.Scenario, work: Path, rounds: int, repeats: int, quick: bool) -> Layouts:
+    """The floors, the node system in each layout (the composed and hosts bags compared with the
+    processes' one), the in-process loop and the allocator, in this order."""
+    print('tugdp bench: floor ...', file=sys.stderr, flush=True)
+    typed = benchrun.floor(rounds, 'typed', repeats=repeats)
+    raw, sink = benchrun.floor(rounds, 'raw'), benchrun.floor(rounds, 'typed', sink=True)
+    print('tugdp bench: graph floor ...', file=sys.stderr, flush=True)
+    graph = benchrun.graph_floor(rounds, work)
+    print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
+    node = best_lockstep(sc, work, 'lockstep', repeats)
+    print('tugdp bench: composed ...', file=sys.stderr, flush=True)
+    cfloor = benchrun.floor(rounds, 'typed', composed=True, repeats=repeats)
+    cgraph = benchrun.graph_floor(rounds, work, composed=True, repeats=repeats)
+    cgraph_raw = benchrun.graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
+    comp = best_lockstep(sc, work, 'composed', repeats, layout='composed')
+    comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
+    comp['bag_problems'] = replay.compare_bags(Path(node['bag']), Path(comp['bag']))
+    print('tugdp bench: hosts ...', file=sys.stderr, flush=True)
+    on_hosts = layout_run(sc, work, 'hosts', Path(node['bag']))
+    print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
+    ip = benchrun.inprocess(sc, repeats=1 if quick else 5)
+    al = allocation(sc, Path(node['bag']))
+    return Layouts(typed, raw, sink, graph, node, cfloor, cgraph, cgraph_raw, comp, on_hosts, ip, al)
+
+
+def layout_figures(sc: scenario.Scenario, m: Layouts) -> dict[str, Any]:
+    """The bench JSON's entries from those measurements: each time, its ratios to the floors,
+    the bounds the composed graph floor and the cores leave, and every measurement itself."""
+    typed, raw, sink, graph, node, comp, on_hosts = m.typed, m.raw, m.sink, m.graph, m.node, m.comp, m.on_hosts
+    cfloor, cgraph, cgraph_raw, ip, al = m.cfloor, m.cgraph, m.cgraph_raw, m.ip, m.al
+    h_ms = 1e3 * float(sc['run.control_period_s'])
+    bound_ms = cgraph['ms_per_step'] + 1e-3 * ip['us_per_step']  # the graph and the cores, no glue
+    bound_raw_ms = cgraph_raw['ms_per_step'] + 1e-3 * ip['us_per_step']  # the same with no conversion
+    return {
+        'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
+        'floor_with_sink_ms_per_round': sink['ms_per_round'],
+        'graph_floor_ms_per_step': graph['ms_per_step'],
+        'graph_floor_over_floor': graph['ms_per_step'] / typed['ms_per_round'],
+        'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
+        'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
+        'floor_mean_ms_per_round': typed['mean_ms'],
+        'lockstep_over_floor_mean': node['ms_per_step'] / typed['mean_ms'],
+        'lockstep_over_graph_floor': node['ms_per_step'] / graph['ms_per_step'],
+        'lockstep_cpu_ms_per_step': sum(node['cpu_ms_per_step'].values()),
+        'lockstep_cpu_bound_over_floor': (sum(node['cpu_ms_per_step'].values()) / (os.cpu_count() or 1)
+                                          / typed['ms_per_round']),
+        'graph_floor': {k: v for k, v in graph.items() if k != 'ms'},
+        'composed_floor_ms_per_round': cfloor['ms_per_round'],
+        'composed_ms_per_step': comp['ms_per_step'], 'composed_real_time_factor': comp['real_time_factor'],
+        'composed_over_floor': comp['ms_per_step'] / cfloor['ms_per_round'],
+        'composed_graph_floor_ms_per_step': cgraph['ms_per_step'],
+        'composed_over_graph_floor': comp['ms_per_step'] / cgraph['ms_per_step'],
+        'composed_bound_real_time_factor': h_ms / bound_ms,
+        'composed_glue_ms_per_step': comp['ms_per_step'] - bound_ms,
+        'composed_raw_graph_floor_ms_per_step': cgraph_raw['ms_per_step'],
+        'composed_raw_bound_real_time_factor': h_ms / bound_raw_ms,
+        'composed_graph_floor': {k: v for k, v in cgraph.items() if k != 'ms'},
+        'composed_raw_graph_floor': {k: v for k, v in cgraph_raw.items() if k != 'ms'},
+        'composed': {k: v for k, v in comp.items() if k not in ('bag', 'cpu_ms_per_step')},
+        'composed_bag_differences': len(comp['bag_problems']),
+        **({} if 'skipped' in on_hosts else {
+            'hosts_ms_per_step': on_hosts['ms_per_step'],
+            'hosts_real_time_factor': on_hosts['real_time_factor'],
+            'hosts_bag_differences': len(on_hosts['bag_problems'])}),
+        'hosts': on_hosts,
+        'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
+        'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],
+        'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],
+        'floor': {'typed': typed, 'raw': raw, 'with_sink': sink},
+        'lockstep': {k: v for k, v in node.items() if k != 'bag'}, 'inprocess': ip, 'allocation': al}
+
+
+def measure_parts(sc: scenario.Scenario, work: Path, quick: bool, scene_sim_s: float, scene_pairs: int,
+                  death_runs: int) -> dict[str, Any]:
+    """The parts that also run alone (PART_FIGURES), in the full bench: their JSON entries."""
+    out: dict[str, Any] = {}
+    print('tugdp bench: scene ...', file=sys.stderr, flush=True)
+    out.update(part_entries('scene', scene_slowdown(sc, work, scene_sim_s, scene_pairs)))
+    print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
+    out.update(part_entries('flush', flush_slowdown(sc, work, 30.0 if quick else scene_sim_s,
+                                                    1 if quick else scene_pairs)))
+    print('tugdp bench: node death ...', file=sys.stderr, flush=True)
+    out.update(part_entries('death', node_death(sc, work, death_runs)))
+    return out
+
+
+def write(out: Path, result: dict[str, Any], doc: bool) -> int:
+    """The full bench's JSON to `out` (with `doc`, the generated blocks rendered from it), its table printed."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + '\n')
+    if doc:
+        try:
+            changed = bench_doc.write_docs(result)
+        except (bench_doc.DocError, OSError, KeyError) as exc:
+            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
+            return 1
+        for path in changed:
+            print(f'tugdp bench: wrote {path}', file=sys.stderr)
+    print(bench_doc.table(result))
+    print(f'tugdp bench: wrote {out}', file=sys.stderr)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = parser()
     args = ap.parse_args(argv)
     if args.sweep_only:
         return sweep_only(args)
@@ -402,113 +572,23 @@ def main(argv: list[str] | None = None) -> int:
         return alone(sc.name, out, 'flush', lambda work: flush_slowdown(sc, work, 30.0 if args.quick else 300.0, 5),
                      bench_doc.flush_line, args.doc)
     if args.tugs_only:
-        stamp = time.strftime('%Y%m%dT%H%M%S')
-        target = bench_tugs.DATA if args.doc else (args.out or Path('runs') / f'bench-tugs-{stamp}.json')
-        try:
-            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
-                r = bench_tugs.measure(sc, Path(tmp), silence_runs=2 if args.quick else 5,
-                                       repeats=1 if args.quick else 2)
-        except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
-            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
-            return 1
-        target.parent.mkdir(parents=True, exist_ok=True)
-        target.write_text(json.dumps(r, indent=2) + '\n')
-        print(bench_tugs.line(r))
-        print(f'tugdp bench: wrote {target}', file=sys.stderr)
-        return 0
+        return tugs_only(sc, args)
     if args.live_only:
-        try:
-            with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
-                return bench_live.main(sc, Path(tmp), args.quick, args.doc, args.out)
-        except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
-            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
-            return 1
+        return live_only(sc, args)
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), bench_doc.death_line,
                      args.doc)
     if args.quick:
         sc = sc.with_values(run__duration_s=60.0)
-    sizes = chain_message_bytes()
-    result: dict[str, Any] = {
-        'scenario': sc.name, 'control_period_s': float(sc['run.control_period_s']),
-        'executor': os.environ.get('TUGDP_EXECUTOR', 'events'), 'quick': args.quick, 'repeats': repeats,
-        'machine': {'cpus': os.cpu_count(), 'python': platform.python_version(), 'platform': platform.platform()},
-        'floor_hops': len(topics.CHAIN), 'floor_message': ring.MSG_TYPE.__name__,
-        'floor_message_bytes': len(serialize_message(ring.MSG_TYPE())), 'chain_message_bytes': sizes,
-        'graph_processes': len(skeleton.NAMES), 'graph_topics': len(skeleton.PER_STEP),
-        'graph_readers': topics.deliveries(skeleton.TUGS)}
-    if result['floor_message_bytes'] < max(sizes.values()):
+    result = header(sc, args.quick, repeats)
+    if result['floor_message_bytes'] < max(result['chain_message_bytes'].values()):
         print('tugdp bench: the ring message is smaller than the chain\'s largest', file=sys.stderr)
         return 2
     try:
         with tempfile.TemporaryDirectory(prefix='tugdp-bench-') as tmp:
             work = Path(tmp)
-            print('tugdp bench: floor ...', file=sys.stderr, flush=True)
-            typed = benchrun.floor(rounds, 'typed', repeats=repeats)
-            raw, sink = benchrun.floor(rounds, 'raw'), benchrun.floor(rounds, 'typed', sink=True)
-            print('tugdp bench: graph floor ...', file=sys.stderr, flush=True)
-            graph = benchrun.graph_floor(rounds, work)
-            print('tugdp bench: lockstep ...', file=sys.stderr, flush=True)
-            node = best_lockstep(sc, work, 'lockstep', repeats)
-            print('tugdp bench: composed ...', file=sys.stderr, flush=True)
-            cfloor = benchrun.floor(rounds, 'typed', composed=True, repeats=repeats)
-            cgraph = benchrun.graph_floor(rounds, work, composed=True, repeats=repeats)
-            cgraph_raw = benchrun.graph_floor(rounds, work, composed=True, raw=True, repeats=repeats)
-            comp = best_lockstep(sc, work, 'composed', repeats, layout='composed')
-            comp['process_cpu_ms_per_step'] = comp['cpu_ms_per_step'][topics.TIME_AUTHORITY]  # one process: any node's
-            comp['bag_problems'] = replay.compare_bags(Path(node['bag']), Path(comp['bag']))
-            print('tugdp bench: hosts ...', file=sys.stderr, flush=True)
-            on_hosts = layout_run(sc, work, 'hosts', Path(node['bag']))
-            print('tugdp bench: in-process, allocation ...', file=sys.stderr, flush=True)
-            ip = benchrun.inprocess(sc, repeats=1 if args.quick else 5)
-            al = allocation(sc, Path(node['bag']))
-            h_ms = 1e3 * float(sc['run.control_period_s'])
-            bound_ms = cgraph['ms_per_step'] + 1e-3 * ip['us_per_step']  # the graph and the cores, no glue
-            bound_raw_ms = cgraph_raw['ms_per_step'] + 1e-3 * ip['us_per_step']  # the same with no conversion
-            result.update({
-                'floor_ms_per_round': typed['ms_per_round'], 'floor_raw_ms_per_round': raw['ms_per_round'],
-                'floor_with_sink_ms_per_round': sink['ms_per_round'],
-                'graph_floor_ms_per_step': graph['ms_per_step'],
-                'graph_floor_over_floor': graph['ms_per_step'] / typed['ms_per_round'],
-                'lockstep_ms_per_step': node['ms_per_step'], 'lockstep_real_time_factor': node['real_time_factor'],
-                'lockstep_over_floor': node['ms_per_step'] / typed['ms_per_round'],
-                'floor_mean_ms_per_round': typed['mean_ms'],
-                'lockstep_over_floor_mean': node['ms_per_step'] / typed['mean_ms'],
-                'lockstep_over_graph_floor': node['ms_per_step'] / graph['ms_per_step'],
-                'lockstep_cpu_ms_per_step': sum(node['cpu_ms_per_step'].values()),
-                'lockstep_cpu_bound_over_floor': (sum(node['cpu_ms_per_step'].values()) / (os.cpu_count() or 1)
-                                                  / typed['ms_per_round']),
-                'graph_floor': {k: v for k, v in graph.items() if k != 'ms'},
-                'composed_floor_ms_per_round': cfloor['ms_per_round'],
-                'composed_ms_per_step': comp['ms_per_step'], 'composed_real_time_factor': comp['real_time_factor'],
-                'composed_over_floor': comp['ms_per_step'] / cfloor['ms_per_round'],
-                'composed_graph_floor_ms_per_step': cgraph['ms_per_step'],
-                'composed_over_graph_floor': comp['ms_per_step'] / cgraph['ms_per_step'],
-                'composed_bound_real_time_factor': h_ms / bound_ms,
-                'composed_glue_ms_per_step': comp['ms_per_step'] - bound_ms,
-                'composed_raw_graph_floor_ms_per_step': cgraph_raw['ms_per_step'],
-                'composed_raw_bound_real_time_factor': h_ms / bound_raw_ms,
-                'composed_graph_floor': {k: v for k, v in cgraph.items() if k != 'ms'},
-                'composed_raw_graph_floor': {k: v for k, v in cgraph_raw.items() if k != 'ms'},
-                'composed': {k: v for k, v in comp.items() if k not in ('bag', 'cpu_ms_per_step')},
-                'composed_bag_differences': len(comp['bag_problems']),
-                **({} if 'skipped' in on_hosts else {
-                    'hosts_ms_per_step': on_hosts['ms_per_step'],
-                    'hosts_real_time_factor': on_hosts['real_time_factor'],
-                    'hosts_bag_differences': len(on_hosts['bag_problems'])}),
-                'hosts': on_hosts,
-                'inprocess_us_per_step': ip['us_per_step'], 'inprocess_real_time_factor': ip['real_time_factor'],
-                'alloc_median_us': al['median_us'], 'alloc_p99_us': al['p99_us'],
-                'alloc_lsq_median_us': al['lsq_median_us'], 'alloc_max_cost_gap': al['max_cost_gap'],
-                'floor': {'typed': typed, 'raw': raw, 'with_sink': sink},
-                'lockstep': {k: v for k, v in node.items() if k != 'bag'}, 'inprocess': ip, 'allocation': al})
-            print('tugdp bench: scene ...', file=sys.stderr, flush=True)
-            result.update(part_entries('scene', scene_slowdown(sc, work, scene_sim_s, scene_pairs)))
-            print('tugdp bench: recorder flushes ...', file=sys.stderr, flush=True)
-            result.update(part_entries('flush', flush_slowdown(sc, work, 30.0 if args.quick else scene_sim_s,
-                                                               1 if args.quick else scene_pairs)))
-            print('tugdp bench: node death ...', file=sys.stderr, flush=True)
-            result.update(part_entries('death', node_death(sc, work, death_runs)))
+            result.update(layout_figures(sc, measure_layouts(sc, work, rounds, repeats, args.quick)))
+            result.update(measure_parts(sc, work, args.quick, scene_sim_s, scene_pairs, death_runs))
             if args.scaling:
                 print('tugdp bench: scaling ...', file=sys.stderr, flush=True)
                 result['scaling'] = scaling(sc, work, args.quick)
@@ -519,19 +599,7 @@ def main(argv: list[str] | None = None) -> int:
     except (benchrun.BenchError, OSError, ValueError, subprocess.TimeoutExpired) as exc:
         print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
         return 1
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + '\n')
-    if args.doc:
-        try:
-            changed = bench_doc.write_docs(result)
-        except (bench_doc.DocError, OSError, KeyError) as exc:
-            print(f'tugdp bench: FAILED: {exc}', file=sys.stderr)
-            return 1
-        for path in changed:
-            print(f'tugdp bench: wrote {path}', file=sys.stderr)
-    print(bench_doc.table(result))
-    print(f'tugdp bench: wrote {out}', file=sys.stderr)
-    return 0
+    return write(out, result, args.doc)
 
 
 if __name__ == '__main__':

@@ -158,38 +158,86 @@ def fleet_context(fl: dict[str, Any]) -> dict[str, Any]:
         'fleet_worst_tug': worst_tug, 'fleet_worst_tug_n': per_loss[worst_tug]}
 
 
-def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = None) -> str:
-    """docs/capability.md from the LP and validation data (and the fleet search's, by default
-    docs/data/fleet.json when it exists), checked against the scenarios now."""
-    if fl is None and FLEET_DATA.is_file():
-        fl = json.loads(FLEET_DATA.read_text())
-    if fl is not None:
-        check(fl['lp'], fl['scenario'], FLEET_DATA, '--fleet-search')
-    check(lp, v['scenario'], LP_DATA, '--validate')
-    sc = bundled.load(v['scenario'])
+def environment() -> jinja2.Environment:
+    """The templates' environment: strict (an unknown name fails), with the number filters."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
     env.filters.update(num=lambda x: f'{float(x):g}', f3=lambda x: f'{float(x):.3f}',
                        mm=lambda x: f'{1000 * float(x):.0f} mm',
                        words=lambda n: WORDS[n] if 0 <= n < len(WORDS) else str(n))
+    return env
+
+
+def lp_context(lp: dict[str, Any]) -> dict[str, Any]:
+    """The LP section's table and numbers: the fleet, the weakest directions and their tugs,
+    the directions each single loss keeps, whether any loss leaves B short of rank 3."""
     degrees, n = lp['directions_deg'], len(lp['directions_deg'])
-    rows = v['directions']
-    ratio = {k: [held_value(r[k]) / r['lp_n'] for r in rows] for k in OBSERVER_VARIANTS}
-    dev = {k: [abs(x - 1.0) for x in ratio[k]] for k in OBSERVER_VARIANTS}
-    validation_rows = [VALIDATION_HEADER] + [
+    survive = n - lp['worst']['worst_single_loss']['zero_directions']
+    weakest = [lp['intact_tugs_at_f_max'][degrees.index(d)] for d in lp['worst']['intact']['directions_deg']]
+    worst_n = lp['worst']['intact']['value_n']
+    t = lp['tugs']
+    B = configuration_matrix(np.array(t['contact_x_m']), np.array(t['contact_y_m']), np.radians(t['push_angle_deg']))
+    return dict(
+        n_tugs=len(lp['tugs']['f_max_n']), n_dirs=n,
+        fmax=', '.join(sorted({f'{x:g}' for x in lp['tugs']['f_max_n']})), point=lp['load_model']['point_m'],
+        lp_rows=rows_lp(lp),
+        loss_rank3=all(np.linalg.matrix_rank(np.delete(B, i, axis=1)) == 3 for i in range(B.shape[1])),
+        weakest_tugs=', '.join('+'.join(map(str, t)) for t in weakest),
+        weakest_single=all(len(t) == 1 and abs(worst_n - lp['tugs']['f_max_n'][t[0] - 1]) < 1e-9 for t in weakest),
+        positive_counts=', '.join(str(n - c['zero_directions']) for c in lp['worst']['single_loss'].values())
+        + f' of the {n} directions (tugs ' + ', '.join(lp['worst']['single_loss']) + ' lost)',
+        survive='no direction keeps capability after every single loss' if survive == 0
+        else f'{survive} directions keep capability after every single loss')
+
+
+def validation_rows(v: dict[str, Any]) -> list[str]:
+    """The validation table: each direction's LP value against what each observer variant held."""
+    return [VALIDATION_HEADER] + [
         f'| {r["direction_deg"]:g} | {r["lp_n"]:.3f} | {", ".join(map(str, r["lp_tugs_at_f_max"]))} | '
         + ' | '.join(f'{"&ge; " if r[k]["held_n"] is None else ""}{held_value(r[k]):.3f} | '
                      f'{held_value(r[k]) / r["lp_n"]:.3f} | {fails_on(r[k])}' for k in OBSERVER_VARIANTS) + ' |'
-        for r in rows]
-    loss_rows = [LOSS_HEADER]
+        for r in v['directions']]
+
+
+def loss_rows(v: dict[str, Any]) -> list[str]:
+    """The single-loss table: each lost tug's weakest direction, the LP and the held load, and
+    the runs with no load and with the load from the direction with none left."""
+    rows = [LOSS_HEADER]
     for r in v['single_loss']:
         z, a = r['zero_load'], r['zero_direction']
-        loss_rows.append(
+        rows.append(
             f'| {r["tug"]} | {r["direction_deg"]:g} | {r["lp_n"]:.3f} | {held_value(r["matched"]):.3f} | '
             f'{held_value(r["matched"]) / r["lp_n"]:.3f} | '
             f'{z["max_distance_m"]:.3f}, {z["max_heading_error_deg"]:.1f} | '
             f'{r["zero_direction_deg"]:g}, {r["zero_direction_load_n"]:.3f}: {a["max_distance_m"]:.2f}, '
             f'{a["max_heading_error_deg"]:.0f} |')
+    return rows
+
+
+def validation_context(v: dict[str, Any]) -> dict[str, Any]:
+    """How far the held loads are from the LP (per observer variant: the worst deviation and its
+    direction, the mean, least and largest ratio) and the single-loss runs' worst motions."""
+    rows, losses = v['directions'], v['single_loss']
+    ratio = {k: [held_value(r[k]) / r['lp_n'] for r in rows] for k in OBSERVER_VARIANTS}
+    dev = {k: [abs(x - 1.0) for x in ratio[k]] for k in OBSERVER_VARIANTS}
+    return dict(
+        worst_dev={k: max(x) for k, x in dev.items()},
+        worst_dev_dir={k: rows[int(np.argmax(x))]['direction_deg'] for k, x in dev.items()},
+        mean_ratio={k: float(np.mean(x)) for k, x in ratio.items()},
+        min_ratio={k: min(x) for k, x in ratio.items()}, max_ratio={k: max(x) for k, x in ratio.items()},
+        any_zero_held=any(r['zero_load']['held'] for r in losses),
+        zero_load_worst={'distance': max(r['zero_load']['max_distance_m'] for r in losses),
+                         'heading': max(r['zero_load']['max_heading_error_deg'] for r in losses)},
+        zero_dir_worst={'distance': max(r['zero_direction']['max_distance_m'] for r in losses),
+                        'heading': max(r['zero_direction']['max_heading_error_deg'] for r in losses)})
+
+
+def limits_context(v: dict[str, Any]) -> dict[str, Any]:
+    """What limits the held load: the directions where the matched runs fail on heading first
+    and those where they fail on position (the failed run closest to the LP, the transient at
+    the largest held load), the heading-limited runs' motions and saturation; and the
+    configured observer's runs (its bias estimate's share, saturation, offsets)."""
+    rows = v['directions']
     matched_fail = {r['direction_deg']: smallest_failed(r['matched']) for r in rows}
     by_heading = [r for r in rows if (f := matched_fail[r['direction_deg']]) and f['failed_on'] == ['heading']]
     by_position = [r for r in rows if r not in by_heading]
@@ -217,33 +265,7 @@ def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = No
              if x and r['direction_deg'] % 180.0 == 0.0]
     conf_heading = [x['mean_heading_error_deg'] for r, x in zip(rows, conf_held, strict=True)
                     if x and r['direction_deg'] % 180.0 != 0.0]
-    losses = v['single_loss']
-    survive = n - lp['worst']['worst_single_loss']['zero_directions']
-    weakest = [lp['intact_tugs_at_f_max'][degrees.index(d)] for d in lp['worst']['intact']['directions_deg']]
-    worst_n = lp['worst']['intact']['value_n']
-    t = lp['tugs']
-    B = configuration_matrix(np.array(t['contact_x_m']), np.array(t['contact_y_m']), np.radians(t['push_angle_deg']))
-    loss_rank3 = all(np.linalg.matrix_rank(np.delete(B, i, axis=1)) == 3 for i in range(B.shape[1]))
-    return env.get_template('capability.md.j2').render(
-        fl=fl, **(fleet_context(fl) if fl is not None else {}), lp=lp, v=v, p=v['protocol'],
-        n_tugs=len(lp['tugs']['f_max_n']), n_dirs=n, pct=pct,
-        fmax=', '.join(sorted({f'{x:g}' for x in lp['tugs']['f_max_n']})), point=lp['load_model']['point_m'],
-        lp_rows=rows_lp(lp), validation_rows=validation_rows, loss_rows=loss_rows,
-        loss_rank3=loss_rank3, weakest_tugs=', '.join('+'.join(map(str, t)) for t in weakest),
-        weakest_single=all(len(t) == 1 and abs(worst_n - lp['tugs']['f_max_n'][t[0] - 1]) < 1e-9 for t in weakest),
-        positive_counts=', '.join(str(n - c['zero_directions']) for c in lp['worst']['single_loss'].values())
-        + f' of the {n} directions (tugs ' + ', '.join(lp['worst']['single_loss']) + ' lost)',
-        survive='no direction keeps capability after every single loss' if survive == 0
-        else f'{survive} directions keep capability after every single loss',
-        worst_dev={k: max(x) for k, x in dev.items()},
-        worst_dev_dir={k: rows[int(np.argmax(x))]['direction_deg'] for k, x in dev.items()},
-        mean_ratio={k: float(np.mean(x)) for k, x in ratio.items()},
-        min_ratio={k: min(x) for k, x in ratio.items()}, max_ratio={k: max(x) for k, x in ratio.items()},
-        any_zero_held=any(r['zero_load']['held'] for r in losses),
-        zero_load_worst={'distance': max(r['zero_load']['max_distance_m'] for r in losses),
-                         'heading': max(r['zero_load']['max_heading_error_deg'] for r in losses)},
-        zero_dir_worst={'distance': max(r['zero_direction']['max_distance_m'] for r in losses),
-                        'heading': max(r['zero_direction']['max_heading_error_deg'] for r in losses)},
+    return dict(
         position_limited=listing(by_position), slow=slow, position_ratios=ratios(by_position),
         transient_at_held=max(x['transient_max_distance_m'] for r in by_position if (x := at_held[r['direction_deg']])),
         heading_limited=listing(by_heading), heading_ratios=ratios(by_heading) if by_heading else '',
@@ -253,8 +275,23 @@ def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = No
         heading_limited_saturation=span(saturation) if saturation else '',
         share_text=f'{span(shares)} of it per component' if shares else 'n/a',
         configured_saturation=pct(max(max(x['at_f_max_share']) for x in conf_held if x)),
-        lam=sc['smc.Lambda'], configured_offset_ahead=max(ahead) if ahead else 0.0,
+        configured_offset_ahead=max(ahead) if ahead else 0.0,
         configured_heading_text=span(conf_heading, lambda x: f'{x:.2f}') + ' deg' if conf_heading else 'n/a')
+
+
+def render(lp: dict[str, Any], v: dict[str, Any], fl: dict[str, Any] | None = None) -> str:
+    """docs/capability.md from the LP and validation data (and the fleet search's, by default
+    docs/data/fleet.json when it exists), checked against the scenarios now."""
+    if fl is None and FLEET_DATA.is_file():
+        fl = json.loads(FLEET_DATA.read_text())
+    if fl is not None:
+        check(fl['lp'], fl['scenario'], FLEET_DATA, '--fleet-search')
+    check(lp, v['scenario'], LP_DATA, '--validate')
+    sc = bundled.load(v['scenario'])
+    return environment().get_template('capability.md.j2').render(
+        fl=fl, **(fleet_context(fl) if fl is not None else {}), lp=lp, v=v, p=v['protocol'], pct=pct,
+        **lp_context(lp), validation_rows=validation_rows(v), loss_rows=loss_rows(v), **validation_context(v),
+        **limits_context(v), lam=sc['smc.Lambda'])
 
 
 # --- the command -------------------------------------------------------------------------------

@@ -106,20 +106,12 @@ def dds_leftovers() -> set[str]:
     return set(launcher.dead_segments()) | set(ports)
 
 
-def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,
-            layouts: list[str]) -> dict[str, Any]:
-    steps = round(duration_s / 0.1)
-    kill_step = int(rng.integers(20, steps - 20))
-    layout = str(rng.choice(layouts))
-    folder = work / f'run-{i:03d}'
-    folder.mkdir(parents=True)
-    out = folder / 'out'
-    before = Traces.now()
-    cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
-           str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
-           '--out', str(out)]
+def launch(cmd: list[str], stderr: Path) -> tuple[int, float, float]:
+    """Run `cmd` to its end (600 s at most), its stderr to a file: its exit code, and the wall
+    clock (epoch s) at its start and end. Interrupted or hung, it gets SIGINT to stop cleanly
+    (SIGKILL after 60 s more), and the interruption goes on."""
     t0 = time.time()
-    with (folder / 'stderr.txt').open('w') as err:
+    with stderr.open('w') as err:
         proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, text=True)
         try:
             proc.wait(timeout=600)
@@ -131,85 +123,134 @@ def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s:
                 proc.kill()
                 proc.wait()
             raise
-    ended = time.time()
-    p = subprocess.CompletedProcess(cmd, proc.returncode, '', (folder / 'stderr.txt').read_text())
-    events = json.loads((out / 'logs' / 'launcher.json').read_text()) if (out / 'logs' / 'launcher.json').is_file() \
-        else {}
-    kill = (events.get('kills') or [{}])[0]
-    row: dict[str, Any] = {'run': i, 'node': node, 'layout': layout, 'kill_step': kill_step, 'exit_code': p.returncode,
-                           'wall_s': ended - t0}
+    return proc.returncode, t0, time.time()
+
+
+def outcome(node: str, code: int, stderr: str, kill: dict[str, Any]) -> str:
+    """What became of a run whose launcher was to kill `node` (`kill`: its record of the kill)."""
     if not kill.get('sent_wall'):
-        row['outcome'] = 'no kill (the run ended first or failed to start)'
-    elif p.returncode == 0:
-        row['outcome'] = 'survived'  # a tug's death is survived: the plant counts it lost
-    else:
-        named = f'node {node} died' in p.stderr or f'node {node}:' in p.stderr or f'{node}: exited' in p.stderr
-        row['outcome'] = f'ended naming {node}' if named else 'ended without naming it'
-    if kill.get('sent_wall'):
-        row['killed_at_step'] = int(kill['clock_ns']) // H_NS
-        row['kill_to_launcher_exit_s'] = float(events['stopped_wall']) - float(kill['sent_wall'])
-        row['kill_to_command_exit_s'] = ended - float(kill['sent_wall'])
-        if events.get('death'):
-            row['kill_to_death_seen_s'] = float(events['death']['seen_wall']) - float(kill['sent_wall'])
-        if events.get('interrupted_wall'):  # SIGINT to every node left
-            row['kill_to_interrupt_s'] = float(events['interrupted_wall']) - float(kill['sent_wall'])
-        walls = events.get('stop_walls') or {}
-        if walls and events.get('interrupted_wall'):  # the last node other than the recorder, then the recorder
-            others = [t for n, t in walls.items() if n not in (graph.RECORDER, node)]
-            if others:
-                row['interrupt_to_nodes_stopped_s'] = max(others) - float(events['interrupted_wall'])
-            if graph.RECORDER in walls and node != graph.RECORDER:
-                row['interrupt_to_recorder_stopped_s'] = walls[graph.RECORDER] - float(events['interrupted_wall'])
-        plant_report = launcher.read_report(out / 'logs' / 'plant.json') or {}
-        lost = [e for e in plant_report.get('fleet_events', []) if e['event'] == 'lost' and f'tug_{e["tug"]}' == node]
-        if lost:  # the fleet reallocates from the next step: the time to count the tug lost
-            row['kill_to_counted_lost_s'] = float(lost[0]['epoch_s']) - float(kill['sent_wall'])
-            row['lost_detected_by'] = lost[0]['detected_by']
-    # the bag
+        return 'no kill (the run ended first or failed to start)'
+    if code == 0:
+        return 'survived'  # a tug's death is survived: the plant counts it lost
+    named = f'node {node} died' in stderr or f'node {node}:' in stderr or f'{node}: exited' in stderr
+    return f'ended naming {node}' if named else 'ended without naming it'
+
+
+def kill_times(node: str, events: dict[str, Any], kill: dict[str, Any], ended: float, out: Path) -> dict[str, Any]:
+    """From the launcher's events (logs/launcher.json) of a run that killed `node`: the step of
+    the kill and the wall time (s) from it to the launcher's exit, the command's (`ended`), the
+    death seen, the others interrupted, and from that to the nodes and the recorder stopped;
+    for a tug, to the plant counting it lost (logs/plant.json) and how it was seen."""
+    row: dict[str, Any] = {}
+    row['killed_at_step'] = int(kill['clock_ns']) // H_NS
+    row['kill_to_launcher_exit_s'] = float(events['stopped_wall']) - float(kill['sent_wall'])
+    row['kill_to_command_exit_s'] = ended - float(kill['sent_wall'])
+    if events.get('death'):
+        row['kill_to_death_seen_s'] = float(events['death']['seen_wall']) - float(kill['sent_wall'])
+    if events.get('interrupted_wall'):  # SIGINT to every node left
+        row['kill_to_interrupt_s'] = float(events['interrupted_wall']) - float(kill['sent_wall'])
+    walls = events.get('stop_walls') or {}
+    if walls and events.get('interrupted_wall'):  # the last node other than the recorder, then the recorder
+        others = [t for n, t in walls.items() if n not in (graph.RECORDER, node)]
+        if others:
+            row['interrupt_to_nodes_stopped_s'] = max(others) - float(events['interrupted_wall'])
+        if graph.RECORDER in walls and node != graph.RECORDER:
+            row['interrupt_to_recorder_stopped_s'] = walls[graph.RECORDER] - float(events['interrupted_wall'])
+    plant_report = launcher.read_report(out / 'logs' / 'plant.json') or {}
+    lost = [e for e in plant_report.get('fleet_events', []) if e['event'] == 'lost' and f'tug_{e["tug"]}' == node]
+    if lost:  # the fleet reallocates from the next step: the time to count the tug lost
+        row['kill_to_counted_lost_s'] = float(lost[0]['epoch_s']) - float(kill['sent_wall'])
+        row['lost_detected_by'] = lost[0]['detected_by']
+    return row
+
+
+def bag_of(out: Path, folder: Path) -> tuple[dict[str, Any], Path | None]:
+    """Whether the run's bag was finished, else what `recover` made of it (into folder/recovered,
+    read back by rosbags); and the bag to read the run's steps from (None: none readable)."""
+    row: dict[str, Any] = {}
     try:
         path = bag.mcap_file(out / 'bag')
         row['bag_finished'] = bagscan.is_finished(path)
     except (bag.BagError, OSError):
         path, row['bag_finished'] = None, False
-    if path is not None and not row['bag_finished']:
-        from tugdp_analysis import recover
-        try:
-            rec = recover.recover(out / 'bag', folder / 'recovered')
-            row['recovered_messages'] = rec.kept
-            if rec.out is not None:
-                from rosbags.highlevel import AnyReader
-                with AnyReader([rec.out]) as r:
-                    row['recovered_readable'] = r.message_count == rec.kept
-            else:
-                row['recovered_readable'] = False
-        except bag.BagError as exc:
-            row['recovered_readable'], row['recover_error'] = False, str(exc)
-        bag_dir = folder / 'recovered' if row.get('recovered_readable') else None
-    else:
-        bag_dir = out / 'bag' if path is not None else None
+    if path is None:
+        return row, None
+    if row['bag_finished']:
+        return row, out / 'bag'
+    from tugdp_analysis import recover
+    try:
+        rec = recover.recover(out / 'bag', folder / 'recovered')
+        row['recovered_messages'] = rec.kept
+        if rec.out is not None:
+            from rosbags.highlevel import AnyReader
+            with AnyReader([rec.out]) as r:
+                row['recovered_readable'] = r.message_count == rec.kept
+        else:
+            row['recovered_readable'] = False
+    except bag.BagError as exc:
+        row['recovered_readable'], row['recover_error'] = False, str(exc)
+    return row, folder / 'recovered' if row.get('recovered_readable') else None
+
+
+def steps_lost(bag_dir: Path | None, out: Path, events: dict[str, Any], killed_at_step: int | None) -> dict[str, Any]:
+    """The last step in the bag against the last the plant sent (its report, else the step of
+    the death the launcher saw): the steps the bag lost, and of those the recorder had been
+    sent by the kill at `killed_at_step` (a dead recorder hears nothing after it)."""
     states = [m.log_time_ns // H_NS for m in bag.read(bag_dir, ['/ship/state'])] if bag_dir is not None else []
     plant = {}
     if (out / 'logs' / 'plant.json').is_file():
         plant = json.loads((out / 'logs' / 'plant.json').read_text())
     sent = int(plant['steps']) if 'steps' in plant else (int(events['death']['clock_ns']) // H_NS
                                                          if events.get('death') else None)
-    row['last_step_in_bag'] = states[-1] if states else None
-    row['last_step_sent'] = sent
-    row['steps_lost'] = None if sent is None else max(0, sent - (states[-1] + 1 if states else 0))
-    # of what the recorder had been sent by the kill (a dead recorder hears nothing after it)
-    row['steps_lost_by_the_kill'] = None if 'killed_at_step' not in row else \
-        max(0, row['killed_at_step'] - (states[-1] if states else -1))
-    # left behind
+    return {'last_step_in_bag': states[-1] if states else None, 'last_step_sent': sent,
+            'steps_lost': None if sent is None else max(0, sent - (states[-1] + 1 if states else 0)),
+            'steps_lost_by_the_kill': None if killed_at_step is None else
+            max(0, killed_at_step - (states[-1] if states else -1))}
+
+
+def left_behind(before: Traces, out: Path) -> dict[str, Any]:
+    """What the run left that was not there `before` it: its processes, network namespaces,
+    domain locks, temporary files, DDS segments and ports, partial files in its output."""
     time.sleep(0.2)
     procs = subprocess.run(['pgrep', '-f', str(out)], capture_output=True, text=True).stdout.split()
-    row['left'] = {
+    now = Traces.now()
+    return {
         'processes': len(procs),
-        'netns': sorted(netns() - before.netns),
-        'domain_locks': sorted(held_locks() - before.locks),
-        'tmp_files': sorted(tmp_entries() - before.tmp),
-        'dds_segments': sorted(dds_leftovers() - before.shm),
+        'netns': sorted(now.netns - before.netns),
+        'domain_locks': sorted(now.locks - before.locks),
+        'tmp_files': sorted(now.tmp - before.tmp),
+        'dds_segments': sorted(now.shm - before.shm),
         'partial_files': sorted(str(q.relative_to(out)) for q in out.rglob('*') if q.suffix in ('.tmp', '.recovering')),
     }
+
+
+def one_run(i: int, node: str, rng: np.random.Generator, work: Path, duration_s: float,
+            layouts: list[str]) -> dict[str, Any]:
+    """Run `i`: a `paper` run of duration_s in a layout drawn from `layouts`, its launcher
+    killing `node` at a step drawn by `rng`; its row (outcome, times, bag, what was left)."""
+    steps = round(duration_s / 0.1)
+    kill_step = int(rng.integers(20, steps - 20))
+    layout = str(rng.choice(layouts))
+    folder = work / f'run-{i:03d}'
+    folder.mkdir(parents=True)
+    out = folder / 'out'
+    before = Traces.now()
+    cmd = [str(ROOT / 'scripts' / 'tugdp'), 'run', '--no-plots', '--scenario',
+           str(scenario_file(folder, node, kill_step / 10)), '--duration', str(duration_s), '--layout', layout,
+           '--out', str(out)]
+    code, t0, ended = launch(cmd, folder / 'stderr.txt')
+    stderr = (folder / 'stderr.txt').read_text()
+    events = json.loads((out / 'logs' / 'launcher.json').read_text()) if (out / 'logs' / 'launcher.json').is_file() \
+        else {}
+    kill = (events.get('kills') or [{}])[0]
+    row: dict[str, Any] = {'run': i, 'node': node, 'layout': layout, 'kill_step': kill_step, 'exit_code': code,
+                           'wall_s': ended - t0, 'outcome': outcome(node, code, stderr, kill)}
+    if kill.get('sent_wall'):
+        row.update(kill_times(node, events, kill, ended, out))
+    found, bag_dir = bag_of(out, folder)
+    row.update(found)
+    row.update(steps_lost(bag_dir, out, events, row.get('killed_at_step')))
+    row['left'] = left_behind(before, out)
     row['nothing_left'] = not any(row['left'].values())
     return row
 

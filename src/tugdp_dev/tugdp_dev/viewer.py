@@ -111,6 +111,87 @@ def _apt_install_chromium() -> None:
 
 # --- the HTTP server -------------------------------------------------------------------
 
+class Handler(BaseHTTPRequestHandler):
+    """A request to a Server (`site`, set by the subclass each Server makes): the page, the
+    bundle and React, the layouts, its files; each file with Range requests."""
+
+    site: Server
+
+    def log_message(self, format: str, *args: Any) -> None:  # quiet
+        pass
+
+    def do_GET(self) -> None:
+        path = self.path.split('?', 1)[0]
+        if path in ('/', '/index.html'):
+            return self.send_bytes((DATA / 'index.html').read_bytes(), 'text/html; charset=utf-8')
+        if path == '/favicon.ico':  # none: say so without an error in the page's console
+            self.send_response(HTTPStatus.NO_CONTENT)
+            self.end_headers()
+            return None
+        if path == '/layouts.json':
+            return self.send_bytes(json.dumps(self.site.layouts).encode(), 'application/json')
+        head, _, rest = path.lstrip('/').partition('/')
+        target: Path | None = None
+        if head == 'files':
+            target = self.site.files.get(rest)
+        elif head in self.site.roots and '..' not in rest.split('/'):
+            target = self.site.roots[head] / rest
+        if target is None or not target.is_file():
+            return self.send_error(HTTPStatus.NOT_FOUND)
+        self.send_file(target, cache=head != 'files')
+
+    def send_bytes(self, body: bytes, kind: str) -> None:
+        self.send_response(HTTPStatus.OK)
+        self.send_header('Content-Type', kind)
+        self.send_header('Content-Length', str(len(body)))
+        self.send_header('Cache-Control', 'no-store')
+        self.end_headers()
+        self.wfile.write(body)
+
+    def send_file(self, target: Path, cache: bool) -> None:
+        """target, or the byte range asked of it; the app's own files may be cached
+        (a reload costs no 60 MB again), the bags not (one may be recorded anew)."""
+        size = target.stat().st_size
+        start, end = 0, size - 1
+        ranged = self.headers.get('Range')
+        if ranged is not None:
+            m = re.fullmatch(r'bytes=(\d*)-(\d*)', ranged.strip())
+            if m is None or (m[1] == '' and m[2] == ''):
+                return self.send_error(HTTPStatus.REQUESTED_RANGE_NOT_SATISFIABLE)
+            if m[1] == '':  # a suffix: the last N bytes
+                start = max(0, size - int(m[2]))
+            else:
+                start = int(m[1])
+                end = min(end, int(m[2])) if m[2] else end
+            if start > end or start >= size:
+                self.send_response(HTTPStatus.REQUESTED_RANGE_NOT_SATISFIABLE)
+                self.send_header('Content-Range', f'bytes */{size}')
+                self.send_header('Content-Length', '0')
+                self.end_headers()
+                return
+        self.send_response(HTTPStatus.PARTIAL_CONTENT if ranged is not None else HTTPStatus.OK)
+        kind = mimetypes.guess_type(target.name)[0] or 'application/octet-stream'
+        if target.suffix == '.wasm':
+            kind = 'application/wasm'
+        self.send_header('Content-Type', kind)
+        self.send_header('Accept-Ranges', 'bytes')
+        self.send_header('Content-Length', str(end - start + 1))
+        if ranged is not None:
+            self.send_header('Content-Range', f'bytes {start}-{end}/{size}')
+        self.send_header('ETag', f'"{size}-{target.stat().st_mtime_ns}"')
+        self.send_header('Cache-Control', 'max-age=86400' if cache else 'no-store')
+        self.end_headers()
+        with target.open('rb') as f, contextlib.suppress(BrokenPipeError, ConnectionResetError):
+            f.seek(start)
+            left = end - start + 1
+            while left > 0:  # the app opens a file with a GET it aborts at once
+                chunk = f.read(min(left, 1 << 20))
+                if not chunk:
+                    break
+                self.wfile.write(chunk)
+                left -= len(chunk)
+
+
 class Server:
     """The page and everything it loads, on 127.0.0.1 (ephemeral port), with Range requests:
     / (viewer/index.html), /studio/ (the bundle), /react/, /react-dom/, /layouts.json
@@ -119,85 +200,13 @@ class Server:
     def __init__(self, layouts: dict[str, dict[str, Any]], files: dict[str, Path] | None = None) -> None:
         self.layouts = {k: {'name': k, 'data': v} for k, v in layouts.items()}
         self.files = dict(files or {})
-        roots = {'studio': STUDIO, 'react': MODULES / 'react', 'react-dom': MODULES / 'react-dom'}
-        server = self
+        self.roots = {'studio': STUDIO, 'react': MODULES / 'react', 'react-dom': MODULES / 'react-dom'}
 
-        class Handler(BaseHTTPRequestHandler):
-            def log_message(self, format: str, *args: Any) -> None:  # quiet
-                pass
+        class Bound(Handler):  # the handler of this server's requests
+            pass
 
-            def do_GET(self) -> None:
-                path = self.path.split('?', 1)[0]
-                if path in ('/', '/index.html'):
-                    return self.send_bytes((DATA / 'index.html').read_bytes(), 'text/html; charset=utf-8')
-                if path == '/favicon.ico':  # none: say so without an error in the page's console
-                    self.send_response(HTTPStatus.NO_CONTENT)
-                    self.end_headers()
-                    return None
-                if path == '/layouts.json':
-                    return self.send_bytes(json.dumps(server.layouts).encode(), 'application/json')
-                head, _, rest = path.lstrip('/').partition('/')
-                target: Path | None = None
-                if head == 'files':
-                    target = server.files.get(rest)
-                elif head in roots and '..' not in rest.split('/'):
-                    target = roots[head] / rest
-                if target is None or not target.is_file():
-                    return self.send_error(HTTPStatus.NOT_FOUND)
-                self.send_file(target, cache=head != 'files')
-
-            def send_bytes(self, body: bytes, kind: str) -> None:
-                self.send_response(HTTPStatus.OK)
-                self.send_header('Content-Type', kind)
-                self.send_header('Content-Length', str(len(body)))
-                self.send_header('Cache-Control', 'no-store')
-                self.end_headers()
-                self.wfile.write(body)
-
-            def send_file(self, target: Path, cache: bool) -> None:
-                """target, or the byte range asked of it; the app's own files may be cached
-                (a reload costs no 60 MB again), the bags not (one may be recorded anew)."""
-                size = target.stat().st_size
-                start, end = 0, size - 1
-                ranged = self.headers.get('Range')
-                if ranged is not None:
-                    m = re.fullmatch(r'bytes=(\d*)-(\d*)', ranged.strip())
-                    if m is None or (m[1] == '' and m[2] == ''):
-                        return self.send_error(HTTPStatus.REQUESTED_RANGE_NOT_SATISFIABLE)
-                    if m[1] == '':  # a suffix: the last N bytes
-                        start = max(0, size - int(m[2]))
-                    else:
-                        start = int(m[1])
-                        end = min(end, int(m[2])) if m[2] else end
-                    if start > end or start >= size:
-                        self.send_response(HTTPStatus.REQUESTED_RANGE_NOT_SATISFIABLE)
-                        self.send_header('Content-Range', f'bytes */{size}')
-                        self.send_header('Content-Length', '0')
-                        self.end_headers()
-                        return
-                self.send_response(HTTPStatus.PARTIAL_CONTENT if ranged is not None else HTTPStatus.OK)
-                kind = mimetypes.guess_type(target.name)[0] or 'application/octet-stream'
-                if target.suffix == '.wasm':
-                    kind = 'application/wasm'
-                self.send_header('Content-Type', kind)
-                self.send_header('Accept-Ranges', 'bytes')
-                self.send_header('Content-Length', str(end - start + 1))
-                if ranged is not None:
-                    self.send_header('Content-Range', f'bytes {start}-{end}/{size}')
-                self.send_header('ETag', f'"{size}-{target.stat().st_mtime_ns}"')
-                self.send_header('Cache-Control', 'max-age=86400' if cache else 'no-store')
-                self.end_headers()
-                with target.open('rb') as f, contextlib.suppress(BrokenPipeError, ConnectionResetError):
-                    f.seek(start)
-                    left = end - start + 1
-                    while left > 0:  # the app opens a file with a GET it aborts at once
-                        chunk = f.read(min(left, 1 << 20))
-                        if not chunk:
-                            break
-                        self.wfile.write(chunk)
-                        left -= len(chunk)
-
-        self.httpd = ThreadingHTTPServer(('127.0.0.1', 0), Handler)
+        Bound.site = self
+        self.httpd = ThreadingHTTPServer(('127.0.0.1', 0), Bound)
         self.httpd.daemon_threads = True
         self.port = int(self.httpd.server_address[1])
         self.url = f'http://127.0.0.1:{self.port}/'
