@@ -4,16 +4,20 @@ Layers, each on those below it only: tugdp_core at the root (no rclpy, no other 
 package); tugdp_ros on the core; observer, control and allocation siblings on the core (their
 node modules also on tugdp_ros), never on each other; tugdp_sim
 on all of them; tugdp_analysis (the installed tools) on everything below; tugdp_bringup (the
-launch file) on top. Nothing under src/ imports the development tools of scripts/.
+launch file) on top; tugdp_dev (the development tools of a checkout) on anything, and nothing
+imports it. Beyond src/, only the development tools may import the checkout's own bootstrap
+(scripts/tugdp_env, standard library only: chaos reads its domain locks).
 
 An edge is an import statement, or a name that code resolves at run time: every importlib
 use in src/, each of which must be listed in RESOLVED with what it can reach (the graph's
 node classes and stages are objects, tugdp_sim.launching.NODE_CLASSES and
 tugdp_sim.system.STAGES: no string names code). Each package imports only its own
 LIBRARIES beyond the standard library, ROS and tugdp (the core: numpy, scipy, yaml). The
-package graph of all edges must follow the rule and have no cycle; a subprocess then imports
-every console entry point under an import tracer and checks the imports that really happen
-against the same rule. Every package.xml declares what its package imports.
+package graph of all edges must follow the rule and have no cycle, and so must the graph of
+every module of src/ (each import read wherever it is, a function's own too: a lazy import
+does not hide a cycle); a subprocess then imports every console entry point under an import
+tracer and checks the imports that really happen against the same rule. Every package.xml
+declares what its package imports.
 """
 from __future__ import annotations
 
@@ -33,14 +37,18 @@ from tugdp_core import graph
 
 SRC = ROOT / 'src'
 PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug', 'tugdp_sim',
-            'tugdp_analysis', 'tugdp_bringup')
+            'tugdp_analysis', 'tugdp_bringup', 'tugdp_dev')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
        'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python', 'rosidl_parser'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
-               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets'}
+               'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets',
+               'optuna': 'python3-optuna-pip'}
+# The checkout's stdlib-only bootstrap (scripts/tugdp_env): no ROS package, there wherever
+# scripts/tugdp runs a development tool
+CHECKOUT = {'tugdp_env'}
 # What a package needs at run time without importing it: the tools decode the bag's
 # tugdp_msgs types by name (tugdp_ros.convert.message_class), and an old bag's std_msgs/String
 # handshake (tugdp_ros.legacy)
@@ -57,7 +65,7 @@ LIBRARIES = {'tugdp_core': {'numpy', 'scipy', 'yaml'}, 'tugdp_ros': {'numpy', 'y
              'tugdp_observer': {'numpy', 'scipy'}, 'tugdp_control': {'numpy', 'scipy'},
              'tugdp_allocation': {'numpy', 'scipy', 'osqp'}, 'tugdp_tug': {'numpy', 'scipy'},
              'tugdp_sim': {'numpy', 'scipy', 'yaml', 'mcap'}, 'tugdp_analysis': set(PROVIDED_BY) | OPTIONAL,
-             'tugdp_bringup': set()}
+             'tugdp_bringup': set(), 'tugdp_dev': set(PROVIDED_BY) | OPTIONAL}
 STDLIB = set(sys.stdlib_module_names) | {'__future__'}
 
 
@@ -76,6 +84,12 @@ RESOLVED: dict[tuple[str, str], set[str]] = {
     # 'pkg/msg/Type' -> pkg.msg: message packages only (the interface packages of the graph's
     # types and those a recorded bag names)
     ('tugdp_ros.convert', 'message_class'): interface_packages(),
+    # a cluster's workers unpickle the sweep's task by its module's name (the module itself)
+    ('tugdp_dev.montecarlo', 'main'): {'tugdp_dev'},
+    ('tugdp_dev.tune', 'task'): {'tugdp_dev'},
+    # --stage NODE=MODULE:CLASS: a stage class named on the command line (the tree's stages are
+    # in the siblings and tugdp_sim; a user's own module is outside the tree)
+    ('tugdp_dev.montecarlo', 'user_stages'): {*SIBLINGS, 'tugdp_sim'},
 }
 
 
@@ -140,6 +154,8 @@ def allowed(pkg: str, path: Path) -> set[str]:
         return {'tugdp_core', 'tugdp_ros', *SIBLINGS, 'tugdp_sim', 'tugdp_analysis'} | ROS
     if pkg == 'tugdp_bringup':
         return {'tugdp_core', 'tugdp_sim', 'tugdp_bringup'} | ROS | {'launch', 'launch_ros'}
+    if pkg == 'tugdp_dev':
+        return set(PACKAGES) | ROS | CHECKOUT
     raise AssertionError(pkg)
 
 
@@ -251,6 +267,59 @@ def test_the_package_graph_has_no_cycle() -> None:
     assert cycles(package_graph()) == []
 
 
+def module_names() -> dict[str, Path]:
+    """Every module of src/'s packages by its dotted name (a package's __init__ by the package's)."""
+    return {pkg if path.stem == '__init__' else f'{pkg}.{path.stem}': path for pkg in PACKAGES for path in modules(pkg)}
+
+
+def module_imports(path: Path, name: str, known: set[str]) -> set[str]:
+    """The modules of `known` that module `name` imports, anywhere in it (in a function too):
+    `import a.b` reaches a.b; `from a import b` reaches a.b if that is a module, else a (and
+    relative imports from the module's own package)."""
+    package = name if path.stem == '__init__' else name.rpartition('.')[0]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ''
+            if node.level:
+                parts = package.split('.')
+                base = '.'.join([*parts[:len(parts) - node.level + 1], *([base] if base else [])])
+            out.update(f'{base}.{a.name}' if f'{base}.{a.name}' in known else base for a in node.names)
+    return out & known
+
+
+def module_graph() -> dict[str, set[str]]:
+    names = module_names()
+    return {name: module_imports(path, name, set(names)) for name, path in names.items()}
+
+
+def test_the_module_graph_has_no_cycle() -> None:
+    """No module of src/, the development tools' included, imports one that imports it back,
+    directly or through others, wherever the imports are (at the top or in a function)."""
+    deps = module_graph()
+    assert {'tugdp_dev.bench', 'tugdp_dev.benchrun', 'tugdp_sim.closed_loop'} <= set(deps)
+    assert 'tugdp_dev.benchrun' in deps['tugdp_dev.bench_tugs'] and 'tugdp_dev.bench_tugs' in deps['tugdp_dev.bench']
+    assert cycles(deps) == []
+
+
+def test_the_module_graph_sees_a_cycle_through_a_function(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The module graph is live: an import in a function is an edge, as are a dotted and a
+    relative import, and a cycle through one is found."""
+    fake = tmp_path / 'src'
+    for pkg in PACKAGES:
+        (fake / pkg / pkg).mkdir(parents=True)
+    dev = fake / 'tugdp_dev' / 'tugdp_dev'
+    (dev / 'whole.py').write_text('from tugdp_dev import part\n')
+    (dev / 'part.py').write_text('def f():\n    from tugdp_dev import whole\n    return whole\n')
+    (dev / 'other.py').write_text('from . import part\nimport tugdp_dev.whole\nfrom tugdp_core import nothing\n')
+    monkeypatch.setattr(sys.modules[__name__], 'SRC', fake)
+    deps = module_graph()
+    assert deps['tugdp_dev.other'] == {'tugdp_dev.part', 'tugdp_dev.whole'}
+    assert cycles(deps) == [['tugdp_dev.part', 'tugdp_dev.whole', 'tugdp_dev.part']]
+
+
 def test_the_rule_catches_a_forbidden_edge_and_a_cycle(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The checks are live: a sibling importing another sibling, the core importing rclpy or a
     library beyond its own, a lower package importing a higher one and an importlib use nobody
@@ -350,7 +419,7 @@ def test_package_xml_declares_every_import(pkg: str) -> None:
     needed: set[str] = set(RUNTIME_NEEDS.get(pkg, ()))
     for path in modules(pkg):
         for m in imports(path):
-            if m in sys.stdlib_module_names or m == pkg or m == '__future__' or m in OPTIONAL:
+            if m in sys.stdlib_module_names or m == pkg or m == '__future__' or m in OPTIONAL | CHECKOUT:
                 continue
             needed.add(PROVIDED_BY.get(m, m))
     for path in launch_files(pkg):  # run by `ros2 launch` (ros2launch), starting the graph's nodes and the summary
