@@ -191,8 +191,9 @@ def without(topic: str, src: Path, dst: Path) -> Path:
     names = [t for t in bagseries.data_topics(4) if t != topic]
     w = bag.BagWriter(dst, bagseries.bag_topics(names), custom_data=custom,
                       attachments={bagseries.SCENARIO_ATTACHMENT: bag.attachment(src, bagseries.SCENARIO_ATTACHMENT)})
+    decode = bagseries.Decoder()  # written with today's definitions: the messages as today's types
     for m in bag.read(src, [bagseries.fq(t) for t in names]):
-        w.write(m.topic, m.data, m.log_time_ns)
+        w.write(m.topic, decode.current_bytes(m), m.log_time_ns)
     w.close()
     return dst
 

@@ -43,10 +43,14 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     old: dict[str, dict[int, object]] = {}
     new: dict[str, dict[int, object]] = {}
     decode = bagseries.Decoder()  # the golden bag may predate today's message definitions
+    added: dict[str, set[str]] = {}  # fields added since the golden bag was recorded: not in it, not compared
     for src, dst in ((GOLDEN / 'bag', old), (tmp_path / 'now', new)):
         for m in bag.read(src):
             if m.topic not in CONTROL_PLANE:
                 dst.setdefault(m.topic, {})[m.log_time_ns] = decode(m)
+                if src == GOLDEN / 'bag':
+                    added.setdefault(m.topic, set()).update(decode.added(m))
+    assert added['/observer/state'] >= {'covariance', 'omega_hat'}  # the golden bag predates them
     # the recorded data topics (dp/consequence the 10th), and the scene's if the stored scenario has one
     # and each tug's report (a bag from before the tugs were nodes has none)
     scenes = scene_core.from_values(sc).count()
@@ -54,7 +58,7 @@ def test_todays_code_reproduces_the_golden_run(tmp_path: Path) -> None:
     assert reports in (0, len(sc['tugs.contact_x_m']))
     assert set(old) == set(new) and len(old) == 10 + reports + (len(graph.AT_SCENE_RATE) if scenes else 0)
     for topic in old:
-        n, worst, problems = compare(old[topic], new[topic])
+        n, worst, problems = compare(old[topic], new[topic], added[topic])
         steps = round(SPEC['duration_s'] / 0.1)
         report = graph.base_topic(topic.lstrip('/')) in graph.FLEET_TOPICS  # steps 0..N-1
         assert n == (scenes if topic.lstrip('/') in graph.AT_SCENE_RATE else steps if report else steps + 1)

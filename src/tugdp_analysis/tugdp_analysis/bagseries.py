@@ -122,6 +122,16 @@ class Decoder:
     def __init__(self) -> None:
         self._current: dict[str, str] = {}
         self._stores: dict[str, Any] = {}  # stored definition -> a rosbags type store holding it
+        self._added: dict[str, tuple[str, ...]] = {}  # stored definition -> today's fields it lacks
+
+    def added(self, m: bag.Message) -> tuple[str, ...]:
+        """The fields of today's type that the message's stored definition lacks (added since,
+        so decoded as their defaults): none for a message of today's definition."""
+        if self.is_current(m):
+            return ()
+        if m.schema not in self._added:
+            self(m)
+        return self._added[m.schema]
 
     def is_current(self, m: bag.Message) -> bool:
         if m.type not in self._current:
@@ -137,6 +147,7 @@ class Decoder:
         except Exception as exc:  # rosbags raises several types for bad data
             raise bag.BagError(f'{m.topic}: cannot decode {m.type} with the bag\'s own definition '
                                f'({type(exc).__name__}: {exc})') from None
+        self._added.setdefault(m.schema, tuple(f for f in cls.get_fields_and_field_types() if not hasattr(old, f)))
         return _copy_into(old, cls)
 
     def current_bytes(self, m: bag.Message) -> bytes:

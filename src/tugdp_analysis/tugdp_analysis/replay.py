@@ -20,6 +20,7 @@ import sys
 import tempfile
 import time
 from collections import defaultdict
+from collections.abc import Collection
 from pathlib import Path
 from typing import Any
 
@@ -137,14 +138,16 @@ def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lo
     return len(by_time)
 
 
-def compare(recorded: dict[int, Any], captured: dict[int, Any]) -> tuple[int, float, list[str]]:
-    """(messages compared, max abs float difference, other mismatches) between two stamp maps."""
+def compare(recorded: dict[int, Any], captured: dict[int, Any], skip: Collection[str] = ()
+            ) -> tuple[int, float, list[str]]:
+    """(messages compared, max abs float difference, other mismatches) between two stamp maps;
+    `skip`: fields not compared (those a recorded message's definition lacks: added since)."""
     worst, problems = 0.0, []
     for stamp, rec in recorded.items():
         if stamp not in captured:
             problems.append(f'no output stamped {stamp * 1e-9:.3f} s' if isinstance(stamp, int) else f'no {stamp}')
             continue
-        d, bad = _diff(rec, captured[stamp], '')
+        d, bad = _diff(rec, captured[stamp], '', skip)
         worst = max(worst, d)
         problems += [f'{stamp * 1e-9:.3f} s: {b}' if isinstance(stamp, int) else f'{stamp}: {b}' for b in bad]
     return len(recorded), worst, problems
@@ -195,10 +198,12 @@ def compare_bags(a: Path, b: Path, tolerance: float = 1e-9, skip: tuple[str, ...
     return problems
 
 
-def _diff(a: Any, b: Any, path: str) -> tuple[float, list[str]]:
+def _diff(a: Any, b: Any, path: str, skip: Collection[str] = ()) -> tuple[float, list[str]]:
     if hasattr(a, 'get_fields_and_field_types'):
         worst, bad = 0.0, list[str]()
         for f in a.get_fields_and_field_types():
+            if not path and f in skip:
+                continue
             d, p = _diff(getattr(a, f), getattr(b, f), f'{path}.{f}' if path else f)
             worst, bad = max(worst, d), bad + p
         return worst, bad
@@ -312,9 +317,11 @@ def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str]
     ok = True
     for t in await_:
         cls = message_class(types[t])
-        recorded = {m.log_time_ns: decode(m) for m in bag.read(bag_dir, [t])}
+        messages = list(bag.read(bag_dir, [t]))
+        recorded = {m.log_time_ns: decode(m) for m in messages}
         captured = {s: deserialize_message(d, cls) for s, d in rep.got[t].items()}
-        n, worst, problems = compare(recorded, captured)
+        added = {f for m in messages[:1] for f in decode.added(m)}  # a bag from before a field: not compared
+        n, worst, problems = compare(recorded, captured, added)
         good = worst <= tol and not problems
         ok &= good
         print(f'{t}: {n} messages, max |difference| {worst:.3g} ({"equal" if good else "DIFFERENT"})')

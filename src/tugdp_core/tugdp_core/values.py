@@ -36,6 +36,8 @@ class Measurement(NamedTuple):
 
 NO_COVARIANCE: Vec = np.zeros(0)  # an observer without a covariance (the passive one)
 NO_COVARIANCE.setflags(write=False)
+NO_WAVE_MODEL: Vec = np.zeros(3)  # an estimate without a wave model (the oracle's): no frequency
+NO_WAVE_MODEL.setflags(write=False)
 
 
 class ObserverState(NamedTuple):
@@ -51,6 +53,7 @@ class ObserverState(NamedTuple):
     rejected_total: int  # fixes gated out so far
     since_fix_s: float  # time since the last position fix used (s)
     covariance: Vec = NO_COVARIANCE  # diagonal of the estimate's covariance over [xi, eta, b, nu]; empty: none
+    omega_hat: Vec = NO_WAVE_MODEL  # the wave peak frequency its wave model holds per DOF (rad/s)
 
 
 class Reference(NamedTuple):

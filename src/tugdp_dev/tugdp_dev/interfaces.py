@@ -28,7 +28,9 @@ CONTENT = {
     graph.OBSERVER_STATE: '`eta_hat` [m, m, rad] NED, `nu_hat` [m/s, m/s, rad/s] body, `b_hat` [N, N, N m] NED, '
                           '`eta_w_hat` [m, m, rad], `xi_hat` [m s, m s, rad s, m, m, rad], `innovation` '
                           '[m, m, rad], `measurement_used`, `position_rejected`, `rejected_total`, '
-                          '`since_position_fix_s` (s)',
+                          '`since_position_fix_s` (s), `covariance` (the diagonal of P over [xi, eta, b, nu] '
+                          'for observer.kind kalman; empty for the passive observer, which has none), '
+                          '`omega_hat` [rad/s] (the wave peak frequency its wave model holds; 0: none)',
     graph.REFERENCE: '`eta_d` [m, m, rad], `eta_d_dot` [m/s, m/s, rad/s], `eta_d_ddot` [m/s^2, m/s^2, rad/s^2], NED',
     graph.WRENCH: 'demanded tau_c: `wrench.force.x` X (N), `wrench.force.y` Y (N), `wrench.torque.z` N (N m), body; '
                   'the other three components 0',

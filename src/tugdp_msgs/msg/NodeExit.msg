@@ -7,7 +7,8 @@ std_msgs/Header header
 # Its name in the graph (tug_i for a tug).
 string node
 # Every topic it received on (resolved names, sorted); received[i] and rejected[i] are topic i's
-# counts (tugdp_ros.admission: a rejected message was received but not used).
+# counts (tugdp_ros.admission: a rejected message was received but not used). 4-byte counts:
+# an empty sequence then needs no alignment, which CDR readers do not all agree on.
 string[] topics
-uint64[] received
-uint64[] rejected
+uint32[] received
+uint32[] rejected

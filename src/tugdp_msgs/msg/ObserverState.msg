@@ -28,3 +28,8 @@ float64 since_position_fix_s
 # in those states' units squared (observer.kind kalman); empty for an observer that has none
 # (the passive one). Beyond the paper.
 float64[] covariance
+# The wave peak frequency the observer's wave model holds per DOF (rad/s): observer.omega_0
+# (0: no wave model; every field is finite, as every reader admits). A fixed field after
+# `covariance`, so that an empty covariance needs no alignment at the message's end, which
+# CDR readers do not all agree on.
+float64[3] omega_hat

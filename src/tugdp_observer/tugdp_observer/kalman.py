@@ -136,15 +136,18 @@ class KalmanObserver:
         self.since_fix_s = 0.0
 
     def initial_covariance(self) -> Mat:
-        """At the first measurement: the pose as measured (the sensors' noise), the wave state
-        and bias at their stationary spread in the filter's own model, the velocity at the
-        spread the bias's drives through the damping (|b| / D)."""
+        """At the first measurement y_0 = eta + eta_w + v, taken as eta_hat with the wave,
+        bias and velocity estimates zero: the wave state and bias at their stationary spread
+        in the filter's own model, the pose's error -(eta_w + v) (so correlated with the wave
+        state's), the velocity at the spread the bias drives through the damping (|b| / D)."""
         w = self.omega_0
         sw2 = self.noise.sigma_w ** 2 / (4.0 * self.zeta * w)  # var eta_w: sigma^2 / (4 zeta omega)
         T = np.where(np.isfinite(self.T), self.T, RANDOM_WALK_START_S)
         var_b = self.noise.Psi ** 2 * T / 2.0
         var_nu = var_b / np.diag(self.D) ** 2
-        return np.diag(np.concatenate([sw2 / w ** 2, sw2, np.diag(self.noise.R), var_b, var_nu]))
+        P = np.diag(np.concatenate([sw2 / w ** 2, sw2, sw2 + np.diag(self.noise.R), var_b, var_nu]))
+        P[3:6, 6:9] = P[6:9, 3:6] = -np.diag(sw2)  # e_eta = -(eta_w + v), e_eta_w = eta_w
+        return P
 
     def reset(self, eta_hat: Vec) -> None:
         """Start at a pose (m, m, rad) with zero wave, bias and velocity estimates."""
@@ -177,9 +180,13 @@ class KalmanObserver:
         A[12:15, 8] = self._Minv @ (dRp.T @ b)
         return A
 
+    def discretised(self, h: float) -> tuple[Mat, Mat]:
+        """Phi and Q_d of the Jacobian at the estimate over h (s): the covariance's map."""
+        return van_loan(self.jacobian(self.state), self._GQGt, h)
+
     def predict(self, tau: Vec, h: float) -> None:
         """From t_k-1 to t_k = t_k-1 + h (s) with tau held."""
-        Phi, Qd = van_loan(self.jacobian(self.state), self._GQGt, h)
+        Phi, Qd = self.discretised(h)
         x, dt = self.state, h / self.substeps
         for _ in range(self.substeps):
             x = rk4(lambda z: self.f(z, tau), x, dt)

@@ -72,13 +72,13 @@ def observer_state_msg(t_ns: int, e: v.ObserverState) -> ObserverState:
                          eta_w_hat=e.xi_hat[3:6], xi_hat=e.xi_hat, innovation=e.innovation,
                          measurement_used=bool(e.measurement_used), position_rejected=bool(e.position_rejected),
                          rejected_total=int(e.rejected_total), since_position_fix_s=float(e.since_fix_s),
-                         covariance=e.covariance)
+                         covariance=e.covariance, omega_hat=e.omega_hat)
 
 
 def observer_state_of(msg: Any, _k: int = 0) -> v.ObserverState:
     return v.ObserverState(_a(msg.eta_hat), _a(msg.nu_hat), _a(msg.b_hat), _a(msg.xi_hat), _a(msg.innovation),
                            bool(msg.measurement_used), bool(msg.position_rejected), int(msg.rejected_total),
-                           float(msg.since_position_fix_s), _a(msg.covariance))
+                           float(msg.since_position_fix_s), _a(msg.covariance), _a(msg.omega_hat))
 
 
 def reference_msg(t_ns: int, r: v.Reference) -> Reference:
