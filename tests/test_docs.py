@@ -192,6 +192,7 @@ def test_a_seed_outside_the_criteria_is_explained_from_its_run(data: dict) -> No
         reproduction.render(d)
 
 
+@pytest.mark.slow
 def test_reliability_claims_follow_the_data(faults: dict) -> None:
     from tugdp_dev import reliability
     doc = reliability.render(faults)

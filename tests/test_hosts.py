@@ -356,6 +356,7 @@ def test_a_tugs_link_cut_mid_run_is_survived_and_the_tug_rejoins_once_it_is_up(t
 
 
 @needs_root
+@pytest.mark.slow
 def test_netem_on_a_tugs_link_is_set_or_named_as_missing_from_the_kernel(tmp_path: Path) -> None:
     """links.netem_* on tug_1's link: where the kernel has sch_netem the qdisc is on its veth
     (the run goes); where it lacks it (this machine's), one line naming it, exit 2, and no

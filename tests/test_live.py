@@ -98,6 +98,7 @@ def test_the_live_view_serves_the_runs_topics_as_the_bag_records_them(tmp_path: 
     assert seen['info'].get('name') == 'tugdp'
 
 
+@pytest.mark.slow
 def test_a_bad_live_port_is_refused_before_any_node_starts(tmp_path: Path) -> None:
     """--live with a port that is not one, or with no nodes on this host's loopback: one line, exit 2."""
     for extra, says in ((['--live', '70000'], '--live 70000: not a TCP port'),

@@ -24,6 +24,7 @@ from lowpass_observer import LowPassObserverStage  # noqa: E402
 USER = {'observer': LowPassObserverStage}
 
 
+@pytest.mark.slow
 def test_a_users_stage_runs_in_process_and_as_the_sweeps_task() -> None:
     from tugdp_dev import montecarlo
     sc = bundled.load('dp-tuned').with_values(run__duration_s=300.0)

@@ -155,6 +155,7 @@ def test_preload_is_the_optimum_of_its_qp() -> None:
         Allocator(t, preload=0.6)
 
 
+@pytest.mark.slow
 def test_vertex_enumeration_is_the_one_at_a_time_enumeration_to_the_last_bit() -> None:
     """The batched vertex enumeration of the capability LPs returns what testing each vertex
     alone in combinations order returns (the first best, bit for bit), and the LP optimum."""
