@@ -45,13 +45,29 @@ def test_a_silent_tug_is_lost_at_the_report_deadline_and_not_awaited() -> None:
 
 def test_a_tug_whose_liveliness_is_lost_is_lost_at_once_and_rejoins_at_the_next_step() -> None:
     ls = started()
+    assert ls.step_in(0, (1, 2), 0.05)[0] == Integrate(0)  # both heard from
+    ls.published(0.05)
     ls.liveliness_lost(2)
-    assert ls.tick(0.1, False, (1,)) == [Lose(2, 0, 'liveliness'), Await(0, (1,))]
+    assert ls.tick(0.1, False, (1,)) == [Lose(2, 1, 'liveliness'), Await(1, (1,))]
     ls.word_join(2, 'c')  # its process again
-    assert ls.step_in(0, (1,), 0.2) == [Integrate(0), Publish(1), Rejoin(2, 1), Grant(2, 'c', 1), Await(1, (1, 2))]
+    assert ls.step_in(1, (1,), 0.2) == [Integrate(1), Publish(2), Rejoin(2, 2), Grant(2, 'c', 2), Await(2, (1, 2))]
     ls.word_join(1, 'd')  # a second process of a counted tug: granted only once the first is lost
     ls.published(0.3)
-    assert Grant(1, 'd', 2) not in ls.step_in(1, (1, 2), 0.4)
+    assert Grant(1, 'd', 3) not in ls.step_in(2, (1, 2), 0.4)
+
+
+def test_a_tug_not_yet_heard_from_is_judged_by_the_deadline_not_its_liveliness() -> None:
+    """At the start of a run on a loaded machine a live tug's lease can lapse before its first
+    report: its liveliness is judged only once it has reported since it was counted."""
+    ls = started()
+    ls.liveliness_lost(2)  # before its first report: not counted against it
+    assert ls.tick(0.1, False, (1,)) == []
+    assert ls.tick(1.5, True, (1,)) == [Lose(2, 0, 'deadline'), Await(0, (1,))]  # silent: the deadline
+    ls.word_join(2, 'c')
+    ls.step_in(0, (1,), 1.6)
+    ls.published(1.6)
+    ls.liveliness_lost(2)  # granted again, not yet reported: again only the deadline judges it
+    assert ls.tick(1.7, False, (1,)) == []
 
 
 def test_a_report_of_another_tug_loses_the_tug_it_came_for() -> None:

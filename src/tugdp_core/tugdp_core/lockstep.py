@@ -102,6 +102,10 @@ class Lockstep:
     stale: int = 0  # steps that completed after the plant had gone on
     lost: set[int] = field(default_factory=set)
     dead: set[int] = field(default_factory=set)  # liveliness lost, not yet counted lost
+    # tugs that have reported since they were last counted: only their liveliness is judged (a
+    # tug not yet heard from is judged by the step deadline alone: at the start of a run on a
+    # loaded machine a live tug's lease has lapsed before its first report)
+    heard: set[int] = field(default_factory=set)
     requests: dict[int, str] = field(default_factory=dict)  # tug -> the nonce of its latest request to join
     released: dict[int, int] = field(default_factory=dict)  # gate step -> the tug whose join it also awaits (0 none)
     t_step: float = 0.0  # wall time step k started (s)
@@ -120,7 +124,7 @@ class Lockstep:
         self.released[k] = tug
 
     def liveliness_lost(self, tug: int) -> None:
-        if tug not in self.lost:
+        if tug not in self.lost and tug in self.heard:
             self.dead.add(tug)
 
     def missing(self) -> list[int]:
@@ -150,6 +154,7 @@ class Lockstep:
         self._in_a_row = 0
         out: list[Action] = []
         if k < self.n:
+            self.heard.update(i for i in reported if i not in self.lost)
             out += self._lose([(i, 'unexpected') for i in self.counted() if i not in reported])
             out.append(Integrate(k))
         return out + self._advance(now)
@@ -184,6 +189,7 @@ class Lockstep:
         for i, how in tugs:
             self.lost.add(i)
             self.dead.discard(i)
+            self.heard.discard(i)
             self.requests.pop(i, None)
             out.append(Lose(i, k, how))
         return out

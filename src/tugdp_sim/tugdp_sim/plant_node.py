@@ -21,12 +21,13 @@ After it, a command missing for `command_deadline_s` is a missed deadline of the
 the tugs' last delivered forces are held (for `hold_missed_commands` periods in a row, then
 zero: the chain is gone) and the miss counted. A tug whose report of step k has not come
 within `report_deadline_s` of the step's start, the command being in, is counted lost from
-step k (zero force, unavailable; the allocator reallocates from step k+1); so is one whose
-report writer's liveliness is lost (a QoS event: its DDS participant stopped asserting it
-within graph.FLEET_LEASE_S, a dead process or a cut link, seen even while the plant is not
-waiting for it). Each loss and rejoin is published on system/fleet (FleetEvent, recorded)
-and a loss said on system/ready (Handshake LOST, which a live tug answers by asking to join
-again). A lost tug that asks to join is granted from the next step the plant publishes.
+step k (zero force, unavailable; the allocator reallocates from step k+1); so is one that
+has reported since it was counted and whose report writer's liveliness is lost (a QoS event:
+its DDS participant stopped asserting it within graph.FLEET_LEASE_S, a dead process or a cut
+link, seen even while the plant is not waiting for it). Each loss and rejoin is published on
+system/fleet (FleetEvent, recorded) and a loss said on system/ready (Handshake LOST, which a
+live tug answers by asking to join again). A lost tug that asks to join is granted from the
+next step the plant publishes.
 
 The coordination itself (step k out, reports in, deadlines, join, grant, lost, gates) is
 tugdp_core.lockstep's, a pure core with events in and actions out: this node feeds it what
