@@ -57,7 +57,10 @@ def fleet_event(t_ns: int, tug: int, event: str, detected_by: str, text: str) ->
                       text=text)
 
 
+_EVENT_NAMES = {v: k for k, v in EVENTS.items()}
+_DETECTED_BY_NAMES = {v: k for k, v in DETECTED_BY.items()}
+
+
 def event_name(msg: FleetEvent) -> tuple[str, str]:
     """A FleetEvent's event and detected_by by name ('?' for a value this version does not know)."""
-    names = {v: k for k, v in EVENTS.items()}, {v: k for k, v in DETECTED_BY.items()}
-    return names[0].get(msg.event, '?'), names[1].get(msg.detected_by, '?')
+    return _EVENT_NAMES.get(msg.event, '?'), _DETECTED_BY_NAMES.get(msg.detected_by, '?')
