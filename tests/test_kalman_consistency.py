@@ -92,7 +92,7 @@ def test_the_covariance_at_a_fixed_heading_is_the_lifted_periodic_riccati_soluti
     assert isinstance(kf, KalmanObserver)
     psi = 0.4  # rad: the heading held (zero velocity and bias estimates: the Jacobian is constant)
     kf.reset(np.array([0.0, 0.0, psi]))
-    Phi, Q = kf.discretised(H_S)
+    Phi, Q, _ = kf.discretised(H_S)
     R3 = kf.noise.R
     H1, R1 = H[2:3], R3[2:3, 2:3]
     F = Phi @ Phi

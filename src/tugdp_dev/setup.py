@@ -25,6 +25,7 @@ setup(
             'golden = tugdp_dev.golden:main',
             'chaos = tugdp_dev.chaos:main',
             'montecarlo = tugdp_dev.montecarlo:main',
+            'observers = tugdp_dev.observers:main',
             'docs = tugdp_dev.reproduction:main',
             'reliability = tugdp_dev.reliability:main',
             'bench = tugdp_dev.bench:main',

@@ -252,11 +252,18 @@ def check_values(v: Values) -> None:
         raise ValueError(f'faults.gnss_outlier_probability = {p}: must be <= 1')
     if str(v['observer.kind']) not in OBSERVER_KINDS:
         raise ValueError(f"observer.kind = {v['observer.kind']!r}: not one of {', '.join(OBSERVER_KINDS)}")
+    if str(v['waves.spectrum']) not in WAVE_SPECTRA:
+        raise ValueError(f"waves.spectrum = {v['waves.spectrum']!r}: not one of {', '.join(WAVE_SPECTRA)}")
+    lo, hi = (float(b) for b in v['observer.adapt_omega_bounds'])
+    if not lo < hi or any(not lo <= float(w) <= hi for w in v['observer.omega_0']):
+        raise ValueError(f"observer.adapt_omega_bounds = {[lo, hi]}: need lo < hi around observer.omega_0 "
+                         f"{list(v['observer.omega_0'])}")
     if not float(v['observer.gate_confidence']) < 1.0:
         raise ValueError(f"observer.gate_confidence = {v['observer.gate_confidence']}: must be < 1")
 
 
 OBSERVER_KINDS = ('passive', 'kalman')  # observer.kind: tugdp_observer.build.observer_of
+WAVE_SPECTRA = ('second_order', 'jonswap')  # waves.spectrum: tugdp_sim.build.plant_of
 
 
 def validate_cross(sc: Scenario) -> None:

@@ -118,6 +118,14 @@ SPEC: dict[str, Key] = {
     'waves.omega_0': _vec('wave peak frequency per DOF (rad/s)', **POS),
     'waves.zeta': _vec('wave response damping ratio per DOF', **POS),
     'waves.sigma': _vec('wave white-noise gain per DOF (m/s, m/s, rad/s)', lo=0.0),
+    'waves.spectrum': Key('str', "the wave motion: 'second_order' (eq. 9 driven by white noise) or 'jonswap' (a "
+                          'sum of seeded components of a JONSWAP spectrum, beyond the paper)', legacy='second_order'),
+    'waves.hs_m': Key('float', 'jonswap: significant wave height (m)', **POS, legacy=0.12),
+    'waves.tp_s': Key('float', 'jonswap: peak period (s)', **POS, legacy=7.0),
+    'waves.gamma': Key('float', 'jonswap: peak enhancement factor (-)', lo=1.0, legacy=3.3),
+    'waves.components': Key('int', 'jonswap: number of frequency components per DOF', lo=1, legacy=200),
+    'waves.rao': _vec('jonswap: wave-induced motion per metre of wave elevation, flat over the band (m/m, m/m, '
+                      'rad/m)', lo=0.0, legacy=[1.0, 1.0, 0.1745]),
     'sensors.gnss_rate_hz': Key('float', 'GNSS position rate (Hz), a divisor of the control rate', **POS),
     'sensors.gnss_sigma_m': Key('float', 'GNSS noise std per axis (m)', lo=0.0),
     'sensors.gyro_rate_hz': Key('float', 'gyro heading rate (Hz), a divisor of the control rate', **POS),
@@ -186,6 +194,19 @@ SPEC: dict[str, Key] = {
     'observer.gate_confidence': Key('float', 'kalman: chi-square confidence of the GNSS gate on the normalised '
                                     'position innovation (2 degrees of freedom), < 1', lo=0.0, lo_open=True,
                                     legacy=0.9999),
+    'observer.adapt_omega': Key('bool', 'estimate the wave peak frequency and let the wave model follow it '
+                                '(beyond the paper)', legacy=False),
+    'observer.adapt_rate_per_s': Key('float', 'rate gamma at which the wave peak estimate follows its fixed point '
+                                     '(1/s)', **POS, legacy=0.02),
+    'observer.adapt_filter_ratio': Key('float', "the estimator's low-pass corner over the current estimate (-)",
+                                       **POS, legacy=0.75),
+    'observer.adapt_highpass_ratio': Key('float', "the corner of the estimator's two high-passes over the current "
+                                         'estimate (-)', **POS, legacy=0.4),
+    'observer.adapt_power_s': Key('float', "time constant of the estimator's signal power and slow mean, and its "
+                                  'settling time (s)', **POS, legacy=30.0),
+    'observer.adapt_omega_bounds': _vec('bounds of the wave peak estimate (rad/s)', n=2, **POS, legacy=[0.3, 2.5]),
+    'observer.M_scale': Key('float', "the observer's model inertia is ship.M times this (-)", **POS, legacy=1.0),
+    'observer.D_scale': Key('float', "the observer's model damping is ship.D times this (-)", **POS, legacy=1.0),
     'guidance.omega_n': _vec('reference model natural frequency per DOF (rad/s)', **POS),
     'guidance.zeta': _vec('reference model damping ratio per DOF', **POS),
     'guidance.thrust_aware': Key('bool', "limit the reference's speed and acceleration to the tugs' capacity (ours)"),

@@ -13,6 +13,7 @@ from tugdp_core.spec import Values
 from tugdp_core.stage import StageConfig, key
 from tugdp_observer.kalman import KalmanNoise, KalmanObserver
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
+from tugdp_observer.wave_frequency import WaveFrequencyEstimator
 
 
 @dataclass(frozen=True)
@@ -41,24 +42,42 @@ class ObserverConfig(StageConfig):
     Psi: Vec = key('bias.Psi')  # kalman: the stated bias intensity (N/sqrt(s), N/sqrt(s), N m/sqrt(s))
     gnss_sigma_m: float = key('sensors.gnss_sigma_m')  # kalman (m)
     gyro_sigma_deg: float = key('sensors.gyro_sigma_deg')  # kalman (deg)
+    adapt_omega: bool = key('observer.adapt_omega')  # estimate the wave peak frequency
+    adapt_rate_per_s: float = key('observer.adapt_rate_per_s')  # (1/s)
+    adapt_filter_ratio: float = key('observer.adapt_filter_ratio')  # (-)
+    adapt_highpass_ratio: float = key('observer.adapt_highpass_ratio')  # (-)
+    adapt_power_s: float = key('observer.adapt_power_s')  # (s)
+    adapt_omega_bounds: Vec = key('observer.adapt_omega_bounds')  # (rad/s)
+    M_scale: float = key('observer.M_scale')  # the model's M = ship.M M_scale (-)
+    D_scale: float = key('observer.D_scale')  # the model's D = ship.D D_scale (-)
+
+
+def estimator_of(c: ObserverConfig) -> WaveFrequencyEstimator | None:
+    """The wave peak frequency estimate, or None when observer.adapt_omega is off."""
+    if not c.adapt_omega:
+        return None
+    lo, hi = (float(b) for b in c.adapt_omega_bounds)
+    return WaveFrequencyEstimator(np.array(c.omega_0, dtype=float), c.adapt_rate_per_s, c.adapt_filter_ratio,
+                                  c.adapt_highpass_ratio, c.adapt_power_s, (lo, hi))
 
 
 def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:
+    M = np.array(c.ship.M, dtype=float) * c.M_scale if c.M_scale != 1.0 else np.array(c.ship.M, dtype=float)
+    D = np.array(c.ship.D, dtype=float) * c.D_scale if c.D_scale != 1.0 else np.array(c.ship.D, dtype=float)
     if c.kind == 'kalman':
         noise = KalmanNoise(np.array(c.sigma_w, dtype=float), np.array(c.Psi, dtype=float), c.gnss_sigma_m,
                             math.radians(c.gyro_sigma_deg), c.q_scale, c.r_scale)
-        return KalmanObserver(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float),
-                              omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
-                              T=np.array(c.T_s, dtype=float), noise=noise, substeps=c.substeps,
-                              gate_confidence=c.gate_confidence, gate_reacquire=c.gate_reacquire)
+        return KalmanObserver(M=M, D=D, omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
+                              T=np.array(c.T_s, dtype=float), noise=noise, gate_confidence=c.gate_confidence,
+                              gate_reacquire=c.gate_reacquire, adapt=estimator_of(c))
     if c.kind != 'passive':
         raise ValueError(f'observer.kind = {c.kind!r}: not passive or kalman')
     gains = ObserverGains(omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
                           zeta_n=np.array(c.zeta_n, dtype=float), omega_c=np.array(c.omega_c, dtype=float),
                           T=np.array(c.T_s, dtype=float), K3=np.array(c.K3, dtype=float),
                           K4=np.array(c.K4, dtype=float), gamma=c.gamma)
-    return PassiveObserver(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float), gains=gains,
-                           substeps=c.substeps, gate_m=c.gate_m, gate_reacquire=c.gate_reacquire)
+    return PassiveObserver(M=M, D=D, gains=gains, substeps=c.substeps, gate_m=c.gate_m,
+                           gate_reacquire=c.gate_reacquire, adapt=estimator_of(c))
 
 
 def observer(v: Values) -> PassiveObserver | KalmanObserver:

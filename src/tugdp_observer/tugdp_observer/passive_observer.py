@@ -28,8 +28,10 @@ import numpy as np
 from tugdp_core.maths import Mat, R, Vec, all_finite, as_matrix, as_vector, positive_definite, rk4, ssa
 from tugdp_core.scenario import observer_gain_problem
 from tugdp_core.vessel import bias_dynamics, wave_matrix
+from tugdp_observer.wave_frequency import WaveFrequencyEstimator
 
 N_STATE = 15  # [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)]
+_I3 = np.arange(3)
 
 
 @dataclass(frozen=True)
@@ -67,9 +69,19 @@ class ObserverGains:
     @property
     def K1(self) -> Mat:
         """Wave-filter injection (6x3): notch at omega_0, cut-off omega_c."""
-        dz = self.zeta_n - self.zeta
-        return np.vstack([np.diag(-2.0 * dz * self.omega_c / self.omega_0),
-                          np.diag(2.0 * self.omega_0 * dz)])
+        return wave_injection(self.omega_0, self.omega_c, self.zeta_n - self.zeta)
+
+    def at(self, omega: Vec) -> tuple[Mat, Mat, Mat]:
+        """Omega, K1 and K2 for a wave peak estimate omega (rad/s), by the rule of the
+        adaptive estimate: the cut-off keeps its ratio to the peak, omega_c = omega (omega_c /
+        omega_0) as designed, so the notch stays centred and the cut-off above it; zeta,
+        zeta_n, K3 and K4 are kept (1/T < K3/K4 < omega holds over the estimate's bounds,
+        checked when the observer is built)."""
+        if np.array_equal(omega, self.omega_0):  # as designed, to the bit
+            return self.Omega, self.K1, self.K2
+        omega_c = omega * (self.omega_c / self.omega_0)
+        return wave_matrix(omega, self.zeta), wave_injection(omega, omega_c, self.zeta_n - self.zeta), \
+            np.diag(omega_c)
 
     @property
     def K2(self) -> Mat:
@@ -79,6 +91,11 @@ class ObserverGains:
     def Omega(self) -> Mat:
         """Wave model matrix of eq. (9), the plant's own (Omega22 = -diag(2 zeta omega_0))."""
         return wave_matrix(self.omega_0, self.zeta)
+
+
+def wave_injection(omega_0: Vec, omega_c: Vec, dz: Vec) -> Mat:
+    """K1 of the notch design: notch at omega_0 of damping zeta + dz, cut-off omega_c (6x3)."""
+    return np.vstack([np.diag(-2.0 * dz * omega_c / omega_0), np.diag(2.0 * omega_0 * dz)])
 
 
 def observer_dynamics(x: Vec, y: Vec, mask: Vec, tau: Vec, M_inv: Mat, D: Mat, Omega: Mat, K1: Mat, K2: Mat,
@@ -106,6 +123,8 @@ class PassiveObserver:
 
     Beyond the paper: an innovation gate. A position fix farther than gate_m from y_hat is
     rejected (the step propagates without it), unless gate_reacquire fixes in a row were.
+    With `adapt` (an estimator of the wave peak frequency) the wave model and the gains that
+    depend on it follow its estimate (ObserverGains.at), updated at the start of every step.
     """
 
     M: Mat
@@ -115,6 +134,7 @@ class PassiveObserver:
     gate_m: float = math.inf  # (m)
     gate_reacquire: int = 5
     linear_form: bool = True  # False: RK4 stage by stage always (the check of the linear form)
+    adapt: WaveFrequencyEstimator | None = None
     state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
 
     def __post_init__(self) -> None:
@@ -124,25 +144,47 @@ class PassiveObserver:
             raise ValueError(f'observer.substeps: must be an integer >= 1, got {self.substeps}')
         self.state = as_vector(self.state, N_STATE, 'observer.state').copy()
         self._Minv: Mat = np.linalg.inv(self.M).astype(np.float64, copy=False)  # (typed: inv gives floating)
-        self._Omega = self.gains.Omega
-        self._K1 = self.gains.K1
-        self._K2 = self.gains.K2
         self._Tinv = np.diag(1.0 / self.gains.T)
         self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
         self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
         # Linear form (heading measured): the R-free part of A, and the injection gains [K1; K2; K3/gamma].
         A0 = np.zeros((N_STATE, N_STATE))
-        A0[0:6, 0:6] = self._Omega
         A0[9:12, 9:12] = -self._Tinv
         A0[12:15, 12:15] = -self._Minv @ self.D
         self._A0 = A0
-        self._K123 = np.vstack([self._K1, self._K2, self._K3g])  # rows 0:12
+        self._K123 = np.zeros((12, 3))
+        self._K123[9:12] = self._K3g
+        self.omega_hat: Vec = np.full(3, math.nan)  # the wave peak frequency the model holds (rad/s)
+        self._set_wave(self.gains.omega_0)
+        if self.adapt is not None:
+            lo = np.full(3, self.adapt.bounds[0])
+            g = self.gains
+            problem = observer_gain_problem(lo, g.zeta, g.zeta_n, lo * g.omega_c / g.omega_0, g.T, g.K3, g.K4)
+            if problem:
+                raise ValueError(f'observer.adapt_omega_bounds: at its lower bound {lo[0]} rad/s {problem}')
         self._k4g = np.diag(self._K4g).copy()
         self._I = np.eye(N_STATE)
         if not self.gate_m > 0.0 or int(self.gate_reacquire) != self.gate_reacquire or self.gate_reacquire < 1:
             raise ValueError(f'observer gate: gate_m > 0 and gate_reacquire >= 1 needed, got {self.gate_m}, '
                              f'{self.gate_reacquire}')
         self._reset_counters()
+
+    def _set_wave(self, omega: Vec) -> None:
+        """The wave model and the gains for a peak omega (rad/s), by ObserverGains.at's rule,
+        written into the linear form's matrices in place (the adaptive estimate moves it every
+        step); at the designed omega_0 they are the design's own, to the bit."""
+        omega = np.array(omega, dtype=float)
+        if np.array_equal(omega, self.omega_hat):
+            return
+        self.omega_hat = omega
+        g = self.gains
+        if np.array_equal(omega, g.omega_0):
+            self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9] = g.Omega, g.K1, g.K2
+        else:
+            i, wc, dz = _I3, omega * (g.omega_c / g.omega_0), g.zeta_n - g.zeta
+            self._A0[i + 3, i], self._A0[i + 3, i + 3] = -omega * omega, -2.0 * g.zeta * omega
+            self._K123[i, i], self._K123[i + 3, i], self._K123[i + 6, i] = -2.0 * dz * wc / omega, 2.0 * omega * dz, wc
+        self._Omega, self._K1, self._K2 = self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9]
 
     def _reset_counters(self) -> None:
         self.innovation = np.zeros(3)  # y - y_hat at the start of the last step (0 without a fresh sample)
@@ -156,6 +198,9 @@ class PassiveObserver:
         self.state = np.zeros(N_STATE)
         self.state[6:9] = as_vector(eta_hat, 3, 'observer initial eta_hat')
         self._reset_counters()
+        if self.adapt is not None:
+            self.adapt.reset()
+            self._set_wave(self.adapt.omega)
 
     def _f(self, x: Vec, y: Vec, mask: Vec, tau: Vec) -> Vec:
         return observer_dynamics(x, y, mask, tau, self._Minv, self.D, self._Omega, self._K1, self._K2, self.gains.T,
@@ -218,6 +263,8 @@ class PassiveObserver:
         innovation = y - (x[6:9] + x[3:6])
         innovation[2] = ssa(innovation[2])
         self.innovation = innovation * mask
+        if self.adapt is not None:
+            self._set_wave(self.adapt.step(y, mask, x[6:9], h))
         if self.linear_form and mask[2] and abs(innovation[2]) < 0.5 * math.pi:
             x = self._rk4_linear(x, y, mask, tau, dt)
         else:

@@ -38,9 +38,7 @@ class ObserverStage(Stage[ObserverConfig]):
         else:  # the wrench the tugs delivered over the period (N, N, N m), body FRD
             obs.step(m.y, m.position_valid, m.heading_valid, inputs[graph.TUG_STATUS].value.tau_delivered, tick.dt_s)
         e = obs.estimate()
-        if isinstance(obs, KalmanObserver):
-            cov, omega = obs.covariance(), obs.omega_0
-        else:
-            cov, omega = NO_COVARIANCE, obs.gains.omega_0
+        cov = obs.covariance() if isinstance(obs, KalmanObserver) else NO_COVARIANCE
+        omega = obs.omega_hat  # the wave peak frequency its wave model holds: estimated or as told
         return (ObserverState(e.eta_hat, e.nu_hat, e.b_hat, e.xi_hat, obs.innovation, bool(used),
                               obs.position_rejected, obs.rejected, obs.since_fix_s, cov, omega.copy()),)

@@ -31,6 +31,12 @@ waves:
   omega_0: {value: [0.8976, 0.8976, 0.8976], source: ours, reason: "7 s peak period, Fossen's MSS exPassiveObs value; well above the control bandwidth"}
   zeta: {value: [0.1, 0.1, 0.1], source: ours, reason: "narrow-banded wave response as in MSS exPassiveObs"}
   sigma: {value: [0.018, 0.018, 0.00314], source: ours, reason: "wave-induced motion std sigma/sqrt(4 zeta omega_0) = 3 cm, 3 cm, 0.3 deg: small-amplitude harbour waves at model scale"}
+  spectrum: {value: second_order, source: paper, reason: "eq. (9): the wave motion is the observer's own second-order model driven by white noise; jonswap (sea-jonswap) is a sea the model did not generate"}
+  hs_m: {value: 0.12, source: ours, reason: "jonswap only: 4 x the 3 cm RMS motion of the second-order sea, so that with a unit RAO the two seas move the ship as much"}
+  tp_s: {value: 7.0, source: ours, reason: "jonswap only: the peak the observers assume (0.8976 rad/s), so that only the spectrum's shape differs (sea-slow and sea-fast move the peak)"}
+  gamma: {value: 3.3, source: ours, reason: "jonswap only: the mean JONSWAP peak enhancement (DNV-RP-C205)"}
+  components: {value: 200, source: ours, reason: "jonswap only: 200 bins over 0.4-3 omega_p, 0.011 rad/s apart, each at a random frequency inside its bin: the sum does not repeat within a run"}
+  rao: {value: [1.0, 1.0, 0.1745], source: ours, reason: "jonswap only: the long-wave limit in surge and sway (a 2 m hull in 76 m waves moves with the water); yaw chosen for 0.3 deg RMS, as the second-order sea"}
 
 sensors:
   gnss_rate_hz: {value: 5.0, source: ours, reason: "a common RTK GNSS output rate; exercises observer steps without a position fix"}
@@ -81,6 +87,14 @@ observer:
   kind: {value: passive, source: paper, reason: "Fossen & Strand's passive observer of eq. (10), the paper's; kalman runs an EKF with the same models beside it (beyond the paper)"}
   q_scale: {value: 1.0, source: ours, reason: "kalman only: its process noise is the plant's stated bias.Psi and waves.sigma as they are, nothing tuned by hand"}
   r_scale: {value: 1.0, source: ours, reason: "kalman only: its measurement noise is the sensors' stated gnss_sigma_m and gyro_sigma_deg as they are"}
+  adapt_omega: {value: false, source: paper, reason: "the paper's observer is told the wave peak frequency; true estimates it and the wave model follows (beyond the paper)"}
+  adapt_rate_per_s: {value: 0.015, source: ours, reason: "adapt only: the estimate follows its fixed point with a 67 s time constant: from 0.8976 to 0.6 rad/s within 1 % by 300 s (30 s settling first), and slow enough that the gains it sets change far below the control bandwidth"}
+  adapt_filter_ratio: {value: 1.0, source: ours, reason: "adapt only: low-pass corner at omega_hat: the fixed point of the fit is the peak of a second-order sea (exactly, without the high-passes) and lies a few percent above a JONSWAP sea's (docs/observers.md)"}
+  adapt_highpass_ratio: {value: 0.4, source: ours, reason: "adapt only: two first-order high-passes at 0.4 omega_hat take out what the LF estimate has not followed (its error lies mostly below 0.2 rad/s) before the fit"}
+  adapt_power_s: {value: 30.0, source: ours, reason: "adapt only: 30 s (about 4 wave periods) for the signal's power, and held that long before adapting, at the start and after an outage"}
+  adapt_omega_bounds: {value: [0.3, 2.5], source: ours, reason: "adapt only: wave periods from 2.5 to 21 s; the lower bound keeps K3/K4 = 0.1 below omega_hat (the passive design rule)"}
+  M_scale: {value: 1.0, source: paper, reason: "the observer knows the ship's M (model-mismatch: 20 % off)"}
+  D_scale: {value: 1.0, source: paper, reason: "the observer knows the ship's D (model-mismatch: 20 % off)"}
   gate_confidence: {value: 0.9999, source: ours, reason: "kalman only: a GNSS fix whose normalised position innovation exceeds the chi-square(2) quantile 18.4 is rejected: one good fix in 10^4 (every 33 min at 5 Hz) is lost, an outlier 0.3 m off is rejected (its innovation std is about 7 mm)"}
 
 guidance:

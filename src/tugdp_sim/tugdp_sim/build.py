@@ -14,6 +14,7 @@ from tugdp_core.maths import Vec
 from tugdp_core.stage import StageConfig, key
 from tugdp_sim.plant import Plant
 from tugdp_sim.sensors import Sensors
+from tugdp_sim.waves import JonswapMotion
 
 # Index of each noise stream under the run's seed; never reorder (bags would change).
 STREAMS = {'bias': 0, 'wave': 1, 'gnss': 2, 'gyro': 3, 'outlier': 4}
@@ -36,6 +37,12 @@ class PlantConfig(StageConfig):
     omega_0: Vec = key('waves.omega_0')  # wave peak frequency (rad/s)
     zeta_w: Vec = key('waves.zeta')  # wave damping (-)
     sigma_w: Vec = key('waves.sigma')  # wave intensity
+    spectrum: str = key('waves.spectrum')  # second_order | jonswap
+    hs_m: float = key('waves.hs_m')  # jonswap (m)
+    tp_s: float = key('waves.tp_s')  # jonswap (s)
+    gamma: float = key('waves.gamma')  # jonswap (-)
+    components: int = key('waves.components')  # jonswap
+    rao: Vec = key('waves.rao')  # jonswap (m/m, m/m, rad/m)
     substeps: int = key('run.plant_substeps')
 
 
@@ -55,10 +62,15 @@ class SensorsConfig(StageConfig):
 
 def plant_of(c: PlantConfig, seed: int) -> Plant:
     """The ship at A at rest with the initial bias; noise from `seed`."""
+    sea = None
+    if c.spectrum == 'jonswap':  # its components drawn from the wave stream
+        sea = JonswapMotion(c.hs_m, c.tp_s, c.gamma, c.components, np.array(c.rao, dtype=float), rng(seed, 'wave'))
+    elif c.spectrum != 'second_order':
+        raise ValueError(f'waves.spectrum = {c.spectrum!r}: not second_order or jonswap')
     p = Plant(M=np.array(c.ship.M, dtype=float), D=np.array(c.ship.D, dtype=float), T_b=np.array(c.T_b, dtype=float),
               Psi=np.array(c.Psi, dtype=float), omega_0=np.array(c.omega_0, dtype=float),
               zeta_w=np.array(c.zeta_w, dtype=float), sigma_w=np.array(c.sigma_w, dtype=float),
-              substeps=c.substeps, rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'))
+              substeps=c.substeps, rng_bias=rng(seed, 'bias'), rng_wave=rng(seed, 'wave'), sea=sea)
     p.reset(c.poses.start(), np.zeros(3), np.array(c.b0, dtype=float))
     return p
 

@@ -28,12 +28,11 @@ def rate_rms(f: np.ndarray, h: float) -> np.ndarray:
     return rms
 
 
-def hf_share(f: np.ndarray, h: float, band_rad_s: float) -> np.ndarray:
-    """Share of each column's variance at frequencies above band_rad_s (rad/s), from its
-    periodogram (Parseval: the one-sided bins weighted 2, the Nyquist bin of an even length 1).
-    A column without variance (std below 1e-10 N: rounding of a constant) has no high-frequency
-    content: 0."""
-    x = f - f.mean(axis=0)
+def _power(x: np.ndarray, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Frequencies (rad/s), weighted periodogram and its total per column of x sampled every h
+    (s), mean removed (Parseval: the one-sided bins weighted 2, the Nyquist bin of an even
+    length 1; total = n^2 variance)."""
+    x = x - x.mean(axis=0)
     n = x.shape[0]
     P = np.abs(np.fft.rfft(x, axis=0)) ** 2
     w = 2.0 * np.pi * np.fft.rfftfreq(n, h)
@@ -41,11 +40,27 @@ def hf_share(f: np.ndarray, h: float, band_rad_s: float) -> np.ndarray:
     weight[0] = 0.0  # the mean, removed
     if n % 2 == 0:
         weight[-1] = 1.0
-    total = (weight[:, None] * P).sum(axis=0)
-    high = (weight[:, None] * P * (w > band_rad_s)[:, None]).sum(axis=0)
-    # Parseval: total = n^2 variance
+    WP = weight[:, None] * P
+    return w, WP, WP.sum(axis=0)
+
+
+def hf_share(f: np.ndarray, h: float, band_rad_s: float) -> np.ndarray:
+    """Share of each column's variance at frequencies above band_rad_s (rad/s), from its
+    periodogram. A column without variance (std below 1e-10 N: rounding of a constant) has no
+    high-frequency content: 0."""
+    n = f.shape[0]
+    w, WP, total = _power(f, h)
+    high = (WP * (w > band_rad_s)[:, None]).sum(axis=0)
     share: np.ndarray = np.divide(high, total, out=np.zeros_like(total), where=total > n * n * VARIANCE_FLOOR)
     return share
+
+
+def band_share(x: np.ndarray, h: float, lo_rad_s: float, hi_rad_s: float) -> float:
+    """Share of the variance of x (its columns pooled) at frequencies in [lo, hi] (rad/s): how
+    much of an estimate error is wave motion let through, with the band around the sea's peak."""
+    w, WP, total = _power(x, h)
+    inside = (WP * ((w >= lo_rad_s) & (w <= hi_rad_s))[:, None]).sum()
+    return float(inside / total.sum()) if total.sum() > 0.0 else 0.0
 
 
 def thrust_quality(f: np.ndarray, h: float, band_rad_s: float, prefix: str = '') -> dict[str, list[float] | None]:

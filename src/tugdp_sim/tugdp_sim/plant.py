@@ -9,6 +9,8 @@ substeps. In each:
    exact at any step size (no Euler-Maruyama bias, no noise held over a step);
  - the ship, eq. (1), takes one RK4 step with tau held and b linear between its two ends.
    It is smooth (time constants M/D of 1.5 to 6 s), so RK4 at 0.1 s is accurate to 1e-8.
+With a `sea` (tugdp_sim.waves: a JONSWAP sea as a sum of components) the wave state is that
+sea's motion at the substep's end instead, and the wave model of eq. (9) is not used.
 The ship's RK4 has a float path (`_ship_rk4`, 15 us a step against 60 us for numpy) that a
 test holds equal to `ship_rk4`, the RK4 of `vessel.ship_dynamics`.
 """
@@ -21,6 +23,7 @@ import numpy as np
 
 from tugdp_core import vessel
 from tugdp_core.maths import Mat, Vec, as_matrix, as_vector, chol2, positive_definite, rk4, van_loan
+from tugdp_sim.waves import JonswapMotion
 
 N_STATE = 15
 
@@ -37,6 +40,7 @@ class Plant:
     substeps: int = 1
     rng_bias: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     rng_wave: np.random.Generator = field(default_factory=lambda: np.random.default_rng(1))
+    sea: JonswapMotion | None = None  # a sea of components in place of eq. (9)
     state: Vec = field(default_factory=lambda: np.zeros(N_STATE))
 
     def __post_init__(self) -> None:
@@ -65,12 +69,16 @@ class Plant:
         self._Minv_rows = tuple(tuple(row) for row in self._Minv.tolist())
         self._D_rows = tuple(tuple(row) for row in self.D.tolist())
         self._dt = math.nan  # the step the disturbance maps below are for
+        self.t_s = 0.0  # time since reset (s): the sea of components is a function of it
 
     def reset(self, eta: Vec, nu: Vec, b: Vec) -> None:
         self.state = np.zeros(N_STATE)
         self.state[0:3] = as_vector(eta, 3, 'ship.start')
         self.state[3:6] = as_vector(nu, 3, 'ship.nu0')
         self.state[6:9] = as_vector(b, 3, 'bias.b0')
+        self.t_s = 0.0
+        if self.sea is not None:
+            self.state[9:15] = self.sea.xi(0.0)
 
     def _discretise(self, dt: float) -> None:
         """Exact one-step maps of the disturbances for step dt (s), cached per dt."""
@@ -99,12 +107,16 @@ class Plant:
         if dt != self._dt:
             self._discretise(dt)
         x = self.state.copy()
-        for _ in range(self.substeps):
+        for j in range(self.substeps):
             b0 = x[6:9].copy()
             x[6:9] = self._a_b * b0 + self._s_b * self.rng_bias.standard_normal(3)
-            x[9:15] = self._Phi @ x[9:15] + self._L @ self.rng_wave.standard_normal(6)
+            if self.sea is None:
+                x[9:15] = self._Phi @ x[9:15] + self._L @ self.rng_wave.standard_normal(6)
+            else:
+                x[9:15] = self.sea.xi(self.t_s + (j + 1) * dt)
             x[0:6] = self._ship_rk4(x[0:6].tolist(), b0.tolist(), x[6:9].tolist(), tau.tolist(), dt)
         self.state = x
+        self.t_s += h
         return x.copy()
 
     def _ship_rk4(self, s: list[float], b0: list[float], b1: list[float], tau: list[float],

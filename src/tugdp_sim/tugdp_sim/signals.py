@@ -49,6 +49,7 @@ SIGNALS: dict[str, Signal] = {
     'position_rejected': Signal(graph.OBSERVER_STATE, 'position_rejected', 0, False),
     'rejected_total': Signal(graph.OBSERVER_STATE, 'rejected_total', 0, 0),
     'since_fix_s': Signal(graph.OBSERVER_STATE, 'since_position_fix_s', 0, NAN),
+    'omega_hat': Signal(graph.OBSERVER_STATE, 'omega_hat', 3, NAN),
     # guidance
     'eta_d': Signal(graph.REFERENCE, 'eta_d', 3, NAN),
     'eta_d_dot': Signal(graph.REFERENCE, 'eta_d_dot', 3, NAN),

@@ -1,0 +1,263 @@
+"""`scripts/tugdp observers [--seeds N] [--matched-seeds N] [--render-only]`: the observer
+comparison of docs/observers.md.
+
+On dp-tuned's controller (its SMC gains fixed), on seeds from 1001 (never used for tuning):
+the passive observer and the Kalman filter, each with and without the adaptive wave peak
+estimate, in every sea of SEAS, beside the oracle (the same SMC on the true state). Each run is
+a task of a resumable sweep (tugdp_analysis.sweep; runs/observers/sweep.sqlite). Writes the
+per-seed rows to docs/data/observers.json and renders docs/observers.md and its figures from
+that file alone (--render-only: no runs), so the docs test can check that docs and data agree.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tugdp_analysis import sweep
+from tugdp_dev import checkout
+from tugdp_dev.montecarlo import CRITERIA, wilson
+from tugdp_dev.observer_task import BAND, COLUMNS, FIRST_SEED, SEAS, VARIANTS, one
+from tugdp_sim import bundled
+
+ROOT = checkout.ROOT
+def tasks(seeds: int, matched_seeds: int) -> list[sweep.Task]:
+    out = []
+    for sea in SEAS:
+        n = matched_seeds if sea == 'matched' else seeds
+        for variant in VARIANTS:
+            # the adaptive estimate in the matched sea: the baseline of the mismatched ones
+            n_cell = seeds if sea == 'matched' and variant.endswith('adaptive') else n
+            for seed in range(FIRST_SEED, FIRST_SEED + n_cell):
+                out.append(sweep.Task(f'{sea}|{variant}|{seed}', (sea, variant, seed), f'{sea} {variant} seed {seed}'))
+    return out
+
+
+def gather(results: dict[str, Any]) -> dict[str, Any]:
+    """docs/data/observers.json: per cell its rows as columns, the figure's data apart."""
+    cells: dict[str, dict[str, Any]] = {}
+    figures: dict[str, list[Any]] = {}
+    for key in sorted(results, key=lambda k: (k.split('|')[0], k.split('|')[1], int(k.split('|')[2]))):
+        sea, variant, _ = key.split('|')
+        r = results[key]
+        cell = cells.setdefault(f'{sea}|{variant}', {'sea': sea, 'variant': variant, 'rows': []})
+        cell['rows'].append([r[c] for c in COLUMNS])
+        if 'figure' in r:
+            figures.setdefault(f'{sea}|{variant}', []).append(r['figure'])
+    return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'cells': cells,
+            'figures': {k: mean_figure(v) for k, v in figures.items()}}
+
+
+def mean_figure(figs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The spectra averaged over seeds; the bias track of the first seed."""
+    out = {'omega': figs[0]['omega'], 'seeds': len(figs)}
+    for k in ('psd_north', 'psd_heading'):
+        out[k] = np.mean([f[k] for f in figs], axis=0).tolist()
+    out.update({k: figs[0][k] for k in ('t', 'b', 'b_hat')})
+    return out
+
+
+# ---- the document -------------------------------------------------------------------------
+
+def stats(cell: dict[str, Any], columns: list[str]) -> dict[str, Any]:
+    """Medians, the estimate's 95th percentile and each criterion's rate with its interval."""
+    rows = [dict(zip(columns, r, strict=True)) for r in cell['rows']]
+    n = len(rows)
+    out: dict[str, Any] = {'n': n}
+    for c in columns[1:]:
+        if c.startswith('criterion_'):
+            continue
+        vals = [r[c] for r in rows if r[c] is not None]
+        if c.startswith('omega_ratio'):  # per DOF: the error |omega_hat / peak - 1| of every DOF and seed
+            err = np.abs(np.array(vals, dtype=float) - 1.0) if vals else np.zeros(0)
+            out[c] = (float(np.median(err)), float(np.percentile(err, 95)),
+                      float(np.median(np.array(vals) - 1.0))) if err.size else None
+            continue
+        out[c] = float(np.median(vals)) if vals else None
+    for i in range(len(CRITERIA)):
+        k = sum(1 for r in rows if r[f'criterion_{i}'])
+        out[f'criterion_{i}'] = (k, wilson(k, n))
+    k_all = sum(1 for r in rows if all(r[f'criterion_{i}'] for i in range(len(CRITERIA))))
+    out['all'] = (k_all, wilson(k_all, n))
+    return out
+
+
+def _f(x: float | None, fmt: str) -> str:
+    return '—' if x is None else format(x, fmt)
+
+
+def _mm(x: float | None) -> float | None:
+    return None if x is None else 1000.0 * x
+
+
+def _rate(kw: tuple[int, tuple[float, float]], n: int) -> str:
+    k, (lo, hi) = kw
+    return f'{100.0 * k / n:.1f} % ({100.0 * lo:.1f}–{100.0 * hi:.1f})'
+
+
+def table(data: dict[str, Any], sea: str) -> str:
+    cols = data['columns']
+    lines = ['| observer | seeds | LF position error RMS (mm) | heading error RMS (deg) | bias RMS error ratio | '
+             'wave-band share, position / heading | largest tug thrust-rate RMS (N/s) | its HF share | final position '
+             'error (mm) | final heading error (deg) | wave peak error at 300 s: median / 95th pct (signed median) |',
+             '| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |']
+    crit = ['| observer | ' + ' | '.join(name for name, _ in CRITERIA) + ' | all four |',
+            '| --- |' + ' ---: |' * (len(CRITERIA) + 1)]
+    for variant in VARIANTS:
+        cell = data['cells'].get(f'{sea}|{variant}')
+        if cell is None:
+            continue
+        s = stats(cell, cols)
+        adaptive = variant.endswith('adaptive')
+        o = s['omega_ratio_at_300s']
+        omega = f'{o[0]:.1%} / {o[1]:.1%} ({o[2]:+.1%})' if adaptive and o else '—'
+        lines.append(
+            f"| {variant} | {s['n']} | {_f(_mm(s['observer_rms_position_error_m']), '.2f')} | "
+            f"{_f(s['observer_rms_heading_error_deg'], '.3f')} | {_f(s['bias_rms_error_rel'], '.2f')} | "
+            f"{_f(s['wave_share_position'], '.2f')} / {_f(s['wave_share_heading'], '.2f')} | "
+            f"{s['thrust_rate_max_n_per_s']:.4f} | {s['thrust_hf_share_max']:.2f} | "
+            f"{1000.0 * s['final_position_error_m']:.2f} | {s['final_heading_error_deg']:.3f} | {omega} |")
+        crit.append(f'| {variant} | ' + ' | '.join(_rate(s[f'criterion_{i}'], s['n']) for i in range(len(CRITERIA)))
+                    + f" | {_rate(s['all'], s['n'])} |")
+    return '\n'.join(lines) + '\n\nCriteria met, with the 95 % Wilson interval:\n\n' + '\n'.join(crit) + '\n'
+
+
+SEA_TEXT = {
+    'matched': "dp-tuned's sea: the second-order wave model of eq. (9) at 0.8976 rad/s, the observers' own",
+    'sea-slow': 'a second-order sea at 0.6 rad/s in every DOF (its RMS kept), the observers told 0.8976 rad/s',
+    'sea-fast': 'a second-order sea at 1.2 rad/s in every DOF (its RMS kept), the observers told 0.8976 rad/s',
+    'sea-jonswap': 'a JONSWAP sea (Hs 0.12 m, Tp 7 s, gamma 3.3) as 200 seeded components per DOF',
+    'model-mismatch': "the observers' M 20 % below the ship's and D 20 % above",
+    'gnss-outage': "gnss-outage's fault on dp-tuned: no GNSS position from 800 s to 860 s",
+    'gnss-outliers': "gnss-outliers' fault on dp-tuned: GNSS fixes thrown off by 1 m at random",
+}
+
+
+def render(data: dict[str, Any], figures_dir: Path) -> str:
+    """docs/observers.md from the data alone."""
+    lo, hi = data['band']
+    parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi)]
+    for sea in SEAS:
+        if not any(k.startswith(f'{sea}|') for k in data['cells']):
+            continue
+        parts.append(f'## {sea}\n\n{SEA_TEXT[sea]}.\n\n' + table(data, sea))
+    draw(data, figures_dir)
+    parts.append(FIGURES)
+    return '\n'.join(parts)
+
+
+def draw(data: dict[str, Any], out: Path) -> None:
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    out.mkdir(parents=True, exist_ok=True)
+    lo, hi = data['band']
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
+    for col, sea in enumerate(('matched', 'sea-jonswap')):
+        for variant in ('passive', 'kalman'):
+            f = data['figures'].get(f'{sea}|{variant}')
+            if f is None:
+                continue
+            axes[0][col].loglog(f['omega'], f['psd_north'], label=f"{variant} ({f['seeds']} seeds)")
+            axes[1][col].loglog(f['omega'], f['psd_heading'], label=variant)
+        peak = 0.8976
+        for row in (0, 1):
+            axes[row][col].axvspan(lo * peak, hi * peak, color='0.9', label='wave band' if row == 0 else None)
+            axes[row][col].grid(alpha=0.3, which='both')
+        axes[0][col].set_title(sea)
+        axes[0][col].set_ylabel('north error PSD (m² s/rad)')
+        axes[1][col].set_ylabel('heading error PSD (rad² s/rad)')
+        axes[1][col].set_xlabel('ω (rad/s)')
+        axes[0][col].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / 'observers_spectra.png', dpi=100)
+    plt.close(fig)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 7), sharex=True)
+    for variant in ('passive', 'kalman'):
+        f = data['figures'].get(f'matched|{variant}')
+        if f is None:
+            continue
+        b, bh = np.array(f['b']), np.array(f['b_hat'])
+        for i, name in enumerate(('north (N)', 'east (N)', 'yaw (N m)')):
+            if variant == 'passive':
+                axes[i].plot(f['t'], b[:, i], 'k', label='bias b (truth)')
+            axes[i].plot(f['t'], bh[:, i], label=f'b_hat, {variant}')
+            axes[i].set_ylabel(name)
+            axes[i].grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel('t (s)')
+    fig.suptitle(f"bias tracking in the matched sea, seed {data['first_seed']}")
+    fig.tight_layout()
+    fig.savefig(out / 'observers_bias.png', dpi=100)
+    plt.close(fig)
+
+
+HEAD = """# Observers compared
+
+<!-- generated by `scripts/tugdp observers` from docs/data/observers.json: do not edit -->
+
+The paper's passive observer (Fossen and Strand 1999) beside an extended Kalman filter with the
+same wave and bias models (`observer.kind: kalman`), each with and without the adaptive
+estimate of the wave peak frequency (`observer.adapt_omega`), and the oracle: the same SMC on
+the true state, the floor of what any estimate can give. Every run is `dp-tuned`'s berthing
+with its SMC gains as they are, on seeds from {first} on (never used for tuning).
+
+- **Estimate errors**, from the end of the transient: the LF position error RMS (north and east),
+  the heading error RMS, the bias estimate's RMS error over the bias's RMS.
+- **Wave-band share**: the share of the estimate error's variance at frequencies from {lo} to {hi}
+  times the sea's peak frequency: how much wave motion leaks into the LF estimate.
+- **Tugs**: the largest tug thrust-rate RMS in station keeping and that tug's share of variance
+  above the HF band (`analysis.hf_band_rad_s`).
+- **Wave peak error at 300 s**: |omega_hat / omega_peak - 1| over every DOF and seed: its median,
+  95th percentile and the median of the signed error (its bias).
+- Every figure is a median over the seeds; the criteria are the cores issue's four with the
+  95 % Wilson interval of their rate.
+"""
+
+FIGURES = """## Figures
+
+![Spectra of the estimate errors](figures/observers_spectra.png)
+
+The north and heading estimate errors' spectra (Welch, averaged over seeds) in the matched and
+the JONSWAP seas, the wave band shaded.
+
+![Bias tracking](figures/observers_bias.png)
+
+The bias and each observer's estimate of it in the matched sea on one seed.
+"""
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp observers', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--seeds', type=int, default=200, help='seeds per cell of the mismatched seas (default 200)')
+    ap.add_argument('--matched-seeds', type=int, default=1000, help='seeds per observer in the matched sea')
+    ap.add_argument('--sea', action='append', choices=list(SEAS), help='only these seas (repeatable)')
+    ap.add_argument('--data', type=Path, default=ROOT / 'docs' / 'data' / 'observers.json')
+    ap.add_argument('--doc', type=Path, default=ROOT / 'docs' / 'observers.md')
+    ap.add_argument('--store', type=Path, default=Path('runs') / 'observers' / sweep.STORE_NAME)
+    ap.add_argument('--workers', type=int, help='local worker processes (default: one per core)')
+    ap.add_argument('--render-only', action='store_true', help='render the docs from the data, no runs')
+    a = ap.parse_args(argv)
+    if not a.render_only:
+        todo = [t for t in tasks(a.seeds, a.matched_seeds) if not a.sea or t.args[0] in a.sea]
+        text = json.dumps({sea: [bundled.resolve(n).read_text() for n in SEAS[sea] if n] for sea in SEAS})
+        outcome = sweep.run('observers', one, todo, a.store, sweep.fingerprint(text, COLUMNS), workers=a.workers)
+        if outcome.failed:
+            print(f'tugdp observers: {len(outcome.failed)} runs failed: {sorted(outcome.failed)[:5]}', file=sys.stderr)
+            return 1
+        done = sweep.Store(a.store, 'observers', sweep.with_code(sweep.fingerprint(text, COLUMNS), one)).done()
+        a.data.parent.mkdir(parents=True, exist_ok=True)
+        a.data.write_text(json.dumps(gather(done), allow_nan=False) + '\n')
+    data = json.loads(a.data.read_text())
+    a.doc.write_text(render(data, a.doc.parent / 'figures'))
+    print(f'tugdp observers: {a.doc} from {a.data} ({sum(len(c["rows"]) for c in data["cells"].values())} runs)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
