@@ -24,9 +24,8 @@ and the same for either observer (it uses only y and the LF estimate). docs/obse
 what it reaches in each sea.
 
 Discretisation: over a step h the sample is held; the low-pass takes its exact step
-(z+ = e^(A h) (z - [s, 0]) + [s, 0], a double pole at -lambda), the high-passes and p their exact
-first-order steps,
-theta one Euler step (gamma h is of the order 1e-3). A DOF whose sample is older than
+(z+ = e^(A h) (z - [s, 0]) + [s, 0], a double pole at -lambda), the high-passes and p their
+exact first-order steps, theta one Euler step (gamma h is of the order 1e-3). A DOF whose sample is older than
 `hold_s` (an outage, a gated fix) is frozen; when samples return, its filter restarts at the
 sample and the estimate stays frozen for T_p while the power settles, as at the start.
 """
