@@ -2,29 +2,33 @@
 (beyond the paper, which assumes omega_0 known).
 
 It is a gradient frequency estimator of the family Belleter, Galeazzi and Fossen (2015) verified
-for the wave encounter frequency (after Aranovskiy et al. 2007): the signal is low-passed so
-that its second derivative is known without differentiating it, and omega^2 is fitted on the
-linear regression of a sinusoid, x_ddot = -omega^2 x. The equations implemented, per DOF:
+for the wave encounter frequency (after Aranovskiy et al. 2007): the signal is low-passed by a
+third-order filter, whose states are the filtered signal and its first two derivatives, and
+omega^2 is fitted on the linear regression of a sinusoid, x_ddot = -omega^2 x. The equations
+implemented, per DOF:
 
     d = y - eta_hat                     the measured motion less the LF estimate (heading by ssa)
     s = HP(HP(d)),  HP: u = d - m, m_dot = a omega_hat (d - m)   two first-order high-passes at
                                         a omega_hat: what the LF estimate has not caught up with
                                         (its error, mostly below 0.2 rad/s) is not wave motion
-    x_ddot = lambda^2 (s - x) - 2 lambda x_dot,  lambda = c omega_hat   (critically damped low-pass)
+    (D + lambda)^3 x = lambda^3 s,  lambda = c omega_hat   (a triple pole: x, x_dot, x_ddot its states)
     e = x_ddot + theta_hat x            the regression's residual
     p_dot = (x^2 - p) / T_p             the signal's power, so that the rate is amplitude-free
     theta_hat_dot = -gamma x e / p,     omega_hat = sqrt(theta_hat), projected into [lo, hi]
 
 E[x e] = (theta_hat - theta*) p with theta* = E[x_dot^2] / E[x^2], so theta_hat follows theta*
 at the rate gamma (1/s). theta* is the second spectral moment's frequency of the filtered
-signal: for the plant's own second-order wave response and c = 1 it is the peak exactly (without
-the high-passes); the high-passes pull it a little lower, a JONSWAP spectrum's omega^-5 tail a
-few percent higher. The estimate is of the motion's spectrum, so it is the encounter frequency,
+signal: a sinusoid's frequency exactly, through any filter; for a spread spectrum the filters'
+corners weight it (the high-passes and a JONSWAP spectrum's omega^-5 tail pull it higher, the
+low-pass lower). With c = 1 and a = 0.4 the fixed point lies 1.6 % below the peak of a
+second-order wave response (zeta 0.1, at any peak) and 3.8 % above a JONSWAP sea's (gamma 3.3). x_ddot is a
+state of the filter, not computed from the held sample: the sample's hold delays every state
+alike, so the regression holds at the sample instants. The estimate is of the motion's spectrum, so it is the encounter frequency,
 and the same for either observer (it uses only y and the LF estimate). docs/observers.md gives
 what it reaches in each sea.
 
-Discretisation: over a step h the sample is held; the low-pass takes its exact step
-(z+ = e^(A h) (z - [s, 0]) + [s, 0], a double pole at -lambda), the high-passes and p their
+Discretisation: over a step h the sample is held; the low-pass takes its exact step (w = x - s
+obeys (D + lambda)^3 w = 0: w = e^(-lambda t) (c0 + c1 t + c2 t^2)), the high-passes and p their
 exact first-order steps, theta one Euler step (gamma h is of the order 1e-3). A DOF whose sample is older than
 `hold_s` (an outage, a gated fix) is frozen; when samples return, its filter restarts at the
 sample and the estimate stays frozen for T_p while the power settles, as at the start.
@@ -69,7 +73,7 @@ class WaveFrequencyEstimator:
         """Back to omega_0, nothing measured yet."""
         self.omega = self.omega_0.copy()
         self._theta = [float(w) ** 2 for w in self.omega_0]
-        self._z = [[0.0, 0.0] for _ in range(3)]  # the low-pass [x, x_dot] per DOF
+        self._z = [[0.0, 0.0, 0.0] for _ in range(3)]  # the low-pass [x, x_dot, x_ddot] per DOF
         self._m = [[0.0, 0.0] for _ in range(3)]  # the two high-passes' states per DOF
         self._p = [0.0, 0.0, 0.0]
         self._y = [0.0, 0.0, 0.0]  # the last fresh sample per DOF
@@ -87,7 +91,7 @@ class WaveFrequencyEstimator:
                 self._y[i], self._age[i] = float(y[i]), 0.0
                 if restart:  # the first sample, or the first after an outage: the filters start at rest on it
                     self._m[i] = [self._d(i, eta_hat), 0.0]
-                    self._z[i] = [0.0, 0.0]
+                    self._z[i] = [0.0, 0.0, 0.0]
                     self._p[i], self._settle[i] = 0.0, self.power_s
             else:
                 self._age[i] += h
@@ -102,12 +106,7 @@ class WaveFrequencyEstimator:
             m[1] += a_h * (u - m[1])
             s = u - m[1]
             lam = self.filter_ratio * wh
-            x, v = self._z[i][0] - s, self._z[i][1]
-            g = math.exp(-lam * h)  # e^(A h) of x_ddot = -lam^2 x - 2 lam x_dot
-            x, v = g * ((1.0 + lam * h) * x + h * v), g * (-lam * lam * h * x + (1.0 - lam * h) * v)
-            x += s
-            self._z[i] = [x, v]
-            acc = lam * lam * (s - x) - 2.0 * lam * v
+            x, acc = self._low_pass(i, s, lam, h)
             self._p[i] += a_p * (x * x - self._p[i])
             if self._settle[i] > 0.0:
                 self._settle[i] -= h
@@ -118,6 +117,18 @@ class WaveFrequencyEstimator:
                 self._theta[i] = min(max(th, lo2), hi2)
             self.omega[i] = math.sqrt(self._theta[i])
         return self.omega.copy()
+
+    def _low_pass(self, i: int, s: float, lam: float, h: float) -> tuple[float, float]:
+        """DOF i's third-order low-pass over h with s held, exactly; returns x and x_ddot."""
+        x, v, a = self._z[i]
+        c0 = x - s  # w = x - s, w(t) = e^(-lam t) (c0 + c1 t + c2 t^2)
+        c1 = v + lam * c0
+        c2 = 0.5 * (a - lam * lam * c0 + 2.0 * lam * c1)
+        g = math.exp(-lam * h)
+        p = c0 + c1 * h + c2 * h * h
+        dp = c1 + 2.0 * c2 * h
+        self._z[i] = [s + g * p, g * (dp - lam * p), g * (lam * lam * p - 2.0 * lam * dp + 2.0 * c2)]
+        return self._z[i][0], self._z[i][2]
 
     def _d(self, i: int, eta_hat: Vec) -> float:
         d = self._y[i] - float(eta_hat[i])
