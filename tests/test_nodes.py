@@ -441,3 +441,30 @@ def test_unacknowledged_exit_diagnostics_are_judged_by_what_the_recorder_recorde
     assert 'observer: exited with code 1' in system.exit_problem(system.procs['observer'], 1)
     problems = system.unconfirmed_problems()
     assert len(problems) == 1 and problems[0].startswith('smc: exited with code 1') and 'not in the bag' in problems[0]
+
+
+def test_an_adaptive_kalman_filter_in_a_jonswap_sea_runs_as_nodes_equal_to_in_process(tmp_path: Path) -> None:
+    """The other observer, its wave model following its estimate, in the sea of components: the
+    node system's every data topic equals the in-process loop's, message for message."""
+    sc = tmp_path / 'kalman-jonswap.yaml'
+    sc.write_text('extends: sea-jonswap\n'
+                  'meta:\n'
+                  '  name: {value: kalman-jonswap, source: ours, reason: "test"}\n'
+                  '  description: {value: "sea-jonswap, the adaptive Kalman filter", source: ours, reason: "test"}\n'
+                  'overrides:\n'
+                  '  observer.kind: {value: kalman, source: ours, reason: "test"}\n'
+                  '  observer.adapt_omega: {value: true, source: ours, reason: "test"}\n')
+    env = dict(os.environ)
+    common = ('--scenario', str(sc), '--seed', str(SEED), '--duration', str(DURATION_S))
+    finished(tugdp_run(env, *common, '--out', str(tmp_path / 'nodes')))
+    finished(tugdp_run(env, *common, '--in-process', '--out', str(tmp_path / 'inproc')))
+    a, b = messages(tmp_path / 'nodes' / 'bag'), messages(tmp_path / 'inproc' / 'bag')
+    for (_, ma), (_, mb) in zip(a['/ship/state'], b['/ship/state'], strict=True):
+        assert np.max(np.abs(ma.xi - mb.xi)) <= 1e-9 and np.max(np.abs(ma.eta - mb.eta)) <= 1e-9
+    for topic in ('/sensors/measurement', '/observer/state', '/control/wrench', '/tugs/command', '/tugs/status'):
+        assert len(a[topic]) == len(b[topic]) == round(DURATION_S / 0.1) + 1, topic
+        for (ta, ma), (tb, mb) in zip(a[topic], b[topic], strict=True):
+            assert ta == tb and repr(ma) == repr(mb), (topic, ta)
+    omega = np.array([m.omega_hat for _, m in a['/observer/state']])
+    assert np.array_equal(omega[0], [0.8976] * 3) and not np.array_equal(omega[-1], omega[0])  # it adapted
+    assert len(a['/observer/state'][-1][1].covariance) == 15

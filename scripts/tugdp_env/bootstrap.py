@@ -248,6 +248,10 @@ def runtime_env(system: bool) -> dict[str, str]:
     env = dict(item.split('=', 1) for item in out.stdout.decode().split('\0') if '=' in item)
     # The bootstrap itself (scripts/tugdp_env) imports as a package; the tools are installed (tugdp_dev).
     env['PYTHONPATH'] = os.pathsep.join(p for p in (str(ROOT / 'scripts'), env.get('PYTHONPATH', '')) if p)
+    # One BLAS thread a process: every matrix here is 19 x 19 or smaller, and a threaded BLAS on
+    # a busy machine spins (the Kalman filter's step went from 0.14 to 1.6 ms with both cores taken)
+    for name in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS'):
+        env.setdefault(name, '1')
     return loopback_env(env)
 
 

@@ -27,6 +27,9 @@ same run on the same machine; the in-process loop; the allocator against scipy's
                 target (`death_exit_max_s`); --death-only measures this alone
     live view   --live-only (tugdp_dev.bench_live): the lockstep with the live view on and a
                 viewer taking every channel over the same run without (`live_slowdown`)
+    observers   --observers-only (tugdp_dev.bench_observers): an observer step in process, the
+                Kalman filter over the passive observer, each with and without the adaptive
+                wave peak estimate (`kalman_over_passive`, `kalman_over_passive_adaptive`)
     sweep       --sweep-only (tugdp_dev.bench_sweep): the sweep layer's task alone (x real time,
                 where its step goes), tasks/s on 1 and 2 workers against a plain process pool,
                 a two-node Dask cluster in network namespaces against the same seeds run locally;
@@ -66,7 +69,7 @@ from tugdp_allocation import build as allocation_build
 from tugdp_analysis import bagseries, replay, sweep
 from tugdp_core import graph as topics
 from tugdp_core import scenario
-from tugdp_dev import bench_doc, bench_live, bench_sweep, bench_tugs, benchrun, hosts, ring, skeleton
+from tugdp_dev import bench_doc, bench_live, bench_observers, bench_sweep, bench_tugs, benchrun, hosts, ring, skeleton
 from tugdp_ros.convert import message_class
 from tugdp_sim import bag, bundled
 
@@ -368,6 +371,8 @@ def parser() -> argparse.ArgumentParser:
                     help='only the live view\'s cost: the lockstep with --live and a viewer taking every channel '
                          'over the same run without (tugdp_dev.bench_live; with --doc into docs/data/'
                          'live_bench.json and docs/visualisation.md)')
+    ap.add_argument('--observers-only', action='store_true',
+                    help='only the observer step: the Kalman filter over the passive observer (bench_observers)')
     ap.add_argument('--sweep-only', action='store_true',
                     help='only the sweep layer: the task alone and where its step goes, tasks/s on 1 and 2 workers '
                          'against a plain process pool, a two-node cluster in network namespaces '
@@ -393,6 +398,17 @@ def tugs_only(sc: scenario.Scenario, args: argparse.Namespace) -> int:
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(json.dumps(r, indent=2) + '\n')
     print(bench_tugs.line(r))
+    print(f'tugdp bench: wrote {target}', file=sys.stderr)
+    return 0
+
+
+def observers_only(sc: scenario.Scenario, args: argparse.Namespace) -> int:
+    """--observers-only (tugdp_dev.bench_observers): measured and written."""
+    target = args.out or Path('runs') / f'bench-observers-{time.strftime("%Y%m%dT%H%M%S")}.json'
+    r = bench_observers.measure(sc, steps=300 if args.quick else 3000, repeats=1 if args.quick else 5)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps({'scenario': sc.name, **r}, indent=2) + '\n')
+    print(bench_observers.line(r))
     print(f'tugdp bench: wrote {target}', file=sys.stderr)
     return 0
 
@@ -575,6 +591,8 @@ def main(argv: list[str] | None = None) -> int:
         return tugs_only(sc, args)
     if args.live_only:
         return live_only(sc, args)
+    if args.observers_only:
+        return observers_only(sc, args)
     if args.death_only:
         return alone(sc.name, out, 'death', lambda work: node_death(sc, work, death_runs), bench_doc.death_line,
                      args.doc)

@@ -30,7 +30,8 @@ CONTENT = {
                           '[m, m, rad], `measurement_used`, `position_rejected`, `rejected_total`, '
                           '`since_position_fix_s` (s), `covariance` (the diagonal of P over [xi, eta, b, nu] '
                           'for observer.kind kalman; empty for the passive observer, which has none), '
-                          '`omega_hat` [rad/s] (the wave peak frequency its wave model holds; 0: none)',
+                          '`omega_hat` [rad/s] (the wave peak frequency its wave model holds: observer.omega_0, '
+                          'or its estimate with observer.adapt_omega; 0: none)',
     graph.REFERENCE: '`eta_d` [m, m, rad], `eta_d_dot` [m/s, m/s, rad/s], `eta_d_ddot` [m/s^2, m/s^2, rad/s^2], NED',
     graph.WRENCH: 'demanded tau_c: `wrench.force.x` X (N), `wrench.force.y` Y (N), `wrench.torque.z` N (N m), body; '
                   'the other three components 0',

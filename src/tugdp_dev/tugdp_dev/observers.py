@@ -140,7 +140,7 @@ SEA_TEXT = {
 def render(data: dict[str, Any], figures_dir: Path) -> str:
     """docs/observers.md from the data alone."""
     lo, hi = data['band']
-    parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi)]
+    parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi), findings(data)]
     for sea in SEAS:
         if not any(k.startswith(f'{sea}|') for k in data['cells']):
             continue
@@ -148,6 +148,37 @@ def render(data: dict[str, Any], figures_dir: Path) -> str:
     draw(data, figures_dir)
     parts.append(FIGURES)
     return '\n'.join(parts)
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return '—' if a is None or b is None else f'{a / b:.2f}'
+
+
+def findings(data: dict[str, Any]) -> str:
+    """The headline numbers, from the data: what each observer asks of the tugs against the
+    oracle, in each sea, and what the adaptive estimate changes."""
+    cols = data['columns']
+
+    def med(sea: str, variant: str, col: str) -> float | None:
+        cell = data['cells'].get(f'{sea}|{variant}')
+        return None if cell is None else stats(cell, cols)[col]
+
+    n = {k: len(c['rows']) for k, c in data['cells'].items()}
+    lines = ['## Findings', '',
+             f"Seeds per cell: {min(n.values())} to {max(n.values())} (the comparison's design: 1000 per observer "
+             'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it).',
+             '', '| sea | oracle (N/s) | passive / oracle | kalman / oracle | passive adaptive / passive | '
+             'kalman adaptive / kalman |', '| --- | ---: | ---: | ---: | ---: | ---: |']
+    for sea in SEAS:
+        rate = {v: med(sea, v, 'thrust_rate_max_n_per_s') for v in VARIANTS}
+        if rate['oracle'] is None or rate['passive'] is None or rate['kalman'] is None:
+            continue
+        cells = (_ratio(rate['passive'], rate['oracle']), _ratio(rate['kalman'], rate['oracle']),
+                 _ratio(rate['passive adaptive'], rate['passive']), _ratio(rate['kalman adaptive'], rate['kalman']))
+        lines.append(f"| {sea} | {rate['oracle']:.4f} | " + ' | '.join(cells) + ' |')
+    lines += ['', 'The largest tug thrust-rate RMS in station keeping (median over seeds): what the estimate costs '
+              'the tugs, as multiples of the oracle\'s, and what the adaptive estimate changes.', '']
+    return '\n'.join(lines)
 
 
 def draw(data: dict[str, Any], out: Path) -> None:

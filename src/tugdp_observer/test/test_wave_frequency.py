@@ -83,10 +83,10 @@ def test_it_holds_through_an_outage_and_settles_again_after() -> None:
     y = 0.03 * np.cos(0.6 * t[:, None]) * np.ones(3)
     est = estimator()
     feed(est, y[:3000])
-    for k in range(3000, 3011):  # the held sample is used for hold_s (1 s), as between fixes
+    for _ in range(3000, 3011):  # the held sample is used for hold_s (1 s), as between fixes
         est.step(np.zeros(3), np.zeros(3), np.zeros(3), H)
     before = est.omega.copy()
-    for k in range(3011, 4000):  # then nothing moves for the rest of 100 s without a sample
+    for _ in range(3011, 4000):  # then nothing moves for the rest of 100 s without a sample
         est.step(np.zeros(3), np.zeros(3), np.zeros(3), H)
     assert np.array_equal(est.omega, before)
     after = [est.step(y[k], np.ones(3), np.zeros(3), H).copy() for k in range(4000, 4299)]

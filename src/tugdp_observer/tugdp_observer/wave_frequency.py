@@ -21,17 +21,18 @@ at the rate gamma (1/s). theta* is the second spectral moment's frequency of the
 signal: a sinusoid's frequency exactly, through any filter; for a spread spectrum the filters'
 corners weight it (the high-passes and a JONSWAP spectrum's omega^-5 tail pull it higher, the
 low-pass lower). With c = 1 and a = 0.4 the fixed point lies 1.6 % below the peak of a
-second-order wave response (zeta 0.1, at any peak) and 3.8 % above a JONSWAP sea's (gamma 3.3). x_ddot is a
-state of the filter, not computed from the held sample: the sample's hold delays every state
-alike, so the regression holds at the sample instants. The estimate is of the motion's spectrum, so it is the encounter frequency,
-and the same for either observer (it uses only y and the LF estimate). docs/observers.md gives
-what it reaches in each sea.
+second-order wave response (zeta 0.1, at any peak) and 3.8 % above a JONSWAP sea's (gamma 3.3).
+x_ddot is a state of the filter, not computed from the held sample: the sample's hold delays
+every state alike, so the regression holds at the sample instants. The estimate is of the
+motion's spectrum, so it is the encounter frequency, and the same for either observer (it uses
+only y and the LF estimate). docs/observers.md gives what it reaches in each sea.
 
 Discretisation: over a step h the sample is held; the low-pass takes its exact step (w = x - s
-obeys (D + lambda)^3 w = 0: w = e^(-lambda t) (c0 + c1 t + c2 t^2)), the high-passes and p their
-exact first-order steps, theta one Euler step (gamma h is of the order 1e-3). A DOF whose sample is older than
-`hold_s` (an outage, a gated fix) is frozen; when samples return, its filter restarts at the
-sample and the estimate stays frozen for T_p while the power settles, as at the start.
+obeys (D + lambda)^3 w = 0: w = e^(-lambda t) (c0 + c1 t + c2 t^2)), the high-passes and p
+their exact first-order steps, theta one Euler step (gamma h is of the order 1e-3). A DOF whose
+sample is older than `hold_s` (an outage, a gated fix) is frozen; when samples return, its
+filter restarts at the sample and the estimate stays frozen for T_p while the power settles,
+as at the start.
 """
 from __future__ import annotations
 
