@@ -25,6 +25,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -373,6 +374,25 @@ class ProgressListener:
         self.tool.close()
 
 
+CLOSE_S = 5.0  # the longest the listener's node may take to close (s)
+
+
+def close_within(close: Callable[[], None], timeout_s: float) -> bool:
+    """Run close() on a daemon thread; False if it has not returned within timeout_s (s). Fast
+    DDS can block deleting a writer whose reader's process was killed while it held the shared
+    memory port's lock: the launcher must still end (its process exit ends the thread)."""
+    done = threading.Event()
+
+    def run() -> None:
+        try:
+            close()
+        finally:
+            done.set()
+
+    threading.Thread(target=run, name='close', daemon=True).start()
+    return done.wait(timeout_s)
+
+
 def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_timeout_s: float = 60.0,
               interrupted: Callable[[], bool] = lambda: False, placement: Placement | None = None,
               make_listener: MakeListener | None = None, actions: list[ClockAction] | None = None
@@ -409,7 +429,10 @@ def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_
         raise
     finally:
         system.kill_all()
-        listener.close()
+        if not close_within(listener.close, CLOSE_S):
+            events['listener_close_stuck'] = True
+            print(f'tugdp run: note: the progress listener did not close within {CLOSE_S:g} s (a DDS writer '
+                  'waiting on a killed process); it is left to the process exit', file=sys.stderr, flush=True)
         events['stopped_wall'] = time.time()
         events['stop_walls'] = system.exit_walls
         events['stale_dds_removed_after'] = clean_domain(env)  # what killed or cut processes left
