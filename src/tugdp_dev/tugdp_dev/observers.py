@@ -166,7 +166,8 @@ def findings(data: dict[str, Any]) -> str:
     n = {k: len(c['rows']) for k, c in data['cells'].items()}
     lines = ['## Findings', '',
              f"Seeds per cell: {min(n.values())} to {max(n.values())} (the comparison's design: 1000 per observer "
-             'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it).',
+             'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it while '
+             'the method\'s code is unchanged).',
              '', '| sea | oracle (N/s) | passive / oracle | kalman / oracle | passive adaptive / passive | '
              'kalman adaptive / kalman |', '| --- | ---: | ---: | ---: | ---: | ---: |']
     for sea in SEAS:
