@@ -246,8 +246,9 @@ with its SMC gains as they are, on seeds from {first} on (never used for tuning)
   above the HF band (`analysis.hf_band_rad_s`).
 - **Wave peak error at 300 s**: |omega_hat / omega_peak - 1| over every DOF and seed: its median,
   95th percentile and the median of the signed error (its bias).
-- Every figure is a median over the seeds; the criteria are the cores issue's four with the
-  95 % Wilson interval of their rate.
+- Every figure is a median over the seeds; the criteria are the berthing's four (those of
+  `scripts/tugdp montecarlo`: final position and heading, the tugs' bounds, the observer's
+  error against the measurement's) with the 95 % Wilson interval of their rate.
 """
 
 FIGURES = """## Figures
