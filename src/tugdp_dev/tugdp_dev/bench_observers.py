@@ -25,7 +25,7 @@ KINDS = {'passive': ('passive', False), 'passive adaptive': ('passive', True), '
 def measure(sc: scenario.Scenario, steps: int = 3000, repeats: int = 5) -> dict[str, Any]:
     h = float(sc['run.control_period_s'])
     run = closed_loop.simulate(sc, duration_s=steps * h,
-                               record=('y', 'position_valid', 'heading_valid', 'force_delivered', 'tau_delivered'))
+                               record=('y', 'position_valid', 'heading_valid', 'tau_delivered'))
     s = run.series
     inputs = [(s['y'][k], bool(s['position_valid'][k]), bool(s['heading_valid'][k]), s['tau_delivered'][k])
               for k in range(1, steps + 1)]

@@ -279,11 +279,13 @@ def main(argv: list[str] | None = None) -> int:
     if not a.render_only:
         todo = [t for t in tasks(a.seeds, a.matched_seeds) if not a.sea or t.args[0] in a.sea]
         text = json.dumps({sea: [bundled.resolve(n).read_text() for n in SEAS[sea] if n] for sea in SEAS})
-        outcome = sweep.run('observers', one, todo, a.store, sweep.fingerprint(text, COLUMNS), workers=a.workers)
+        inputs = sweep.fingerprint(text, COLUMNS)
+        outcome = sweep.run('observers', one, todo, a.store, inputs, workers=a.workers)
         if outcome.failed:
             print(f'tugdp observers: {len(outcome.failed)} runs failed: {sorted(outcome.failed)[:5]}', file=sys.stderr)
             return 1
-        done = sweep.Store(a.store, 'observers', sweep.with_code(sweep.fingerprint(text, COLUMNS), one)).done()
+        # every result the store holds (also other seas' than --sea's), for the data file
+        done = sweep.Store(a.store, 'observers', sweep.with_code(inputs, one)).done()
         a.data.parent.mkdir(parents=True, exist_ok=True)
         a.data.write_text(json.dumps(gather(done), allow_nan=False) + '\n')
     data = json.loads(a.data.read_text())

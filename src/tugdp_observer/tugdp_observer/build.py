@@ -62,8 +62,8 @@ def estimator_of(c: ObserverConfig) -> WaveFrequencyEstimator | None:
 
 
 def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:
-    M = np.array(c.ship.M, dtype=float) * c.M_scale if c.M_scale != 1.0 else np.array(c.ship.M, dtype=float)
-    D = np.array(c.ship.D, dtype=float) * c.D_scale if c.D_scale != 1.0 else np.array(c.ship.D, dtype=float)
+    M = np.array(c.ship.M, dtype=float) * c.M_scale  # x 1.0 is exact: the ship's own, to the bit
+    D = np.array(c.ship.D, dtype=float) * c.D_scale
     if c.kind == 'kalman':
         noise = KalmanNoise(np.array(c.sigma_w, dtype=float), np.array(c.Psi, dtype=float), c.gnss_sigma_m,
                             math.radians(c.gyro_sigma_deg), c.q_scale, c.r_scale)

@@ -31,7 +31,6 @@ from tugdp_core.vessel import bias_dynamics, wave_matrix
 from tugdp_observer.wave_frequency import WaveFrequencyEstimator
 
 N_STATE = 15  # [xi_hat (6), eta_hat (3), b_hat (3), nu_hat (3)]
-_I3 = np.arange(3)
 
 
 @dataclass(frozen=True)
@@ -171,19 +170,12 @@ class PassiveObserver:
 
     def _set_wave(self, omega: Vec) -> None:
         """The wave model and the gains for a peak omega (rad/s), by ObserverGains.at's rule,
-        written into the linear form's matrices in place (the adaptive estimate moves it every
-        step); at the designed omega_0 they are the design's own, to the bit."""
+        written into the linear form's matrices."""
         omega = np.array(omega, dtype=float)
         if np.array_equal(omega, self.omega_hat):
             return
         self.omega_hat = omega
-        g = self.gains
-        if np.array_equal(omega, g.omega_0):
-            self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9] = g.Omega, g.K1, g.K2
-        else:
-            i, wc, dz = _I3, omega * (g.omega_c / g.omega_0), g.zeta_n - g.zeta
-            self._A0[i + 3, i], self._A0[i + 3, i + 3] = -omega * omega, -2.0 * g.zeta * omega
-            self._K123[i, i], self._K123[i + 3, i], self._K123[i + 6, i] = -2.0 * dz * wc / omega, 2.0 * omega * dz, wc
+        self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9] = self.gains.at(omega)
         self._Omega, self._K1, self._K2 = self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9]
 
     def _reset_counters(self) -> None:
