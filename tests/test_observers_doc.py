@@ -13,6 +13,7 @@ from tugdp_dev.observer_task import FIRST_SEED, SEAS, VARIANTS
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / 'docs' / 'data' / 'observers.json'
+TUNING = ROOT / 'docs' / 'data' / 'observer_tuning.json'
 
 
 @pytest.fixture(scope='module')
@@ -21,7 +22,8 @@ def data() -> dict:
 
 
 def test_the_document_is_its_data_rendered(data: dict, tmp_path: Path) -> None:
-    assert (ROOT / 'docs' / 'observers.md').read_text() == observers.render(data, tmp_path)
+    tuning = json.loads(TUNING.read_text())
+    assert (ROOT / 'docs' / 'observers.md').read_text() == observers.render(data, tmp_path, tuning)
     assert {p.name for p in tmp_path.iterdir()} == {'observers_spectra.png', 'observers_bias.png'}
 
 
@@ -37,3 +39,37 @@ def test_every_cell_runs_consecutive_unseen_seeds_and_its_flags_agree_with_its_n
             assert r['criterion_0'] == (r['final_position_error_m'] <= POSITION_CRITERION_M), (key, r['seed'])
             assert r['criterion_1'] == (r['final_heading_error_deg'] <= HEADING_CRITERION_DEG), (key, r['seed'])
             assert (r['observer_rms_position_error_m'] is None) == (variant == 'oracle')
+
+
+def test_dp_tuned_holds_each_observers_tuned_knobs_and_runs_the_compared_observer() -> None:
+    """What the tuning chose is what dp-tuned states, for both observers (kind picks one), and
+    dp-tuned's observer is one of the compared variants."""
+    from tugdp_dev import observer_tuning
+    from tugdp_dev.observer_task import dp_tuned_variant
+    from tugdp_sim import bundled
+    tuned = bundled.load('dp-tuned')
+    tuning = json.loads(TUNING.read_text())
+    assert set(tuning['studies']) == set(observer_tuning.SPECS)
+    for observer, st in tuning['studies'].items():
+        spec, stated = observer_tuning.SPECS[observer]
+        assert st['space'] == {k: list(v) for k, v in spec.space.items()} and st['stated'] == stated
+        # the same trials each, the chosen one a trial of the study
+        assert len(st['trials']) == 1 + st['config']['trials'] == 1 + observer_tuning.STUDY['trials']
+        assert st['chosen'] in {t['number'] for t in st['trials']} and st['changes'] == spec.changes(st['params'])
+        for k, v in st['changes'].items():
+            if k in ('observer__kind', 'observer__adapt_omega'):
+                continue
+            assert tuned[k.replace('__', '.')] == pytest.approx(v, rel=1e-12), (observer, k)
+    ys = tuning['yaw_scan']
+    assert [r['yaw'] for r in ys['grid']] == list(observer_tuning.YAW_GRID)
+    assert ys['chosen'] == max(r['yaw'] for r in ys['grid'] if r['feasible']
+                               and r['values'][1] <= observer_tuning.CHOICE_RATE)
+    for k, v in ys['changes'].items():
+        assert tuned[k.replace('__', '.')] == v
+    assert tuned['observer.kind'] == observer_tuning.SCANNED
+    assert dp_tuned_variant() in VARIANTS
+
+
+def test_the_comparison_ran_on_dp_tuned_as_it_is(data: dict) -> None:
+    """The data's controller and observer knobs are dp-tuned's: a retune reruns the comparison."""
+    assert data['base'] == observers.base()

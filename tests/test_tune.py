@@ -7,6 +7,7 @@ Short studies (6 trials of 400 s runs, station keeping judged from 200 s), so th
 is the test's own: the runs have not berthed by 400 s."""
 from __future__ import annotations
 
+import dataclasses
 import sqlite3
 from pathlib import Path
 from typing import Any
@@ -26,10 +27,10 @@ BOUNDS = {'final_position': ('final_position_error_m', 6.0), 'final_heading': ('
           'saturation': ('tug_saturation_fraction', 0.0)}
 
 
-def study(where: Path, session: tuple[Any, str], fresh: bool = True) -> dict[str, Any]:
+def study(where: Path, session: tuple[Any, str], fresh: bool = True, spec: tune.Spec = tune.GAINS) -> dict[str, Any]:
     where.mkdir(parents=True, exist_ok=True)
     return tune.search(f'sqlite:///{where / "study.sqlite"}', where / sweep.STORE_NAME, session, CONFIG,
-                       fresh=fresh, extra=SHORT, seeded=SEEDED)
+                       fresh=fresh, extra=SHORT, seeded=SEEDED, spec=spec)
 
 
 @pytest.fixture(scope='module')
@@ -39,10 +40,9 @@ def session() -> Any:
 
 
 def test_constraints_are_stored_per_trial_and_the_front_is_feasible_and_non_dominated(
-        tmp_path: Path, session: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+        tmp_path: Path, session: Any) -> None:
     import optuna
-    monkeypatch.setattr(tune, 'CONSTRAINTS', BOUNDS)
-    found = study(tmp_path, session)
+    found = study(tmp_path, session, spec=dataclasses.replace(tune.GAINS, constraints=BOUNDS))
     trials = found['trials']
     assert len(trials) == len(SEEDED) + CONFIG['trials'] and found['failed'] == 0
     assert [t['params'] for t in trials[:len(SEEDED)]] == SEEDED  # the queued points come first

@@ -191,6 +191,8 @@ SPEC: dict[str, Key] = {
                             lo=0.0, lo_open=True, legacy=1.0),
     'observer.r_scale': Key('float', "kalman: scale of its measurement noise (the sensors' stated noise)", lo=0.0,
                             lo_open=True, legacy=1.0),
+    'observer.q_bias_scale': Key('float', "kalman: scale of its bias process noise on top of q_scale (bias.Psi^2 "
+                                 'x q_scale x this)', lo=0.0, lo_open=True, legacy=1.0),
     'observer.gate_confidence': Key('float', 'kalman: chi-square confidence of the GNSS gate on the normalised '
                                     'position innovation (2 degrees of freedom), < 1', lo=0.0, lo_open=True,
                                     legacy=0.9999),

@@ -34,6 +34,14 @@ VARIANTS: dict[str, dict[str, Any]] = {
     'kalman adaptive': {'observer__kind': 'kalman', 'observer__adapt_omega': True},
     'oracle': {},  # the SMC on the true state: the floor
 }
+
+
+def dp_tuned_variant() -> str:
+    """The variant whose observer dp-tuned runs."""
+    sc = bundled.load('dp-tuned')
+    return next(v for v, ch in VARIANTS.items() if ch and all(sc[k.replace('__', '.')] == x for k, x in ch.items()))
+
+
 OBSERVER_COLUMNS = ('observer_rms_position_error_m', 'observer_rms_heading_error_deg', 'bias_rms_error_rel',
                     'wave_share_position', 'wave_share_heading', 'omega_ratio_at_300s', 'omega_ratio_at_end')
 COLUMNS = ('seed', 'final_position_error_m', 'final_heading_error_deg', 'thrust_rate_max_n_per_s',

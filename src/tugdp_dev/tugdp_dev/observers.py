@@ -19,20 +19,32 @@ from typing import Any
 import numpy as np
 
 from tugdp_analysis import sweep
-from tugdp_dev import checkout
+from tugdp_core import scenario
+from tugdp_dev import checkout, observer_tuning, tune
 from tugdp_dev.montecarlo import CRITERIA, wilson
-from tugdp_dev.observer_task import BAND, COLUMNS, FIRST_SEED, SEAS, VARIANTS, one
+from tugdp_dev.observer_task import BAND, COLUMNS, FIRST_SEED, SEAS, VARIANTS, cell_scenario, dp_tuned_variant, one
 from tugdp_sim import bundled
 
 ROOT = checkout.ROOT
+TUNING = ROOT / 'docs' / 'data' / 'observer_tuning.json'
+
+
 def tasks(seeds: int, matched_seeds: int) -> list[sweep.Task]:
-    out = []
+    """Every cell's runs, seed by seed across the cells, so that a sweep stopped half-way leaves
+    every cell with about as many seeds (the matched sea's observers and dp-tuned's own
+    observer go on to matched_seeds)."""
+    sizes: dict[tuple[str, str], int] = {}
+    ours = dp_tuned_variant()
     for sea in SEAS:
-        n = matched_seeds if sea == 'matched' else seeds
         for variant in VARIANTS:
             # the adaptive estimate in the matched sea: the baseline of the mismatched ones
-            n_cell = seeds if sea == 'matched' and variant.endswith('adaptive') else n
-            for seed in range(FIRST_SEED, FIRST_SEED + n_cell):
+            big = sea == 'matched' and (not variant.endswith('adaptive') or variant == ours)
+            sizes[sea, variant] = matched_seeds if big else seeds
+    out = []
+    for i in range(max(sizes.values())):
+        for (sea, variant), n in sizes.items():
+            if i < n:
+                seed = FIRST_SEED + i
                 out.append(sweep.Task(f'{sea}|{variant}|{seed}', (sea, variant, seed), f'{sea} {variant} seed {seed}'))
     return out
 
@@ -48,8 +60,22 @@ def gather(results: dict[str, Any]) -> dict[str, Any]:
         cell['rows'].append([r[c] for c in COLUMNS])
         if 'figure' in r:
             figures.setdefault(f'{sea}|{variant}', []).append(r['figure'])
-    return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'cells': cells,
+    for cell in cells.values():  # each cell's seeds from FIRST_SEED without a gap (a sweep stopped mid-way)
+        seeds = [r[0] for r in cell['rows']]
+        n = next((i for i, s in enumerate(seeds) if s != FIRST_SEED + i), len(seeds))
+        cell['rows'] = cell['rows'][:n]
+    return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'base': base(), 'cells': cells,
             'figures': {k: mean_figure(v) for k, v in figures.items()}}
+
+
+BASE_KEYS = ('smc.Lambda', 'smc.G', 'allocation.preload_n', 'observer.K4', 'observer.K3', 'observer.zeta_n',
+             'observer.q_scale', 'observer.q_bias_scale', 'observer.r_scale')
+
+
+def base() -> dict[str, Any]:
+    """What the runs share of dp-tuned: its SMC, preload and each observer's own knobs."""
+    sc = bundled.load('dp-tuned')
+    return {k: sc[k] for k in BASE_KEYS}
 
 
 def mean_figure(figs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -137,10 +163,17 @@ SEA_TEXT = {
 }
 
 
-def render(data: dict[str, Any], figures_dir: Path) -> str:
-    """docs/observers.md from the data alone."""
+def render(data: dict[str, Any], figures_dir: Path, tuning: dict[str, Any] | None = None) -> str:
+    """docs/observers.md from the data alone (the comparison's and the tuning's)."""
     lo, hi = data['band']
-    parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi), findings(data)]
+    b = data['base']
+    knobs = (f"SMC Lambda = G = {b['smc.Lambda']}, preload {b['allocation.preload_n']:g} N; passive K4 = "
+             f"{b['observer.K4']}, K3 = {b['observer.K3']}, zeta_n = {b['observer.zeta_n']}; Kalman q_scale "
+             f"{b['observer.q_scale']:g}, q_bias_scale {b['observer.q_bias_scale']:g}, "
+             f"r_scale {b['observer.r_scale']:g}")
+    parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi, knobs=knobs), findings(data)]
+    if tuning is not None:
+        parts.append(tuning_text(tuning))
     for sea in SEAS:
         if not any(k.startswith(f'{sea}|') for k in data['cells']):
             continue
@@ -180,6 +213,65 @@ def findings(data: dict[str, Any]) -> str:
     lines += ['', 'The largest tug thrust-rate RMS in station keeping (median over seeds): what the estimate costs '
               'the tugs, as multiples of the oracle\'s, and what the adaptive estimate changes.', '']
     return '\n'.join(lines)
+
+
+TUNING_TEXT = """## Tuning
+
+Each observer's own knobs got the same Optuna study (`scripts/tugdp observers --tune`, the kind
+of `scripts/tugdp tune`): {trials} trials each ({stated}, then {sampled} from a TPE sampler in
+seeded batches of {batch}), 1500 s runs of `dp-tuned` on the tuning seed {seed} with its preload,
+its SMC as the gain study of docs/reproduction.md left it (Lambda = G = {base_smc} 1/s) and the
+adaptive wave peak estimate on. Objectives: the RMS position error
+against the reference and the largest tug thrust-rate RMS in station keeping. Constraints (the
+targets' medians): {constraints}. The chosen point: the least error on the front at most {rate:g}
+N/s (the target 0.0025 N/s less 20 % for unseen seeds), else the quietest point of the front.
+`r_scale` is not searched: scaling Q and R together leaves the Kalman gain unchanged.
+
+| observer | knob | search space | as stated | chosen |
+| --- | --- | --- | ---: | ---: |
+{rows}
+
+| observer | trials (feasible) | front | chosen trial | its error (mm) | its thrust rate (N/s) | as stated: \
+error (mm), rate (N/s) |
+| --- | ---: | ---: | ---: | ---: | ---: | ---: |
+{results}
+
+Then the SMC's yaw loop (Lambda = G in yaw; surge and sway stay at {bw:g} 1/s) with the chosen
+Kalman filter on the same seed: the stiffest whose thrust rate is at most {rate:g} N/s within
+the constraints is dp-tuned's ({yaw:g} 1/s; it was 0.5). The observers above were tuned with
+yaw at 0.5, as the gain study of docs/reproduction.md left it.
+
+| yaw Lambda = G (1/s) | thrust rate (N/s) | oracle's (N/s) | final position (mm) | final heading (deg) | \
+within the constraints |
+| ---: | ---: | ---: | ---: | ---: | --- |
+{yaw_rows}
+"""
+
+
+def tuning_text(tuning: dict[str, Any]) -> str:
+    rows, results = [], []
+    any_st = next(iter(tuning['studies'].values()))
+    for observer, st in tuning['studies'].items():
+        for k, (lo, hi, log) in st['space'].items():
+            rows.append(f"| {observer} | `{k}` | {lo:g} to {hi:g}{', log' if log else ''} | {st['stated'][k]:g} | "
+                        f"{st['params'][k]:.3g} |")
+        by = {t['number']: t for t in st['trials']}
+        c, first = by[st['chosen']], by[0]
+        results.append(f"| {observer} | {len(st['trials'])} ({sum(t['feasible'] for t in st['trials'])}) | "
+                       f"{len(st['front'])} | {st['chosen']} | {1000.0 * c['values'][0]:.2f} | {c['values'][1]:.4f} | "
+                       f"{1000.0 * first['values'][0]:.2f}, {first['values'][1]:.4f} |")
+    cons = ', '.join(f'{metric} <= {bound:g}' for metric, bound in tuning['constraints'].values())
+    cfg = any_st['config']
+    ys = tuning['yaw_scan']
+    yaw_rows = [f"| {r['yaw']:g} | {r['values'][1]:.4f} | {r['oracle_values'][1]:.4f} | "
+                f"{1000.0 * r['final_position_error_m']:.2f} | {r['final_heading_error_deg']:.3f} | "
+                f"{'yes' if r['feasible'] else 'no'} |" for r in ys['grid']]
+    base_smc = ', '.join(f'{x:g}' for x in tuning['base']['smc__Lambda'])
+    return TUNING_TEXT.format(base_smc=base_smc, bw=ys['changes']['smc__Lambda'][0], yaw=ys['chosen'],
+                              yaw_rows='\n'.join(yaw_rows), trials=1 + cfg['trials'],
+                              stated='the knobs as stated first', sampled=cfg['trials'], batch=cfg['batch'],
+                              seed=tuning['tuning_seed'], constraints=cons, rate=tuning['choice_rate_n_per_s'],
+                              rows='\n'.join(rows), results='\n'.join(results))
 
 
 def draw(data: dict[str, Any], out: Path) -> None:
@@ -236,7 +328,8 @@ The paper's passive observer (Fossen and Strand 1999) beside an extended Kalman 
 same wave and bias models (`observer.kind: kalman`), each with and without the adaptive
 estimate of the wave peak frequency (`observer.adapt_omega`), and the oracle: the same SMC on
 the true state, the floor of what any estimate can give. Every run is `dp-tuned`'s berthing
-with its SMC gains as they are, on seeds from {first} on (never used for tuning).
+with its SMC gains and each observer's knobs as they are ({knobs}; the Tuning section says how
+they were chosen), on seeds from {first} on (never used for tuning).
 
 - **Estimate errors**, from the end of the transient: the LF position error RMS (north and east),
   the heading error RMS, the bias estimate's RMS error over the bias's RMS.
@@ -275,21 +368,41 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--store', type=Path, default=Path('runs') / 'observers' / sweep.STORE_NAME)
     ap.add_argument('--workers', type=int, help='local worker processes (default: one per core)')
     ap.add_argument('--render-only', action='store_true', help='render the docs from the data, no runs')
+    ap.add_argument('--collect', action='store_true',
+                    help='write the data from the runs the store holds (a sweep stopped half-way), no runs')
+    ap.add_argument('--tune', action='store_true',
+                    help='run the observers\' tuning studies (tugdp_dev.observer_tuning) into '
+                         'docs/data/observer_tuning.json instead of the comparison')
+    ap.add_argument('--trials', type=int, default=observer_tuning.STUDY['trials'],
+                    help=f'--tune: sampled trials per observer (default {observer_tuning.STUDY["trials"]})')
+    ap.add_argument('--fresh', action='store_true', help='forget the stored runs (and studies), start over')
     a = ap.parse_args(argv)
+    if a.tune:
+        try:
+            found = observer_tuning.study(a.store.parent / 'tuning', a.trials, a.fresh, a.workers)
+        except (tune.TuneError, sweep.SweepError) as exc:
+            print(f'tugdp observers: {exc}', file=sys.stderr)
+            return 2
+        TUNING.write_text(json.dumps(found, indent=1, allow_nan=False) + '\n')
+        for observer, st in found['studies'].items():
+            print(f"tugdp observers: {observer}: trial {st['chosen']} {st['params']}", file=sys.stderr)
+        return 0
     if not a.render_only:
         todo = [t for t in tasks(a.seeds, a.matched_seeds) if not a.sea or t.args[0] in a.sea]
-        text = json.dumps({sea: [bundled.resolve(n).read_text() for n in SEAS[sea] if n] for sea in SEAS})
-        inputs = sweep.fingerprint(text, COLUMNS)
-        outcome = sweep.run('observers', one, todo, a.store, inputs, workers=a.workers)
+        inputs = sweep.fingerprint([scenario.dump(cell_scenario(sea, v)) for sea in SEAS for v in VARIANTS], COLUMNS)
+        held = sweep.with_code(inputs, one)  # the code as the sweep starts (its result, whatever is edited meanwhile)
+        outcome = sweep.run('observers', one, todo if not a.collect else [], a.store, inputs, workers=a.workers,
+                            fresh=a.fresh and not a.collect)
         if outcome.failed:
             print(f'tugdp observers: {len(outcome.failed)} runs failed: {sorted(outcome.failed)[:5]}', file=sys.stderr)
             return 1
         # every result the store holds (also other seas' than --sea's), for the data file
-        done = sweep.Store(a.store, 'observers', sweep.with_code(inputs, one)).done()
+        done = sweep.Store(a.store, 'observers', held).done()
         a.data.parent.mkdir(parents=True, exist_ok=True)
         a.data.write_text(json.dumps(gather(done), allow_nan=False) + '\n')
     data = json.loads(a.data.read_text())
-    a.doc.write_text(render(data, a.doc.parent / 'figures'))
+    tuning = json.loads(TUNING.read_text()) if TUNING.exists() else None
+    a.doc.write_text(render(data, a.doc.parent / 'figures', tuning))
     print(f'tugdp observers: {a.doc} from {a.data} ({sum(len(c["rows"]) for c in data["cells"].values())} runs)')
     return 0
 

@@ -20,7 +20,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypedDict
@@ -242,11 +242,11 @@ def load_data(data_dir: Path = DATA) -> dict[str, Any]:
     return data
 
 
-def confidence(seeds: int, work: Path) -> dict[str, Any]:
-    """The Monte Carlo with confidence of each of CONFIDENCE_SCENARIOS over seeds 1..N (compact),
-    its figures into docs/figures/montecarlo_<name>.png."""
-    out = {}
-    for name in CONFIDENCE_SCENARIOS:
+def confidence(seeds: int, work: Path, names: Sequence[str] = CONFIDENCE_SCENARIOS) -> dict[str, Any]:
+    """The Monte Carlo with confidence of each of `names` over seeds 1..N (compact), its figures
+    into docs/figures/montecarlo_<name>.png; the other CONFIDENCE_SCENARIOS as the file has them."""
+    out = json.loads(CONFIDENCE.read_text()) if CONFIDENCE.exists() else {}
+    for name in names:
         print(f'tugdp docs: Monte Carlo with confidence, {name}, {seeds} seeds ...', file=sys.stderr)
         d = work / f'confidence-{name}'
         r = subprocess.run([sys.executable, '-m', 'tugdp_dev.montecarlo', '--scenario', name, '--seeds', str(seeds),
@@ -255,7 +255,7 @@ def confidence(seeds: int, work: Path) -> dict[str, Any]:
             raise StaleData(f'the Monte Carlo of {name} failed (exit {r.returncode}); see {d}')
         out[name] = montecarlo.compact(json.loads((d / 'montecarlo.json').read_text()))
         shutil.copy(d / 'montecarlo_hist.png', DOCS / 'figures' / f'montecarlo_{name}.png')
-    return out
+    return {name: out[name] for name in CONFIDENCE_SCENARIOS if name in out}
 
 
 def render(data: dict[str, Any]) -> str:
@@ -414,6 +414,8 @@ def main(argv: list[str] | None = None) -> int:
                     help='render docs/reproduction.md from the committed docs/data/*.json; run nothing')
     ap.add_argument('--confidence', type=int, metavar='N',
                     help='also recompute the Monte Carlo with confidence over N seeds per scenario (long)')
+    ap.add_argument('--confidence-scenario', action='append', choices=CONFIDENCE_SCENARIOS,
+                    help='with --confidence: only this scenario (repeatable); the others kept from the file')
     ap.add_argument('--confidence-only', action='store_true',
                     help='with --confidence: only that part, then render')
     a = ap.parse_args(argv)
@@ -423,7 +425,7 @@ def main(argv: list[str] | None = None) -> int:
         (DOCS / 'figures').mkdir(parents=True, exist_ok=True)
         work = Path('runs') / 'docs-confidence'  # kept: its sweep stores make an interrupted job resume
         try:
-            conf = confidence(a.confidence, work)
+            conf = confidence(a.confidence, work, a.confidence_scenario or CONFIDENCE_SCENARIOS)
         except StaleData as exc:
             print(f'tugdp docs: {exc}', file=sys.stderr)
             return 1

@@ -1,7 +1,9 @@
 """`scripts/tugdp tune [--out DIR] [--trials N] [--storage URL] [--address A]`: the gain study behind `dp-tuned`.
 
 Every run a 1500 s in-process run of `dp-tuned` with other values on the tuning seed, each a
-task of the sweep layer (tugdp_analysis.sweep: every core, or a Dask cluster with --address):
+task of the sweep layer (tugdp_analysis.sweep: every core, or a Dask cluster with --address),
+with the paper's passive observer as told the sea (GAIN_BASE: the study that chose dp-tuned's
+surge/sway loop and preload; its observer and yaw loop are tuned since in docs/observers.md):
 - the study: a multi-objective Optuna study over the SMC's surge/sway and yaw bandwidths
   (Lambda = G), the observer's injection gains (K4, K3 = 0.1 K4) and the allocation preload.
   Objectives: the RMS position error against the reference from t0 and the largest tug
@@ -31,6 +33,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -74,6 +77,12 @@ CONSTRAINTS: dict[str, tuple[str, float]] = {
     'final_heading': ('final_heading_error_deg', HEADING_CRITERION_DEG),
     'saturation': ('tug_saturation_fraction', 0.0),
 }
+# The gain study's observer: the paper's passive one as told the sea (its K4, K3 the trials'),
+# with which dp-tuned's SMC and preload were chosen; dp-tuned's observer and yaw loop have since
+# been tuned with the observers compared (tugdp_dev.observer_tuning, docs/observers.md)
+GAIN_BASE: dict[str, Any] = {'observer__kind': 'passive', 'observer__adapt_omega': False,
+                             'observer__zeta_n': [3.0, 3.0, 3.0]}
+GAIN_K4_SCALE = 1.0  # the K4 scale of dp-tuned's point of the grid
 THRUST_RATE_TARGET = 0.02  # N/s per tug, dp-tuned's target (docs/reproduction.md)
 # The chosen point: on the front, the least RMS error whose largest thrust-rate RMS keeps a
 # factor 2 under the target (unseen seeds and a real tug's lag leave room for it)
@@ -124,9 +133,31 @@ def objectives(r: dict[str, Any]) -> list[float | None]:
     return [None if rms is None else float(rms), worst]
 
 
-def constraints(r: dict[str, Any]) -> dict[str, float]:
+@dataclass(frozen=True)
+class Spec:
+    """What a study of dp-tuned searches: its name (in the Optuna storage and the sweep store),
+    the space (name -> (low, high, log scale)), how a point becomes scenario changes, the
+    constraints (name -> (metric, bound), feasible at metric - bound <= 0) and the choice rate
+    (the chosen point: the least RMS error on the front whose largest thrust-rate RMS is at most
+    this, N/s)."""
+
+    name: str
+    space: dict[str, tuple[float, float, bool]]
+    changes: Callable[[dict[str, float]], dict[str, Any]]
+    constraints: dict[str, tuple[str, float]]
+    choice_rate: float
+
+    @property
+    def sweep_name(self) -> str:
+        return 'tuning study' if self.name == TUNED else f'tuning study {self.name}'
+
+
+GAINS = Spec(TUNED, SPACE, changes_of, CONSTRAINTS, CHOICE_RATE)  # the SMC's, the passive gains, the preload
+
+
+def constraints(r: dict[str, Any], spec: Spec = GAINS) -> dict[str, float]:
     """Each constraint's value for a run's metrics: metric - bound, feasible at <= 0."""
-    return {name: float(r[key]) - bound for name, (key, bound) in CONSTRAINTS.items()}
+    return {name: float(r[key]) - bound for name, (key, bound) in spec.constraints.items()}
 
 
 def dominates(a: Sequence[float], b: Sequence[float]) -> bool:
@@ -140,37 +171,42 @@ def front(trials: list[dict[str, Any]]) -> list[int]:
     return [t['number'] for t in sorted(keep, key=lambda t: t['values'][0])]
 
 
-def choose(trials: list[dict[str, Any]], numbers: list[int]) -> int | None:
-    """The chosen point of the front (CHOICE_RATE), or None when no front point is that quiet."""
+def choose(trials: list[dict[str, Any]], numbers: list[int], rate: float = CHOICE_RATE) -> int | None:
+    """The chosen point of the front (the least error at most `rate` N/s), or None when no front
+    point is that quiet."""
     by = {t['number']: t for t in trials}
-    quiet = [n for n in numbers if by[n]['values'][1] <= CHOICE_RATE]
+    quiet = [n for n in numbers if by[n]['values'][1] <= rate]
     return min(quiet, key=lambda n: by[n]['values'][0]) if quiet else None
 
 
-def distributions() -> dict[str, optuna.distributions.BaseDistribution]:
+def distributions(spec: Spec = GAINS) -> dict[str, optuna.distributions.BaseDistribution]:
     import optuna
-    return {k: optuna.distributions.FloatDistribution(lo, hi, log=log) for k, (lo, hi, log) in SPACE.items()}
+    return {k: optuna.distributions.FloatDistribution(lo, hi, log=log) for k, (lo, hi, log) in spec.space.items()}
 
 
-def study_fingerprint(config: dict[str, int], extra: dict[str, Any], seeded: Sequence[dict[str, float]]) -> str:
+def study_fingerprint(config: dict[str, int], extra: dict[str, Any], seeded: Sequence[dict[str, float]],
+                      spec: Spec = GAINS) -> str:
     """What decides the study's trials: the space, the study settings, the points it starts
     from, the tuned scenario and seed."""
-    return sweep.fingerprint(SPACE, config, OBJECTIVES, CONSTRAINTS, scenario.dump(bundled.load(TUNED)), TUNING_SEED,
-                             extra, list(seeded))
+    parts: tuple[Any, ...] = (spec.space, config, OBJECTIVES, spec.constraints, scenario.dump(bundled.load(TUNED)),
+                              TUNING_SEED, extra, list(seeded))
+    if spec.name != TUNED:  # what a point changes (dp-tuned's own study: as before)
+        parts += (spec.name, [spec.changes(p) for p in seeded])
+    return sweep.fingerprint(*parts)
 
 
 def open_study(storage: str, config: dict[str, int], fresh: bool, extra: dict[str, Any],
-               seeded: Sequence[dict[str, float]] = ()) -> optuna.Study:
-    """The study `dp-tuned` in `storage`, created (its first trials the `seeded` points, queued)
-    or loaded; one of other inputs is refused."""
+               seeded: Sequence[dict[str, float]] = (), spec: Spec = GAINS) -> optuna.Study:
+    """The study `spec.name` in `storage`, created (its first trials the `seeded` points,
+    queued) or loaded; one of other inputs is refused."""
     import optuna
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    fp = study_fingerprint(config, extra, seeded)
+    fp = study_fingerprint(config, extra, seeded, spec)
     try:
         if fresh:
             with contextlib.suppress(KeyError):  # nothing to forget
-                optuna.delete_study(study_name=TUNED, storage=storage)
-        st = optuna.create_study(storage=storage, study_name=TUNED, directions=['minimize', 'minimize'],
+                optuna.delete_study(study_name=spec.name, storage=storage)
+        st = optuna.create_study(storage=storage, study_name=spec.name, directions=['minimize', 'minimize'],
                                  load_if_exists=True)
     except (ImportError, ValueError) as exc:  # a bad URL, or a server database's driver missing
         raise TuneError(f'--storage {storage}: {exc}') from None
@@ -179,21 +215,21 @@ def open_study(storage: str, config: dict[str, int], fresh: bool, extra: dict[st
     held = st.user_attrs.get('fingerprint')
     if held is None:
         if st.get_trials(deepcopy=False):
-            raise TuneError(f'--storage {storage}: study {TUNED!r} holds trials of an unknown origin; start over '
+            raise TuneError(f'--storage {storage}: study {spec.name!r} holds trials of an unknown origin; start over '
                             'with --fresh')
         for point in seeded:
             st.enqueue_trial(point)
         st.set_user_attr('fingerprint', fp)  # last: a study without it was not set up completely
         st.set_user_attr('config', config)
     elif held != fp:
-        raise TuneError(f'--storage {storage}: study {TUNED!r} was made with other inputs (search space, study '
+        raise TuneError(f'--storage {storage}: study {spec.name!r} was made with other inputs (search space, study '
                         'settings or the dp-tuned scenario); give another storage, or start over with --fresh')
     return st
 
 
 def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str, int] | None = None,
            fresh: bool = False, extra: dict[str, Any] | None = None,
-           seeded: Sequence[dict[str, float]] = ()) -> dict[str, Any]:
+           seeded: Sequence[dict[str, float]] = (), spec: Spec = GAINS) -> dict[str, Any]:
     """Run (or resume) the Optuna study: the `seeded` points first (one batch), then
     config['trials'] asked from the sampler. Every trial as a dict of its params, changes, values,
     constraints, feasibility and metrics, the front and the chosen point. extra: scenario changes
@@ -202,10 +238,10 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
     from optuna.trial import TrialState
     cfg = dict(STUDY if config is None else config)
     more = dict(extra or {})
-    st = open_study(storage, cfg, fresh, more, seeded)
-    fp = study_fingerprint(cfg, more, seeded)
+    st = open_study(storage, cfg, fresh, more, seeded, spec)
+    fp = study_fingerprint(cfg, more, seeded, spec)
     total = len(seeded) + cfg['trials']
-    dist = distributions()
+    dist = distributions(spec)
     t0 = time.monotonic()
     clear = fresh  # the store's runs of this study forgotten once, with the study
     while True:
@@ -223,9 +259,9 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
             for _ in range(queued or min(cfg['batch'], total - asked)):  # the queued points together
                 st.ask(dist)
             pending = [t for t in st.get_trials(deepcopy=False) if t.state == TrialState.RUNNING]
-        tasks = [sweep.Task(key=f'trial-{t.number}', args=(TUNED, {**changes_of(t.params), **more}, TUNING_SEED, False),
-                            label=f'trial {t.number}') for t in pending]
-        out = sweep.run('tuning study', task(), tasks, store, fp, fresh=clear, session=session)
+        tasks = [sweep.Task(key=f'trial-{t.number}', args=(TUNED, {**spec.changes(t.params), **more}, TUNING_SEED,
+                                                           False), label=f'trial {t.number}') for t in pending]
+        out = sweep.run(spec.sweep_name, task(), tasks, store, fp, fresh=clear, session=session)
         clear = False
         for t in sorted(pending, key=lambda t: t.number):
             r = out.results.get(f'trial-{t.number}')
@@ -240,11 +276,11 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
                 st.tell(t.number, state=TrialState.FAIL)
                 continue
             trial = optuna.trial.Trial(st, t._trial_id)  # the asked trial, from the storage
-            for name, value in constraints(r).items():
+            for name, value in constraints(r, spec).items():
                 trial.set_constraint(name, value)
             st.tell(trial, finite)
     rows: list[dict[str, Any]] = []
-    held = sweep.Store(store, 'tuning study', sweep.with_code(fp, task()))
+    held = sweep.Store(store, spec.sweep_name, sweep.with_code(fp, task()))
     try:
         done = held.done()
     finally:
@@ -253,16 +289,16 @@ def search(storage: str, store: Path, session: tuple[Any, str], config: dict[str
         if t.state != TrialState.COMPLETE:
             continue
         r = done[f'trial-{t.number}']
-        c = constraints(r)
+        c = constraints(r, spec)
         rows.append({'number': t.number, 'params': dict(t.params), 'values': list(t.values), 'constraints': c,
                      'feasible': all(v <= 0.0 for v in c.values()), **r})
     numbers = front(rows)
     optuna_front = sorted(t.number for t in st.best_trials)
     if sorted(numbers) != optuna_front:
         raise TuneError(f'the Pareto front computed here {sorted(numbers)} differs from Optuna\'s {optuna_front}')
-    return {'space': {k: list(v) for k, v in SPACE.items()}, 'config': cfg, 'objectives': list(OBJECTIVES),
-            'constraints': {k: list(v) for k, v in CONSTRAINTS.items()}, 'choice_rate_n_per_s': CHOICE_RATE,
-            'trials': rows, 'front': numbers, 'chosen': choose(rows, numbers),
+    return {'space': {k: list(v) for k, v in spec.space.items()}, 'config': cfg, 'objectives': list(OBJECTIVES),
+            'constraints': {k: list(v) for k, v in spec.constraints.items()}, 'choice_rate_n_per_s': spec.choice_rate,
+            'trials': rows, 'front': numbers, 'chosen': choose(rows, numbers, spec.choice_rate),
             'failed': sum(1 for t in st.get_trials(deepcopy=False) if t.state == TrialState.FAIL),
             'wall_s': time.monotonic() - t0}
 
@@ -276,9 +312,10 @@ def study(out: Path, storage: str | None = None, address: str | None = None, wor
     url = storage or f'sqlite:///{(out / "tuning.sqlite").resolve()}'
     points = grid_points()
     with sweep.engine(address, workers) as session:
-        found = search(url, store, session, config, fresh, seeded=points)  # the grid: its first trials
+        found = search(url, store, session, config, fresh, extra=GAIN_BASE, seeded=points)  # the grid first
         chosen = next((t for t in found['trials'] if t['number'] == found['chosen']), None)
-        checks = [(name, {}) for name in ('paper', TUNED)] + ([('chosen', chosen['changes'])] if chosen else [])
+        checks = [(name, {}) for name in ('paper', TUNED)] + ([('chosen', {**chosen['changes'], **GAIN_BASE})]
+                                                              if chosen else [])
         check_tasks = [sweep.Task(key=f'{what}-{seed}-{"oracle" if oracle else "estimate"}',
                                   args=(TUNED if what == 'chosen' else what, ch, seed, oracle))
                        for what, ch in checks for seed in VALIDATION_SEEDS for oracle in (False, True)]
@@ -293,7 +330,7 @@ def study(out: Path, storage: str | None = None, address: str | None = None, wor
     tuned = bundled.load(TUNED)
     return {'tuning_seed': TUNING_SEED, 'validation_seeds': list(VALIDATION_SEEDS), 'bandwidths': list(BANDWIDTHS),
             'k4_scales': list(K4_SCALES), 'preloads': list(PRELOADS),
-            'chosen': {'bandwidth': tuned['smc.Lambda'][0], 'k4_scale': tuned['observer.K4'][0] / K4_PAPER[0],
+            'chosen': {'bandwidth': tuned['smc.Lambda'][0], 'k4_scale': GAIN_K4_SCALE,
                        'preload_n': tuned['allocation.preload_n']},
             'sweep': gridded, 'compare': compare,
             'study': {**found, 'seeded': len(points),

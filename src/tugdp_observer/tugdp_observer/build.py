@@ -37,6 +37,7 @@ class ObserverConfig(StageConfig):
     kind: str = key('observer.kind')  # passive | kalman
     q_scale: float = key('observer.q_scale')  # kalman
     r_scale: float = key('observer.r_scale')  # kalman
+    q_bias_scale: float = key('observer.q_bias_scale')  # kalman
     gate_confidence: float = key('observer.gate_confidence')  # kalman (-)
     sigma_w: Vec = key('waves.sigma')  # kalman: the stated wave intensity (m/s, m/s, rad/s)
     Psi: Vec = key('bias.Psi')  # kalman: the stated bias intensity (N/sqrt(s), N/sqrt(s), N m/sqrt(s))
@@ -66,7 +67,7 @@ def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:
     D = np.array(c.ship.D, dtype=float) * c.D_scale
     if c.kind == 'kalman':
         noise = KalmanNoise(np.array(c.sigma_w, dtype=float), np.array(c.Psi, dtype=float), c.gnss_sigma_m,
-                            math.radians(c.gyro_sigma_deg), c.q_scale, c.r_scale)
+                            math.radians(c.gyro_sigma_deg), c.q_scale, c.r_scale, c.q_bias_scale)
         return KalmanObserver(M=M, D=D, omega_0=np.array(c.omega_0, dtype=float), zeta=np.array(c.zeta, dtype=float),
                               T=np.array(c.T_s, dtype=float), noise=noise, gate_confidence=c.gate_confidence,
                               gate_reacquire=c.gate_reacquire, adapt=estimator_of(c))

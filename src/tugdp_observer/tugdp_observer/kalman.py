@@ -101,6 +101,7 @@ class KalmanNoise:
     sigma_gyro: float  # gyro heading noise std (rad): sensors.gyro_sigma_deg
     q_scale: float = 1.0  # scales Q_c
     r_scale: float = 1.0  # scales R
+    q_bias_scale: float = 1.0  # scales Q_c's bias block on top of q_scale
 
     def __post_init__(self) -> None:
         for name in ('sigma_w', 'Psi'):
@@ -108,7 +109,7 @@ class KalmanNoise:
             if np.any(v < 0.0):
                 raise ValueError(f'kalman {name}: every entry must be >= 0, got {v.tolist()}')
             object.__setattr__(self, name, v)
-        for name in ('sigma_gnss', 'sigma_gyro', 'q_scale', 'r_scale'):
+        for name in ('sigma_gnss', 'sigma_gyro', 'q_scale', 'r_scale', 'q_bias_scale'):
             x = float(getattr(self, name))
             if not (math.isfinite(x) and x > 0.0):
                 raise ValueError(f'kalman {name}: must be finite and > 0, got {x}')
@@ -122,7 +123,7 @@ class KalmanNoise:
         """G Q_c G' of the continuous model: wave noise into eta_w's rates, bias noise into b."""
         q = np.zeros(N_STATE)
         q[3:6] = self.sigma_w ** 2
-        q[9:12] = self.Psi ** 2
+        q[9:12] = self.q_bias_scale * self.Psi ** 2
         return np.diag(self.q_scale * q)
 
 

@@ -87,6 +87,7 @@ observer:
   kind: {value: passive, source: paper, reason: "Fossen & Strand's passive observer of eq. (10), the paper's; kalman runs an EKF with the same models beside it (beyond the paper)"}
   q_scale: {value: 1.0, source: ours, reason: "kalman only: its process noise is the plant's stated bias.Psi and waves.sigma as they are, nothing tuned by hand"}
   r_scale: {value: 1.0, source: ours, reason: "kalman only: its measurement noise is the sensors' stated gnss_sigma_m and gyro_sigma_deg as they are"}
+  q_bias_scale: {value: 1.0, source: ours, reason: "kalman only: the bias block of its process noise as q_scale has it (scaling Q and R together leaves the gain unchanged, so q_scale and this set the filter's two bandwidths)"}
   adapt_omega: {value: false, source: paper, reason: "the paper's observer is told the wave peak frequency; true estimates it and the wave model follows (beyond the paper)"}
   adapt_rate_per_s: {value: 0.015, source: ours, reason: "adapt only: the estimate follows its fixed point with a 67 s time constant: from 0.8976 to 0.6 rad/s within 1 % by 300 s (30 s settling first), and slow enough that the gains it sets change far below the control bandwidth"}
   adapt_filter_ratio: {value: 1.0, source: ours, reason: "adapt only: the third-order low-pass's corner at omega_hat: with the high-passes at 0.4 omega_hat the fit's fixed point lies 1.6 % below a second-order sea's peak and 3.8 % above a JONSWAP sea's (tugdp_observer.wave_frequency; the tests compute it)"}
