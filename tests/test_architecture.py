@@ -12,7 +12,7 @@ An edge is an import statement, or a name that code resolves at run time: every 
 use in src/, each of which must be listed in RESOLVED with what it can reach (the graph's
 node classes and stages are objects, tugdp_sim.launching.NODE_CLASSES and
 tugdp_sim.system.STAGES: no string names code). Each package imports only its own
-LIBRARIES beyond the standard library, ROS and tugdp (the core: numpy, scipy, yaml). The
+LIBRARIES beyond the standard library, ROS and tugdp (the core: numpy, scipy, yaml, pymap3d). The
 package graph of all edges must follow the rule and have no cycle, and so must the graph of
 every module of src/ (each import read wherever it is, a function's own too: a lazy import
 does not hide a cycle); a subprocess then imports every console entry point under an import
@@ -45,7 +45,7 @@ ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_ms
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
                'jinja2': 'python3-jinja2', 'dask': 'python3-distributed', 'websockets': 'python3-websockets',
-               'optuna': 'python3-optuna-pip'}
+               'optuna': 'python3-optuna-pip', 'pymap3d': 'python3-pymap3d'}
 # The checkout's stdlib-only bootstrap (scripts/tugdp_env): no ROS package, there wherever
 # scripts/tugdp runs a development tool
 CHECKOUT = {'tugdp_env'}
@@ -61,7 +61,7 @@ OPTIONAL = {'rosbags', 'foxglove'}
 
 # The libraries (beyond the standard library, ROS and tugdp) each package may import: the
 # numerical cores stay light, so that they run anywhere NumPy does.
-LIBRARIES = {'tugdp_core': {'numpy', 'scipy', 'yaml'}, 'tugdp_ros': {'numpy', 'yaml'},
+LIBRARIES = {'tugdp_core': {'numpy', 'scipy', 'yaml', 'pymap3d'}, 'tugdp_ros': {'numpy', 'yaml'},
              'tugdp_observer': {'numpy', 'scipy'}, 'tugdp_control': {'numpy', 'scipy'},
              'tugdp_allocation': {'numpy', 'scipy', 'osqp'}, 'tugdp_tug': {'numpy', 'scipy'},
              'tugdp_sim': {'numpy', 'scipy', 'yaml', 'mcap'}, 'tugdp_analysis': set(PROVIDED_BY) | OPTIONAL,

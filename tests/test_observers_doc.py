@@ -72,4 +72,5 @@ def test_dp_tuned_holds_each_observers_tuned_knobs_and_runs_the_compared_observe
 
 def test_the_comparison_ran_on_dp_tuned_as_it_is(data: dict) -> None:
     """The data's controller and observer knobs are dp-tuned's: a retune reruns the comparison."""
-    assert data['base'] == observers.base()
+    from tugdp_dev.observer_task import dp_tuned_variant
+    assert data['base'] == observers.base() and data['variant'] == dp_tuned_variant()

@@ -9,7 +9,10 @@
 
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pymap3d</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pyproj</test_depend>
+  <test_depend>python3-scipy</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -64,7 +64,8 @@ def gather(results: dict[str, Any]) -> dict[str, Any]:
         seeds = [r[0] for r in cell['rows']]
         n = next((i for i, s in enumerate(seeds) if s != FIRST_SEED + i), len(seeds))
         cell['rows'] = cell['rows'][:n]
-    return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'base': base(), 'cells': cells,
+    return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'base': base(),
+            'variant': dp_tuned_variant(), 'cells': cells,
             'figures': {k: mean_figure(v) for k, v in figures.items()}}
 
 
@@ -212,7 +213,69 @@ def findings(data: dict[str, Any]) -> str:
         lines.append(f"| {sea} | {rate['oracle']:.4f} | " + ' | '.join(cells) + ' |')
     lines += ['', 'The largest tug thrust-rate RMS in station keeping (median over seeds): what the estimate costs '
               'the tugs, as multiples of the oracle\'s, and what the adaptive estimate changes.', '']
-    return '\n'.join(lines)
+    return '\n'.join(lines) + targets(data)
+
+
+TARGET_RATE_N_PER_S = 0.0025  # the largest tug thrust-rate RMS, median (N/s), and at most 2x the oracle's
+TARGET_FINAL = (0.005, 0.05)  # median final position (m) and heading (deg) error
+TARGET_ALL = (995, 1000)  # all four criteria on at least this many seeds of this many
+TARGET_MISMATCH_RATIO = 1.5  # adaptive, mismatched sea, against the same observer in the matched sea
+TARGET_OMEGA = 0.05  # the wave peak estimate's median error at 300 s
+MISMATCHED = ('sea-slow', 'sea-fast', 'sea-jonswap', 'model-mismatch')
+
+
+def _mark(ok: bool) -> str:
+    return 'met' if ok else '**missed**'
+
+
+def targets(data: dict[str, Any]) -> str:
+    """dp-tuned's observer against the comparison's targets, each with its verdict from the data."""
+    cols, ours = data['columns'], data['variant']
+    cell, oracle = data['cells'].get(f'matched|{ours}'), data['cells'].get('matched|oracle')
+    if cell is None or oracle is None:
+        return ''
+    s, o = stats(cell, cols), stats(oracle, cols)
+    n, (k, (lo, hi)) = s['n'], s['all']
+    rate, floor = s['thrust_rate_max_n_per_s'], o['thrust_rate_max_n_per_s']
+    pos, hdg = s['final_position_error_m'], s['final_heading_error_deg']
+    need = TARGET_ALL[0] / TARGET_ALL[1]
+    lines = ['### Targets', '', f"`dp-tuned`'s observer ({ours}) in the matched sea over {n} seeds, and the adaptive "
+             'estimate in the mismatched seas:', '',
+             '| target | measured | verdict |', '| --- | --- | --- |',
+             f'| largest tug thrust-rate RMS <= {TARGET_RATE_N_PER_S} N/s and <= 2x the oracle\'s (median) | '
+             f'{rate:.4f} N/s, {rate / floor:.2f}x the oracle\'s {floor:.4f} | '
+             f'{_mark(rate <= TARGET_RATE_N_PER_S and rate <= 2.0 * floor)} |',
+             f'| final error <= {1000 * TARGET_FINAL[0]:g} mm and {TARGET_FINAL[1]:g} deg (median) | '
+             f'{1000 * pos:.2f} mm, {hdg:.3f} deg | {_mark(pos <= TARGET_FINAL[0] and hdg <= TARGET_FINAL[1])} |',
+             f'| all four criteria on >= {TARGET_ALL[0]} of {TARGET_ALL[1]} seeds | {k} of {n} '
+             f'({100 * k / n:.1f} %, Wilson 95 % {100 * lo:.1f}–{100 * hi:.1f} %) | '
+             + (_mark(lo >= need) if n >= TARGET_ALL[1] else f'{_mark(k / n >= need)} in rate; '
+                f'{n} of {TARGET_ALL[1]} seeds run') + ' |']
+    for variant in ('passive adaptive', 'kalman adaptive'):
+        base = data['cells'].get(f'matched|{variant}')
+        if base is None:
+            continue
+        b = stats(base, cols)['thrust_rate_max_n_per_s']
+        ratios, omegas = [], []
+        for sea in MISMATCHED:
+            c = data['cells'].get(f'{sea}|{variant}')
+            if c is None:
+                continue
+            st = stats(c, cols)
+            ratios.append((sea, st['thrust_rate_max_n_per_s'] / b))
+            if st['omega_ratio_at_300s'] is not None:
+                omegas.append((sea, st['omega_ratio_at_300s']))
+        if ratios:
+            worst = max(ratios, key=lambda r: r[1])
+            lines.append(f'| {variant}: thrust rate in a mismatched sea within {TARGET_MISMATCH_RATIO}x the matched '
+                         f"sea's | at most {worst[1]:.2f}x ({worst[0]}) | {_mark(worst[1] <= TARGET_MISMATCH_RATIO)} |")
+        if omegas:
+            worst_o = max(omegas, key=lambda r: r[1][0])
+            p95 = max(o[1][1] for o in omegas)
+            lines.append(f'| {variant}: wave peak estimate within {TARGET_OMEGA:.0%} by 300 s (median) | at most '
+                         f'{worst_o[1][0]:.1%} ({worst_o[0]}); 95th percentile at most {p95:.1%} | '
+                         f'{_mark(worst_o[1][0] <= TARGET_OMEGA)} |')
+    return '\n'.join(lines) + '\n'
 
 
 TUNING_TEXT = """## Tuning
