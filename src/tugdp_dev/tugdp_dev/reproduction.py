@@ -29,6 +29,7 @@ import jinja2
 import numpy as np
 
 from tugdp_control import build as control_build
+from tugdp_control import margins
 from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_core.maths import R, ssa_array
@@ -61,8 +62,10 @@ VARIANTS = ((False, False), (True, False), (False, True), (True, True))
 VARIANT_KEYS = ('max_tracking_error_m', 'rms_tracking_error_m', 'tug_saturation_fraction',
                 'final_position_error_m', 'final_heading_error_deg')
 DOF = ('surge', 'sway', 'yaw')
-# A DOF's SMC gains: error poles lambda and g (rad/s), kp (N/m) and kd (N s/m); see loop_gains
-LoopGain = TypedDict('LoopGain', {'dof': str, 'lambda': float, 'g': float, 'kp': float, 'kd': float})
+# A DOF's SMC gains: error poles lambda and g, g_eff (rad/s), kp (N/m), kd (N s/m), the loop's
+# crossover (rad/s), phase margin (deg) and delay margin (s) with the tugs' lag; see loop_gains
+LoopGain = TypedDict('LoopGain', {'dof': str, 'lambda': float, 'g': float, 'g_eff': float, 'kp': float, 'kd': float,
+                                  'crossover': float, 'pm_deg': float, 'delay_margin_s': float})
 WORDS = ('zero', 'one', 'two', 'three', 'four', 'five', 'six', 'seven', 'eight', 'nine', 'ten')
 
 
@@ -316,14 +319,21 @@ def confidence_context(conf: dict[str, Any] | None) -> dict[str, Any] | None:
 
 
 def loop_gains(sc: scenario.Scenario) -> list[LoopGain]:
-    """Per DOF of the SMC with an exact model: the error poles Lambda and G (rad/s) of
-    s = eta_tilde_dot + Lambda eta_tilde, s_dot = -G s, and the small-signal gains of tau_c on
-    a position error, K_p = M_ii Lambda_i G_i + D_ii Lambda_i (N/m), and on a velocity error,
-    K_d = D_ii + M_ii (Lambda_i + G_i) (N s/m), through which estimate noise reaches the tugs."""
+    """Per DOF of the SMC, linearised at the reference inside its boundary layer
+    (tugdp_control.margins): the error poles Lambda and G' = G + K/delta (rad/s), the
+    small-signal gains of tau_c on a position error K_p = M_ii Lambda_i G'_i (N/m) and on a
+    velocity error K_d = M_ii (Lambda_i + G'_i) - D_ii (N s/m), through which estimate noise
+    reaches the tugs, and the loop's crossover, phase and delay margins with the tugs' lag."""
     M, D = np.array(sc['ship.M']), np.array(sc['ship.D'])
-    lam, g = sc['smc.Lambda'], sc['smc.G']
-    return [{'dof': DOF[i], 'lambda': lam[i], 'g': g[i], 'kp': M[i, i] * lam[i] * g[i] + D[i, i] * lam[i],
-             'kd': D[i, i] + M[i, i] * (lam[i] + g[i])} for i in range(3)]
+    lam, g, K, delta = sc['smc.Lambda'], sc['smc.G'], sc['smc.K'], sc['smc.delta']
+    lag = max(sc['tugs.lag_s'])
+    out: list[LoopGain] = []
+    for i in range(3):
+        gains = margins.loop_gains(M[i, i], D[i, i], lam[i], g[i], K[i], delta[i])
+        m = margins.margins(M[i, i], D[i, i], gains, lag_s=lag)
+        out.append({'dof': DOF[i], 'lambda': lam[i], 'g': g[i], 'g_eff': gains.g_eff, 'kp': gains.kp, 'kd': gains.kd,
+                    'crossover': m.crossover_rad_s, 'pm_deg': m.phase_margin_deg, 'delay_margin_s': m.delay_margin_s})
+    return out
 
 
 def thrust_context(tuning: dict[str, Any]) -> dict[str, Any]:
