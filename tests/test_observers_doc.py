@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
@@ -74,3 +75,45 @@ def test_the_comparison_ran_on_dp_tuned_as_it_is(data: dict) -> None:
     """The data's controller and observer knobs are dp-tuned's: a retune reruns the comparison."""
     from tugdp_dev.observer_task import dp_tuned_variant
     assert data['base'] == observers.base() and data['variant'] == dp_tuned_variant()
+
+
+def _fake_results(seeds: int) -> dict:
+    """Task results of one cell as `one` returns them (no figure), with distinct values."""
+    from tugdp_dev.observer_task import COLUMNS
+    out = {}
+    for i in range(seeds):
+        seed = FIRST_SEED + i
+        r = {c: 0.001 * (j + 1) + 1e-7 * seed for j, c in enumerate(COLUMNS)}
+        r.update({'seed': seed, 'omega_ratio_at_300s': [1.01, 0.99, 1.0], 'omega_ratio_at_end': None})
+        r.update({c: bool(seed % 2) for c in COLUMNS if c.startswith('criterion_')})
+        out[f'matched|kalman|{seed}'] = r
+    return out
+
+
+def test_committed_runs_are_carried_over_only_when_a_first_seed_runs_again_to_its_row() -> None:
+    """A sweep on a new machine takes the committed data's runs if every cell's first seed gives
+    its committed row again to the bit, and nothing of them otherwise."""
+    import copy
+    results = _fake_results(4)
+    prior = observers.gather(results)
+    witness = f'matched|kalman|{FIRST_SEED}'
+    kept, why = observers.carried(prior, {witness: results[witness]})
+    assert why == '' and kept == results
+    again = observers.gather(kept)
+    assert again == prior  # carried rows write the same data
+    other = copy.deepcopy(results[witness])
+    other['final_position_error_m'] = float(np.nextafter(other['final_position_error_m'], 1.0))
+    assert observers.carried(prior, {witness: other}) == ({}, f'{witness} runs to another row with this code')
+    assert observers.carried(prior, {})[1] == f'{witness} was not run again'
+    stale = copy.deepcopy(prior)
+    stale['base']['smc.G'] = [1.0, 1.0, 1.0]
+    assert observers.carried(stale, {witness: results[witness]})[0] == {}
+    assert observers.carried(None, {}) == ({}, '')
+
+
+def test_a_carried_cell_keeps_the_figure_drawn_from_more_seeds() -> None:
+    results = _fake_results(2)
+    fig = {'omega': [0.1], 'seeds': 10, 'psd_north': [1.0], 'psd_heading': [2.0], 't': [0.0], 'b': [[0.0]],
+           'b_hat': [[0.0]]}
+    data = observers.gather(results, {'matched|kalman': fig, 'sea-slow|kalman': fig})
+    assert data['figures'] == {'matched|kalman': fig}  # only for a cell the data holds

@@ -49,8 +49,10 @@ def tasks(seeds: int, matched_seeds: int) -> list[sweep.Task]:
     return out
 
 
-def gather(results: dict[str, Any]) -> dict[str, Any]:
-    """docs/data/observers.json: per cell its rows as columns, the figure's data apart."""
+def gather(results: dict[str, Any], kept_figures: dict[str, Any] | None = None) -> dict[str, Any]:
+    """docs/data/observers.json: per cell its rows as columns, the figure's data apart
+    (kept_figures: a cell's figure carried over with its rows, where the runs hold fewer seeds'
+    figures than it was drawn from)."""
     cells: dict[str, dict[str, Any]] = {}
     figures: dict[str, list[Any]] = {}
     for key in sorted(results, key=lambda k: (k.split('|')[0], k.split('|')[1], int(k.split('|')[2]))):
@@ -64,9 +66,42 @@ def gather(results: dict[str, Any]) -> dict[str, Any]:
         seeds = [r[0] for r in cell['rows']]
         n = next((i for i, s in enumerate(seeds) if s != FIRST_SEED + i), len(seeds))
         cell['rows'] = cell['rows'][:n]
+    drawn = {k: mean_figure(v) for k, v in figures.items()}
+    for k, fig in (kept_figures or {}).items():
+        if k in cells and fig['seeds'] > drawn.get(k, {'seeds': 0})['seeds']:
+            drawn[k] = fig
     return {'columns': list(COLUMNS), 'band': list(BAND), 'first_seed': FIRST_SEED, 'base': base(),
-            'variant': dp_tuned_variant(), 'cells': cells,
-            'figures': {k: mean_figure(v) for k, v in figures.items()}}
+            'variant': dp_tuned_variant(), 'cells': cells, 'figures': dict(sorted(drawn.items()))}
+
+
+def _row(result: Any) -> list[Any]:
+    """A task's result as the data file holds its row (through JSON, as the store keeps it)."""
+    return json.loads(json.dumps(sweep.to_json([result[c] for c in COLUMNS]), allow_nan=False))
+
+
+def carried(prior: dict[str, Any] | None, witnessed: dict[str, Any]) -> tuple[dict[str, Any], str]:
+    """The committed data's runs as task results, if they are what this code computes: every
+    cell's first seed, run again (`witnessed`: key -> result), must give its committed row to the
+    bit, and the data must be of dp-tuned as it is. A sweep's store does not outlive its machine;
+    this lets the comparison grow across machines from the data it committed. Returns the results
+    (key -> result, without figures) and why nothing was carried, if so."""
+    if prior is None:
+        return {}, ''
+    if prior.get('columns') != list(COLUMNS) or prior.get('base') != base() \
+            or prior.get('variant') != dp_tuned_variant() or prior.get('first_seed') != FIRST_SEED:
+        return {}, 'it is of other columns, seeds or dp-tuned knobs'
+    out: dict[str, Any] = {}
+    for cell_key, cell in prior['cells'].items():
+        if not cell['rows']:
+            continue
+        witness = f'{cell_key}|{FIRST_SEED}'
+        if witness not in witnessed:
+            return {}, f'{witness} was not run again'
+        if _row(witnessed[witness]) != cell['rows'][0]:
+            return {}, f'{witness} runs to another row with this code'
+        for row in cell['rows']:
+            out[f'{cell_key}|{row[0]}'] = dict(zip(COLUMNS, row, strict=True))
+    return out, ''
 
 
 BASE_KEYS = ('smc.Lambda', 'smc.G', 'allocation.preload_n', 'observer.K4', 'observer.K3', 'observer.zeta_n',
@@ -200,8 +235,8 @@ def findings(data: dict[str, Any]) -> str:
     n = {k: len(c['rows']) for k, c in data['cells'].items()}
     lines = ['## Findings', '',
              f"Seeds per cell: {min(n.values())} to {max(n.values())} (the comparison's design: 1000 per observer "
-             'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it while '
-             'the method\'s code is unchanged).',
+             'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it, '
+             'carrying over the committed runs when every cell\'s first seed runs again to its committed row).',
              '', '| sea | oracle (N/s) | passive / oracle | kalman / oracle | passive adaptive / passive | '
              'kalman adaptive / kalman |', '| --- | ---: | ---: | ---: | ---: | ---: |']
     for sea in SEAS:
@@ -454,15 +489,27 @@ def main(argv: list[str] | None = None) -> int:
         todo = [t for t in tasks(a.seeds, a.matched_seeds) if not a.sea or t.args[0] in a.sea]
         inputs = sweep.fingerprint([scenario.dump(cell_scenario(sea, v)) for sea in SEAS for v in VARIANTS], COLUMNS)
         held = sweep.with_code(inputs, one)  # the code as the sweep starts (its result, whatever is edited meanwhile)
-        outcome = sweep.run('observers', one, todo if not a.collect else [], a.store, inputs, workers=a.workers,
-                            fresh=a.fresh and not a.collect)
+        prior = json.loads(a.data.read_text()) if a.data.exists() and not a.fresh else None
+        # the committed runs carried over: first every cell's first seed again, to check them
+        witnesses = [t for t in todo if t.args[2] == FIRST_SEED and prior and f'{t.args[0]}|{t.args[1]}' in prior['cells']]
+        outcome = sweep.run('observers', one, witnesses if not a.collect else [], a.store, inputs,
+                            workers=a.workers, fresh=a.fresh and not a.collect)
+        kept, why = carried(prior, sweep.Store(a.store, 'observers', held).done())
+        if why:
+            print(f'tugdp observers: {a.data}\'s runs not carried over: {why}', file=sys.stderr)
+        elif kept:
+            print(f'tugdp observers: {len(kept)} runs carried over from {a.data}', file=sys.stderr)
+        if not outcome.failed:
+            outcome = sweep.run('observers', one, [t for t in todo if t.key not in kept] if not a.collect else [],
+                                a.store, inputs, workers=a.workers)
         if outcome.failed:
             print(f'tugdp observers: {len(outcome.failed)} runs failed: {sorted(outcome.failed)[:5]}', file=sys.stderr)
             return 1
         # every result the store holds (also other seas' than --sea's), for the data file
-        done = sweep.Store(a.store, 'observers', held).done()
+        done = {**kept, **sweep.Store(a.store, 'observers', held).done()}
         a.data.parent.mkdir(parents=True, exist_ok=True)
-        a.data.write_text(json.dumps(gather(done), allow_nan=False) + '\n')
+        figures = prior['figures'] if kept and prior is not None else None
+        a.data.write_text(json.dumps(gather(done, figures), allow_nan=False) + '\n')
     data = json.loads(a.data.read_text())
     tuning = json.loads(TUNING.read_text()) if TUNING.exists() else None
     a.doc.write_text(render(data, a.doc.parent / 'figures', tuning))
