@@ -40,7 +40,8 @@ PACKAGES = ('tugdp_core', 'tugdp_ros', 'tugdp_observer', 'tugdp_control', 'tugdp
             'tugdp_analysis', 'tugdp_bringup', 'tugdp_dev')
 SIBLINGS = ('tugdp_observer', 'tugdp_control', 'tugdp_allocation', 'tugdp_tug')
 ROS = {'rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs', 'diagnostic_msgs',
-       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'tugdp_msgs', 'ament_index_python', 'rosidl_parser'}
+       'rosgraph_msgs', 'nav_msgs', 'visualization_msgs', 'sensor_msgs', 'tugdp_msgs', 'ament_index_python',
+       'rosidl_parser'}
 # Import name -> the package.xml key that provides it (rosdep keys for the Python libraries).
 PROVIDED_BY = {'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'scipy': 'python3-scipy', 'osqp': 'python3-osqp-pip',
                'mcap': 'python3-mcap-pip', 'matplotlib': 'python3-matplotlib', 'PIL': 'python3-pil',
@@ -238,7 +239,7 @@ def test_every_row_has_its_node_class_and_every_algorithm_its_stage_as_objects()
     """Each row of graph.NODES has its node class (launching.NODE_CLASSES, an object: no
     string is resolved to code), defined in `<package>.<executable>_node`, whose main is the
     executable (setup.py) that `ros2 run <package> <executable>` starts. Each row but the
-    recorder's has its stage (system.STAGES, in the graph's order), a pure class whose inputs
+    recorder's has its stage (system.ALL_STAGES, in the graph's order), a pure class whose inputs
     and outputs are its row's topics: what the row reads or publishes beyond them is the
     lockstep's own (the plant's /clock out and the command it waits for)."""
     import importlib
@@ -246,7 +247,9 @@ def test_every_row_has_its_node_class_and_every_algorithm_its_stage_as_objects()
     from tugdp_core.stage import Stage
     from tugdp_sim import launching, system
     assert list(launching.NODE_CLASSES) == list(graph.NODES)
-    assert list(system.STAGES) == [n for n in graph.NODES if n != graph.RECORDER]
+    assert list(system.ALL_STAGES) == [n for n in graph.NODES if n != graph.RECORDER]
+    for output, rows in system.OUTPUTS.items():  # each sensors.output's system: its rows of the graph
+        assert list(rows) == [n for n in graph.nodes(output) if n != graph.RECORDER], output
     for name, spec in graph.NODES.items():
         cls = launching.NODE_CLASSES[name]
         module = importlib.import_module(f'{spec.package}.{spec.executable}_node')
@@ -254,7 +257,7 @@ def test_every_row_has_its_node_class_and_every_algorithm_its_stage_as_objects()
         assert f"'{spec.executable} = {module.__name__}:main'" in (SRC / spec.package / 'setup.py').read_text(), name
         if name == graph.RECORDER:
             continue
-        stage = system.STAGES[name]
+        stage = system.ALL_STAGES[name]
         assert issubclass(stage, Stage) and name == stage.NAME
         assert set(stage.INPUTS) <= set(spec.reads) and set(stage.OUTPUTS) <= set(spec.publishes), name
         assert set(spec.reads) - set(stage.INPUTS) <= ({graph.TUG_COMMAND} if name == graph.TIME_AUTHORITY else set())

@@ -20,24 +20,32 @@ def test_chain_is_the_lockstep_cycle_of_the_graph() -> None:
         assert graph.CHAIN_TOPICS[i] in graph.NODES[nxt].reads, (nxt, graph.CHAIN_TOPICS[i])
 
 
-def test_every_topic_has_one_publisher_and_truth_one_reader() -> None:
-    published = [t for spec in graph.NODES.values() for t in spec.publishes]
+@pytest.mark.parametrize('output', list(graph.SENSOR_ROWS))
+def test_every_topic_has_one_publisher_and_truth_one_reader(output: str) -> None:
+    """In the run of each sensors.output (its sensor rows: sensors, or drivers and navsat)."""
+    published = [t for n in graph.nodes(output) for t in graph.NODES[n].publishes]
     assert len(published) == len(set(published))
     recorder = graph.NODES[graph.RECORDER]
-    for t in graph.PER_STEP:  # recorded: read by the recorder, or drawn by it (the scene)
+    for name in graph.per_step(1, output):  # recorded: read by the recorder, or drawn by it (the scene)
+        t = graph.base_topic(name)
         assert graph.TOPICS[t].recorded and (t in recorder.reads) != (t in recorder.publishes), t
+        assert t not in graph.foreign(output) and (name in graph.recorded(1, output) or t in recorder.publishes), t
     # the sensor model and the recorder (which also draws the scene): no estimator or controller
-    assert set(graph.TRUTH_READERS) == {'sensors', graph.RECORDER}
+    assert set(graph.TRUTH_READERS) == {'sensors', 'drivers', graph.RECORDER}
     for t in graph.TRUTH:
-        assert set(graph.readers(t, 4)) <= set(graph.TRUTH_READERS), t
-    assert set(graph.readers(graph.SHIP_STATE, 6)) == set(graph.TRUTH_READERS)
+        assert set(graph.readers(t, 4, output)) <= set(graph.TRUTH_READERS), t
+    model = graph.SENSOR_ROWS[output][0]  # the sensor model of this output
+    assert set(graph.readers(graph.SHIP_STATE, 6, output)) == {model, graph.RECORDER}
+    assert graph.foreign(output) == frozenset({graph.GNSS_FIX, graph.GNSS_IMU} if output == 'measurement' else ())
     # the scene reaches no node, so the truth it draws goes nowhere in the loop
     assert recorder.publishes == graph.AT_SCENE_RATE and set(graph.SCENE_FROM) <= set(recorder.reads)
     for t in graph.AT_SCENE_RATE:
         assert graph.readers(t, 4) == (), t
     assert graph.TOPICS[graph.SCENE_TRUTH].truth and graph.TOPICS[graph.SCENE_MARKERS].truth
     # guidance, recorder, time sources (a tug has none: it needs no clock)
-    assert graph.reader_count(graph.CLOCK, 6) == 2 + len(graph.SIM_TIME) == 2 + len(graph.sim_time_nodes(6))
+    readers = 2 if output == 'measurement' else 3  # and the navsat converter
+    assert graph.reader_count(graph.CLOCK, 6, output) == readers + len(graph.sim_time_nodes(6, output))
+    assert graph.sim_time_nodes(6) == graph.SIM_TIME
 
 
 @pytest.mark.parametrize('n', [4, 6])
@@ -48,7 +56,7 @@ def test_the_fleet_is_one_row_expanded_per_tug(n: int) -> None:
     assert tugs == tuple(f'tug_{i}' for i in range(1, n + 1))
     order = graph.start_order(n)
     assert order[0] == graph.RECORDER and order[-1] == graph.TIME_AUTHORITY and set(tugs) <= set(order)
-    assert len(order) == len(graph.NODES) - 1 + n and graph.TUG not in order
+    assert len(order) == len(graph.nodes()) - 1 + n and graph.TUG not in order
     for i in range(1, n + 1):
         topic = graph.fleet_topic(graph.TUG_REPORT, i)
         assert graph.readers(topic, n) == (graph.RECORDER, graph.TIME_AUTHORITY), topic
@@ -71,7 +79,9 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
     from tugdp_sim import launching
     params = tmp_path / 'params.yaml'
     extra = {'recorder': {'output': str(tmp_path / 'bag')}, 'plant': {'progress_period_s': 1.0}}
-    launching.write_parameters(params, launching.parameters(bundled.load('paper'), 1, extra))
+    navsat = launching.parameters(bundled.load('sensors-navsatfix'), 1, {})  # the rows of its sensors
+    launching.write_parameters(params, {**launching.parameters(bundled.load('paper'), 1, extra),
+                                        **{n: navsat[n] for n in graph.SENSOR_ROWS['navsatfix']}})
 
     def names(endpoints: list) -> set[str]:
         return {e.topic_name if e.topic_name == graph.CLOCK else graph.base_topic(e.topic_name.lstrip('/'))
@@ -83,6 +93,8 @@ def test_real_nodes_have_the_graph_endpoints(tmp_path: Path) -> None:
             node = launching.node_class(name)(namespace='/tug_2') if spec.fleet else launching.node_class(name)()
             pubs = set(spec.publishes + spec.announces + graph.NODE_BASE_PUBLISHES)
             subs = set(spec.reads + spec.listens) | ({graph.CLOCK} if spec.sim_time else set())
+            if name == graph.RECORDER:  # what paper's run has of its row: not the other sensors' topics
+                subs -= graph.foreign()
             assert names(node.publishers) & set(graph.TOPICS) == pubs, name
             assert names(node.subscriptions) & set(graph.TOPICS) == subs, name
             other = next(t for t in graph.TOPICS if t not in spec.listens)

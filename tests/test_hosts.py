@@ -60,7 +60,7 @@ def test_namespace_names_carry_the_launchers_pid_and_interface_names_fit() -> No
 
 def test_every_node_is_on_exactly_one_host(tmp_path: Path) -> None:
     placed = [n for names in {**hosts.HOSTS, **hosts.fleet_hosts(6)}.values() for n in names]
-    assert sorted(placed) == sorted(graph.start_order(6))
+    assert sorted(placed) == sorted(set(graph.start_order(6)) | set(graph.start_order(6, 'navsatfix')))
     assert hosts.fleet_hosts(2) == {'tug_1': ('tug_1',), 'tug_2': ('tug_2',)}  # a vessel each
     with pytest.raises(hosts.HostsError, match=r"unplaced: \['recorder'\]"):
         hosts.Hosts(tmp_path, hosts={'ship': ('plant', 'sensors'), 'shore': hosts.HOSTS['bridge']})

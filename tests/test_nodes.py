@@ -468,3 +468,38 @@ def test_an_adaptive_kalman_filter_in_a_jonswap_sea_runs_as_nodes_equal_to_in_pr
     omega = np.array([m.omega_hat for _, m in a['/observer/state']])
     assert np.array_equal(omega[0], [0.8976] * 3) and not np.array_equal(omega[-1], omega[0])  # it adapted
     assert len(a['/observer/state'][-1][1].covariance) == 15
+
+
+def test_navsatfix_sensors_run_as_nodes_through_the_converter_equal_to_in_process(tmp_path: Path) -> None:
+    """sensors.output: navsatfix as nodes: the drivers publish sensor_msgs/NavSatFix at the
+    GNSS rate and sensor_msgs/Imu at the gyro rate, the navsat node makes the measurement of
+    them, and every data topic (those two too) equals the in-process loop's, message for
+    message; the measurement is today's sensors' but for the round trip's rounding."""
+    env = dict(os.environ)
+    common = ('--scenario', 'sensors-navsatfix', '--seed', str(SEED), '--duration', str(DURATION_S))
+    finished(tugdp_run(env, *common, '--out', str(tmp_path / 'nodes')))
+    finished(tugdp_run(env, *common, '--in-process', '--out', str(tmp_path / 'inproc')))
+    a, b = messages(tmp_path / 'nodes' / 'bag'), messages(tmp_path / 'inproc' / 'bag')
+    steps = round(DURATION_S / 0.1) + 1
+    assert len(a['/sensors/fix']) == (steps + 1) // 2 and len(a['/sensors/imu']) == steps  # 5 Hz and 10 Hz
+    fix, imu = a['/sensors/fix'][1][1], a['/sensors/imu'][1][1]
+    assert (fix.header.frame_id, imu.header.frame_id) == ('base_link', 'base_link')
+    assert fix.status.status == 0 and fix.position_covariance_type == 2 and imu.angular_velocity_covariance[0] == -1
+    for topic in ('/sensors/fix', '/sensors/imu', '/sensors/measurement', '/observer/state', '/control/wrench',
+                  '/tugs/command', '/tugs/status'):
+        assert len(a[topic]) == len(b[topic]), topic
+        for (ta, ma), (tb, mb) in zip(a[topic], b[topic], strict=True):
+            assert ta == tb and repr(ma) == repr(mb), (topic, ta)
+    reports = {p.stem for p in (tmp_path / 'nodes' / 'logs').glob('*.json')}  # each node's exit report
+    assert {'drivers', 'navsat'} <= reports and 'sensors' not in reports
+    from tugdp_sim import bundled, closed_loop
+    today = closed_loop.simulate(bundled.load('paper'), seed=SEED, duration_s=DURATION_S)
+    y = np.array([m.y for _, m in a['/sensors/measurement']])
+    assert np.max(np.abs(y - today.series['y'])) < 1e-6
+    # the chain on the recorded sensors, no plant: its commands are the closed loop's, bit for bit
+    r = subprocess.run([sys.executable, '-m', 'tugdp_analysis.replay', str(tmp_path / 'nodes' / 'bag'), '--chain',
+                        '--tolerance', '0'], env=env, capture_output=True, text=True, timeout=240, cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    for topic in ('/sensors/measurement', '/observer/state', '/guidance/reference', '/control/wrench',
+                  '/tugs/command', '/allocation/status'):
+        assert f'{topic}: {steps} messages, max |difference| 0 (equal)' in r.stdout, (topic, r.stdout)

@@ -42,7 +42,7 @@ def by_hand_block() -> str:
 def test_the_by_hand_block_starts_every_node_of_the_graph() -> None:
     block = by_hand_block()
     started = re.findall(r'^(?:for i in 1 2 3 4; do )?ros2 run (\w+) (\w+) \$P', block, re.M)
-    assert sorted(started) == sorted((spec.package, spec.executable) for spec in graph.NODES.values())
+    assert sorted(started) == sorted((graph.NODES[n].package, graph.NODES[n].executable) for n in graph.nodes())
     assert 'for i in 1 2 3 4; do ros2 run tugdp_tug tug $P -r __ns:=/tug_$i & done' in block  # paper's four tugs
 
 

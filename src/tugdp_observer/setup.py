@@ -21,6 +21,7 @@ setup(
     entry_points={
         'console_scripts': [
             'observer = tugdp_observer.observer_node:main',
+            'navsat = tugdp_observer.navsat_node:main',
         ],
     },
 )

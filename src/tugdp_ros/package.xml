@@ -17,6 +17,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>tugdp_msgs</exec_depend>
   <exec_depend>rosidl_parser</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'plant = tugdp_sim.plant_node:main',
             'sensors = tugdp_sim.sensors_node:main',
+            'drivers = tugdp_sim.drivers_node:main',
             'recorder = tugdp_sim.recorder_node:main',
             'composed = tugdp_sim.composed:main',
         ],

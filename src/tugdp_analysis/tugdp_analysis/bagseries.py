@@ -28,6 +28,7 @@ from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 # The in-process bag: no handshake, no node exits, no fleet events (no nodes); the outcome
 DATA_TOPICS = [t for t in topics.RECORDED if t not in (topics.READY, topics.EXIT, topics.FLEET)]
+SENSOR_TOPICS = (topics.GNSS_FIX, topics.GNSS_IMU)  # sensors.output: navsatfix, at the sensors' rates
 
 
 def data_topics(n: int) -> list[str]:
@@ -74,6 +75,8 @@ def write_inprocess(run: Run, folder: Path, scenario_file: Path, wall_s: float) 
                                           by_topic[topics.REFERENCE], by_topic[topics.TUG_STATUS],
                                           by_topic[topics.TUG_COMMAND])
             msgs += [(topic, codecs.report_msg(t, r)) for topic in reports if (r := values[topic][k]) is not None]
+            msgs += [(topic, codecs.codec(topic).encode(t, x)) for topic in SENSOR_TOPICS
+                     if topic in values and (x := values[topic][k]) is not None]  # at their own rates
             if k == n:
                 status = values[topics.TUG_STATUS][k]
                 lost = tuple(f'tug_{i + 1}' for i in range(n_tugs) if status.lost[i])

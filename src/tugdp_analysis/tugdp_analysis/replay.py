@@ -4,8 +4,13 @@
 With `--node NAME` (observer, smc, allocator, sensors, guidance) it starts a fresh node of
 that name with the bag's own scenario parameters, replays the node's inputs in lockstep,
 captures its outputs and compares them with the recorded ones: exit 0 if every output equals
-the recording within --tolerance. Without --node it publishes --topics into the domain
-(--domain N to reach a node started elsewhere), optionally awaiting --await topics.
+the recording within --tolerance. With `--chain` it does so for the DP system's whole chain
+with no plant (CHAIN_NODES: the navsat converter where the bag's sensors published NavSatFix
+and Imu, the observer, guidance, the SMC and the allocator): it plays the sensors' topics,
+/clock and tugs/status (what the tugs reported delivering) into them, so a chain runs on a
+vessel's recorded sensor data, and their commands are compared with the recorded ones.
+Without --node it publishes --topics into the domain (--domain N to reach a node started
+elsewhere), optionally awaiting --await topics.
 
 Exit codes: 0 done (and equal), 1 the node disagreed or failed, 2 bad bag or arguments.
 """
@@ -30,6 +35,18 @@ from tugdp_analysis import bagseries
 from tugdp_core import graph as topics
 from tugdp_ros import launcher, qos
 from tugdp_sim import bag, launching
+
+# The DP system's chain from the sensors' messages to the tugs' commands (those of a bag's rows)
+CHAIN_NODES = ('navsat', 'observer', 'guidance', 'smc', 'allocator')
+
+
+def chain(output: str) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
+    """The chain's nodes of a run whose sensors publish `output` (sensors.output), what they
+    read from outside it (the sensors' topics, /clock, tugs/status) and what they publish."""
+    names = tuple(n for n in topics.nodes(output) if n in CHAIN_NODES)
+    made = tuple(dict.fromkeys(t for n in names for t in topics.NODES[n].publishes))
+    reads = tuple(dict.fromkeys(t for n in names for t in topics.NODES[n].reads if t not in made))
+    return names, reads, made
 
 
 class ReplayError(Exception):
@@ -238,8 +255,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog='replay', description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('bag', type=Path, help='rosbag2 folder or .mcap file')
-    ap.add_argument('--node', choices=list(topics.WORKERS),
-                    help='start a fresh node of this name and check its outputs against the bag')
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument('--node', choices=list(topics.WORKERS),
+                       help='start a fresh node of this name and check its outputs against the bag')
+    which.add_argument('--chain', action='store_true',
+                       help="start the chain's nodes (CHAIN_NODES of the bag's sensors) and play the sensors' "
+                            'topics, /clock and tugs/status into them, with no plant; check their outputs')
     ap.add_argument('--topics', nargs='+', help="topics to publish (default with --node: the node's inputs)")
     mode = ap.add_mutually_exclusive_group()
     mode.add_argument('--rate', type=float, default=None, help='publish at X times recorded time (0 = at once)')
@@ -251,20 +272,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--timeout', type=float, default=30.0, help='wall seconds to wait for each answer')
     a = ap.parse_args(argv)
     fq = bagseries.fq
-    spec = topics.NODES[a.node] if a.node else None
-    inputs, outputs = (spec.reads, spec.publishes) if spec else ((), ())
+    try:
+        sc, _ = bagseries.read_scenario(a.bag) if a.node or a.chain else (None, None)
+    except bag.BagError as exc:
+        print(f'tugdp replay: {exc}', file=sys.stderr)
+        return 2
+    started: tuple[str, ...] = ()
+    inputs: tuple[str, ...] = ()
+    outputs: tuple[str, ...] = ()
+    if a.chain and sc is not None:
+        started, inputs, outputs = chain(sc['sensors.output'])
+    elif a.node:
+        started, inputs, outputs = (a.node,), topics.NODES[a.node].reads, topics.NODES[a.node].publishes
     pub = [fq(t) for t in (a.topics or inputs)]
     await_ = [fq(t) for t in (a.await_ if a.await_ is not None else outputs)]
     if not pub:
         print('tugdp replay: nothing to publish: give --topics or --node', file=sys.stderr)
         return 2
-    lockstep = a.lockstep or (a.node is not None and a.rate is None)
+    lockstep = a.lockstep or (bool(started) and a.rate is None)
     if lockstep and not await_:
         print('tugdp replay: --lockstep needs --await TOPIC (what the node under test publishes)', file=sys.stderr)
         return 2
     try:
         types, by_time, answers = load(a.bag, pub, await_)
-        sc, _ = bagseries.read_scenario(a.bag) if a.node else (None, None)
     except bag.BagError as exc:
         print(f'tugdp replay: {exc}', file=sys.stderr)
         return 2
@@ -273,13 +303,13 @@ def main(argv: list[str] | None = None) -> int:
     system = None
     rep = Replayer(types, pub, await_)
     try:
-        if a.node:
-            assert sc is not None  # read above for a node to start
+        if started and sc is not None:
             params = out / 'params.yaml'
             launching.write_parameters(params, launching.parameters(sc, int(sc['run.seed']), {}))
             system = launcher.System(out, params, dict(os.environ))
-            system.start((a.node,))
-            rep.spin_until(lambda: a.node in rep.ready and rep.matched(), 60.0, f'node {a.node} to match')
+            system.start(started)
+            rep.spin_until(lambda: set(started) <= rep.ready and rep.matched(), 60.0,
+                           f'node {", ".join(started)} to match')
         else:
             rep.spin_until(rep.matched, 60.0, 'subscribers of ' + ', '.join(pub))
         n = replay(rep, by_time, a.rate or 0.0, lockstep, await_, answers, a.timeout)
@@ -291,7 +321,7 @@ def main(argv: list[str] | None = None) -> int:
                     w.write(t, data, stamp)
             w.close()
         print(f'tugdp replay: {n} steps of {", ".join(pub)} replayed', file=sys.stderr)
-        if not a.node:
+        if not started:
             return 0
         return check(a.bag, rep, await_, types, a.tolerance)
     except ReplayError as exc:

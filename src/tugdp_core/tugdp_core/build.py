@@ -66,6 +66,13 @@ def rate_divider(rate_hz: float, control_period_s: float, name: str) -> int:
 
 # -- typed configurations every package shares (tugdp_core.stage) ------------------------
 @dataclass(frozen=True)
+class Layout(StageConfig):
+    """What decides the graph's rows of a run besides its fleet: what its sensors publish."""
+
+    sensors_output: str = key('sensors.output')  # measurement | navsatfix (tugdp_core.graph.SENSOR_ROWS)
+
+
+@dataclass(frozen=True)
 class Timing(StageConfig):
     """The run's time grid."""
 

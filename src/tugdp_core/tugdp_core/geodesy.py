@@ -23,6 +23,15 @@ import numpy as np
 from tugdp_core.frames import yaw_enu
 from tugdp_core.maths import Vec, ssa
 
+# sensor_msgs/NavSatStatus and NavSatFix constants, as the messages define them
+STATUS_NO_FIX = -1
+STATUS_FIX = 0
+COVARIANCE_TYPE_UNKNOWN = 0
+COVARIANCE_TYPE_DIAGONAL_KNOWN = 2
+# An orientation angle a sensor does not measure (a gyro compass's roll and pitch): a variance
+# far above any angle's square (rad^2)
+UNKNOWN_VARIANCE_RAD2 = 1e6
+
 
 @dataclass(frozen=True)
 class Datum:
@@ -74,3 +83,12 @@ def heading_of_quaternion(q_xyzw: Vec) -> float:
         raise ValueError(f'orientation [x, y, z, w] = {[x, y, z, w]}: not a unit quaternion (norm {norm})')
     yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return ssa(math.pi / 2.0 - yaw)
+
+
+def datum_of(lat_deg: float, lon_deg: float) -> Datum:
+    """The datum of scenario keys sensors.datum_lat_deg and sensors.datum_lon_deg (height 0);
+    ValueError naming them if they are not a datum."""
+    try:
+        return Datum(lat_deg, lon_deg)
+    except ValueError as exc:
+        raise ValueError(f'sensors.datum_lat_deg, sensors.datum_lon_deg: {exc}') from None

@@ -12,6 +12,12 @@ from dataclasses import dataclass
 CLOCK = '/clock'
 SHIP_STATE = 'ship/state'  # truth: for recording and evaluation only
 MEASUREMENT = 'sensors/measurement'
+# What a GNSS receiver and a gyro compass publish, at their own rates (sensors.output: navsatfix):
+# sensor_msgs/NavSatFix and sensor_msgs/Imu of base_link (REP-103/105), which the navsat
+# converter turns into sensors/measurement
+GNSS_FIX = 'sensors/fix'
+GNSS_IMU = 'sensors/imu'
+FRAME_SENSOR = 'base_link'  # the antenna and the compass at the body's origin (FLU)
 OBSERVER_STATE = 'observer/state'
 REFERENCE = 'guidance/reference'
 WRENCH = 'control/wrench'
@@ -53,6 +59,8 @@ TOPICS: dict[str, Topic] = {
     CLOCK: Topic('rosgraph_msgs/msg/Clock', ''),
     SHIP_STATE: Topic('tugdp_msgs/msg/ShipState', FRAME_MAP, truth=True),
     MEASUREMENT: Topic('tugdp_msgs/msg/Measurement', FRAME_MAP),
+    GNSS_FIX: Topic('sensor_msgs/msg/NavSatFix', FRAME_SENSOR),
+    GNSS_IMU: Topic('sensor_msgs/msg/Imu', FRAME_SENSOR),
     OBSERVER_STATE: Topic('tugdp_msgs/msg/ObserverState', FRAME_MAP),
     REFERENCE: Topic('tugdp_msgs/msg/Reference', FRAME_MAP),
     WRENCH: Topic('geometry_msgs/msg/WrenchStamped', FRAME_BODY),
@@ -104,6 +112,11 @@ NODES: dict[str, Node] = {
                   sim_time=False),
     'sensors': Node('tugdp_sim', 'sensors', reads=(SHIP_STATE,),
                     publishes=(MEASUREMENT,)),
+    # sensors.output: navsatfix, in place of sensors: the same GNSS and gyro as a receiver's and
+    # a gyro compass's drivers (NavSatFix and Imu at their own rates), and the converter of
+    # those standard messages into the measurement (what a real vessel's drivers feed)
+    'drivers': Node('tugdp_sim', 'drivers', reads=(SHIP_STATE,), publishes=(GNSS_FIX, GNSS_IMU)),
+    'navsat': Node('tugdp_observer', 'navsat', reads=(CLOCK, GNSS_FIX, GNSS_IMU), publishes=(MEASUREMENT,)),
     'observer': Node('tugdp_observer', 'observer', reads=(MEASUREMENT, TUG_STATUS), publishes=(OBSERVER_STATE,)),
     'guidance': Node('tugdp_control', 'guidance', reads=(CLOCK,),
                      publishes=(REFERENCE,)),
@@ -129,8 +142,8 @@ NODES: dict[str, Node] = {
 # Every tugdp node says it is ready on system/ready and publishes its exit on system/exit.
 NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, EXIT)
 # Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
-# to it) and the recorder (which records it and draws the scene from it).
-TRUTH_READERS = ('sensors', 'recorder')
+# to it: sensors, or drivers) and the recorder (which records it and draws the scene from it).
+TRUTH_READERS = ('sensors', 'drivers', 'recorder')
 SCENE_FROM = (SHIP_STATE, OBSERVER_STATE, REFERENCE, TUG_STATUS, TUG_COMMAND)  # what the scene of step k draws
 RECORDER = 'recorder'
 TIME_AUTHORITY = 'plant'
@@ -139,13 +152,28 @@ TUG = 'tug'  # the fleet's row: one node per tug of the scenario (fleet_names)
 # Topics of a fleet node, in its own namespace: tug i's is tug_i/<topic> from the root
 # (fleet_topic); a row that reads one reads every tug's (expand).
 FLEET_TOPICS: tuple[str, ...] = (TUG_REPORT,)
+# The rows a run has by what its sensors publish (sensors.output); every other row runs in each.
+SENSOR_ROWS: dict[str, tuple[str, ...]] = {'measurement': ('sensors',), 'navsatfix': ('drivers', 'navsat')}
+DEFAULT_OUTPUT = 'measurement'
+
+
+def nodes(output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
+    """The rows of a run whose sensors publish `output` (sensors.output), in the graph's
+    order; ValueError naming the key if it is none."""
+    if output not in SENSOR_ROWS:
+        raise ValueError(f"sensors.output = {output!r}: not one of {', '.join(SENSOR_ROWS)}")
+    other = {n for o, rows in SENSOR_ROWS.items() if o != output for n in rows}
+    return tuple(n for n in NODES if n not in other)
+
+
 # The nodes that compute a step (all but the time authority and the recorder): stopped
 # first at the end of a run, the recorder last. TUG stands for every tug (workers(n)).
+# Every row's (either sensors.output's); the constants below are of DEFAULT_OUTPUT's run.
 WORKERS: tuple[str, ...] = tuple(n for n in NODES if n not in (TIME_AUTHORITY, RECORDER))
-SIM_TIME: tuple[str, ...] = tuple(n for n, spec in NODES.items() if spec.sim_time)
+SIM_TIME: tuple[str, ...] = tuple(n for n in nodes() if NODES[n].sim_time)
 # Start order of a run: the recorder first (it must hear everything), the time authority last.
-START_ORDER: tuple[str, ...] = (RECORDER, *WORKERS, TIME_AUTHORITY)
-PER_STEP: tuple[str, ...] = tuple(dict.fromkeys(t for spec in NODES.values() for t in spec.publishes))
+START_ORDER: tuple[str, ...] = (RECORDER, *(n for n in nodes() if n in WORKERS), TIME_AUTHORITY)
+PER_STEP: tuple[str, ...] = tuple(dict.fromkeys(t for n in nodes() for t in NODES[n].publishes))
 
 # The lockstep's critical path: each node computes step k from the previous one's message of
 # step k, and the plant needs every tug's report to advance. Its length is the number of
@@ -218,19 +246,20 @@ def expand(topics: tuple[str, ...], n: int) -> tuple[str, ...]:
                                              else [t]))
 
 
-def workers(n: int) -> tuple[str, ...]:
-    """WORKERS with a fleet of n tugs."""
-    return _names(WORKERS, n)
+def workers(n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
+    """The workers of a run with a fleet of n tugs and sensors publishing `output`."""
+    return _names(tuple(x for x in nodes(output) if x in WORKERS), n)
 
 
-def start_order(n: int) -> tuple[str, ...]:
-    """START_ORDER with a fleet of n tugs: every node of the run by its graph name."""
-    return _names(START_ORDER, n)
+def start_order(n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
+    """START_ORDER of a run with a fleet of n tugs and sensors publishing `output`: every
+    node of the run by its graph name."""
+    return (RECORDER, *workers(n, output), TIME_AUTHORITY)
 
 
-def per_step(n: int) -> tuple[str, ...]:
-    """PER_STEP with a fleet of n tugs (each one's report)."""
-    return expand(PER_STEP, n)
+def per_step(n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
+    """PER_STEP of such a run (each tug's report)."""
+    return expand(tuple(dict.fromkeys(t for x in nodes(output) for t in NODES[x].publishes)), n)
 
 
 def reads(name: str, n: int) -> tuple[str, ...]:
@@ -238,28 +267,43 @@ def reads(name: str, n: int) -> tuple[str, ...]:
     return expand(row(name).reads, n)
 
 
-def readers(topic: str, n: int) -> tuple[str, ...]:
+def foreign(output: str = DEFAULT_OUTPUT) -> frozenset[str]:
+    """The topics a run whose sensors publish `output` does not have: those only the other
+    outputs' sensor rows publish."""
+    mine = {t for x in nodes(output) for t in NODES[x].publishes}
+    return frozenset(t for o, rows in SENSOR_ROWS.items() if o != output for x in rows
+                     for t in NODES[x].publishes if t not in mine)
+
+
+def recorded(n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
+    """What the recorder of a run with a fleet of n and sensors publishing `output` records:
+    its row's topics that the run has."""
+    absent = foreign(output)
+    return tuple(t for t in reads(RECORDER, n) if base_topic(t) not in absent)
+
+
+def readers(topic: str, n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
     """Nodes of a run with a fleet of n that read a topic for their step (the recorder
     included); /clock also has the time source of every sim-time node, which `reader_count`
     counts."""
-    return tuple(name for name in start_order(n) if topic in reads(name, n))
+    return tuple(name for name in start_order(n, output) if topic in reads(name, n))
 
 
-def reader_count(topic: str, n: int) -> int:
+def reader_count(topic: str, n: int, output: str = DEFAULT_OUTPUT) -> int:
     """DDS readers of a per-step topic in the running graph with a fleet of n."""
-    k = len(readers(topic, n))
-    return k + len(sim_time_nodes(n)) if topic == CLOCK else k
+    k = len(readers(topic, n, output))
+    return k + len(sim_time_nodes(n, output)) if topic == CLOCK else k
 
 
-def deliveries(n: int) -> int:
+def deliveries(n: int, output: str = DEFAULT_OUTPUT) -> int:
     """Messages the running graph with a fleet of n delivers a step: each per-step topic to
     each of its DDS readers (/clock to every time source too)."""
-    return sum(reader_count(t, n) for t in per_step(n))
+    return sum(reader_count(t, n, output) for t in per_step(n, output))
 
 
-def sim_time_nodes(n: int) -> tuple[str, ...]:
+def sim_time_nodes(n: int, output: str = DEFAULT_OUTPUT) -> tuple[str, ...]:
     """The nodes whose clock follows /clock, with a fleet of n."""
-    return _names(SIM_TIME, n)
+    return _names(tuple(x for x in nodes(output) if NODES[x].sim_time), n)
 
 
 @dataclass(frozen=True)
@@ -298,7 +342,8 @@ class Endpoint:
         return self.reliable == QOS.reliable and self.transient_local == QOS.transient_local
 
 
-def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint], n: int) -> str | None:
+def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint], n: int,
+              output: str = DEFAULT_OUTPUT) -> str | None:
     """What keeps per-step `topic` from the lockstep's start, or None: it needs a writer and
     as many readers as the graph has with a fleet of n (`readers`), with the graph's QoS; /clock also the
     time source of every sim-time node (rclpy's own QoS: best effort, volatile, depth 1).
@@ -313,13 +358,13 @@ def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint],
     if not any(w.graph_qos for w in writers):
         problems.append('no writer')
     good = [r for r in readers_seen if r.graph_qos]
-    want = readers(topic, n)
+    want = readers(topic, n, output)
     if len(good) < len(want):
         problems.append(f'{len(good)} of {len(want)} readers (seen: {named(good)}; '
                         f'the graph\'s: {", ".join(want)})')
     clocks = len(readers_seen) - len(good)  # /clock: the other readers are time sources
-    if topic == CLOCK and clocks < len(sim_time_nodes(n)):
-        problems.append(f'{clocks} of {len(sim_time_nodes(n))} time sources (nodes with use_sim_time)')
+    if topic == CLOCK and clocks < len(sim_time_nodes(n, output)):
+        problems.append(f'{clocks} of {len(sim_time_nodes(n, output))} time sources (nodes with use_sim_time)')
     wrong = [w for w in writers if not w.graph_qos] + ([] if topic == CLOCK else
                                                        [r for r in readers_seen if not r.graph_qos])
     if wrong:

@@ -130,6 +130,13 @@ SPEC: dict[str, Key] = {
     'sensors.gnss_sigma_m': Key('float', 'GNSS noise std per axis (m)', lo=0.0),
     'sensors.gyro_rate_hz': Key('float', 'gyro heading rate (Hz), a divisor of the control rate', **POS),
     'sensors.gyro_sigma_deg': Key('float', 'gyro heading noise std (deg)', lo=0.0),
+    'sensors.output': Key('str', "what the simulated sensors publish: 'measurement' (sensors/measurement) or "
+                          "'navsatfix' (sensor_msgs/NavSatFix and Imu, which the navsat node converts)",
+                          legacy='measurement'),
+    'sensors.datum_lat_deg': Key('float', 'latitude of the origin of map_ned on WGS-84 (deg, north positive)',
+                                 lo=-90.0, lo_open=True, legacy=35.1),
+    'sensors.datum_lon_deg': Key('float', 'longitude of the origin of map_ned on WGS-84 (deg, east positive)',
+                                 lo=-180.0, legacy=129.04),
     # One value per tug, every list of the same length N (the tug count; checked across keys
     # by scenario.check_values). Bags recorded before N was free had four tugs: the legacy lists.
     'tugs.contact_x_m': _vec('tug contact points, x forward in base_link_frd (m)', n=PER_TUG),

@@ -12,6 +12,9 @@ the plant's dynamics) declares
   - `LATEST`: the inputs it takes the latest of rather than the one of its step.
   - `PREVIOUS`: the inputs it takes from the step before (the loop's one-step delay: the
     plant integrates [t_k-1, t_k] with the tugs' reports of step k-1).
+  - `SAMPLED`: the inputs that come at their own rate, only at the steps `samples(topic, k)`
+    says (a GNSS receiver at 5 Hz on a 10 Hz loop); step k gets one only then.
+  - `SPARSE`: the outputs it publishes only at some steps (such a sensor's); None at the others.
 It is stepped by a scheduler (tugdp_sim.scheduler in process, tugdp_ros.stage_node as a
 node): `step(tick, inputs)` gets each input as `Stamped(value, stamp_ns)` and returns its
 outputs in OUTPUTS order. `tick` carries the step, its stamp and the time since the stage
@@ -133,6 +136,8 @@ class Stage(Generic[C]):
     OUTPUTS: ClassVar[Mapping[str, type]] = {}  # graph topic -> its value type, in publish order
     LATEST: ClassVar[frozenset[str]] = frozenset()  # inputs taken as they are, not those of the step
     PREVIOUS: ClassVar[frozenset[str]] = frozenset()  # inputs of the step before (absent at step 0)
+    SAMPLED: ClassVar[frozenset[str]] = frozenset()  # inputs present only at the steps `samples` gives
+    SPARSE: ClassVar[frozenset[str]] = frozenset()  # outputs published only at some steps (None at the others)
     SEEDED: ClassVar[bool] = False  # draws noise: built with the run's seed
     SEQUENTIAL: ClassVar[bool] = False  # integrates over the time since it last ran: a node gives it every step in turn
     STOPS_BEFORE_LAST: ClassVar[bool] = False  # runs steps 0 .. N-1 only (what it does acts over [t_k, t_k+1])
@@ -155,7 +160,12 @@ class Stage(Generic[C]):
             seed = int(v['run.seed']) if cls.SEEDED else 0
         return cls(config, int(seed), **options)
 
+    def samples(self, topic: str, k: int) -> bool:
+        """Whether input `topic` of SAMPLED comes at step k (every other input comes at every step)."""
+        return True
+
     def step(self, tick: Tick, inputs: Mapping[str, Stamped[Any]]) -> tuple[Any, ...]:
         """Its outputs of `tick` (OUTPUTS order) from its inputs (by topic); an input it
-        takes from the step before is absent at its first step."""
+        takes from the step before is absent at its first step, one of SAMPLED at a step
+        `samples` says it does not come."""
         raise NotImplementedError

@@ -26,12 +26,37 @@ class ShipState(NamedTuple):
     eta_w: Vec  # wave-induced motion (m, m, rad)
 
 
+NO_MEASUREMENT_COVARIANCE: Vec = np.zeros(0)  # a measurement without a stated covariance (a bag older than it)
+NO_MEASUREMENT_COVARIANCE.setflags(write=False)
+
+
 class Measurement(NamedTuple):
     """sensors/measurement at t_k: GNSS position and gyro heading, held between samples."""
 
     y: Vec  # [x (m), y (m), psi (rad)] NED, psi wrapped by ssa
     position_valid: bool  # a fresh GNSS fix this step
     heading_valid: bool  # a fresh gyro sample this step
+    covariance: Vec = NO_MEASUREMENT_COVARIANCE  # of y, 3 x 3 row-major (m^2, m^2, rad^2); empty: not stated
+
+
+class GnssFix(NamedTuple):
+    """sensors/fix: what a GNSS receiver publishes at its rate, the fields of
+    sensor_msgs/NavSatFix (WGS-84; its covariance ENU, REP-103)."""
+
+    status: int  # sensor_msgs/NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS (RTK)
+    latitude_deg: float  # NaN without a fix
+    longitude_deg: float
+    altitude_m: float  # above the ellipsoid
+    covariance_enu: Vec  # 3 x 3 row-major (m^2), east, north, up
+    covariance_type: int  # sensor_msgs/NavSatFix: 0 unknown, 1 approximated, 2 diagonal known, 3 known
+
+
+class ImuHeading(NamedTuple):
+    """sensors/imu: what a gyro compass or an IMU publishes at its rate, the orientation of
+    sensor_msgs/Imu (of the body, FLU, in ENU; REP-103/145)."""
+
+    orientation_xyzw: Vec  # unit quaternion
+    orientation_covariance: Vec  # 3 x 3 row-major (rad^2) about ENU x, y, z; [0] = -1: no orientation
 
 
 NO_COVARIANCE: Vec = np.zeros(0)  # an observer without a covariance (the passive one)

@@ -3,8 +3,9 @@ namespace of its own, joined through one more namespace holding a Linux bridge (
 the ship's two, the shore, and a vessel per tug.
 
     host (namespace tugdp<pid>-<host>)                        link                switch (tugdp<pid>-switch)
-    ship    plant, sensors                                    eth0 .1 --veth-- port ship    -+
-    bridge  observer, guidance, smc, allocator, consequence   eth0 .2 --veth-- port bridge  -+
+    ship    plant, sensors (or drivers)                       eth0 .1 --veth-- port ship    -+
+    bridge  (navsat,) observer, guidance, smc, allocator,     eth0 .2 --veth-- port bridge  -+
+            consequence
     shore   recorder (and the launcher's progress relay)      eth0 .3 --veth-- port shore   -+- br0
     tug_1   tug_1                                             eth0 .4 --veth-- port tug_1   -+
     ...     (one per tug of the scenario)                                                    -+
@@ -64,10 +65,11 @@ from tugdp_ros import launcher, transport
 from tugdp_ros.faults import ClockAction
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
-# vessel of its own (host tug_i, `fleet_hosts`).
+# vessel of its own (host tug_i, `fleet_hosts`). The sensors' drivers (sensors.output
+# navsatfix) sit with the receivers on the ship, their converter on the bridge's DP computer.
 HOSTS: dict[str, tuple[str, ...]] = {
-    'ship': ('plant', 'sensors'),
-    'bridge': ('observer', 'guidance', 'smc', 'allocator', 'consequence'),
+    'ship': ('plant', 'sensors', 'drivers'),
+    'bridge': ('navsat', 'observer', 'guidance', 'smc', 'allocator', 'consequence'),
     'shore': ('recorder',),
 }
 SWITCH = 'switch'  # the namespace holding the Linux bridge, not a host
@@ -177,10 +179,13 @@ class Hosts:
 
     def __init__(self, out: Path, env: Mapping[str, str] | None = None, pid: int | None = None,
                  hosts: Mapping[str, tuple[str, ...]] = HOSTS, tugs: int = 0,
-                 links: Mapping[str, NetLink] | None = None, ros: bool = True, switch: bool = True) -> None:
+                 links: Mapping[str, NetLink] | None = None, ros: bool = True, switch: bool = True,
+                 output: str = graph.DEFAULT_OUTPUT) -> None:
         self.ros, self.switch = ros, switch
-        if ros:
-            hosts = {**hosts, **fleet_hosts(tugs)}
+        if ros:  # the rows of this run's sensors.output only
+            other = {n for o, rows in graph.SENSOR_ROWS.items() if o != output for n in rows}
+            hosts = {h: tuple(n for n in names if n not in other)
+                     for h, names in {**hosts, **fleet_hosts(tugs)}.items()}
         elif tugs or any(hosts.values()):
             raise HostsError('hosts not for the ROS graph place no node and no tug')
         self.links = dict(links or {})
@@ -188,7 +193,7 @@ class Hosts:
             raise HostsError(f'hosts layout: network faults for hosts it lacks: {sorted(set(self.links) - set(hosts))}')
         if ros:
             placed = [n for names in hosts.values() for n in names]
-            nodes = graph.start_order(tugs)
+            nodes = graph.start_order(tugs, output)
             missing = sorted(set(nodes) - set(placed))
             extra = sorted({n for n in placed if n not in nodes or placed.count(n) > 1})
             if missing or extra:
@@ -519,7 +524,8 @@ def layout(out: Path) -> Iterator[Placed]:
     """run.py's layout hook: the keyword arguments of launcher.run_nodes for this layout."""
     from tugdp_sim import launching
     sc = launching.load(str(out / 'scenario.yaml'))
-    with Hosts(out, tugs=launcher.fleet_of(out / 'params.yaml'), links=net_links(sc)) as hosts:
+    with Hosts(out, tugs=launcher.fleet_of(out / 'params.yaml'), links=net_links(sc),
+               output=sc['sensors.output']) as hosts:
         print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
               'cannot join from the root namespace', file=sys.stderr, flush=True)
         yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener, 'actions': hosts.actions()}

@@ -24,7 +24,16 @@ CONTENT = {
     graph.SHIP_STATE: 'truth: `eta` [m, m, rad] NED, `nu` [m/s, m/s, rad/s] body, `b` [N, N, N m] NED, '
                       '`eta_w` [m, m, rad], `xi` [m s, m s, rad s, m, m, rad], `psi_unwrapped` (rad)',
     graph.MEASUREMENT: '`y` = [x (m), y (m), psi (rad), psi in [-pi, pi)] NED; `position_valid`, `heading_valid` '
-                       '(a fresh GNSS / gyro sample; otherwise the last one is held)',
+                       '(a fresh GNSS / gyro sample; otherwise the last one is held); `covariance` of y, 3 x 3 '
+                       'row-major [m^2, m^2, rad^2] (the stated sensor noise, or what the navsat converter took from '
+                       'a NavSatFix and an Imu; empty in a bag older than it)',
+    graph.GNSS_FIX: 'sensors.output navsatfix, at the GNSS rate: `latitude`, `longitude` (deg, WGS-84), `altitude` '
+                    '(m, ellipsoid), `status.status` (-1 no fix: no position, NaN allowed), `position_covariance` '
+                    '(m^2, ENU: east, north, up) with its `position_covariance_type` (0 unknown: the stated noise '
+                    'stands in)',
+    graph.GNSS_IMU: 'sensors.output navsatfix, at the gyro rate: `orientation` of base_link (FLU) in ENU, its yaw '
+                    'from east towards north (psi = pi/2 - yaw), `orientation_covariance` (rad^2 about ENU x, y, z; '
+                    'element 0 = -1: no orientation); angular velocity and acceleration not given (-1)',
     graph.OBSERVER_STATE: '`eta_hat` [m, m, rad] NED, `nu_hat` [m/s, m/s, rad/s] body, `b_hat` [N, N, N m] NED, '
                           '`eta_w_hat` [m, m, rad], `xi_hat` [m s, m s, rad s, m, m, rad], `innovation` '
                           '[m, m, rad], `measurement_used`, `position_rejected`, `rejected_total`, '
@@ -142,7 +151,13 @@ def nodes_table() -> str:
         if spec.fleet:
             replaceable = 'yes (`tug_i`)'
             also.insert(0, 'one per tug: `tug_i`, node `tug` in namespace `/tug_i`')
-        stage = system.STAGES.get(name)
+        stage = system.ALL_STAGES.get(name)
+        if stage is not None and stage.SAMPLED:
+            waits = ', '.join(f'{_topic(t)} (at the steps its sensor publishes at)' if t in stage.SAMPLED
+                              else _topic(t) for t in spec.reads)
+        rows_of = [o for o, names in graph.SENSOR_ROWS.items() if name in names]
+        if rows_of:
+            also.append(f'with sensors.output {rows_of[0]} only')
         node = launching.NODE_CLASSES[name]
         cls = f'`{stage.__module__}:{stage.__qualname__}`' if stage else f'none (infrastructure: `{node.__module__}`)'
         rows.append(f'| `{name}` | `{spec.package}/{spec.executable}` | {cls} | {waits} | '

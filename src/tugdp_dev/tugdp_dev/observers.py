@@ -76,7 +76,8 @@ def gather(results: dict[str, Any], kept_figures: dict[str, Any] | None = None) 
 
 def _row(result: Any) -> list[Any]:
     """A task's result as the data file holds its row (through JSON, as the store keeps it)."""
-    return json.loads(json.dumps(sweep.to_json([result[c] for c in COLUMNS]), allow_nan=False))
+    row: list[Any] = json.loads(json.dumps(sweep.to_json([result[c] for c in COLUMNS]), allow_nan=False))
+    return row
 
 
 def carried(prior: dict[str, Any] | None, witnessed: dict[str, Any]) -> tuple[dict[str, Any], str]:
@@ -491,7 +492,8 @@ def main(argv: list[str] | None = None) -> int:
         held = sweep.with_code(inputs, one)  # the code as the sweep starts (its result, whatever is edited meanwhile)
         prior = json.loads(a.data.read_text()) if a.data.exists() and not a.fresh else None
         # the committed runs carried over: first every cell's first seed again, to check them
-        witnesses = [t for t in todo if t.args[2] == FIRST_SEED and prior and f'{t.args[0]}|{t.args[1]}' in prior['cells']]
+        cells = prior['cells'] if prior is not None else {}
+        witnesses = [t for t in todo if t.args[2] == FIRST_SEED and f'{t.args[0]}|{t.args[1]}' in cells]
         outcome = sweep.run('observers', one, witnesses if not a.collect else [], a.store, inputs,
                             workers=a.workers, fresh=a.fresh and not a.collect)
         kept, why = carried(prior, sweep.Store(a.store, 'observers', held).done())

@@ -8,3 +8,6 @@ float64[3] y
 bool position_valid
 # A fresh gyro heading sample (psi) is in this message.
 bool heading_valid
+# Covariance of y (m^2, m^2, rad^2), 3 x 3 row-major: the sensors' stated noise, or what the
+# navsat converter took from a NavSatFix and an Imu. Empty: not stated (a bag older than it).
+float64[] covariance

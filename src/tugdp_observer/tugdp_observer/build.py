@@ -8,10 +8,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from tugdp_core import build as core
+from tugdp_core.geodesy import datum_of
 from tugdp_core.maths import Vec
 from tugdp_core.spec import Values
 from tugdp_core.stage import StageConfig, key
 from tugdp_observer.kalman import KalmanNoise, KalmanObserver
+from tugdp_observer.navsat import SensorInput
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
 from tugdp_observer.wave_frequency import WaveFrequencyEstimator
 
@@ -83,3 +85,22 @@ def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:
 
 def observer(v: Values) -> PassiveObserver | KalmanObserver:
     return observer_of(ObserverConfig.from_values(v))
+
+
+@dataclass(frozen=True)
+class NavSatConfig(StageConfig):
+    """The navsat converter: the datum of map_ned, the noise that stands in where a driver
+    states none, and (in the lockstep) the steps each sensor publishes at."""
+
+    h: float = key('run.control_period_s')  # (s)
+    datum_lat_deg: float = key('sensors.datum_lat_deg')
+    datum_lon_deg: float = key('sensors.datum_lon_deg')
+    gnss_sigma_m: float = key('sensors.gnss_sigma_m')  # (m)
+    gyro_sigma_deg: float = key('sensors.gyro_sigma_deg')  # (deg)
+    gnss_rate_hz: float = key('sensors.gnss_rate_hz')
+    gyro_rate_hz: float = key('sensors.gyro_rate_hz')
+
+
+def sensor_input_of(c: NavSatConfig) -> SensorInput:
+    """The converter's core at the scenario's datum (ValueError naming the keys of a bad one)."""
+    return SensorInput(datum_of(c.datum_lat_deg, c.datum_lon_deg), c.gnss_sigma_m, math.radians(c.gyro_sigma_deg))

@@ -18,11 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from tugdp_core.geodesy import Datum, heading_of_quaternion, ned_of
+from tugdp_core.geodesy import COVARIANCE_TYPE_UNKNOWN, STATUS_NO_FIX, Datum, heading_of_quaternion, ned_of
 from tugdp_core.maths import Mat, Vec
-
-STATUS_NO_FIX = -1  # sensor_msgs/NavSatStatus
-COVARIANCE_TYPE_UNKNOWN = 0  # sensor_msgs/NavSatFix
 
 
 @dataclass

@@ -1,13 +1,15 @@
-"""The observer as a stage (tugdp_core.stage): the passive one or the Kalman filter. No rclpy."""
+"""The observer as a stage (tugdp_core.stage): the passive one or the Kalman filter; and the
+converter of standard sensor messages into its measurement. No rclpy."""
 from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
+from tugdp_core import build as core
 from tugdp_core import graph
 from tugdp_core.stage import Stage, Stamped, Tick
-from tugdp_core.values import NO_COVARIANCE, Measurement, ObserverState, TugStatus
-from tugdp_observer.build import ObserverConfig, observer_of
+from tugdp_core.values import NO_COVARIANCE, Clock, GnssFix, ImuHeading, Measurement, ObserverState, TugStatus
+from tugdp_observer.build import NavSatConfig, ObserverConfig, observer_of, sensor_input_of
 from tugdp_observer.kalman import KalmanObserver
 
 
@@ -42,3 +44,39 @@ class ObserverStage(Stage[ObserverConfig]):
         omega = obs.omega_hat  # the wave peak frequency its wave model holds: estimated or as told
         return (ObserverState(e.eta_hat, e.nu_hat, e.b_hat, e.xi_hat, obs.innovation, bool(used),
                               obs.position_rejected, obs.rejected, obs.since_fix_s, cov, omega.copy()),)
+
+
+class NavSatStage(Stage[NavSatConfig]):
+    """sensor_msgs/NavSatFix and Imu into the observer's measurement (tugdp_observer.navsat):
+    each step the latest position and heading in map_ned with their covariance, fresh where a
+    sample came since the step before, held where none did. A fix without a position (status
+    NO_FIX, or not a number) gives none; its counts (`no_fix`, `bad_heading`) are the core's.
+    In the lockstep it runs every step (on /clock) and takes a sensor's message at the steps
+    that sensor publishes at (its rate, a divisor of the control rate)."""
+
+    NAME = 'navsat'
+    Config = NavSatConfig
+    INPUTS: ClassVar[Mapping[str, type]] = {graph.CLOCK: Clock, graph.GNSS_FIX: GnssFix, graph.GNSS_IMU: ImuHeading}
+    SAMPLED = frozenset({graph.GNSS_FIX, graph.GNSS_IMU})
+    OUTPUTS: ClassVar[Mapping[str, type]] = {graph.MEASUREMENT: Measurement}
+    SEQUENTIAL = True  # it holds the last sample: steps in order
+
+    def __init__(self, config: NavSatConfig, seed: int = 0) -> None:
+        super().__init__(config, seed)
+        self.input = sensor_input_of(config)
+        self.dividers = {graph.GNSS_FIX: core.rate_divider(config.gnss_rate_hz, config.h, 'sensors.gnss_rate_hz'),
+                         graph.GNSS_IMU: core.rate_divider(config.gyro_rate_hz, config.h, 'sensors.gyro_rate_hz')}
+
+    def samples(self, topic: str, k: int) -> bool:
+        return k % self.dividers[topic] == 0
+
+    def step(self, tick: Tick, inputs: Mapping[str, Stamped[Any]]) -> tuple[Measurement]:
+        fix, heading = inputs.get(graph.GNSS_FIX), inputs.get(graph.GNSS_IMU)
+        if fix is not None:
+            f: GnssFix = fix.value
+            self.input.fix(f.status, f.latitude_deg, f.longitude_deg, f.altitude_m, f.covariance_enu,
+                           f.covariance_type)
+        if heading is not None:
+            self.input.heading(heading.value.orientation_xyzw, heading.value.orientation_covariance)
+        y, position, psi, cov = self.input.take()
+        return (Measurement(y, position, psi, cov.ravel()),)

@@ -50,3 +50,39 @@ def test_every_float_field_is_checked(type_name: str) -> None:
             msg = cls()
             set_path(msg, path, bad)
             assert validate.non_finite(msg) == path, (path, bad)
+
+
+def _fix(status: int, lat: float, lon: float, kind: int = 2) -> Any:
+    from sensor_msgs.msg import NavSatFix, NavSatStatus
+
+    from tugdp_ros.convert import header
+    return NavSatFix(header=header(200_000_000, 'base_link'), status=NavSatStatus(status=status), latitude=lat,
+                     longitude=lon, altitude=math.nan, position_covariance=np.eye(3).ravel() * 2.5e-5,
+                     position_covariance_type=kind)
+
+
+def test_a_navsatfix_without_a_fix_may_carry_nan_and_one_with_a_fix_must_be_on_the_earth() -> None:
+    """NavSatFix checks its own numbers: a driver's NaN position without a fix and its NaN
+    altitude pass (the converter takes neither); a fix off the earth, a status or covariance
+    type NavSatFix does not define, or a stated covariance that is not finite do not."""
+    from tugdp_ros import rules
+    adm = validate.Admission(100_000_000, lambda _why: None)
+    topic = '/' + topics.GNSS_FIX
+    adm.register(topic, rules.rule('sensor_msgs/msg/NavSatFix', None), own_finite=True)
+    assert adm.admit(topic, _fix(-1, math.nan, math.nan, 0)) == 2
+    adm.next_step[topic] = 0
+    assert adm.admit(topic, _fix(0, 35.1, 129.04)) == 2
+    bad = [_fix(0, 91.0, 0.0), _fix(0, math.nan, 129.04), _fix(3, 35.1, 129.04), _fix(0, 35.1, 129.04, 4)]
+    nan_cov = _fix(0, 35.1, 129.04)
+    nan_cov.position_covariance[0] = math.nan
+    for msg in [*bad, nan_cov]:
+        adm.next_step[topic] = 0
+        assert adm.admit(topic, msg) is None
+    assert adm.rejected[topic] == 5
+    # every other type keeps the generic check: a NaN rejects a measurement whatever its rule
+    other = validate.Admission(100_000_000, lambda _why: None)
+    other.register('/m', rules.rule('tugdp_msgs/msg/Measurement', None))
+    m = message_class('tugdp_msgs/msg/Measurement')()
+    m.header.stamp.nanosec = 100_000_000
+    m.y = [0.0, math.nan, 0.0]
+    assert other.admit('/m', m) is None

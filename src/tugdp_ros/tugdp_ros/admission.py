@@ -76,14 +76,18 @@ class Admission:
         self.rejected: Counter[str] = Counter()
         self.next_step: Counter[str] = Counter()  # per topic: the least step still acceptable
         self._checks: dict[str, Check] = {}
+        self._own_finite: set[str] = set()  # topics whose rule checks its own numbers
         self._warn = warn
 
-    def register(self, topic: str, check: Check | None) -> None:
-        """The rule of `topic`'s messages beyond stamp and finiteness (None: none); once per topic."""
+    def register(self, topic: str, check: Check | None, own_finite: bool = False) -> None:
+        """The rule of `topic`'s messages beyond stamp and finiteness (None: none); once per
+        topic. `own_finite`: the rule checks its own numbers, a NaN alone does not reject."""
         if topic in self._checks:
             raise ValueError(f'{topic}: an admission rule is registered already')
         if check is not None:
             self._checks[topic] = check
+        if own_finite:
+            self._own_finite.add(topic)
 
     def admit(self, topic: str, msg: Any) -> int | None:
         """Step index of an acceptable message, or None after rejecting it."""
@@ -96,7 +100,7 @@ class Admission:
         if k < self.next_step[topic]:
             why = (f'stamp {k * self.h_ns * 1e-9:.3f} s goes backwards (expected >= '
                    f'{self.next_step[topic] * self.h_ns * 1e-9:.3f} s)')
-        bad = non_finite(msg) if why is None else None
+        bad = non_finite(msg) if why is None and topic not in self._own_finite else None
         if bad:
             why = f'{bad} is not finite'
         if why is None:

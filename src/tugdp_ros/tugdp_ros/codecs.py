@@ -12,7 +12,9 @@ from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Quaternion
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, NavSatFix, NavSatStatus
 
 from tugdp_core import graph
 from tugdp_core import values as v
@@ -60,11 +62,40 @@ def ship_state_of(msg: Any, _k: int = 0) -> v.ShipState:
 
 def measurement_msg(t_ns: int, m: v.Measurement) -> Measurement:
     return Measurement(header=header(t_ns, graph.FRAME_MAP), y=m.y, position_valid=bool(m.position_valid),
-                       heading_valid=bool(m.heading_valid))
+                       heading_valid=bool(m.heading_valid), covariance=m.covariance)
 
 
 def measurement_of(msg: Any, _k: int = 0) -> v.Measurement:
-    return v.Measurement(_a(msg.y), bool(msg.position_valid), bool(msg.heading_valid))
+    return v.Measurement(_a(msg.y), bool(msg.position_valid), bool(msg.heading_valid), _a(msg.covariance))
+
+
+def fix_msg(t_ns: int, f: v.GnssFix) -> NavSatFix:
+    """A GNSS fix as sensor_msgs/NavSatFix of the antenna's frame (GPS service)."""
+    return NavSatFix(header=header(t_ns, graph.FRAME_SENSOR),
+                     status=NavSatStatus(status=int(f.status), service=NavSatStatus.SERVICE_GPS),
+                     latitude=float(f.latitude_deg), longitude=float(f.longitude_deg), altitude=float(f.altitude_m),
+                     position_covariance=f.covariance_enu, position_covariance_type=int(f.covariance_type))
+
+
+def fix_of(msg: Any, _k: int = 0) -> v.GnssFix:
+    return v.GnssFix(int(msg.status.status), float(msg.latitude), float(msg.longitude), float(msg.altitude),
+                     _a(msg.position_covariance), int(msg.position_covariance_type))
+
+
+def imu_msg(t_ns: int, h: v.ImuHeading) -> Imu:
+    """A heading as sensor_msgs/Imu: its orientation only; angular velocity and linear
+    acceleration not given (element 0 of their covariance -1, as sensor_msgs/Imu says)."""
+    x, y, z, w = (float(q) for q in h.orientation_xyzw)
+    none = np.zeros(9)
+    none[0] = -1.0
+    return Imu(header=header(t_ns, graph.FRAME_SENSOR), orientation=Quaternion(x=x, y=y, z=z, w=w),
+               orientation_covariance=h.orientation_covariance, angular_velocity_covariance=none,
+               linear_acceleration_covariance=none)
+
+
+def imu_of(msg: Any, _k: int = 0) -> v.ImuHeading:
+    q = msg.orientation
+    return v.ImuHeading(np.array([q.x, q.y, q.z, q.w], dtype=float), _a(msg.orientation_covariance))
 
 
 def observer_state_msg(t_ns: int, e: v.ObserverState) -> ObserverState:
@@ -196,6 +227,8 @@ CODECS: dict[str, Codec] = {
     graph.CLOCK: Codec(clock_msg, clock_of),
     graph.SHIP_STATE: Codec(ship_state_msg, ship_state_of),
     graph.MEASUREMENT: Codec(measurement_msg, measurement_of),
+    graph.GNSS_FIX: Codec(fix_msg, fix_of),
+    graph.GNSS_IMU: Codec(imu_msg, imu_of),
     graph.OBSERVER_STATE: Codec(observer_state_msg, observer_state_of),
     graph.REFERENCE: Codec(reference_msg, reference_of),
     graph.WRENCH: Codec(wrench_value_msg, wrench_value_of),

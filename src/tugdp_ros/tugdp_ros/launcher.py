@@ -108,6 +108,17 @@ def fleet_of(params_file: Path) -> int:
     return graph.fleet_size([str(k) for k in keys])
 
 
+def sensors_output_of(params_file: Path) -> str:
+    """What a run's sensors publish (sensors.output, the plant's parameter), from its
+    parameters file: which of the graph's sensor rows it has."""
+    try:
+        params = yaml.safe_load(params_file.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise LaunchError(f'{params_file}: not a readable parameters file ({exc})') from None
+    plant = (params.get(graph.TIME_AUTHORITY) or {}).get('ros__parameters') or {}
+    return str((plant.get('sensors') or {}).get('output', graph.DEFAULT_OUTPUT))
+
+
 def output_problem(out: Path, node: str) -> str:
     """Why a node that exited with OUTPUT_FAILED could not write: the disk of `out` full, or
     what its report says."""

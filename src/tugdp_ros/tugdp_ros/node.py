@@ -18,7 +18,7 @@ import json
 import os
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -151,20 +151,22 @@ class TugdpNode(Node):
                 self.done = True
 
     def join(self, done: Callable[[int, dict[str, Any]], None], in_order: bool = False,
-             tugs: TugConfig | None = None, profiles: dict[str, Any] | None = None) -> StepJoin:
+             tugs: TugConfig | None = None, profiles: dict[str, Any] | None = None,
+             sampled: Mapping[str, Callable[[int], bool]] | None = None) -> StepJoin:
         """Subscribe to every topic the node's row reads (a fleet topic: every tug's of
         `tugs`); `done(k, {topic: msg})` runs once every one's message of step k is in
         (tugdp_core.join.StepJoin; `in_order`: steps in sequence from 0). Each message is first
         admitted: its stamp on the step grid and later than the topic's last, every float
         finite, and the rule of its type (tugdp_ros.rules, knowing the fleet `tugs` if given).
         A message that fails is rejected: counted, warned about (throttled), never passed on.
-        `profiles`: a topic's own QoS profile (with event callbacks), else the system's."""
+        `profiles`: a topic's own QoS profile (with event callbacks), else the system's;
+        `sampled`: the topics at their own rate and the steps each comes at (StepJoin)."""
         topics = graph.expand(self.row.reads, tugs.n if tugs is not None else 0)
-        joined = StepJoin(topics, done, in_order)
+        joined = StepJoin(topics, done, in_order, sampled)
         for topic in topics:
             self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: joined.add(t, k, msg),
                             rules.rule(graph.type_of(topic), tugs), admitted=True,
-                            profile=(profiles or {}).get(topic))
+                            profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
         return joined
 
     def listen(self, topic: str, callback: Callable[[Any], None]) -> Any:
@@ -179,7 +181,7 @@ class TugdpNode(Node):
         return self._subscribe(msg_type, topic, callback, None, admitted=False, raw=True)
 
     def _subscribe(self, msg_type: Any, topic: str, callback: Callable[..., None], check: Any, admitted: bool,
-                   raw: bool = False, profile: Any = None) -> Any:
+                   raw: bool = False, profile: Any = None, own_finite: bool = False) -> Any:
         """Subscribe with the system's QoS, counting what arrives; admitted: the callback gets
         (msg, k) of what passes admission, else (msg)."""
         holder: list[str] = []  # the fully qualified topic name, once the subscription exists
@@ -203,7 +205,7 @@ class TugdpNode(Node):
                                            event_callbacks=profile[1])
         holder.append(sub.topic_name)
         if admitted:
-            self.admission.register(sub.topic_name, check)
+            self.admission.register(sub.topic_name, check, own_finite)
         return sub
 
     def declare_option(self, name: str, default: Any, description: str, lo: float | None = None) -> Any:

@@ -99,12 +99,40 @@ def tug_report(tugs: TugConfig | None) -> Check:
     return check
 
 
+NAVSAT_STATUS = (-1, 2)  # sensor_msgs/NavSatStatus: STATUS_NO_FIX .. STATUS_GBAS_FIX
+NAVSAT_COVARIANCE_TYPES = (0, 3)  # sensor_msgs/NavSatFix: COVARIANCE_TYPE_UNKNOWN .. KNOWN
+
+
+def navsat_fix(_tugs: TugConfig | None) -> Check:
+    """sensor_msgs/NavSatFix: a status of NavSatStatus and a covariance type of NavSatFix;
+    with a fix (status >= 0), a latitude within +-90 deg and a longitude within +-180 deg. It
+    checks its own numbers (OWN_FINITE): without a fix a driver may give NaN for the position,
+    as many do, and the altitude is often not known (NaN) even with one; the converter takes
+    neither then (tugdp_observer.navsat)."""
+    def check(msg: Any) -> str | None:
+        status, kind = int(msg.status.status), int(msg.position_covariance_type)
+        if not NAVSAT_STATUS[0] <= status <= NAVSAT_STATUS[1]:
+            return f'status {status}: not a NavSatStatus ({NAVSAT_STATUS[0]}..{NAVSAT_STATUS[1]})'
+        if not NAVSAT_COVARIANCE_TYPES[0] <= kind <= NAVSAT_COVARIANCE_TYPES[1]:
+            return f'position_covariance_type {kind}: not one of NavSatFix\'s (0..3)'
+        if status >= 0 and not (abs(msg.latitude) <= 90.0 and abs(msg.longitude) <= 180.0):
+            return f'a fix at latitude {msg.latitude}, longitude {msg.longitude} deg: not on the earth'
+        if status >= 0 and kind != 0 and not np.all(np.isfinite(np.asarray(msg.position_covariance))):
+            return 'a fix with a stated covariance that is not finite'
+        return None
+    return check
+
+
+# Types whose rule checks its own numbers: admission does not reject them for a NaN alone.
+OWN_FINITE = frozenset({'sensor_msgs/msg/NavSatFix'})
+
 # Message type (pkg/msg/Type) -> its rule, given the fleet the reader knows (None: not known).
 RULES: dict[str, Callable[[TugConfig | None], Check]] = {
     'tugdp_msgs/msg/Measurement': measurement,
     'tugdp_msgs/msg/TugStatus': tug_status,
     'tugdp_msgs/msg/TugCommand': tug_command,
     'tugdp_msgs/msg/TugReport': tug_report,
+    'sensor_msgs/msg/NavSatFix': navsat_fix,
 }
 
 

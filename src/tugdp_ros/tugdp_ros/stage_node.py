@@ -13,6 +13,7 @@ closed_loop.simulate(stages={'observer': MyStage}): the same class, unchanged.
 """
 from __future__ import annotations
 
+import functools
 from typing import Any, ClassVar
 
 from tugdp_core import build as core
@@ -41,15 +42,20 @@ class StageNode(TugdpNode):
         self.decode = {t: codecs.codec(t).decode for t in self.STAGE.INPUTS}
         self.outputs = [(self.pubs[t], codecs.codec(t).encode) for t in self.STAGE.OUTPUTS]
         fleet = core.Fleet.from_values(self.values).tugs() if 'tugs.contact_x_m' in self.values else None
-        self.join(self.run, in_order=self.STAGE.SEQUENTIAL, tugs=fleet)
+        sampled = {t: functools.partial(self.stage.samples, t) for t in self.STAGE.SAMPLED}
+        self.join(self.run, in_order=self.STAGE.SEQUENTIAL, tugs=fleet, sampled=sampled)
 
     def run(self, k: int, msgs: dict[str, Any]) -> None:
         t_ns = graph.stamp_ns(k, self.h_ns)
         tick = Tick(k, t_ns, 0.0 if self.last_k is None else (k - self.last_k) * self.h)
         self.last_k = k
-        inputs = {t: Stamped(decode(msgs[t], k), t_ns) for t, decode in self.decode.items()}
+        inputs = {t: Stamped(decode(msgs[t], k), t_ns) for t, decode in self.decode.items() if t in msgs}
         for (pub, encode), value in zip(self.outputs, self.stage.step(tick, inputs), strict=True):
-            self.send(pub, encode(t_ns, value))
+            if value is not None:  # None: not published at this step (a sensor at its own rate)
+                self.send(pub, encode(t_ns, value))
+        if self.STAGE.SPARSE and self.last_step is not None and k >= self.last_step and not self.done:
+            self.get_logger().info(f'step {self.last_step}, the last of the run, is done: finishing')
+            self.done = True  # its last output may not come at the last step
 
 
 def node_of(stage: type[Stage[Any]], module: str = __name__) -> type[StageNode]:

@@ -43,6 +43,9 @@ sensors:
   gnss_sigma_m: {value: 0.005, source: ours, reason: "5 mm per axis: RTK-class positioning (model-basin optical tracking is better still)"}
   gyro_rate_hz: {value: 10.0, source: ours, reason: "every control period"}
   gyro_sigma_deg: {value: 0.1, source: ours, reason: "gyro-compass class heading noise"}
+  output: {value: measurement, source: ours, reason: "the simulator's own message, y and its flags, as the paper's loop has them; navsatfix (sensors-navsatfix) publishes what a real GNSS receiver and gyro compass give, through the navsat converter"}
+  datum_lat_deg: {value: 35.1, source: ours, reason: "beyond the paper: map_ned is the tangent plane of WGS-84 here (a harbour at 35.1 N, 129.04 E, Busan's latitude, where tug-assisted berthing is daily work); only navsatfix runs use it, and any datum away from the poles gives the same run to rounding"}
+  datum_lon_deg: {value: 129.04, source: ours, reason: "with datum_lat_deg: the origin of map_ned"}
 
 tugs:
   contact_x_m: {value: [-0.7, -0.7, 0.7, 0.7], source: ours, reason: "stern and bow quarters of the 2.05 m hull (body FRD)"}

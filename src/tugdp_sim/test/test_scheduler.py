@@ -43,9 +43,10 @@ VALUES = {'run.control_period_s': 0.1, 'run.duration_s': 0.3, 'tugs.contact_x_m'
 H = 100_000_000
 
 
-def run(values: dict[str, Any], stages: dict[str, type[Stage[Any]]] = STAGES) -> list[tuple[str, int, dict]]:
+def run(values: dict[str, Any], stages: dict[str, type[Stage[Any]]] = STAGES,
+        wanted: frozenset[str] = frozenset()) -> list[tuple[str, int, dict]]:
     LOG.clear()
-    loop = scheduler.build(values, stages, 1, set())
+    loop = scheduler.build(values, stages, 1, wanted)
     for k in range(loop.n + 1):
         loop.step(k)
     return list(LOG)
@@ -94,3 +95,48 @@ class Short(Stage[StageConfig]):
 def test_a_stage_returning_fewer_outputs_than_it_declares_is_named() -> None:
     with pytest.raises(ValueError, match='sensors returned 0 outputs, its stage declares 1'):
         run(VALUES, {**STAGES, 'sensors': Short})
+
+
+class _Every2(Stage[StageConfig]):
+    """A sensor at half the loop's rate: it publishes at even steps only (None at the others)."""
+
+    NAME = 'sensors'
+    INPUTS: ClassVar[Mapping[str, type]] = {graph.SHIP_STATE: object}
+    OUTPUTS: ClassVar[Mapping[str, type]] = {graph.GNSS_FIX: object}
+    SPARSE = frozenset(OUTPUTS)
+    skip: ClassVar[int] = -1  # a step it fails to publish at
+
+    def step(self, tick: Tick, inputs: Mapping[str, Stamped[Any]]) -> tuple[Any]:
+        return (('fix', tick.k) if tick.k % 2 == 0 and tick.k != self.skip else None,)
+
+
+class _AtItsRate(Stage[StageConfig]):
+    """Takes the sensor's message at the steps it comes (even ones), the clock at every step."""
+
+    NAME = 'navsat'
+    INPUTS: ClassVar[Mapping[str, type]] = {graph.CLOCK: object, graph.GNSS_FIX: object}
+    SAMPLED = frozenset({graph.GNSS_FIX})
+    OUTPUTS: ClassVar[Mapping[str, type]] = {graph.MEASUREMENT: object}
+
+    def samples(self, topic: str, k: int) -> bool:
+        return k % 2 == 0
+
+    def step(self, tick: Tick, inputs: Mapping[str, Stamped[Any]]) -> tuple[Any]:
+        fix = inputs.get(graph.GNSS_FIX)
+        LOG.append(('navsat', tick.k, {graph.GNSS_FIX: None if fix is None else (fix.value, fix.stamp_ns)}))
+        return (tick.k,)
+
+
+def test_an_input_at_its_own_rate_comes_only_at_its_steps_and_one_missing_there_is_named() -> None:
+    stages = {'plant': STAGES['plant'], 'sensors': _Every2, 'navsat': _AtItsRate}
+    want = frozenset({graph.MEASUREMENT})
+    log = [(k, ins) for name, k, ins in run({**VALUES, 'run.duration_s': 0.5}, stages, want) if name == 'navsat']
+    assert log == [(k, {graph.GNSS_FIX: (('fix', k), k * H) if k % 2 == 0 else None}) for k in range(6)]
+    _Every2.skip = 2
+    try:
+        with pytest.raises(ValueError, match=f'navsat expects {graph.GNSS_FIX} at step 2, which no stage published'):
+            run({**VALUES, 'run.duration_s': 0.5}, stages, want)
+    finally:
+        _Every2.skip = -1
+    with pytest.raises(ValueError, match='reads sensors/fix at its rate, which no stage before it writes'):
+        run(VALUES, {'plant': STAGES['plant'], 'navsat': _AtItsRate, 'sensors': _Every2}, want)

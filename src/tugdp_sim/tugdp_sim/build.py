@@ -60,6 +60,14 @@ class SensorsConfig(StageConfig):
     outlier_size_m: float = key('faults.gnss_outlier_size_m')
 
 
+@dataclass(frozen=True)
+class NavSatSensorsConfig(SensorsConfig):
+    """The same sensors publishing what a GNSS receiver and a gyro compass give, about a datum."""
+
+    datum_lat_deg: float = key('sensors.datum_lat_deg')
+    datum_lon_deg: float = key('sensors.datum_lon_deg')
+
+
 def plant_of(c: PlantConfig, seed: int) -> Plant:
     """The ship at A at rest with the initial bias; noise from `seed`."""
     sea = None

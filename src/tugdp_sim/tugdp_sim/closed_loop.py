@@ -39,7 +39,7 @@ from tugdp_core.stage import Stage
 from tugdp_sim import scheduler
 from tugdp_sim.signals import DTYPES, SIGNALS
 from tugdp_sim.stages import ORACLE, OracleStage
-from tugdp_sim.system import STAGES
+from tugdp_sim.system import stages_of
 
 Series = dict[str, np.ndarray]
 
@@ -50,8 +50,9 @@ class Run:
     seed: int
     series: Series  # every signal, first axis = control step k = 0 .. N
     oracle: bool = False  # the SMC was fed the truth (tugdp_sim.closed_loop.simulate)
-    # with `keep`: every data topic's value at each step (tugdp_core.values; a tug's report
-    # None at a step it made none), what the in-process bag is written from
+    # with `keep`: every data topic's value at each step (tugdp_core.values; a tug's report, or
+    # a sensor's message at its own rate, None at a step it made none), what the in-process bag
+    # is written from
     values: dict[str, list[Any]] | None = None
 
 
@@ -82,24 +83,27 @@ def simulate(sc: Scenario, seed: int | None = None, duration_s: float | None = N
     want = frozenset(SIGNALS if record is None else record)
     if want - set(SIGNALS):
         raise ValueError(f'closed loop: no signal {sorted(want - set(SIGNALS))} (tugdp_sim.signals)')
-    unknown = set(stages or ()) - set(STAGES)
+    system = stages_of(sc)
+    unknown = set(stages or ()) - set(system)
     if unknown:
-        raise ValueError(f'closed loop: no graph node {sorted(unknown)} to replace (tugdp_sim.system.STAGES)')
-    classes = {**STAGES, **(stages or {})}
+        raise ValueError(f'closed loop: no graph node {sorted(unknown)} to replace (tugdp_sim.system.stages_of)')
+    classes = {**system, **(stages or {})}
     topics = {SOURCES[name][0] for name in want} | (set(DATA) if keep else set())
     extra = [(1, OracleStage.from_values(sc))] if oracle else []
     loop = scheduler.build(sc, classes, seed, topics, remap={('smc', graph.OBSERVER_STATE): ORACLE} if oracle else None,
                            extra=extra)
     n, board, h_ns = loop.n, loop.board, loop.h_ns
     rows: dict[str, list[Any]] = {t: [] for t in topics}
-    reports = graph.expand(graph.FLEET_TOPICS, len(sc['tugs.contact_x_m'])) if keep else ()
-    rows.update({t: [] for t in reports})
+    # what is not published every step: each tug's report, a sensor's at its own rate
+    sparse = (*graph.expand(graph.FLEET_TOPICS, len(sc['tugs.contact_x_m'])),
+              *dict.fromkeys(t for cls in classes.values() for t in cls.SPARSE)) if keep else ()
+    rows.update({t: [] for t in sparse})
     kept = [(rows[t].append, t) for t in topics]
     for k in range(n + 1):
         loop.step(k)
         for append, t in kept:
             append(board[t][0])
-        for t in reports:  # a tug's report of step k, if it made one
+        for t in sparse:  # its value of step k, if it made one
             s = board.get(t)
             rows[t].append(s.value if s is not None and s.stamp_ns == k * h_ns else None)
         if progress is not None:

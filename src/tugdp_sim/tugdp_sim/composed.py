@@ -38,7 +38,7 @@ from rclpy.task import Future
 from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
-from tugdp_ros.launcher import fleet_of
+from tugdp_ros.launcher import fleet_of, sensors_output_of
 from tugdp_ros.lifecycle import make_executor, spin_for, teardown
 from tugdp_ros.node import TugdpNode
 from tugdp_sim.launching import node_class
@@ -84,7 +84,8 @@ def main(args: Sequence[str] | None = None) -> int:
     try:
         files = [Path(argv[i + 1]) for i, a in enumerate(argv[:-1]) if a == '--params-file']
         fleet = fleet_of(files[-1]) if files else 0
-        for name in graph.start_order(fleet):
+        output = sensors_output_of(files[-1]) if files else graph.DEFAULT_OUTPUT
+        for name in graph.start_order(fleet, output):
             try:
                 node = node_class(name)(namespace=graph.namespace(name)) if graph.tug_of(name) else node_class(name)()
             except ValueError as exc:  # ParameterError, or a core rejecting its values

@@ -27,10 +27,12 @@ from tugdp_core import build as core_build
 from tugdp_core import graph, scenario
 from tugdp_core.scenario import Scenario
 from tugdp_core.spec import SPEC
+from tugdp_observer.navsat_node import NavsatNode
 from tugdp_observer.observer_node import ObserverNode
 from tugdp_ros.faults import ProcessFault, faults_of
 from tugdp_ros.node import TugdpNode
 from tugdp_sim import bundled, fleet_status
+from tugdp_sim.drivers_node import DriversNode
 from tugdp_sim.plant_node import PlantNode
 from tugdp_sim.recorder_node import RecorderNode
 from tugdp_sim.sensors_node import SensorsNode
@@ -42,7 +44,8 @@ MODE = 'nodes'  # the bag's tugdp.mode for a run of the node system
 
 # Each row of the graph by its node class, in the graph's order.
 NODE_CLASSES: dict[str, type[TugdpNode]] = {
-    'plant': PlantNode, 'sensors': SensorsNode, 'observer': ObserverNode, 'guidance': GuidanceNode, 'smc': SmcNode,
+    'plant': PlantNode, 'sensors': SensorsNode, 'drivers': DriversNode, 'navsat': NavsatNode, 'observer': ObserverNode,
+    'guidance': GuidanceNode, 'smc': SmcNode,
     'allocator': AllocatorNode, 'tug': TugNode, 'consequence': ConsequenceNode, 'recorder': RecorderNode,
 }
 
@@ -57,8 +60,9 @@ def node_class(name: str) -> type[TugdpNode]:
 
 
 def node_names(sc: Scenario) -> tuple[str, ...]:
-    """Every node of a run of `sc` by graph name, in start order (a tug_i per tug)."""
-    return graph.start_order(tug_build.count(sc))
+    """Every node of a run of `sc` by graph name, in start order (a tug_i per tug; its
+    sensors' rows those of its sensors.output)."""
+    return graph.start_order(tug_build.count(sc), sc['sensors.output'])
 
 
 def scenario_keys(name: str) -> tuple[str, ...]:
@@ -144,7 +148,8 @@ class RunPlan:
     def __post_init__(self) -> None:
         if self.layout not in LAYOUTS:
             raise ValueError(f'layout {self.layout!r}: not one of {", ".join(LAYOUTS)}')
-        unknown = sorted(set(self.replace) - set(graph.workers(tug_build.count(self.scenario))))
+        unknown = sorted(set(self.replace) - set(graph.workers(tug_build.count(self.scenario),
+                                                                self.scenario['sensors.output'])))
         if unknown:
             raise ValueError(f'replace: {", ".join(unknown)} not a replaceable node of this run')
         if not (self.deadline_s > 0 and self.real_time_factor >= 0):
@@ -198,7 +203,7 @@ class RunPlan:
     def options(self) -> dict[str, dict[str, Any]]:
         """The nodes' own options: the plant's deadline, pacing, the nodes it waits for and its
         fault gates; the recorder's bag, topics and the nodes whose exit ends the recording."""
-        recorded = graph.reads(graph.RECORDER, tug_build.count(self.scenario))
+        recorded = graph.recorded(tug_build.count(self.scenario), self.scenario['sensors.output'])
         ready = [n for n in self.bundled if n != graph.TIME_AUTHORITY] + ([graph.LAUNCHER] if self.gated else [])
         plant: dict[str, Any] = {'command_deadline_s': float(self.deadline_s),
                                  'real_time_factor': float(self.real_time_factor),

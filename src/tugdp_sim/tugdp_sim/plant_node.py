@@ -76,7 +76,7 @@ NAME = 'plant'
 
 class PlantNode(TugdpNode):
     NAME = NAME
-    CONFIGS = (PlantStage, core_build.Timing)
+    CONFIGS = (PlantStage, core_build.Timing, core_build.Layout)
 
     def __init__(self) -> None:
         super().__init__()
@@ -98,7 +98,8 @@ class PlantNode(TugdpNode):
                                           'what is missing is logged (then as often)', 0.1))
         self.stage = PlantStage.from_values(v)  # its plant and its fleet status; this node steps them itself
         self.plant, self.fleet, n = self.stage.plant, self.stage.fleet, self.stage.fleet.n
-        self.ready_nodes = set(param('ready_nodes', [x for x in graph.start_order(n) if x != NAME],
+        self.output = core_build.Layout.from_values(v).sensors_output  # the graph's rows of this run
+        self.ready_nodes = set(param('ready_nodes', [x for x in graph.start_order(n, self.output) if x != NAME],
                                      f'nodes whose announcement on {graph.READY} (every one of their '
                                      'subscriptions matched) sim time also waits for; the launcher leaves out '
                                      'replaced nodes'))
@@ -204,10 +205,10 @@ class PlantNode(TugdpNode):
             return [graph.Endpoint(i.node_name, i.qos_profile.reliability == ReliabilityPolicy.RELIABLE,
                                    i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL) for i in infos]
         out = []
-        for topic in graph.per_step(self.fleet.n):
+        for topic in graph.per_step(self.fleet.n, self.output):
             name = self.resolve_topic_name(topic)
             problem = graph.unmatched(topic, endpoints(self.get_publishers_info_by_topic(name)),
-                                      endpoints(self.get_subscriptions_info_by_topic(name)), self.fleet.n)
+                                      endpoints(self.get_subscriptions_info_by_topic(name)), self.fleet.n, self.output)
             if problem:
                 out.append(problem)
         return out

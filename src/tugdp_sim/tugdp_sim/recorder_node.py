@@ -41,7 +41,7 @@ NAME = 'recorder'
 
 class RecorderNode(TugdpNode):
     NAME = NAME
-    CONFIGS = (scene.SceneConfig, core_build.Recording)
+    CONFIGS = (scene.SceneConfig, core_build.Recording, core_build.Layout)
     TEARDOWN_S = 45.0  # the drain takes up to 30 s (finish), the launcher waits 60 s
 
     def __init__(self) -> None:
@@ -50,12 +50,13 @@ class RecorderNode(TugdpNode):
         out = str(param('output', '', 'bag folder to create (required; must not exist or be empty)'))
         spec = self.row
         self.scene = scene.from_values(self.values)
-        reads = graph.reads(NAME, self.scene.tugs.n)
+        output = core_build.Layout.from_values(self.values).sensors_output  # the graph's rows of this run
+        reads = graph.recorded(self.scene.tugs.n, output)
         names = list(param('topics', list(reads), 'topics to record (the scene topics it draws come beside)'))
         types = list(param('types', [graph.type_of(t) for t in reads], 'message type of each topic'))
         extra = list(param('custom_data', [''], 'key=value pairs for metadata.yaml custom_data'))
         files = list(param('attachments', [''], 'files stored in the MCAP as attachments'))
-        self.expected = set(param('expected_nodes', list(graph.start_order(self.scene.tugs.n)),
+        self.expected = set(param('expected_nodes', list(graph.start_order(self.scene.tugs.n, output)),
                                   "nodes whose exit counts end the recording once the plant's outcome is in "
                                   '(but the tugs it counts lost at the end)'))
         self.expected.discard(self.graph_name)

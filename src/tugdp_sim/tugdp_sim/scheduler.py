@@ -39,6 +39,7 @@ class Slot:
     now: tuple[tuple[str, str], ...]  # (topic, board key) read as it stands (checked once: see `build`)
     previous: tuple[tuple[str, str], ...]  # the same, of the step before: none at step 0
     latest: tuple[tuple[str, str], ...]  # the same, as it stands if any has come
+    sampled: tuple[tuple[str, str], ...]  # the same, of its step, at the steps the stage says it comes
     fleet: tuple[tuple[str, bool, tuple[tuple[int, str], ...]], ...]  # (topic, of the step before, (tug, key))
     outputs: tuple[str, ...]  # board keys, in OUTPUTS order
     stops_before_last: bool
@@ -67,12 +68,12 @@ class Lockstep:
         """Each slot as the step loop reads it (kept flat: the loop runs ~10 slots a step)."""
         # A slot that reads only inputs of its step under their own names is handed the board
         # itself (a Mapping holding them, stamped t_k, as the build checked): no dict a step.
-        self._plan = [(s.stage.step, None if self._direct(s) else s.now, s.previous, s.latest, s.fleet, s.outputs,
-                       len(s.outputs), s.stops_before_last, s) for s in self.slots]
+        self._plan = [(s.stage.step, None if self._direct(s) else s.now, s.previous, s.latest, s.sampled, s.fleet,
+                       s.outputs, len(s.outputs), s.stops_before_last, s) for s in self.slots]
 
     @staticmethod
     def _direct(s: Slot) -> bool:
-        return not (s.previous or s.latest or s.fleet) and all(t == at for t, at in s.now)
+        return not (s.previous or s.latest or s.sampled or s.fleet) and all(t == at for t, at in s.now)
 
     def replace(self, name: str, stage: Stage[Any] | None) -> None:
         """Slot `name` runs `stage` from now on (None: it runs no more, as a dead process)."""
@@ -92,7 +93,7 @@ class Lockstep:
         board = self.board
         board[graph.CLOCK] = _new(Stamped, (Clock(t_ns), t_ns))
         last = k >= self.n
-        for run, now, previous, latest, fleet, outputs, n_out, stops, slot in self._plan:
+        for run, now, previous, latest, sampled, fleet, outputs, n_out, stops, slot in self._plan:
             if (stops and last) or not slot.runs:
                 continue
             inputs = board if now is None else {topic: board[at] for topic, at in now}
@@ -103,13 +104,27 @@ class Lockstep:
                 for topic, at in latest:
                     if at in board:
                         inputs[topic] = board[at]
+            if sampled:
+                self._sampled(k, t_ns, slot, sampled, inputs)
             if fleet:
                 self._gather(k, t_ns, fleet, inputs)
             outs = run(tick, inputs)
             if len(outs) != n_out:
                 raise ValueError(f'lockstep: {slot.name} returned {len(outs)} outputs, its stage declares {n_out}')
             for at, value in zip(outputs, outs):  # noqa: B905 (lengths checked above)
-                board[at] = _new(Stamped, (value, t_ns))
+                if value is not None:  # None: not published at this step (a sensor at its own rate)
+                    board[at] = _new(Stamped, (value, t_ns))
+
+    def _sampled(self, k: int, t_ns: int, slot: Slot, sampled: tuple[tuple[str, str], ...],
+                 inputs: dict[str, Stamped[Any]]) -> None:
+        """Each input at its own rate, at the steps it comes (the stage says which): of this step."""
+        for topic, at in sampled:
+            inputs.pop(topic, None)
+            if slot.stage.samples(topic, k):
+                s = self.board.get(at)
+                if s is None or s.stamp_ns != t_ns:
+                    raise ValueError(f'lockstep: {slot.name} expects {at} at step {k}, which no stage published')
+                inputs[topic] = s
 
     def _gather(self, k: int, t_ns: int, fleet: tuple[tuple[str, bool, tuple[tuple[int, str], ...]], ...],
                 inputs: dict[str, Stamped[Any]]) -> None:
@@ -156,7 +171,7 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
     for pos, (name, stage) in enumerate(kinds):
         for t in outputs(name, stage):
             made[t] = pos
-            if not stage.STOPS_BEFORE_LAST:
+            if not stage.STOPS_BEFORE_LAST and t not in stage.SPARSE:
                 every.add(t)
     read = {remap.get((s.NAME, t), t) for _, s in kinds for t in s.INPUTS}
     read |= {graph.fleet_topic(t, i) for t in graph.FLEET_TOPICS if t in read for i in range(1, n_tugs + 1)}
@@ -167,6 +182,7 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
         now: list[tuple[str, str]] = []
         previous: list[tuple[str, str]] = []
         latest: list[tuple[str, str]] = []
+        sampled: list[tuple[str, str]] = []
         fleet: list[tuple[str, bool, tuple[tuple[int, str], ...]]] = []
         for t in stage.INPUTS:
             at, before = remap.get((stage.NAME, t), t), t in stage.PREVIOUS
@@ -178,14 +194,19 @@ def build(v: Values, stages: Mapping[str, type[Stage[Any]]], seed: int, wanted: 
             if t in stage.LATEST:
                 latest.append((t, at))
                 continue
+            if t in stage.SAMPLED:  # of its step, at its own steps: written by a stage before it
+                if made.get(at, pos) >= pos:
+                    raise ValueError(f'lockstep: {name} reads {at} at its rate, which no stage before it writes')
+                sampled.append((t, at))
+                continue
             if at not in made or at not in every:
                 raise ValueError(f'lockstep: {name} reads {at}, which no stage of the run writes at every step')
             if (made[at] < pos) == before:
                 raise ValueError(f'lockstep: {name} reads {at} of {"the step before" if before else "its step"}, '
                                  f'but the stage that writes it runs {"before" if before else "after"} it')
             (previous if before else now).append((t, at))
-        slots.append(Slot(name, stage, tuple(now), tuple(previous), tuple(latest), tuple(fleet), outs,
-                          stage.STOPS_BEFORE_LAST))
+        slots.append(Slot(name, stage, tuple(now), tuple(previous), tuple(latest), tuple(sampled), tuple(fleet),
+                          outs, stage.STOPS_BEFORE_LAST))
     return Lockstep(slots, h, graph.period_ns(h), core_build.steps(v), fault_plan(v, stages, seed))
 
 
