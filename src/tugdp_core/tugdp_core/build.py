@@ -73,6 +73,20 @@ class Layout(StageConfig):
 
 
 @dataclass(frozen=True)
+class Clocking(StageConfig):
+    """Whose time a run is in: the lockstep's or the wall's."""
+
+    clock: str = key('run.clock')  # lockstep | wall
+
+    def __post_init__(self) -> None:
+        if self.clock not in CLOCKS:
+            raise ValueError(f"run.clock = {self.clock!r}: not one of {', '.join(CLOCKS)}")
+
+
+CLOCKS = ('lockstep', 'wall')
+
+
+@dataclass(frozen=True)
 class Timing(StageConfig):
     """The run's time grid."""
 

@@ -182,6 +182,17 @@ class Lockstep:
         self._in_a_row += 1
         return [Hold(self.k, self._in_a_row > d.hold_missed, limit), *self._advance(now)]
 
+    # -- off the lockstep (run.clock: wall; tugdp_core.wallclock keeps the time) ------------
+    def lose(self, tugs: list[tuple[int, str]]) -> list[Action]:
+        """Count these tugs (number, how) lost from step k, as the step deadline does."""
+        return self._lose(tugs)
+
+    def advance(self, now: float) -> list[Action]:
+        """Period k has ended in wall time: publish step k+1 (and grant), or finish after N."""
+        if self.k < 0 or self.done:
+            return []
+        return self._advance(now)
+
     # -- what follows ---------------------------------------------------------------------
     def _lose(self, tugs: list[tuple[int, str]]) -> list[Action]:
         k = max(self.k, 0)

@@ -102,6 +102,9 @@ SPEC: dict[str, Key] = {
     'run.seed': Key('int', 'seed of every noise stream', lo=0),
     'run.duration_s': Key('float', 'simulated duration (s)', **POS),
     'run.control_period_s': Key('float', 'control period h of the lockstep (s)', **POS),
+    'run.clock': Key('str', "'lockstep' (the plant waits for each step's command: deterministic) or 'wall' (the "
+                      'plant steps on its own timer in wall time, holding the latest force each tug reported)',
+                      legacy='lockstep'),
     'run.plant_substeps': Key('int', 'RK4 substeps of the plant per control period', lo=1),
     'run.observer_substeps': Key('int', 'RK4 substeps of the observer per control period', lo=1),
     'run.guidance_substeps': Key('int', 'RK4 substeps of the reference model per control period', lo=1),

@@ -66,7 +66,11 @@ def parser() -> argparse.ArgumentParser:
                          'controller; the bag says mode in-process-oracle)')
     ap.add_argument('--real-time-factor', type=float, metavar='X',
                     help='pace the node system at X times wall time (default: lockstep, as fast as it goes; 1 '
-                         'with --live)')
+                         'with --live or --clock wall)')
+    ap.add_argument('--clock', choices=('lockstep', 'wall'),
+                    help="run.clock: lockstep (the plant waits for each step's command; the scenario's default) or "
+                         'wall (the plant steps on its own timer in wall time, x1 unless --real-time-factor says '
+                         'otherwise, and holds the latest force each tug reported)')
     ap.add_argument('--live', nargs='?', const=str(live.DEFAULT_PORT), metavar='PORT',
                     help='serve the run live on the Foxglove WebSocket protocol at ws://127.0.0.1:PORT (default '
                          f'{live.DEFAULT_PORT}) for Foxglove or Lichtblick; paces the run at x1 unless '
@@ -98,6 +102,13 @@ def checked(args: argparse.Namespace) -> scenario.Scenario:
         raise ValueError('--replace needs nodes in processes of their own (not --in-process, --oracle or '
                          '--layout composed)')
     sc = launching.load(args.scenario, args.seed, args.duration)
+    if args.clock is not None and args.clock != sc['run.clock']:
+        sc = sc.with_values(run__clock=args.clock)
+    wall = sc['run.clock'] == 'wall'
+    if wall and in_process:
+        raise ValueError('run.clock wall runs the nodes in wall time; --in-process and --oracle are the lockstep')
+    if wall and args.real_time_factor == 0:
+        raise ValueError('run.clock wall: --real-time-factor must be > 0 (the plant steps in wall time)')
     args.replace = replacements(args.replace, replaceable(sc))
     if in_process and args.layout in PLACED:
         raise ValueError(f'--layout {args.layout} places nodes; --in-process and --oracle run none')
@@ -116,7 +127,7 @@ def checked(args: argparse.Namespace) -> scenario.Scenario:
             raise ValueError('--live serves the topics of nodes on this host\'s loopback (--layout processes or '
                              'composed), not --in-process, --oracle or --layout hosts')
     if args.real_time_factor is None:
-        args.real_time_factor = 1.0 if args.live is not None else 0.0
+        args.real_time_factor = 1.0 if args.live is not None or wall else 0.0
     if args.real_time_factor < 0 or args.deadline <= 0:
         raise ValueError('--real-time-factor must be >= 0 and --deadline > 0')
     return sc

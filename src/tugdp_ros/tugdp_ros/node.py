@@ -169,6 +169,16 @@ class TugdpNode(Node):
                             profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
         return joined
 
+    def each(self, callback: Callable[[str, int, Any], None], tugs: TugConfig | None = None,
+             profiles: dict[str, Any] | None = None) -> None:
+        """Subscribe to every topic the node's row reads, as `join` does (admitted alike), but
+        without the step join: `callback(topic, k, msg)` on every admitted message as it comes
+        (the plant off the lockstep, which holds the latest of each)."""
+        for topic in graph.expand(self.row.reads, tugs.n if tugs is not None else 0):
+            self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: callback(t, k, msg),
+                            rules.rule(graph.type_of(topic), tugs), admitted=True,
+                            profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
+
     def listen(self, topic: str, callback: Callable[[Any], None]) -> Any:
         """Subscribe to a topic of the row's `listens`: every message as it comes (no stamp rule)."""
         if topic not in self.row.listens:

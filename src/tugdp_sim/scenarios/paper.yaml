@@ -9,6 +9,7 @@ run:
   seed: {value: 20120927, source: ours, reason: "fixes every noise stream; the paper's acceptance date, any integer works"}
   duration_s: {value: 1500.0, source: ours, reason: "the reference settles to 98 % in about 5.8/omega_n = 580 s; 1500 s covers approach and settling"}
   control_period_s: {value: 0.1, source: ours, reason: "10 Hz lockstep: far above the 0.01 rad/s reference bandwidth and 7x the wave peak frequency"}
+  clock: {value: lockstep, source: ours, reason: "the plant waits for every step's command: a run is a function of its seed, the node system equals the in-process loop bit for bit; wall (scripts/tugdp run --clock wall) steps the plant in wall time as a basin or a ship would, holding whatever the tugs last delivered"}
   plant_substeps: {value: 1, source: ours, reason: "the disturbances step exactly at any dt (Van Loan); one ship RK4 step of 0.1 s is within 1.2e-9 m of a 200-substep reference after 100 s (time constants M/D 1.5 to 6 s)"}
   observer_substeps: {value: 4, source: ours, reason: "observer RK4 at 0.025 s: omega_c dt = 0.03, stable and accurate with the measurement held"}
   guidance_substeps: {value: 1, source: ours, reason: "the reference model is 100x slower than the control rate"}

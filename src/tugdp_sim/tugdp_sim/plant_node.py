@@ -34,6 +34,17 @@ tugdp_core.lockstep's, a pure core with events in and actions out: this node fee
 it sees (the graph, the handshake on system/ready, the step join, liveliness, wall time) and carries
 out its actions (publish a step, integrate, hold, count a tug lost or back, grant, finish).
 
+Off the lockstep (run.clock: wall; tugdp_core.wallclock): the plant waits for nobody once the
+DP system is up, that is once every tug has answered step 0 (the wall clock's t_0; at most
+`first_command_deadline_s` after step 0 went out). Step
+k+1 goes out when period k has ended in wall time, t_0 + (k + 1) h / real_time_factor, the
+period integrated with the force each counted tug reported last (zero-order hold): the report
+of step k if it came within the period, and then the period is the lockstep's to the bit, else
+an earlier one's (a late period, counted as missed). A counted tug whose last report is older
+than `report_deadline_s`, or whose writer's liveliness is lost, is counted lost at a period's
+end. Its exit report (logs/plant.json) gives the late periods and the age of the latest
+command at each period's end, in steps and in wall milliseconds.
+
 `fault_gates`: steps before which the plant pauses for the launcher to play a tug's process
 fault (the scenario's faults.kill_node = tug_i, kill_s, restart_s): it says {"gate": k} on
 system/progress and goes on once the launcher releases gate k on system/ready (Handshake
@@ -42,6 +53,7 @@ step in every run and the run equals the in-process one.
 """
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -64,7 +76,9 @@ from tugdp_core.lockstep import (
     Rejoin,
     Wait,
 )
-from tugdp_core.values import ShipState, TugStatus
+from tugdp_core.realtime import Histogram
+from tugdp_core.values import ShipState, TugReport, TugStatus
+from tugdp_core.wallclock import FreeRun
 from tugdp_msgs.msg import Handshake, Progress
 from tugdp_ros import codecs, control, qos
 from tugdp_ros.lifecycle import main as run_node
@@ -76,7 +90,7 @@ NAME = 'plant'
 
 class PlantNode(TugdpNode):
     NAME = NAME
-    CONFIGS = (PlantStage, core_build.Timing, core_build.Layout)
+    CONFIGS = (PlantStage, core_build.Timing, core_build.Layout, core_build.Clocking)
 
     def __init__(self) -> None:
         super().__init__()
@@ -109,6 +123,18 @@ class PlantNode(TugdpNode):
         self.n = core_build.Timing.from_values(v).steps
         # the coordination (step out, reports in, deadlines, join, grant, lost, gates): a pure core
         self.lockstep = Lockstep(self.n, n, deadlines, frozenset(int(k) for k in gates if k >= 0))
+        # off the lockstep (run.clock: wall): its own timer in wall time, the latest reports held
+        self.wall = core_build.Clocking.from_values(v).clock == 'wall'
+        self.free: FreeRun | None = None
+        if self.wall:
+            if self.rtf <= 0.0:
+                raise ValueError("run.clock = 'wall': the plant needs real_time_factor > 0 (x1 by default with "
+                                 'scripts/tugdp run --clock wall)')
+            if any(k >= 0 for k in gates):
+                raise ValueError("run.clock = 'wall': a tug process fault of the run plan (faults.kill_node tug_i) "
+                                 'is played at a step of the lockstep; run it with run.clock lockstep')
+            self.free = FreeRun(self.n, self.h / self.rtf, deadlines.report_s)
+        self.granted_at: dict[int, float] = {}  # wall: when each tug was last granted (s)
         self.heard: set[str] = set()  # every node heard ready on system/ready
         self.reports: dict[int, Any] = {}  # the reports of the step that came in last, by tug
         self.losses: list[dict[str, Any]] = []  # each tug lost or back: step, how
@@ -119,9 +145,15 @@ class PlantNode(TugdpNode):
         self.report_topic = {i: graph.fleet_topic(graph.TUG_REPORT, i) for i in range(1, n + 1)}
         profiles = {t: (qos.FLEET_SUB, SubscriptionEventCallbacks(liveliness=self.liveliness_of(i)))
                     for i, t in self.report_topic.items()}
-        self.joined = self.join(self.on_step, tugs=self.fleet.tugs, profiles=profiles)
+        self.joined = None
+        if self.free is None:
+            self.joined = self.join(self.on_step, tugs=self.fleet.tugs, profiles=profiles)
+            tick = min(0.01, deadlines.command_s / 4, deadlines.report_s / 4)
+        else:
+            self.each(self.on_message, tugs=self.fleet.tugs, profiles=profiles)
+            tick = max(0.001, min(0.01, self.free.period_s / 20.0))  # a period's end seen within 5 %
         self.listen(graph.READY, self.on_word)
-        self.create_timer(min(0.01, deadlines.command_s / 4, deadlines.report_s / 4), self.on_tick, clock=self._wall)
+        self.create_timer(tick, self.on_tick, clock=self._wall)
 
     @property
     def k(self) -> int:
@@ -161,6 +193,59 @@ class PlantNode(TugdpNode):
             self.reports[i] = codecs.report_of(msg, k)
         self.execute(self.lockstep.step_in(k, tuple(self.reports), self.wall_time()))
 
+    def on_message(self, topic: str, k: int, msg: Any) -> None:
+        """Off the lockstep: a command or a tug's report as it comes; the latest is held."""
+        assert self.free is not None
+        now = self.wall_time()
+        if topic == graph.TUG_COMMAND:
+            self.free.command_in(k, now)
+            return
+        i = graph.tug_of(topic.lstrip('/').partition('/')[0])
+        if msg.tug != i:  # a tug started with the wrong number: its reports are not tug i's
+            self.get_logger().error(f'{topic}: a report of tug {msg.tug}; not taken as tug {i}\'s',
+                                    throttle_duration_sec=2.0)
+            return
+        if i in self.lockstep.counted():
+            self.lockstep.heard.add(i)
+            self.free.report_in(i, k, now, codecs.report_of(msg, k))
+
+    def on_wall_tick(self, now: float) -> None:
+        """Off the lockstep: at each period's end in wall time, integrate it with the force each
+        counted tug reported last (tugs silent beyond the report deadline, or whose writer's
+        liveliness is lost, counted lost first) and publish the next step; after N, finish."""
+        free, ls = self.free, self.lockstep
+        assert free is not None
+        k = ls.k
+        if not free.started():  # the DP system is up once it has answered step 0 (or its first deadline passed)
+            answered = all(i in free.reports for i in ls.counted())
+            if not answered and now - ls.t_step <= max(ls.deadlines.command_s, ls.deadlines.first_command_s):
+                return
+            if not answered:
+                self.get_logger().warning('the chain has not answered step 0 within its first deadline: the wall '
+                                          'clock starts without it')
+            free.start(now)
+            return
+        if k >= self.n:
+            if now >= free.end_of(k):
+                self.execute(ls.advance(now))
+            return
+        if not free.due(k, now):
+            return
+        dead = [(i, 'liveliness') for i in ls.counted() if i in ls.dead]
+        silent = [(i, 'deadline') for i in free.silent(ls.counted(), now, self.granted_at) if i not in ls.dead]
+        if dead or silent:
+            self.execute(ls.lose(dead + silent))
+        held = free.period(k, ls.counted(), now)
+        reports = {i: held[i] if i in held else self.opening(i, k) for i in ls.counted()}
+        self.fleet.take(k, reports)
+        self.plant.step(self.fleet.tau, self.h)
+        self.execute(ls.advance(now))
+
+    def opening(self, i: int, k: int) -> TugReport:
+        """What a counted tug that has not reported yet is held at: no force, its status as it stands."""
+        f = self.fleet
+        return TugReport(i, k, int(f.state[i - 1]), 0.0, False, bool(f.available[i - 1]), float(f.f_max[i - 1]))
+
     def on_tick(self) -> None:
         now = self.wall_time()
         if self.lockstep.k < 0 and not self.lockstep.done:
@@ -170,6 +255,10 @@ class PlantNode(TugdpNode):
             return
         if self.progress_s and now - self.t_progress >= self.progress_s:
             self.tell_progress(now)
+        if self.free is not None:
+            self.on_wall_tick(now)
+            return
+        assert self.joined is not None
         got = self.joined.pending.get(self.lockstep.k, {})
         reported = tuple(i for i, t in self.report_topic.items() if t in got)
         self.execute(self.lockstep.tick(now, graph.TUG_COMMAND in got, reported))
@@ -229,14 +318,15 @@ class PlantNode(TugdpNode):
             elif isinstance(a, Rejoin | Grant):
                 self.grant(a)
             elif isinstance(a, Await):
-                self.joined.require([graph.TUG_COMMAND, *(self.report_topic[i] for i in a.tugs)])
+                if self.joined is not None:  # off the lockstep nothing is awaited
+                    self.joined.require([graph.TUG_COMMAND, *(self.report_topic[i] for i in a.tugs)])
             elif isinstance(a, Wait):
                 self.tell_progress(self.wall_time(), gate=a.k)  # the launcher plays a fault now
             elif isinstance(a, Finish):
                 self.finish_run(a.k)
 
     def publish_step(self, k: int) -> None:
-        if k > 0 and self.rtf > 0.0:  # paced mode: wall time by definition, never used by the maths
+        if k > 0 and self.rtf > 0.0 and self.free is None:  # paced mode: wall time by definition, never the maths'
             wait = self.t_start + k * self.h / self.rtf - self.wall_time()
             if wait > 0.0:
                 time.sleep(wait)
@@ -257,7 +347,8 @@ class PlantNode(TugdpNode):
         self.get_logger().warning(
             f'no {graph.TUG_COMMAND} stamped t = {a.k * self.h:.1f} s within {a.limit_s:g} s: '
             f'{"zero thrust" if a.zero else "holding the delivered forces"} (missed {self.lockstep.missed})')
-        self.joined.pending.pop(a.k, None)
+        if self.joined is not None:
+            self.joined.pending.pop(a.k, None)
         self.fleet.hold(a.k, a.zero)
         self.plant.step(self.fleet.tau, self.h)
 
@@ -279,6 +370,9 @@ class PlantNode(TugdpNode):
         self.send(self.pubs[graph.READY], control.lost(f'tug_{a.tug}'))
 
     def grant(self, a: Rejoin | Grant) -> None:
+        if self.free is not None:  # off the lockstep: silent from now only, its old reports not its
+            self.granted_at[a.tug] = self.wall_time()
+            self.free.forget(a.tug)
         if isinstance(a, Rejoin):
             self.fleet.rejoin(a.tug)
             text = f'tug_{a.tug} back from step {a.k} (t = {a.k * self.h:.1f} s): asked to join, granted'
@@ -294,8 +388,9 @@ class PlantNode(TugdpNode):
         self.wall_s = self.wall_time() - self.t_start
         lost = tuple(f'tug_{i + 1}' for i in range(self.fleet.n) if self.fleet.lost[i])
         ls = self.lockstep
+        missed = len(self.free.late) if self.free is not None else ls.missed  # wall: the periods a report lagged
         self.send(self.pubs[graph.OUTCOME],
-                  control.outcome(graph.stamp_ns(k, self.h_ns), k, self.n, ls.missed, ls.stale, self.wall_s, lost))
+                  control.outcome(graph.stamp_ns(k, self.h_ns), k, self.n, missed, ls.stale, self.wall_s, lost))
 
     def tell_progress(self, now: float, gate: int = -1) -> None:
         """Sim time, its end, wall time since the start (s) and missed deadlines on
@@ -313,8 +408,15 @@ class PlantNode(TugdpNode):
 
     def report(self) -> dict[str, Any]:
         ls = self.lockstep
-        return {**super().report(), 'steps': max(ls.k, 0), 'steps_expected': self.n, 'finished': self.done,
-                'missed_deadlines': ls.missed, 'stale_commands': ls.stale, 'fleet_events': self.losses,
+        wall: dict[str, Any] = {}
+        if self.free is not None:  # off the lockstep: what the timing did (wall time)
+            ages = Histogram([x for x in self.free.command_age_ms if math.isfinite(x)])
+            steps = self.free.command_age_steps
+            wall = {'clock': 'wall', 'late_periods': list(self.free.late), 'command_age_ms': ages.summary(),
+                    'command_age_steps': {str(a): steps.count(a) for a in sorted(set(steps))}}
+        return {**super().report(), **wall, 'steps': max(ls.k, 0), 'steps_expected': self.n, 'finished': self.done,
+                'missed_deadlines': len(self.free.late) if self.free is not None else ls.missed,
+                'stale_commands': ls.stale, 'fleet_events': self.losses,
                 'wall_time_s': getattr(self, 'wall_s', self.wall_time() - self.t_start if ls.k >= 0 else 0.0)}
 
 

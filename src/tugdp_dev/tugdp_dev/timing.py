@@ -1,0 +1,196 @@
+"""`scripts/tugdp timing [--seeds N] [--render-only]`: what slower sensing and a delayed radio
+link cost dp-tuned's control, of docs/timing.md.
+
+Each bundled timing scenario (TIMING: a 1 Hz GNSS, a 200 ms radio link to the tugs) is run
+beside dp-tuned on the same seeds, in process (the lockstep, which the node system equals bit
+for bit: its delays are exact, in control periods), and judged as paired differences against
+dp-tuned on each seed: the station-keeping RMS error, the final errors, the largest tug
+thrust-rate RMS and the saturation, each with its mean and 95 % confidence interval (Student's
+t over the seeds) and as a share of dp-tuned's mean. Beside them, what the linearised loop
+(tugdp_control.margins) says a delay costs: the SMC's phase margin per DOF with the tugs' lag
+and with the link's delay added, and its delay margin. Writes docs/data/timing.json and renders
+docs/timing.md from that file alone (--render-only: no runs), which the docs test checks.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tugdp_analysis import sweep
+from tugdp_core import scenario
+from tugdp_dev import checkout
+from tugdp_sim import bundled
+
+ROOT = checkout.ROOT
+DATA = ROOT / 'docs' / 'data' / 'timing.json'
+DOC = ROOT / 'docs' / 'timing.md'
+BASE = 'dp-tuned'
+TIMING = ('gnss-1hz', 'tug-delay-200ms')  # each against BASE
+FIRST_SEED = 1
+SEEDS = 20
+DOF = ('surge', 'sway', 'yaw')
+# The per-seed figures compared: (key of the row, its name in the tables, unit, digits)
+FIGURES = (('station_keeping_rms_tracking_error_m', 'station-keeping RMS error', 'mm', 1000.0),
+           ('final_position_error_m', 'final position error', 'mm', 1000.0),
+           ('final_heading_error_deg', 'final heading error', 'deg', 1.0),
+           ('thrust_rate_max_n_per_s', 'largest tug thrust-rate RMS', 'N/s', 1.0),
+           ('tug_saturation_fraction', 'share of steps with a tug at f_max', '-', 1.0))
+
+
+def one(name: str, seed: int) -> dict[str, Any]:
+    """The sweep's task: one in-process run of a bundled scenario on a seed, and its row."""
+    from tugdp_sim import closed_loop, metrics
+    sc = bundled.load(name)
+    run = closed_loop.simulate(sc, seed=seed, record=metrics.READS)
+    m = metrics.compute(run.series, sc)
+    row = {key: m[key] for key, *_ in FIGURES if key in m}
+    row['thrust_rate_max_n_per_s'] = max(m['thrust_rate_rms_n_per_s'])
+    return {'scenario': name, 'seed': seed, **row}
+
+
+def delay_of(sc: scenario.Scenario) -> float:
+    """The delay from the DP computer's command to a tug (s): the link's latency in periods."""
+    return max(int(x) for x in sc['links.latency_steps']) * float(sc['run.control_period_s'])
+
+
+def loop_margins(sc: scenario.Scenario, extra_delay_s: float) -> list[dict[str, Any]]:
+    """Per DOF: the SMC's crossover, its phase margin with the tugs' lag alone and with the
+    delay added, and its delay margin (tugdp_control.margins)."""
+    from tugdp_control import margins
+    M, D = np.array(sc['ship.M']), np.array(sc['ship.D'])
+    lag = max(sc['tugs.lag_s'])
+    out = []
+    for i in range(3):
+        gains = margins.loop_gains(M[i, i], D[i, i], sc['smc.Lambda'][i], sc['smc.G'][i], sc['smc.K'][i],
+                                   sc['smc.delta'][i])
+        m = margins.margins(M[i, i], D[i, i], gains, lag_s=lag)
+        d = margins.margins(M[i, i], D[i, i], gains, lag_s=lag, delay_s=extra_delay_s)
+        out.append({'dof': DOF[i], 'crossover_rad_s': m.crossover_rad_s, 'pm_deg': m.phase_margin_deg,
+                    'pm_delayed_deg': d.phase_margin_deg, 'delay_margin_s': m.delay_margin_s})
+    return out
+
+
+def t95(n: int) -> float:
+    """Student's t quantile 0.975 with n - 1 degrees of freedom."""
+    from scipy import stats
+    return float(stats.t.ppf(0.975, n - 1))
+
+
+def paired(base: list[float], other: list[float]) -> dict[str, float]:
+    """The mean of other - base over the seeds, its 95 % confidence interval and base's mean."""
+    d = np.asarray(other, dtype=float) - np.asarray(base, dtype=float)
+    n = d.size
+    half = t95(n) * float(np.std(d, ddof=1)) / math.sqrt(n) if n > 1 else math.inf
+    return {'n': int(n), 'mean': float(d.mean()), 'lo': float(d.mean() - half), 'hi': float(d.mean() + half),
+            'base_mean': float(np.mean(base))}
+
+
+def gather(results: dict[str, dict[str, Any]], seeds: int) -> dict[str, Any]:
+    """docs/data/timing.json: every scenario's rows by seed and the loop's margins."""
+    rows = {name: [results[f'{name}|{FIRST_SEED + i}'] for i in range(seeds)] for name in (BASE, *TIMING)}
+    base = bundled.load(BASE)
+    return {'base': BASE, 'first_seed': FIRST_SEED, 'seeds': seeds, 'rows': rows,
+            'scenarios': {name: {'description': bundled.load(name)['meta.description'],
+                                 'gnss_rate_hz': float(bundled.load(name)['sensors.gnss_rate_hz']),
+                                 'delay_s': delay_of(bundled.load(name))} for name in (BASE, *TIMING)},
+            'margins': {name: loop_margins(base, delay_of(bundled.load(name))) for name in (BASE, *TIMING)}}
+
+
+def render(data: dict[str, Any]) -> str:
+    """docs/timing.md from its data alone."""
+    base, n = data['base'], data['seeds']
+    lines = [HEAD.format(base=base, n=n, first=data['first_seed'], last=data['first_seed'] + n - 1), '',
+             '| scenario | what differs | ' + ' | '.join(f'{label} ({unit}): mean difference [95 % CI], '
+                                                       'share of the base' for _, label, unit, _ in FIGURES) + ' |',
+             '| --- | --- |' + ' ---: |' * len(FIGURES)]
+    for name in data['rows']:
+        if name == base:
+            continue
+        cells = []
+        for key, _, _, scale in FIGURES:
+            p = paired([r[key] for r in data['rows'][base]], [r[key] for r in data['rows'][name]])
+            share = f"{100.0 * p['mean'] / p['base_mean']:+.0f} %" if p['base_mean'] else '—'
+            cells.append(f"{scale * p['mean']:+.4g} [{scale * p['lo']:+.3g}, {scale * p['hi']:+.3g}], {share}")
+        lines.append(f"| `{name}` | {data['scenarios'][name]['description']} | " + ' | '.join(cells) + ' |')
+    lines += ['', f'`{base}` itself over the same seeds (the base of the shares):', '',
+              '| ' + ' | '.join(f'{label} ({unit})' for _, label, unit, _ in FIGURES) + ' |',
+              '|' + ' ---: |' * len(FIGURES),
+              '| ' + ' | '.join(f"{scale * float(np.mean([r[key] for r in data['rows'][base]])):.4g}"
+                                for key, _, _, scale in FIGURES) + ' |', '', MARGINS_HEAD, '',
+              '| scenario | delay to the tugs (s) | ' + ' | '.join(f'{d}: phase margin (deg)' for d in DOF) + ' |',
+              '| --- | ---: |' + ' ---: |' * 3]
+    for name, ms in data['margins'].items():
+        lines.append(f"| `{name}` | {data['scenarios'][name]['delay_s']:g} | "
+                     + ' | '.join(f"{m['pm_delayed_deg']:.1f}" for m in ms) + ' |')
+    ms = data['margins'][base]
+    lines += ['', "The loop's crossover and delay margin with the tugs' lag alone: "
+              + '; '.join(f"{m['dof']} {m['crossover_rad_s']:.3f} rad/s, {m['delay_margin_s']:.2f} s" for m in ms)
+              + '.']
+    for name, sc in data['scenarios'].items():
+        if name == base:
+            continue
+        if sc['delay_s'] == 0.0:
+            lines.append(f"`{name}` adds no delay to the loop (its margins are `{base}`'s): the observer predicts "
+                         f"between its fixes at {sc['gnss_rate_hz']:g} Hz, so what it costs is in the estimate.")
+            continue
+        lost = [(m['dof'], m['pm_deg'] - d['pm_delayed_deg']) for m, d in zip(ms, data['margins'][name], strict=True)]
+        lines.append(f"`{name}`'s {sc['delay_s']:g} s takes " + ', '.join(f'{x:.1f} deg of {dof}\'s'
+                                                                          for dof, x in lost)
+                     + ' phase margin (the delay times each crossover).')
+    return '\n'.join(lines) + '\n'
+
+
+HEAD = """# Timing: what slower sensing and a delayed radio link cost
+
+<!-- generated by `scripts/tugdp timing` from docs/data/timing.json: do not edit -->
+
+`{base}` beside each bundled timing scenario on the same seeds ({first} to {last}, {n} seeds),
+in the lockstep, where a delay is exact (whole control periods of 0.1 s) and the node system
+equals the in-process run bit for bit. Each figure is the paired difference scenario minus
+`{base}` on a seed, its mean over the seeds with the 95 % confidence interval (Student's t,
+{n} - 1 degrees of freedom) and as a share of `{base}`'s mean. A link's latency holds a tug's
+command back by whole periods (`links.latency_steps`); in the hosts layout `links.netem_delay_ms`
+delays the packets on the tug's network link in wall time as well, which the lockstep waits out:
+it costs wall time there, not control quality."""
+
+MARGINS_HEAD = """What the linearised SMC says (tugdp_control.margins: the loop of each DOF with the tugs'
+first-order lag and the delay e^(-s T) of the link, K_p = M Lambda G' and K_d = M (Lambda + G')
+- D inside the boundary layer): its phase margin at the crossover, with each scenario's delay."""
+
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog='scripts/tugdp timing', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--seeds', type=int, default=SEEDS, help=f'seeds per scenario (default {SEEDS})')
+    ap.add_argument('--render-only', action='store_true', help='render docs/timing.md from its data, no runs')
+    ap.add_argument('--store', type=Path, default=Path('runs') / 'timing' / sweep.STORE_NAME)
+    ap.add_argument('--workers', type=int, help='local worker processes (default: one per core)')
+    ap.add_argument('--fresh', action='store_true', help='forget the stored runs, start over')
+    a = ap.parse_args(argv)
+    if not a.render_only:
+        if a.seeds < 2:
+            print('tugdp timing: --seeds must be at least 2 (a confidence interval needs two)', file=sys.stderr)
+            return 2
+        tasks = [sweep.Task(f'{name}|{FIRST_SEED + i}', (name, FIRST_SEED + i), f'{name} seed {FIRST_SEED + i}')
+                 for i in range(a.seeds) for name in (BASE, *TIMING)]
+        inputs = sweep.fingerprint([scenario.dump(bundled.load(n)) for n in (BASE, *TIMING)])
+        outcome = sweep.run('timing', one, tasks, a.store, inputs, workers=a.workers, fresh=a.fresh)
+        if outcome.failed:
+            print(f'tugdp timing: {len(outcome.failed)} runs failed: {sorted(outcome.failed)[:5]}', file=sys.stderr)
+            return 1
+        DATA.parent.mkdir(parents=True, exist_ok=True)
+        DATA.write_text(json.dumps(gather(outcome.results, a.seeds), indent=1, allow_nan=False) + '\n')
+    DOC.write_text(render(json.loads(DATA.read_text())))
+    print(f'tugdp timing: {DOC} from {DATA}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""run.clock wall across the nodes: the plant steps on its own timer in wall time and holds the
+latest force each tug reported, so a run takes its sim time over the real-time factor, and
+while every report came within its period the run is the lockstep's, bit for bit."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.system
+SEED, DURATION_S, RTF = 7, 30.0, 5.0
+
+
+def _run(out: Path, *extra: str) -> dict:
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', 'dp-tuned', '--seed', str(SEED),
+                        '--duration', str(DURATION_S), '--no-plots', '--out', str(out), *extra], cwd=ROOT,
+                       env=dict(os.environ), capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads((out / 'summary.json').read_text())
+
+
+def _truth(bag_dir: Path) -> list[tuple[int, np.ndarray]]:
+    from rosbags.highlevel import AnyReader
+    with AnyReader([bag_dir]) as reader:
+        conns = [c for c in reader.connections if c.topic == '/ship/state']
+        return [(t, np.array(reader.deserialize(raw, c.msgtype).eta)) for c, t, raw in reader.messages(conns)]
+
+
+def test_a_wall_clock_run_takes_its_time_and_is_the_lockstep_while_the_chain_keeps_up(tmp_path: Path) -> None:
+    lock = _run(tmp_path / 'lock')
+    wall = _run(tmp_path / 'wall', '--clock', 'wall', '--real-time-factor', str(RTF))
+    steps = round(DURATION_S / 0.1)
+    plant = json.loads((tmp_path / 'wall' / 'logs' / 'plant.json').read_text())
+    assert plant['clock'] == 'wall' and plant['steps'] == steps and plant['finished']
+    assert sum(plant['command_age_steps'].values()) == steps and plant['command_age_ms']['n'] >= steps - 1
+    assert plant['missed_deadlines'] == len(plant['late_periods'])
+    # paced by the wall: N periods of h / x, not as fast as the chain goes
+    assert wall['wall_time_s'] >= 0.95 * DURATION_S / RTF and lock['steps'] == wall['steps'] == steps
+    a, b = _truth(tmp_path / 'lock' / 'bag'), _truth(tmp_path / 'wall' / 'bag')
+    assert [t for t, _ in a] == [t for t, _ in b]  # every step t_k, in both
+    first_late = min(plant['late_periods'], default=steps)
+    for k in range(first_late + 1):  # step k+1 integrates period k: equal up to the first late one's start
+        assert np.array_equal(a[k][1], b[k][1]), k
