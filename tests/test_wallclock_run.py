@@ -40,6 +40,10 @@ def test_a_wall_clock_run_takes_its_time_and_is_the_lockstep_while_the_chain_kee
     assert plant['clock'] == 'wall' and plant['steps'] == steps and plant['finished']
     assert sum(plant['command_age_steps'].values()) == steps and plant['command_age_ms']['n'] >= steps - 1
     assert plant['missed_deadlines'] == len(plant['late_periods'])
+    # the end-to-end latency from the nodes' traces: a GNSS sample (5 Hz) to each of the four tugs
+    g = wall['latency_ms']['gnss_to_command']
+    assert g['n'] >= 4 * (steps // 2) - 8 and 0.0 < g['p50'] <= g['p99'] <= g['max']
+    assert 'latency_ms' not in lock  # the lockstep runs without traces
     # paced by the wall: N periods of h / x, not as fast as the chain goes
     assert wall['wall_time_s'] >= 0.95 * DURATION_S / RTF and lock['steps'] == wall['steps'] == steps
     a, b = _truth(tmp_path / 'lock' / 'bag'), _truth(tmp_path / 'wall' / 'bag')

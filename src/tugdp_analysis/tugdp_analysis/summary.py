@@ -258,10 +258,24 @@ def write_failed(bag_dir: Path, out: Path, error: str) -> str:
     return note + f'; {out / "summary.json"} says what the bag holds'
 
 
+def latency_of(bag_dir: Path, trace: Path) -> dict[str, Any]:
+    """The run's end-to-end latencies (tugdp_analysis.latency) from its nodes' traces, with
+    the sensors' rates and the fleet of the bag's scenario."""
+    from tugdp_analysis import latency
+    sc, _ = bagseries.read_scenario(bag_dir)
+    h = float(sc['run.control_period_s'])
+    return latency.summary(trace, h, core_build.rate_divider(float(sc['sensors.gnss_rate_hz']), h,
+                                                            'sensors.gnss_rate_hz'),
+                           str(sc['sensors.output']), len(sc['tugs.contact_x_m']))
+
+
 def finish(bag_dir: Path, out: Path, plots: bool = True, layout: str = '', prog: str = 'summary') -> dict[str, Any]:
     """The end of a run: summary.json, the figures and the animation (if `plots`) in `out`,
     the closing table on stdout; warnings on stderr. BagError if the bag cannot be read."""
     result = from_bag(bag_dir)
+    trace = out / 'logs' / 'trace'
+    if trace.is_dir():  # the nodes' traces (a wall-clock run): wall-clock data, never in the bag
+        result['latency_ms'] = latency_of(bag_dir, trace)
     out.mkdir(parents=True, exist_ok=True)
     write(out, result)
     if result['missed_deadlines']:

@@ -24,6 +24,7 @@ from tugdp_core import graph, scenario
 from tugdp_dev import hosts
 from tugdp_ros import launcher
 from tugdp_ros.faults import faults_of
+from tugdp_ros.node import TRACE_ENV
 from tugdp_sim import closed_loop, launching
 from tugdp_sim.bag import BagError
 from tugdp_tug import build as tug_build
@@ -240,12 +241,14 @@ def run_nodes(plan: launching.RunPlan, live_port: int | None, tty: bool) -> None
             if url:
                 print(f'tugdp run: live view on {url} (Foxglove or Lichtblick: Open connection, Foxglove '
                       f'WebSocket); paced at x{plan.real_time_factor:g}', file=sys.stderr, flush=True)
+            env = dict(os.environ)
+            if plan.scenario['run.clock'] == 'wall':  # the nodes' traces: latency_ms of summary.json
+                env[TRACE_ENV] = str(plan.out / 'logs' / 'trace')
             if plan.layout == 'composed':
-                reports = launcher.run_composed(plan, dict(os.environ), _progress_printer(tty),
-                                                interrupted=lambda: bool(stop))
+                reports = launcher.run_composed(plan, env, _progress_printer(tty), interrupted=lambda: bool(stop))
             else:
-                reports = launcher.run_nodes(plan, dict(os.environ), _progress_printer(tty),
-                                             interrupted=lambda: bool(stop), **placed)
+                reports = launcher.run_nodes(plan, env, _progress_printer(tty), interrupted=lambda: bool(stop),
+                                             **placed)
     finally:
         for s, h in old.items():
             signal.signal(s, h)

@@ -38,7 +38,7 @@ def timeline(trace_dir: Path) -> dict[str, Any]:
     events: dict[tuple[str, str, str], list[int]] = defaultdict(list)
     for f in files:
         node = f.name[:-len('.trace.json')]
-        for t_ns, event, topic in json.loads(f.read_text()):
+        for t_ns, event, topic, *_ in json.loads(f.read_text()):  # (and the message's stamp)
             if topic not in IGNORED:
                 events[(node, event, topic)].append(int(t_ns))
     starts = events.get(START)

@@ -46,6 +46,15 @@ ACK_S = 10.0  # longest wait (s, wall) at exit for every subscriber to acknowled
 INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
+def _stamp_ns(msg: Any) -> int:
+    """A traced message's stamp (ns), or -1 for one without (the control plane's)."""
+    try:
+        t = stamp_of(msg)
+    except (AttributeError, ValueError):
+        return -1
+    return int(t.sec) * 1_000_000_000 + int(t.nanosec)
+
+
 class TugdpNode(Node):
     """Base of every tugdp node.
 
@@ -98,9 +107,11 @@ class TugdpNode(Node):
         self.last_step = core_build.steps(self.values) if 'run.duration_s' in self.values else None
         self._end_pub: Publisher | None = None
         # With TUGDP_TRACE_DIR set, every publish and receive is timed (monotonic ns, the same
-        # clock in every process) and written to <dir>/<node>.trace.json at exit.
+        # clock in every process) with the message's stamp (ns; -1: none, or a raw message) and
+        # written to <dir>/<node>.trace.json at exit: a sample followed through the chain by its
+        # stamp, which every stage's output carries on (tugdp_analysis.latency).
         trace_dir = os.environ.get(TRACE_ENV, '')
-        self._trace: list[tuple[int, str, str]] | None = [] if trace_dir else None
+        self._trace: list[tuple[int, str, str, int]] | None = [] if trace_dir else None
         self._trace_dir = trace_dir
         # Its publishers: those of every tugdp node, then its row's, by graph topic name
         self.pubs: dict[str, Publisher] = {
@@ -140,9 +151,10 @@ class TugdpNode(Node):
         if self._trace is None:
             pub.publish(msg)
         else:
-            self._trace.append((time.monotonic_ns(), 'publish', name))
+            stamp = _stamp_ns(msg)
+            self._trace.append((time.monotonic_ns(), 'publish', name, stamp))
             pub.publish(msg)
-            self._trace.append((time.monotonic_ns(), 'published', name))
+            self._trace.append((time.monotonic_ns(), 'published', name, stamp))
         self.published[name] += 1
         if pub is self._end_pub and not self.done and self.last_step is not None:
             stamp = stamp_of(msg)
@@ -199,7 +211,7 @@ class TugdpNode(Node):
         def counted(msg: Any) -> None:
             name = holder[0]
             if self._trace is not None:
-                self._trace.append((time.monotonic_ns(), 'received', name))
+                self._trace.append((time.monotonic_ns(), 'received', name, -1 if raw else _stamp_ns(msg)))
             self.received[name] += 1
             if not admitted:
                 callback(msg)
