@@ -25,7 +25,7 @@ from tugdp_sim import bundled, launching
 
 ROOT = Path(__file__).resolve().parent.parent
 SOURCE = ROOT / 'src' / 'tugdp_bringup' / 'launch' / 'berthing.launch.py'
-ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout', 'plots', 'live'}
+ARGUMENTS = {'scenario', 'seed', 'duration', 'out', 'real_time_factor', 'layout', 'plots', 'live', 'clock'}
 
 
 def installed_launch_file() -> Path:
@@ -315,6 +315,9 @@ def test_the_launch_files_defaults_are_the_scenarios(monkeypatch: pytest.MonkeyP
                                           ({'duration': 'long'}, 'launch argument duration'),
                                           ({'real_time_factor': '-1'}, 'launch argument real_time_factor'),
                                           ({'layout': 'hosts'}, 'launch argument layout'),
+                                          ({'clock': 'sundial'}, 'launch argument clock'),
+                                          ({'clock': 'wall', 'real_time_factor': '0'},
+                                           'launch argument real_time_factor'),
                                           ({'scenario': 'no_such_scenario'}, 'no_such_scenario')])
 def test_a_bad_launch_argument_is_named(tmp_path: Path, values: dict[str, str], match: str) -> None:
     args = {'scenario_name': 'paper', 'out': str(tmp_path / 'run'), **values}
@@ -342,6 +345,16 @@ def test_the_launch_file_and_tugdp_run_write_the_same_files(monkeypatch: pytest.
         (out / f).unlink()
     launching.from_arguments('paper', seed='5', duration='30', out=str(out), real_time_factor='4')
     assert {f: (out / f).read_text() for f in by_run} == by_run
+    # and off the lockstep: clock:=wall is --clock wall, x1 by default in both
+    for f in by_run:
+        (out / f).unlink()
+    assert run.main(['--seed', '5', '--duration', '30', '--out', str(out), '--clock', 'wall']) == 1
+    by_run = {f: (out / f).read_text() for f in by_run}
+    for f in by_run:
+        (out / f).unlink()
+    launching.from_arguments('paper', seed='5', duration='30', out=str(out), clock='wall')
+    assert {f: (out / f).read_text() for f in by_run} == by_run
+    assert 'real_time_factor: 1.0' in by_run['params.yaml'] and 'clock: wall' in by_run['params.yaml']
 
 
 def test_the_end_of_run_table_reads_summary_json() -> None:

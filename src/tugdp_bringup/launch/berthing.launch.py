@@ -37,7 +37,9 @@ ARGUMENTS = {
     'duration': ('', "sim time in s (empty: the scenario's)"),
     'out': ('', 'output directory for scenario.yaml, params.yaml, bag/ and summary.json (empty: runs/<UTC time>)'),
     'real_time_factor': ('', 'pace sim time at this multiple of wall time (0: lockstep, as fast as it goes; '
-                             'empty: 0, or 1 with live)'),
+                             'empty: 0, or 1 with live or clock wall)'),
+    'clock': ('', "run.clock: lockstep (the plant waits for each step's command) or wall (the plant steps on its "
+                  "own timer in wall time); empty: the scenario's"),
     'layout': ('processes', 'processes: one process per node; composed: every node in one process, one executor'),
     'plots': ('true', 'true: the figures and the animation beside summary.json; false: summary.json only'),
     'live': ('0', 'serve the run live on the Foxglove WebSocket protocol at ws://127.0.0.1:PORT for Foxglove or '
@@ -90,8 +92,8 @@ def nodes(context):
     live = args.pop('live')
     if not live.isdigit() or int(live) > 65535:
         raise ValueError(f'launch argument live: {live!r} is not a TCP port (1 to 65535) or 0')
-    if not args['real_time_factor']:
-        args['real_time_factor'] = '1' if int(live) else '0'
+    if not args['real_time_factor'] and int(live):
+        args['real_time_factor'] = '1'
     plan = launching.from_arguments(args.pop('scenario'), **args)
     out, params_file, layout = plan.out, plan.params_file, plan.layout
     tugs = sum(1 for name in plan.nodes if graph.tug_of(name))
@@ -118,10 +120,13 @@ def nodes(context):
                     arguments=['--reports', str(out / 'logs')])
         return [*view, node, RegisterEventHandler(OnProcessExit(target_action=node, on_exit=last('composed')))]
     actions = list(view)
+    # off the lockstep every node traces its messages on the steady clock: summary.json's latency_ms
+    env = {'TUGDP_TRACE_DIR': str(out / 'logs' / 'trace')} if plan.scenario['run.clock'] == 'wall' else {}
     for name in plan.nodes:
         spec = graph.row(name)
         node = Node(package=spec.package, executable=spec.executable, name=graph.ros_node(name),
-                    namespace=graph.namespace(name), parameters=[str(params_file)], output='screen')
+                    namespace=graph.namespace(name), parameters=[str(params_file)], output='screen',
+                    additional_env=env)
         if graph.tug_of(name):  # a tug that dies is counted lost by the plant: the run goes on
             on_exit = lambda event, ctx, name=name: print(  # noqa: E731
                 f'tugdp: {name} exited with code {event.returncode}; the plant counts it lost') \

@@ -238,21 +238,26 @@ def default_out() -> Path:
 
 
 def from_arguments(scenario_name: str, seed: str = '', duration: str = '', out: str = '',
-                   real_time_factor: str = '0', layout: str = 'processes') -> RunPlan:
-    """The launch file's arguments (strings; '' = the scenario's seed and duration, out
-    runs/<UTC time>) to a run plan, written. ValueError (a ScenarioError too) names the
-    argument that is wrong."""
+                   real_time_factor: str = '', layout: str = 'processes', clock: str = '') -> RunPlan:
+    """The launch file's arguments (strings; '' = the scenario's seed, duration and run.clock,
+    out runs/<UTC time>, the real-time factor 0 in the lockstep and 1 in wall time) to a run
+    plan, written. ValueError (a ScenarioError too) names the argument that is wrong."""
     def number(name: str, text: str, kind: type[float] | type[int]) -> Any:
         try:
             return kind(text)
         except ValueError:
             raise ValueError(f'launch argument {name}: {text!r} is not {"an integer" if kind is int else "a number"}'
                              ) from None
-    rtf = number('real_time_factor', real_time_factor, float)
-    if not rtf >= 0.0:
-        raise ValueError(f'launch argument real_time_factor: {real_time_factor} must be >= 0')
     sc = load(scenario_name, number('seed', seed, int) if seed else None,
               number('duration', duration, float) if duration else None)
+    if clock:
+        if clock not in core_build.CLOCKS:
+            raise ValueError(f'launch argument clock: {clock!r} is not one of {", ".join(core_build.CLOCKS)}')
+        sc = sc.with_values(run__clock=clock)
+    wall = sc['run.clock'] == 'wall'
+    rtf = number('real_time_factor', real_time_factor, float) if real_time_factor else (1.0 if wall else 0.0)
+    if not rtf >= 0.0 or (wall and rtf == 0.0):
+        raise ValueError(f'launch argument real_time_factor: {real_time_factor} must be >= 0 (> 0 with clock wall)')
     if layout not in LAYOUTS[:2]:
         raise ValueError(f'launch argument layout: {layout!r} is not one of {", ".join(LAYOUTS[:2])}')
     plan = RunPlan(sc, Path(out) if out else default_out(), layout, real_time_factor=rtf)
