@@ -51,3 +51,35 @@ def test_a_wall_clock_run_takes_its_time_and_is_the_lockstep_while_the_chain_kee
     first_late = min(plant['late_periods'], default=steps)
     for k in range(first_late + 1):  # step k+1 integrates period k: equal up to the first late one's start
         assert np.array_equal(a[k][1], b[k][1]), k
+
+
+def test_a_node_paused_half_a_second_leaves_the_plant_going_off_the_lockstep(tmp_path: Path) -> None:
+    """faults.pause_node: the observer stopped (SIGSTOP) at 10 s of sim time for 0.5 s of wall
+    time. Off the lockstep the plant goes on, holding the tugs' last forces: the periods the
+    stall covers are late, the latency of a GNSS sample to the tugs reaches the stall's length,
+    and the chain catches up after it (its backlog worked off in step order)."""
+    sc = tmp_path / 'paused.yaml'
+    sc.write_text('extends: dp-tuned\n'
+                  'meta:\n'
+                  '  name: {value: paused, source: ours, reason: "test"}\n'
+                  '  description: {value: "dp-tuned, the observer stalled", source: ours, reason: "test"}\n'
+                  'overrides:\n'
+                  '  faults.pause_node: {value: observer, source: ours, reason: "test"}\n'
+                  '  faults.pause_at_s: {value: 10.0, source: ours, reason: "test"}\n'
+                  '  faults.pause_s: {value: 0.5, source: ours, reason: "test"}\n')
+    r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', str(sc), '--seed', str(SEED),
+                        '--duration', '20', '--no-plots', '--out', str(tmp_path / 'wall'), '--clock', 'wall',
+                        '--real-time-factor', str(RTF)], cwd=ROOT, env=dict(os.environ), capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert 'SIGSTOP to observer' in r.stderr and 'SIGCONT to observer' in r.stderr
+    events = json.loads((tmp_path / 'wall' / 'logs' / 'launcher.json').read_text())
+    (pause,) = events['pauses']
+    assert 0.45 <= pause['continued_wall'] - pause['stopped_wall'] <= 1.5
+    plant = json.loads((tmp_path / 'wall' / 'logs' / 'plant.json').read_text())
+    stalled = 0.5 * RTF / 0.1  # periods of sim time the stall covers
+    late = [k for k in plant['late_periods'] if k >= 100]
+    assert len(late) >= 0.8 * stalled and plant['finished']
+    summary = json.loads((tmp_path / 'wall' / 'summary.json').read_text())
+    assert summary['latency_ms']['gnss_to_command']['max'] >= 400.0
+    assert summary['steps'] == 200

@@ -241,6 +241,12 @@ def check_values(v: Values) -> None:
     if restart and not graph.tug_of(kill):
         raise ValueError(f'faults.restart_s: {kill} cannot be restarted (only a tug rejoins: its loss does not end '
                          'the run)')
+    pause = str(v['faults.pause_node'])
+    if pause != 'none' and (pause == graph.TIME_AUTHORITY or (pause not in graph.NODES
+                                                               and not 1 <= graph.tug_of(pause) <= n_tugs)):
+        raise ValueError(f"faults.pause_node = {pause!r}: not a node of the graph but the plant "
+                         f"({', '.join(n for n in graph.NODES if n != graph.TIME_AUTHORITY)}), a tug "
+                         f"(tug_1 .. tug_{n_tugs}) or 'none'")
     lost = int(v['faults.tug_lost'])
     if lost > n_tugs:
         raise ValueError(f'faults.tug_lost = {lost}: there are only {n_tugs} tugs (0 = none)')

@@ -241,6 +241,11 @@ SPEC: dict[str, Key] = {
     'faults.kill_s': Key('float', 'sim time (s) of the kill', lo=0.0, legacy=0.0),
     'faults.restart_s': Key('float', 'sim time (s) at which the launcher starts the killed node again (a tug: it '
                             'rejoins the fleet); 0 = never', lo=0.0, legacy=0.0),
+    'faults.pause_node': Key('str', "node process the launcher stops (SIGSTOP) at pause_at_s of sim time for "
+                             "pause_s of wall time, then continues (SIGCONT), as a stalled process; any node but the "
+                             "plant; 'none' = none", legacy='none'),
+    'faults.pause_at_s': Key('float', 'sim time (s) of the pause', lo=0.0, legacy=0.0),
+    'faults.pause_s': Key('float', 'wall time (s) the paused node stays stopped', lo=0.0, legacy=0.5),
     'faults.gnss_outage_s': _vec('GNSS outage [start, end) (s); end <= start = none', n=2, lo=0.0),
     'faults.gnss_outlier_probability': Key('float', 'chance that a GNSS fix is an outlier', lo=0.0),
     'faults.gnss_outlier_size_m': Key('float', 'distance of an outlier from the true position (m)', lo=0.0),

@@ -119,9 +119,12 @@ def checked(args: argparse.Namespace) -> scenario.Scenario:
         print(f'tugdp run: note: links.netem_* and links.cut_* act on the network of --layout hosts only; '
               f'--layout {args.layout if not args.in_process else "(in-process)"} runs without them', file=sys.stderr)
     tug_fault = bool(graph.tug_of(str(sc['faults.kill_node'])))  # in-process, the tugs' cores play it
-    if faults_of(sc) and (args.layout == 'composed' or (not tug_fault and in_process)):
-        raise ValueError(f'faults.kill_node = {sc["faults.kill_node"]} kills a node process: it needs nodes in '
-                         'processes of their own (not --in-process, --oracle or --layout composed)')
+    paused = sc['faults.pause_node'] != 'none' and sc['faults.pause_s'] > 0
+    if faults_of(sc) and (args.layout == 'composed' or ((not tug_fault or paused) and in_process)):
+        what = (f'faults.pause_node = {sc["faults.pause_node"]} stops' if paused else
+                f'faults.kill_node = {sc["faults.kill_node"]} kills')
+        raise ValueError(f'{what} a node process: it needs nodes in processes of their own (not --in-process, '
+                         '--oracle or --layout composed)')
     if args.live is not None:
         args.live = live.port_of(args.live)
         if in_process or args.layout in PLACED:

@@ -1,5 +1,6 @@
 """The process faults of a run plan, played by the launcher as sim time passes: a node's
-process group killed with SIGKILL once /clock reaches the fault's time, as a crash would; a
+process group killed with SIGKILL once /clock reaches the fault's time, as a crash would, or
+stopped with SIGSTOP and continued with SIGCONT after the pause's wall time, as a stall; a
 tug's (faults.kill_node = tug_i) on an exact step: the plant pauses before the step (its
 fault_gates, the gate on system/progress), the launcher kills the tug's process and sees it
 gone, or at faults.restart_s starts it again and hears it ask to join (a Handshake JOIN), and
@@ -26,11 +27,18 @@ class FaultError(RuntimeError):
 @dataclass(frozen=True)
 class ProcessFault:
     """Kill `node`'s process group with SIGKILL once /clock reaches `kill_s` of sim time; a
-    tug's at the plant's gate of that step, and started again at `restart_s` (0: never)."""
+    tug's at the plant's gate of that step, and started again at `restart_s` (0: never). With
+    `pause_s` > 0, stop it (SIGSTOP) at `kill_s` instead and continue it (SIGCONT) after
+    pause_s of wall time: sim time may stand still meanwhile (the lockstep waits for it)."""
 
     node: str
     kill_s: float
     restart_s: float = 0.0
+    pause_s: float = 0.0
+
+    @property
+    def pause(self) -> bool:
+        return self.pause_s > 0.0
 
 
 @dataclass(frozen=True)
@@ -43,13 +51,18 @@ class ClockAction:
 
 
 def faults_of(values: Any) -> tuple[ProcessFault, ...]:
-    """The process faults a scenario asks for (faults.kill_node, kill_s, restart_s)."""
+    """The process faults a scenario asks for (faults.kill_node, kill_s, restart_s; faults.
+    pause_node, pause_at_s, pause_s)."""
+    out: tuple[ProcessFault, ...] = ()
     node = str(values['faults.kill_node'])
     if node in graph.NODES:
-        return (ProcessFault(node, float(values['faults.kill_s'])),)
-    if graph.tug_of(node):
-        return (ProcessFault(node, float(values['faults.kill_s']), float(values['faults.restart_s'])),)
-    return ()
+        out = (ProcessFault(node, float(values['faults.kill_s'])),)
+    elif graph.tug_of(node):
+        out = (ProcessFault(node, float(values['faults.kill_s']), float(values['faults.restart_s'])),)
+    paused = str(values['faults.pause_node'])
+    if paused != 'none' and float(values['faults.pause_s']) > 0.0:
+        out += (ProcessFault(paused, float(values['faults.pause_at_s']), pause_s=float(values['faults.pause_s'])),)
+    return out
 
 
 class FaultPlayer:
@@ -59,8 +72,9 @@ class FaultPlayer:
 
     def __init__(self, faults: tuple[ProcessFault, ...], actions: list[ClockAction], h_s: float,
                  poll_s: float) -> None:
-        self.gated = [f for f in faults if graph.tug_of(f.node)]  # played at the plant's gates
-        self.pending = sorted((f for f in faults if not graph.tug_of(f.node)), key=lambda f: f.kill_s)
+        self.gated = [f for f in faults if graph.tug_of(f.node) and not f.pause]  # played at the plant's gates
+        self.pending = sorted((f for f in faults if not graph.tug_of(f.node) or f.pause), key=lambda f: f.kill_s)
+        self.paused: list[tuple[float, ProcessFault]] = []  # (wall time to continue it, the pause)
         self.due = sorted(actions, key=lambda a: a.t_s)
         self.h_s, self.poll_s = h_s, poll_s
 
@@ -72,12 +86,24 @@ class FaultPlayer:
     @property
     def urgent(self) -> bool:
         """A process fault is due: the launcher looks often."""
-        return bool(self.pending or self.gated)
+        return bool(self.pending or self.gated or self.paused)
+
+    def resume_all(self, system: Any) -> None:
+        """Continue every paused node now (the run is being stopped: a stopped process hears no signal)."""
+        while self.paused:
+            system.resume(self.paused.pop(0)[1].node)
 
     def play(self, system: Any, listener: Any, placement: Any, events: dict[str, Any]) -> None:
         """Whatever is due by the listener's sim time (events: what was done, with wall times)."""
+        while self.paused and time.monotonic() >= self.paused[0][0]:
+            events['pauses'][-1].update(system.resume(self.paused.pop(0)[1].node))
         while self.pending and listener.clock_ns >= round(self.pending[0].kill_s * 1e9):
-            events['kills'].append(system.kill(self.pending.pop(0).node, listener.clock_ns))
+            fault = self.pending.pop(0)
+            if fault.pause:
+                events.setdefault('pauses', []).append(system.pause(fault.node, listener.clock_ns))
+                self.paused.append((time.monotonic() + fault.pause_s, fault))
+                continue
+            events['kills'].append(system.kill(fault.node, listener.clock_ns))
         while self.due and listener.clock_ns >= round(self.due[0].t_s * 1e9):
             action = self.due.pop(0)
             action.run()

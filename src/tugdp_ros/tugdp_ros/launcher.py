@@ -321,6 +321,26 @@ class System:
               file=sys.stderr, flush=True)
         return event
 
+    def pause(self, name: str, clock_ns: int) -> dict[str, Any]:
+        """A stall: SIGSTOP to a node's process group. Returns what was done."""
+        p = self.procs[name]
+        event: dict[str, Any] = {'node': name, 'pid': p.popen.pid, 'stopped_wall': time.time(), 'clock_ns': clock_ns}
+        try:
+            os.killpg(p.popen.pid, signal.SIGSTOP)
+        except ProcessLookupError:
+            event['gone'] = True
+        print(f'tugdp run: fault: SIGSTOP to {name} (pid {p.popen.pid}) at sim time {clock_ns * 1e-9:.1f} s',
+              file=sys.stderr, flush=True)
+        return event
+
+    def resume(self, name: str) -> dict[str, Any]:
+        """The stall's end: SIGCONT to the node's process group."""
+        p = self.procs[name]
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.popen.pid, signal.SIGCONT)
+        print(f'tugdp run: fault: SIGCONT to {name} (pid {p.popen.pid})', file=sys.stderr, flush=True)
+        return {'continued_wall': time.time()}
+
     def kill_all(self) -> None:
         for p in self.procs.values():
             if p.popen.poll() is None:
@@ -432,6 +452,7 @@ def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_
     except BaseException as exc:
         events['failed'] = str(exc) or type(exc).__name__
         events['interrupted_wall'] = time.time()
+        player.resume_all(system)  # a stopped process would hear no signal
         system.interrupt()  # all at once: the recorder drains while the others finish
         system.stop(tuple(n for n in plan.nodes if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)

@@ -127,6 +127,9 @@ faults:
   kill_node: {value: none, source: ours, reason: "no node process is killed (beyond the paper: scripts/tugdp chaos kills each in turn)"}
   kill_s: {value: 0.0, source: ours, reason: "unused without a kill"}
   restart_s: {value: 0.0, source: ours, reason: "no restart (see tug-restart)"}
+  pause_node: {value: none, source: ours, reason: "no node process is stalled (beyond the paper: a paused node, SIGSTOP then SIGCONT, is what a stalled process does to the chain; off the lockstep the plant goes on without it)"}
+  pause_at_s: {value: 0.0, source: ours, reason: "unused without a pause"}
+  pause_s: {value: 0.5, source: ours, reason: "half a second of wall time: five control periods at x1, a scheduler or garbage-collection stall of the kind a busy computer has"}
   gnss_outage_s: {value: [0.0, 0.0], source: ours, reason: "no outage (see gnss-outage)"}
   gnss_outlier_probability: {value: 0.0, source: ours, reason: "no outliers (see gnss-outliers)"}
   gnss_outlier_size_m: {value: 1.0, source: ours, reason: "unused without outliers"}
