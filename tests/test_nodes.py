@@ -476,11 +476,12 @@ def test_navsatfix_sensors_run_as_nodes_through_the_converter_equal_to_in_proces
     them, and every data topic (those two too) equals the in-process loop's, message for
     message; the measurement is today's sensors' but for the round trip's rounding."""
     env = dict(os.environ)
-    common = ('--scenario', 'sensors-navsatfix', '--seed', str(SEED), '--duration', str(DURATION_S))
+    duration = 20.0  # 201 steps: every sensor's rate and the chain's replay, at a third of the others' cost
+    common = ('--scenario', 'sensors-navsatfix', '--seed', str(SEED), '--duration', str(duration))
     finished(tugdp_run(env, *common, '--out', str(tmp_path / 'nodes')))
     finished(tugdp_run(env, *common, '--in-process', '--out', str(tmp_path / 'inproc')))
     a, b = messages(tmp_path / 'nodes' / 'bag'), messages(tmp_path / 'inproc' / 'bag')
-    steps = round(DURATION_S / 0.1) + 1
+    steps = round(duration / 0.1) + 1
     assert len(a['/sensors/fix']) == (steps + 1) // 2 and len(a['/sensors/imu']) == steps  # 5 Hz and 10 Hz
     fix, imu = a['/sensors/fix'][1][1], a['/sensors/imu'][1][1]
     assert (fix.header.frame_id, imu.header.frame_id) == ('base_link', 'base_link')
@@ -493,7 +494,7 @@ def test_navsatfix_sensors_run_as_nodes_through_the_converter_equal_to_in_proces
     reports = {p.stem for p in (tmp_path / 'nodes' / 'logs').glob('*.json')}  # each node's exit report
     assert {'drivers', 'navsat'} <= reports and 'sensors' not in reports
     from tugdp_sim import bundled, closed_loop
-    today = closed_loop.simulate(bundled.load('paper'), seed=SEED, duration_s=DURATION_S)
+    today = closed_loop.simulate(bundled.load('paper'), seed=SEED, duration_s=duration)
     y = np.array([m.y for _, m in a['/sensors/measurement']])
     assert np.max(np.abs(y - today.series['y'])) < 1e-6
     # the chain on the recorded sensors, no plant: its commands are the closed loop's, bit for bit

@@ -22,8 +22,8 @@ pytestmark = pytest.mark.slow
 CONFIG = {'trials': 4, 'batch': 3, 'startup': 2, 'seed': 0}  # after the two seeded points: 6 in all
 SEEDED = tune.grid_points()[13:15]  # two grid points, queued as the first trials
 SHORT = {'run__duration_s': 400.0, 'analysis__station_keeping_from_s': 200.0}
-# 400 s in, the heading is still about 3.0-3.2 deg off: a bound there splits the trials
-BOUNDS = {'final_position': ('final_position_error_m', 6.0), 'final_heading': ('final_heading_error_deg', 3.05),
+# 400 s in, the heading is still about 2.8-2.95 deg off: a bound there splits the trials
+BOUNDS = {'final_position': ('final_position_error_m', 6.0), 'final_heading': ('final_heading_error_deg', 2.87),
           'saturation': ('tug_saturation_fraction', 0.0)}
 
 
