@@ -241,6 +241,8 @@ def check_values(v: Values) -> None:
     if restart and not graph.tug_of(kill):
         raise ValueError(f'faults.restart_s: {kill} cannot be restarted (only a tug rejoins: its loss does not end '
                          'the run)')
+    graph.nodes(str(v['sensors.output']))  # names sensors.output if it is none of the graph's
+    build.Clocking.from_values(v)  # names run.clock if it is neither clock
     pause = str(v['faults.pause_node'])
     if pause != 'none' and (pause == graph.TIME_AUTHORITY or (pause not in graph.NODES
                                                                and not 1 <= graph.tug_of(pause) <= n_tugs)):
