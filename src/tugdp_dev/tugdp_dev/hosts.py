@@ -182,9 +182,9 @@ class Hosts:
                  links: Mapping[str, NetLink] | None = None, ros: bool = True, switch: bool = True,
                  output: str = graph.DEFAULT_OUTPUT) -> None:
         self.ros, self.switch = ros, switch
-        if ros:  # the rows of this run's sensors.output only
-            other = {n for o, rows in graph.SENSOR_ROWS.items() if o != output for n in rows}
-            hosts = {h: tuple(n for n in names if n not in other)
+        if ros:  # the rows of this run's sensors.output only (and its tugs)
+            rows = graph.nodes(output)
+            hosts = {h: tuple(n for n in names if n in rows or graph.tug_of(n))
                      for h, names in {**hosts, **fleet_hosts(tugs)}.items()}
         elif tugs or any(hosts.values()):
             raise HostsError('hosts not for the ROS graph place no node and no tug')
