@@ -442,15 +442,18 @@ def test_executables_install_where_ros2_run_looks(pkg: str) -> None:
 
 def test_the_control_plane_is_typed_and_no_words_travel_in_strings() -> None:
     """Readiness, the tugs' handshake, the gates, the exits, the outcome, the fleet events and
-    the progress are tugdp_msgs types; no graph topic is a std_msgs/String, the one
-    DiagnosticArray is dp/consequence (data: its values are numbers and tug numbers); and no
+    the progress are tugdp_msgs types; no graph topic is a std_msgs/String, the
+    DiagnosticArrays are dp/consequence (data: its values are numbers and tug numbers) and,
+    off the lockstep, the watchdogs' /diagnostics, which no node reads (for operators and
+    their tools, never a word a node acts on); and no
     module of src/ or scripts/ uses std_msgs' String, or builds KeyValue pairs but the
     consequence's codec. By type, read from the sources: whatever a topic is named."""
     control = (graph.READY, graph.EXIT, graph.OUTCOME, graph.FLEET, graph.PROGRESS)
     assert all(graph.TYPES[t].startswith('tugdp_msgs/msg/') for t in control)
     assert [t for t, x in graph.TOPICS.items() if x.type == 'std_msgs/msg/String'] == []
     diagnostics = [t for t, x in graph.TOPICS.items() if x.type == 'diagnostic_msgs/msg/DiagnosticArray']
-    assert diagnostics == [graph.CONSEQUENCE]
+    assert diagnostics == [graph.CONSEQUENCE, graph.DIAGNOSTICS]
+    assert graph.readers(graph.DIAGNOSTICS, 4) == ()
     key_values = {SRC / 'tugdp_ros' / 'tugdp_ros' / 'codecs.py'}
     found: dict[str, set[str]] = {}
     for path in [*SRC.glob('*/*/*.py'), *(ROOT / 'scripts').rglob('*.py')]:

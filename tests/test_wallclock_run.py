@@ -43,7 +43,12 @@ def test_a_wall_clock_run_takes_its_time_and_is_the_lockstep_while_the_chain_kee
     # the end-to-end latency from the nodes' traces: a GNSS sample (5 Hz) to each of the four tugs
     g = wall['latency_ms']['gnss_to_command']
     assert g['n'] >= 4 * (steps // 2) - 8 and 0.0 < g['p50'] <= g['p99'] <= g['max']
-    assert 'latency_ms' not in lock  # the lockstep runs without traces
+    assert 'latency_ms' not in lock and 'timing' not in lock  # the lockstep runs without traces
+    # each input's age when used, from the nodes' reports: the observer used a tug status every step
+    timing = wall['timing']
+    assert timing['input_age_ms']['observer']['tugs/status']['n'] >= steps - 2
+    assert set(timing['watchdogs']) >= {'sensors', 'observer', 'smc', 'allocator', *(f'tug_{i}' for i in range(1, 5))}
+    assert timing['command_age_at_plant_ms']['n'] >= steps - 1 and timing['late_periods'] == len(plant['late_periods'])
     # paced by the wall: N periods of h / x, not as fast as the chain goes
     assert wall['wall_time_s'] >= 0.95 * DURATION_S / RTF and lock['steps'] == wall['steps'] == steps
     a, b = _truth(tmp_path / 'lock' / 'bag'), _truth(tmp_path / 'wall' / 'bag')
@@ -53,11 +58,19 @@ def test_a_wall_clock_run_takes_its_time_and_is_the_lockstep_while_the_chain_kee
         assert np.array_equal(a[k][1], b[k][1]), k
 
 
+def _messages(bag_dir: Path, topic: str) -> list[tuple[int, object]]:
+    from rosbags.highlevel import AnyReader
+    with AnyReader([bag_dir]) as reader:
+        conns = [c for c in reader.connections if c.topic == topic]
+        return [(t, reader.deserialize(raw, c.msgtype)) for c, t, raw in reader.messages(conns)]
+
+
 def test_a_node_paused_half_a_second_leaves_the_plant_going_off_the_lockstep(tmp_path: Path) -> None:
     """faults.pause_node: the observer stopped (SIGSTOP) at 10 s of sim time for 0.5 s of wall
-    time. Off the lockstep the plant goes on, holding the tugs' last forces: the periods the
-    stall covers are late, the latency of a GNSS sample to the tugs reaches the stall's length,
-    and the chain catches up after it (its backlog worked off in step order)."""
+    time. Off the lockstep the plant goes on; the DP system's watchdogs see the silence on the
+    steady clock: the SMC, the allocator and every tug report the stale topic on /diagnostics
+    (and back after it), the tugs step on without commands (their loss policy: hold 1 s, then
+    ramp down), and the observer, resumed, acts on the latest measurement, not on the backlog."""
     sc = tmp_path / 'paused.yaml'
     sc.write_text('extends: dp-tuned\n'
                   'meta:\n'
@@ -76,10 +89,32 @@ def test_a_node_paused_half_a_second_leaves_the_plant_going_off_the_lockstep(tmp
     events = json.loads((tmp_path / 'wall' / 'logs' / 'launcher.json').read_text())
     (pause,) = events['pauses']
     assert 0.45 <= pause['continued_wall'] - pause['stopped_wall'] <= 1.5
-    plant = json.loads((tmp_path / 'wall' / 'logs' / 'plant.json').read_text())
-    stalled = 0.5 * RTF / 0.1  # periods of sim time the stall covers
-    late = [k for k in plant['late_periods'] if k >= 100]
-    assert len(late) >= 0.8 * stalled and plant['finished']
+    logs = tmp_path / 'wall' / 'logs'
+    plant = json.loads((logs / 'plant.json').read_text())
+    stalled = 0.5 * RTF / 0.1  # periods of sim time the stall covers (25)
+    # the plant went on with commands up to the stall old (the tugs' reports during it are theirs)
+    assert max(int(a) for a in plant['command_age_steps']) >= 0.8 * stalled and plant['finished']
     summary = json.loads((tmp_path / 'wall' / 'summary.json').read_text())
-    assert summary['latency_ms']['gnss_to_command']['max'] >= 400.0
-    assert summary['steps'] == 200
+    assert summary['steps'] == 200 and summary['latency_ms']['gnss_to_command']['n'] > 0
+    paused_periods = (pause['continued_wall'] - pause['stopped_wall']) * RTF / 0.1  # as long as SIGCONT took
+    # the watchdogs downstream of the observer fired once each, for about the stall's length
+    limit_ms = 0.3 / RTF * 1e3
+    for node, topic in [('smc', 'observer/state'), ('allocator', 'control/wrench'),
+                        *((f'tug_{i}', '/tugs/command') for i in range(1, 5))]:
+        dog = json.loads((logs / f'{node}.json').read_text())['watchdogs'][topic]
+        assert dog['limit_ms'] == pytest.approx(limit_ms) and dog['fired'] >= 1, (node, dog)
+        assert 400.0 <= dog['worst_ms'] <= 1500.0, (node, dog)
+    for i in range(1, 5):  # each tug stepped the stall's steps without a command, less the limit's 3
+        commands = json.loads((logs / f'tug_{i}.json').read_text())['commands']
+        # (and the chain's catching up after SIGCONT: a resumed process, its timers due at once)
+        assert 0.6 * stalled <= commands['unheard_steps'] <= paused_periods + 10, (commands, paused_periods)
+    observer = json.loads((logs / 'observer.json').read_text())['inputs']
+    assert observer['ran'] <= 200 - 0.5 * stalled  # the measurements of the stall not worked off one by one
+    # on /diagnostics in the bag: the SMC's stale estimate, then back; tugs holding, then ramping
+    bag = tmp_path / 'wall' / 'bag'
+    statuses = [(t, st) for t, m in _messages(bag, '/diagnostics') for st in m.status]
+    smc = [(t, st.level, st.message) for t, st in statuses if st.name == 'smc: observer/state']
+    assert [lv for _, lv, _ in smc] == [1, 0], smc  # WARN (stale), then OK (back)
+    assert 'limit 60 ms' in smc[0][2]
+    states = {int(m.state) for t, m in _messages(bag, '/tug_1/report') if 100 <= t // 100_000_000 <= 130}
+    assert {1, 2} <= states, states  # HOLDING, then RAMPING (tugdp_msgs/TugReport)

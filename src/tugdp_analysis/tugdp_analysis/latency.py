@@ -10,6 +10,9 @@ summary.json (`latency_ms`).
         step the GNSS samples at; sensors/fix with NavSatFix drivers) to each tug's receipt of
         the tug command stamped the same, in ms.
     command_to_plant: from the allocator's publishing of a command to the plant's receipt of it.
+
+And from the nodes' reports (`inputs`, summary.json `timing`): each input's age when used,
+what was stale, the watchdogs, the command's age at the plant.
 """
 from __future__ import annotations
 
@@ -57,3 +60,36 @@ def summary(trace_dir: Path, h_s: float, gnss_divider: int, sensors_output: str,
     at_plant = ev.get((graph.TIME_AUTHORITY, 'received', '/' + graph.TUG_COMMAND), {})
     to_plant = Histogram([(at_plant[s] - t) * 1e-6 for s, t in sent.items() if s in at_plant])
     return {'gnss_to_command': to_tugs.summary(), 'command_to_plant': to_plant.summary()}
+
+
+def inputs(logs: Path) -> dict[str, Any]:
+    """What the nodes' reports (logs/<node>.json) say of timing off the lockstep: each input's
+    age when a stage used it (wall ms: n, p50, p99, max; and in steps), the stale ones, each
+    watchdog's episodes and longest silence, and the command's age at the plant."""
+    out: dict[str, Any] = {'input_age_ms': {}, 'input_age_steps': {}, 'stale_inputs': {}, 'watchdogs': {},
+                           'watchdogs_fired': 0}
+    for f in sorted(logs.glob('*.json')):
+        try:
+            report = json.loads(f.read_text())
+        except (OSError, ValueError):
+            continue  # not a node's report (launcher.json is one too), or cut
+        if not isinstance(report, dict) or 'node' not in report:
+            continue
+        node = str(report['node'])
+        got = report.get('inputs')
+        if got:
+            out['input_age_ms'][node] = {t: {k: s[k] for k in ('n', 'p50', 'p99', 'max')}
+                                         for t, s in got['age_ms'].items()}
+            out['input_age_steps'][node] = got['age_steps']
+            stale = {t: n for t, n in got['stale'].items() if n}
+            if stale:
+                out['stale_inputs'][node] = stale
+        dogs = report.get('watchdogs')
+        if dogs:
+            out['watchdogs'][node] = dogs
+            out['watchdogs_fired'] += sum(int(d['fired']) for d in dogs.values())
+        if node == graph.TIME_AUTHORITY and 'command_age_ms' in report:
+            age = report['command_age_ms']
+            out['command_age_at_plant_ms'] = {k: age[k] for k in ('n', 'p50', 'p99', 'max')}
+            out['late_periods'] = len(report.get('late_periods', ()))
+    return out

@@ -276,6 +276,8 @@ def finish(bag_dir: Path, out: Path, plots: bool = True, layout: str = '', prog:
     trace = out / 'logs' / 'trace'
     if trace.is_dir():  # the nodes' traces (a wall-clock run): wall-clock data, never in the bag
         result['latency_ms'] = latency_of(bag_dir, trace)
+        from tugdp_analysis import latency
+        result['timing'] = latency.inputs(out / 'logs')  # the nodes' reports: input ages, watchdogs
     out.mkdir(parents=True, exist_ok=True)
     write(out, result)
     if result['missed_deadlines']:

@@ -74,9 +74,10 @@ class Layout(StageConfig):
 
 @dataclass(frozen=True)
 class Clocking(StageConfig):
-    """Whose time a run is in: the lockstep's or the wall's."""
+    """Whose time a run is in: the lockstep's or the wall's; off the lockstep, how old an input may be."""
 
     clock: str = key('run.clock')  # lockstep | wall
+    input_age_limit_s: float = key('run.input_age_limit_s')  # off the lockstep: an input's oldest (s, sim time)
 
     def __post_init__(self) -> None:
         if self.clock not in CLOCKS:

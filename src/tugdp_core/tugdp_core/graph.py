@@ -32,6 +32,7 @@ EXIT = 'system/exit'  # NodeExit: what each node received and rejected, once as 
 OUTCOME = 'system/outcome'  # RunOutcome: the plant's, once after its last step
 FLEET = 'system/fleet'  # FleetEvent: a tug counted lost or back
 PROGRESS = 'system/progress'  # the plant's wall-clock progress for the launcher; never recorded
+DIAGNOSTICS = '/diagnostics'  # off the lockstep: every node's watchdogs (a stale input: its age, the limit)
 # The scene for RViz and Foxglove (REP-103/105 frames, standard types), at scene.rate_hz only
 SCENE_TRUTH = 'scene/odometry'  # nav_msgs/Odometry of the truth, base_link in map
 SCENE_ESTIMATE = 'scene/odometry_estimate'  # nav_msgs/Odometry of the estimate, base_link_estimate in map
@@ -74,6 +75,7 @@ TOPICS: dict[str, Topic] = {
     OUTCOME: Topic('tugdp_msgs/msg/RunOutcome', ''),
     FLEET: Topic('tugdp_msgs/msg/FleetEvent', ''),
     PROGRESS: Topic('tugdp_msgs/msg/Progress', '', recorded=False),
+    DIAGNOSTICS: Topic('diagnostic_msgs/msg/DiagnosticArray', '', recorded=False),  # recorded off the lockstep
     SCENE_TRUTH: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU, truth=True),
     SCENE_ESTIMATE: Topic('nav_msgs/msg/Odometry', FRAME_MAP_ENU),
     SCENE_REFERENCE: Topic('geometry_msgs/msg/PoseStamped', FRAME_MAP_ENU),
@@ -141,6 +143,9 @@ NODES: dict[str, Node] = {
 }
 # Every tugdp node says it is ready on system/ready and publishes its exit on system/exit.
 NODE_BASE_PUBLISHES: tuple[str, ...] = (READY, EXIT)
+# Off the lockstep (run.clock: wall) every tugdp node also reports its watchdogs on /diagnostics
+# (diagnostic_msgs, the ROS tools' topic), and the recorder takes it.
+WALL_PUBLISHES: tuple[str, ...] = (DIAGNOSTICS,)
 # Who may read the truth: the sensor model (the measurement of the truth, the loop's only way
 # to it: sensors, or drivers) and the recorder (which records it and draws the scene from it).
 TRUTH_READERS = ('sensors', 'drivers', 'recorder')

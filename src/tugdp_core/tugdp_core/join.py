@@ -1,4 +1,6 @@
-"""The one step join of the lockstep: messages of several topics matched by step k.
+"""The joins of a node's inputs: the lockstep's step join (messages of several topics
+matched by step k) and, off the lockstep, the latest join (a trigger and the newest of the
+rest, each input's age checked).
 
 Every node that waits for more than one topic of step k (observer, smc, allocator,
 consequence, the recorder's scene) and every single-topic reader joins through it, so the
@@ -7,6 +9,7 @@ node base feeds it admitted messages (tugdp_ros.node.TugdpNode.join).
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -85,3 +88,124 @@ class StepJoin:
         for k in sorted(self.pending):
             if len(self.pending.get(k, ())) == self._needs(k):
                 self.done(k, self.pending.pop(k))
+
+
+class LatestJoin:
+    """Off the lockstep (run.clock: wall): step k runs on the trigger topic's message of step k
+    with the newest message of each other topic stamped at or before t_k; no node waits for
+    another. The trigger waits at most `wait_s` (steady clock) for the other inputs of its own
+    step (those of a `fresh` topic only at the steps `expects(topic, k)` says it comes), then
+    runs with the newest it has; a newer trigger runs the waiting one first. The first step
+    waits for every input (the DP system is up once it has answered step 0).
+
+    An input's age when used is k minus its step (steps of the grid: the stamps are the
+    plant's sim time) and, on the steady clock, how long it was held (ms); both are kept per
+    topic. An input older than `limit_steps`, or missing, is stale: counted, and the step does
+    not run (the stage's last output stands, which its readers in turn see grow old). A fresh
+    topic (a sensor's own-rate sample) is passed only when a newer message than the one used
+    last has come, and is never stale.
+
+    While every input of step k comes within `wait_s` of its trigger, a run through it is the
+    StepJoin's: the same messages, step for step."""
+
+    KEEP = 32  # messages held per other topic (the newest at or before a late trigger's step is among them)
+
+    def __init__(self, trigger: str, others: Sequence[str], done: Done, limit_steps: int, wait_s: float = 0.0,
+                 fresh: Sequence[str] = (), expects: Callable[[str, int], bool] | None = None) -> None:
+        if trigger in others:
+            raise ValueError(f'a latest join\'s trigger {trigger} is not one of its other topics')
+        if limit_steps < 0 or not wait_s >= 0.0:
+            raise ValueError(f'a latest join\'s age limit ({limit_steps} steps) and wait ({wait_s} s) must be >= 0')
+        if set(fresh) - set(others):
+            raise ValueError('a latest join\'s fresh topics are some of its other topics')
+        self.trigger = trigger
+        self.others = tuple(others)
+        self.done = done
+        self.limit_steps = limit_steps
+        self.wait_s = wait_s
+        self.fresh = frozenset(fresh)
+        self.expects = expects or (lambda topic, k: True)
+        self.held: dict[str, list[tuple[int, float, Any]]] = {t: [] for t in self.others}  # (k, received s, msg)
+        self.used: dict[str, int] = dict.fromkeys(self.fresh, -1)  # the step of the fresh sample used last
+        self.pending: tuple[int, Any, float] | None = None  # the trigger waiting: its step, message, arrival
+        self.last_k = -1  # the step that ran last
+        self.ran = 0
+        self.skipped = 0  # triggers that did not run: an input stale
+        self.waited = 0  # triggers that ran after waiting the whole wait for some input of their step
+        self.stale: dict[str, int] = dict.fromkeys(self.others, 0)
+        self.age_steps: dict[str, dict[int, int]] = {t: {} for t in self.others}  # topic -> {age: count}
+        self.age_ms: dict[str, list[float]] = {t: [] for t in (trigger, *self.others)}
+
+    def add(self, topic: str, k: int, msg: Any, now: float) -> None:
+        """Message `msg` of `topic`, step k (admitted), received at `now` (s, steady clock)."""
+        if topic == self.trigger:
+            if self.pending is not None:
+                self._run_pending(now)
+            self.pending = (k, msg, now)
+        else:
+            held = self.held.get(topic)
+            if held is None:
+                return
+            held.append((k, now, msg))
+            if len(held) > self.KEEP:
+                del held[0]
+        if self.pending is not None and self._complete(self.pending[0]):
+            self._run_pending(now)
+
+    def poll(self, now: float) -> None:
+        """At `now`: a trigger that has waited `wait_s` runs with what there is (not the first step's)."""
+        if self.pending is not None and self.last_k >= 0 and now - self.pending[2] >= self.wait_s:
+            self.waited += 1
+            self._run_pending(now)
+
+    def _complete(self, k: int) -> bool:
+        """Whether every other input of step k is in (a fresh one's only if it comes at k)."""
+        for topic in self.others:
+            if topic in self.fresh and not self.expects(topic, k):
+                continue
+            held = self.held[topic]
+            if not any(e[0] == k for e in reversed(held)):
+                return False
+        return True
+
+    def _run_pending(self, now: float) -> None:
+        assert self.pending is not None
+        k, msg, at = self.pending
+        self.pending = None
+        self.run(k, {self.trigger: msg}, now, at)
+
+    def run(self, k: int, got: dict[str, Any], now: float, trigger_at: float = math.nan) -> bool:
+        """Step k with `got` (its trigger's message, or none: a stage predicting without it) and
+        the newest of every other topic at or before k; whether it ran. A step not later than
+        the last one run is dropped (it would integrate backwards)."""
+        if k <= self.last_k:
+            return False
+        picked: dict[str, tuple[int, float, Any]] = {}
+        stale = False
+        for topic in self.others:
+            entry = next((e for e in reversed(self.held[topic]) if e[0] <= k), None)
+            if topic in self.fresh:
+                if entry is not None and entry[0] > self.used[topic]:
+                    picked[topic] = entry
+                continue
+            if entry is None or k - entry[0] > self.limit_steps:
+                self.stale[topic] += 1
+                stale = True
+                continue
+            picked[topic] = entry
+        if stale:
+            self.skipped += 1
+            return False
+        if self.trigger in got and math.isfinite(trigger_at):
+            self.age_ms[self.trigger].append(1000.0 * (now - trigger_at))
+        for topic, (k_o, at, msg) in picked.items():
+            got[topic] = msg
+            ages = self.age_steps[topic]
+            ages[k - k_o] = ages.get(k - k_o, 0) + 1
+            self.age_ms[topic].append(1000.0 * (now - at))
+            if topic in self.fresh:
+                self.used[topic] = k_o
+        self.last_k = k
+        self.ran += 1
+        self.done(k, got)
+        return True

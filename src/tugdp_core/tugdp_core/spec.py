@@ -105,6 +105,9 @@ SPEC: dict[str, Key] = {
     'run.clock': Key('str', "'lockstep' (the plant waits for each step's command: deterministic) or 'wall' (the "
                       'plant steps on its own timer in wall time, holding the latest force each tug reported)',
                       legacy='lockstep'),
+    'run.input_age_limit_s': Key('float', 'off the lockstep: the oldest (s of sim time, by stamps) an input may be '
+                                 'when a stage uses it, and, divided by the real-time factor, the steady-clock '
+                                 'silence after which a topic is stale (the watchdogs)', legacy=0.3, **POS),
     'run.plant_substeps': Key('int', 'RK4 substeps of the plant per control period', lo=1),
     'run.observer_substeps': Key('int', 'RK4 substeps of the observer per control period', lo=1),
     'run.guidance_substeps': Key('int', 'RK4 substeps of the reference model per control period', lo=1),

@@ -15,6 +15,10 @@ the plant's dynamics) declares
   - `SAMPLED`: the inputs that come at their own rate, only at the steps `samples(topic, k)`
     says (a GNSS receiver at 5 Hz on a 10 Hz loop); step k gets one only then.
   - `SPARSE`: the outputs it publishes only at some steps (such a sensor's); None at the others.
+  - `TRIGGER`: off the lockstep (run.clock: wall), the input whose every message runs it (its
+    first input unless it says), with the latest of the others (tugdp_core.join.LatestJoin).
+  - `PREDICTS`: off the lockstep, it can step without its trigger (the observer through a
+    stale measurement: the trigger is then absent from its inputs).
 It is stepped by a scheduler (tugdp_sim.scheduler in process, tugdp_ros.stage_node as a
 node): `step(tick, inputs)` gets each input as `Stamped(value, stamp_ns)` and returns its
 outputs in OUTPUTS order. `tick` carries the step, its stamp and the time since the stage
@@ -138,6 +142,8 @@ class Stage(Generic[C]):
     PREVIOUS: ClassVar[frozenset[str]] = frozenset()  # inputs of the step before (absent at step 0)
     SAMPLED: ClassVar[frozenset[str]] = frozenset()  # inputs present only at the steps `samples` gives
     SPARSE: ClassVar[frozenset[str]] = frozenset()  # outputs published only at some steps (None at the others)
+    TRIGGER: ClassVar[str] = ''  # off the lockstep: the input that runs it ('': its first)
+    PREDICTS: ClassVar[bool] = False  # off the lockstep: steps without its trigger when that is stale
     SEEDED: ClassVar[bool] = False  # draws noise: built with the run's seed
     SEQUENTIAL: ClassVar[bool] = False  # integrates over the time since it last ran: a node gives it every step in turn
     STOPS_BEFORE_LAST: ClassVar[bool] = False  # runs steps 0 .. N-1 only (what it does acts over [t_k, t_k+1])
@@ -159,6 +165,11 @@ class Stage(Generic[C]):
         if seed is None:
             seed = int(v['run.seed']) if cls.SEEDED else 0
         return cls(config, int(seed), **options)
+
+    @classmethod
+    def trigger(cls) -> str:
+        """The input whose messages run it off the lockstep."""
+        return cls.TRIGGER or next(iter(cls.INPUTS))
 
     def samples(self, topic: str, k: int) -> bool:
         """Whether input `topic` of SAMPLED comes at step k (every other input comes at every step)."""

@@ -85,3 +85,54 @@ class FreeRun:
         self.command_age_steps.append(k - k_cmd if k_cmd >= 0 else -1)
         self.command_age_ms.append(1000.0 * (now - at) if k_cmd >= 0 else math.nan)
         return held
+
+
+@dataclass
+class Watchdog:
+    """A topic that must keep coming, off the lockstep: stale once its last message is older
+    than `limit_s` on the steady clock, whatever sim time does (a stalled plant stops /clock;
+    the watchdog still fires). It watches from the topic's second message: step 0 is the
+    run's handshake (the plant's wall clock starts once the chain has answered it), the free
+    run starts after. Episodes are counted; the worst age is kept. `check` and `heard` say
+    when the state changes: ('stale', age) on going stale, ('back', how long it was out) on
+    the first message after."""
+
+    topic: str
+    limit_s: float  # wall seconds
+    last_at: float = math.nan  # the last message (s, steady)
+    is_stale: bool = False
+    fired: int = 0  # stale episodes
+    worst_s: float = 0.0  # the longest silence seen (s)
+    went_stale_at: float = math.nan
+    messages: int = 0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.limit_s) and self.limit_s > 0.0):
+            raise ValueError(f'watchdog of {self.topic}: the limit must be finite and > 0 s, got {self.limit_s}')
+
+    def heard(self, now: float) -> tuple[str, float] | None:
+        """A message came at `now`."""
+        back = None
+        self.messages += 1
+        if self.messages > 2:
+            self.worst_s = max(self.worst_s, now - self.last_at)
+        if self.is_stale:
+            self.is_stale = False
+            back = ('back', now - self.last_at)
+        self.last_at = now
+        return back
+
+    def age(self, now: float) -> float:
+        """How long it has been silent (s; 0 before it is watched)."""
+        return now - self.last_at if self.messages >= 2 else 0.0
+
+    def check(self, now: float) -> tuple[str, float] | None:
+        """At `now`: ('stale', its age) if it has just gone stale, else None."""
+        age = self.age(now)
+        self.worst_s = max(self.worst_s, age)
+        if not self.is_stale and age > self.limit_s:
+            self.is_stale = True
+            self.fired += 1
+            self.went_stale_at = now
+            return ('stale', age)
+        return None

@@ -68,6 +68,9 @@ CONTENT = {
     graph.FLEET: '`tug` (i), `event` (LOST, REJOINED), `detected_by` (DEADLINE, LIVELINESS, HANDSHAKE), `text`',
     graph.PROGRESS: ('`started`; sim time `t_s` and its end `total_s`, wall time `wall_s` (s), `missed` deadlines, '
                      'the `gate` it waits at (-1 none); before the start `waiting` (what the graph lacks)'),
+    graph.DIAGNOSTICS: ('off the lockstep: a watchdog of a node (status `name` `<node>: <topic>`, `hardware_id` the '
+                        'node): WARN `stale` when the topic has been silent over its limit on the steady clock, OK '
+                        '`back` at its next message; values `topic`, `age_ms`, `limit_ms`'),
     graph.SCENE_TRUTH: 'REP-103/105: the true pose and twist, `map` (ENU: x east, y north) to `base_link` (FLU); '
                        'position (m), orientation (quaternion), twist (m/s, rad/s) in `base_link`',
     graph.SCENE_ESTIMATE: 'the same for the estimate, `map` to `base_link_estimate` (FLU)',
@@ -85,6 +88,7 @@ STAMPS = {
     graph.FLEET: 't_k of the step it happened at',
     graph.READY: 'unstamped',
     graph.PROGRESS: 'unstamped (wall clock)',
+    graph.DIAGNOSTICS: 'the last step the node admitted',
     **dict.fromkeys(graph.AT_SCENE_RATE, 't_k of the scene steps (every 1 / (scene.rate_hz h) steps, and the last)'),
     **dict.fromkeys(graph.SCENE_ERROR, 'unstamped; logged (bag, live view) at t_k of the scene steps'),
 }
@@ -122,6 +126,8 @@ def topics_table() -> str:
             writers = 'every tugdp node (once matched), `plant` (grant, lost), the launcher (release)'
         elif name in (graph.PROGRESS, graph.OUTCOME, graph.FLEET):
             writers = _names([graph.TIME_AUTHORITY])
+        elif name in graph.WALL_PUBLISHES:
+            writers = 'every tugdp node but `plant`, off the lockstep'
         readers = _readers(name)
         if name == graph.CLOCK:
             readers.append(f'the time source of every use_sim_time node ({len(graph.SIM_TIME)})')
@@ -129,6 +135,8 @@ def topics_table() -> str:
             writers = '`tug_i` (tug i)'
         frame = f'`{t.frame}`' if t.frame else '-'
         read_by = (', '.join(readers) or '-') + ('' if t.recorded else ' (not recorded)')
+        if name in graph.WALL_PUBLISHES:
+            read_by = '`recorder` (recorded off the lockstep), `ros2 topic echo`, rqt_robot_monitor'
         rows.append(f'| {_topic(name)} | `{t.type}` | {frame} | {STAMPS.get(name, "t_k")} | {CONTENT[name]} | '
                     f'{writers} | {read_by} |')
     return '\n'.join(rows)

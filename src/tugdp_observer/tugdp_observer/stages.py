@@ -24,21 +24,28 @@ class ObserverStage(Stage[ObserverConfig]):
     INPUTS: ClassVar[Mapping[str, type]] = {graph.MEASUREMENT: Measurement, graph.TUG_STATUS: TugStatus}
     OUTPUTS: ClassVar[Mapping[str, type]] = {graph.OBSERVER_STATE: ObserverState}
     SEQUENTIAL = True
+    PREDICTS = True  # off the lockstep, through a stale measurement: as through a GNSS and gyro outage
 
     def __init__(self, config: ObserverConfig, seed: int = 0) -> None:
         super().__init__(config, seed)
         self.observer = observer_of(config)
         self.started = False
+        self.y: Any = None  # the last measurement's y (predicting without one, it is not used)
 
     def step(self, tick: Tick, inputs: Mapping[str, Stamped[Any]]) -> tuple[ObserverState]:
-        m: Measurement = inputs[graph.MEASUREMENT].value
+        got = inputs.get(graph.MEASUREMENT)
+        if got is None and not self.started:
+            raise ValueError('observer: its first step needs a measurement (it starts at it)')
+        m: Measurement | None = None if got is None else got.value
+        y, position, heading = (self.y, False, False) if m is None else (m.y, m.position_valid, m.heading_valid)
+        self.y = y
         obs = self.observer
-        used = self.started and (m.position_valid or m.heading_valid)
+        used = self.started and (position or heading)
         if not self.started:
-            obs.reset(m.y)
+            obs.reset(y)
             self.started = True
         else:  # the wrench the tugs delivered over the period (N, N, N m), body FRD
-            obs.step(m.y, m.position_valid, m.heading_valid, inputs[graph.TUG_STATUS].value.tau_delivered, tick.dt_s)
+            obs.step(y, position, heading, inputs[graph.TUG_STATUS].value.tau_delivered, tick.dt_s)
         e = obs.estimate()
         cov = obs.covariance() if isinstance(obs, KalmanObserver) else NO_COVARIANCE
         omega = obs.omega_hat  # the wave peak frequency its wave model holds: estimated or as told
@@ -52,7 +59,9 @@ class NavSatStage(Stage[NavSatConfig]):
     sample came since the step before, held where none did. A fix without a position (status
     NO_FIX, or not a number) gives none; its counts (`no_fix`, `bad_heading`) are the core's.
     In the lockstep it runs every step (on /clock) and takes a sensor's message at the steps
-    that sensor publishes at (its rate, a divisor of the control rate)."""
+    that sensor publishes at (its rate, a divisor of the control rate). Off the lockstep it
+    runs on each heading sample (a converter keeps the gyro's rate) with the newest fix, used
+    once."""
 
     NAME = 'navsat'
     Config = NavSatConfig
@@ -60,6 +69,7 @@ class NavSatStage(Stage[NavSatConfig]):
     SAMPLED = frozenset({graph.GNSS_FIX, graph.GNSS_IMU})
     OUTPUTS: ClassVar[Mapping[str, type]] = {graph.MEASUREMENT: Measurement}
     SEQUENTIAL = True  # it holds the last sample: steps in order
+    TRIGGER = graph.GNSS_IMU
 
     def __init__(self, config: NavSatConfig, seed: int = 0) -> None:
         super().__init__(config, seed)

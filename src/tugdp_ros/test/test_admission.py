@@ -86,3 +86,25 @@ def test_a_navsatfix_without_a_fix_may_carry_nan_and_one_with_a_fix_must_be_on_t
     m.header.stamp.nanosec = 100_000_000
     m.y = [0.0, math.nan, 0.0]
     assert other.admit('/m', m) is None
+
+
+def test_a_driver_on_its_own_clock_is_admitted_off_the_grid_at_the_step_its_stamp_falls_in() -> None:
+    """Off the lockstep a standard sensor's topic is registered off_grid: a NavSatFix stamped
+    0.234 s is of step 2 (h = 0.1 s), two samples in one step both pass (the newer is used),
+    and a stamp not later than the last is rejected; a topic on the grid still rejects 0.234 s."""
+    from tugdp_ros import rules
+    adm = validate.Admission(100_000_000, lambda _why: None)
+    topic = '/' + topics.GNSS_FIX
+    adm.register(topic, rules.rule('sensor_msgs/msg/NavSatFix', None), own_finite=True, off_grid=True)
+    stamps = [(0, 234_000_000), (0, 250_000_000), (0, 250_000_000), (0, 249_000_000), (1, 5)]
+    ks = []
+    for sec, ns in stamps:
+        m = _fix(0, 35.1, 129.04)
+        m.header.stamp.sec, m.header.stamp.nanosec = sec, ns
+        ks.append(adm.admit(topic, m))
+    assert ks == [2, 2, None, None, 10] and adm.rejected[topic] == 2
+    on_grid = validate.Admission(100_000_000, lambda _why: None)
+    on_grid.register(topic, rules.rule('sensor_msgs/msg/NavSatFix', None), own_finite=True)
+    m = _fix(0, 35.1, 129.04)
+    m.header.stamp.nanosec = 234_000_000
+    assert on_grid.admit(topic, m) is None

@@ -1,6 +1,9 @@
 """What every subscriber checks before it computes: a stamp on the step grid, later than
 the last one admitted, finite numbers, and the rule of the topic's message type, registered
-for the topic by whoever subscribes (tugdp_ros.rules holds every type's rule).
+for the topic by whoever subscribes (tugdp_ros.rules holds every type's rule). Off the
+lockstep a standard sensor's driver stamps on its own clock: its topic is admitted off the
+grid (registered `off_grid`), each message at the step its stamp falls in, later than the
+topic's last stamp.
 
 The float fields of a message type are found once, from a default instance, and kept as a
 plan (path, attribute chain, array or scalar): checking a message then costs a few
@@ -77,27 +80,38 @@ class Admission:
         self.next_step: Counter[str] = Counter()  # per topic: the least step still acceptable
         self._checks: dict[str, Check] = {}
         self._own_finite: set[str] = set()  # topics whose rule checks its own numbers
+        self._off_grid: dict[str, int] = {}  # topics stamped on their own clock -> the last stamp admitted (ns)
         self._warn = warn
 
-    def register(self, topic: str, check: Check | None, own_finite: bool = False) -> None:
+    def register(self, topic: str, check: Check | None, own_finite: bool = False, off_grid: bool = False) -> None:
         """The rule of `topic`'s messages beyond stamp and finiteness (None: none); once per
-        topic. `own_finite`: the rule checks its own numbers, a NaN alone does not reject."""
+        topic. `own_finite`: the rule checks its own numbers, a NaN alone does not reject;
+        `off_grid`: its stamps need not be on the step grid (a driver on its own clock)."""
         if topic in self._checks:
             raise ValueError(f'{topic}: an admission rule is registered already')
         if check is not None:
             self._checks[topic] = check
         if own_finite:
             self._own_finite.add(topic)
+        if off_grid:
+            self._off_grid[topic] = -1
 
     def admit(self, topic: str, msg: Any) -> int | None:
         """Step index of an acceptable message, or None after rejecting it."""
         stamp = stamp_of(msg)
-        try:
-            k = graph.step_of(stamp.sec, stamp.nanosec, self.h_ns)
-        except ValueError as exc:
-            return self.reject(topic, f'{exc}')
+        last_ns = self._off_grid.get(topic)
         why = None
-        if k < self.next_step[topic]:
+        if last_ns is not None:  # the step its stamp falls in, later than the topic's last stamp
+            t_ns = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+            k = t_ns // self.h_ns
+            if t_ns <= last_ns:
+                why = f'stamp {t_ns * 1e-9:.3f} s is not later than the last one ({last_ns * 1e-9:.3f} s)'
+        else:
+            try:
+                k = graph.step_of(stamp.sec, stamp.nanosec, self.h_ns)
+            except ValueError as exc:
+                return self.reject(topic, f'{exc}')
+        if why is None and last_ns is None and k < self.next_step[topic]:
             why = (f'stamp {k * self.h_ns * 1e-9:.3f} s goes backwards (expected >= '
                    f'{self.next_step[topic] * self.h_ns * 1e-9:.3f} s)')
         bad = non_finite(msg) if why is None and topic not in self._own_finite else None
@@ -109,6 +123,8 @@ class Admission:
         if why:
             return self.reject(topic, why)
         self.next_step[topic] = k + 1
+        if last_ns is not None:
+            self._off_grid[topic] = t_ns
         return k
 
     def reject(self, topic: str, why: str) -> int | None:

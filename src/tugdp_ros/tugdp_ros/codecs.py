@@ -246,3 +246,16 @@ def codec(topic: str) -> Codec:
         return CODECS[graph.base_topic(topic)]
     except KeyError:
         raise KeyError(f'{topic}: no codec (tugdp_ros.codecs.CODECS holds the data topics of the graph)') from None
+
+
+def watchdog_msg(t_ns: int, node: str, topic: str, stale: bool, age_s: float, limit_s: float) -> DiagnosticArray:
+    """/diagnostics off the lockstep: node's watchdog of topic went stale (WARN: silent for
+    age_s, over limit_s of the steady clock) or is back (OK: it was silent for age_s).
+    Stamped with the last step the node admitted (sim time: the plant may be what stalled)."""
+    text = (f'stale: no message for {age_s * 1e3:.0f} ms (limit {limit_s * 1e3:.0f} ms)' if stale else
+            f'back after {age_s * 1e3:.0f} ms without a message (limit {limit_s * 1e3:.0f} ms)')
+    status = DiagnosticStatus(level=bytes([WARN if stale else OK]), name=f'{node}: {topic}', hardware_id=node,
+                              message=text, values=[KeyValue(key='topic', value=topic),
+                                                    KeyValue(key='age_ms', value=repr(age_s * 1e3)),
+                                                    KeyValue(key='limit_ms', value=repr(limit_s * 1e3))])
+    return DiagnosticArray(header=header(t_ns, ''), status=[status])

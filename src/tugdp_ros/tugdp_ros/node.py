@@ -29,10 +29,11 @@ from rclpy.publisher import Publisher
 
 from tugdp_core import build as core_build
 from tugdp_core import graph
-from tugdp_core.join import StepJoin
+from tugdp_core.join import LatestJoin, StepJoin
 from tugdp_core.tugs import TugConfig
+from tugdp_core.wallclock import Watchdog
 from tugdp_msgs.msg import NodeExit
-from tugdp_ros import control, qos, rules
+from tugdp_ros import codecs, control, qos, rules
 from tugdp_ros.admission import Admission
 from tugdp_ros.convert import stamp_of, topic_class
 from tugdp_ros.lifecycle import cpu_s
@@ -120,6 +121,15 @@ class TugdpNode(Node):
         self._ready_pub = self.pubs[graph.READY]
         self.exit_pub = self.pubs[graph.EXIT]
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        # Off the lockstep (run.clock: wall, a node that reads it; the plant aside: it is the
+        # clock) the node's watchdogs, on the steady clock, report on /diagnostics.
+        self.wall = self.values.get('run.clock') == 'wall' and self.NAME != graph.TIME_AUTHORITY
+        self.watchdogs: dict[str, Watchdog] = {}
+        self.rtf = 0.0
+        if self.wall:
+            self.rtf = float(self.declare_option('real_time_factor', 1.0, 'off the lockstep: the plant\'s sim time '
+                                                 'per wall time (the watchdogs\' limits in wall time)', 1e-3))
+            self.pubs.update({t: self._publisher(topic_class(t), t) for t in graph.WALL_PUBLISHES})
         self._ready_timer = self.create_timer(0.02, self._check_ready, clock=self._wall)
         self.is_ready = False
         self.cpu_ready_s = 0.0  # CPU time (s) used until every subscription matched
@@ -191,6 +201,78 @@ class TugdpNode(Node):
                             rules.rule(graph.type_of(topic), tugs), admitted=True,
                             profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
 
+    def latest(self, done: Callable[[int, dict[str, Any]], None], trigger: str, limit_steps: int,
+               fresh: Sequence[str] = (), expects: Callable[[str, int], bool] | None = None,
+               tugs: TugConfig | None = None) -> LatestJoin:
+        """Off the lockstep: subscribe to every topic the row reads, admitted as `join` does,
+        with the chain's QoS off the lockstep (tugdp_ros.qos.wall_sub: the latest sample);
+        `done(k, {topic: msg})` runs on each message of `trigger`, with the newest of the others
+        at or before its step, each at most `limit_steps` old (tugdp_core.join.LatestJoin),
+        having waited for those of its own step at most a quarter period of wall time (a
+        one-shot timer on the steady clock). Every topic's arrival feeds its watchdog, if it
+        has one (`watch`)."""
+        topics = graph.expand(self.row.reads, tugs.n if tugs is not None else 0)
+        if trigger not in topics:
+            raise ValueError(f'{self.NAME}: its trigger {trigger} is not among the topics its row reads')
+        wait_s = self.h_ns * 1e-9 / (4.0 * self.rtf)
+        joined = LatestJoin(trigger, [t for t in topics if t != trigger], done, limit_steps, wait_s, fresh, expects)
+
+        def waited() -> None:
+            waiter.cancel()
+            joined.poll(self.wall_time())
+
+        waiter = self.create_timer(wait_s, waited, clock=self._wall)
+        waiter.cancel()
+
+        def heard(topic: str, k: int, msg: Any) -> None:
+            now = self.wall_time()
+            dog = self.watchdogs.get(topic)
+            if dog is not None:
+                self._diagnose(dog, dog.heard(now))
+            joined.add(topic, k, msg, now)
+            if joined.pending is not None and waiter.is_canceled():
+                waiter.reset()
+
+        for topic in topics:  # a standard sensor's driver stamps on its own clock: off the grid
+            self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: heard(t, k, msg),
+                            rules.rule(graph.type_of(topic), tugs), admitted=True, profile=(qos.wall_sub(topic), None),
+                            own_finite=graph.type_of(topic) in rules.OWN_FINITE, off_grid=topic in qos.SENSOR_TOPICS)
+        return joined
+
+    def watch(self, topics: Sequence[str], limit_s: float) -> None:
+        """Off the lockstep: a watchdog per topic (tugdp_core.wallclock.Watchdog, from its
+        first message on), checked on the steady clock once a limit until the node is done (a
+        silence is seen before it is two limits long, and a timer costs the chain's processes
+        little: rclpy's executor wakes for every timer); a topic going stale or coming back is
+        a status on /diagnostics (its age, the limit) and a log line; then `on_watchdog(now)`
+        (a node acting on staleness)."""
+        for t in topics:
+            self.watchdogs[t] = Watchdog(self.topic_name(t), limit_s)
+        self.create_timer(limit_s, self._check_watchdogs, clock=self._wall)
+
+    def _check_watchdogs(self) -> None:
+        if self.done:
+            return
+        now = self.wall_time()
+        for dog in self.watchdogs.values():
+            self._diagnose(dog, dog.check(now))
+        self.on_watchdog(now)
+
+    def on_watchdog(self, now: float) -> None:
+        """After each check of the watchdogs (`now`: steady clock, s): a subclass acts on a stale input."""
+
+    def _diagnose(self, dog: Watchdog, change: tuple[str, float] | None) -> None:
+        if change is None:
+            return
+        stale, age = change[0] == 'stale', change[1]
+        msg = codecs.watchdog_msg(self.admission.last_step() * self.h_ns, self.graph_name, dog.topic, stale, age,
+                                  dog.limit_s)
+        if stale:
+            self.get_logger().warning(f'{dog.topic}: {msg.status[0].message}')
+        else:
+            self.get_logger().info(f'{dog.topic}: {msg.status[0].message}')
+        self.send(self.pubs[graph.DIAGNOSTICS], msg)
+
     def listen(self, topic: str, callback: Callable[[Any], None]) -> Any:
         """Subscribe to a topic of the row's `listens`: every message as it comes (no stamp rule)."""
         if topic not in self.row.listens:
@@ -203,7 +285,7 @@ class TugdpNode(Node):
         return self._subscribe(msg_type, topic, callback, None, admitted=False, raw=True)
 
     def _subscribe(self, msg_type: Any, topic: str, callback: Callable[..., None], check: Any, admitted: bool,
-                   raw: bool = False, profile: Any = None, own_finite: bool = False) -> Any:
+                   raw: bool = False, profile: Any = None, own_finite: bool = False, off_grid: bool = False) -> Any:
         """Subscribe with the system's QoS, counting what arrives; admitted: the callback gets
         (msg, k) of what passes admission, else (msg)."""
         holder: list[str] = []  # the fully qualified topic name, once the subscription exists
@@ -227,7 +309,7 @@ class TugdpNode(Node):
                                            event_callbacks=profile[1])
         holder.append(sub.topic_name)
         if admitted:
-            self.admission.register(sub.topic_name, check, own_finite)
+            self.admission.register(sub.topic_name, check, own_finite, off_grid)
         return sub
 
     def declare_option(self, name: str, default: Any, description: str, lo: float | None = None) -> Any:
@@ -252,9 +334,13 @@ class TugdpNode(Node):
 
     # -- exit -----------------------------------------------------------------------------
     def report(self) -> dict[str, Any]:
-        return {'node': self.graph_name, 'published': dict(self.published), 'received': dict(self.received),
-                'rejected': dict(self.rejected), 'exit_code': self.exit_code, 'unacked': list(self.unacked),
-                'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
+        out = {'node': self.graph_name, 'published': dict(self.published), 'received': dict(self.received),
+               'rejected': dict(self.rejected), 'exit_code': self.exit_code, 'unacked': list(self.unacked),
+               'cpu_s': cpu_s(), 'cpu_ready_s': self.cpu_ready_s}
+        if self.watchdogs:  # off the lockstep: each watchdog's limit, episodes and longest silence (ms)
+            out['watchdogs'] = {d.topic: {'limit_ms': d.limit_s * 1e3, 'fired': d.fired, 'worst_ms': d.worst_s * 1e3}
+                                for d in self.watchdogs.values()}
+        return out
 
     def final_exit(self) -> NodeExit:
         """What this node received and rejected, published once at exit (and so recorded),

@@ -202,7 +202,8 @@ class RunPlan:
 
     def options(self) -> dict[str, dict[str, Any]]:
         """The nodes' own options: the plant's deadline, pacing, the nodes it waits for and its
-        fault gates; the recorder's bag, topics and the nodes whose exit ends the recording."""
+        fault gates; the recorder's bag, topics and the nodes whose exit ends the recording; off
+        the lockstep every other node's real-time factor (its watchdogs' limits in wall time)."""
         recorded = graph.recorded(tug_build.count(self.scenario), self.scenario['sensors.output'])
         ready = [n for n in self.bundled if n != graph.TIME_AUTHORITY] + ([graph.LAUNCHER] if self.gated else [])
         plant: dict[str, Any] = {'command_deadline_s': float(self.deadline_s),
@@ -210,7 +211,13 @@ class RunPlan:
                                  'progress_period_s': float(self.progress_period_s), 'ready_nodes': ready}
         if self.gated:
             plant['fault_gates'] = list(fleet_status.gates(self.scenario)) or [-1]  # a tug's: on its step
+        options: dict[str, dict[str, Any]] = {}
+        if self.scenario['run.clock'] == 'wall':  # every node's watchdogs: limits in wall time; their reports recorded
+            options = {n: {'real_time_factor': float(self.real_time_factor)} for n in node_names(self.scenario)
+                       if n not in (graph.TIME_AUTHORITY, graph.RECORDER)}
+            recorded = (*recorded, *graph.WALL_PUBLISHES)
         return {
+            **options,
             graph.TIME_AUTHORITY: plant,
             graph.RECORDER: {'output': str(self.bag_dir), 'topics': list(recorded),
                              'types': [graph.type_of(t) for t in recorded], 'expected_nodes': list(self.bundled),

@@ -16,6 +16,12 @@ step R the plant awaits and sums its reports. The tug steps from the command of 
 hears before, from the writers' history, is the past) as a fresh tug: PUSHING a held 0 N,
 its link where the seed puts it at step R. A tug the plant has counted lost (LOST, node
 tug_i: its report did not come within the step deadline) asks to join again.
+
+Off the lockstep (run.clock: wall) it keeps the ship's period in wall time itself: its
+command reader keeps the latest (tugdp_ros.qos), and when no command has come for a step
+run.input_age_limit_s (over the real-time factor) past its due time on the steady clock, it
+steps that step without one: its loss policy holds, then ramps down, whatever the DP computer
+does. A command that comes for a step it has already passed is late and dropped (counted).
 """
 from __future__ import annotations
 
@@ -42,7 +48,7 @@ def tug_number(namespace: str) -> int:
 
 class TugNode(TugdpNode):
     NAME = NAME
-    CONFIGS = (TugStage,)
+    CONFIGS = (TugStage, core_build.Clocking)
 
     def __init__(self, namespace: str | None = None) -> None:
         super().__init__(namespace=namespace)
@@ -66,9 +72,19 @@ class TugNode(TugdpNode):
         self.h = float(self.values['run.control_period_s'])
         self.pub = self.pubs[graph.TUG_REPORT]
         self.ready_pub = self.pubs[graph.READY]
-        self.join(self.on_command, tugs=fleet)
         self.listen(graph.READY, self.on_word)
         self.asked = False
+        # off the lockstep: the latest command stepped (its step, when it came: s, steady) and
+        # the steps stepped without a command on the steady clock, and the commands come too late
+        self.last_command: tuple[int, float] | None = None
+        self.unheard = self.late = 0
+        if not self.wall:
+            self.join(self.on_command, tugs=fleet)
+            return
+        self.limit_s = core_build.Clocking.from_values(self.values).input_age_limit_s / self.rtf
+        self.period_s = self.h / self.rtf
+        self.latest(self.on_command, graph.TUG_COMMAND, 0, tugs=fleet)
+        self.watch([graph.TUG_COMMAND], self.limit_s)
 
     def fresh(self) -> TugStage:
         """The tug as it starts, on its link over the run (from the run's seed)."""
@@ -117,6 +133,24 @@ class TugNode(TugdpNode):
             return
         if k >= self.next_k:
             self.step(k, u)
+        elif self.wall:
+            self.late += 1
+
+    def on_watchdog(self, now: float) -> None:
+        """Off the lockstep: each step whose command is over the limit past its due time
+        (the latest command's arrival plus the periods since) is stepped without one."""
+        if self.first is None or self.last_command is None:
+            return
+        k_last, at = self.last_command
+        while self.next_k < self.n and now >= at + (self.next_k - k_last) * self.period_s + self.limit_s:
+            self.publish(self.next_k, None)
+            self.unheard += 1
+
+    def report(self) -> dict[str, Any]:
+        out = super().report()
+        if self.wall:
+            out['commands'] = {'unheard_steps': self.unheard, 'late': self.late}
+        return out
 
     def step(self, k: int, u: TugCommand) -> None:
         """Step k with the allocator's command (its slot is this tug's); a gap in the steps
@@ -124,6 +158,8 @@ class TugNode(TugdpNode):
         while self.next_k < k:
             self.publish(self.next_k, None)
         self.publish(k, u)
+        if self.wall:
+            self.last_command = (k, self.wall_time())
 
     def publish(self, k: int, u: TugCommand | None) -> None:
         if k >= self.n:
