@@ -28,7 +28,7 @@ from tugdp_sim.signals import DTYPES, PER_TUG, SIGNALS, Signal
 SCENARIO_ATTACHMENT = bag.SCENARIO_ATTACHMENT
 # The in-process bag: no handshake, no node exits, no fleet events (no nodes); the outcome
 DATA_TOPICS = [t for t in topics.RECORDED if t not in (topics.READY, topics.EXIT, topics.FLEET)]
-SENSOR_TOPICS = (topics.GNSS_FIX, topics.GNSS_IMU)  # sensors.output: navsatfix, at the sensors' rates
+SENSOR_TOPICS = topics.SENSOR_DRIVER_TOPICS  # sensors.output: navsatfix, at the sensors' rates
 
 
 def data_topics(n: int) -> list[str]:

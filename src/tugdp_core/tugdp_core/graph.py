@@ -18,6 +18,9 @@ MEASUREMENT = 'sensors/measurement'
 GNSS_FIX = 'sensors/fix'
 GNSS_IMU = 'sensors/imu'
 FRAME_SENSOR = 'base_link'  # the antenna and the compass at the body's origin (FLU)
+# Off the lockstep a standard sensor's reader is best-effort and volatile (a driver with the
+# sensor-data profile matches it): a lost sample is ridden over, not waited for
+SENSOR_DRIVER_TOPICS = (GNSS_FIX, GNSS_IMU)
 OBSERVER_STATE = 'observer/state'
 REFERENCE = 'guidance/reference'
 WRENCH = 'control/wrench'
@@ -348,10 +351,11 @@ class Endpoint:
 
 
 def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint], n: int,
-              output: str = DEFAULT_OUTPUT) -> str | None:
+              output: str = DEFAULT_OUTPUT, wall: bool = False) -> str | None:
     """What keeps per-step `topic` from the lockstep's start, or None: it needs a writer and
     as many readers as the graph has with a fleet of n (`readers`), with the graph's QoS; /clock also the
     time source of every sim-time node (rclpy's own QoS: best effort, volatile, depth 1).
+    Off the lockstep (`wall`) a standard sensor's readers may be of any QoS (SENSOR_DRIVER_TOPICS).
 
     Counting endpoints does not show that each writer has matched each reader yet; with the
     graph's QoS a reader that matches late still gets every sample from the writer's
@@ -362,7 +366,8 @@ def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint],
     problems = []
     if not any(w.graph_qos for w in writers):
         problems.append('no writer')
-    good = [r for r in readers_seen if r.graph_qos]
+    any_qos = wall and topic in SENSOR_DRIVER_TOPICS
+    good = [r for r in readers_seen if r.graph_qos or any_qos]
     want = readers(topic, n, output)
     if len(good) < len(want):
         problems.append(f'{len(good)} of {len(want)} readers (seen: {named(good)}; '
@@ -370,7 +375,7 @@ def unmatched(topic: str, writers: list[Endpoint], readers_seen: list[Endpoint],
     clocks = len(readers_seen) - len(good)  # /clock: the other readers are time sources
     if topic == CLOCK and clocks < len(sim_time_nodes(n, output)):
         problems.append(f'{clocks} of {len(sim_time_nodes(n, output))} time sources (nodes with use_sim_time)')
-    wrong = [w for w in writers if not w.graph_qos] + ([] if topic == CLOCK else
+    wrong = [w for w in writers if not w.graph_qos] + ([] if topic == CLOCK or any_qos else
                                                        [r for r in readers_seen if not r.graph_qos])
     if wrong:
         problems.append(f'not the graph\'s QoS (reliable, transient-local): {named(wrong)}')

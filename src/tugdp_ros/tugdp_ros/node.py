@@ -236,7 +236,8 @@ class TugdpNode(Node):
         for topic in topics:  # a standard sensor's driver stamps on its own clock: off the grid
             self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: heard(t, k, msg),
                             rules.rule(graph.type_of(topic), tugs), admitted=True, profile=(qos.wall_sub(topic), None),
-                            own_finite=graph.type_of(topic) in rules.OWN_FINITE, off_grid=topic in qos.SENSOR_TOPICS)
+                            own_finite=graph.type_of(topic) in rules.OWN_FINITE,
+                            off_grid=topic in graph.SENSOR_DRIVER_TOPICS)
         return joined
 
     def watch(self, topics: Sequence[str], limit_s: float) -> None:

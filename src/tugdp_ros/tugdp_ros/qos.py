@@ -9,7 +9,7 @@ from __future__ import annotations
 from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 
-from tugdp_core.graph import FLEET_LEASE_S, FLEET_TOPICS, GNSS_FIX, GNSS_IMU, QOS
+from tugdp_core.graph import FLEET_LEASE_S, FLEET_TOPICS, QOS, SENSOR_DRIVER_TOPICS
 
 _RELIABILITY = ReliabilityPolicy.RELIABLE if QOS.reliable else ReliabilityPolicy.BEST_EFFORT
 _DURABILITY = DurabilityPolicy.TRANSIENT_LOCAL if QOS.transient_local else DurabilityPolicy.VOLATILE
@@ -32,9 +32,8 @@ def pub(topic: str) -> QoSProfile:
 LATEST_SUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=_RELIABILITY, durability=_DURABILITY)
 SENSOR_SUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
-SENSOR_TOPICS = (GNSS_FIX, GNSS_IMU)
 
 
 def wall_sub(topic: str) -> QoSProfile:
     """The reader profile of a chain topic off the lockstep."""
-    return SENSOR_SUB if topic in SENSOR_TOPICS else LATEST_SUB
+    return SENSOR_SUB if topic in SENSOR_DRIVER_TOPICS else LATEST_SUB

@@ -297,7 +297,8 @@ class PlantNode(TugdpNode):
         for topic in graph.per_step(self.fleet.n, self.output):
             name = self.resolve_topic_name(topic)
             problem = graph.unmatched(topic, endpoints(self.get_publishers_info_by_topic(name)),
-                                      endpoints(self.get_subscriptions_info_by_topic(name)), self.fleet.n, self.output)
+                                      endpoints(self.get_subscriptions_info_by_topic(name)), self.fleet.n, self.output,
+                                      self.wall)
             if problem:
                 out.append(problem)
         return out
