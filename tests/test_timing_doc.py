@@ -19,8 +19,32 @@ def data() -> dict:
     return json.loads((ROOT / 'docs' / 'data' / 'timing.json').read_text())
 
 
-def test_the_document_is_its_data_rendered(data: dict) -> None:
-    assert (ROOT / 'docs' / 'timing.md').read_text() == timing.render(data)
+@pytest.fixture(scope='module')
+def wall() -> dict:
+    return json.loads((ROOT / 'docs' / 'data' / 'timing_wall.json').read_text())
+
+
+def test_the_document_is_its_data_rendered(data: dict, wall: dict) -> None:
+    assert (ROOT / 'docs' / 'timing.md').read_text() == timing.render(data, wall)
+
+
+@pytest.mark.slow  # one in-process run of 600 s
+def test_the_wall_data_pairs_each_seed_and_its_lockstep_rows_are_the_scenarios_as_it_is(wall: dict) -> None:
+    """Off the lockstep against the lockstep: every seed has both runs; the lockstep row of the
+    first seed is what the bundled station-keeping scenario gives now, to the bit; each wall run
+    measured its timing; the margins are those of its delays."""
+    n, first = wall['seeds'], wall['first_seed']
+    assert n >= 20 and wall['scenario'] == timing.WALL and wall['real_time_factor'] == timing.WALL_RTF
+    for rows in (wall['lockstep'], wall['wall']):
+        assert [r['seed'] for r in rows] == list(range(first, first + n))
+    assert wall['lockstep'][0] == json.loads(json.dumps(timing.one(timing.WALL, first)))
+    for r in wall['wall']:
+        assert 0.0 < r['latency_p50_ms'] <= r['latency_p99_ms'] <= r['latency_max_ms']
+        assert 0 <= r['late_periods'] <= r['steps'] == round(bundled.load(timing.WALL)['run.duration_s'] / 0.1)
+    sc, h = bundled.load(timing.WALL), wall['control_period_s']
+    assert wall['late_share'] == pytest.approx(np.mean([r['late_periods'] / r['steps'] for r in wall['wall']]))
+    assert wall['margins_mean_delay'] == timing.loop_margins(sc, h * wall['late_share'])
+    assert wall['margins_one_period'] == timing.loop_margins(sc, h)
 
 
 def test_the_data_is_of_the_bundled_scenarios_as_they_are(data: dict) -> None:

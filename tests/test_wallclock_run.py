@@ -96,6 +96,9 @@ def test_a_node_paused_half_a_second_leaves_the_plant_going_off_the_lockstep(tmp
     assert max(int(a) for a in plant['command_age_steps']) >= 0.8 * stalled and plant['finished']
     summary = json.loads((tmp_path / 'wall' / 'summary.json').read_text())
     assert summary['steps'] == 200 and summary['latency_ms']['gnss_to_command']['n'] > 0
+    # the steps the stalled chain did not compute hold its last outputs in the series: every metric a number
+    assert np.isfinite([summary['rms_tracking_error_m'], summary['max_tug_thrust_n'], summary['min_tug_thrust_n'],
+                        *summary['thrust_impulse_ns']]).all()
     paused_periods = (pause['continued_wall'] - pause['stopped_wall']) * RTF / 0.1  # as long as SIGCONT took
     # the watchdogs downstream of the observer fired once each, for about the stall's length
     limit_ms = 0.3 / RTF * 1e3
@@ -118,3 +121,41 @@ def test_a_node_paused_half_a_second_leaves_the_plant_going_off_the_lockstep(tmp
     assert 'limit 60 ms' in smc[0][2]
     states = {int(m.state) for t, m in _messages(bag, '/tug_1/report') if 100 <= t // 100_000_000 <= 130}
     assert {1, 2} <= states, states  # HOLDING, then RAMPING (tugdp_msgs/TugReport)
+
+
+@pytest.mark.heavy
+def test_under_a_cpu_hog_per_core_dp_tuned_berths_off_the_lockstep_and_reports_what_was_late(tmp_path: Path) -> None:
+    """The whole of dp-tuned (1500 s) at x5 off the lockstep, with one busy-looping process per
+    core at normal priority beside the nodes (started and stopped by the test; each ends by
+    itself after the run's length, should the test die): the run still meets all four
+    criteria, and what the load did is reported: the end-to-end latency, every input's age, the
+    watchdogs, the periods integrated with an earlier step's report. About 6 min."""
+    from tugdp_dev import montecarlo
+    limit_s = 1500.0 / RTF + 180.0
+    hog = f'import time\nend = time.monotonic() + {limit_s}\nwhile time.monotonic() < end:\n    pass\n'
+    hogs = [subprocess.Popen([sys.executable, '-c', hog], start_new_session=True) for _ in range(os.cpu_count() or 1)]
+    try:
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', 'dp-tuned', '--seed', str(SEED),
+                            '--no-plots', '--out', str(tmp_path / 'wall'), '--clock', 'wall', '--real-time-factor',
+                            str(RTF)], cwd=ROOT, env=dict(os.environ), capture_output=True, text=True,
+                           timeout=limit_s)
+    finally:
+        for p in hogs:
+            p.kill()
+            p.wait()
+    assert r.returncode == 0, r.stderr[-3000:]
+    summary = json.loads((tmp_path / 'wall' / 'summary.json').read_text())
+    failed = [name for name, ok in montecarlo.CRITERIA if not ok(summary)]
+    assert failed == [], (failed, {k: summary[k] for k in ('final_position_error_m', 'final_heading_error_deg')})
+    latency, timing = summary['latency_ms']['gnss_to_command'], summary['timing']
+    assert latency['n'] > 0 and latency['p50'] <= latency['p99'] <= latency['max']
+    assert timing['command_age_at_plant_ms']['n'] >= 14_999
+    assert {'observer', 'smc', 'allocator'} <= set(timing['input_age_ms']) and 'watchdogs_fired' in timing
+    print(json.dumps({'latency_ms': {k: latency[k] for k in ('n', 'p50', 'p99', 'max')},
+                      'command_age_at_plant_ms': timing['command_age_at_plant_ms'],
+                      'late_periods': timing['late_periods'], 'watchdogs_fired': timing['watchdogs_fired'],
+                      'stale_inputs': timing['stale_inputs'], 'missed_deadlines': summary['missed_deadlines'],
+                      'final_position_error_m': summary['final_position_error_m'],
+                      'final_heading_error_deg': summary['final_heading_error_deg'],
+                      'station_keeping_rms_tracking_error_m': summary['station_keeping_rms_tracking_error_m'],
+                      'thrust_rate_rms_n_per_s': summary['thrust_rate_rms_n_per_s']}, indent=1))

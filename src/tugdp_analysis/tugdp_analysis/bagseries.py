@@ -226,7 +226,10 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
 
     The steps are those of the plant's /clock; per topic and step the first message counts.
     Anything else the bag holds (garbage a test injected: off-grid, far-future or repeated
-    stamps) is counted but not part of the series.
+    stamps) is counted but not part of the series. A step a topic has no message of is its
+    signal's `missing` value; in a run off the lockstep (run.clock wall), where a stage that
+    skipped a step left its last output standing, it is that output (a standard sensor's
+    samples aside: they come at their own rate).
     """
     sc, custom = read_scenario(bag_dir)
     h_ns = topics.period_ns(float(sc['run.control_period_s']))
@@ -276,14 +279,25 @@ def read_series(bag_dir: Path, only: Collection[str] | None = None,
         return list(v) if sig.width else v
 
     n_tugs = core_build.tugs(sc).n
+    # Off the lockstep a stage that skipped a step (an input stale) left its last output standing
+    # for its readers: so it stands in the series (a standard sensor's own-rate samples aside)
+    hold = sc['run.clock'] == 'wall'
     s: dict[str, np.ndarray] = {'t': np.array(ks) * (h_ns * 1e-9)}
     for name, sig in SIGNALS.items():
         if sig.topic and (wanted is None or fq(sig.topic) in wanted):
             r = rows[fq(sig.topic)]
             width = sig.values(n_tugs)
             missing = [sig.missing] * width if width else sig.missing
-            s[name] = np.array([value(name, sig, r[k]) if k in r else missing for k in ks],
-                               dtype=DTYPES.get(name))
+            held = hold and sig.topic not in topics.SENSOR_DRIVER_TOPICS
+            column: list[Any] = []
+            standing: Any = missing
+            for k in ks:
+                if k in r:
+                    standing = value(name, sig, r[k])
+                    column.append(standing)
+                else:
+                    column.append(standing if held else missing)
+            s[name] = np.array(column, dtype=DTYPES.get(name))
     return s, {'counts': counts, 'outcome': plane.outcome, 'exits': plane.exits, 'fleet_events': plane.fleet,
                'scenario': sc, 'custom_data': custom}
 

@@ -1,5 +1,5 @@
-"""`scripts/tugdp timing [--seeds N] [--render-only]`: what slower sensing and a delayed radio
-link cost dp-tuned's control, of docs/timing.md.
+"""`scripts/tugdp timing [--seeds N] [--render-only] [--wall]`: what slower sensing, a delayed
+radio link and running off the lockstep cost dp-tuned's control, of docs/timing.md.
 
 Each bundled timing scenario (TIMING: a 1 Hz GNSS, a 200 ms radio link to the tugs) is run
 beside dp-tuned on the same seeds, in process (the lockstep, which the node system equals bit
@@ -10,6 +10,14 @@ t over the seeds) and as a share of dp-tuned's mean. Beside them, what the linea
 (tugdp_control.margins) says a delay costs: the SMC's phase margin per DOF with the tugs' lag
 and with the link's delay added, and its delay margin. Writes docs/data/timing.json and renders
 docs/timing.md from that file alone (--render-only: no runs), which the docs test checks.
+
+`--wall`: the bundled station-keeping scenario on the same seeds as nodes off the lockstep
+(run.clock: wall, at x5, one run at a time, nothing else on the machine) and in the lockstep
+(in process: the node system's lockstep equals it bit for bit), judged as paired differences
+wall minus lockstep, with what each wall run measured of its timing (the GNSS sample's way to
+the tugs, the periods the plant integrated with an earlier step's report, the watchdogs).
+Each wall run's folder is kept (runs/timing-wall/seed_N): a later call runs only the seeds
+missing. Writes docs/data/timing_wall.json, rendered into docs/timing.md beside the rest.
 """
 from __future__ import annotations
 
@@ -36,6 +44,9 @@ FIRST_SEED = 1
 SEEDS = 20
 DOF = ('surge', 'sway', 'yaw')
 # The per-seed figures compared: (key of the row, its name in the tables, unit, digits)
+WALL = 'station-keeping'  # --wall: run off the lockstep and in it
+WALL_RTF = 5.0
+WALL_DATA = ROOT / 'docs' / 'data' / 'timing_wall.json'
 FIGURES = (('station_keeping_rms_tracking_error_m', 'station-keeping RMS error', 'mm', 1000.0),
            ('final_position_error_m', 'final position error', 'mm', 1000.0),
            ('final_heading_error_deg', 'final heading error', 'deg', 1.0),
@@ -48,10 +59,57 @@ def one(name: str, seed: int) -> dict[str, Any]:
     from tugdp_sim import closed_loop, metrics
     sc = bundled.load(name)
     run = closed_loop.simulate(sc, seed=seed, record=metrics.READS)
-    m = metrics.compute(run.series, sc)
+    return {'scenario': name, 'seed': seed, **row_of(metrics.compute(run.series, sc))}
+
+
+def row_of(m: dict[str, Any]) -> dict[str, Any]:
+    """The compared figures of a run's metrics (metrics.compute, or a summary.json)."""
     row = {key: m[key] for key, *_ in FIGURES if key in m}
     row['thrust_rate_max_n_per_s'] = max(m['thrust_rate_rms_n_per_s'])
-    return {'scenario': name, 'seed': seed, **row}
+    return row
+
+
+def wall_run(name: str, seed: int, out: Path, rtf: float = WALL_RTF) -> dict[str, Any]:
+    """A node run of `name` off the lockstep at x`rtf` (scripts/tugdp run --clock wall) in
+    `out`, unless `out` holds a finished one; its row with its timing. RuntimeError if it failed."""
+    import os
+    import subprocess
+    summary = out / 'summary.json'
+    if not summary.exists():
+        if out.exists():  # a run stopped half-way: started again
+            import shutil
+            shutil.rmtree(out)
+        r = subprocess.run([sys.executable, '-m', 'tugdp_dev.run', '--scenario', name, '--seed', str(seed),
+                            '--clock', 'wall', '--real-time-factor', str(rtf), '--no-plots', '--out', str(out)],
+                           env=dict(os.environ), capture_output=True, text=True)
+        if r.returncode != 0 or not summary.exists():
+            raise RuntimeError(f'{name} seed {seed} off the lockstep failed ({r.returncode}): {r.stderr[-600:]}')
+    s = json.loads(summary.read_text())
+    lat, t = s['latency_ms']['gnss_to_command'], s['timing']
+    return {'scenario': name, 'seed': seed, **row_of(s),
+            'latency_p50_ms': lat['p50'], 'latency_p99_ms': lat['p99'], 'latency_max_ms': lat['max'],
+            'late_periods': t['late_periods'], 'steps': s['steps'], 'watchdogs_fired': t['watchdogs_fired'],
+            'stale_inputs': sum(n for node in t['stale_inputs'].values() for n in node.values()),
+            'command_age_p50_ms': t['command_age_at_plant_ms']['p50'], 'wall_time_s': s['wall_time_s']}
+
+
+def wall_pairs(seeds: int, runs: Path) -> dict[str, Any]:
+    """docs/data/timing_wall.json: WALL on seeds FIRST_SEED.. off the lockstep and in it."""
+    lock, wall = [], []
+    for i in range(seeds):
+        seed = FIRST_SEED + i
+        print(f'tugdp timing: {WALL} seed {seed} off the lockstep at x{WALL_RTF:g} ({i + 1} of {seeds})',
+              file=sys.stderr, flush=True)
+        wall.append(wall_run(WALL, seed, runs / f'seed_{seed}'))
+        lock.append(one(WALL, seed))
+    sc = bundled.load(WALL)
+    h = float(sc['run.control_period_s'])
+    late = float(np.mean([r['late_periods'] / r['steps'] for r in wall]))
+    return {'scenario': WALL, 'description': sc['meta.description'], 'real_time_factor': WALL_RTF,
+            'first_seed': FIRST_SEED, 'seeds': seeds, 'lockstep': lock, 'wall': wall,
+            'late_share': late, 'control_period_s': h,
+            # a late period integrates the report of the step before: on average a delay of h x that share
+            'margins_mean_delay': loop_margins(sc, h * late), 'margins_one_period': loop_margins(sc, h)}
 
 
 def delay_of(sc: scenario.Scenario) -> float:
@@ -102,8 +160,53 @@ def gather(results: dict[str, dict[str, Any]], seeds: int) -> dict[str, Any]:
             'margins': {name: loop_margins(base, delay_of(bundled.load(name))) for name in (BASE, *TIMING)}}
 
 
-def render(data: dict[str, Any]) -> str:
-    """docs/timing.md from its data alone."""
+def render_wall(w: dict[str, Any]) -> list[str]:
+    """The off-the-lockstep section of docs/timing.md from docs/data/timing_wall.json."""
+    n, name = w['seeds'], w['scenario']
+    lines = ['', WALL_HEAD.format(name=name, description=w['description'], x=w['real_time_factor'], n=n,
+                                  first=w['first_seed'], last=w['first_seed'] + n - 1), '',
+             '| ' + ' | '.join(f'{label} ({unit}): mean difference [95 % CI], share of the lockstep'
+                               for _, label, unit, _ in FIGURES) + ' |',
+             '|' + ' ---: |' * len(FIGURES)]
+    cells = []
+    for key, _, _, scale in FIGURES:
+        p = paired([r[key] for r in w['lockstep']], [r[key] for r in w['wall']])
+        share = f"{100.0 * p['mean'] / p['base_mean']:+.1f} %" if p['base_mean'] else '—'
+        cells.append(f"{scale * p['mean']:+.4g} [{scale * p['lo']:+.3g}, {scale * p['hi']:+.3g}], {share}")
+    lines.append('| ' + ' | '.join(cells) + ' |')
+    lines += ['', 'The lockstep itself over the same seeds (the base of the shares):', '',
+              '| ' + ' | '.join(f'{label} ({unit})' for _, label, unit, _ in FIGURES) + ' |',
+              '|' + ' ---: |' * len(FIGURES),
+              '| ' + ' | '.join(f"{scale * float(np.mean([r[key] for r in w['lockstep']])):.4g}"
+                                for key, _, _, scale in FIGURES) + ' |', '']
+    wall = w['wall']
+
+    def spread(key: str, unit: str, digits: int = 1) -> str:
+        x = [r[key] for r in wall]
+        return f'{np.median(x):.{digits}f} {unit} (from {min(x):.{digits}f} to {max(x):.{digits}f})'
+
+    lines.append('What the wall runs measured, the median over the seeds (their range): a GNSS sample\'s way '
+                 f"from the sensors to a tug's receipt of its command, p50 {spread('latency_p50_ms', 'ms')}, p99 "
+                 f"{spread('latency_p99_ms', 'ms')}; the command's age at the end of a plant period "
+                 f"{spread('command_age_p50_ms', 'ms')}; periods the plant integrated with an earlier step's "
+                 f"report of some tug {spread('late_periods', 'of ' + str(wall[0]['steps']), 0)}; watchdogs "
+                 f"fired {spread('watchdogs_fired', '', 0).replace('  ', ' ')}; stale inputs "
+                 f"{spread('stale_inputs', '', 0).replace('  ', ' ')}.")
+    mean, one_p = w['margins_mean_delay'], w['margins_one_period']
+    base = {m['dof']: m['pm_deg'] for m in mean}
+    lines += ['', f"A late period gives the ship the tugs' force of the step before: a delay of one period "
+              f"(h = {w['control_period_s']:g} s) in {100.0 * w['late_share']:.1f} % of the periods, "
+              f"{1000.0 * w['control_period_s'] * w['late_share']:.1f} ms on average. The linearised SMC loses "
+              + ', '.join(f"{base[m['dof']] - m['pm_delayed_deg']:.2f} deg of {m['dof']}'s phase margin"
+                          for m in mean)
+              + ' to that mean delay, and '
+              + ', '.join(f"{base[m['dof']] - m['pm_delayed_deg']:.1f} deg" for m in one_p)
+              + ' to a whole period: the differences above are of that size, or of the noise of the seeds.']
+    return lines
+
+
+def render(data: dict[str, Any], wall: dict[str, Any] | None = None) -> str:
+    """docs/timing.md from its data alone (and the off-the-lockstep data, if there is one)."""
     base, n = data['base'], data['seeds']
     lines = [HEAD.format(base=base, n=n, first=data['first_seed'], last=data['first_seed'] + n - 1), '',
              '| scenario | what differs | ' + ' | '.join(f'{label} ({unit}): mean difference [95 % CI], '
@@ -143,6 +246,8 @@ def render(data: dict[str, Any]) -> str:
         lines.append(f"`{name}`'s {sc['delay_s']:g} s takes " + ', '.join(f'{x:.1f} deg of {dof}\'s'
                                                                           for dof, x in lost)
                      + ' phase margin (the delay times each crossover).')
+    if wall is not None:
+        lines += render_wall(wall)
     return '\n'.join(lines) + '\n'
 
 
@@ -159,6 +264,16 @@ command back by whole periods (`links.latency_steps`); in the hosts layout `link
 delays the packets on the tug's network link in wall time as well, which the lockstep waits out:
 it costs wall time there, not control quality."""
 
+WALL_HEAD = """## Off the lockstep against the lockstep
+
+`{name}` ({description}) on seeds {first} to {last} ({n} seeds), each run twice: as nodes off
+the lockstep (`run.clock: wall`, at x{x:g}, one run at a time on this 2-core machine with nothing
+else on it; every stage on its trigger with the newest of its other inputs, the plant on its
+own timer holding the tugs' latest reports) and in the lockstep (in process, which the node
+system equals bit for bit). Each figure is the paired difference wall minus lockstep on a seed,
+its mean over the seeds with the 95 % confidence interval (Student's t, {n} - 1 degrees of
+freedom) and as a share of the lockstep's mean."""
+
 MARGINS_HEAD = """What the linearised SMC says (tugdp_control.margins: the loop of each DOF with the tugs'
 first-order lag and the delay e^(-s T) of the link, K_p = M Lambda G' and K_d = M (Lambda + G')
 - D inside the boundary layer): its phase margin at the crossover, with each scenario's delay."""
@@ -173,8 +288,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--store', type=Path, default=Path('runs') / 'timing' / sweep.STORE_NAME)
     ap.add_argument('--workers', type=int, help='local worker processes (default: one per core)')
     ap.add_argument('--fresh', action='store_true', help='forget the stored runs, start over')
+    ap.add_argument('--wall', action='store_true', help=f'{WALL} off the lockstep against the lockstep (about '
+                    f'{bundled.load(WALL)["run.duration_s"] / WALL_RTF / 60 + 0.5:.0f} min of wall time a seed)')
+    ap.add_argument('--wall-runs', type=Path, default=Path('runs') / 'timing-wall',
+                    help='where --wall keeps each wall run (a later call runs only the seeds missing)')
     a = ap.parse_args(argv)
-    if not a.render_only:
+    if a.wall:
+        if a.seeds < 2:
+            print('tugdp timing: --seeds must be at least 2 (a confidence interval needs two)', file=sys.stderr)
+            return 2
+        try:
+            pairs = wall_pairs(a.seeds, a.wall_runs)
+        except RuntimeError as exc:
+            print(f'tugdp timing: {exc}', file=sys.stderr)
+            return 1
+        WALL_DATA.write_text(json.dumps(pairs, indent=1, allow_nan=False) + '\n')
+    elif not a.render_only:
         if a.seeds < 2:
             print('tugdp timing: --seeds must be at least 2 (a confidence interval needs two)', file=sys.stderr)
             return 2
@@ -187,7 +316,8 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         DATA.parent.mkdir(parents=True, exist_ok=True)
         DATA.write_text(json.dumps(gather(outcome.results, a.seeds), indent=1, allow_nan=False) + '\n')
-    DOC.write_text(render(json.loads(DATA.read_text())))
+    DOC.write_text(render(json.loads(DATA.read_text()),
+                          json.loads(WALL_DATA.read_text()) if WALL_DATA.exists() else None))
     print(f'tugdp timing: {DOC} from {DATA}')
     return 0
 
