@@ -504,3 +504,10 @@ def test_navsatfix_sensors_run_as_nodes_through_the_converter_equal_to_in_proces
     for topic in ('/sensors/measurement', '/observer/state', '/guidance/reference', '/control/wrench',
                   '/tugs/command', '/allocation/status'):
         assert f'{topic}: {steps} messages, max |difference| 0 (equal)' in r.stdout, (topic, r.stdout)
+    # and in wall time at x5, the chain off the lockstep (each node on its trigger, best-effort sensor
+    # readers): it answers at least 99 % of the steps, those within 1e-3 of the closed loop's
+    r = subprocess.run([sys.executable, '-m', 'tugdp_analysis.replay', str(tmp_path / 'nodes' / 'bag'), '--chain',
+                        '--clock', 'wall', '--rate', '5'], env=env, capture_output=True, text=True, timeout=240,
+                       cwd=ROOT)
+    assert r.returncode == 0, r.stdout + r.stderr[-3000:]
+    assert r.stdout.count('of the recorded steps answered') == 6, r.stdout

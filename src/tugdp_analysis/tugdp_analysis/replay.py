@@ -9,6 +9,13 @@ with no plant (CHAIN_NODES: the navsat converter where the bag's sensors publish
 and Imu, the observer, guidance, the SMC and the allocator): it plays the sensors' topics,
 /clock and tugs/status (what the tugs reported delivering) into them, so a chain runs on a
 vessel's recorded sensor data, and their commands are compared with the recorded ones.
+`--clock wall` (with --node or --chain) runs the started nodes off the lockstep instead
+(run.clock: wall: each on its trigger with the newest of its other inputs, tugdp_core.join)
+and plays the bag in wall time at --rate (x1 by default), as a vessel's drivers would publish;
+then a node may skip a step whose inputs were stale, and the check passes when it answered at
+least WALL_ANSWERED of the recorded steps and those within --tolerance (default 1e-3 there: an
+input used a step old moves the estimate by about that much; in the lockstep the outputs are
+the recording's to the bit).
 Without --node it publishes --topics into the domain (--domain N to reach a node started
 elsewhere), optionally awaiting --await topics.
 
@@ -36,6 +43,9 @@ from tugdp_core import graph as topics
 from tugdp_ros import launcher, qos
 from tugdp_sim import bag, launching
 
+WALL_ANSWERED = 0.99  # --clock wall: the least share of the recorded steps a node must answer
+WALL_TOLERANCE = 1e-3  # --clock wall: the default largest difference of an answered output
+WALL_SETTLE_S = 1.0  # --clock wall: wall time given to discovery after every node has matched
 # The DP system's chain from the sensors' messages to the tugs' commands (those of a bag's rows)
 CHAIN_NODES = ('navsat', 'observer', 'guidance', 'smc', 'allocator')
 
@@ -134,12 +144,18 @@ class Replayer:
 
 
 def replay(rep: Replayer, by_time: dict[int, list[bag.Message]], rate: float, lockstep: bool,
-           await_: list[str], answers: list[int], timeout_s: float) -> int:
-    """Publish step by step; in lockstep wait after each step that the recording answered."""
+           await_: list[str], answers: list[int], timeout_s: float, first_answered: bool = False) -> int:
+    """Publish step by step; in lockstep wait after each step that the recording answered.
+    `first_answered` (off the lockstep): the wall clock starts once the first step is answered,
+    as the plant's does (the DP system is up once it has answered step 0)."""
     decode = bagseries.Decoder()
     answered = set(answers)
     t0_wall, t0_sim = time.monotonic(), next(iter(by_time), 0)
-    for t, msgs in by_time.items():
+    for i, (t, msgs) in enumerate(by_time.items()):
+        if i == 1 and first_answered and t0_sim in answered:
+            rep.spin_until(lambda: all(t0_sim in rep.got[a] for a in await_), timeout_s,
+                           f'{", ".join(await_)} stamped {t0_sim * 1e-9:.3f} s')
+            t0_wall = time.monotonic() - (t - t0_sim) * 1e-9 / rate
         if rate > 0 and not lockstep:
             wait = t0_wall + (t - t0_sim) * 1e-9 / rate - time.monotonic()
             until = time.monotonic() + wait
@@ -268,7 +284,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument('--await', dest='await_', nargs='+', default=None,
                     help="topics the node under test answers on (default with --node: its outputs)")
     ap.add_argument('--out', type=Path, help='keep params, logs and the captured outputs (bag/) here')
-    ap.add_argument('--tolerance', type=float, default=1e-9, help='largest allowed difference (default 1e-9)')
+    ap.add_argument('--tolerance', type=float, default=None,
+                    help=f'largest allowed difference (default 1e-9; {WALL_TOLERANCE:g} with --clock wall)')
+    ap.add_argument('--clock', choices=('lockstep', 'wall'), default='lockstep',
+                    help='wall: run the started nodes off the lockstep and play the bag in wall time at --rate')
     ap.add_argument('--timeout', type=float, default=30.0, help='wall seconds to wait for each answer')
     a = ap.parse_args(argv)
     fq = bagseries.fq
@@ -289,6 +308,17 @@ def main(argv: list[str] | None = None) -> int:
     if not pub:
         print('tugdp replay: nothing to publish: give --topics or --node', file=sys.stderr)
         return 2
+    wall = a.clock == 'wall'
+    if wall and (not started or a.lockstep):
+        print('tugdp replay: --clock wall runs started nodes (--node or --chain) in wall time, not --lockstep',
+              file=sys.stderr)
+        return 2
+    if wall and a.rate is None:
+        a.rate = 1.0
+    if wall and not a.rate > 0:
+        print('tugdp replay: --clock wall plays the bag in wall time: --rate must be > 0', file=sys.stderr)
+        return 2
+    tolerance = a.tolerance if a.tolerance is not None else (WALL_TOLERANCE if wall else 1e-9)
     lockstep = a.lockstep or (bool(started) and a.rate is None)
     if lockstep and not await_:
         print('tugdp replay: --lockstep needs --await TOPIC (what the node under test publishes)', file=sys.stderr)
@@ -305,15 +335,26 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if started and sc is not None:
             params = out / 'params.yaml'
-            launching.write_parameters(params, launching.parameters(sc, int(sc['run.seed']), {}))
+            run_sc = sc.with_values(run__clock='wall') if wall else sc
+            options = {n: {'real_time_factor': float(a.rate)} for n in started} if wall else {}
+            launching.write_parameters(params, launching.parameters(run_sc, int(sc['run.seed']), options))
             system = launcher.System(out, params, dict(os.environ))
             system.start(started)
             rep.spin_until(lambda: set(started) <= rep.ready and rep.matched(), 60.0,
                            f'node {", ".join(started)} to match')
+            if wall:  # a best-effort reader (a standard sensor's) keeps nothing sent before it has matched
+                until = time.monotonic() + WALL_SETTLE_S  # the writer too: discovery is not symmetric in time
+                while time.monotonic() < until:
+                    rep.tool.spin_once(0.05)
         else:
             rep.spin_until(rep.matched, 60.0, 'subscribers of ' + ', '.join(pub))
-        n = replay(rep, by_time, a.rate or 0.0, lockstep, await_, answers, a.timeout)
-        rep.spin_until(lambda: all(set(answers) <= set(rep.got[t]) for t in await_), a.timeout, 'the last answers')
+        n = replay(rep, by_time, a.rate or 0.0, lockstep, await_, answers, a.timeout, first_answered=wall)
+        if wall:  # a node may have skipped a step: its last answer, or the timeout, ends the wait
+            last = max(answers, default=0)
+            rep.spin_until(lambda: all(last in rep.got[t] for t in await_), a.timeout, 'the last answers')
+        else:
+            rep.spin_until(lambda: all(set(answers) <= set(rep.got[t]) for t in await_), a.timeout,
+                           'the last answers')
         if a.out:
             w = bag.BagWriter(out / 'bag', [bag.Topic(t, types[t], bag.qos_profiles(topics.DEPTH)) for t in await_])
             for t in await_:
@@ -323,7 +364,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f'tugdp replay: {n} steps of {", ".join(pub)} replayed', file=sys.stderr)
         if not started:
             return 0
-        return check(a.bag, rep, await_, types, a.tolerance)
+        return check(a.bag, rep, await_, types, tolerance, WALL_ANSWERED if wall else 1.0)
     except ReplayError as exc:
         print(f'tugdp replay: {exc}', file=sys.stderr)
         return 1
@@ -339,7 +380,11 @@ def main(argv: list[str] | None = None) -> int:
             shutil.rmtree(out, ignore_errors=True)
 
 
-def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str], tol: float) -> int:
+def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str], tol: float,
+          answered: float = 1.0) -> int:
+    """Exit 0 if every awaited topic's outputs equal the recording within `tol`; with
+    `answered` < 1 (off the lockstep) a node may leave some recorded steps unanswered (at most
+    1 - answered of them), and only those it answered are compared."""
     from rclpy.serialization import deserialize_message
 
     from tugdp_ros.convert import message_class
@@ -351,10 +396,15 @@ def check(bag_dir: Path, rep: Replayer, await_: list[str], types: dict[str, str]
         recorded = {m.log_time_ns: decode(m) for m in messages}
         captured = {s: deserialize_message(d, cls) for s, d in rep.got[t].items()}
         added = {f for m in messages[:1] for f in decode.added(m)}  # a bag from before a field: not compared
+        share = sum(1 for stamp in recorded if stamp in captured) / max(len(recorded), 1)
+        if answered < 1.0:
+            recorded = {stamp: m for stamp, m in recorded.items() if stamp in captured}
         n, worst, problems = compare(recorded, captured, added)
-        good = worst <= tol and not problems
+        good = worst <= tol and not problems and share >= answered
         ok &= good
-        print(f'{t}: {n} messages, max |difference| {worst:.3g} ({"equal" if good else "DIFFERENT"})')
+        what = 'equal' if good and worst == 0.0 else ('within tolerance' if good else 'DIFFERENT')
+        print(f'{t}: {n} messages, max |difference| {worst:.3g} ({what})'
+              + (f', {100.0 * share:.1f} % of the recorded steps answered' if answered < 1.0 else ''))
         for p in problems[:5]:
             print(f'  {p}')
     return 0 if ok else 1
