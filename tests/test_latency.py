@@ -38,3 +38,33 @@ def test_a_gnss_sample_is_followed_to_each_tug_by_its_stamp(tmp_path: Path) -> N
 def test_no_trace_is_named(tmp_path: Path) -> None:
     with pytest.raises(FileNotFoundError, match=r'no \*\.trace\.json'):
         latency.summary(tmp_path, 0.1, 2, 'measurement', 4)
+
+
+def test_the_nodes_reports_give_input_ages_stale_inputs_watchdogs_and_the_plants_command_age(tmp_path: Path) -> None:
+    from tugdp_core.realtime import Histogram
+    ages = Histogram([1.0, 2.0, 30.0]).summary()
+    (tmp_path / 'observer.json').write_text(json.dumps({
+        'node': 'observer', 'inputs': {'age_ms': {'tugs/status': ages}, 'age_steps': {'tugs/status': {'0': 2, '1': 1}},
+                                       'stale': {'tugs/status': 2}},
+        'watchdogs': {'sensors/measurement': {'limit_ms': 60.0, 'fired': 1, 'worst_ms': 140.0}}}))
+    (tmp_path / 'smc.json').write_text(json.dumps({
+        'node': 'smc', 'inputs': {'age_ms': {}, 'age_steps': {}, 'stale': {'guidance/reference': 0}},
+        'watchdogs': {'observer/state': {'limit_ms': 60.0, 'fired': 2, 'worst_ms': 90.0}}}))
+    (tmp_path / 'plant.json').write_text(json.dumps({'node': 'plant', 'command_age_ms': ages, 'late_periods': [3, 9]}))
+    (tmp_path / 'launcher.json').write_text(json.dumps({'kills': []}))  # not a node's report
+    (tmp_path / 'cut.json').write_text('{"node": ')  # a report cut short: left out
+    t = latency.inputs(tmp_path)
+    assert t['input_age_ms'] == {'observer': {'tugs/status': {k: ages[k] for k in ('n', 'p50', 'p99', 'max')}},
+                                 'smc': {}}
+    assert t['stale_inputs'] == {'observer': {'tugs/status': 2}} and t['watchdogs_fired'] == 3
+    assert t['command_age_at_plant_ms'] == ages and t['late_periods'] == 2
+
+
+@pytest.mark.slow  # matplotlib
+def test_the_latency_figure_draws_each_histogram(tmp_path: Path) -> None:
+    from tugdp_analysis import plot
+    from tugdp_core.realtime import Histogram
+    h = Histogram([5.0, 7.5, 9.0, 40.0]).summary()
+    path = plot.fig_latency({'gnss_to_command': h, 'command_to_plant': Histogram().summary()},
+                            {'command_age_at_plant_ms': h}, tmp_path / 'latency.png')
+    assert path.stat().st_size > 10_000

@@ -89,7 +89,6 @@ def inputs(logs: Path) -> dict[str, Any]:
             out['watchdogs'][node] = dogs
             out['watchdogs_fired'] += sum(int(d['fired']) for d in dogs.values())
         if node == graph.TIME_AUTHORITY and 'command_age_ms' in report:
-            age = report['command_age_ms']
-            out['command_age_at_plant_ms'] = {k: age[k] for k in ('n', 'p50', 'p99', 'max')}
+            out['command_age_at_plant_ms'] = report['command_age_ms']  # a histogram summary, bins and all
             out['late_periods'] = len(report.get('late_periods', ()))
     return out

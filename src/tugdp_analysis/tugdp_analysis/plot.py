@@ -6,6 +6,8 @@
   fig5_thrusts.png    each tug's commanded and delivered thrust with the 0 and f_max limits (Fig. 5),
                       and beside it each one's force spectrum in station keeping with the HF band
   errors.png          tracking error and observer error against time
+  latency.png         off the lockstep (summary.json's latency_ms): a GNSS sample's way to the
+                      tugs, a command's to the plant and its age there, as histograms (wall ms)
 """
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -164,6 +167,35 @@ def fig_errors(s: dict[str, np.ndarray], path: Path) -> None:
 
 
 FIGURES = ('fig3_track.png', 'fig4_waves_bias.png', 'fig5_thrusts.png', 'errors.png')
+LATENCY_FIGURE = 'latency.png'  # a run off the lockstep: from summary.json's latency_ms and timing
+
+
+def fig_latency(latency: dict[str, Any], timing: dict[str, Any] | None, path: Path) -> Path:
+    """Off the lockstep: the histograms of a GNSS sample's way to the tugs and of a command's
+    to the plant (wall ms, log-spaced bins, p50 and p99 marked), and the command's age at the
+    end of each plant period, from their summaries (tugdp_core.realtime.Histogram)."""
+    panels = [('gnss_to_command', latency['gnss_to_command'], 'GNSS sample published -> tug received its command'),
+              ('command_to_plant', latency['command_to_plant'], 'command published -> plant received it')]
+    if timing and 'command_age_at_plant_ms' in timing and 'counts' in timing['command_age_at_plant_ms']:
+        panels.append(('command_age', timing['command_age_at_plant_ms'], "command's age at a plant period's end"))
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8))
+    for ax, (_, h, title) in zip(np.atleast_1d(axes), panels, strict=True):
+        edges = np.array([0.05, *h['bins_ms'], 2.0 * h['bins_ms'][-1]])  # the first bin from 0: drawn from 0.05 ms
+        ax.stairs(np.array(h['counts'], dtype=float), edges, fill=True, alpha=0.6)
+        for q, style in (('p50', '-'), ('p99', '--')):
+            if h.get(q) is not None:
+                ax.axvline(h[q], color='k', ls=style, lw=1, label=f"{q} {h[q]:.1f} ms")
+        ax.set_xscale('log')
+        ax.set_xlabel('wall time (ms)')
+        ax.set_ylabel('samples')
+        ax.set_title(f"{title} (n = {h['n']})", fontsize=9)
+        if h['n']:
+            ax.legend(loc='upper right', fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def plot(bag_dir: Path, out: Path) -> list[Path]:

@@ -288,6 +288,9 @@ def finish(bag_dir: Path, out: Path, plots: bool = True, layout: str = '', prog:
     if plots:
         from tugdp_analysis import animate, plot  # matplotlib: only when drawing
         figures = plot.plot(bag_dir, out / 'plots')
+        if 'latency_ms' in result:  # off the lockstep: its timing as a figure too
+            figures.append(plot.fig_latency(result['latency_ms'], result.get('timing'),
+                                            out / 'plots' / plot.LATENCY_FIGURE))
         try:
             video = animate.animate(bag_dir, out / 'berthing.mp4')
         except (BagError, animate.AnimateError) as exc:

@@ -47,7 +47,7 @@ ACK_S = 10.0  # longest wait (s, wall) at exit for every subscriber to acknowled
 INTERRUPTED_ACK_S = 0.25  # the same when a signal stops the node: a dead reader never acknowledges
 
 
-def _stamp_ns(msg: Any) -> int:
+def stamp_ns(msg: Any) -> int:
     """A traced message's stamp (ns), or -1 for one without (the control plane's)."""
     try:
         t = stamp_of(msg)
@@ -161,7 +161,7 @@ class TugdpNode(Node):
         if self._trace is None:
             pub.publish(msg)
         else:
-            stamp = _stamp_ns(msg)
+            stamp = stamp_ns(msg)
             self._trace.append((time.monotonic_ns(), 'publish', name, stamp))
             pub.publish(msg)
             self._trace.append((time.monotonic_ns(), 'published', name, stamp))
@@ -294,7 +294,7 @@ class TugdpNode(Node):
         def counted(msg: Any) -> None:
             name = holder[0]
             if self._trace is not None:
-                self._trace.append((time.monotonic_ns(), 'received', name, -1 if raw else _stamp_ns(msg)))
+                self._trace.append((time.monotonic_ns(), 'received', name, -1 if raw else stamp_ns(msg)))
             self.received[name] += 1
             if not admitted:
                 callback(msg)

@@ -29,7 +29,7 @@ from tugdp_core.realtime import Histogram
 from tugdp_core.stage import Stage, Stamped, Tick
 from tugdp_ros import codecs
 from tugdp_ros.lifecycle import main as run_node
-from tugdp_ros.node import TugdpNode
+from tugdp_ros.node import TugdpNode, stamp_ns
 
 
 class StageNode(TugdpNode):
@@ -68,14 +68,15 @@ class StageNode(TugdpNode):
         t_ns = graph.stamp_ns(k, self.h_ns)
         tick = Tick(k, t_ns, 0.0 if self.last_k is None else (k - self.last_k) * self.h)
         self.last_k = k
-        inputs = {t: Stamped(decode(msgs[t], k), t_ns) for t, decode in self.decode.items() if t in msgs}
+        # each input with its message's own stamp (off the lockstep an input of an earlier step, or a
+        # driver's off the grid; in the lockstep every one is t_k)
+        inputs = {t: Stamped(decode(msgs[t], k), stamp_ns(msgs[t])) for t, decode in self.decode.items() if t in msgs}
         for (pub, encode), value in zip(self.outputs, self.stage.step(tick, inputs), strict=True):
             if value is not None:  # None: not published at this step (a sensor at its own rate)
                 self.send(pub, encode(t_ns, value))
         if self.STAGE.SPARSE and self.last_step is not None and k >= self.last_step and not self.done:
             self.get_logger().info(f'step {self.last_step}, the last of the run, is done: finishing')
             self.done = True  # its last output may not come at the last step
-
 
     def on_watchdog(self, now: float) -> None:
         """A stage that predicts steps without its stale trigger, at the step /clock is at
