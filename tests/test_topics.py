@@ -32,7 +32,9 @@ def test_list_echo_hz_on_a_running_system(tmp_path: Path) -> None:
         r = tool('list', '--wait', '3')
         assert r.returncode == 0, r.stderr
         listed = dict(re.findall(r'^(\S+) \[(.+)\]$', r.stdout, re.M))
-        for name in topics.expand(tuple(t for t in topics.TYPES if t not in topics.foreign()), 4):  # each tug's report
+        # every topic of a lockstep run (not /diagnostics: the watchdogs' off the lockstep), each tug's report
+        lockstep = tuple(t for t in topics.TYPES if t not in topics.foreign() and t not in topics.WALL_PUBLISHES)
+        for name in topics.expand(lockstep, 4):
             assert listed.get(name if name.startswith('/') else '/' + name) == topics.type_of(name), (name, r.stdout)
         r = tool('echo', '/observer/state', '--count', '2')
         assert r.returncode == 0 and r.stdout.count('---') == 2 and 'eta_hat: [' in r.stdout, r.stdout + r.stderr

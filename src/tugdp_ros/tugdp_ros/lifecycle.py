@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import faulthandler
+import gc
 import os
 import resource
 import signal
@@ -67,6 +68,16 @@ def spin_for(executor: Any, seconds: float = SLICE_S, until: Future | None = Non
     executor.spin_until_future_complete(until if until is not None else Future(), timeout_sec=seconds)
 
 
+def freeze_startup() -> None:
+    """Move every object made so far (the modules rclpy, numpy and scipy bring, the node and its
+    cores: about 90 000) to the collector's permanent generation: a full collection during the
+    run then walks only what the run made. Unfrozen, one took 30-70 ms here and came a few
+    times a run, every node at its own moment: off the lockstep a chain's stall of that length
+    (at x5 one of 60 ms is the watchdogs' limit). The run's numbers do not change."""
+    gc.collect()
+    gc.freeze()
+
+
 def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     """Run one node until SIGINT/SIGTERM or until it is done; return its exit code.
 
@@ -95,6 +106,7 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
             return 2
         executor = make_executor()
         executor.add_node(node)
+        freeze_startup()
         while not stop and not node.done:
             executor.spin_once(timeout_sec=0.1)
         faulthandler.dump_traceback_later(node.TEARDOWN_S, exit=True)

@@ -39,7 +39,7 @@ from rclpy.utilities import remove_ros_args
 
 from tugdp_core import graph
 from tugdp_ros.launcher import fleet_of, sensors_output_of
-from tugdp_ros.lifecycle import make_executor, spin_for, teardown
+from tugdp_ros.lifecycle import freeze_startup, make_executor, spin_for, teardown
 from tugdp_ros.node import TugdpNode
 from tugdp_sim.launching import node_class
 
@@ -98,6 +98,7 @@ def main(args: Sequence[str] | None = None) -> int:
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
+        freeze_startup()
         outcome['exit_code'] = spin(executor, nodes, stop, outcome, stopping)
         return int(outcome['exit_code'])
     finally:
