@@ -103,7 +103,6 @@ class Watchdog:
     is_stale: bool = False
     fired: int = 0  # stale episodes
     worst_s: float = 0.0  # the longest silence seen (s)
-    went_stale_at: float = math.nan
     messages: int = 0
 
     def __post_init__(self) -> None:
@@ -133,6 +132,5 @@ class Watchdog:
         if not self.is_stale and age > self.limit_s:
             self.is_stale = True
             self.fired += 1
-            self.went_stale_at = now
             return ('stale', age)
         return None

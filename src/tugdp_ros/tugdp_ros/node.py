@@ -183,23 +183,21 @@ class TugdpNode(Node):
         A message that fails is rejected: counted, warned about (throttled), never passed on.
         `profiles`: a topic's own QoS profile (with event callbacks), else the system's;
         `sampled`: the topics at their own rate and the steps each comes at (StepJoin)."""
-        topics = graph.expand(self.row.reads, tugs.n if tugs is not None else 0)
-        joined = StepJoin(topics, done, in_order, sampled)
-        for topic in topics:
-            self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: joined.add(t, k, msg),
-                            rules.rule(graph.type_of(topic), tugs), admitted=True,
-                            profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
+        joined = StepJoin(graph.expand(self.row.reads, tugs.n if tugs is not None else 0), done, in_order, sampled)
+        self.each(joined.add, tugs, profiles)
         return joined
 
     def each(self, callback: Callable[[str, int, Any], None], tugs: TugConfig | None = None,
-             profiles: dict[str, Any] | None = None) -> None:
+             profiles: dict[str, Any] | None = None, off_grid: Sequence[str] = ()) -> None:
         """Subscribe to every topic the node's row reads, as `join` does (admitted alike), but
         without the step join: `callback(topic, k, msg)` on every admitted message as it comes
-        (the plant off the lockstep, which holds the latest of each)."""
+        (the plant off the lockstep, which holds the latest of each). `off_grid`: topics
+        admitted off the step grid (a driver stamping on its own clock)."""
         for topic in graph.expand(self.row.reads, tugs.n if tugs is not None else 0):
             self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: callback(t, k, msg),
                             rules.rule(graph.type_of(topic), tugs), admitted=True,
-                            profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE)
+                            profile=(profiles or {}).get(topic), own_finite=graph.type_of(topic) in rules.OWN_FINITE,
+                            off_grid=topic in off_grid)
 
     def latest(self, done: Callable[[int, dict[str, Any]], None], trigger: str, limit_steps: int,
                fresh: Sequence[str] = (), expects: Callable[[str, int], bool] | None = None,
@@ -233,16 +231,13 @@ class TugdpNode(Node):
             if joined.pending is not None and waiter.is_canceled():
                 waiter.reset()
 
-        for topic in topics:  # a standard sensor's driver stamps on its own clock: off the grid
-            self._subscribe(topic_class(topic), topic, lambda msg, k, t=topic: heard(t, k, msg),
-                            rules.rule(graph.type_of(topic), tugs), admitted=True, profile=(qos.wall_sub(topic), None),
-                            own_finite=graph.type_of(topic) in rules.OWN_FINITE,
-                            off_grid=topic in graph.SENSOR_DRIVER_TOPICS)
+        # a standard sensor's driver stamps on its own clock: off the grid
+        self.each(heard, tugs, {t: (qos.wall_sub(t), None) for t in topics}, off_grid=graph.SENSOR_DRIVER_TOPICS)
         return joined
 
     def watch(self, topics: Sequence[str], limit_s: float) -> None:
         """Off the lockstep: a watchdog per topic (tugdp_core.wallclock.Watchdog, from its
-        first message on), checked on the steady clock once a limit until the node is done (a
+        second message on), checked on the steady clock once a limit until the node is done (a
         silence is seen before it is two limits long, and a timer costs the chain's processes
         little: rclpy's executor wakes for every timer); a topic going stale or coming back is
         a status on /diagnostics (its age, the limit) and a log line; then `on_watchdog(now)`
