@@ -215,7 +215,7 @@ SPEC: dict[str, Key] = {
                                      '(1/s)', **POS, legacy=0.02),
     'observer.adapt_filter_ratio': Key('float', "the estimator's low-pass corner over the current estimate (-)",
                                        **POS, legacy=0.75),
-    'observer.adapt_highpass_ratio': Key('float', "the corner of the estimator's two high-passes over the current "
+    'observer.adapt_highpass_ratio': Key('float', "the corner of the estimator's four high-passes over the current "
                                          'estimate (-)', **POS, legacy=0.4),
     'observer.adapt_power_s': Key('float', "time constant of the estimator's signal power and slow mean, and its "
                                   'settling time (s)', **POS, legacy=30.0),

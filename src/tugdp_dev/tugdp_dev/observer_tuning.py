@@ -54,7 +54,7 @@ def kalman_changes(p: dict[str, float]) -> dict[str, Any]:
 SPECS: dict[str, tuple[tune.Spec, dict[str, float]]] = {  # observer -> (its study, the point as stated)
     'passive': (tune.Spec('observer-passive', {
         'k4_scale': (0.1, 4.0, True),  # of the paper's K4 = (8, 16, 2)
-        'k3_ratio': (0.02, 0.25, True),  # K3/K4 (1/s): above 1/T = 0.001, below the adaptive bound 0.3 rad/s
+        'k3_ratio': (0.02, 0.25, True),  # K3/K4 at omega_0 (1/s): above 1/T = 0.001 (adapting, K3 follows omega_hat)
         'zeta_n': (1.0, 5.0, False),  # the notch's damping in every DOF
     }, passive_changes, CONSTRAINTS, CHOICE_RATE), {'k4_scale': 1.0, 'k3_ratio': 0.1, 'zeta_n': 3.0}),
     'kalman': (tune.Spec('observer-kalman', {

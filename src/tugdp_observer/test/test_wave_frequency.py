@@ -10,7 +10,7 @@ import pytest
 from tugdp_core.maths import van_loan
 from tugdp_observer.kalman import KalmanNoise, KalmanObserver
 from tugdp_observer.passive_observer import ObserverGains, PassiveObserver
-from tugdp_observer.wave_frequency import WaveFrequencyEstimator
+from tugdp_observer.wave_frequency import HIGHPASSES, WaveFrequencyEstimator
 
 H = 0.1  # s
 W0 = np.full(3, 0.8976)
@@ -49,7 +49,7 @@ def fixed_point(S: np.ndarray, w: np.ndarray, c: float, a: float) -> float:
     wh = 0.8976
     for _ in range(300):
         lam, wl = c * wh, a * wh
-        F = (lam ** 2 / (lam ** 2 + w ** 2)) ** 3 * (w ** 2 / (wl ** 2 + w ** 2)) ** 2
+        F = (lam ** 2 / (lam ** 2 + w ** 2)) ** 3 * (w ** 2 / (wl ** 2 + w ** 2)) ** HIGHPASSES
         wh = 0.5 * wh + 0.5 * math.sqrt(np.trapezoid(w ** 2 * F * S, w) / np.trapezoid(F * S, w))
     return wh
 
@@ -73,7 +73,7 @@ def test_on_the_plant_s_wave_process_it_settles_at_its_fixed_point(w0: float) ->
     w = np.linspace(0.01, 40.0, 400000)
     S = w ** 2 / ((w0 ** 2 - w ** 2) ** 2 + (2 * 0.1 * w0 * w) ** 2)
     expected = fixed_point(S, w, 1.0, 0.4)
-    assert abs(expected / w0 - 1.0) < 0.03  # the design: the fixed point near the peak
+    assert abs(expected / w0 - 1.0) < 0.01  # the design: the fixed point near the peak (+0.8 %)
     assert np.all(np.abs(np.median(om[5000:], axis=0) / expected - 1.0) < 0.02), (np.median(om[5000:], axis=0),
                                                                                  expected)
 
@@ -99,28 +99,52 @@ def test_bad_settings_are_named() -> None:
         WaveFrequencyEstimator(W0, 0.015, 1.0, 0.4, 30.0, (1.0, 2.0))  # omega_0 outside
     with pytest.raises(ValueError, match='rate_per_s'):
         WaveFrequencyEstimator(W0, 0.0, 1.0, 0.4, 30.0, (0.3, 2.5))
+    with pytest.raises(ValueError, match='gate_m'):
+        WaveFrequencyEstimator(W0, 0.015, 1.0, 0.4, 30.0, (0.3, 2.5), gate_m=0.0)
+    # K3 follows omega_hat: K3/K4 = 0.2 at omega_0 is 0.2 * 0.3 / 0.8976 = 0.067 < 1/T = 0.1 at 0.3 rad/s
     gains = ObserverGains(omega_0=W0, zeta=np.full(3, 0.1), zeta_n=np.full(3, 1.0), omega_c=np.full(3, 1.1),
-                          T=np.full(3, 1000.0), K3=np.full(3, 0.5), K4=np.full(3, 1.0))
-    with pytest.raises(ValueError, match='adapt_omega_bounds: at its lower bound'):  # K3/K4 = 0.5 > 0.3
+                          T=np.full(3, 10.0), K3=np.full(3, 0.2), K4=np.full(3, 1.0))
+    with pytest.raises(ValueError, match='adapt_omega_bounds: at its lower bound'):
         PassiveObserver(M=M, D=D, gains=gains, adapt=estimator())
+    PassiveObserver(M=M, D=D, gains=gains)  # fine when the peak is known
+
+
+def test_a_position_outlier_is_held_over_as_a_missing_sample() -> None:
+    """A position sample farther than gate_m from eta_hat changes nothing but the heading's
+    DOF: the run equals one in which that sample's position was never fresh."""
+    t = np.arange(3000) * H
+    y = 0.03 * np.cos(0.6 * t[:, None] + np.array([0.0, 1.0, 2.0]))
+    a = WaveFrequencyEstimator(W0, 0.015, 1.0, 0.4, 30.0, (0.3, 2.5), gate_m=0.3)
+    b = WaveFrequencyEstimator(W0, 0.015, 1.0, 0.4, 30.0, (0.3, 2.5), gate_m=0.3)
+    outliers = set(range(500, 3000, 97))
+    for k in range(3000):
+        bad = y[k] + (np.array([2.0, -1.0, 0.0]) if k in outliers else 0.0)
+        oa = a.step(bad, np.ones(3), np.zeros(3), H)
+        ob = b.step(y[k], np.array([0.0, 0.0, 1.0]) if k in outliers else np.ones(3), np.zeros(3), H)
+        assert np.array_equal(oa, ob), k
+    assert np.all(np.abs(oa / 0.6 - 1.0) < 0.02), oa
 
 
 def test_the_passive_gains_follow_the_estimate_by_the_rule() -> None:
-    """At a peak w the wave model and gains are those of a design built at w with omega_c in the
-    designed ratio (a second, independent construction); at omega_0 they are the design's."""
+    """At a peak w the wave model and gains are those of a design built at w with omega_c and
+    K3 in their designed ratios to the peak (a second, independent construction); at omega_0
+    they are the design's."""
     g = ObserverGains(omega_0=W0, zeta=np.full(3, 0.1), zeta_n=np.full(3, 3.0), omega_c=np.full(3, 1.1),
                       T=np.full(3, 1000.0), K3=np.array([0.8, 1.6, 0.2]), K4=np.array([8.0, 16.0, 2.0]))
     w = np.array([0.6, 0.7, 1.2])
-    at_w = ObserverGains(omega_0=w, zeta=g.zeta, zeta_n=g.zeta_n, omega_c=w * 1.1 / 0.8976, T=g.T, K3=g.K3, K4=g.K4)
-    Omega, K1, K2 = g.at(w)
+    at_w = ObserverGains(omega_0=w, zeta=g.zeta, zeta_n=g.zeta_n, omega_c=w * 1.1 / 0.8976, T=g.T,
+                         K3=g.K3 * w / 0.8976, K4=g.K4)
+    Omega, K1, K2, K3 = g.at(w)
     np.testing.assert_allclose(Omega, at_w.Omega, rtol=1e-15)
     np.testing.assert_allclose(K1, at_w.K1, rtol=1e-14)
     np.testing.assert_allclose(K2, at_w.K2, rtol=1e-15)
+    np.testing.assert_allclose(K3, at_w.K3, rtol=1e-15)
     obs = PassiveObserver(M=M, D=D, gains=g, adapt=estimator())
     obs._set_wave(w)
     np.testing.assert_allclose(obs._A0[0:6, 0:6], at_w.Omega, rtol=1e-15)
-    np.testing.assert_allclose(obs._K123[0:9], np.vstack([at_w.K1, at_w.K2]), rtol=1e-14)
-    assert all(np.array_equal(a, b) for a, b in zip(g.at(W0.copy()), (g.Omega, g.K1, g.K2), strict=True))
+    np.testing.assert_allclose(obs._K123[0:12], np.vstack([at_w.K1, at_w.K2, np.diag(at_w.K3)]), rtol=1e-14)
+    np.testing.assert_allclose(obs._K3g, np.diag(at_w.K3), rtol=1e-15)  # the RK4 form's too
+    assert all(np.array_equal(a, b) for a, b in zip(g.at(W0.copy()), (g.Omega, g.K1, g.K2, g.K3), strict=True))
 
 
 def kalman(adapt: bool = False) -> KalmanObserver:
@@ -171,3 +195,22 @@ def test_the_kalman_filter_s_wave_model_follows_the_estimate() -> None:
         f.step(y, k % 2 == 0, True, np.zeros(3), H)
     assert np.all(np.abs(f.omega_hat / 0.6 - 1.0) < 0.03), f.omega_hat
     np.testing.assert_allclose(f._Omega[3:6, 0:3], -np.diag(f.omega_hat ** 2), rtol=1e-15)
+
+
+def test_the_kalman_filter_s_estimate_takes_the_fixes_its_own_gate_rejects() -> None:
+    """A Kalman filter told the wrong sea rejects good fixes on their NIS (here a gate that
+    rejects all it may: 5 in a row, then one is taken); the estimate takes every fresh sample
+    all the same and finds the sea (fed only the taken ones, 1.2 s apart, it would restart at
+    each and never move)."""
+    f = kalman(adapt=True)
+    f.gate_nis = 1e-12
+    f.reset(np.zeros(3))
+    t = np.arange(4000) * H
+    rng = np.random.default_rng(1)
+    fixes = 0
+    for k in range(4000):
+        y = 0.03 * np.cos(0.6 * t[k]) * np.ones(3) + 0.001 * rng.standard_normal(3)
+        f.step(y, k % 2 == 0, True, np.zeros(3), H)
+        fixes += k % 2 == 0
+    assert f.rejected > 0.8 * fixes, (f.rejected, fixes)
+    assert np.all(np.abs(f.omega_hat / 0.6 - 1.0) < 0.03), f.omega_hat

@@ -61,7 +61,7 @@ def estimator_of(c: ObserverConfig) -> WaveFrequencyEstimator | None:
         return None
     lo, hi = (float(b) for b in c.adapt_omega_bounds)
     return WaveFrequencyEstimator(np.array(c.omega_0, dtype=float), c.adapt_rate_per_s, c.adapt_filter_ratio,
-                                  c.adapt_highpass_ratio, c.adapt_power_s, (lo, hi))
+                                  c.adapt_highpass_ratio, c.adapt_power_s, (lo, hi), gate_m=c.gate_m)
 
 
 def observer_of(c: ObserverConfig) -> PassiveObserver | KalmanObserver:

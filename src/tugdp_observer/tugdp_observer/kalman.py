@@ -342,8 +342,8 @@ class KalmanObserver:
         self.predict(tau, h)
         prior = self.state[6:9].copy()
         self.update(y, mask)
-        if self.adapt is not None:  # the sample against the prior LF pose; the next period's wave model
-            self._set_wave(self.adapt.step(y, self.used, prior, h))
+        if self.adapt is not None:  # every fresh sample against the prior LF pose; the next period's wave model
+            self._set_wave(self.adapt.step(y, mask, prior, h))
         fix = position_valid and not self.position_rejected
         self.since_fix_s = 0.0 if fix else self.since_fix_s + h
         return self.state.copy()

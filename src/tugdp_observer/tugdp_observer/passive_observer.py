@@ -70,17 +70,21 @@ class ObserverGains:
         """Wave-filter injection (6x3): notch at omega_0, cut-off omega_c."""
         return wave_injection(self.omega_0, self.omega_c, self.zeta_n - self.zeta)
 
-    def at(self, omega: Vec) -> tuple[Mat, Mat, Mat]:
-        """Omega, K1 and K2 for a wave peak estimate omega (rad/s), by the rule of the
-        adaptive estimate: the cut-off keeps its ratio to the peak, omega_c = omega (omega_c /
-        omega_0) as designed, so the notch stays centred and the cut-off above it; zeta,
-        zeta_n, K3 and K4 are kept (1/T < K3/K4 < omega holds over the estimate's bounds,
-        checked when the observer is built)."""
+    def at(self, omega: Vec) -> tuple[Mat, Mat, Mat, Vec]:
+        """Omega, K1, K2 and K3 for a wave peak estimate omega (rad/s), by the rule of the
+        adaptive estimate: the cut-off and the bias injection keep their ratios to the peak,
+        omega_c = omega (omega_c / omega_0) and K3 = K3 omega / omega_0 as designed, so the
+        notch stays centred with the cut-off above it, and the bias loop's corner K3/K4 stays
+        the same fraction below the notch (kept fixed, it would come to lie near a low sea's
+        peak, where the LF estimate's error then grows and drags the estimate further down);
+        zeta, zeta_n and K4 are kept. 1/T < K3/K4 holds over the estimate's bounds if it does at
+        the lower one, checked when the observer is built."""
         if np.array_equal(omega, self.omega_0):  # as designed, to the bit
-            return self.Omega, self.K1, self.K2
-        omega_c = omega * (self.omega_c / self.omega_0)
+            return self.Omega, self.K1, self.K2, self.K3
+        r = omega / self.omega_0
+        omega_c = self.omega_c * r
         return wave_matrix(omega, self.zeta), wave_injection(omega, omega_c, self.zeta_n - self.zeta), \
-            np.diag(omega_c)
+            np.diag(omega_c), self.K3 * r
 
     @property
     def K2(self) -> Mat:
@@ -158,7 +162,8 @@ class PassiveObserver:
         if self.adapt is not None:
             lo = np.full(3, self.adapt.bounds[0])
             g = self.gains
-            problem = observer_gain_problem(lo, g.zeta, g.zeta_n, lo * g.omega_c / g.omega_0, g.T, g.K3, g.K4)
+            problem = observer_gain_problem(lo, g.zeta, g.zeta_n, lo * g.omega_c / g.omega_0, g.T,
+                                            lo * g.K3 / g.omega_0, g.K4)
             if problem:
                 raise ValueError(f'observer.adapt_omega_bounds: at its lower bound {lo[0]} rad/s {problem}')
         self._k4g = np.diag(self._K4g).copy()
@@ -175,7 +180,9 @@ class PassiveObserver:
         if np.array_equal(omega, self.omega_hat):
             return
         self.omega_hat = omega
-        self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9] = self.gains.at(omega)
+        self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9], K3 = self.gains.at(omega)
+        self._K3g = np.diag(K3 / self.gains.gamma)
+        self._K123[9:12] = self._K3g
         self._Omega, self._K1, self._K2 = self._A0[0:6, 0:6], self._K123[0:6], self._K123[6:9]
 
     def _reset_counters(self) -> None:

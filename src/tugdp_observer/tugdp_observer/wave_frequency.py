@@ -8,7 +8,7 @@ omega^2 is fitted on the linear regression of a sinusoid, x_ddot = -omega^2 x. T
 implemented, per DOF:
 
     d = y - eta_hat                     the measured motion less the LF estimate (heading by ssa)
-    s = HP(HP(d)),  HP: u = d - m, m_dot = a omega_hat (d - m)   two first-order high-passes at
+    s = HP^4(d),  HP: u = d - m, m_dot = a omega_hat (d - m)   four first-order high-passes at
                                         a omega_hat: what the LF estimate has not caught up with
                                         (its error, mostly below 0.2 rad/s) is not wave motion
     (D + lambda)^3 x = lambda^3 s,  lambda = c omega_hat   (a triple pole: x, x_dot, x_ddot its states)
@@ -20,8 +20,12 @@ E[x e] = (theta_hat - theta*) p with theta* = E[x_dot^2] / E[x^2], so theta_hat 
 at the rate gamma (1/s). theta* is the second spectral moment's frequency of the filtered
 signal: a sinusoid's frequency exactly, through any filter; for a spread spectrum the filters'
 corners weight it (the high-passes and a JONSWAP spectrum's omega^-5 tail pull it higher, the
-low-pass lower). With c = 1 and a = 0.4 the fixed point lies 1.6 % below the peak of a
-second-order wave response (zeta 0.1, at any peak) and 3.8 % above a JONSWAP sea's (gamma 3.3).
+low-pass lower). With c = 1 and a = 0.4 the fixed point lies 0.8 % above the peak of a
+second-order wave response (zeta 0.1, at any peak) and 5.7 % above a JONSWAP sea's (gamma 3.3);
+in closed loop the LF estimate's own wave-band content pulls both down by 2 to 4 %
+(docs/observers.md). Four high-passes, not two: the passive observer's LF error, at about
+0.2 rad/s, is of the wave motion's size in a 0.6 rad/s sea, and through two it dragged the
+estimate down to its lower bound.
 x_ddot is a state of the filter, not computed from the held sample: the sample's hold delays
 every state alike, so the regression holds at the sample instants. The estimate is of the
 motion's spectrum, so it is the encounter frequency, and the same for either observer (it uses
@@ -43,6 +47,8 @@ import numpy as np
 
 from tugdp_core.maths import Vec, as_vector, ssa
 
+HIGHPASSES = 4  # first-order high-passes in cascade: two left the passive observer's LF error biasing omega_hat
+
 
 @dataclass
 class WaveFrequencyEstimator:
@@ -53,6 +59,7 @@ class WaveFrequencyEstimator:
     power_s: float  # T_p (s)
     bounds: tuple[float, float]  # the projection of omega_hat (rad/s)
     hold_s: float = 1.0  # a DOF's sample older than this freezes it (s)
+    gate_m: float = math.inf  # a position sample farther than this from the LF estimate is not wave motion (m)
     omega: Vec = field(init=False)
 
     def __post_init__(self) -> None:
@@ -63,9 +70,9 @@ class WaveFrequencyEstimator:
         if np.any(self.omega_0 < lo) or np.any(self.omega_0 > hi):
             raise ValueError(f'observer.omega_0 {self.omega_0.tolist()} lies outside observer.adapt_omega_bounds '
                              f'[{lo}, {hi}]')
-        for name in ('rate_per_s', 'filter_ratio', 'highpass_ratio', 'power_s', 'hold_s'):
+        for name in ('rate_per_s', 'filter_ratio', 'highpass_ratio', 'power_s', 'hold_s', 'gate_m'):
             x = float(getattr(self, name))
-            if not (math.isfinite(x) and x > 0.0):
+            if not (x > 0.0 and (math.isfinite(x) or name == 'gate_m')):
                 raise ValueError(f'wave frequency estimator: {name} must be finite and > 0, got {x}')
         self.bounds = (lo, hi)
         self.reset()
@@ -75,7 +82,7 @@ class WaveFrequencyEstimator:
         self.omega = self.omega_0.copy()
         self._theta = [float(w) ** 2 for w in self.omega_0]
         self._z = [[0.0, 0.0, 0.0] for _ in range(3)]  # the low-pass [x, x_dot, x_ddot] per DOF
-        self._m = [[0.0, 0.0] for _ in range(3)]  # the two high-passes' states per DOF
+        self._m = [[0.0] * HIGHPASSES for _ in range(3)]  # the high-passes' states per DOF
         self._p = [0.0, 0.0, 0.0]
         self._y = [0.0, 0.0, 0.0]  # the last fresh sample per DOF
         self._age = [math.inf] * 3  # time since it (s)
@@ -83,15 +90,21 @@ class WaveFrequencyEstimator:
 
     def step(self, y: Vec, fresh: Vec, eta_hat: Vec, h: float) -> Vec:
         """Advance by h (s): y the measurement (NED, heading in rad), fresh 1 where its
-        component is a new sample the observer used, eta_hat the LF estimate. Returns omega_hat."""
+        component is a new sample, eta_hat the LF estimate. Every fresh sample is used but a
+        position farther than gate_m from eta_hat (an outlier), which is held over as missing:
+        the estimator does not take the observer's own gate, whose rejections follow its wave
+        model (a Kalman filter's gate, told the wrong sea, rejects good fixes). Returns omega_hat."""
         lo2, hi2 = self.bounds[0] ** 2, self.bounds[1] ** 2
         a_p = -math.expm1(-h / self.power_s)
+        fresh = np.asarray(fresh, dtype=float).copy()
+        if fresh[0] and math.hypot(y[0] - eta_hat[0], y[1] - eta_hat[1]) > self.gate_m:
+            fresh[0:2] = 0.0  # an outlier: held over, as a missing sample
         for i in range(3):
             if fresh[i]:
                 restart = self._age[i] > self.hold_s
                 self._y[i], self._age[i] = float(y[i]), 0.0
                 if restart:  # the first sample, or the first after an outage: the filters start at rest on it
-                    self._m[i] = [self._d(i, eta_hat), 0.0]
+                    self._m[i] = [self._d(i, eta_hat)] + [0.0] * (HIGHPASSES - 1)
                     self._z[i] = [0.0, 0.0, 0.0]
                     self._p[i], self._settle[i] = 0.0, self.power_s
             else:
@@ -101,11 +114,10 @@ class WaveFrequencyEstimator:
             wh = math.sqrt(self._theta[i])
             a_h = -math.expm1(-self.highpass_ratio * wh * h)
             m = self._m[i]
-            u = self._d(i, eta_hat)
-            m[0] += a_h * (u - m[0])
-            u -= m[0]
-            m[1] += a_h * (u - m[1])
-            s = u - m[1]
+            s = self._d(i, eta_hat)
+            for j in range(len(m)):
+                m[j] += a_h * (s - m[j])
+                s -= m[j]
             lam = self.filter_ratio * wh
             x, acc = self._low_pass(i, s, lam, h)
             self._p[i] += a_p * (x * x - self._p[i])

@@ -84,7 +84,7 @@ observer:
   zeta_n: {value: [3.0, 3.0, 3.0], source: ours, reason: "notch damping; MSS uses 1, but 3 widens the notch over the wave band and halves the wave leakage into eta_hat (8.5 to 4.2 mm RMS)"}
   omega_c: {value: [1.1, 1.1, 1.1], source: ours, reason: "filter cut-off above omega_0, MSS exPassiveObs"}
   T_s: {value: [100.0, 100.0, 100.0], source: paper, reason: "the bias model of eq. (8) with the paper's T"}
-  K3: {value: [0.8, 1.6, 0.2], source: ours, reason: "K3 = 0.1 K4 (MSS rule), so 1/T = 0.01 < K3/K4 = 0.1 < omega_0"}
+  K3: {value: [0.8, 1.6, 0.2], source: ours, reason: "K3 = 0.1 K4 (MSS rule), so 1/T = 0.01 < K3/K4 = 0.1 < omega_0; with adapt_omega K3 follows omega_hat (K3 omega_hat / omega_0), so the bias loop's corner stays a tenth of the notch"}
   K4: {value: [8.0, 16.0, 2.0], source: ours, reason: "velocity injection for this ship (N/m, N/m, N m/rad): a bias error b maps to a pose error b/K4; larger K4 lets waves and noise through (swept 0.5x to 5x)"}
   gamma: {value: 1.0, source: ours, reason: "eq. (10)'s 1/gamma scales K3, K4; 1 keeps Fossen & Strand's form"}
   gate_m: {value: 0.3, source: ours, reason: "beyond the paper: a GNSS fix 0.3 m from y_hat is rejected; normal innovations (wave leakage plus noise) stay under 0.05 m"}
@@ -95,10 +95,10 @@ observer:
   q_bias_scale: {value: 1.0, source: ours, reason: "kalman only: the bias block of its process noise as q_scale has it (scaling Q and R together leaves the gain unchanged, so q_scale and this set the filter's two bandwidths)"}
   adapt_omega: {value: false, source: paper, reason: "the paper's observer is told the wave peak frequency; true estimates it and the wave model follows (beyond the paper)"}
   adapt_rate_per_s: {value: 0.015, source: ours, reason: "adapt only: the estimate follows its fixed point with a 67 s time constant: from 0.8976 to 0.6 rad/s within 1 % by 300 s (30 s settling first), and slow enough that the gains it sets change far below the control bandwidth"}
-  adapt_filter_ratio: {value: 1.0, source: ours, reason: "adapt only: the third-order low-pass's corner at omega_hat: with the high-passes at 0.4 omega_hat the fit's fixed point lies 1.6 % below a second-order sea's peak and 3.8 % above a JONSWAP sea's (tugdp_observer.wave_frequency; the tests compute it)"}
-  adapt_highpass_ratio: {value: 0.4, source: ours, reason: "adapt only: two first-order high-passes at 0.4 omega_hat take out what the LF estimate has not followed (its error lies mostly below 0.2 rad/s) before the fit"}
+  adapt_filter_ratio: {value: 1.0, source: ours, reason: "adapt only: the third-order low-pass's corner at omega_hat: with the four high-passes at 0.4 omega_hat the fit's fixed point lies 0.8 % above a second-order sea's peak and 5.7 % above a JONSWAP sea's (tugdp_observer.wave_frequency; the tests compute it); in closed loop 2 to 4 % lower"}
+  adapt_highpass_ratio: {value: 0.4, source: ours, reason: "adapt only: four first-order high-passes at 0.4 omega_hat take out what the LF estimate has not followed (its error lies mostly below 0.2 rad/s) before the fit; two left enough of the passive observer's LF error in a 0.6 rad/s sea to drag the estimate to its lower bound"}
   adapt_power_s: {value: 30.0, source: ours, reason: "adapt only: 30 s (about 4 wave periods) for the signal's power, and held that long before adapting, at the start and after an outage"}
-  adapt_omega_bounds: {value: [0.3, 2.5], source: ours, reason: "adapt only: wave periods from 2.5 to 21 s; the lower bound keeps K3/K4 = 0.1 below omega_hat (the passive design rule)"}
+  adapt_omega_bounds: {value: [0.3, 2.5], source: ours, reason: "adapt only: wave periods from 2.5 to 21 s; at the lower bound the passive observer's K3/K4, following omega_hat, is 0.033 > 1/T = 0.01 (the passive design rule, checked when it is built)"}
   M_scale: {value: 1.0, source: paper, reason: "the observer knows the ship's M (model-mismatch: 20 % off)"}
   D_scale: {value: 1.0, source: paper, reason: "the observer knows the ship's D (model-mismatch: 20 % off)"}
   gate_confidence: {value: 0.9999, source: ours, reason: "kalman only: a GNSS fix whose normalised position innovation exceeds the chi-square(2) quantile 18.4 is rejected: one good fix in 10^4 (every 33 min at 5 Hz) is lost, an outlier 0.3 m off is rejected (its innovation std is about 7 mm)"}
