@@ -91,8 +91,9 @@ def _fake_results(seeds: int) -> dict:
 
 
 def test_committed_runs_are_carried_over_only_when_a_first_seed_runs_again_to_its_row() -> None:
-    """A sweep on a new machine takes the committed data's runs if every cell's first seed gives
-    its committed row again to the bit, and nothing of them otherwise."""
+    """A sweep on a new machine takes a cell's committed runs if its first seed gives its
+    committed row again to the bit, and nothing of that cell otherwise; the other cells' are
+    taken on their own first seeds."""
     import copy
     results = _fake_results(4)
     prior = observers.gather(results)
@@ -109,6 +110,11 @@ def test_committed_runs_are_carried_over_only_when_a_first_seed_runs_again_to_it
     stale['base']['smc.G'] = [1.0, 1.0, 1.0]
     assert observers.carried(stale, {witness: results[witness]})[0] == {}
     assert observers.carried(None, {}) == ({}, '')
+    # two cells: one whose first seed runs to its row again is carried, the other is not
+    two = {**results, **{k.replace('matched|kalman', 'sea-slow|kalman'): v for k, v in results.items()}}
+    slow = f'sea-slow|kalman|{FIRST_SEED}'
+    kept, why = observers.carried(observers.gather(two), {witness: results[witness], slow: other})
+    assert kept == results and why == f'{slow} runs to another row with this code'
 
 
 def test_a_carried_cell_keeps_the_figure_drawn_from_more_seeds() -> None:

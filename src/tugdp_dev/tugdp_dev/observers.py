@@ -81,28 +81,31 @@ def _row(result: Any) -> list[Any]:
 
 
 def carried(prior: dict[str, Any] | None, witnessed: dict[str, Any]) -> tuple[dict[str, Any], str]:
-    """The committed data's runs as task results, if they are what this code computes: every
-    cell's first seed, run again (`witnessed`: key -> result), must give its committed row to the
-    bit, and the data must be of dp-tuned as it is. A sweep's store does not outlive its machine;
-    this lets the comparison grow across machines from the data it committed. Returns the results
-    (key -> result, without figures) and why nothing was carried, if so."""
+    """The committed data's runs as task results, cell by cell, where they are what this code
+    computes: a cell's first seed, run again (`witnessed`: key -> result), must give its committed
+    row to the bit, and the data must be of dp-tuned as it is. A sweep's store does not outlive
+    its machine; this lets the comparison grow across machines from the data it committed, and a
+    change to one observer rerun only its cells. Returns the results (key -> result, without
+    figures) and why cells were not carried, if any were not."""
     if prior is None:
         return {}, ''
     if prior.get('columns') != list(COLUMNS) or prior.get('base') != base() \
             or prior.get('variant') != dp_tuned_variant() or prior.get('first_seed') != FIRST_SEED:
         return {}, 'it is of other columns, seeds or dp-tuned knobs'
     out: dict[str, Any] = {}
+    why: list[str] = []
     for cell_key, cell in prior['cells'].items():
         if not cell['rows']:
             continue
         witness = f'{cell_key}|{FIRST_SEED}'
         if witness not in witnessed:
-            return {}, f'{witness} was not run again'
-        if _row(witnessed[witness]) != cell['rows'][0]:
-            return {}, f'{witness} runs to another row with this code'
-        for row in cell['rows']:
-            out[f'{cell_key}|{row[0]}'] = dict(zip(COLUMNS, row, strict=True))
-    return out, ''
+            why.append(f'{witness} was not run again')
+        elif _row(witnessed[witness]) != cell['rows'][0]:
+            why.append(f'{witness} runs to another row with this code')
+        else:
+            for row in cell['rows']:
+                out[f'{cell_key}|{row[0]}'] = dict(zip(COLUMNS, row, strict=True))
+    return out, '; '.join(why)
 
 
 BASE_KEYS = ('smc.Lambda', 'smc.G', 'allocation.preload_n', 'observer.K4', 'observer.K3', 'observer.zeta_n',
@@ -498,8 +501,8 @@ def main(argv: list[str] | None = None) -> int:
                             workers=a.workers, fresh=a.fresh and not a.collect)
         kept, why = carried(prior, sweep.Store(a.store, 'observers', held).done())
         if why:
-            print(f'tugdp observers: {a.data}\'s runs not carried over: {why}', file=sys.stderr)
-        elif kept:
+            print(f'tugdp observers: {a.data}\'s cells not carried over: {why}', file=sys.stderr)
+        if kept:
             print(f'tugdp observers: {len(kept)} runs carried over from {a.data}', file=sys.stderr)
         if not outcome.failed:
             outcome = sweep.run('observers', one, [t for t in todo if t.key not in kept] if not a.collect else [],
@@ -510,7 +513,8 @@ def main(argv: list[str] | None = None) -> int:
         # every result the store holds (also other seas' than --sea's), for the data file
         done = {**kept, **sweep.Store(a.store, 'observers', held).done()}
         a.data.parent.mkdir(parents=True, exist_ok=True)
-        figures = prior['figures'] if kept and prior is not None else None
+        carried_cells = {k.rsplit('|', 1)[0] for k in kept}
+        figures = {k: f for k, f in prior['figures'].items() if k in carried_cells} if prior is not None else None
         a.data.write_text(json.dumps(gather(done, figures), allow_nan=False) + '\n')
     data = json.loads(a.data.read_text())
     tuning = json.loads(TUNING.read_text()) if TUNING.exists() else None
