@@ -196,7 +196,8 @@ SPEC: dict[str, Key] = {
     'observer.K3': _vec('bias injection gain (N/m, N/m, N m/rad)', **POS),
     'observer.K4': _vec('velocity injection gain (N/m, N/m, N m/rad)', **POS),
     'observer.gamma': Key('float', 'scale 1/gamma of K3 and K4 in eq. (10)', **POS),
-    'observer.gate_m': Key('float', 'innovation gate: a GNSS fix farther than this from y_hat is rejected (m)', **POS),
+    'observer.gate_m': Key('float', 'innovation gate: a GNSS fix farther than this from y_hat is rejected by the '
+                           'passive observer, and from eta_hat left out of the wave peak estimate (m)', **POS),
     'observer.gate_reacquire': Key('int', 'after this many rejected fixes in a row the next one is accepted', lo=1),
     'observer.kind': Key('str', "the observer: 'passive' (Fossen & Strand's, eq. 10) or 'kalman' (an EKF with the "
                          'same wave model, beyond the paper)', legacy='passive'),

@@ -87,7 +87,7 @@ observer:
   K3: {value: [0.8, 1.6, 0.2], source: ours, reason: "K3 = 0.1 K4 (MSS rule), so 1/T = 0.01 < K3/K4 = 0.1 < omega_0; with adapt_omega K3 follows omega_hat (K3 omega_hat / omega_0), so the bias loop's corner stays a tenth of the notch"}
   K4: {value: [8.0, 16.0, 2.0], source: ours, reason: "velocity injection for this ship (N/m, N/m, N m/rad): a bias error b maps to a pose error b/K4; larger K4 lets waves and noise through (swept 0.5x to 5x)"}
   gamma: {value: 1.0, source: ours, reason: "eq. (10)'s 1/gamma scales K3, K4; 1 keeps Fossen & Strand's form"}
-  gate_m: {value: 0.3, source: ours, reason: "beyond the paper: a GNSS fix 0.3 m from y_hat is rejected; normal innovations (wave leakage plus noise) stay under 0.05 m"}
+  gate_m: {value: 0.3, source: ours, reason: "beyond the paper: a GNSS fix 0.3 m from y_hat is rejected by the passive observer (the Kalman filter gates on its NIS), and one 0.3 m from the LF estimate is left out of the adaptive wave peak estimate of either; normal innovations (wave leakage plus noise) stay under 0.05 m"}
   gate_reacquire: {value: 5, source: ours, reason: "after 5 rejected fixes in a row (1 s) the next is accepted, so a long outage cannot lock the gate shut"}
   kind: {value: passive, source: paper, reason: "Fossen & Strand's passive observer of eq. (10), the paper's; kalman runs an EKF with the same models beside it (beyond the paper)"}
   q_scale: {value: 1.0, source: ours, reason: "kalman only: its process noise is the plant's stated bias.Psi and waves.sigma as they are, nothing tuned by hand"}
