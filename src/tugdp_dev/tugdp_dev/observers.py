@@ -240,7 +240,7 @@ def findings(data: dict[str, Any]) -> str:
     lines = ['## Findings', '',
              f"Seeds per cell: {min(n.values())} to {max(n.values())} (the comparison's design: 1000 per observer "
              'in the matched sea, 200 per cell elsewhere; `scripts/tugdp observers` resumes its sweep towards it, '
-             'carrying over the committed runs when every cell\'s first seed runs again to its committed row).',
+             'carrying over a cell\'s committed runs when its first seed runs again to its committed row).',
              '', '| sea | oracle (N/s) | passive / oracle | kalman / oracle | passive adaptive / passive | '
              'kalman adaptive / kalman |', '| --- | ---: | ---: | ---: | ---: | ---: |']
     for sea in SEAS:
