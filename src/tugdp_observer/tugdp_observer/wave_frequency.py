@@ -73,7 +73,8 @@ class WaveFrequencyEstimator:
         for name in ('rate_per_s', 'filter_ratio', 'highpass_ratio', 'power_s', 'hold_s', 'gate_m'):
             x = float(getattr(self, name))
             if not (x > 0.0 and (math.isfinite(x) or name == 'gate_m')):
-                raise ValueError(f'wave frequency estimator: {name} must be finite and > 0, got {x}')
+                what = '> 0' if name == 'gate_m' else 'finite and > 0'
+                raise ValueError(f'wave frequency estimator: {name} must be {what}, got {x}')
         self.bounds = (lo, hi)
         self.reset()
 
