@@ -148,15 +148,13 @@ class PassiveObserver:
         self.state = as_vector(self.state, N_STATE, 'observer.state').copy()
         self._Minv: Mat = np.linalg.inv(self.M).astype(np.float64, copy=False)  # (typed: inv gives floating)
         self._Tinv = np.diag(1.0 / self.gains.T)
-        self._K3g = np.diag(self.gains.K3 / self.gains.gamma)
         self._K4g = np.diag(self.gains.K4 / self.gains.gamma)
         # Linear form (heading measured): the R-free part of A, and the injection gains [K1; K2; K3/gamma].
         A0 = np.zeros((N_STATE, N_STATE))
         A0[9:12, 9:12] = -self._Tinv
         A0[12:15, 12:15] = -self._Minv @ self.D
         self._A0 = A0
-        self._K123 = np.zeros((12, 3))
-        self._K123[9:12] = self._K3g
+        self._K123 = np.zeros((12, 3))  # and _K3g: set by _set_wave
         self.omega_hat: Vec = np.full(3, math.nan)  # the wave peak frequency the model holds (rad/s)
         self._set_wave(self.gains.omega_0)
         if self.adapt is not None:

@@ -70,11 +70,12 @@ class WaveFrequencyEstimator:
         if np.any(self.omega_0 < lo) or np.any(self.omega_0 > hi):
             raise ValueError(f'observer.omega_0 {self.omega_0.tolist()} lies outside observer.adapt_omega_bounds '
                              f'[{lo}, {hi}]')
-        for name in ('rate_per_s', 'filter_ratio', 'highpass_ratio', 'power_s', 'hold_s', 'gate_m'):
+        for name in ('rate_per_s', 'filter_ratio', 'highpass_ratio', 'power_s', 'hold_s'):
             x = float(getattr(self, name))
-            if not (x > 0.0 and (math.isfinite(x) or name == 'gate_m')):
-                what = '> 0' if name == 'gate_m' else 'finite and > 0'
-                raise ValueError(f'wave frequency estimator: {name} must be {what}, got {x}')
+            if not (math.isfinite(x) and x > 0.0):
+                raise ValueError(f'wave frequency estimator: {name} must be finite and > 0, got {x}')
+        if not self.gate_m > 0.0:  # math.inf: no gate
+            raise ValueError(f'wave frequency estimator: gate_m must be > 0, got {self.gate_m}')
         self.bounds = (lo, hi)
         self.reset()
 
@@ -97,11 +98,10 @@ class WaveFrequencyEstimator:
         model (a Kalman filter's gate, told the wrong sea, rejects good fixes). Returns omega_hat."""
         lo2, hi2 = self.bounds[0] ** 2, self.bounds[1] ** 2
         a_p = -math.expm1(-h / self.power_s)
-        fresh = np.asarray(fresh, dtype=float).copy()
-        if fresh[0] and math.hypot(y[0] - eta_hat[0], y[1] - eta_hat[1]) > self.gate_m:
-            fresh[0:2] = 0.0  # an outlier: held over, as a missing sample
+        # a position outlier is held over, as a missing sample
+        outlier = bool(fresh[0]) and math.hypot(y[0] - eta_hat[0], y[1] - eta_hat[1]) > self.gate_m
         for i in range(3):
-            if fresh[i]:
+            if fresh[i] and not (outlier and i < 2):
                 restart = self._age[i] > self.hold_s
                 self._y[i], self._age[i] = float(y[i]), 0.0
                 if restart:  # the first sample, or the first after an outage: the filters start at rest on it
