@@ -106,7 +106,7 @@ def test_a_composed_node_raising_ends_the_run_naming_it_with_the_bag_finalised(t
     assert (out / 'bag' / 'metadata.yaml').is_file()
 
 
-@pytest.mark.slow  # the composed run takes some 30 s to exit after SIGINT
+@pytest.mark.slow  # a composed run started, then stopped: some 6 s
 def test_sigint_stops_a_composed_run_with_a_readable_bag(tmp_path: Path) -> None:
     from tugdp_ros.tool import ToolNode
     out = tmp_path / 'paced'

@@ -212,6 +212,76 @@ def test_an_interrupted_solve_passes_sigint_on_and_is_solved_again() -> None:
     assert got.status == want.status == alloc_mod.Status.SOLVED and np.array_equal(got.f, want.f)
 
 
+SENDER = """import os, random, select, sys, time
+pid, fd, n = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+rng, lost = random.Random(5), 0
+for _ in range(n):
+    time.sleep(rng.uniform(0.0005, 0.002))
+    os.kill(pid, 2)
+    if select.select([fd], [], [], 2.0)[0]:
+        os.read(fd, 1)
+    else:
+        lost += 1
+print(lost)
+"""
+
+
+@pytest.mark.slow  # 1000 signals, one at a time: some 3 s
+def test_every_sigint_sent_while_allocating_reaches_the_handler() -> None:
+    """SIGINTs from another process, each sent once Python's handler heard the last (2 s
+    without: lost), while this one allocates demands that all need OSQP: none is lost, also
+    those OSQP's handler caught after its last iteration (the solve ends normally, only its
+    flag knows; without reading it about 1.5 % were lost here). Such late catches are
+    counted: if none happened, nothing was tested."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    n = 1000
+    a = Allocator(tugs())
+    flag, real = a._interrupted, a._solve_once
+    assert flag is not None, 'this osqp build exports no osqp_is_interrupted'
+    last: list[int] = [0]
+    late: list[int] = []
+
+    def solve_once():  # type: ignore[no-untyped-def]
+        out = real()
+        last[0] = out[1]
+        return out
+
+    def watched() -> int:
+        caught = flag()
+        if caught and last[0] != alloc_mod.osqp.SolverStatus.OSQP_SIGINT:
+            late.append(caught)
+        return caught
+    a._solve_once = solve_once  # type: ignore[method-assign]
+    a._interrupted = watched
+    heard: list[int] = []
+    ack_r, ack_w = os.pipe()
+
+    def handler(signum: int, _frame: object) -> None:
+        heard.append(signum)
+        os.write(ack_w, b'x')
+    old = signal.signal(signal.SIGINT, handler)
+    sender = subprocess.Popen([sys.executable, '-c', SENDER, str(os.getpid()), str(ack_r), str(n)],
+                              pass_fds=(ack_r,), stdout=subprocess.PIPE, text=True)
+    try:
+        demands = _saturating_demands(500, 12)
+        i = 0
+        while sender.poll() is None:
+            a.allocate(demands[i % len(demands)])
+            i += 1
+        lost = int(sender.communicate(timeout=10)[0])
+    finally:
+        if sender.poll() is None:
+            sender.kill()
+        signal.signal(signal.SIGINT, old)
+        os.close(ack_r)
+        os.close(ack_w)
+    assert lost == 0 and len(heard) == n, f'{lost} of {n} SIGINTs lost'
+    assert late, 'no SIGINT landed after a solve\'s last iteration: the flag was not tested'
+
+
 def test_sigint_during_real_solves_reaches_the_handler_and_no_step_fails() -> None:
     """SIGINT from another process every 0.5 ms while this one allocates: OSQP's handler
     catches the ones that land mid-solve; each of those still reaches Python's handler, and

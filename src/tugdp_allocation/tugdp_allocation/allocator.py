@@ -10,15 +10,22 @@ The result is clipped onto the box (bounds hold exactly) and never contains NaN:
 is not finite or the solver fails, the defined safe output is f = 0 (every tug stops pushing)
 with a status saying why.
 
-OSQP (its PyPI build) catches SIGINT while it solves: the solve stops with status OSQP_SIGINT
-and the signal goes no further. So that a Ctrl-C (or the launcher's SIGINT) is neither lost nor
-turned into a step's zero-thrust output, an interrupted solve raises SIGINT again for the
-process's own handler and is solved again.
+OSQP (its PyPI build) catches SIGINT while it solves (its own handler, from the start of
+osqp_solve to its end) and the signal goes no further. Caught before the last ADMM iteration,
+the solve stops with status OSQP_SIGINT; caught after it (in polishing, or storing the
+solution) the solve ends normally and only OSQP's flag osqp_is_interrupted knows: about 1.5 %
+of the SIGINTs sent to a process allocating in a loop were lost that way here, and a composed
+run so signalled ran to its end. So that a Ctrl-C (or the launcher's SIGINT) is neither lost nor
+turned into a step's zero-thrust output, the allocator reads that flag after every solve and
+raises SIGINT again for the process's own handler; an interrupted solve is solved again.
 """
 from __future__ import annotations
 
+import ctypes
 import enum
 import signal
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,6 +59,24 @@ class Allocation:
     status: int
     status_text: str
     iterations: int
+
+
+def interrupt_flag(ext: object) -> Callable[[], int] | None:
+    """OSQP's flag osqp_is_interrupted (non-zero once its handler caught SIGINT in the last
+    solve; cleared when the next starts) in the compiled module behind `ext`, the solver
+    object; None when that module does not export it (an osqp built without its SIGINT
+    handler, which then catches nothing)."""
+    module = sys.modules.get(type(ext).__module__)
+    path = getattr(module, '__file__', None)
+    if ext is None or path is None:
+        return None
+    try:
+        fn = ctypes.CDLL(path).osqp_is_interrupted  # the module already loaded: its own static flag
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = []
+    fn.restype = ctypes.c_int
+    return fn
 
 
 class Allocator:
@@ -94,6 +119,7 @@ class Allocator:
         self._upper = tugs.f_max.copy()  # the upper bounds OSQP has now (N)
         ext = getattr(self._solver, '_solver', None)
         self._ext = ext if all(hasattr(ext, a) for a in ('update_data_vec', 'solve', 'info', 'solution')) else None
+        self._interrupted = interrupt_flag(ext)
 
     def cost(self, f: Vec, tau: Vec) -> float:
         """The QP objective at f (N^2 units, weighted)."""
@@ -141,9 +167,11 @@ class Allocator:
             self._ext.update_data_vec(q=q, l=None, u=np.ascontiguousarray(upper) if new_upper else None)
         while True:
             out = self._solve_once()
-            if out[1] != osqp.SolverStatus.OSQP_SIGINT:
+            stopped = out[1] == osqp.SolverStatus.OSQP_SIGINT
+            if stopped or (self._interrupted is not None and self._interrupted()):
+                signal.raise_signal(signal.SIGINT)  # to the handler OSQP kept it from (a node's stop)
+            if not stopped:
                 return out
-            signal.raise_signal(signal.SIGINT)  # to the handler OSQP kept it from (a node's stop, KeyboardInterrupt)
 
     def _solve_once(self) -> tuple[Vec | None, int, str, int]:
         if self._ext is None:
