@@ -15,6 +15,7 @@ from tugdp_dev.observer_task import FIRST_SEED, SEAS, VARIANTS
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / 'docs' / 'data' / 'observers.json'
 TUNING = ROOT / 'docs' / 'data' / 'observer_tuning.json'
+FRONT = ROOT / 'docs' / 'data' / 'observer_front.json'
 
 
 @pytest.fixture(scope='module')
@@ -23,8 +24,8 @@ def data() -> dict:
 
 
 def test_the_document_is_its_data_rendered(data: dict, tmp_path: Path) -> None:
-    tuning = json.loads(TUNING.read_text())
-    assert (ROOT / 'docs' / 'observers.md').read_text() == observers.render(data, tmp_path, tuning)
+    tuning, front = json.loads(TUNING.read_text()), json.loads(FRONT.read_text())
+    assert (ROOT / 'docs' / 'observers.md').read_text() == observers.render(data, tmp_path, tuning, front)
     assert {p.name for p in tmp_path.iterdir()} == {'observers_spectra.png', 'observers_bias.png'}
 
 
@@ -123,3 +124,57 @@ def test_a_carried_cell_keeps_the_figure_drawn_from_more_seeds() -> None:
            'b_hat': [[0.0]]}
     data = observers.gather(results, {'matched|kalman': fig, 'sea-slow|kalman': fig})
     assert data['figures'] == {'matched|kalman': fig}  # only for a cell the data holds
+
+
+def test_the_fronts_shares_count_the_samples_beyond_each_bound() -> None:
+    from tugdp_dev import heading_front
+    pos = np.array([0.001, 0.004, 0.006, 0.03])  # m
+    hdg = np.array([0.01, 0.06, 0.3, 0.04])  # deg
+    got = heading_front.shares(pos, hdg)
+    assert got == {'position_over_median': 0.5, 'position_over_criterion': 0.25,
+                   'heading_over_median': 0.5, 'heading_over_criterion': 0.25}
+
+
+def test_the_fronts_verdicts_follow_its_data() -> None:
+    """Each committed point's thrust-rate verdict is its numbers'; with every point moved off
+    the tail target but one moved onto all three, the text names that one, and once its thrust
+    rate is over the target it says that none meets them."""
+    from tugdp_dev import heading_front
+    front = json.loads(FRONT.read_text())
+    assert [[p['lambda_xy'], p['lambda_yaw']] for p in front['points']] == [list(g) for g in heading_front.GRID]
+    assert front['seeds'] == list(heading_front.SEEDS)
+    for p in front['points']:
+        v = heading_front.verdicts(p)
+        assert v['rate'] == (p['thrust_rate_n_per_s'] <= heading_front.RATE_TARGET
+                             and p['thrust_rate_n_per_s'] <= 2.0 * p['oracle_thrust_rate_n_per_s'])
+    good = json.loads(json.dumps(front))
+    for p in good['points']:
+        p['heading_over_criterion'] = 0.02  # none meets the tail target
+    p = good['points'][-1]
+    p.update(position_over_median=0.4, heading_over_median=0.4, position_over_criterion=0.001,
+             heading_over_criterion=0.004, thrust_rate_n_per_s=0.002, oracle_thrust_rate_n_per_s=0.0012)
+    text = heading_front.render(good)
+    assert f"The three targets are met together at Lambda = G = {p['lambda_xy']:g}, {p['lambda_yaw']:g}." in text
+    p.update(thrust_rate_n_per_s=0.0026)
+    assert 'No point meets the three targets together.' in heading_front.render(good)
+
+
+def test_the_fronts_shares_at_dp_tuneds_own_point_are_its_monte_carlos_rates() -> None:
+    """The pooled station-keeping shares estimate the chance of a final error beyond each bound:
+    at dp-tuned's own gains (the front's first point, seeds 1001-1012) they equal the rates of
+    its committed 1000-seed Monte Carlo (seeds 1-1000), within the sampling error of both."""
+    from tugdp_dev import heading_front
+    front = json.loads(FRONT.read_text())
+    p = front['points'][0]
+    from tugdp_sim import bundled
+    sc = bundled.load('dp-tuned')
+    assert [p['lambda_xy'], p['lambda_xy'], p['lambda_yaw']] == sc['smc.Lambda'] == sc['smc.G']
+    mc = json.loads((ROOT / 'docs' / 'data' / 'montecarlo_confidence.json').read_text())['dp-tuned']
+    cols = mc['columns']
+    pos = np.array([r[cols.index('final_position_error_m')] for r in mc['rows']])
+    hdg = np.array([r[cols.index('final_heading_error_deg')] for r in mc['rows']])
+    want = heading_front.shares(pos, hdg)
+    for k in ('position_over_median', 'heading_over_median'):
+        assert abs(p[k] - want[k]) <= 0.05, (k, p[k], want[k])
+    for k in ('position_over_criterion', 'heading_over_criterion'):
+        assert abs(p[k] - want[k]) <= 0.01, (k, p[k], want[k])

@@ -1,5 +1,5 @@
-"""`scripts/tugdp observers [--seeds N] [--matched-seeds N] [--render-only]`: the observer
-comparison of docs/observers.md.
+"""`scripts/tugdp observers [--seeds N] [--matched-seeds N] [--render-only | --tune | --front]`:
+the observer comparison of docs/observers.md.
 
 On dp-tuned's controller (its SMC gains fixed), on seeds from 1001 (never used for tuning):
 the passive observer and the Kalman filter, each with and without the adaptive wave peak
@@ -7,6 +7,8 @@ estimate, in every sea of SEAS, beside the oracle (the same SMC on the true stat
 a task of a resumable sweep (tugdp_analysis.sweep; runs/observers/sweep.sqlite). Writes the
 per-seed rows to docs/data/observers.json and renders docs/observers.md and its figures from
 that file alone (--render-only: no runs), so the docs test can check that docs and data agree.
+--tune runs the observers' tuning (tugdp_dev.observer_tuning), --front what dp-tuned's
+final-error targets cost (tugdp_dev.heading_front), each into its own data file.
 """
 from __future__ import annotations
 
@@ -20,13 +22,14 @@ import numpy as np
 
 from tugdp_analysis import sweep
 from tugdp_core import scenario
-from tugdp_dev import checkout, observer_tuning, tune
+from tugdp_dev import checkout, heading_front, observer_tuning, tune
 from tugdp_dev.montecarlo import CRITERIA, wilson
 from tugdp_dev.observer_task import BAND, COLUMNS, FIRST_SEED, SEAS, VARIANTS, cell_scenario, dp_tuned_variant, one
 from tugdp_sim import bundled
 
 ROOT = checkout.ROOT
 TUNING = ROOT / 'docs' / 'data' / 'observer_tuning.json'
+FRONT = ROOT / 'docs' / 'data' / 'observer_front.json'
 
 
 def tasks(seeds: int, matched_seeds: int) -> list[sweep.Task]:
@@ -203,8 +206,9 @@ SEA_TEXT = {
 }
 
 
-def render(data: dict[str, Any], figures_dir: Path, tuning: dict[str, Any] | None = None) -> str:
-    """docs/observers.md from the data alone (the comparison's and the tuning's)."""
+def render(data: dict[str, Any], figures_dir: Path, tuning: dict[str, Any] | None = None,
+           front: dict[str, Any] | None = None) -> str:
+    """docs/observers.md from the data alone (the comparison's, the tuning's and the front's)."""
     lo, hi = data['band']
     b = data['base']
     knobs = (f"SMC Lambda = G = {b['smc.Lambda']}, preload {b['allocation.preload_n']:g} N; passive K4 = "
@@ -212,6 +216,8 @@ def render(data: dict[str, Any], figures_dir: Path, tuning: dict[str, Any] | Non
              f"{b['observer.q_scale']:g}, q_bias_scale {b['observer.q_bias_scale']:g}, "
              f"r_scale {b['observer.r_scale']:g}")
     parts = [HEAD.format(first=data['first_seed'], lo=lo, hi=hi, knobs=knobs), findings(data)]
+    if front is not None:
+        parts.append(heading_front.render(front))
     if tuning is not None:
         parts.append(tuning_text(tuning))
     for sea in SEAS:
@@ -477,8 +483,19 @@ def main(argv: list[str] | None = None) -> int:
                          'docs/data/observer_tuning.json instead of the comparison')
     ap.add_argument('--trials', type=int, default=observer_tuning.STUDY['trials'],
                     help=f'--tune: sampled trials per observer (default {observer_tuning.STUDY["trials"]})')
+    ap.add_argument('--front', action='store_true',
+                    help='run what the final-error targets cost (tugdp_dev.heading_front) into '
+                         'docs/data/observer_front.json instead of the comparison')
     ap.add_argument('--fresh', action='store_true', help='forget the stored runs (and studies), start over')
     a = ap.parse_args(argv)
+    if a.front:
+        try:
+            found_front = heading_front.study(a.store.parent / 'front' / sweep.STORE_NAME, a.workers, a.fresh)
+        except sweep.SweepError as exc:
+            print(f'tugdp observers: {exc}', file=sys.stderr)
+            return 2
+        FRONT.write_text(json.dumps(found_front, indent=1, allow_nan=False) + '\n')
+        a.render_only = True
     if a.tune:
         try:
             found = observer_tuning.study(a.store.parent / 'tuning', a.trials, a.fresh, a.workers)
@@ -518,7 +535,8 @@ def main(argv: list[str] | None = None) -> int:
         a.data.write_text(json.dumps(gather(done, figures), allow_nan=False) + '\n')
     data = json.loads(a.data.read_text())
     tuning = json.loads(TUNING.read_text()) if TUNING.exists() else None
-    a.doc.write_text(render(data, a.doc.parent / 'figures', tuning))
+    front = json.loads(FRONT.read_text()) if FRONT.exists() else None
+    a.doc.write_text(render(data, a.doc.parent / 'figures', tuning, front))
     print(f'tugdp observers: {a.doc} from {a.data} ({sum(len(c["rows"]) for c in data["cells"].values())} runs)')
     return 0
 
