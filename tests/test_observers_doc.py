@@ -145,7 +145,7 @@ def test_the_fronts_verdicts_follow_its_data() -> None:
     assert front['seeds'] == list(heading_front.SEEDS)
     for p in front['points']:
         v = heading_front.verdicts(p)
-        assert v['rate'] == (p['thrust_rate_n_per_s'] <= heading_front.RATE_TARGET
+        assert v['rate'] == (p['thrust_rate_n_per_s'] <= heading_front.THRUST_RATE_TARGET
                              and p['thrust_rate_n_per_s'] <= 2.0 * p['oracle_thrust_rate_n_per_s'])
     good = json.loads(json.dumps(front))
     for p in good['points']:

@@ -66,9 +66,8 @@ def interrupt_flag(ext: object) -> Callable[[], int] | None:
     solve; cleared when the next starts) in the compiled module behind `ext`, the solver
     object; None when that module does not export it (an osqp built without its SIGINT
     handler, which then catches nothing)."""
-    module = sys.modules.get(type(ext).__module__)
-    path = getattr(module, '__file__', None)
-    if ext is None or path is None:
+    path = None if ext is None else getattr(sys.modules.get(type(ext).__module__), '__file__', None)
+    if path is None:
         return None
     try:
         fn = ctypes.CDLL(path).osqp_is_interrupted  # the module already loaded: its own static flag

@@ -20,6 +20,7 @@ import numpy as np
 from tugdp_analysis import sweep
 from tugdp_analysis.summary import HEADING_CRITERION_DEG, POSITION_CRITERION_M
 from tugdp_core.maths import ssa_array
+from tugdp_dev.observer_tuning import ALL_TARGET, FINAL_TARGET, THRUST_RATE_TARGET
 from tugdp_sim import bundled
 
 SCENARIO = 'dp-tuned'
@@ -29,9 +30,9 @@ GRID: tuple[tuple[float, float], ...] = ((0.05, 0.3), (0.05, 0.4), (0.05, 0.5), 
                                          (0.07, 0.3), (0.1, 0.3))
 SEEDS = tuple(range(1001, 1013))
 FROM_S = 1200.0  # s: the reference has reached the berth by about 1000 s (guidance.speed_share's reason)
-MEDIAN_BOUND = (0.005, 0.05)  # the targets' median final position (m) and heading (deg) error
-TAIL_SHARE = 0.005  # 995 of 1000
-RATE_TARGET = 0.0025  # N/s, and at most 2x the oracle's
+MEDIAN_BOUND = FINAL_TARGET  # the targets' median final position (m) and heading (deg) error
+TAIL_SHARE = 1.0 - ALL_TARGET[0] / ALL_TARGET[1]  # 995 of 1000: at most 0.5 % beyond a criterion
+SHARES = ('position_over_median', 'position_over_criterion', 'heading_over_median', 'heading_over_criterion')
 
 
 def changes(gains: tuple[float, float]) -> dict[str, Any]:
@@ -41,10 +42,9 @@ def changes(gains: tuple[float, float]) -> dict[str, Any]:
 
 def shares(position_error_m: np.ndarray, heading_error_deg: np.ndarray) -> dict[str, float]:
     """The share of samples beyond the median bounds and beyond the criteria."""
-    return {'position_over_median': float(np.mean(position_error_m > MEDIAN_BOUND[0])),
-            'position_over_criterion': float(np.mean(position_error_m > POSITION_CRITERION_M)),
-            'heading_over_median': float(np.mean(heading_error_deg > MEDIAN_BOUND[1])),
-            'heading_over_criterion': float(np.mean(heading_error_deg > HEADING_CRITERION_DEG))}
+    over = (position_error_m > MEDIAN_BOUND[0], position_error_m > POSITION_CRITERION_M,
+            heading_error_deg > MEDIAN_BOUND[1], heading_error_deg > HEADING_CRITERION_DEG)
+    return {k: float(np.mean(o)) for k, o in zip(SHARES, over, strict=True)}
 
 
 def one(gains: tuple[float, float], seed: int, oracle: bool) -> dict[str, Any]:
@@ -77,7 +77,7 @@ def study(store: Path, workers: int | None = None, fresh: bool = False) -> dict[
         est = [out.results[f'{xy}-{yaw}-{seed}-estimate'] for seed in SEEDS]
         ora = [out.results[f'{xy}-{yaw}-{seed}-oracle'] for seed in SEEDS]
         points.append({'lambda_xy': xy, 'lambda_yaw': yaw,
-                       **{k: float(np.mean([r[k] for r in est])) for k in shares(np.zeros(1), np.zeros(1))},
+                       **{k: float(np.mean([r[k] for r in est])) for k in SHARES},
                        'thrust_rate_n_per_s': float(np.median([r['thrust_rate_max_n_per_s'] for r in est])),
                        'oracle_thrust_rate_n_per_s': float(np.median([r['thrust_rate_max_n_per_s'] for r in ora])),
                        'oracle_heading_over_median': float(np.mean([r['heading_over_median'] for r in ora])),
@@ -89,7 +89,7 @@ def study(store: Path, workers: int | None = None, fresh: bool = False) -> dict[
 def verdicts(p: dict[str, Any]) -> dict[str, bool]:
     """Which targets a point of the front meets."""
     rate = p['thrust_rate_n_per_s']
-    return {'rate': rate <= RATE_TARGET and rate <= 2.0 * p['oracle_thrust_rate_n_per_s'],
+    return {'rate': rate <= THRUST_RATE_TARGET and rate <= 2.0 * p['oracle_thrust_rate_n_per_s'],
             'median': p['position_over_median'] <= 0.5 and p['heading_over_median'] <= 0.5,
             'tail': p['position_over_criterion'] <= TAIL_SHARE and p['heading_over_criterion'] <= TAIL_SHARE}
 
@@ -100,30 +100,31 @@ def render(front: dict[str, Any]) -> str:
     lines = ['#### What the final-error targets cost', '',
              f"The final error is one instant of the station-keeping error. Pooled over seeds {seeds[0]}-{seeds[-1]} "
              f"from {front['from_s']:g} s on, the share of the time the error is beyond a bound estimates the chance "
-             'that the final error is: a median within the bound needs at most 50 %, 995 of 1000 seeds within the '
-             f'criteria ({1000 * POSITION_CRITERION_M:g} mm, {HEADING_CRITERION_DEG:g} deg) at most '
+             'that the final error is: a median within the bound needs at most 50 %, '
+             f'{ALL_TARGET[0]} of {ALL_TARGET[1]} seeds within the criteria '
+             f'({1000 * POSITION_CRITERION_M:g} mm, {HEADING_CRITERION_DEG:g} deg) at most '
              f'{100 * TAIL_SHARE:g} %. `{front["scenario"]}` with its SMC\'s Lambda = G changed '
              '(`scripts/tugdp observers --front`); thrust rate: the largest tug thrust-rate RMS in station keeping, '
              'median over the seeds, against the oracle with the same SMC. At dp-tuned\'s own gains (the first row) '
              'the shares are the rates of its 1000-seed Monte Carlo on seeds 1-1000 (docs/reproduction.md) to within '
              '0.05 and, beyond the criteria, 0.01 (tests/test_observers_doc.py).', '',
-             '| Lambda = G (surge/sway, yaw; 1/s) | beyond 5 mm | beyond 0.05 deg | beyond 20 mm | beyond 0.2 deg '
+             f'| Lambda = G (surge/sway, yaw; 1/s) | beyond {1000 * MEDIAN_BOUND[0]:g} mm '
+             f'| beyond {MEDIAN_BOUND[1]:g} deg '
+             f'| beyond {1000 * POSITION_CRITERION_M:g} mm | beyond {HEADING_CRITERION_DEG:g} deg '
              '| thrust rate (N/s) | / oracle | targets met |',
              '| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |']
-    met_all = []
-    for p in front['points']:
-        v = verdicts(p)
-        names = [n for n, ok in (('thrust rate', v['rate']), ('median', v['median']), ('995 of 1000', v['tail']))
-                 if ok]
-        if all(v.values()):
-            met_all.append(p)
+    judged = [(p, verdicts(p)) for p in front['points']]
+    tail = f'{ALL_TARGET[0]} of {ALL_TARGET[1]}'
+    for p, v in judged:
+        names = [n for n, ok in (('thrust rate', v['rate']), ('median', v['median']), (tail, v['tail'])) if ok]
         lines.append(f"| {p['lambda_xy']:g}, {p['lambda_yaw']:g} | {100 * p['position_over_median']:.0f} % "
                      f"| {100 * p['heading_over_median']:.0f} % | {100 * p['position_over_criterion']:.2f} % "
                      f"| {100 * p['heading_over_criterion']:.2f} % | {p['thrust_rate_n_per_s']:.4f} "
                      f"| {p['thrust_rate_n_per_s'] / p['oracle_thrust_rate_n_per_s']:.2f} "
                      f"| {', '.join(names) or 'none'} |")
-    quiet = [p for p in front['points'] if verdicts(p)['rate']]
-    stiff = [p for p in front['points'] if verdicts(p)['tail']]
+    met_all = [p for p, v in judged if all(v.values())]
+    quiet = [p for p, v in judged if v['rate']]
+    stiff = [p for p, v in judged if v['tail']]
     if met_all:
         lines += ['', 'The three targets are met together at ' + '; '.join(
             f"Lambda = G = {p['lambda_xy']:g}, {p['lambda_yaw']:g}" for p in met_all) + '.']
@@ -132,7 +133,7 @@ def render(front: dict[str, Any]) -> str:
         if quiet:
             text.append(f"Within the thrust-rate target the heading is beyond {HEADING_CRITERION_DEG:g} deg at least "
                         f"{100 * min(p['heading_over_criterion'] for p in quiet):.2f} % of the time "
-                        f'(995 of 1000 needs {100 * TAIL_SHARE:g} %).')
+                        f'({tail} needs {100 * TAIL_SHARE:g} %).')
         if stiff:
             first = stiff[0]
             text.append(f"The tail target is first met at Lambda = G = {first['lambda_xy']:g}, "
@@ -143,7 +144,8 @@ def render(front: dict[str, Any]) -> str:
             text.append(f"No point meets the tail target: the least share beyond {HEADING_CRITERION_DEG:g} deg is "
                         f"{100 * least['heading_over_criterion']:.2f} % (Lambda = G = {least['lambda_xy']:g}, "
                         f"{least['lambda_yaw']:g}).")
-        text.append("The oracle, holding the same SMC on the true state and bias, is beyond 0.05 deg at most "
+        text.append(f"The oracle, holding the same SMC on the true state and bias, is beyond {MEDIAN_BOUND[1]:g} deg "
+                    "at most "
                     f"{100 * max(p['oracle_heading_over_median'] for p in front['points']):.1f} % of the time: "
                     'the heading wanders with the bias, whose drive (bias.Psi) reaches into the yaw loop\'s '
                     'bandwidth. An observer estimates a change of the bias only after the ship has moved, and '

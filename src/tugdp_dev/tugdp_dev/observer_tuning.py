@@ -26,11 +26,14 @@ from typing import Any
 from tugdp_analysis import sweep
 from tugdp_dev import tune
 
-THRUST_RATE_TARGET = 0.0025  # N/s: the comparison's target for dp-tuned's observer
+# the comparison's targets for dp-tuned's observer
+THRUST_RATE_TARGET = 0.0025  # N/s: the largest tug thrust-rate RMS (median), and at most 2x the oracle's
+FINAL_TARGET = (0.005, 0.05)  # median final position (m) and heading (deg) error
+ALL_TARGET = (995, 1000)  # all four criteria on at least this many seeds of this many
 CHOICE_RATE = 0.8 * THRUST_RATE_TARGET
 CONSTRAINTS: dict[str, tuple[str, float]] = {
-    'final_position': ('final_position_error_m', 0.005),
-    'final_heading': ('final_heading_error_deg', 0.05),
+    'final_position': ('final_position_error_m', FINAL_TARGET[0]),
+    'final_heading': ('final_heading_error_deg', FINAL_TARGET[1]),
     'saturation': ('tug_saturation_fraction', 0.0),
 }
 STUDY: dict[str, int] = {'trials': 40, 'batch': 8, 'startup': 12, 'seed': 0}

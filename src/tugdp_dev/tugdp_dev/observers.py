@@ -261,9 +261,9 @@ def findings(data: dict[str, Any]) -> str:
     return '\n'.join(lines) + targets(data)
 
 
-TARGET_RATE_N_PER_S = 0.0025  # the largest tug thrust-rate RMS, median (N/s), and at most 2x the oracle's
-TARGET_FINAL = (0.005, 0.05)  # median final position (m) and heading (deg) error
-TARGET_ALL = (995, 1000)  # all four criteria on at least this many seeds of this many
+TARGET_RATE_N_PER_S = observer_tuning.THRUST_RATE_TARGET  # N/s, and at most 2x the oracle's
+TARGET_FINAL = observer_tuning.FINAL_TARGET  # median final position (m) and heading (deg) error
+TARGET_ALL = observer_tuning.ALL_TARGET  # all four criteria on at least this many seeds of this many
 TARGET_MISMATCH_RATIO = 1.5  # adaptive, mismatched sea, against the same observer in the matched sea
 TARGET_OMEGA = 0.05  # the wave peak estimate's median error at 300 s
 MISMATCHED = ('sea-slow', 'sea-fast', 'sea-jonswap', 'model-mismatch')
