@@ -251,16 +251,16 @@ def test_a_hosts_run_equals_the_processes_run_and_announces_only_the_hosts_subne
 @contextlib.contextmanager
 def progress_heard(out: Path, launcher_pid: int, domain: str, log: Path) -> Iterator[Lines]:
     """The plant's progress as JSON lines ({"t": sim time, ...}), heard by a relay of the test's
-    own on the launcher's listener host (`python -m tugdp_dev.hosts relay`, as the launcher
-    starts one; its stderr to `log`): the root namespace hears no node. The run `out` of the
+    own on the launcher's listener host (`python -m tugdp_ros.relay`, as the launcher starts
+    one; its stdin held open, its stderr to `log`): the root namespace hears no node. The run `out` of the
     launcher `launcher_pid` on ROS domain `domain` must have its hosts up."""
     h = hosts.Hosts(out, env={'ROS_DOMAIN_ID': domain}, pid=launcher_pid)
     h.profiles[hosts.LISTENER_HOST] = h.profiles_dir() / f'{hosts.LISTENER_HOST}.xml'
     env = dict(os.environ, **h.host_env(hosts.LISTENER_HOST))
     with log.open('w') as stderr:
         relay = subprocess.Popen(['ip', 'netns', 'exec', h.ns(hosts.LISTENER_HOST), sys.executable, '-m',
-                                  'tugdp_dev.hosts', 'relay'], env=env, stdout=subprocess.PIPE, stderr=stderr,
-                                 text=True)
+                                  'tugdp_ros.relay'], env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                 stderr=stderr, text=True)
     try:
         assert relay.stdout is not None
         yield Lines(relay.stdout)

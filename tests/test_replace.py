@@ -6,7 +6,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shlex
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -22,6 +24,8 @@ STEPS = round(DURATION_S / 0.1)
 
 # The endpoints every stand-in shares: the graph's QoS, sim time, the stamp of step k.
 COMMON = '''
+import faulthandler
+import signal
 import sys
 
 import rclpy
@@ -35,6 +39,7 @@ PUB = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=Reliab
                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SUB = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TEARDOWN_S = 5  # the longest the node's teardown may take (s)
 
 
 def make(name):
@@ -46,12 +51,16 @@ def ns(stamp):
 
 
 def spin(node):
-    """Until SIGINT (the launcher's stop at the end of the run) or node.finished."""
+    """Until SIGINT (the launcher's stop at the end of the run) or node.finished. Fast DDS
+    can deadlock a participant's teardown holding the GIL (about one exit in 200): the
+    kernel's alarm then ends the process, every thread's stack in its log."""
     try:
         while rclpy.ok() and not getattr(node, 'finished', False):
             rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    faulthandler.register(signal.SIGALRM, all_threads=True, chain=True)
+    signal.alarm(TEARDOWN_S)
     node.destroy_node()
     rclpy.try_shutdown()
 '''
@@ -241,6 +250,19 @@ def stamp_ns(msg: Any) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
+def ended_well(out: Path, replaced: str, r: subprocess.CompletedProcess[str]) -> None:
+    """The replacement ended with exit 0 (no note from the launcher), or its teardown hit Fast
+    DDS's deadlock after its work: its alarm ended it (status -SIGALRM) with its stacks in
+    rclpy's teardown, which is the only other ending let through."""
+    notes = [line for line in r.stderr.splitlines() if f'note: replacement {replaced}:' in line]
+    if not notes:
+        return
+    log = (out / 'logs' / f'{replaced}.log').read_text()
+    teardown = re.search(r'line \d+ in (destroy_node|try_shutdown|shutdown)\n.*line \d+ in spin\n', log)
+    assert notes == [notes[0]] and f'exited with code {-signal.SIGALRM} ' in notes[0] and teardown, \
+        (notes, log[-3000:])
+
+
 def lockstep_done(out: Path, replaced: str, r: subprocess.CompletedProcess[str]) -> None:
     """The run passed, the plant ran every step on time, the recorder was satisfied, and the
     replacement wrote its log and no tugdp report."""
@@ -275,7 +297,7 @@ def test_a_plain_rclpy_pd_controller_replaces_the_smc(tmp_path: Path) -> None:
     out = tmp_path / 'pd'
     r = tugdp_run(out, '--replace', f'smc={script(tmp_path, "pd.py", PD_SCRIPT)}')
     lockstep_done(out, 'smc', r)
-    assert 'note: replacement smc' not in r.stderr  # stopped at the end by SIGINT, exit 0
+    ended_well(out, 'smc', r)  # stopped at the end by SIGINT, exit 0
     bag_dir = out / 'bag'
     wrench = messages(bag_dir, '/control/wrench')
     on_grid(wrench)
@@ -322,7 +344,7 @@ def test_a_pass_through_observer_replaces_the_observer_and_ends_by_itself(tmp_pa
                '--params-file $TUGDP_PARAMS_FILE')
     r = tugdp_run(out, '--replace', f'observer=sh -c {shlex.quote("exec " + command)}')
     lockstep_done(out, 'observer', r)
-    assert 'note: replacement observer' not in r.stderr
+    ended_well(out, 'observer', r)  # by itself, exit 0, before the launcher's SIGINT
     assert 'last step sent: exiting' in (out / 'logs' / 'observer.log').read_text()
     bag_dir = out / 'bag'
     est = messages(bag_dir, '/observer/state')
@@ -442,10 +464,19 @@ def test_the_launcher_keeps_what_the_plant_says_is_missing() -> None:
     from types import SimpleNamespace
 
     from tugdp_msgs.msg import Progress
-    from tugdp_ros import launcher
+    from tugdp_ros import relay
     shown: list[tuple] = []
     listener = SimpleNamespace(started=False, waiting=[], gate=-1, progress=lambda *a: shown.append(a))
-    launcher.ProgressListener._on(listener, Progress(started=False, gate=-1, waiting=['control/wrench: no writer']))
+    relay.ProgressListener._on(listener, Progress(started=False, gate=-1, waiting=['control/wrench: no writer']))
     assert not listener.started and listener.waiting == ['control/wrench: no writer'] and not shown
-    launcher.ProgressListener._on(listener, Progress(started=True, t_s=1.0, total_s=9.0, wall_s=0.5, missed=0, gate=-1))
+    relay.ProgressListener._on(listener, Progress(started=True, t_s=1.0, total_s=9.0, wall_s=0.5, missed=0, gate=-1))
     assert listener.started and shown == [(1.0, 9.0, 0.5, 0)]
+    # and the launcher's side of the relay, from the relay's JSON lines
+    relayed = SimpleNamespace(started=False, waiting=[], gate=-1, clock_ns=-1, heard=[],
+                              progress=lambda *a: shown.append(a))
+    relay.RelayedProgress._take(relayed, {'waiting': ['control/wrench: no writer']})
+    assert not relayed.started and relayed.waiting == ['control/wrench: no writer'] and len(shown) == 1
+    relay.RelayedProgress._take(relayed, {'gate': 40})
+    assert relayed.started and relayed.gate == 40 and len(shown) == 1
+    relay.RelayedProgress._take(relayed, {'t': 2.0, 'total': 9.0, 'wall': 1.0, 'missed': 0})
+    assert shown[-1] == (2.0, 9.0, 1.0, 0)

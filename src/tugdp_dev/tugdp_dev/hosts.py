@@ -44,7 +44,6 @@ import ipaddress
 import json
 import os
 import re
-import select
 import shutil
 import signal
 import subprocess
@@ -55,13 +54,12 @@ from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
-from typing import IO, Any, TypedDict
+from typing import Any, TypedDict
 
 from tugdp_core import graph, scenario
 from tugdp_dev import checkout
 from tugdp_dev.procs import alive
-from tugdp_msgs.msg import Handshake
-from tugdp_ros import launcher, transport
+from tugdp_ros import launcher, relay, transport
 from tugdp_ros.faults import ClockAction
 
 # Which nodes run on which host; every node of the graph on exactly one, and each tug on a
@@ -238,12 +236,12 @@ class Hosts:
             raise HostsError(f'hosts layout: node {node!r} is on no host')
         return self.exec_prefix(host), self.host_env(host)
 
-    def progress_listener(self, progress: Progress | None, clock: bool = False) -> RelayedProgress:
+    def progress_listener(self, progress: Progress | None, clock: bool = False) -> relay.RelayedProgress:
         prefix, extra = [self.ip, 'netns', 'exec', self.ns(LISTENER_HOST)], self.host_env(LISTENER_HOST)
         log = self.out / 'logs' / 'progress-relay.log'
         log.parent.mkdir(parents=True, exist_ok=True)
-        cmd = [*prefix, sys.executable, '-m', 'tugdp_dev.hosts', 'relay', *(['--clock'] if clock else [])]
-        return RelayedProgress(cmd, dict(self.env, **extra), log, progress, LISTENER_HOST)
+        return relay.RelayedProgress([*prefix, *relay.command(clock)], dict(self.env, **extra), log, progress,
+                                     f'on host {LISTENER_HOST}')
 
     def describe(self) -> str:
         if not self.ros:
@@ -439,79 +437,6 @@ def _raise_interrupt(_signum: int, _frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
-class RelayedProgress:
-    """The launcher's progress listener for the hosts layout: the root namespace hears no
-    node, so a relay on a host (`python -m tugdp_dev.hosts relay`) listens and prints each
-    progress message as a JSON line; this reads them. Same interface as ProgressListener."""
-
-    def __init__(self, cmd: list[str], env: dict[str, str], log: Path, progress: Progress | None, host: str) -> None:
-        self.started = False
-        self.clock_ns = -1
-        self.gate = -1  # the plant's gate for a tug's process fault (-1: none)
-        self.heard: list[Handshake] = []  # the Handshake messages the relay heard on system/ready
-        self.waiting: list[str] = []  # what the graph lacks: the relay does not pass it on
-        self.progress = progress
-        self.host = host
-        self.log = log
-        self._log: IO[bytes] = log.open('wb')
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._log, env=env,
-                                     start_new_session=True)
-        assert self.proc.stdout is not None
-        self.fd = self.proc.stdout.fileno()
-        os.set_blocking(self.fd, False)
-        self.buffer = b''
-
-    def spin(self, timeout_s: float) -> None:
-        if not select.select([self.fd], [], [], timeout_s)[0]:
-            return
-        data = os.read(self.fd, 1 << 16)
-        if not data:
-            code = self.proc.wait()
-            raise launcher.LaunchError(f'the progress relay on host {self.host} exited with code {code} '
-                                       f'(log: {self.log})')
-        self.buffer += data
-        *lines, self.buffer = self.buffer.split(b'\n')
-        for line in lines:
-            p = json.loads(line)
-            if 'clock_ns' in p:
-                self.clock_ns = max(self.clock_ns, int(p['clock_ns']))
-                continue
-            if 'handshake' in p:
-                self.heard.append(Handshake(**p['handshake']))
-                continue
-            self.started = True
-            if 'gate' in p:
-                self.gate = int(p['gate'])
-                continue
-            if self.progress is not None:
-                self.progress(float(p['t']), float(p['total']), float(p['wall']), int(p['missed']))
-
-    def say(self, msg: Handshake) -> None:
-        """A Handshake on system/ready, said by the relay on its host (a gate released)."""
-        assert self.proc.stdin is not None
-        self.proc.stdin.write(json.dumps(fields(msg)).encode() + b'\n')
-        self.proc.stdin.flush()
-
-    def close(self) -> None:
-        if self.proc.stdin is not None:
-            self.proc.stdin.close()
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        assert self.proc.stdout is not None
-        self.proc.stdout.close()
-        self._log.close()
-
-
-def fields(msg: Handshake) -> dict[str, Any]:
-    """A Handshake's fields, for the pipe between the launcher and its relay."""
-    return {'kind': msg.kind, 'node': msg.node, 'nonce': msg.nonce, 'k': msg.k}
-
-
 class Placed(TypedDict, total=False):
     """What a layout that places the nodes elsewhere adds to launcher.run_nodes' arguments."""
     placement: launcher.Placement
@@ -529,47 +454,3 @@ def layout(out: Path) -> Iterator[Placed]:
         print(f'tugdp run: {hosts.describe()}; progress relayed from {LISTENER_HOST}; `scripts/tugdp topics` '
               'cannot join from the root namespace', file=sys.stderr, flush=True)
         yield {'placement': hosts.placement, 'make_listener': hosts.progress_listener, 'actions': hosts.actions()}
-
-
-def relay(clock: bool = False) -> int:
-    """Print the plant's progress messages heard on this host as JSON lines (and, with
-    `clock`, /clock, the plant's fault gates and the handshake on system/ready), until stopped;
-    each line on stdin (a Handshake's fields) is said on system/ready (the launcher releasing a gate)."""
-
-    def show(t: float, total: float, wall: float, missed: int) -> None:
-        print(json.dumps({'t': t, 'total': total, 'wall': wall, 'missed': missed}), flush=True)
-
-    listener = launcher.ProgressListener(show, clock)
-    clock_ns, gate, heard = -1, -1, 0
-    os.set_blocking(sys.stdin.fileno(), False)
-    pending = b''
-    try:
-        while True:
-            listener.spin(0.05)
-            if listener.clock_ns != clock_ns:  # sim time too, for the launcher's process faults
-                clock_ns = listener.clock_ns
-                print(json.dumps({'clock_ns': clock_ns}), flush=True)
-            if listener.gate != gate:
-                gate = listener.gate
-                if gate >= 0:
-                    print(json.dumps({'gate': gate}), flush=True)
-            for msg in listener.heard[heard:]:
-                print(json.dumps({'handshake': fields(msg)}), flush=True)
-            heard = len(listener.heard)
-            with contextlib.suppress(BlockingIOError):
-                pending += os.read(sys.stdin.fileno(), 1 << 12)
-            *lines, pending = pending.split(b'\n')
-            for line in lines:
-                if line.strip():
-                    listener.say(Handshake(**json.loads(line)))
-    except (KeyboardInterrupt, BrokenPipeError):
-        return 0
-    finally:
-        listener.close()
-
-
-if __name__ == '__main__':
-    if sys.argv[1:] not in (['relay'], ['relay', '--clock']):
-        print('usage: python -m tugdp_dev.hosts relay [--clock]', file=sys.stderr)
-        sys.exit(2)
-    sys.exit(relay(clock=sys.argv[2:] == ['--clock']))

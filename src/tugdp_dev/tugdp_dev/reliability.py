@@ -23,6 +23,7 @@ from tugdp_core import build as core_build
 from tugdp_core import scenario
 from tugdp_dev import checkout
 from tugdp_dev.reproduction import Quote, StaleData, environment, expect
+from tugdp_ros import relay
 from tugdp_sim import bundled
 
 ROOT = checkout.ROOT
@@ -82,7 +83,7 @@ def render(summaries: dict[str, dict[str, Any]], chaos: dict[str, Any] | None = 
         lost=lost, tug_scenarios=TUG_SCENARIOS, chaos=chaos,
         tugs_bench=json.loads(TUGS_BENCH.read_text()) if TUGS_BENCH.is_file() else None,
         n_tugs={name: core_build.tugs(sc).n for name, sc in scenarios.items()},
-        flush=Quote(paper))
+        flush=Quote(paper), relay_close_s=relay.CLOSE_S)
 
 
 def main(argv: list[str] | None = None) -> int:

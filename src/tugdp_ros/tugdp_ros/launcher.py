@@ -25,7 +25,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -34,16 +33,12 @@ from typing import IO, Any, Protocol
 
 import yaml  # rclpy's own dependency
 from ament_index_python.packages import get_package_prefix
-from rosgraph_msgs.msg import Clock
 
 from tugdp_core import graph
-from tugdp_msgs.msg import Handshake
-from tugdp_msgs.msg import Progress as ProgressMsg
-from tugdp_ros import control, qos, transport
+from tugdp_ros import relay, transport
 from tugdp_ros.faults import ClockAction, FaultError, FaultPlayer, ProcessFault
 from tugdp_ros.lifecycle import OUTPUT_FAILED, TEARDOWN_CRASHED, TEARDOWN_HUNG
 from tugdp_ros.shm import clean_domain
-from tugdp_ros.tool import ToolNode
 
 POLL_S = 0.1  # how often (s) the launcher looks at its processes: a death is seen within this
 
@@ -60,7 +55,7 @@ MakeListener = Callable[[Progress | None, bool], 'Listener']  # (progress, hear 
 
 
 class Listener(Protocol):
-    """What run_nodes needs of its progress listener (ProgressListener, or a layout's)."""
+    """What run_nodes needs of its progress listener (a relay: tugdp_ros.relay)."""
 
     started: bool
     clock_ns: int  # the latest /clock heard (sim time, ns); -1 before the first
@@ -351,79 +346,6 @@ class System:
         return {n: r for n, p in self.procs.items() if (r := p.read_report()) is not None}
 
 
-LISTENER = graph.LAUNCHER  # the progress listener's node name (and its name on system/ready)
-
-
-class ProgressListener:
-    """The launcher's own rclpy node: the plant's progress on system/progress (JSON: sim time,
-    end, wall time, missed deadlines), the first message meaning that sim time has started."""
-
-    def __init__(self, progress: Callable[[float, float, float, int], None] | None, clock: bool = False) -> None:
-        self.tool = ToolNode(LISTENER)
-        self.started = False
-        self.gate = -1  # the plant's gate it waits at for a fault to be played (-1: none)
-        self.heard: list[Handshake] = []  # what was said on system/ready (with a fault due)
-        self.clock_ns = -1  # /clock only when asked (a process fault is due): it costs the launcher a wake per step
-        self.waiting: list[str] = []  # what the plant last said the graph lacks
-        self.progress = progress
-        self.tool.node.create_subscription(ProgressMsg, graph.PROGRESS, self._on, qos.SUB)
-        self.clock_sub: Any = self.tool.node.create_subscription(Clock, graph.CLOCK, self._on_clock, qos.SUB) \
-            if clock else None
-        # Hearing /clock, the listener is one of the plant's ready_nodes (run.py adds it): sim time
-        # waits for its readiness, sent once the plant's /clock has matched, so no fault comes too late
-        self.ready_pub = self.tool.node.create_publisher(Handshake, graph.READY, qos.PUB) if clock else None
-        self.say_pub = self.tool.node.create_publisher(Handshake, graph.READY, qos.PUB) if clock else None
-        if clock:
-            self.tool.node.create_subscription(Handshake, graph.READY, self.heard.append, qos.SUB)
-
-    def _on_clock(self, msg: Clock) -> None:
-        self.clock_ns = max(self.clock_ns, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
-
-    def _on(self, msg: Any) -> None:
-        """The plant's tugdp_msgs/Progress."""
-        if not msg.started:  # what the graph lacks
-            self.waiting = list(msg.waiting)
-            return
-        self.started = True
-        if msg.gate >= 0:
-            self.gate = int(msg.gate)
-        if self.progress is not None:
-            self.progress(float(msg.t_s), float(msg.total_s), float(msg.wall_s), int(msg.missed))
-
-    def spin(self, timeout_s: float) -> None:
-        self.tool.spin_once(timeout_s)
-        if self.ready_pub is not None and self.clock_sub.get_publisher_count():  # both exist or neither
-            self.ready_pub.publish(control.ready(LISTENER))
-            self.ready_pub = None
-
-    def say(self, msg: Handshake) -> None:
-        """A message on system/ready (a gate released)."""
-        if self.say_pub is not None:
-            self.say_pub.publish(msg)
-
-    def close(self) -> None:
-        self.tool.close()
-
-
-CLOSE_S = 5.0  # the longest the listener's node may take to close (s)
-
-
-def close_within(close: Callable[[], None], timeout_s: float) -> bool:
-    """Run close() on a daemon thread; False if it has not returned within timeout_s (s). Fast
-    DDS can block deleting a writer whose reader's process was killed while it held the shared
-    memory port's lock: the launcher must still end (its process exit ends the thread)."""
-    done = threading.Event()
-
-    def run() -> None:
-        try:
-            close()
-        finally:
-            done.set()
-
-    threading.Thread(target=run, name='close', daemon=True).start()
-    return done.wait(timeout_s)
-
-
 def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_timeout_s: float = 60.0,
               interrupted: Callable[[], bool] = lambda: False, placement: Placement | None = None,
               make_listener: MakeListener | None = None, actions: list[ClockAction] | None = None
@@ -437,7 +359,7 @@ def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_
     player = FaultPlayer(plan.faults, list(actions or []), plan.period_s, POLL_S)
     events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'restarts': [], 'tugs_gone': [],
                               'actions': [], 'death': None}
-    listener: Listener = (make_listener or ProgressListener)(progress, player.listens)
+    listener: Listener = (make_listener or relay.here(plan.out / 'logs', env))(progress, player.listens)
     events['stale_dds_removed_before'] = clean_domain(env)
     problems: list[str] = []
     try:
@@ -456,15 +378,12 @@ def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_
         system.interrupt()  # all at once: the recorder drains while the others finish
         system.stop(tuple(n for n in plan.nodes if n != graph.RECORDER), timeout_s=10.0)
         system.stop((graph.RECORDER,), timeout_s=60.0)
-        if isinstance(exc, FaultError):
+        if isinstance(exc, (FaultError, relay.RelayError)):
             raise LaunchError(str(exc)) from None
         raise
     finally:
         system.kill_all()
-        if not close_within(listener.close, CLOSE_S):
-            events['listener_close_stuck'] = True
-            print(f'tugdp run: note: the progress listener did not close within {CLOSE_S:g} s (a DDS writer '
-                  'waiting on a killed process); it is left to the process exit', file=sys.stderr, flush=True)
+        listener.close()  # a relay process: never hangs (tugdp_ros.relay)
         events['stopped_wall'] = time.time()
         events['stop_walls'] = system.exit_walls
         events['stale_dds_removed_after'] = clean_domain(env)  # what killed or cut processes left
@@ -577,7 +496,7 @@ def run_composed(plan: Plan, env: dict[str, str], progress: Progress | None, rea
            str(plan.params_file)]
     log_file = logs / f'{COMPOSED}.log'
     clean_domain(env)
-    listener = ProgressListener(progress)
+    listener = relay.here(logs, env)(progress, False)
     with log_file.open('wb') as log:
         popen = subprocess.Popen(cmd, stdout=log, stderr=log, env=env, start_new_session=True)
         try:
@@ -588,10 +507,12 @@ def run_composed(plan: Plan, env: dict[str, str], progress: Progress | None, rea
                 listener.spin(POLL_S)
                 if not listener.started and time.monotonic() - t0 > ready_timeout_s:
                     raise LaunchError(f'the graph did not match within {ready_timeout_s:g} s; see {log_file}')
-        except BaseException:
+        except BaseException as exc:
             if popen.poll() is None:
                 popen.send_signal(signal.SIGINT)  # every node finishes, the bag is finalised
                 wait_or_kill(popen, 60.0)
+            if isinstance(exc, relay.RelayError):
+                raise LaunchError(str(exc)) from None
             raise
         finally:
             listener.close()

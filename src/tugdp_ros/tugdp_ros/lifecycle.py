@@ -131,6 +131,14 @@ def main(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
             os._exit(finished)
 
 
+def arm_teardown_guard(limit_s: float) -> None:
+    """The process ends within `limit_s` seconds (at least 0.1 s) from now, whatever holds
+    the GIL: SIGALRM, whose faulthandler hook dumps every thread's stack to stderr and
+    re-raises it (status TEARDOWN_HUNG). For the end of a process only: it stays armed."""
+    faulthandler.register(signal.SIGALRM, all_threads=True, chain=True)
+    signal.setitimer(signal.ITIMER_REAL, max(0.1, limit_s))
+
+
 def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) -> None:
     """End a process's rclpy: executor, then its node(s), then context, while all are alive;
     the process ends within `limit_s` seconds whatever happens.
@@ -142,8 +150,7 @@ def teardown(executor: Any, node: Node | Sequence[Node] | None, limit_s: float) 
     stderr and re-raises it, ending the process with status TEARDOWN_HUNG. The alarm stays
     armed through interpreter exit: call this only at the end of a process's entry point.
     """
-    faulthandler.register(signal.SIGALRM, all_threads=True, chain=True)
-    signal.setitimer(signal.ITIMER_REAL, max(0.1, limit_s))
+    arm_teardown_guard(limit_s)
     if executor is not None:
         executor.shutdown(timeout_sec=2.0)
     for n in [node] if isinstance(node, Node) else node or ():
