@@ -359,8 +359,8 @@ def run_nodes(plan: Plan, env: dict[str, str], progress: Progress | None, ready_
     player = FaultPlayer(plan.faults, list(actions or []), plan.period_s, POLL_S)
     events: dict[str, Any] = {'started_wall': time.time(), 'kills': [], 'restarts': [], 'tugs_gone': [],
                               'actions': [], 'death': None}
+    events['stale_dds_removed_before'] = clean_domain(env)  # before the listener's relay makes its own
     listener: Listener = (make_listener or relay.here(plan.out / 'logs', env))(progress, player.listens)
-    events['stale_dds_removed_before'] = clean_domain(env)
     problems: list[str] = []
     try:
         system.start(plan.nodes, placement=placement)
