@@ -10,7 +10,7 @@ reads those lines through RelayedProgress and holds no DDS participant of its ow
 Why a process: Fast DDS 2.14 can deadlock two threads of a participant by themselves (the
 receive thread, handling a remote endpoint's removal, holds the discovery (PDP) mutex and
 waits for the event thread, which waits for that mutex in a remote participant's lease
-check; eProsima/Fast-DDS issue 6502). Deleting any entity of that participant then blocks
+check; an upstream Fast DDS bug, still open). Deleting any entity of that participant then blocks
 for good, holding the GIL, so no Python timeout can end the wait. Measured here: the
 launcher's own listener so deadlocked at the end of 1 run in 48, while the nodes exited, and
 the launcher hung until killed. A relay that hangs so ends by its teardown guard
